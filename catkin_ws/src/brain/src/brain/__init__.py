@@ -1,0 +1,1 @@
+"""The finite-state automaton that runs the match-maker task, the greeter and the dialogue."""

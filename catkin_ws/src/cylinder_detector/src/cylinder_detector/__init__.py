@@ -1,0 +1,1 @@
+"""PCL RANSAC cylinder detection, colour and approach point."""

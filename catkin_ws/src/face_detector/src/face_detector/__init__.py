@@ -1,0 +1,1 @@
+"""Face detection (Haar), localisation, approach point and recognition (CNN embedding + SVM)."""

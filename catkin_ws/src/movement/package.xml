@@ -1,0 +1,15 @@
+<?xml version="1.0"?>
+<package format="2">
+  <name>movement</name>
+  <version>0.1.0</version>
+  <description>Movement controller, its tasks (navigate, fine movement, arm) and smart exploration.</description>
+  <maintainer email="erazem@example.org">Erazem developers</maintainer>
+  <license>MIT</license>
+  <buildtool_depend>catkin</buildtool_depend>
+  <exec_depend>rospy</exec_depend>
+  <exec_depend>geometry_msgs</exec_depend>
+  <exec_depend>nav_msgs</exec_depend>
+  <exec_depend>actionlib</exec_depend>
+  <exec_depend>move_base_msgs</exec_depend>
+  <exec_depend>erazem_geometry</exec_depend>
+</package>

@@ -1,0 +1,1 @@
+"""Movement controller, its tasks (navigate, fine movement, arm) and smart exploration."""

@@ -1,0 +1,1 @@
+"""map_server, an amcl-like localiser and a move_base-like planner."""

@@ -1,0 +1,1 @@
+"""Ring detection in depth images, colour and approach point."""

@@ -1,0 +1,1 @@
+"""Clusters raw detections into trusted objects with robust position and approach-point estimates."""

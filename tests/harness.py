@@ -1,0 +1,182 @@
+"""Integration-test harness: a private ROS master per test module, launch files
+run headless, and everything killed afterwards, even when a test fails.
+
+Each integration test file runs in its own pytest process (tools/run_tests.py),
+because rospy can initialise one node per process. Fixtures (see conftest.py):
+
+- ``ros_master``: roscore on a free port, ``ROS_MASTER_URI`` set, ``/use_sim_time``
+  true, logs in a temporary folder.
+- ``roslaunch``: factory ``roslaunch("launch/sim.launch", world="default")``.
+- ``ros_node``: ``rospy.init_node`` for the test itself (sim time).
+"""
+
+from __future__ import annotations
+
+import ctypes
+import os
+import signal
+import socket
+import subprocess
+import tempfile
+import time
+import xmlrpc.client
+from collections.abc import Callable
+from pathlib import Path
+
+REPO_ROOT = Path(__file__).resolve().parents[1]
+_PR_SET_PDEATHSIG = 1
+
+
+def free_port() -> int:
+    """A TCP port that nobody listens on right now."""
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as sock:
+        sock.bind(("127.0.0.1", 0))
+        return sock.getsockname()[1]
+
+
+def _die_with_parent() -> None:
+    """preexec_fn: own process group, and SIGTERM when the test process dies."""
+    os.setsid()
+    try:
+        ctypes.CDLL("libc.so.6", use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGTERM)
+    except OSError:
+        pass
+
+
+class ManagedProcess:
+    """A child process in its own process group, stopped with SIGINT, then SIGKILL."""
+
+    def __init__(self, argv: list[str], env: dict[str, str], log_path: Path):
+        self.argv = argv
+        self.log_path = log_path
+        self._log = open(log_path, "wb")
+        self.popen = subprocess.Popen(
+            argv, env=env, stdout=self._log, stderr=subprocess.STDOUT, preexec_fn=_die_with_parent
+        )
+
+    @property
+    def pid(self) -> int:
+        return self.popen.pid
+
+    def alive(self) -> bool:
+        return self.popen.poll() is None
+
+    def log_tail(self, lines: int = 40) -> str:
+        self._log.flush()
+        text = self.log_path.read_text(errors="replace").splitlines()
+        return "\n".join(text[-lines:])
+
+    def stop(self, grace_s: float = 8.0) -> None:
+        """Interrupt the whole process group; kill it if it does not end in time."""
+        if self.alive():
+            try:
+                os.killpg(self.popen.pid, signal.SIGINT)
+            except ProcessLookupError:
+                pass
+            try:
+                self.popen.wait(grace_s)
+            except subprocess.TimeoutExpired:
+                pass
+        try:
+            os.killpg(self.popen.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+        try:
+            self.popen.wait(2.0)
+        except subprocess.TimeoutExpired:
+            pass
+        self._log.close()
+
+
+class RosMaster:
+    """``roscore`` on a free port with its own log folder."""
+
+    def __init__(self, sim_time: bool = True, log_dir: Path | None = None):
+        self.port = free_port()
+        self.uri = f"http://127.0.0.1:{self.port}/"
+        self.log_dir = Path(log_dir or tempfile.mkdtemp(prefix="erazem-ros-"))
+        self.env = dict(os.environ)
+        self.env.update(
+            ROS_MASTER_URI=self.uri,
+            ROS_IP="127.0.0.1",
+            ROS_LOG_DIR=str(self.log_dir),
+            ROS_HOME=str(self.log_dir),
+            PYTHONUNBUFFERED="1",
+        )
+        self.env.pop("ROS_HOSTNAME", None)
+        self.sim_time = sim_time
+        self.process: ManagedProcess | None = None
+        self.launched: list[ManagedProcess] = []
+
+    def start(self, timeout_s: float = 20.0) -> RosMaster:
+        self.process = ManagedProcess(
+            ["roscore", "-p", str(self.port)], self.env, self.log_dir / "roscore.log"
+        )
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline:
+            if not self.process.alive():
+                raise RuntimeError(f"roscore exited early:\n{self.process.log_tail()}")
+            if self.responds():
+                if self.sim_time:
+                    self.set_param("/use_sim_time", True)
+                return self
+            time.sleep(0.2)
+        self.stop()
+        raise RuntimeError(f"roscore did not answer on {self.uri} within {timeout_s} s")
+
+    def responds(self) -> bool:
+        try:
+            code, _, _ = xmlrpc.client.ServerProxy(self.uri).getPid("/harness")
+            return code == 1
+        except OSError:
+            return False
+
+    def master_pid(self) -> int:
+        _, _, pid = xmlrpc.client.ServerProxy(self.uri).getPid("/harness")
+        return int(pid)
+
+    def set_param(self, name: str, value) -> None:
+        xmlrpc.client.ServerProxy(self.uri).setParam("/harness", name, value)
+
+    def roslaunch(self, launch_file: str, **args) -> ManagedProcess:
+        """Start ``roslaunch <file> key:=value ...`` against this master."""
+        path = Path(launch_file)
+        if not path.is_absolute():
+            path = REPO_ROOT / path
+        if not path.exists():
+            raise FileNotFoundError(f"launch file not found: {path}")
+        argv = ["roslaunch", "--wait", str(path)]
+        argv += [f"{key}:={_launch_value(value)}" for key, value in args.items()]
+        log = self.log_dir / f"roslaunch-{path.stem}-{len(self.launched)}.log"
+        proc = ManagedProcess(argv, self.env, log)
+        self.launched.append(proc)
+        return proc
+
+    def run_node(self, argv: list[str], name: str) -> ManagedProcess:
+        """Start any command (a node script) against this master."""
+        proc = ManagedProcess(argv, self.env, self.log_dir / f"{name}.log")
+        self.launched.append(proc)
+        return proc
+
+    def stop(self) -> None:
+        for proc in reversed(self.launched):
+            proc.stop()
+        self.launched.clear()
+        if self.process is not None:
+            self.process.stop()
+
+
+def _launch_value(value) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    return str(value)
+
+
+def wait_until(predicate: Callable[[], bool], timeout_s: float, period_s: float = 0.05) -> bool:
+    """Poll ``predicate`` (wall clock) until it is true or ``timeout_s`` passes."""
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        if predicate():
+            return True
+        time.sleep(period_s)
+    return predicate()
