@@ -8,6 +8,9 @@ cd "$(dirname "$0")/.."
 ROOT=$(pwd)
 STAMP_DIR="$ROOT/.setup-stamps"
 mkdir -p "$STAMP_DIR"
+# One setup at a time per checkout (parallel make targets, several shells).
+exec 9>"$STAMP_DIR/lock"
+flock 9
 
 step() { printf '[setup] %s\n' "$*"; }
 fail() { printf '[setup] FAILED at step "%s": %s\n' "$1" "$2" >&2; exit 1; }
