@@ -1,1 +1,3 @@
-"""Pure library: pinhole camera model, frames, occupancy-map geometry (world-to-map, nearest wall, Hough wall line, normals, approach points, push-off-walls)."""
+"""Pure library: pinhole camera model, rigid transforms and occupancy-map
+geometry (world-to-map, clearance, nearest wall, wall normals, approach
+points), shared by the simulator and the robot's nodes. No rospy here."""
