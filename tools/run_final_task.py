@@ -142,6 +142,7 @@ def write_plot(world, monitor: RunMonitor, path: Path) -> None:
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+
     from erazem_world.draw import draw_world
 
     fig, ax = plt.subplots(figsize=(8, 7))
@@ -216,10 +217,11 @@ def main() -> int:
     )
     bag = master.run_node(["rosbag", "record", "-O", str(out / "run.bag"), *BAG_TOPICS], "rosbag")
     import rospy
-    from erazem_msgs.msg import ObjectDetection
     from geometry_msgs.msg import PoseWithCovarianceStamped
     from nav_msgs.msg import Odometry
     from std_msgs.msg import String
+
+    from erazem_msgs.msg import ObjectDetection
 
     rospy.init_node("erazem_run_monitor", disable_signals=True)
     with open(out / "events.log", "w") as log_file:
