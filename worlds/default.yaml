@@ -26,7 +26,7 @@ walls:
   # partial wall y = 0.3 between C-bottom and C-top
   - {x: 2.325, y: 0.3, yaw: 0.0, length: 1.45, thickness: 0.1, height: 0.6}
   # diagonal wall across the top-right corner, from (2.0, 2.5) to (3.0, 1.5)
-  - {x: 2.5, y: 2.0, yaw: -0.7854, length: 1.55, thickness: 0.1, height: 0.6}
+  - {x: 2.5, y: 2.0, yaw: -0.7854, length: 1.48, thickness: 0.1, height: 0.6}
   # ring cubes (0.2 m, against a wall)
   - {x: -1.0, y: -2.3, yaw: 0.0, length: 0.2, thickness: 0.2, height: 0.6}
   - {x: -0.95, y: 2.3, yaw: 0.0, length: 0.2, thickness: 0.2, height: 0.6}

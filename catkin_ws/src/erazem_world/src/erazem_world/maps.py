@@ -1,0 +1,177 @@
+"""Static maps from worlds, as SLAM would have mapped the apartment beforehand.
+
+Walls and cubes are occupied (their rotated footprints rasterised exactly: a
+cell is occupied when its square overlaps the footprint), the inside reachable
+from the robot start (a 4-connected flood fill over non-occupied cells) is
+free, everything else is unknown. Maps are written in map_server's format:
+PGM 0 = occupied, 254 = free, 205 = unknown, with the YAML beside it.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import tempfile
+from pathlib import Path
+
+import numpy as np
+from scipy import ndimage
+
+from erazem_geometry.grid import FREE, OCCUPIED, UNKNOWN, OccupancyGrid
+from erazem_world.world import WORLDS_DIR, Wall, World, WorldError
+
+MAP_RESOLUTION_M = 0.05
+MAP_MARGIN_M = 0.5
+"""Unknown border around everything in the world, so no free cell lies on the image edge."""
+MAPS_DIR = WORLDS_DIR.parent / "maps"
+
+PGM_OCCUPIED = 0
+PGM_FREE = 254
+PGM_UNKNOWN = 205
+OCCUPIED_THRESH = 0.65
+FREE_THRESH = 0.196
+_OVERLAP_EPS_M = 1e-4
+"""Overlaps thinner than this do not count: a wall at yaw 1.5708 (not exactly pi/2) must not grow a cell."""
+
+
+def footprint_mask(
+    wall: Wall, origin_x: float, origin_y: float, shape: tuple[int, int], resolution: float
+) -> np.ndarray:
+    """Cells (rows = y, cols = x from the origin corner) whose squares overlap the wall's footprint.
+
+    Separating-axis test of each cell square against the rotated rectangle on
+    the four candidate axes (the grid's x and y, the wall's length and
+    thickness directions).
+    """
+    mask = np.zeros(shape, bool)
+    corners = wall.corners()
+    lo = np.floor((corners.min(axis=0) - [origin_x, origin_y]) / resolution).astype(int) - 1
+    hi = np.ceil((corners.max(axis=0) - [origin_x, origin_y]) / resolution).astype(int) + 1
+    c0, r0 = max(lo[0], 0), max(lo[1], 0)
+    c1, r1 = min(hi[0], shape[1]), min(hi[1], shape[0])
+    if c0 >= c1 or r0 >= r1:
+        return mask
+    cols, rows = np.meshgrid(np.arange(c0, c1), np.arange(r0, r1))
+    px = origin_x + (cols + 0.5) * resolution - wall.x
+    py = origin_y + (rows + 0.5) * resolution - wall.y
+    half_cell = resolution / 2.0
+    ux, uy = math.cos(wall.yaw), math.sin(wall.yaw)
+    half_l, half_t = wall.length / 2.0, wall.thickness / 2.0
+    reach_x = half_cell + half_l * abs(ux) + half_t * abs(uy)
+    reach_y = half_cell + half_l * abs(uy) + half_t * abs(ux)
+    cell_reach = half_cell * (abs(ux) + abs(uy))
+    overlap = (
+        (np.abs(px) < reach_x - _OVERLAP_EPS_M)
+        & (np.abs(py) < reach_y - _OVERLAP_EPS_M)
+        & (np.abs(px * ux + py * uy) < half_l + cell_reach - _OVERLAP_EPS_M)
+        & (np.abs(-px * uy + py * ux) < half_t + cell_reach - _OVERLAP_EPS_M)
+    )
+    mask[r0:r1, c0:c1] = overlap
+    return mask
+
+
+def _world_bounds(world: World) -> tuple[np.ndarray, np.ndarray]:
+    points = [w.corners() for w in world.walls]
+    points.append(np.array([[world.robot.x, world.robot.y]]))
+    points += [np.array([[p.x, p.y]]) for p in world.people]
+    points += [np.array([[c.x, c.y]]) for c in world.cylinders]
+    points += [np.array([[r.x, r.y]]) for r in world.rings]
+    everything = np.vstack(points)
+    return everything.min(axis=0), everything.max(axis=0)
+
+
+def world_occupancy(world: World, resolution: float = MAP_RESOLUTION_M) -> OccupancyGrid:
+    """The static map of `world`: walls occupied, the inside reachable from the start free."""
+    low, high = _world_bounds(world)
+    origin = np.floor((low - MAP_MARGIN_M) / resolution) * resolution
+    far = np.ceil((high + MAP_MARGIN_M) / resolution) * resolution
+    width, height = (np.round((far - origin) / resolution)).astype(int)
+    occupied = np.zeros((height, width), bool)
+    for wall in world.walls:
+        occupied |= footprint_mask(wall, origin[0], origin[1], (height, width), resolution)
+    start_col = int(math.floor((world.robot.x - origin[0]) / resolution))
+    start_row = int(math.floor((world.robot.y - origin[1]) / resolution))
+    if occupied[start_row, start_col]:
+        raise WorldError(str(world.path), "robot", "start pose lies in an occupied map cell")
+    regions, _ = ndimage.label(~occupied)
+    free = regions == regions[start_row, start_col]
+    data = np.full((height, width), UNKNOWN, np.int8)
+    data[occupied] = OCCUPIED
+    data[free] = FREE
+    return OccupancyGrid(data, resolution, float(origin[0]), float(origin[1]), 0.0)
+
+
+def grid_to_pgm(grid: OccupancyGrid) -> np.ndarray:
+    """map_server trinary image of a grid (uint8, row 0 = the top of the map)."""
+    image = np.full(grid.data.shape, PGM_UNKNOWN, np.uint8)
+    image[grid.occupied_mask] = PGM_OCCUPIED
+    image[grid.free_mask] = PGM_FREE
+    return image[::-1]
+
+
+def write_pgm(path: Path, image: np.ndarray) -> None:
+    """Binary (P5) PGM, the format map_server reads."""
+    height, width = image.shape
+    with open(path, "wb") as stream:
+        stream.write(f"P5\n{width} {height}\n255\n".encode("ascii"))
+        stream.write(np.ascontiguousarray(image, np.uint8).tobytes())
+
+
+def map_yaml_text(image_name: str, grid: OccupancyGrid, source: str) -> str:
+    """The map_server YAML describing a PGM written by `write_map`."""
+    return (
+        f"# generated by erazem_world.maps from {source}\n"
+        f"image: {image_name}\n"
+        f"resolution: {grid.resolution}\n"
+        f"origin: [{grid.origin_x:.6f}, {grid.origin_y:.6f}, 0.0]\n"
+        "negate: 0\n"
+        f"occupied_thresh: {OCCUPIED_THRESH}\n"
+        f"free_thresh: {FREE_THRESH}\n"
+    )
+
+
+def _atomic_write(path: Path, writer) -> None:
+    """Write through a temporary file beside `path`, so concurrent readers never see half a map."""
+    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
+    os.close(handle)
+    try:
+        writer(Path(temporary))
+        os.chmod(temporary, 0o644)
+        os.replace(temporary, path)
+    finally:
+        if os.path.exists(temporary):
+            os.unlink(temporary)
+
+
+def write_map(world: World, maps_dir: Path = MAPS_DIR) -> Path:
+    """Write `maps_dir/<name>.pgm` and `.yaml` for `world`; return the YAML path."""
+    maps_dir = Path(maps_dir)
+    maps_dir.mkdir(parents=True, exist_ok=True)
+    grid = world_occupancy(world)
+    pgm_path = maps_dir / f"{world.name}.pgm"
+    yaml_path = maps_dir / f"{world.name}.yaml"
+    _atomic_write(pgm_path, lambda p: write_pgm(p, grid_to_pgm(grid)))
+    text = map_yaml_text(pgm_path.name, grid, _source_label(world))
+    _atomic_write(yaml_path, lambda p: p.write_text(text))
+    return yaml_path
+
+
+def _source_label(world: World) -> str:
+    path = Path(world.path).resolve()
+    try:
+        return str(path.relative_to(WORLDS_DIR.parent))
+    except ValueError:
+        return str(path)
+
+
+def ensure_map(world: World, maps_dir: Path = MAPS_DIR) -> Path:
+    """The map YAML of `world`, (re)generated when missing, older than the world file, or of another world."""
+    yaml_path = Path(maps_dir) / f"{world.name}.yaml"
+    pgm_path = yaml_path.with_suffix(".pgm")
+    if yaml_path.exists() and pgm_path.exists():
+        map_time = min(yaml_path.stat().st_mtime, pgm_path.stat().st_mtime)
+        first_line = yaml_path.read_text().split("\n", 1)[0]
+        same_source = first_line.endswith(f" from {_source_label(world)}")
+        if same_source and map_time >= Path(world.path).stat().st_mtime:
+            return yaml_path
+    return write_map(world, maps_dir)
