@@ -1,0 +1,238 @@
+"""Cylinder detection in one coloured point cloud (the seed report, section 2.5).
+
+The cloud (already in the map frame, z up) is cropped to the sensor's useful
+range and the height band where cylinders stand, voxel-downsampled with PCL,
+and its planes (floor, walls, cube faces) are removed by repeated RANSAC with
+the normal-plane model until the largest plane left is small. One cylinder is
+then fitted (PCL's SACMODEL_CYLINDER with radius limits) and accepted only
+with enough inliers, a vertical axis, a tall enough inlier span and its axis
+behind the seen surface (a convex side facing the camera). Its colour is the
+mean colour of the full-resolution points on the fitted surface (python-pcl
+drops the rgb field, so colours stay in numpy). No ROS here.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+
+import numpy as np
+import pcl
+
+POINTFIELD_FLOAT32 = 7  # sensor_msgs/PointField.FLOAT32
+
+
+@dataclass(frozen=True)
+class CylinderParams:
+    """Tuning of the cylinder detector; config/cylinder_detector.yaml documents each value."""
+
+    max_distance_m: float = 3.0
+    min_height_m: float = 0.03
+    max_height_m: float = 0.55
+    max_points: int = 400000
+    voxel_leaf_m: float = 0.02
+    normal_ksearch: int = 30
+    plane_normal_weight: float = 0.1
+    plane_max_iterations: int = 100
+    plane_distance_m: float = 0.02
+    max_planes: int = 6
+    min_plane_points: int = 150
+    cylinder_normal_weight: float = 0.1
+    cylinder_max_iterations: int = 1500
+    cylinder_distance_m: float = 0.02
+    min_radius_m: float = 0.08
+    max_radius_m: float = 0.17
+    min_points: int = 40
+    min_inliers: int = 40
+    min_inlier_fraction: float = 0.5
+    max_axis_tilt_deg: float = 15.0
+    min_height_span_m: float = 0.15
+    colour_distance_m: float = 0.02
+
+    @classmethod
+    def from_dict(cls, values: dict) -> CylinderParams:
+        """From a parameter dictionary (unknown keys are an error, naming the key)."""
+        known = {f.name for f in fields(cls)}
+        unknown = sorted(set(values) - known)
+        if unknown:
+            raise ValueError(f"unknown cylinder detector parameters: {unknown}")
+        return cls(**values)
+
+
+@dataclass
+class CylinderCandidate:
+    """One detected cylinder in one cloud (map frame)."""
+
+    centre: np.ndarray  # (x, y, z): axis point at the middle of the inliers' height span
+    radius_m: float
+    axis: np.ndarray  # unit direction of the axis (z >= 0)
+    inliers: int  # RANSAC inliers in the downsampled cloud
+    height_span_m: float
+    mean_rgb: np.ndarray  # 0..255
+
+
+def cloud_arrays(data: bytes, fields_info, point_step: int, n_points: int) -> tuple[np.ndarray, np.ndarray]:
+    """xyz (N x 3 float32) and rgb (N x 3 uint8) from PointCloud2 bytes; non-finite points dropped.
+
+    `fields_info` is a list of (name, offset, datatype) like PointCloud2.fields;
+    x, y, z must be FLOAT32, rgb is PCL's packed float (0x00RRGGBB).
+    """
+    by_name = {name: (offset, datatype) for name, offset, datatype in fields_info}
+    for axis in ("x", "y", "z"):
+        if axis not in by_name:
+            raise ValueError(f"point cloud has no '{axis}' field (fields: {sorted(by_name)})")
+        if by_name[axis][1] != POINTFIELD_FLOAT32:
+            raise ValueError(f"point cloud field '{axis}' is not FLOAT32")
+    if point_step <= 0 or len(data) < point_step * n_points:
+        raise ValueError(f"point cloud holds {len(data)} bytes, expected {n_points} x {point_step}")
+    names = ["x", "y", "z"] + (["rgb"] if "rgb" in by_name else [])
+    dtype = np.dtype(
+        {
+            "names": names,
+            "formats": ["<f4"] * 3 + (["<u4"] if "rgb" in by_name else []),
+            "offsets": [by_name[n][0] for n in names],
+            "itemsize": point_step,
+        }
+    )
+    array = np.frombuffer(data, dtype=dtype, count=n_points)
+    xyz = np.stack([array["x"], array["y"], array["z"]], axis=1)
+    finite = np.all(np.isfinite(xyz), axis=1)
+    if "rgb" in by_name:
+        packed = array["rgb"][finite]
+        rgb = np.stack([(packed >> 16) & 0xFF, (packed >> 8) & 0xFF, packed & 0xFF], axis=1).astype(np.uint8)
+    else:
+        rgb = np.zeros((int(finite.sum()), 3), dtype=np.uint8)
+    return xyz[finite], rgb
+
+
+def _pcl_cloud(points: np.ndarray) -> pcl.PointCloud:
+    cloud = pcl.PointCloud()
+    cloud.from_array(np.ascontiguousarray(points, dtype=np.float32))
+    return cloud
+
+
+def _segmenter(
+    cloud: pcl.PointCloud, model: int, weight: float, iterations: int, threshold: float, ksearch: int
+):
+    segmenter = cloud.make_segmenter_normals(ksearch=ksearch)
+    segmenter.set_optimize_coefficients(True)
+    segmenter.set_model_type(model)
+    segmenter.set_normal_distance_weight(weight)
+    segmenter.set_method_type(pcl.SAC_RANSAC)
+    segmenter.set_max_iterations(iterations)
+    segmenter.set_distance_threshold(threshold)
+    return segmenter
+
+
+def remove_planes(cloud: pcl.PointCloud, params: CylinderParams) -> pcl.PointCloud:
+    """Strip the largest planes one by one until the largest left has fewer than min_plane_points."""
+    for _ in range(params.max_planes):
+        if cloud.size < params.min_points:
+            break
+        segmenter = _segmenter(
+            cloud,
+            pcl.SACMODEL_NORMAL_PLANE,
+            params.plane_normal_weight,
+            params.plane_max_iterations,
+            params.plane_distance_m,
+            params.normal_ksearch,
+        )
+        indices, _ = segmenter.segment()
+        if len(indices) < params.min_plane_points:
+            break
+        cloud = cloud.extract(indices, negative=True)
+    return cloud
+
+
+def crop(points: np.ndarray, rgb: np.ndarray, viewpoint: np.ndarray, params: CylinderParams):
+    """Points within max_distance_m of the viewpoint (horizontally) and inside the height band."""
+    horizontal = np.hypot(points[:, 0] - viewpoint[0], points[:, 1] - viewpoint[1])
+    keep = (
+        (horizontal <= params.max_distance_m)
+        & (points[:, 2] >= params.min_height_m)
+        & (points[:, 2] <= params.max_height_m)
+    )
+    return points[keep], rgb[keep]
+
+
+def detect_cylinder(
+    points: np.ndarray, rgb: np.ndarray, viewpoint: np.ndarray, params: CylinderParams
+) -> CylinderCandidate | None:
+    """The one cylinder in a cloud (map frame, N x 3) seen from `viewpoint` (camera position), or None.
+
+    Raises ValueError for a cloud that is malformed or larger than max_points.
+    """
+    points = np.asarray(points, dtype=np.float32)
+    if points.ndim != 2 or points.shape[1] != 3:
+        raise ValueError(f"points must be N x 3, got shape {points.shape}")
+    if len(rgb) != len(points):
+        raise ValueError(f"{len(points)} points but {len(rgb)} colours")
+    if len(points) > params.max_points:
+        raise ValueError(f"point cloud has {len(points)} points, more than max_points={params.max_points}")
+    finite = np.all(np.isfinite(points), axis=1)
+    points, rgb = crop(points[finite], np.asarray(rgb)[finite], np.asarray(viewpoint, dtype=float), params)
+    if len(points) < params.min_points:
+        return None
+    voxel = _pcl_cloud(points).make_voxel_grid_filter()
+    voxel.set_leaf_size(params.voxel_leaf_m, params.voxel_leaf_m, params.voxel_leaf_m)
+    cloud = remove_planes(voxel.filter(), params)
+    if cloud.size < params.min_points:
+        return None
+    segmenter = _segmenter(
+        cloud,
+        pcl.SACMODEL_CYLINDER,
+        params.cylinder_normal_weight,
+        params.cylinder_max_iterations,
+        params.cylinder_distance_m,
+        params.normal_ksearch,
+    )
+    segmenter.set_radius_limits(params.min_radius_m, params.max_radius_m)
+    indices, coefficients = segmenter.segment()
+    if len(indices) < params.min_inliers or len(coefficients) != 7:
+        return None
+    if len(indices) < params.min_inlier_fraction * cloud.size:
+        return None
+    return _accept(cloud.to_array()[indices], coefficients, points, rgb, np.asarray(viewpoint, float), params)
+
+
+def _accept(
+    inliers, coefficients, points, rgb, viewpoint, params: CylinderParams
+) -> CylinderCandidate | None:
+    """Check a RANSAC fit (vertical, tall, convex towards the camera) and measure it."""
+    axis_point = np.asarray(coefficients[:3], dtype=float)
+    axis = np.asarray(coefficients[3:6], dtype=float)
+    radius = float(coefficients[6])
+    norm = np.linalg.norm(axis)
+    if norm == 0 or not params.min_radius_m <= radius <= params.max_radius_m:
+        return None
+    axis = axis / norm
+    if axis[2] < 0:
+        axis = -axis
+    if math.degrees(math.acos(min(1.0, axis[2]))) > params.max_axis_tilt_deg:
+        return None
+    z_low, z_high = float(inliers[:, 2].min()), float(inliers[:, 2].max())
+    if z_high - z_low < params.min_height_span_m:
+        return None
+    z_mid = 0.5 * (z_low + z_high)
+    centre = axis_point + axis * (z_mid - axis_point[2]) / axis[2]
+    to_camera = float(np.hypot(*(viewpoint[:2] - centre[:2])))
+    to_surface = np.hypot(inliers[:, 0] - viewpoint[0], inliers[:, 1] - viewpoint[1]).mean()
+    if to_surface >= to_camera:
+        return None  # the fit's axis lies in front of the points: a concave corner, not a cylinder
+    offsets = points - centre
+    radial = np.linalg.norm(offsets - np.outer(offsets @ axis, axis), axis=1)
+    on_surface = (
+        (np.abs(radial - radius) <= params.colour_distance_m)
+        & (points[:, 2] >= z_low)
+        & (points[:, 2] <= z_high)
+    )
+    if not on_surface.any():
+        return None
+    return CylinderCandidate(
+        centre=centre,
+        radius_m=radius,
+        axis=axis,
+        inliers=len(inliers),
+        height_span_m=z_high - z_low,
+        mean_rgb=np.asarray(rgb[on_surface], dtype=float).mean(axis=0),
+    )

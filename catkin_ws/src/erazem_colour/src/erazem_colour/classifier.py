@@ -1,0 +1,99 @@
+"""The colour classifier both detectors share: a mean colour in, one of six labels out.
+
+The model file (`models/colours.npz`) holds the training samples (mean RGB
+colours rendered by the simulator) with the method and colour space to use;
+the classifier is fitted when loaded, which takes milliseconds for kNN and
+keeps the file independent of scikit-learn's pickle format.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from sklearn.base import ClassifierMixin
+from sklearn.ensemble import RandomForestClassifier
+from sklearn.naive_bayes import GaussianNB
+from sklearn.neighbors import KNeighborsClassifier
+from sklearn.svm import LinearSVC
+from sklearn.tree import DecisionTreeClassifier
+
+from erazem_colour.features import LABELS, SPACES, as_rgb_array, to_space
+
+PACKAGE_DIR = Path(__file__).resolve().parents[2]
+DEFAULT_MODEL_PATH = PACKAGE_DIR / "models" / "colours.npz"
+DEFAULT_CONFIG_PATH = PACKAGE_DIR / "config" / "colour.yaml"
+
+METHODS = ("knn", "decision_tree", "random_forest", "naive_bayes", "linear_svm")
+
+
+def make_estimator(method: str, k: int = 5, seed: int = 0) -> ClassifierMixin:
+    """A fresh scikit-learn estimator for `method` (k is used by kNN only)."""
+    if method == "knn":
+        return KNeighborsClassifier(n_neighbors=k)
+    if method == "decision_tree":
+        return DecisionTreeClassifier(random_state=seed)
+    if method == "random_forest":
+        return RandomForestClassifier(n_estimators=50, random_state=seed)
+    if method == "naive_bayes":
+        return GaussianNB()
+    if method == "linear_svm":
+        return LinearSVC(C=1.0, max_iter=20000, random_state=seed)
+    raise ValueError(f"unknown colour classifier method {method!r}; expected one of {METHODS}")
+
+
+@dataclass
+class ColourClassifier:
+    """A fitted classifier from mean RGB colours (0..255) to colour labels."""
+
+    method: str
+    space: str
+    k: int
+    samples_rgb: np.ndarray
+    labels: np.ndarray
+
+    def __post_init__(self) -> None:
+        if self.space not in SPACES:
+            raise ValueError(f"unknown colour space {self.space!r}; expected one of {SPACES}")
+        self.samples_rgb = as_rgb_array(self.samples_rgb)
+        self.labels = np.asarray(self.labels).astype(str)
+        if len(self.labels) != len(self.samples_rgb) or len(self.labels) == 0:
+            raise ValueError(
+                f"colour model needs one label per sample, got {len(self.samples_rgb)} samples "
+                f"and {len(self.labels)} labels"
+            )
+        unknown = sorted(set(self.labels) - set(LABELS))
+        if unknown:
+            raise ValueError(f"colour model has labels outside {LABELS}: {unknown}")
+        self._estimator = make_estimator(self.method, self.k)
+        self._estimator.fit(to_space(self.samples_rgb, self.space), self.labels)
+
+    def predict(self, colours) -> list[str]:
+        """Labels of N mean RGB colours (N x 3, 0..255)."""
+        return [str(label) for label in self._estimator.predict(to_space(colours, self.space))]
+
+    def predict_one(self, colour) -> str:
+        """Label of one mean RGB colour."""
+        return self.predict(colour)[0]
+
+    def save(self, path: Path | str) -> None:
+        np.savez_compressed(
+            path,
+            method=self.method,
+            space=self.space,
+            k=self.k,
+            samples_rgb=self.samples_rgb.astype(np.float32),
+            labels=self.labels,
+        )
+
+    @classmethod
+    def load(cls, path: Path | str = DEFAULT_MODEL_PATH) -> ColourClassifier:
+        """Read a model file written by `save` (by `python3 -m erazem_colour.train`)."""
+        path = Path(path)
+        if not path.is_file():
+            raise FileNotFoundError(f"colour model {path} not found; run `make models-colours`")
+        with np.load(path, allow_pickle=False) as data:
+            return cls(
+                str(data["method"]), str(data["space"]), int(data["k"]), data["samples_rgb"], data["labels"]
+            )

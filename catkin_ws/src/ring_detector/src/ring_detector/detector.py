@@ -1,0 +1,250 @@
+"""Ring detection in one synchronised RGB-D frame (the seed report, section 2.4).
+
+A ring is found by its hollow: in the depth image the hole is a far (or
+empty) region enclosed by the nearer torus. Depth beyond `max_depth_m` is
+dropped, each depth slice is binarised and the holes of the near regions are
+the blob candidates (contours with their hierarchy); an ellipse fit gives the
+hole's size and roundness. A candidate is kept only when a closed annulus of
+nearer pixels surrounds it, its size in metres matches a ring, and it floats
+at ring height. White pixels (walls, cubes) are masked out with the RGB image,
+a depth histogram keeps the dominant distance, and the masked mean depth along
+the pinhole ray through the hole's centre gives the position; the masked mean
+colour is what the colour classifier labels. No ROS here.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+
+import cv2
+import numpy as np
+
+from erazem_geometry.camera import PinholeCamera
+from erazem_geometry.transforms import transform_points
+
+
+@dataclass(frozen=True)
+class RingParams:
+    """Tuning of the ring detector; config/ring_detector.yaml documents each value."""
+
+    max_depth_m: float = 3.0
+    depth_slices_m: tuple = (1.0, 1.6, 2.2, 3.0)
+    min_hole_area_px: float = 60.0
+    max_hole_area_px: float = 40000.0
+    min_axis_ratio: float = 0.35
+    hole_radius_m: float = 0.055
+    hole_radius_tolerance: float = 0.4
+    annulus_outer_scale: float = 1.9
+    annulus_sectors: int = 12
+    min_sector_coverage: float = 0.8
+    min_depth_gap_m: float = 0.08
+    white_min_value: int = 150
+    white_max_saturation: int = 45
+    min_colour_fraction: float = 0.25
+    histogram_bins: int = 24
+    ring_depth_window_m: float = 0.06
+    min_ring_pixels: int = 25
+    surface_to_centre_m: float = 0.015
+    min_height_m: float = 0.5
+    max_height_m: float = 1.1
+    merge_distance_m: float = 0.1
+
+    @classmethod
+    def from_dict(cls, values: dict) -> RingParams:
+        """From a parameter dictionary (unknown keys are an error, naming the key)."""
+        known = {f.name for f in fields(cls)}
+        unknown = sorted(set(values) - known)
+        if unknown:
+            raise ValueError(f"unknown ring detector parameters: {unknown}")
+        cleaned = dict(values)
+        if "depth_slices_m" in cleaned:
+            cleaned["depth_slices_m"] = tuple(float(v) for v in cleaned["depth_slices_m"])
+        return cls(**cleaned)
+
+
+@dataclass
+class RingCandidate:
+    """One detected ring in one frame."""
+
+    position_map: np.ndarray  # (x, y, z) of the ring centre in the map frame
+    position_camera: np.ndarray  # the same point in the camera's optical frame
+    centre_px: tuple[float, float]  # (u, v) of the hole centre
+    hole_axes_px: tuple[float, float]  # ellipse semi-axes (major, minor) of the hole
+    depth_m: float  # masked mean planar depth of the ring surface
+    mean_rgb: np.ndarray  # masked mean colour (0..255)
+    pixel_count: int  # ring pixels behind the mean
+    bounding_box: tuple[int, int, int, int]  # (x0, y0, x1, y1) of the annulus window
+
+
+def validate_frame(rgb: np.ndarray, depth: np.ndarray, camera: PinholeCamera) -> None:
+    """Raise ValueError naming what is wrong with a frame (shape, type, contents)."""
+    if depth.ndim != 2 or depth.shape != (camera.height, camera.width):
+        raise ValueError(f"depth image has shape {depth.shape}, camera is {camera.width}x{camera.height}")
+    if rgb.shape != (camera.height, camera.width, 3) or rgb.dtype != np.uint8:
+        raise ValueError(
+            f"rgb image must be {camera.height}x{camera.width}x3 uint8, got {rgb.shape} {rgb.dtype}"
+        )
+    if not np.issubdtype(depth.dtype, np.floating):
+        raise ValueError(f"depth image must hold float metres, got {depth.dtype}")
+
+
+def find_holes(depth: np.ndarray, params: RingParams) -> list[tuple]:
+    """Hole ellipses of near regions over all depth slices, as cv2.fitEllipse gives them.
+
+    Each is ((u, v), (semi-axis along `angle`, semi-axis across it), angle in degrees).
+
+    A hole is a child contour of a near region: a far or empty area entirely
+    enclosed by something nearer than the slice's depth.
+    """
+    finite = np.nan_to_num(depth, nan=np.inf)
+    holes: list[tuple] = []
+    for limit in params.depth_slices_m:
+        near = ((finite < min(limit, params.max_depth_m)) & (finite > 0)).astype(np.uint8)
+        contours, hierarchy = cv2.findContours(near, cv2.RETR_CCOMP, cv2.CHAIN_APPROX_SIMPLE)
+        if hierarchy is None:
+            continue
+        for contour, (_, _, _, parent) in zip(contours, hierarchy[0]):
+            if parent < 0 or len(contour) < 5:
+                continue
+            area = cv2.contourArea(contour)
+            if not params.min_hole_area_px <= area <= params.max_hole_area_px:
+                continue
+            (u, v), (width, height), angle = cv2.fitEllipse(contour)
+            major, minor = max(width, height) / 2.0, min(width, height) / 2.0
+            if major <= 0 or minor / major < params.min_axis_ratio:
+                continue
+            holes.append(((u, v), (width / 2.0, height / 2.0), angle))
+    return holes
+
+
+def _dedupe_holes(holes: list[tuple]) -> list[tuple]:
+    """The same hole found in several slices is kept once (its largest fit)."""
+    kept: list[tuple] = []
+    for hole in sorted(holes, key=lambda h: -max(h[1])):
+        (u, v), _, _ = hole
+        if all(math.hypot(u - k[0][0], v - k[0][1]) > 0.5 * max(k[1]) for k in kept):
+            kept.append(hole)
+    return kept
+
+
+def _white_mask(rgb: np.ndarray, params: RingParams) -> np.ndarray:
+    hsv = cv2.cvtColor(rgb, cv2.COLOR_RGB2HSV)
+    return (hsv[:, :, 2] >= params.white_min_value) & (hsv[:, :, 1] <= params.white_max_saturation)
+
+
+def _ellipse_radius(
+    du: np.ndarray, dv: np.ndarray, axes: tuple[float, float], angle_deg: float
+) -> np.ndarray:
+    """Normalised elliptical radius (1 on the ellipse) of offsets from its centre."""
+    a = math.radians(angle_deg)  # cv2.fitEllipse: the first axis, rotated from the image x axis
+    along = du * math.cos(a) + dv * math.sin(a)
+    across = -du * math.sin(a) + dv * math.cos(a)
+    return np.sqrt((along / axes[0]) ** 2 + (across / axes[1]) ** 2)
+
+
+def examine_hole(
+    hole: tuple,
+    rgb: np.ndarray,
+    depth: np.ndarray,
+    white: np.ndarray,
+    camera: PinholeCamera,
+    camera_to_map: np.ndarray,
+    params: RingParams,
+) -> RingCandidate | None:
+    """Verify one hole as a ring and localise it; None when it is not a ring."""
+    (u, v), axes, angle = hole
+    major, minor = max(axes), min(axes)
+    rows_total, cols_total = depth.shape
+    outer = params.annulus_outer_scale * major
+    x0, x1 = max(int(u - outer), 0), min(int(u + outer) + 2, cols_total)
+    y0, y1 = max(int(v - outer), 0), min(int(v + outer) + 2, rows_total)
+    if x1 - x0 < 3 or y1 - y0 < 3:
+        return None
+    rows, cols = np.mgrid[y0:y1, x0:x1]
+    du, dv = cols - u, rows - v
+    window_depth = depth[y0:y1, x0:x1]
+    radius = _ellipse_radius(du, dv, axes, angle)
+
+    hole_region = radius < 0.8
+    hole_depths = window_depth[hole_region]
+    hole_finite = hole_depths[np.isfinite(hole_depths)]
+    hole_depth = float(np.median(hole_finite)) if hole_finite.size > 0.5 * hole_depths.size else math.inf
+
+    finite_window = np.nan_to_num(window_depth, nan=np.inf)
+    annulus = (radius >= 0.85) & (radius <= params.annulus_outer_scale)
+    ring = annulus & (finite_window < min(hole_depth - params.min_depth_gap_m, params.max_depth_m))
+    if np.count_nonzero(ring) < params.min_ring_pixels:
+        return None
+    sector = ((np.arctan2(dv, du) + math.pi) / (2 * math.pi) * params.annulus_sectors).astype(int)
+    sector = np.clip(sector, 0, params.annulus_sectors - 1)
+    covered = np.unique(sector[ring]).size
+    if covered < params.min_sector_coverage * params.annulus_sectors:
+        return None
+
+    coloured = ring & ~white[y0:y1, x0:x1]
+    use = (
+        coloured
+        if np.count_nonzero(coloured) >= params.min_colour_fraction * np.count_nonzero(ring)
+        else ring
+    )
+    depths = window_depth[use]
+    counts, edges = np.histogram(depths, bins=params.histogram_bins)
+    best = int(np.argmax(counts))
+    dominant = 0.5 * (edges[best] + edges[best + 1])
+    in_bin = (np.abs(window_depth - dominant) <= params.ring_depth_window_m) & use
+    if np.count_nonzero(in_bin) < params.min_ring_pixels:
+        return None
+    surface_depth = float(np.mean(window_depth[in_bin]))
+
+    hole_radius_m = major * surface_depth / camera.fx
+    low = params.hole_radius_m * (1.0 - params.hole_radius_tolerance)
+    high = params.hole_radius_m * (1.0 + params.hole_radius_tolerance)
+    if not low <= hole_radius_m <= high:
+        return None
+
+    centre_depth = surface_depth + params.surface_to_centre_m
+    position_camera = camera.pixel_to_point(u, v, centre_depth)[0]
+    position_map = transform_points(camera_to_map, position_camera)[0]
+    if not params.min_height_m <= position_map[2] <= params.max_height_m:
+        return None
+    mean_rgb = rgb[y0:y1, x0:x1][in_bin].reshape(-1, 3).mean(axis=0)
+    return RingCandidate(
+        position_map=position_map,
+        position_camera=position_camera,
+        centre_px=(float(u), float(v)),
+        hole_axes_px=(float(major), float(minor)),
+        depth_m=surface_depth,
+        mean_rgb=mean_rgb,
+        pixel_count=int(np.count_nonzero(in_bin)),
+        bounding_box=(x0, y0, x1, y1),
+    )
+
+
+def detect_rings(
+    rgb: np.ndarray,
+    depth: np.ndarray,
+    camera: PinholeCamera,
+    camera_to_map: np.ndarray,
+    params: RingParams,
+) -> list[RingCandidate]:
+    """All rings in one frame; `camera_to_map` is the 4 x 4 pose of the depth optical frame in map."""
+    validate_frame(rgb, depth, camera)
+    depth = depth.astype(np.float32, copy=False)
+    white = _white_mask(rgb, params)
+    found: list[RingCandidate] = []
+    for hole in _dedupe_holes(find_holes(depth, params)):
+        candidate = examine_hole(hole, rgb, depth, white, camera, camera_to_map, params)
+        if candidate is None:
+            continue
+        duplicate = [
+            c
+            for c in found
+            if np.linalg.norm(c.position_map - candidate.position_map) < params.merge_distance_m
+        ]
+        if duplicate:
+            if duplicate[0].pixel_count >= candidate.pixel_count:
+                continue
+            found.remove(duplicate[0])
+        found.append(candidate)
+    return found

@@ -1,0 +1,165 @@
+"""Ring detector on synthetic RGB-D frames: a torus above a white cube, seen by the Kinect model."""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+import pytest
+
+from erazem_geometry.camera import PinholeCamera
+from ring_detector.detector import RingParams, detect_rings
+
+CAMERA = PinholeCamera.from_fov(640, 480, math.radians(60.0))
+CAMERA_HEIGHT_M = 0.35
+RING_MAJOR_M, RING_TUBE_M = 0.07, 0.015
+
+
+def camera_pose(x: float = 0.0, y: float = 0.0, yaw: float = 0.0) -> np.ndarray:
+    """Optical frame (z forward, x right, y down) of a level camera at (x, y, 0.35 m) facing `yaw`."""
+    forward = np.array([math.cos(yaw), math.sin(yaw), 0.0])
+    right = np.array([math.sin(yaw), -math.cos(yaw), 0.0])
+    pose = np.eye(4)
+    pose[:3, 0], pose[:3, 1], pose[:3, 2] = right, [0.0, 0.0, -1.0], forward
+    pose[:3, 3] = [x, y, CAMERA_HEIGHT_M]
+    return pose
+
+
+def torus_points(centre, hole_axis_yaw: float, n_major: int = 900, n_tube: int = 160) -> np.ndarray:
+    """Surface points of a ring whose hole looks along `hole_axis_yaw` (horizontal)."""
+    phi, theta = np.meshgrid(
+        np.linspace(0, 2 * math.pi, n_major, endpoint=False),
+        np.linspace(0, 2 * math.pi, n_tube, endpoint=False),
+    )
+    radial = RING_MAJOR_M + RING_TUBE_M * np.cos(theta)
+    axis = np.array([math.cos(hole_axis_yaw), math.sin(hole_axis_yaw), 0.0])
+    side = np.array([-math.sin(hole_axis_yaw), math.cos(hole_axis_yaw), 0.0])
+    up = np.array([0.0, 0.0, 1.0])
+    points = (
+        (RING_TUBE_M * np.sin(theta))[..., None] * axis
+        + (radial * np.cos(phi))[..., None] * side
+        + (radial * np.sin(phi))[..., None] * up
+    )
+    return points.reshape(-1, 3) + np.asarray(centre)
+
+
+def box(centre_xy, size: float, height: float) -> tuple[np.ndarray, np.ndarray]:
+    """Axis-aligned box standing on the floor, as (min corner, max corner)."""
+    low = np.array([centre_xy[0] - size / 2, centre_xy[1] - size / 2, 0.0])
+    return low, low + np.array([size, size, height])
+
+
+def render(objects, pose: np.ndarray, boxes=(), noise_m: float = 0.0, seed: int = 0):
+    """Render coloured point sets (z-buffer) and boxes (ray casting): rgb uint8, depth float32 (NaN = empty)."""
+    depth = np.full((CAMERA.height, CAMERA.width), np.inf, dtype=np.float32)
+    rgb = np.zeros((CAMERA.height, CAMERA.width, 3), dtype=np.uint8)
+    rows, cols = np.mgrid[0 : CAMERA.height, 0 : CAMERA.width]
+    rays = CAMERA.pixel_to_ray(cols.ravel(), rows.ravel()) @ pose[:3, :3].T
+    origin = pose[:3, 3]
+    for (low, high), colour in boxes:
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t0, t1 = (low - origin) / rays, (high - origin) / rays
+        t_near = np.nanmax(np.minimum(t0, t1), axis=1)
+        t_far = np.nanmin(np.maximum(t0, t1), axis=1)
+        hit = (t_far >= t_near) & (t_near > 0)
+        z = np.where(hit, t_near, np.inf).reshape(depth.shape).astype(np.float32)  # rays have z = 1
+        nearer = z < depth
+        depth[nearer], rgb[nearer] = z[nearer], colour
+    inverse = np.linalg.inv(pose)
+    for points, colour in objects:
+        local = points @ inverse[:3, :3].T + inverse[:3, 3]
+        local = local[local[:, 2] > 0.1]
+        u, v = CAMERA.project(local)
+        px_cols, px_rows = np.round(u).astype(int), np.round(v).astype(int)
+        inside = (px_cols >= 0) & (px_cols < CAMERA.width) & (px_rows >= 0) & (px_rows < CAMERA.height)
+        px_cols, px_rows, z = px_cols[inside], px_rows[inside], local[inside, 2].astype(np.float32)
+        order = np.argsort(-z)  # far first, so that near points overwrite
+        px_cols, px_rows, z = px_cols[order], px_rows[order], z[order]
+        nearer = z < depth[px_rows, px_cols]
+        depth[px_rows[nearer], px_cols[nearer]] = z[nearer]
+        rgb[px_rows[nearer], px_cols[nearer]] = colour
+    if noise_m > 0:
+        depth += np.random.default_rng(seed).normal(0.0, noise_m, depth.shape).astype(np.float32)
+    depth[~np.isfinite(depth)] = np.nan
+    return rgb, depth
+
+
+def ring_scene(distance: float, bearing_deg: float = 0.0, colour=(200, 30, 30), view_yaw_deg: float = 0.0):
+    """A ring 0.71 m up above a white 0.6 m cube, `distance` in front of a camera at the origin."""
+    bearing = math.radians(bearing_deg)
+    centre = np.array([distance * math.cos(bearing), distance * math.sin(bearing), 0.71])
+    hole_axis = math.pi + bearing + math.radians(view_yaw_deg)
+    cube_offset = 0.25 * np.array([math.cos(hole_axis + math.pi), math.sin(hole_axis + math.pi)])
+    cube = (box(centre[:2] + cube_offset, 0.6, 0.6), (235, 235, 235))
+    return centre, [(torus_points(centre, hole_axis), colour)], [cube]
+
+
+@pytest.mark.parametrize("distance", [1.0, 1.6, 2.4])
+@pytest.mark.parametrize("view_yaw_deg", [0.0, 40.0])
+def test_ring_is_found_and_localised_within_centimetres(distance, view_yaw_deg):
+    centre, objects, boxes = ring_scene(distance, bearing_deg=8.0, view_yaw_deg=view_yaw_deg)
+    pose = camera_pose()
+    rgb, depth = render(objects, pose, boxes, noise_m=0.004)
+    rings = detect_rings(rgb, depth, CAMERA, pose, RingParams())
+    assert len(rings) == 1, f"expected one ring at {distance} m, got {len(rings)}"
+    error = np.linalg.norm(rings[0].position_map - centre)
+    assert error < 0.05, f"ring at {distance} m localised {error:.3f} m off"
+    assert rings[0].mean_rgb[0] > 150 and rings[0].mean_rgb[1] < 80, (
+        "white cube pixels leaked into the colour"
+    )
+
+
+def test_white_cube_alone_and_low_objects_are_not_rings():
+    pose = camera_pose()
+    rgb, depth = render([], pose, [(box((1.5, 0.0), 0.6, 0.6), (235, 235, 235))])
+    assert detect_rings(rgb, depth, CAMERA, pose, RingParams()) == []
+    low = np.array([1.2, 0.0, 0.2])  # a torus near the floor is not one of the floating rings
+    rgb, depth = render([(torus_points(low, math.pi), (30, 30, 200))], pose)
+    assert detect_rings(rgb, depth, CAMERA, pose, RingParams()) == []
+
+
+def test_wrong_sized_hollow_is_rejected():
+    pose = camera_pose()
+    centre = np.array([1.5, 0.0, 0.71])
+    big = torus_points(centre, math.pi) - centre
+    rgb, depth = render([(big * 2.5 + centre, (30, 200, 30))], pose)
+    assert detect_rings(rgb, depth, CAMERA, pose, RingParams()) == []
+
+
+def test_white_ring_keeps_its_pixels():
+    centre, objects, boxes = ring_scene(1.2, colour=(240, 240, 240))
+    pose = camera_pose()
+    rgb, depth = render(objects, pose, boxes)
+    rings = detect_rings(rgb, depth, CAMERA, pose, RingParams())
+    assert len(rings) == 1
+    assert np.linalg.norm(rings[0].position_map - centre) < 0.06
+    assert rings[0].mean_rgb.min() > 200
+
+
+def test_bad_frames_raise_clear_errors_and_empty_frames_give_nothing():
+    pose = camera_pose()
+    rgb = np.zeros((480, 640, 3), np.uint8)
+    with pytest.raises(ValueError, match="depth image"):
+        detect_rings(rgb, np.zeros((10, 10), np.float32), CAMERA, pose, RingParams())
+    with pytest.raises(ValueError, match="rgb image"):
+        detect_rings(rgb[:, :, 0], np.zeros((480, 640), np.float32), CAMERA, pose, RingParams())
+    assert detect_rings(rgb, np.full((480, 640), np.nan, np.float32), CAMERA, pose, RingParams()) == []
+
+
+def test_params_reject_unknown_keys():
+    with pytest.raises(ValueError, match="hole_size"):
+        RingParams.from_dict({"hole_size": 3})
+    assert RingParams.from_dict({"depth_slices_m": [1, 2]}).depth_slices_m == (1.0, 2.0)
+
+
+def test_detection_is_fast_enough_for_ten_hertz():
+    centre, objects, boxes = ring_scene(1.5)
+    pose = camera_pose()
+    rgb, depth = render(objects, pose, boxes, noise_m=0.004)
+    detect_rings(rgb, depth, CAMERA, pose, RingParams())
+    start = time.perf_counter()
+    for _ in range(5):
+        detect_rings(rgb, depth, CAMERA, pose, RingParams())
+    per_frame = (time.perf_counter() - start) / 5
+    assert per_frame < 0.08, f"ring detection took {per_frame * 1000:.1f} ms per frame"
