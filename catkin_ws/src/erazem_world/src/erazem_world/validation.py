@@ -1,36 +1,192 @@
-"""Geometric checks on a parsed world: things must stand where they can.
+"""Geometric checks on a parsed world: things must stand where they can, and be reachable.
 
-Kept apart from the parser so the rules (faces on walls, nothing inside walls)
-are easy to find and to test one by one.
+Kept apart from the parser so the rules (faces on walls, nothing inside walls,
+every face, ring and well approachable by the robot from its start) are easy to
+find and to test one by one. `solvability_problems` says whether the task can
+be finished at all (a woman who fits, whom Gargamel accepts, who says yes, and
+her colour's well and ring).
 """
 
 from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy import ndimage
 
 from erazem_world.world import World, WorldError
 
 FACE_MAX_WALL_DISTANCE_M = 0.10
 ROBOT_RADIUS_M = 0.18
+ROBOT_CLEARANCE_M = ROBOT_RADIUS_M + 0.05
+"""Room the robot's centre needs from any obstacle: its radius and a margin for a planner's inflation."""
+FACE_PICTURE_HALF_M = 0.125
+RING_OUTER_RADIUS_M = 0.085
+"""The simulator's torus: 0.07 m major radius + 0.015 m tube."""
+FACE_APPROACH_RANGE_M = (0.3, 1.0)
+"""A person answers when the robot is within about 1 m of the face (ARCHITECTURE.md section 6)."""
+FACE_APPROACH_HALF_ANGLE_RAD = math.radians(35.0)
+"""The robot must stand in front of the face, within this angle of where it looks."""
+CYLINDER_APPROACH_M = 0.6
+"""Toss a coin: robot centre within this distance of the well's surface."""
+RING_APPROACH_M = 0.55
+"""Pick up a ring with the arm: robot centre within this distance of the ring (in the plane)."""
+LOOK_PROBE_M = 0.05
 
 
 def validate_world_geometry(world: World) -> None:
-    """Raise `WorldError` if a face is off the walls or an object stands inside a wall."""
+    """Raise `WorldError` if something is off its wall, inside a wall, or out of the robot's reach."""
     source = str(world.path)
-    for i, person in enumerate(world.people):
-        nearest = min(w.distance_to(person.x, person.y) for w in world.walls)
-        if nearest > FACE_MAX_WALL_DISTANCE_M:
-            raise WorldError(
-                source,
-                f"people[{i}].pose",
-                f"face of {person.id!r} is {nearest:.2f} m from the nearest wall (at most {FACE_MAX_WALL_DISTANCE_M:.2f} m)",
-            )
-    for i, cyl in enumerate(world.cylinders):
-        for j, wall in enumerate(world.walls):
-            if wall.distance_to(cyl.x, cyl.y) < cyl.radius:
-                raise WorldError(source, f"cylinders[{i}]", f"cylinder overlaps walls[{j}]")
+    _check_faces(world, source)
+    _check_cylinders(world, source)
     for i, ring in enumerate(world.rings):
         for j, wall in enumerate(world.walls):
-            if wall.distance_to(ring.x, ring.y) < 1e-6 and ring.z < wall.height:
+            if wall.distance_to(ring.x, ring.y) < 1e-6 and ring.z < wall.height + RING_OUTER_RADIUS_M:
                 raise WorldError(source, f"rings[{i}]", f"ring is inside walls[{j}]")
     for j, wall in enumerate(world.walls):
         if wall.distance_to(world.robot.x, world.robot.y) < ROBOT_RADIUS_M:
             raise WorldError(source, "robot", f"start pose is inside or touching walls[{j}]")
+    for i, cyl in enumerate(world.cylinders):
+        if math.hypot(cyl.x - world.robot.x, cyl.y - world.robot.y) < cyl.radius + ROBOT_RADIUS_M:
+            raise WorldError(source, "robot", f"start pose overlaps cylinders[{i}]")
+    _check_reachability(world, source)
+
+
+def _check_faces(world: World, source: str) -> None:
+    for i, person in enumerate(world.people):
+        distances = [w.distance_to(person.x, person.y) for w in world.walls]
+        j = int(np.argmin(distances))
+        wall = world.walls[j]
+        key = f"people[{i}].pose"
+        if distances[j] > FACE_MAX_WALL_DISTANCE_M:
+            raise WorldError(
+                source,
+                key,
+                f"face of {person.id!r} is {distances[j]:.2f} m from the nearest wall "
+                f"(at most {FACE_MAX_WALL_DISTANCE_M:.2f} m)",
+            )
+        if distances[j] < 1e-6:
+            raise WorldError(source, key, f"face of {person.id!r} is inside walls[{j}]")
+        ahead = wall.distance_to(
+            person.x + LOOK_PROBE_M * math.cos(person.yaw), person.y + LOOK_PROBE_M * math.sin(person.yaw)
+        )
+        if ahead <= distances[j]:
+            raise WorldError(
+                source,
+                f"people[{i}].pose.yaw",
+                f"face of {person.id!r} looks into walls[{j}], not away from it",
+            )
+        if person.z + FACE_PICTURE_HALF_M > wall.height or person.z - FACE_PICTURE_HALF_M < 0.0:
+            raise WorldError(
+                source,
+                f"people[{i}].pose.z",
+                f"picture of {person.id!r} ({person.z - FACE_PICTURE_HALF_M:.2f}..{person.z + FACE_PICTURE_HALF_M:.2f} m)"
+                f" does not fit on walls[{j}] (0..{wall.height:.2f} m)",
+            )
+
+
+def _check_cylinders(world: World, source: str) -> None:
+    for i, cyl in enumerate(world.cylinders):
+        for j, wall in enumerate(world.walls):
+            if wall.distance_to(cyl.x, cyl.y) < cyl.radius:
+                raise WorldError(source, f"cylinders[{i}]", f"cylinder overlaps walls[{j}]")
+        for k, other in enumerate(world.cylinders[:i]):
+            if math.hypot(cyl.x - other.x, cyl.y - other.y) < cyl.radius + other.radius:
+                raise WorldError(source, f"cylinders[{i}]", f"cylinder overlaps cylinders[{k}]")
+
+
+def robot_reachable_mask(world: World):
+    """The grid of `world` and the cells the robot's centre can reach from its start.
+
+    A cell is reachable when it has `ROBOT_CLEARANCE_M` of room from walls,
+    unknown space and cylinders, and connects to the start cell through such cells.
+    Returns (grid, mask, xs, ys) with the cell-centre coordinates; the mask is all False
+    when the start itself has no room.
+    """
+    from erazem_world.maps import world_occupancy
+
+    grid = world_occupancy(world)
+    blocked = ~grid.free_mask
+    rows, cols = np.indices(grid.data.shape)
+    xs, ys = grid.cell_to_world(rows, cols)
+    for cyl in world.cylinders:
+        blocked |= np.hypot(xs - cyl.x, ys - cyl.y) <= cyl.radius
+    room = ndimage.distance_transform_edt(~blocked) * grid.resolution + 0.5 * grid.resolution
+    roomy = room >= ROBOT_CLEARANCE_M
+    start_row, start_col = grid.world_to_cell(world.robot.x, world.robot.y)
+    if not roomy[start_row, start_col]:
+        return grid, np.zeros_like(roomy), xs, ys
+    regions, _ = ndimage.label(roomy)
+    return grid, regions == regions[start_row, start_col], xs, ys
+
+
+def _check_reachability(world: World, source: str) -> None:
+    grid, reachable, xs, ys = robot_reachable_mask(world)
+    if not reachable.any():
+        raise WorldError(
+            source, "robot", f"start pose has less than {ROBOT_CLEARANCE_M:.2f} m of room around it"
+        )
+    for i, person in enumerate(world.people):
+        dx, dy = xs - person.x, ys - person.y
+        distance = np.hypot(dx, dy)
+        facing = (dx * math.cos(person.yaw) + dy * math.sin(person.yaw)) >= distance * math.cos(
+            FACE_APPROACH_HALF_ANGLE_RAD
+        )
+        near = (distance >= FACE_APPROACH_RANGE_M[0]) & (distance <= FACE_APPROACH_RANGE_M[1])
+        if not (reachable & near & facing).any():
+            raise WorldError(
+                source,
+                f"people[{i}]",
+                f"the robot cannot reach a spot {FACE_APPROACH_RANGE_M[0]}-{FACE_APPROACH_RANGE_M[1]} m"
+                f" in front of {person.id!r}",
+            )
+    for i, cyl in enumerate(world.cylinders):
+        if not (reachable & (np.hypot(xs - cyl.x, ys - cyl.y) <= cyl.radius + CYLINDER_APPROACH_M)).any():
+            raise WorldError(
+                source, f"cylinders[{i}]", f"the robot cannot get within {CYLINDER_APPROACH_M} m of the well"
+            )
+    for i, ring in enumerate(world.rings):
+        if not (reachable & (np.hypot(xs - ring.x, ys - ring.y) <= RING_APPROACH_M)).any():
+            raise WorldError(
+                source, f"rings[{i}]", f"the robot cannot get within {RING_APPROACH_M} m of the ring"
+            )
+
+
+def matches_preferences(world: World, person_id: str) -> bool:
+    """True when the woman's hair is what Gargamel asked for."""
+    person = world.person(person_id)
+    prefs = world.gargamel.preferences or {}
+    return (
+        person.role == "woman"
+        and person.hair_colour == prefs.get("hair_colour")
+        and person.hairstyle == prefs.get("hairstyle")
+    )
+
+
+def brides(world: World) -> list[str]:
+    """Ids of the women who finish the task: fit his preferences, he accepts them, they say yes,
+    and a well and a ring of their favourite colour exist."""
+    well_colours = {c.colour for c in world.cylinders}
+    ring_colours = {r.colour for r in world.rings}
+    return [
+        w.id
+        for w in world.women
+        if matches_preferences(world, w.id)
+        and w.id in world.gargamel.likes
+        and w.will_marry
+        and w.favourite_colour in well_colours
+        and w.favourite_colour in ring_colours
+    ]
+
+
+def solvability_problems(world: World) -> list[str]:
+    """Why the task cannot be finished in `world` (empty when it can)."""
+    problems = []
+    matching = [w.id for w in world.women if matches_preferences(world, w.id)]
+    if not matching:
+        problems.append("no woman matches Gargamel's preferences")
+    elif not brides(world):
+        problems.append(
+            "no matching woman is accepted by Gargamel, will marry, and has a well and a ring in her colour"
+        )
+    return problems
