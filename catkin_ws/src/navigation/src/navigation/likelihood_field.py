@@ -1,0 +1,147 @@
+"""Likelihood-field laser model (Probabilistic Robotics 6.4, amcl's likelihood_field).
+
+The distance from every map cell to the nearest wall surface is precomputed
+once and capped at max_distance. A beam endpoint at distance d from a wall has
+likelihood z_hit * N(d; 0, sigma_hit) + z_rand / range_max; beams at or past
+range_max, or below range_min, carry no information and are skipped.
+Endpoints are computed for all particles x beams at once.
+
+The distance is a signed field made unsigned: outside walls, the grid's
+distance transform (wall_distance) less half a cell; inside, the distance to
+the nearest non-wall cell less half a cell; read with bilinear interpolation.
+Plain amcl scores every endpoint inside a wall as a perfect hit, so a pose
+shifted by up to the wall thickness (0.1 m here) scores as well as the truth;
+measured against the surface, the field keeps a gradient there and sub-cell
+precision everywhere.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import ndimage
+
+from erazem_geometry.grid import OccupancyGrid
+
+
+@dataclass(frozen=True)
+class LaserModelConfig:
+    """Sensor-model parameters (config/localiser.yaml documents each)."""
+
+    z_hit: float = 0.95
+    z_rand: float = 0.05
+    sigma_hit: float = 0.1
+    max_beams: int = 60
+    max_distance: float = 2.0
+    beam_weight: float = 1.0
+
+    def __post_init__(self) -> None:
+        if self.sigma_hit <= 0.0 or self.max_beams < 2 or self.max_distance <= 0.0:
+            raise ValueError("sigma_hit and max_distance must be positive and max_beams at least 2")
+        if self.z_hit < 0.0 or self.z_rand <= 0.0:
+            raise ValueError(
+                "z_hit must be >= 0 and z_rand > 0 (z_rand keeps every beam's likelihood positive)"
+            )
+
+
+@dataclass(frozen=True)
+class Scan:
+    """A laser scan reduced to what the model needs (laser frame: x forward, y left)."""
+
+    ranges: np.ndarray
+    angle_min: float
+    angle_increment: float
+    range_min: float
+    range_max: float
+
+    def valid_beams(self, max_beams: int) -> tuple[np.ndarray, np.ndarray]:
+        """(ranges, angles) of up to max_beams evenly spread usable beams."""
+        ranges = np.asarray(self.ranges, dtype=float)
+        angles = self.angle_min + self.angle_increment * np.arange(len(ranges))
+        usable = np.isfinite(ranges) & (ranges >= self.range_min) & (ranges < self.range_max)
+        ranges, angles = ranges[usable], angles[usable]
+        if len(ranges) > max_beams:
+            pick = np.linspace(0, len(ranges) - 1, max_beams).round().astype(int)
+            ranges, angles = ranges[pick], angles[pick]
+        return ranges, angles
+
+
+class LikelihoodField:
+    """Per-particle scan log-likelihoods against a static map."""
+
+    def __init__(self, grid: OccupancyGrid, config: LaserModelConfig):
+        self.grid = grid
+        self.config = config
+        self.distance = np.minimum(surface_distance(grid), config.max_distance)
+        c, s = math.cos(grid.origin_yaw), math.sin(grid.origin_yaw)
+        self._rotation = (c, s)
+
+    def distance_at(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """Bilinearly interpolated surface distance at world points (max_distance off the map)."""
+        grid = self.grid
+        c, s = self._rotation
+        dx, dy = x - grid.origin_x, y - grid.origin_y
+        col = (c * dx + s * dy) / grid.resolution - 0.5
+        row = (-s * dx + c * dy) / grid.resolution - 0.5
+        coords = np.stack([row.ravel(), col.ravel()])
+        d = ndimage.map_coordinates(
+            self.distance, coords, order=1, mode="constant", cval=self.config.max_distance
+        )
+        return d.reshape(x.shape)
+
+    def endpoints(self, particles: np.ndarray, laser_pose: tuple[float, float, float], ranges, angles):
+        """World (x, y) of every beam endpoint, arrays of shape particles x beams."""
+        lx, ly, lyaw = laser_pose
+        cos_p, sin_p = np.cos(particles[:, 2:3]), np.sin(particles[:, 2:3])
+        sensor_x = particles[:, 0:1] + cos_p * lx - sin_p * ly
+        sensor_y = particles[:, 1:2] + sin_p * lx + cos_p * ly
+        beam_yaw = particles[:, 2:3] + lyaw + np.asarray(angles)[None, :]
+        ranges = np.asarray(ranges)[None, :]
+        return sensor_x + ranges * np.cos(beam_yaw), sensor_y + ranges * np.sin(beam_yaw)
+
+    def log_likelihood(
+        self, particles: np.ndarray, scan: Scan, laser_pose: tuple[float, float, float]
+    ) -> tuple[np.ndarray, np.ndarray, int]:
+        """(sum of log beam likelihoods * beam_weight, geometric-mean beam likelihood, beams used)."""
+        cfg = self.config
+        ranges, angles = scan.valid_beams(cfg.max_beams)
+        n = len(particles)
+        if len(ranges) == 0:
+            return np.zeros(n), np.ones(n), 0
+        ex, ey = self.endpoints(particles, laser_pose, ranges, angles)
+        d = self.distance_at(ex, ey)
+        gauss = np.exp(-0.5 * (d / cfg.sigma_hit) ** 2)
+        beam_p = cfg.z_hit * gauss + cfg.z_rand / scan.range_max
+        log_p = np.log(beam_p)
+        total = log_p.sum(axis=1)
+        return cfg.beam_weight * total, np.exp(total / len(ranges)), len(ranges)
+
+
+def surface_distance(grid: OccupancyGrid) -> np.ndarray:
+    """Metres from each cell centre to the nearest wall surface, inside or outside walls."""
+    walls = grid.occupied_mask
+    if not walls.any():
+        return np.full(walls.shape, np.inf)
+    half = 0.5 * grid.resolution
+    outside = np.maximum(grid.wall_distance - half, 0.0)
+    inside = np.maximum(ndimage.distance_transform_edt(walls) * grid.resolution - half, 0.0)
+    return np.where(walls, inside, outside)
+
+
+def free_space_sampler(grid: OccupancyGrid, rng: np.random.Generator, min_clearance: float):
+    """A function n -> n x 3 poses drawn uniformly over cells with `min_clearance` room."""
+    rows, cols = np.nonzero(grid.free_mask & (grid.obstacle_distance >= min_clearance))
+    if len(rows) == 0:
+        raise ValueError("the map has no free cell with the requested clearance for random particles")
+    xs, ys = grid.cell_to_world(rows, cols)
+
+    def sample(n: int) -> np.ndarray:
+        pick = rng.integers(0, len(xs), n)
+        jitter = (rng.random((n, 2)) - 0.5) * grid.resolution
+        return np.column_stack(
+            [xs[pick] + jitter[:, 0], ys[pick] + jitter[:, 1], rng.uniform(-math.pi, math.pi, n)]
+        )
+
+    return sample

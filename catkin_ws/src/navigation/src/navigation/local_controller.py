@@ -1,0 +1,122 @@
+"""Path following: pure pursuit at TurtleBot speeds, with a forward collision check.
+
+The carrot is the first path point lookahead metres beyond the point closest
+to the robot. Far off heading, the robot turns in place; otherwise it drives
+the pure-pursuit arc (w = 2 v sin(alpha) / L), slowing near the goal. Each
+command is simulated forward over collision_horizon seconds on the costmap's
+obstacle distances; a command that would bring the disc closer to an obstacle
+than it may come is cut to half, a quarter, then to turning in place, and the
+step is reported as blocked. At the goal position it turns to the goal yaw.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from erazem_geometry.transforms import normalize_angle
+from navigation.costmap import Costmap
+
+
+@dataclass(frozen=True)
+class ControllerConfig:
+    """Controller parameters (config/planner.yaml documents each)."""
+
+    max_linear: float = 0.3
+    max_angular: float = 1.2
+    min_linear: float = 0.05
+    lookahead: float = 0.35
+    rotate_in_place_angle: float = 0.7
+    angular_gain: float = 2.0
+    goal_slowdown_radius: float = 0.5
+    xy_goal_tolerance: float = 0.08
+    yaw_goal_tolerance: float = 0.1
+    collision_horizon: float = 1.0
+    collision_step: float = 0.1
+
+    def __post_init__(self) -> None:
+        if self.max_linear <= 0.0 or self.max_angular <= 0.0 or self.lookahead <= 0.0:
+            raise ValueError("max_linear, max_angular and lookahead must be positive")
+
+
+@dataclass
+class Command:
+    linear: float
+    angular: float
+    state: str  # following | turning | rotating_to_goal | arrived | blocked
+
+
+class LocalController:
+    """Turns (pose, path, goal yaw, costmap) into a velocity command."""
+
+    def __init__(self, config: ControllerConfig):
+        self.config = config
+
+    def compute(
+        self, pose: tuple[float, float, float], path: np.ndarray, goal_yaw: float | None, costmap: Costmap
+    ) -> Command:
+        cfg = self.config
+        x, y, yaw = pose
+        goal = path[-1]
+        dist_goal = math.hypot(goal[0] - x, goal[1] - y)
+        if dist_goal <= cfg.xy_goal_tolerance:
+            if goal_yaw is None:
+                return Command(0.0, 0.0, "arrived")
+            error = float(normalize_angle(goal_yaw - yaw))
+            if abs(error) <= cfg.yaw_goal_tolerance:
+                return Command(0.0, 0.0, "arrived")
+            return Command(0.0, self._turn(error), "rotating_to_goal")
+        carrot = self.carrot(path, x, y)
+        alpha = float(normalize_angle(math.atan2(carrot[1] - y, carrot[0] - x) - yaw))
+        if abs(alpha) > cfg.rotate_in_place_angle:
+            return Command(0.0, self._turn(alpha), "turning")
+        linear = cfg.max_linear * math.cos(alpha)
+        if dist_goal < cfg.goal_slowdown_radius:
+            linear *= max(dist_goal / cfg.goal_slowdown_radius, 0.0)
+        linear = max(linear, cfg.min_linear)
+        lookahead = max(math.hypot(carrot[0] - x, carrot[1] - y), 1e-6)
+        angular = float(
+            np.clip(2.0 * linear * math.sin(alpha) / lookahead, -cfg.max_angular, cfg.max_angular)
+        )
+        for scale in (1.0, 0.5, 0.25):
+            if self.trajectory_is_safe(pose, linear * scale, angular * scale, costmap):
+                return Command(linear * scale, angular * scale, "following")
+        return Command(0.0, self._turn(alpha) if abs(alpha) > cfg.yaw_goal_tolerance else 0.0, "blocked")
+
+    def _turn(self, error: float) -> float:
+        cfg = self.config
+        w = cfg.angular_gain * error
+        w = math.copysign(max(abs(w), 0.3), w)
+        return float(np.clip(w, -cfg.max_angular, cfg.max_angular))
+
+    def carrot(self, path: np.ndarray, x: float, y: float) -> np.ndarray:
+        """The pursuit point: lookahead metres along the path past its point nearest the robot."""
+        d = np.hypot(path[:, 0] - x, path[:, 1] - y)
+        nearest = int(np.argmin(d))
+        beyond = np.nonzero(d[nearest:] >= self.config.lookahead)[0]
+        return path[nearest + beyond[0]] if len(beyond) else path[-1]
+
+    def trajectory_is_safe(self, pose, linear: float, angular: float, costmap: Costmap) -> bool:
+        """Whether (linear, angular) held for the horizon keeps the disc clear.
+
+        Allowed clearance is the inscribed radius, or the current clearance when
+        the robot already stands closer (so it can always move away or along).
+        """
+        cfg = self.config
+        steps = max(int(round(cfg.collision_horizon / cfg.collision_step)), 1)
+        t = np.arange(1, steps + 1) * cfg.collision_step
+        x0, y0, yaw0 = pose
+        if abs(angular) < 1e-6:
+            xs = x0 + linear * t * math.cos(yaw0)
+            ys = y0 + linear * t * math.sin(yaw0)
+        else:
+            r = linear / angular
+            yaws = yaw0 + angular * t
+            xs = x0 + r * (np.sin(yaws) - math.sin(yaw0))
+            ys = y0 - r * (np.cos(yaws) - math.cos(yaw0))
+        clearance = costmap.clearance_at(xs, ys)
+        now = float(costmap.clearance_at(np.array([x0]), np.array([y0]))[0])
+        allowed = min(costmap.config.inscribed_radius, now - 0.5 * costmap.resolution)
+        return bool(np.all(clearance >= allowed))

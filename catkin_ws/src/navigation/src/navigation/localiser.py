@@ -1,0 +1,124 @@
+"""The amcl-like localiser without ROS: gating on odometry, filter steps, map -> odom.
+
+`process_scan` is called for each scan with the odometry pose (odom ->
+base_footprint) at the scan's stamp. The filter moves and weighs only once the
+robot has travelled update_min_d or turned update_min_a since the last update
+(as amcl does: a standing robot would otherwise collapse its particle cloud on
+repeated, correlated scans), and resamples every resample_interval updates.
+Between updates the estimate follows odometry through the map -> odom transform.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from erazem_geometry.grid import OccupancyGrid
+from erazem_geometry.transforms import matrix_from_pose2d, normalize_angle, pose2d_from_matrix
+from navigation.likelihood_field import LaserModelConfig, LikelihoodField, Scan, free_space_sampler
+from navigation.particle_filter import FilterConfig, ParticleFilter
+
+Pose2 = tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class UpdateConfig:
+    """When to update and how to read the estimate (config/localiser.yaml documents each)."""
+
+    update_min_d: float = 0.1
+    update_min_a: float = 0.2
+    resample_interval: int = 1
+    cluster_radius: float = 0.75
+    random_particle_clearance: float = 0.18
+
+
+def compose(a: Pose2, b: Pose2) -> Pose2:
+    """Pose b expressed in a's frame, put into the world: a * b."""
+    return pose2d_from_matrix(matrix_from_pose2d(*a) @ matrix_from_pose2d(*b))
+
+
+def inverse(a: Pose2) -> Pose2:
+    return pose2d_from_matrix(np.linalg.inv(matrix_from_pose2d(*a)))
+
+
+class Localiser:
+    """Particle filter + likelihood field + odometry gating."""
+
+    def __init__(
+        self,
+        filter_config: FilterConfig,
+        laser_config: LaserModelConfig,
+        update_config: UpdateConfig,
+        rng: np.random.Generator | None = None,
+    ):
+        self.rng = rng if rng is not None else np.random.default_rng()
+        self.filter_config = filter_config
+        self.laser_config = laser_config
+        self.update_config = update_config
+        self.filter = ParticleFilter(filter_config, self.rng)
+        self.field: LikelihoodField | None = None
+        self.odom_at_update: Pose2 | None = None
+        self.pose_at_update: Pose2 | None = None
+        self.updates = 0
+        self.pending_pose: tuple[Pose2, np.ndarray] | None = None
+
+    @property
+    def ready(self) -> bool:
+        return self.field is not None and self.filter.initialised
+
+    def set_map(self, grid: OccupancyGrid) -> None:
+        self.field = LikelihoodField(grid, self.laser_config)
+        self.filter.uniform_sampler = free_space_sampler(
+            grid, self.rng, self.update_config.random_particle_clearance
+        )
+
+    def set_pose(self, pose: Pose2, covariance: np.ndarray) -> None:
+        """(Re)initialise around a pose; the next scan anchors it to odometry."""
+        self.filter.initialise_gaussian(*pose, covariance)
+        self.pending_pose = (pose, covariance)
+        self.odom_at_update = None
+        self.pose_at_update = tuple(float(v) for v in pose)
+
+    def moved_enough(self, odom: Pose2) -> bool:
+        if self.odom_at_update is None:
+            return True
+        cfg = self.update_config
+        dist = math.hypot(odom[0] - self.odom_at_update[0], odom[1] - self.odom_at_update[1])
+        turn = abs(float(normalize_angle(odom[2] - self.odom_at_update[2])))
+        return dist >= cfg.update_min_d or turn >= cfg.update_min_a
+
+    def process_scan(self, odom: Pose2, scan: Scan, laser_pose: Pose2) -> bool:
+        """One scan with its odometry pose; True when the filter was updated."""
+        if not self.ready or not self.moved_enough(odom):
+            return False
+        first = self.odom_at_update is None
+        if not first:
+            self.filter.predict(self.odom_at_update, odom)
+        log_l, mean_beam, beams = self.field.log_likelihood(self.filter.particles, scan, laser_pose)
+        if beams > 0:
+            self.filter.weigh(log_l, mean_beam)
+            self.updates += 1
+            if self.updates % self.update_config.resample_interval == 0:
+                self.filter.resample()
+        self.odom_at_update = odom
+        self.pose_at_update = self.pose_estimate()[0]
+        self.pending_pose = None
+        return True
+
+    def pose_estimate(self) -> tuple[Pose2, np.ndarray]:
+        mean, cov = self.filter.estimate(self.update_config.cluster_radius)
+        return (float(mean[0]), float(mean[1]), float(mean[2])), cov
+
+    def map_to_odom(self, odom_now: Pose2 | None = None) -> Pose2 | None:
+        """map -> odom such that map -> base = estimate at the last update.
+
+        Before the first update (pose just set) `odom_now` anchors the given pose.
+        """
+        if self.pose_at_update is None:
+            return None
+        anchor = self.odom_at_update if self.odom_at_update is not None else odom_now
+        if anchor is None:
+            return None
+        return compose(self.pose_at_update, inverse(anchor))

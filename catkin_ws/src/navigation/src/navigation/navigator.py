@@ -1,0 +1,177 @@
+"""move_base's logic without ROS: plan, follow, replan, recover, succeed or abort.
+
+`set_goal` plans at once: a goal the static map rules out (inside a wall, off
+the map, walled off) is aborted there with its reason. Then `step(pose, now)`
+gives a velocity command each control cycle, replans every 1 / planner_frequency
+seconds, and watches progress: no progress_distance of approach within
+progress_timeout (or a plan that fails, or a blocked controller) starts the
+next recovery behaviour; when the recoveries are spent, the goal is aborted.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from navigation.costmap import Costmap
+from navigation.global_planner import GlobalPlanner, Plan, PlanningError
+from navigation.local_controller import LocalController
+from navigation.recovery import RecoverySequence
+
+ACTIVE, SUCCEEDED, ABORTED = "active", "succeeded", "aborted"
+
+
+@dataclass(frozen=True)
+class NavigatorConfig:
+    """Supervisor parameters (config/planner.yaml documents each)."""
+
+    planner_frequency: float = 1.0
+    progress_timeout: float = 10.0
+    progress_distance: float = 0.1
+    blocked_timeout: float = 3.0
+
+    def __post_init__(self) -> None:
+        if self.planner_frequency <= 0.0 or self.progress_timeout <= 0.0 or self.blocked_timeout <= 0.0:
+            raise ValueError("planner_frequency, progress_timeout and blocked_timeout must be positive")
+
+
+@dataclass
+class Step:
+    linear: float
+    angular: float
+    status: str  # active | succeeded | aborted
+    message: str = ""
+
+
+class Navigator:
+    """One goal at a time; see the module docstring."""
+
+    def __init__(
+        self,
+        config: NavigatorConfig,
+        costmap: Costmap,
+        planner: GlobalPlanner,
+        controller: LocalController,
+        recoveries: RecoverySequence,
+    ):
+        self.config = config
+        self.costmap = costmap
+        self.planner = planner
+        self.controller = controller
+        self.recoveries = recoveries
+        self.goal: tuple[float, float, float] | None = None
+        self.plan: Plan | None = None
+        self.notes: list[str] = []
+        self._last_plan_time = -math.inf
+        self._best_distance = math.inf
+        self._progress_time = 0.0
+        self._blocked_since: float | None = None
+        self._recovering = False
+
+    def set_costmap(self, costmap: Costmap) -> None:
+        self.costmap = costmap
+        self.recoveries.set_costmap(costmap)
+
+    def set_goal(
+        self, goal: tuple[float, float, float], pose: tuple[float, float, float], now: float
+    ) -> Step:
+        """Accept a goal and plan to it; an ABORTED step says why it was refused."""
+        self.goal = goal
+        self.plan = None
+        self.notes = []
+        self.recoveries.reset()
+        self._recovering = False
+        self._blocked_since = None
+        self._best_distance = math.inf
+        self._progress_time = now
+        if not all(math.isfinite(v) for v in goal):
+            return self._abort(f"goal {goal} is not finite")
+        try:
+            self._replan(pose, now)
+        except PlanningError as error:
+            if error.static:
+                return self._abort(error.reason)
+            self.notes.append(f"first plan failed ({error.reason}); recovering")
+            self._start_recovery(pose)
+        return Step(0.0, 0.0, ACTIVE, self.notes[-1] if self.notes else "")
+
+    def cancel(self) -> None:
+        self.goal = None
+        self.plan = None
+        self._recovering = False
+
+    def _abort(self, reason: str) -> Step:
+        self.goal = None
+        self.plan = None
+        self._recovering = False
+        return Step(0.0, 0.0, ABORTED, reason)
+
+    def _replan(self, pose, now: float) -> None:
+        self._last_plan_time = now
+        plan = self.planner.plan(self.costmap, (pose[0], pose[1]), (self.goal[0], self.goal[1]))
+        if plan.snapped_by > 0.0 and (self.plan is None or self.plan.snapped_by == 0.0):
+            self.notes.append(
+                f"goal ({self.goal[0]:.2f}, {self.goal[1]:.2f}) is too close to an obstacle; going to the"
+                f" nearest reachable pose ({plan.goal_xy[0]:.2f}, {plan.goal_xy[1]:.2f}),"
+                f" {plan.snapped_by:.2f} m away"
+            )
+        self.plan = plan
+
+    def _start_recovery(self, pose) -> Step | None:
+        name = self.recoveries.begin(pose)
+        if name is None:
+            return self._abort(
+                "gave up after "
+                f"{self.recoveries.attempts} recovery behaviours: "
+                + (self.notes[-1] if self.notes else "no progress towards the goal")
+            )
+        self._recovering = True
+        self.notes.append(f"recovery: {name}")
+        return None
+
+    def step(self, pose: tuple[float, float, float], now: float) -> Step:
+        if self.goal is None:
+            return Step(0.0, 0.0, ABORTED, "no goal")
+        if self._recovering:
+            linear, angular, done = self.recoveries.step(pose)
+            if not done:
+                return Step(linear, angular, ACTIVE, self.notes[-1])
+            self._recovering = False
+            self._progress_time = now
+            self._best_distance = math.inf
+            self._blocked_since = None
+            self._last_plan_time = -math.inf
+        if now - self._last_plan_time >= 1.0 / self.config.planner_frequency or self.plan is None:
+            try:
+                self._replan(pose, now)
+            except PlanningError as error:
+                if error.static:
+                    return self._abort(error.reason)
+                self.notes.append(f"planning failed: {error.reason}")
+                aborted = self._start_recovery(pose)
+                return aborted or Step(0.0, 0.0, ACTIVE, self.notes[-1])
+        command = self.controller.compute(pose, self.plan.path, self.goal[2], self.costmap)
+        if command.state == "arrived":
+            self.goal = None
+            message = self.notes[0] if self.notes and self.plan.snapped_by > 0.0 else "goal reached"
+            return Step(0.0, 0.0, SUCCEEDED, message)
+        distance = math.hypot(self.plan.goal_xy[0] - pose[0], self.plan.goal_xy[1] - pose[1])
+        if (
+            distance < self._best_distance - self.config.progress_distance
+            or command.state == "rotating_to_goal"
+        ):
+            self._best_distance = min(distance, self._best_distance)
+            self._progress_time = now
+        if command.state == "blocked":
+            if self._blocked_since is None:
+                self._blocked_since = now
+                self._last_plan_time = -math.inf
+        else:
+            self._blocked_since = None
+        stuck = now - self._progress_time > self.config.progress_timeout
+        blocked = self._blocked_since is not None and now - self._blocked_since > self.config.blocked_timeout
+        if stuck or blocked:
+            self.notes.append("blocked by an obstacle" if blocked else "no progress towards the goal")
+            aborted = self._start_recovery(pose)
+            return aborted or Step(0.0, 0.0, ACTIVE, self.notes[-1])
+        return Step(command.linear, command.angular, ACTIVE, command.state)

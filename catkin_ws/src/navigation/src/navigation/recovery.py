@@ -1,0 +1,154 @@
+"""Recovery behaviours (move_base-like): clear the live layer, rotate in place, back off.
+
+Each behaviour is a small state machine: `start(pose)` then `step(pose)` ->
+(linear, angular, done). A `RecoverySequence` runs them in the configured order,
+at most max_attempts in all for one goal, so a stuck robot gives up instead of
+trying forever.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from erazem_geometry.transforms import normalize_angle
+from navigation.costmap import Costmap
+
+BEHAVIOURS = ("clear_live", "rotate", "back_off")
+
+
+@dataclass(frozen=True)
+class RecoveryConfig:
+    """Recovery parameters (config/planner.yaml documents each)."""
+
+    behaviours: tuple[str, ...] = ("clear_live", "rotate", "back_off", "clear_live", "rotate")
+    rotate_speed: float = 0.8
+    rotate_angle: float = 2.0 * math.pi
+    back_off_speed: float = 0.1
+    back_off_distance: float = 0.15
+    max_attempts: int = 5
+
+    def __post_init__(self) -> None:
+        unknown = [b for b in self.behaviours if b not in BEHAVIOURS]
+        if unknown:
+            raise ValueError(f"unknown recovery behaviours {unknown}; known: {BEHAVIOURS}")
+        if self.rotate_speed <= 0.0 or self.back_off_speed <= 0.0 or self.max_attempts < 0:
+            raise ValueError("recovery speeds must be positive and max_attempts non-negative")
+
+
+class Behaviour:
+    name = ""
+
+    def start(self, pose) -> None:
+        raise NotImplementedError
+
+    def step(self, pose) -> tuple[float, float, bool]:
+        raise NotImplementedError
+
+
+class ClearLive(Behaviour):
+    """Forget live obstacles (they may have been ghosts or have moved); instant."""
+
+    name = "clear_live"
+
+    def __init__(self, costmap: Costmap):
+        self.costmap = costmap
+
+    def start(self, pose) -> None:
+        self.costmap.clear_live()
+
+    def step(self, pose) -> tuple[float, float, bool]:
+        return 0.0, 0.0, True
+
+
+class Rotate(Behaviour):
+    """Turn in place by rotate_angle so the camera sweeps (and clears) the surroundings."""
+
+    name = "rotate"
+
+    def __init__(self, config: RecoveryConfig):
+        self.config = config
+        self.turned = 0.0
+        self.last_yaw = 0.0
+
+    def start(self, pose) -> None:
+        self.turned = 0.0
+        self.last_yaw = pose[2]
+
+    def step(self, pose) -> tuple[float, float, bool]:
+        self.turned += abs(float(normalize_angle(pose[2] - self.last_yaw)))
+        self.last_yaw = pose[2]
+        if self.turned >= self.config.rotate_angle:
+            return 0.0, 0.0, True
+        return 0.0, self.config.rotate_speed, False
+
+
+class BackOff(Behaviour):
+    """Reverse back_off_distance where the static map shows room behind (the camera cannot see there)."""
+
+    name = "back_off"
+
+    def __init__(self, config: RecoveryConfig, costmap: Costmap):
+        self.config = config
+        self.costmap = costmap
+        self.origin = (0.0, 0.0)
+
+    def start(self, pose) -> None:
+        self.origin = (pose[0], pose[1])
+
+    def step(self, pose) -> tuple[float, float, bool]:
+        if math.hypot(pose[0] - self.origin[0], pose[1] - self.origin[1]) >= self.config.back_off_distance:
+            return 0.0, 0.0, True
+        step = 0.05
+        bx, by = pose[0] - step * math.cos(pose[2]), pose[1] - step * math.sin(pose[2])
+        here = float(self.costmap.clearance_at([pose[0]], [pose[1]])[0])
+        behind = float(self.costmap.clearance_at([bx], [by])[0])
+        if behind < min(self.costmap.config.inscribed_radius, here):
+            return 0.0, 0.0, True
+        return -self.config.back_off_speed, 0.0, False
+
+
+class RecoverySequence:
+    """The configured behaviours in turn, max_attempts in all."""
+
+    def __init__(self, config: RecoveryConfig, costmap: Costmap):
+        self.config = config
+        self.costmap = costmap
+        self.attempts = 0
+        self.current: Behaviour | None = None
+
+    def reset(self) -> None:
+        self.attempts = 0
+        self.current = None
+
+    def set_costmap(self, costmap: Costmap) -> None:
+        self.costmap = costmap
+
+    @property
+    def exhausted(self) -> bool:
+        return self.attempts >= min(self.config.max_attempts, len(self.config.behaviours))
+
+    def begin(self, pose) -> str | None:
+        """Start the next behaviour; its name, or None when all tries are spent."""
+        if self.exhausted:
+            return None
+        name = self.config.behaviours[self.attempts]
+        self.attempts += 1
+        self.current = self._make(name)
+        self.current.start(pose)
+        return name
+
+    def step(self, pose) -> tuple[float, float, bool]:
+        if self.current is None:
+            return 0.0, 0.0, True
+        linear, angular, done = self.current.step(pose)
+        if done:
+            self.current = None
+        return linear, angular, done
+
+    def _make(self, name: str) -> Behaviour:
+        if name == "clear_live":
+            return ClearLive(self.costmap)
+        if name == "rotate":
+            return Rotate(self.config)
+        return BackOff(self.config, self.costmap)

@@ -1,0 +1,179 @@
+"""Particle filter, likelihood field and localiser on a synthetic map with ray-cast scans."""
+
+import math
+import time
+
+import numpy as np
+import pytest
+
+from erazem_geometry.grid import OCCUPIED, OccupancyGrid
+from erazem_geometry.transforms import normalize_angle
+from navigation.likelihood_field import LaserModelConfig, LikelihoodField, Scan
+from navigation.localiser import Localiser, UpdateConfig, compose, inverse
+from navigation.particle_filter import (
+    FilterConfig,
+    ParticleFilter,
+    kld_sample_limit,
+    low_variance_resample,
+    sample_motion_model_odometry,
+)
+from navigation.raycast import cast_ranges
+
+RES = 0.05
+FOV = math.radians(58.0)
+BEAMS = 100
+ANGLES = np.linspace(-FOV / 2, FOV / 2, BEAMS)
+LASER = (0.05, 0.0, 0.0)  # laser pose in base_footprint
+
+
+def asymmetric_room() -> OccupancyGrid:
+    """An 8 x 6 m room with a dividing wall, a pillar and an alcove: no symmetry to confuse the filter."""
+    data = np.zeros((120, 160), dtype=np.int8)
+    data[:2, :] = data[-2:, :] = OCCUPIED
+    data[:, :2] = data[:, -2:] = OCCUPIED
+    data[:70, 80:82] = OCCUPIED  # wall from the bottom, gap above
+    data[85:95, 30:40] = OCCUPIED  # pillar
+    data[20:22, 110:150] = OCCUPIED  # shelf
+    return OccupancyGrid(data, RES, origin_x=-4.0, origin_y=-3.0)
+
+
+def scan_at(grid, pose, rng, noise=0.01):
+    sensor = compose(pose, LASER)
+    ranges = cast_ranges(grid, sensor, ANGLES, 8.0)
+    ranges = ranges + noise * rng.standard_normal(BEAMS)
+    ranges[ranges < 0.45] = np.nan
+    return Scan(ranges, float(ANGLES[0]), float(ANGLES[1] - ANGLES[0]), 0.45, 8.0)
+
+
+def test_motion_model_without_noise_is_exact_and_backwards_is_not_a_half_turn():
+    rng = np.random.default_rng(0)
+    particles = np.array([[1.0, 2.0, 0.5], [0.0, 0.0, -2.0]])
+    odom_from, odom_to = (0.0, 0.0, 0.0), (1.0, 0.0, 0.3)
+    moved = sample_motion_model_odometry(particles, odom_from, odom_to, (0, 0, 0, 0), rng)
+    for before, after in zip(particles, moved):
+        expected = compose(tuple(before), compose(inverse(odom_from), odom_to))
+        assert after == pytest.approx(expected, abs=1e-9)
+    many = np.zeros((5000, 3))
+    backwards = sample_motion_model_odometry(many, (0, 0, 0), (-0.3, 0.0, 0.0), (0.2, 0.2, 0.2, 0.2), rng)
+    assert np.mean(backwards[:, 0]) == pytest.approx(-0.3, abs=0.01)
+    assert np.std(backwards[:, 2]) < 0.2, "reversing must not inject half-turn-sized heading noise"
+    forwards = sample_motion_model_odometry(many, (0, 0, 0), (1.0, 0.0, 0.0), (0.2, 0.2, 0.2, 0.2), rng)
+    assert np.std(forwards[:, 0]) == pytest.approx(math.sqrt(0.2), rel=0.1)
+
+
+def test_low_variance_resampling_follows_the_weights():
+    rng = np.random.default_rng(1)
+    weights = np.array([0.1, 0.0, 0.6, 0.3])
+    picks = low_variance_resample(weights, 1000, rng)
+    counts = np.bincount(picks, minlength=4)
+    assert counts[1] == 0
+    assert counts / 1000 == pytest.approx(weights, abs=0.002)
+
+
+def test_kld_particle_count_adapts_to_spread():
+    limits = kld_sample_limit(np.array([2, 50, 500]), 0.05, 2.326)
+    assert np.all(np.diff(limits) > 0)
+    assert limits[1] == pytest.approx(750, abs=2)  # Fox (2003): ~ (k-1)/(2 eps) * (1 - a + sqrt(a) z)^3
+    config = FilterConfig(min_particles=100, max_particles=5000)
+    pf = ParticleFilter(config, np.random.default_rng(2))
+    pf.initialise_gaussian(0.25, 0.25, math.radians(5), np.diag([1e-4, 1e-4, 1e-4]))  # one histogram bin
+    pf.resample()
+    assert len(pf.particles) == 100, "a tight cloud needs only min_particles"
+    pf.initialise_gaussian(0.0, 0.0, 0.0, np.diag([4.0, 4.0, 3.0]))
+    pf.resample()
+    assert len(pf.particles) > 2000, "a wide cloud needs many more"
+
+
+def test_estimate_uses_circular_mean_and_best_cluster():
+    pf = ParticleFilter(FilterConfig(min_particles=10, max_particles=100), np.random.default_rng(3))
+    pf.particles = np.array(
+        [[1.0, 1.0, math.pi - 0.05]] * 60 + [[1.0, 1.0, -math.pi + 0.05]] * 30 + [[5.0, 5.0, 0.0]] * 10
+    )
+    pf.weights = np.full(100, 0.01)
+    mean, cov = pf.estimate(cluster_radius=1.0)
+    assert abs(normalize_angle(mean[2] - math.pi)) < 0.03
+    assert mean[:2] == pytest.approx([1.0, 1.0])
+    assert cov[2, 2] < 0.01
+
+
+def test_likelihood_field_prefers_the_true_pose_and_is_fast():
+    grid = asymmetric_room()
+    rng = np.random.default_rng(4)
+    truth = (-2.0, -1.0, 0.4)
+    scan = scan_at(grid, truth, rng)
+    field = LikelihoodField(grid, LaserModelConfig())
+    candidates = np.array([truth, (-1.9, -1.0, 0.4), (-2.0, -1.0, 0.5), (1.0, 1.0, 2.0)])
+    log_l, mean_beam, beams = field.log_likelihood(candidates, scan, LASER)
+    assert beams == 60
+    assert np.argmax(log_l) == 0
+    assert mean_beam[0] > mean_beam[3]
+    many = np.tile(np.array(truth), (2000, 1))
+    start = time.perf_counter()
+    field.log_likelihood(many, scan, LASER)
+    assert time.perf_counter() - start < 0.1
+
+
+def drive(localiser, grid, start, controls, rng, odom_noise=0.02):
+    """Integrate (v, w, dt) controls; feed noisy odometry and ray-cast scans; return pose errors."""
+    truth, odom = start, (0.0, 0.0, 0.0)
+    errors = []
+    for v, w, dt in controls:
+        step = (v * dt, 0.0, w * dt)
+        truth = compose(truth, step)
+        noisy = (
+            step[0] * (1 + odom_noise * rng.standard_normal()),
+            0.0,
+            step[2] * (1 + odom_noise * rng.standard_normal()),
+        )
+        odom = compose(odom, noisy)
+        localiser.process_scan(odom, scan_at(grid, truth, rng), LASER)
+        estimate = compose(localiser.map_to_odom(odom), odom)
+        errors.append(
+            (
+                math.hypot(estimate[0] - truth[0], estimate[1] - truth[1]),
+                abs(normalize_angle(estimate[2] - truth[2])),
+            )
+        )
+    return np.array(errors)
+
+
+def square_loop(repeats=2):
+    forward = [(0.3, 0.0, 0.1)] * 30
+    turn = [(0.0, 1.0, 0.1)] * 16
+    return (forward + turn) * 4 * repeats
+
+
+def test_localiser_tracks_a_drive_within_centimetres():
+    grid = asymmetric_room()
+    rng = np.random.default_rng(5)
+    localiser = Localiser(FilterConfig(), LaserModelConfig(), UpdateConfig(), rng)
+    localiser.set_map(grid)
+    start = (-3.0, -2.0, 0.0)
+    localiser.set_pose(start, np.diag([0.01, 0.01, 0.003]))
+    errors = drive(localiser, grid, start, square_loop(), rng)
+    assert localiser.updates > 20
+    assert errors[:, 0].max() < 0.1 and errors[:, 1].max() < math.radians(5)
+    assert errors[:, 0].mean() < 0.05
+
+
+def test_localiser_recovers_from_a_pose_one_metre_off():
+    grid = asymmetric_room()
+    rng = np.random.default_rng(6)
+    localiser = Localiser(FilterConfig(), LaserModelConfig(), UpdateConfig(), rng)
+    localiser.set_map(grid)
+    start = (-3.0, -2.0, 0.0)
+    localiser.set_pose((-2.2, -1.4, 0.0), np.diag([0.25, 0.25, 0.07]))
+    errors = drive(localiser, grid, start, square_loop(), rng)
+    assert errors[-60:, 0].max() < 0.1, f"not converged: last errors {errors[-5:, 0]}"
+    assert errors[-60:, 1].max() < math.radians(5)
+
+
+def test_bad_inputs_are_named():
+    with pytest.raises(ValueError, match="min_particles"):
+        FilterConfig(min_particles=10, max_particles=5)
+    pf = ParticleFilter(FilterConfig(min_particles=10, max_particles=20))
+    with pytest.raises(ValueError, match="covariance"):
+        pf.initialise_gaussian(0, 0, 0, np.eye(2))
+    pf.initialise_gaussian(0, 0, 0, np.eye(3))
+    with pytest.raises(ValueError, match="log-likelihoods"):
+        pf.weigh(np.zeros(3))
