@@ -14,5 +14,7 @@
   <exec_depend>trajectory_msgs</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>tf2_ros</exec_depend>
+  <exec_depend>cv_bridge</exec_depend>
+  <exec_depend>erazem_geometry</exec_depend>
   <exec_depend>erazem_world</exec_depend>
 </package>

@@ -1,0 +1,99 @@
+# Parameters of the pybullet_bridge node (loaded into its private namespace by
+# launch/sim.launch). Units: metres, seconds, radians unless a name says deg.
+
+# Seed of every random choice (depth noise, odometry drift, people's wording).
+seed: 1
+# Period of the /clock, pose, odometry, tf and joint_states publishers in sim time:
+# clock every physics step; robot state at this rate (Hz).
+state_rate_hz: 30.0
+# /sim/ground_truth rate (Hz); the contract asks for at least 20.
+ground_truth_rate_hz: 30.0
+# Every n-th pixel (in both directions) goes into /camera/depth/points (2 = a quarter).
+cloud_stride: 2
+# Seconds added to the depth image's stamp to reproduce unsynchronised images
+# (0 = same stamp as rgb; ignored with noise off).
+depth_stamp_offset: 0.0
+# Odometry covariance diagonal (x, y, z, roll, pitch, yaw) reported on /odom.
+odom_pose_covariance: [0.001, 0.001, 1000000.0, 1000000.0, 1000000.0, 0.003]
+odom_twist_covariance: [0.001, 0.001, 1000000.0, 1000000.0, 1000000.0, 0.003]
+# Sim seconds between a question on /greeter/say and the person's answer.
+answer_delay_s: 0.5
+
+sim:
+  # Fixed physics step (s): everything advances in these steps of sim time.
+  physics_step_s: 0.008333333333333333
+  drive:
+    radius_m: 0.18               # base disc radius (collisions)
+    wheel_separation_m: 0.23     # distance between the wheels (odometry)
+    max_linear_mps: 0.5          # |v| limit
+    max_angular_rps: 2.0         # |w| limit
+    max_linear_accel: 1.0        # m/s^2
+    max_angular_accel: 4.0       # rad/s^2
+    cmd_timeout_s: 0.5           # stop when no /cmd_vel arrived for this long
+    contact_tolerance_m: 0.002   # closer than radius + this counts as touching
+  odometry_noise:                # used only with noise on
+    left_scale_error: 0.01       # left wheel reads 1 % long
+    right_scale_error: -0.008    # right wheel reads 0.8 % short
+    slip_sigma_per_sqrt_m: 0.004 # random slip, metres per sqrt(metre) travelled
+  kinect:
+    width: 640
+    height: 480
+    horizontal_fov_deg: 60.0
+    rate_hz: 10.0
+    min_range_m: 0.45            # nearer depth is NaN (Kinect v1 minimum)
+    max_range_m: 8.0             # farther depth is NaN
+    clip_near_m: 0.05            # renderer clipping planes (must bracket the range)
+    clip_far_m: 12.0
+    noise_base_m: 0.0012         # depth sigma = base + quadratic * (z - reference)^2
+    noise_quadratic: 0.0019
+    noise_reference_m: 0.4
+    renderer: tiny               # tiny (TinyRenderer, CPU, ~50 ms at 640x480) or egl (Mesa, ~12 ms, shadow-map artefacts)
+  scan:
+    band_rows: 10                # rows around the optical centre used for /scan
+    range_min_m: 0.45
+    range_max_m: 8.0
+  lighting:
+    ambient_gain: 0.80           # brightness multiplier far from every lamp
+    light_position: [2.0, -3.0, 6.0]  # the renderer's directional light
+    gain_grid_stride: 8          # the brightness field is evaluated every n-th pixel
+    lamps:                       # ceiling lamps: +gain near (x, y), Gaussian radius
+      - {x: 0.0, y: 0.0, gain: 0.30, radius_m: 2.0}
+      - {x: 3.0, y: 2.0, gain: 0.20, radius_m: 1.5}
+      - {x: -3.0, y: -2.0, gain: 0.25, radius_m: 1.8}
+  appearance:
+    colours:                     # RGBA of the colour labels on rings and wells
+      black: [0.05, 0.05, 0.05, 1.0]
+      white: [0.97, 0.97, 0.97, 1.0]
+      red: [0.85, 0.08, 0.08, 1.0]
+      green: [0.10, 0.70, 0.15, 1.0]
+      blue: [0.10, 0.20, 0.85, 1.0]
+      yellow: [0.92, 0.85, 0.10, 1.0]
+    wall_rgba: [0.95, 0.95, 0.95, 1.0]
+    floor_rgba: [0.55, 0.55, 0.55, 1.0]
+    floor_half_extent_m: 15.0
+    ring_major_radius_m: 0.07
+    ring_tube_radius_m: 0.015
+    face_edge_m: 0.25            # erazem_world.faces.FACE_PICTURE_SIZE_M
+    face_texture_px: 256
+    face_wall_offset_m: 0.005    # pictures float this far in front of their pose (no z-fighting)
+  arm:
+    mount_xyz: [-0.02, 0.0, 0.40]        # arm_base_link in base_link
+    shoulder_height_m: 0.05              # arm_link_1 -> shoulder joint
+    link_lengths_m: [0.30, 0.25, 0.12]   # upper arm, forearm, wrist-to-tip
+    lower_limits_rad: [-3.1, -2.0, -2.6, -2.6]
+    upper_limits_rad: [3.1, 2.0, 2.6, 2.6]
+    max_joint_speed_rps: 1.5
+  hearing:
+    hearing_range_m: 1.0         # a person hears the robot this close to the face
+    facing_tolerance_deg: 30.0   # ... with the face within this angle of the robot's heading
+    mumble_probability: 0.0      # chance that an answer is unintelligible
+  events:
+    coin_horizontal_tolerance_m: 0.08  # tip this close to a well's axis ...
+    coin_max_height_above_top_m: 0.30  # ... and above its top, at most this high
+    ring_pick_distance_m: 0.06         # tip this close to a ring's centre picks it
+    delivery_range_m: 1.0              # holding a ring this close to a woman's face ...
+    delivery_facing_tolerance_deg: 45.0  # ... and facing her delivers it
+    collision_debounce_s: 1.0          # one collision event per contact and second
+  frames:
+    base_link_z_m: 0.01
+    camera_xyz: [0.10, 0.0, 0.34]      # camera_link in base_link: optical centre 0.35 m up

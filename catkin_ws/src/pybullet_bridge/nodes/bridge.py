@@ -1,0 +1,308 @@
+#!/usr/bin/env python3
+"""The simulator node: runs `pybullet_bridge.simulator.Simulator` in sim time and
+publishes what a TurtleBot with a Kinect and an arm would (ARCHITECTURE.md section 4).
+
+The node owns /clock: every physics step advances sim time and is published.
+Commands arriving in rospy's threads are queued and applied by the main loop,
+so the simulator itself is single-threaded and deterministic for a given seed.
+"""
+
+from __future__ import annotations
+
+import json
+import queue
+
+import numpy as np
+import rospy
+import tf2_ros
+from cv_bridge import CvBridge
+from geometry_msgs.msg import TransformStamped, Twist
+from nav_msgs.msg import Odometry
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import CameraInfo, Image, JointState, LaserScan, PointCloud2, PointField
+from std_msgs.msg import String
+from trajectory_msgs.msg import JointTrajectory
+
+from erazem_geometry.transforms import matrix_from_pose2d, quaternion_from_matrix, quaternion_from_yaw
+from erazem_world.loader import load_world
+from erazem_world.world import WorldError
+from pybullet_bridge.arm import JOINT_NAMES, LINK_NAMES, link_transforms
+from pybullet_bridge.drive import Pose
+from pybullet_bridge.kinect import CLOUD_DTYPE, cloud_array, depth_to_scan, scan_angles
+from pybullet_bridge.runtime import RealTimePacer, Schedule, parse_start_pose
+from pybullet_bridge.simulator import SimConfig, Simulator, static_frames
+
+CLOUD_FIELDS = [
+    PointField(name=name, offset=CLOUD_DTYPE.fields[name][1], datatype=PointField.FLOAT32, count=1)
+    for name in ("x", "y", "z", "rgb")
+]
+
+
+def transform_msg(parent: str, child: str, matrix: np.ndarray, stamp: rospy.Time) -> TransformStamped:
+    msg = TransformStamped()
+    msg.header.stamp = stamp
+    msg.header.frame_id = parent
+    msg.child_frame_id = child
+    t = msg.transform.translation
+    t.x, t.y, t.z = (float(v) for v in matrix[:3, 3])
+    r = msg.transform.rotation
+    r.x, r.y, r.z, r.w = quaternion_from_matrix(matrix)
+    return msg
+
+
+def odometry_msg(frame: str, pose: Pose, linear: float, angular: float, stamp: rospy.Time) -> Odometry:
+    msg = Odometry()
+    msg.header.stamp = stamp
+    msg.header.frame_id = frame
+    msg.child_frame_id = "base_footprint"
+    msg.pose.pose.position.x, msg.pose.pose.position.y = pose.x, pose.y
+    q = msg.pose.pose.orientation
+    q.x, q.y, q.z, q.w = quaternion_from_yaw(pose.yaw)
+    msg.twist.twist.linear.x = linear
+    msg.twist.twist.angular.z = angular
+    return msg
+
+
+def _diagonal_covariance(values: list[float]) -> list[float]:
+    if len(values) != 6:
+        raise ValueError(f"covariance diagonal needs 6 values, got {values}")
+    return np.diag([float(v) for v in values]).ravel().tolist()
+
+
+class BridgeNode:
+    """Wires the simulator to ROS topics, tf and parameters."""
+
+    def __init__(self):
+        world_name = rospy.get_param("~world", "default")
+        self.world = load_world(world_name)
+        sim_params = dict(rospy.get_param("~sim", {}))
+        kinect = dict(sim_params.get("kinect", {}))
+        for key, param in (
+            ("width", "~camera_width"),
+            ("height", "~camera_height"),
+            ("rate_hz", "~camera_rate"),
+        ):
+            if rospy.has_param(param):
+                kinect[key] = type(kinect.get(key, 0.0))(rospy.get_param(param))
+        sim_params["kinect"] = kinect
+        if rospy.has_param("~mumble_probability"):
+            sim_params["hearing"] = {
+                **sim_params.get("hearing", {}),
+                "mumble_probability": float(rospy.get_param("~mumble_probability")),
+            }
+        self.config = SimConfig.from_dict(sim_params)
+        self.noise = bool(rospy.get_param("~noise", True))
+        start = parse_start_pose(rospy.get_param("~start_pose", ""))
+        self.sim = Simulator(
+            self.world,
+            self.config,
+            noise=self.noise,
+            seed=int(rospy.get_param("~seed", 1)),
+            start=start,
+            gui=bool(rospy.get_param("~gui", False)),
+        )
+        rospy.loginfo(
+            "pybullet_bridge: world %s (%s), renderer %s, noise %s, %dx%d at %.1f Hz",
+            self.world.name,
+            self.world.path,
+            self.sim.renderer,
+            self.noise,
+            self.config.kinect.width,
+            self.config.kinect.height,
+            self.config.kinect.rate_hz,
+        )
+        self.pacer = RealTimePacer(float(rospy.get_param("~real_time_factor", 0.0)))
+        self.state_schedule = Schedule(float(rospy.get_param("~state_rate_hz", 30.0)))
+        self.truth_schedule = Schedule(float(rospy.get_param("~ground_truth_rate_hz", 30.0)))
+        self.camera_schedule = Schedule(self.config.kinect.rate_hz)
+        self.cloud_stride = int(rospy.get_param("~cloud_stride", 2))
+        self.depth_offset = float(rospy.get_param("~depth_stamp_offset", 0.0)) if self.noise else 0.0
+        self.answer_delay = float(rospy.get_param("~answer_delay_s", 0.5))
+        self.pose_covariance = _diagonal_covariance(rospy.get_param("~odom_pose_covariance", [0.0] * 6))
+        self.twist_covariance = _diagonal_covariance(rospy.get_param("~odom_twist_covariance", [0.0] * 6))
+        self.bridge = CvBridge()
+        self.inbox: queue.Queue = queue.Queue()
+        self.pending_answers: list[tuple[float, str, str]] = []
+        self._make_publishers()
+        self._publish_static_frames()
+        rospy.Subscriber("/cmd_vel", Twist, lambda m: self.inbox.put(("cmd_vel", m)), queue_size=5)
+        rospy.Subscriber(
+            "/arm_controller/command", JointTrajectory, lambda m: self.inbox.put(("arm", m)), queue_size=5
+        )
+        rospy.Subscriber("/greeter/say", String, lambda m: self.inbox.put(("say", m)), queue_size=10)
+        rospy.Subscriber(
+            "/brain/shown_image", Image, lambda m: self.inbox.put(("shown", m)), queue_size=1, buff_size=2**24
+        )
+
+    def _make_publishers(self) -> None:
+        self.clock_pub = rospy.Publisher("/clock", Clock, queue_size=10)
+        self.odom_pub = rospy.Publisher("/odom", Odometry, queue_size=10)
+        self.truth_pub = rospy.Publisher("/sim/ground_truth", Odometry, queue_size=10)
+        self.joint_pub = rospy.Publisher("/joint_states", JointState, queue_size=10)
+        self.rgb_pub = rospy.Publisher("/camera/rgb/image_raw", Image, queue_size=2)
+        self.rgb_info_pub = rospy.Publisher("/camera/rgb/camera_info", CameraInfo, queue_size=2)
+        self.depth_pub = rospy.Publisher("/camera/depth/image_raw", Image, queue_size=2)
+        self.depth_info_pub = rospy.Publisher("/camera/depth/camera_info", CameraInfo, queue_size=2)
+        self.cloud_pub = rospy.Publisher("/camera/depth/points", PointCloud2, queue_size=2)
+        self.scan_pub = rospy.Publisher("/scan", LaserScan, queue_size=5)
+        self.events_pub = rospy.Publisher("/sim/events", String, queue_size=50)
+        self.heard_pub = rospy.Publisher("/speech/heard", String, queue_size=10)
+        self.tf_broadcaster = tf2_ros.TransformBroadcaster()
+        self.static_broadcaster = tf2_ros.StaticTransformBroadcaster()
+
+    def _publish_static_frames(self) -> None:
+        stamp = rospy.Time.from_sec(self.sim.time)
+        self.static_broadcaster.sendTransform(
+            [
+                transform_msg(parent, child, matrix, stamp)
+                for parent, child, matrix in static_frames(self.config)
+            ]
+        )
+
+    # --- commands ----------------------------------------------------------
+    def _handle(self, kind: str, msg) -> None:
+        if kind == "cmd_vel":
+            values = (msg.linear.x, msg.angular.z)
+            if not np.all(np.isfinite(values)):
+                raise ValueError(f"/cmd_vel with non-finite values {values}")
+            self.sim.command_velocity(*values)
+        elif kind == "arm":
+            points = [(list(p.positions), p.time_from_start.to_sec()) for p in msg.points]
+            self.sim.command_arm(list(msg.joint_names), points)
+        elif kind == "say":
+            self.publish_event({"event": "heard", "text": msg.data})
+            answer = self.sim.say(msg.data)
+            if answer is not None:
+                self.pending_answers.append((self.sim.time + self.answer_delay, *answer))
+        elif kind == "shown":
+            self.sim.image_shown()
+
+    def _drain_inbox(self) -> None:
+        while True:
+            try:
+                kind, msg = self.inbox.get_nowait()
+            except queue.Empty:
+                return
+            try:
+                self._handle(kind, msg)
+            except ValueError as exc:
+                rospy.logwarn_throttle(2.0, f"pybullet_bridge: ignored bad {kind} message: {exc}")
+
+    def _deliver_answers(self) -> None:
+        due = [a for a in self.pending_answers if a[0] <= self.sim.time]
+        self.pending_answers = [a for a in self.pending_answers if a[0] > self.sim.time]
+        for _, who, text in due:
+            self.heard_pub.publish(String(data=text))
+            self.publish_event({"event": "answered", "who": who, "text": text})
+
+    def publish_event(self, event: dict) -> None:
+        event.setdefault("time", round(self.sim.time, 4))
+        self.events_pub.publish(String(data=json.dumps(event)))
+
+    # --- state -------------------------------------------------------------
+    def _publish_state(self, stamp: rospy.Time) -> None:
+        odom = self.sim.odometry
+        msg = odometry_msg("odom", odom.pose, odom.linear, odom.angular, stamp)
+        msg.pose.covariance = self.pose_covariance
+        msg.twist.covariance = self.twist_covariance
+        self.odom_pub.publish(msg)
+        transforms = [
+            transform_msg(
+                "odom", "base_footprint", matrix_from_pose2d(odom.pose.x, odom.pose.y, odom.pose.yaw), stamp
+            )
+        ]
+        parents = ("arm_base_link",) + LINK_NAMES[:-1]
+        for parent, child, matrix in zip(
+            parents, LINK_NAMES, link_transforms(self.config.arm, self.sim.arm.positions)
+        ):
+            transforms.append(transform_msg(parent, child, matrix, stamp))
+        self.tf_broadcaster.sendTransform(transforms)
+        joints = JointState(name=list(JOINT_NAMES))
+        joints.header.stamp = stamp
+        joints.position = self.sim.arm.positions.tolist()
+        joints.velocity = self.sim.arm.velocities.tolist()
+        self.joint_pub.publish(joints)
+
+    def _publish_truth(self, stamp: rospy.Time) -> None:
+        base = self.sim.base
+        self.truth_pub.publish(odometry_msg("map", base.pose, base.linear, base.angular, stamp))
+
+    # --- camera ------------------------------------------------------------
+    def _camera_info(self, frame: str, stamp: rospy.Time) -> CameraInfo:
+        camera = self.sim.kinect.camera
+        info = CameraInfo(width=camera.width, height=camera.height, distortion_model="plumb_bob")
+        info.header.stamp, info.header.frame_id = stamp, frame
+        info.D = [0.0] * 5
+        info.K = camera.K.ravel().tolist()
+        info.R = np.eye(3).ravel().tolist()
+        info.P = camera.P.ravel().tolist()
+        return info
+
+    def _publish_camera(self) -> None:
+        frame = self.sim.render()
+        rgb_stamp = rospy.Time.from_sec(self.sim.time)
+        depth_stamp = rospy.Time.from_sec(max(self.sim.time + self.depth_offset, 0.0))
+        rgb_msg = self.bridge.cv2_to_imgmsg(frame.rgb, encoding="rgb8")
+        rgb_msg.header.stamp, rgb_msg.header.frame_id = rgb_stamp, "camera_rgb_optical_frame"
+        depth_msg = self.bridge.cv2_to_imgmsg(frame.depth, encoding="32FC1")
+        depth_msg.header.stamp, depth_msg.header.frame_id = depth_stamp, "camera_depth_optical_frame"
+        self.rgb_pub.publish(rgb_msg)
+        self.rgb_info_pub.publish(self._camera_info("camera_rgb_optical_frame", rgb_stamp))
+        self.depth_pub.publish(depth_msg)
+        self.depth_info_pub.publish(self._camera_info("camera_depth_optical_frame", depth_stamp))
+        self._publish_scan(frame.depth, depth_stamp)
+        if self.cloud_pub.get_num_connections() > 0:
+            self._publish_cloud(frame, depth_stamp)
+
+    def _publish_scan(self, depth: np.ndarray, stamp: rospy.Time) -> None:
+        camera, scan_config = self.sim.kinect.camera, self.config.scan
+        angle_min, angle_max, increment = scan_angles(camera)
+        scan = LaserScan(angle_min=angle_min, angle_max=angle_max, angle_increment=increment)
+        scan.header.stamp, scan.header.frame_id = stamp, "camera_depth_frame"
+        scan.scan_time = 1.0 / self.config.kinect.rate_hz
+        scan.range_min, scan.range_max = scan_config.range_min_m, scan_config.range_max_m
+        scan.ranges = depth_to_scan(depth, camera, scan_config).tolist()
+        self.scan_pub.publish(scan)
+
+    def _publish_cloud(self, frame, stamp: rospy.Time) -> None:
+        cloud = cloud_array(frame.depth, frame.rgb, self.sim.kinect.camera, self.cloud_stride)
+        msg = PointCloud2(height=1, width=len(cloud), fields=CLOUD_FIELDS, is_bigendian=False)
+        msg.header.stamp, msg.header.frame_id = stamp, "camera_depth_optical_frame"
+        msg.point_step = CLOUD_DTYPE.itemsize
+        msg.row_step = msg.point_step * len(cloud)
+        msg.is_dense = True
+        msg.data = cloud.tobytes()
+        self.cloud_pub.publish(msg)
+
+    # --- loop --------------------------------------------------------------
+    def spin(self) -> None:
+        self.pacer.start(self.sim.time)
+        while not rospy.is_shutdown():
+            self._drain_inbox()
+            for event in self.sim.step():
+                self.publish_event(event)
+            self._deliver_answers()
+            stamp = rospy.Time.from_sec(self.sim.time)
+            self.clock_pub.publish(Clock(clock=stamp))
+            if self.state_schedule.due(self.sim.time):
+                self._publish_state(stamp)
+            if self.truth_schedule.due(self.sim.time):
+                self._publish_truth(stamp)
+            if self.camera_schedule.due(self.sim.time):
+                self._publish_camera()
+            self.pacer.wait(self.sim.time)
+        self.sim.close()
+
+
+def main() -> None:
+    rospy.init_node("pybullet_bridge")
+    try:
+        node = BridgeNode()
+    except (WorldError, ValueError, FileNotFoundError) as exc:
+        rospy.logfatal(f"pybullet_bridge cannot start: {exc}")
+        raise SystemExit(1) from exc
+    node.spin()
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,100 @@
+"""What happens in the world, as /sim/events reports it (evaluation only).
+
+`EventMonitor.update` is called every physics step with the true robot pose
+and arm tip; it returns the events that became true in that step (rising
+edges, so one coin toss is one event) and keeps track of the ring the arm holds.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from erazem_world.world import World
+from pybullet_bridge.people import HearingConfig, can_hear
+
+
+@dataclass(frozen=True)
+class EventConfig:
+    """Event thresholds (config/bridge.yaml documents each)."""
+
+    coin_horizontal_tolerance_m: float = 0.08
+    coin_max_height_above_top_m: float = 0.30
+    ring_pick_distance_m: float = 0.06
+    delivery_range_m: float = 1.0
+    delivery_facing_tolerance_deg: float = 45.0
+    collision_debounce_s: float = 1.0
+
+
+class EventMonitor:
+    """Rising-edge detection of coin tosses, ring picks and deliveries, debounced collisions."""
+
+    def __init__(self, world: World, config: EventConfig):
+        self.world = world
+        self.config = config
+        self.ring_positions = [np.array([r.x, r.y, r.z]) for r in world.rings]
+        self.held_ring: int | None = None
+        self.delivered: set[tuple[int, str]] = set()
+        self._over_cylinder: set[int] = set()
+        self._last_collision_time = -math.inf
+        self._last_collision_with: str | None = None
+        self._delivery_hearing = HearingConfig(
+            hearing_range_m=config.delivery_range_m, facing_tolerance_deg=config.delivery_facing_tolerance_deg
+        )
+
+    def update(self, now: float, robot_xy_yaw: tuple[float, float, float], tip_xyz: np.ndarray) -> list[dict]:
+        """Events that happened at sim time `now`; tip_xyz is the arm tip in map."""
+        events = self._coins(now, tip_xyz)
+        events += self._rings(now, tip_xyz)
+        events += self._deliveries(now, robot_xy_yaw)
+        return events
+
+    def collision(self, now: float, touching: str | None) -> list[dict]:
+        """A collision event when the base touches something, at most once per debounce interval."""
+        if touching is None:
+            self._last_collision_with = None
+            return []
+        new_contact = touching != self._last_collision_with
+        if new_contact or now - self._last_collision_time >= self.config.collision_debounce_s:
+            self._last_collision_time, self._last_collision_with = now, touching
+            return [{"event": "collision", "time": now, "with": touching}]
+        return []
+
+    def _coins(self, now: float, tip: np.ndarray) -> list[dict]:
+        events = []
+        for i, cyl in enumerate(self.world.cylinders):
+            horizontal = math.hypot(tip[0] - cyl.x, tip[1] - cyl.y)
+            height = tip[2] - cyl.height
+            over = (
+                horizontal <= self.config.coin_horizontal_tolerance_m
+                and 0.0 < height <= self.config.coin_max_height_above_top_m
+            )
+            if over and i not in self._over_cylinder:
+                events.append({"event": "coin_tossed", "time": now, "colour": cyl.colour})
+                self._over_cylinder.add(i)
+            elif not over:
+                self._over_cylinder.discard(i)
+        return events
+
+    def _rings(self, now: float, tip: np.ndarray) -> list[dict]:
+        if self.held_ring is not None:
+            return []
+        for i, position in enumerate(self.ring_positions):
+            if np.linalg.norm(tip - position) <= self.config.ring_pick_distance_m:
+                self.held_ring = i
+                return [{"event": "ring_picked", "time": now, "colour": self.world.rings[i].colour}]
+        return []
+
+    def _deliveries(self, now: float, robot: tuple[float, float, float]) -> list[dict]:
+        if self.held_ring is None:
+            return []
+        events = []
+        for woman in self.world.women:
+            key = (self.held_ring, woman.id)
+            if key not in self.delivered and can_hear(woman, *robot, self._delivery_hearing):
+                self.delivered.add(key)
+                colour = self.world.rings[self.held_ring].colour
+                events.append({"event": "ring_delivered", "time": now, "colour": colour, "woman": woman.id})
+        return events

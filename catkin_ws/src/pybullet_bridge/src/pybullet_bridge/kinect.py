@@ -1,0 +1,212 @@
+"""A Kinect v1-like RGB-D camera rendered by PyBullet, and what ROS derives from it.
+
+One render gives the RGB image and the planar depth (metres, from the
+z-buffer); depth outside the sensor's range is NaN and, with noise on, gets
+the Kinect's error that grows with the square of the distance. `depth_to_scan`
+does what depthimage_to_laserscan does; `cloud_array` packs xyz + rgb the way
+PCL does. Intrinsics come from `erazem_geometry.camera.PinholeCamera`, the
+model the robot's detectors use.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+import pybullet as pb
+
+from erazem_geometry.camera import PinholeCamera
+from erazem_geometry.transforms import transform_points
+
+
+@dataclass(frozen=True)
+class KinectConfig:
+    """Sensor model parameters (see config/bridge.yaml for what each means)."""
+
+    width: int = 640
+    height: int = 480
+    horizontal_fov_deg: float = 60.0
+    rate_hz: float = 10.0
+    min_range_m: float = 0.45
+    max_range_m: float = 8.0
+    clip_near_m: float = 0.05
+    clip_far_m: float = 12.0
+    noise_base_m: float = 1.2e-3
+    noise_quadratic: float = 1.9e-3
+    noise_reference_m: float = 0.4
+    renderer: str = "egl"
+
+
+@dataclass(frozen=True)
+class Lamp:
+    """A ceiling lamp: brightens the floor-plane area around (x, y) with a Gaussian fall-off."""
+
+    x: float
+    y: float
+    gain: float
+    radius_m: float
+
+
+@dataclass(frozen=True)
+class Lighting:
+    """Room lighting as a smooth brightness field over the map plus the renderer's light."""
+
+    ambient_gain: float = 0.85
+    lamps: tuple = ()
+    light_position: tuple = (2.0, -3.0, 6.0)
+    gain_grid_stride: int = 8
+
+    def gain_at(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """Brightness multiplier at map positions (same shape as x)."""
+        gain = np.full(np.shape(x), self.ambient_gain, dtype=np.float32)
+        for lamp in self.lamps:
+            d2 = (x - lamp.x) ** 2 + (y - lamp.y) ** 2
+            gain += lamp.gain * np.exp(-d2 / (2.0 * lamp.radius_m**2))
+        return gain
+
+
+@dataclass
+class Frame:
+    """One render: rgb (H x W x 3 uint8), depth (H x W float32 metres, NaN = no return), raw depth."""
+
+    rgb: np.ndarray
+    depth: np.ndarray
+    raw_depth: np.ndarray
+
+
+def view_matrix(optical_pose: np.ndarray) -> list:
+    """PyBullet view matrix of a camera whose optical frame (z fwd, x right, y down) is `optical_pose`."""
+    eye = optical_pose[:3, 3]
+    forward = optical_pose[:3, 2]
+    up = -optical_pose[:3, 1]
+    return pb.computeViewMatrix(eye.tolist(), (eye + forward).tolist(), up.tolist())
+
+
+def planar_depth(zbuffer: np.ndarray, near: float, far: float) -> np.ndarray:
+    """Metric planar depth from an OpenGL z-buffer in [0, 1]."""
+    return (far * near / (far - (far - near) * zbuffer)).astype(np.float32)
+
+
+def depth_noise_sigma(z: np.ndarray, config: KinectConfig) -> np.ndarray:
+    """Kinect v1 depth error (1 sigma, metres) at planar depth z."""
+    return config.noise_base_m + config.noise_quadratic * (z - config.noise_reference_m) ** 2
+
+
+class Kinect:
+    """Renders RGB-D frames from a PyBullet client with the shared pinhole model."""
+
+    def __init__(self, client: int, config: KinectConfig, lighting: Lighting, noise: bool, seed: int):
+        self.client = client
+        self.config = config
+        self.lighting = lighting
+        self.noise = noise
+        self.rng = np.random.default_rng(seed)
+        self.camera = PinholeCamera.from_fov(
+            config.width, config.height, math.radians(config.horizontal_fov_deg)
+        )
+        self.projection = pb.computeProjectionMatrixFOV(
+            math.degrees(self.camera.vertical_fov),
+            config.width / config.height,
+            config.clip_near_m,
+            config.clip_far_m,
+        )
+        self.renderer = pb.ER_TINY_RENDERER
+        if config.renderer == "egl":
+            self.renderer = pb.ER_BULLET_HARDWARE_OPENGL
+        pb.configureDebugVisualizer(lightPosition=list(lighting.light_position), physicsClientId=client)
+        pb.configureDebugVisualizer(pb.COV_ENABLE_SHADOWS, 0, physicsClientId=client)
+
+    def render(self, optical_pose: np.ndarray) -> Frame:
+        """Render from `optical_pose` (4 x 4, map frame)."""
+        cfg = self.config
+        _, _, rgba, zbuffer, _ = pb.getCameraImage(
+            cfg.width,
+            cfg.height,
+            view_matrix(optical_pose),
+            self.projection,
+            renderer=self.renderer,
+            flags=pb.ER_NO_SEGMENTATION_MASK,
+            physicsClientId=self.client,
+        )
+        rgba = np.asarray(rgba, dtype=np.uint8).reshape(cfg.height, cfg.width, 4)
+        raw = planar_depth(
+            np.asarray(zbuffer, dtype=np.float32).reshape(cfg.height, cfg.width),
+            cfg.clip_near_m,
+            cfg.clip_far_m,
+        )
+        rgb = self._lit(np.ascontiguousarray(rgba[:, :, :3]), raw, optical_pose)
+        depth = raw.copy()
+        if self.noise:
+            depth += (self.rng.standard_normal(depth.shape) * depth_noise_sigma(depth, cfg)).astype(
+                np.float32
+            )
+        depth[(depth < cfg.min_range_m) | (depth > cfg.max_range_m)] = np.nan
+        return Frame(rgb, depth, raw)
+
+    def _lit(self, rgb: np.ndarray, depth: np.ndarray, optical_pose: np.ndarray) -> np.ndarray:
+        """Apply the room's brightness field, evaluated where each pixel's surface lies."""
+        stride = self.lighting.gain_grid_stride
+        rows, cols = np.mgrid[0 : self.config.height : stride, 0 : self.config.width : stride]
+        z = depth[rows, cols]
+        points = self.camera.pixel_to_point(cols.ravel(), rows.ravel(), z.ravel())
+        world = transform_points(optical_pose, points)
+        gain = self.lighting.gain_at(world[:, 0], world[:, 1]).reshape(rows.shape)
+        gain = cv2.resize(gain, (self.config.width, self.config.height), interpolation=cv2.INTER_LINEAR)
+        return cv2.multiply(rgb, cv2.merge([gain, gain, gain]), dtype=cv2.CV_8U)
+
+
+@dataclass(frozen=True)
+class ScanConfig:
+    """depthimage_to_laserscan-like settings."""
+
+    band_rows: int = 10
+    range_min_m: float = 0.45
+    range_max_m: float = 8.0
+
+
+def scan_angles(camera: PinholeCamera) -> tuple[float, float, float]:
+    """(angle_min, angle_max, increment): column 0 (image left) is angle_max, counter-clockwise positive."""
+    angle_max = math.atan2(camera.cx, camera.fx)
+    angle_min = -math.atan2(camera.width - 1 - camera.cx, camera.fx)
+    return angle_min, angle_max, (angle_max - angle_min) / (camera.width - 1)
+
+
+def depth_to_scan(depth: np.ndarray, camera: PinholeCamera, config: ScanConfig) -> np.ndarray:
+    """Laser ranges (angle_min first) from the rows around the optical centre.
+
+    Per column the nearest valid return in the band wins, its range measured in
+    the camera's x-z plane. A column with no return gets +inf when something lay
+    beyond range_max and NaN otherwise (too close, or nothing at all).
+    """
+    centre = int(round(camera.cy))
+    half = max(config.band_rows // 2, 0)
+    band = depth[max(centre - half, 0) : centre + half + 1, :]
+    cols = np.arange(camera.width, dtype=np.float64)
+    x_over_z = (cols - camera.cx) / camera.fx
+    ranges_2d = band * np.sqrt(1.0 + x_over_z**2)[None, :]
+    valid = np.isfinite(ranges_2d) & (ranges_2d >= config.range_min_m) & (ranges_2d <= config.range_max_m)
+    nearest = np.where(valid, ranges_2d, np.inf).min(axis=0)
+    far = (np.isfinite(ranges_2d) & (ranges_2d > config.range_max_m)).any(axis=0)
+    nearest = np.where(np.isfinite(nearest), nearest, np.where(far, np.inf, np.nan))
+    angle_min, _, increment = scan_angles(camera)
+    theta = np.arctan2(-(cols - camera.cx), camera.fx)
+    index = np.clip(np.round((theta - angle_min) / increment).astype(int), 0, camera.width - 1)
+    ranges = np.full(camera.width, np.nan, dtype=np.float32)
+    np.fmin.at(ranges, index, nearest.astype(np.float32))
+    return ranges
+
+
+CLOUD_DTYPE = np.dtype([("x", "<f4"), ("y", "<f4"), ("z", "<f4"), ("rgb", "<f4")])
+
+
+def cloud_array(depth: np.ndarray, rgb: np.ndarray, camera: PinholeCamera, stride: int) -> np.ndarray:
+    """Unorganised NaN-free xyz + rgb points (optical frame), rgb packed as PCL's float of 0x00RRGGBB."""
+    points, pixels = camera.depth_image_to_points(depth, stride=stride)
+    colour = rgb[pixels[:, 0], pixels[:, 1]].astype(np.uint32)
+    packed = (colour[:, 0] << 16) | (colour[:, 1] << 8) | colour[:, 2]
+    cloud = np.empty(len(points), dtype=CLOUD_DTYPE)
+    cloud["x"], cloud["y"], cloud["z"] = points[:, 0], points[:, 1], points[:, 2]
+    cloud["rgb"] = packed.view(np.float32)
+    return cloud

@@ -1,0 +1,159 @@
+"""Builds an Erazem world in a PyBullet client: walls, floor, faces, rings, wells.
+
+Everything here is visual geometry for the camera; the robot's collisions are
+solved analytically in `drive.py` against the same `World` walls and
+cylinders, so the rendered world and the collision world cannot disagree.
+"""
+
+from __future__ import annotations
+
+import math
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import cv2
+import numpy as np
+import pybullet as pb
+
+from erazem_geometry.transforms import quaternion_from_matrix
+from erazem_world.world import Person, World
+from pybullet_bridge.meshes import picture_quad, torus, write_obj
+
+
+@dataclass(frozen=True)
+class Appearance:
+    """Colours (RGBA, 0..1) and sizes of what the scene shows."""
+
+    colours: dict
+    wall_rgba: tuple = (0.95, 0.95, 0.95, 1.0)
+    floor_rgba: tuple = (0.55, 0.55, 0.55, 1.0)
+    floor_half_extent_m: float = 15.0
+    ring_major_radius_m: float = 0.07
+    ring_tube_radius_m: float = 0.015
+    face_edge_m: float = 0.25
+    face_texture_px: int = 256
+    face_wall_offset_m: float = 0.005
+
+
+@dataclass
+class Scene:
+    """PyBullet body ids of the built world (rings move when the arm holds them)."""
+
+    wall_bodies: list = field(default_factory=list)
+    face_bodies: dict = field(default_factory=dict)
+    ring_bodies: list = field(default_factory=list)
+    cylinder_bodies: list = field(default_factory=list)
+    floor_body: int = -1
+    texture_dir: Path | None = None
+
+
+def _static_body(client: int, visual: int, position, yaw: float = 0.0) -> int:
+    """A massless, collision-free body (collisions are analytic, see drive.py) without specular glare."""
+    body = pb.createMultiBody(
+        baseMass=0.0,
+        baseCollisionShapeIndex=-1,
+        baseVisualShapeIndex=visual,
+        basePosition=list(position),
+        baseOrientation=pb.getQuaternionFromEuler([0.0, 0.0, yaw]),
+        physicsClientId=client,
+    )
+    pb.changeVisualShape(body, -1, specularColor=[0.0, 0.0, 0.0], physicsClientId=client)
+    return body
+
+
+def ring_yaw(world: World, x: float, y: float) -> float:
+    """Yaw that makes a ring's hole look along the normal of its nearest wall."""
+    nearest = min(world.walls, key=lambda wall: wall.distance_to(x, y))
+    return nearest.yaw + math.pi / 2.0
+
+
+def load_face_image(person: Person, world: World, size_px: int) -> np.ndarray:
+    """The person's face picture as an RGB uint8 array (size_px x size_px).
+
+    An image file (relative to the world file) is read here; a generated face
+    comes from the worlds package's procedural generator.
+    """
+    if person.face.image is not None:
+        path = Path(person.face.image)
+        if not path.is_absolute():
+            path = world.directory / path
+        bgr = cv2.imread(str(path), cv2.IMREAD_COLOR)
+        if bgr is None:
+            raise FileNotFoundError(f"{world.path}: face image of {person.id!r} cannot be read: {path}")
+        return cv2.resize(
+            cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB), (size_px, size_px), interpolation=cv2.INTER_AREA
+        )
+    from erazem_world import faces
+
+    return faces.face_image(person, size_px=size_px)
+
+
+def build_scene(client: int, world: World, appearance: Appearance) -> Scene:
+    """Create every visual body of `world` in `client`; returns their ids."""
+    scene = Scene(texture_dir=Path(tempfile.mkdtemp(prefix="erazem-textures-")))
+    floor_visual = pb.createVisualShape(
+        pb.GEOM_BOX,
+        halfExtents=[appearance.floor_half_extent_m, appearance.floor_half_extent_m, 0.005],
+        rgbaColor=list(appearance.floor_rgba),
+        physicsClientId=client,
+    )
+    scene.floor_body = _static_body(client, floor_visual, (0.0, 0.0, -0.005))
+    for wall in world.walls:
+        visual = pb.createVisualShape(
+            pb.GEOM_BOX,
+            halfExtents=[wall.length / 2.0, wall.thickness / 2.0, wall.height / 2.0],
+            rgbaColor=list(appearance.wall_rgba),
+            physicsClientId=client,
+        )
+        scene.wall_bodies.append(_static_body(client, visual, (wall.x, wall.y, wall.height / 2.0), wall.yaw))
+    quad_path = scene.texture_dir / "picture.obj"
+    write_obj(picture_quad(appearance.face_edge_m), quad_path)
+    for person in world.people:
+        image = load_face_image(person, world, appearance.face_texture_px)
+        texture_path = scene.texture_dir / f"{person.id}.png"
+        cv2.imwrite(str(texture_path), cv2.cvtColor(image, cv2.COLOR_RGB2BGR))
+        visual = pb.createVisualShape(
+            pb.GEOM_MESH, fileName=str(quad_path), rgbaColor=[1, 1, 1, 1], physicsClientId=client
+        )
+        offset = appearance.face_wall_offset_m
+        position = (
+            person.x + offset * math.cos(person.yaw),
+            person.y + offset * math.sin(person.yaw),
+            person.z,
+        )
+        body = _static_body(client, visual, position, person.yaw)
+        texture = pb.loadTexture(str(texture_path), physicsClientId=client)
+        pb.changeVisualShape(body, -1, textureUniqueId=texture, physicsClientId=client)
+        scene.face_bodies[person.id] = body
+    ring_path = scene.texture_dir / "ring.obj"
+    write_obj(torus(appearance.ring_major_radius_m, appearance.ring_tube_radius_m), ring_path)
+    for ring in world.rings:
+        visual = pb.createVisualShape(
+            pb.GEOM_MESH,
+            fileName=str(ring_path),
+            rgbaColor=list(appearance.colours[ring.colour]),
+            physicsClientId=client,
+        )
+        scene.ring_bodies.append(
+            _static_body(client, visual, (ring.x, ring.y, ring.z), ring_yaw(world, ring.x, ring.y))
+        )
+    for cylinder in world.cylinders:
+        visual = pb.createVisualShape(
+            pb.GEOM_CYLINDER,
+            radius=cylinder.radius,
+            length=cylinder.height,
+            rgbaColor=list(appearance.colours[cylinder.colour]),
+            physicsClientId=client,
+        )
+        scene.cylinder_bodies.append(
+            _static_body(client, visual, (cylinder.x, cylinder.y, cylinder.height / 2.0))
+        )
+    return scene
+
+
+def move_body(client: int, body: int, matrix: np.ndarray) -> None:
+    """Place a body at a 4 x 4 pose (used for a ring that travels with the arm)."""
+    pb.resetBasePositionAndOrientation(
+        body, matrix[:3, 3].tolist(), list(quaternion_from_matrix(matrix)), physicsClientId=client
+    )

@@ -1,0 +1,237 @@
+"""The whole simulated world in sim time: scene, base, odometry, Kinect, arm, people, events.
+
+`Simulator` has no ROS in it; nodes/bridge.py feeds it commands and publishes
+what it returns, and the benchmark and tests can drive it directly.
+"""
+
+from __future__ import annotations
+
+import math
+import pkgutil
+from dataclasses import dataclass, field, fields
+
+import numpy as np
+import pybullet as pb
+
+from erazem_geometry.transforms import matrix_from_pose2d, matrix_from_translation_quaternion
+from erazem_world.world import World
+from pybullet_bridge.arm import ArmConfig, ArmController, mount_transform, tip_in_base
+from pybullet_bridge.drive import (
+    CollisionWorld,
+    DiffDriveBase,
+    DriveConfig,
+    OdometryNoise,
+    Pose,
+    WheelOdometry,
+)
+from pybullet_bridge.events import EventConfig, EventMonitor
+from pybullet_bridge.kinect import Frame, Kinect, KinectConfig, Lamp, Lighting, ScanConfig
+from pybullet_bridge.people import HearingConfig, People
+from pybullet_bridge.scene import Appearance, build_scene, move_body
+
+OPTICAL_RPY = (-math.pi / 2.0, 0.0, -math.pi / 2.0)
+
+
+@dataclass(frozen=True)
+class FrameConfig:
+    """Static frames of the robot (metres, in the parent frame)."""
+
+    base_link_z_m: float = 0.01
+    camera_xyz: tuple = (0.10, 0.0, 0.34)
+
+
+def _build(cls, values: dict | None):
+    """A frozen config dataclass from a (possibly partial) dict; unknown keys are an error."""
+    values = dict(values or {})
+    names = {f.name for f in fields(cls)}
+    unknown = sorted(set(values) - names)
+    if unknown:
+        raise ValueError(f"unknown {cls.__name__} parameter(s) {unknown}; known: {sorted(names)}")
+    for key, value in values.items():
+        if isinstance(value, list):
+            values[key] = tuple(value)
+    return cls(**values)
+
+
+@dataclass(frozen=True)
+class SimConfig:
+    """Everything the simulator needs, grouped as in config/bridge.yaml."""
+
+    physics_step_s: float = 1.0 / 120.0
+    drive: DriveConfig = field(default_factory=DriveConfig)
+    odometry_noise: OdometryNoise = field(default_factory=OdometryNoise)
+    kinect: KinectConfig = field(default_factory=KinectConfig)
+    scan: ScanConfig = field(default_factory=ScanConfig)
+    lighting: Lighting = field(default_factory=Lighting)
+    appearance: Appearance = field(default_factory=lambda: Appearance(colours={}))
+    arm: ArmConfig = field(default_factory=ArmConfig)
+    hearing: HearingConfig = field(default_factory=HearingConfig)
+    events: EventConfig = field(default_factory=EventConfig)
+    frames: FrameConfig = field(default_factory=FrameConfig)
+
+    @classmethod
+    def from_dict(cls, values: dict) -> SimConfig:
+        """Build from the nested dict of config/bridge.yaml (rosparam ~sim)."""
+        values = dict(values)
+        lighting = dict(values.pop("lighting", {}) or {})
+        lamps = tuple(Lamp(**lamp) for lamp in lighting.pop("lamps", []) or [])
+        sections = {
+            "drive": DriveConfig,
+            "odometry_noise": OdometryNoise,
+            "kinect": KinectConfig,
+            "scan": ScanConfig,
+            "appearance": Appearance,
+            "arm": ArmConfig,
+            "hearing": HearingConfig,
+            "events": EventConfig,
+            "frames": FrameConfig,
+        }
+        built = {name: _build(section, values.pop(name, None)) for name, section in sections.items()}
+        built["lighting"] = _build(Lighting, {**lighting, "lamps": lamps})
+        if isinstance(built["appearance"].colours, dict):
+            colours = {k: tuple(v) for k, v in built["appearance"].colours.items()}
+            built["appearance"] = _build(Appearance, {**built["appearance"].__dict__, "colours": colours})
+        return _build(cls, {**values, **built})
+
+
+def static_frames(config: SimConfig) -> list[tuple[str, str, np.ndarray]]:
+    """(parent, child, 4 x 4) of every fixed frame of the robot."""
+    optical = matrix_from_translation_quaternion((0.0, 0.0, 0.0), pb.getQuaternionFromEuler(OPTICAL_RPY))
+    return [
+        (
+            "base_footprint",
+            "base_link",
+            matrix_from_translation_quaternion((0, 0, config.frames.base_link_z_m), (0, 0, 0, 1)),
+        ),
+        (
+            "base_link",
+            "camera_link",
+            matrix_from_translation_quaternion(config.frames.camera_xyz, (0, 0, 0, 1)),
+        ),
+        ("camera_link", "camera_rgb_frame", np.eye(4)),
+        ("camera_link", "camera_depth_frame", np.eye(4)),
+        ("camera_rgb_frame", "camera_rgb_optical_frame", optical),
+        ("camera_depth_frame", "camera_depth_optical_frame", optical),
+        ("base_link", "arm_base_link", mount_transform(config.arm)),
+    ]
+
+
+def _egl_plugin(client: int) -> bool:
+    loader = pkgutil.get_loader("eglRenderer")
+    if loader is None:
+        return False
+    return pb.loadPlugin(loader.get_filename(), "_eglRendererPlugin", physicsClientId=client) >= 0
+
+
+class Simulator:
+    """One PyBullet world advanced in fixed physics steps of sim time."""
+
+    def __init__(
+        self,
+        world: World,
+        config: SimConfig,
+        noise: bool,
+        seed: int,
+        start: Pose | None = None,
+        gui: bool = False,
+    ):
+        self.world = world
+        self.config = config
+        self.noise = noise
+        self.time = 0.0
+        self.client = pb.connect(pb.GUI if gui else pb.DIRECT)
+        kinect_config = config.kinect
+        if kinect_config.renderer == "egl" and not gui and not _egl_plugin(self.client):
+            kinect_config = _build(KinectConfig, {**kinect_config.__dict__, "renderer": "tiny"})
+        self.renderer = kinect_config.renderer
+        self.scene = build_scene(self.client, world, config.appearance)
+        self.collisions = CollisionWorld(world)
+        start = start or Pose(world.robot.x, world.robot.y, world.robot.yaw)
+        self.base = DiffDriveBase(config.drive, self.collisions, start)
+        self.odometry = WheelOdometry(
+            config.drive.wheel_separation_m, config.odometry_noise if noise else None, seed + 1
+        )
+        self.kinect = Kinect(self.client, kinect_config, config.lighting, noise, seed + 2)
+        self.arm = ArmController(config.arm)
+        self.people = People(world, config.hearing, seed + 3)
+        self.events = EventMonitor(world, config.events)
+        self._statics = {child: matrix for _, child, matrix in static_frames(config)}
+        self._held_offset: np.ndarray | None = None
+        self._ring_matrices: dict[int, np.ndarray] = {}
+
+    def close(self) -> None:
+        if pb.isConnected(self.client):
+            pb.disconnect(self.client)
+
+    # --- poses -------------------------------------------------------------
+    def base_pose(self) -> np.ndarray:
+        """True map -> base_footprint."""
+        return matrix_from_pose2d(self.base.pose.x, self.base.pose.y, self.base.pose.yaw)
+
+    def base_link_pose(self) -> np.ndarray:
+        return self.base_pose() @ self._statics["base_link"]
+
+    def optical_pose(self) -> np.ndarray:
+        """True map -> camera_depth_optical_frame (the one render serves rgb and depth)."""
+        s = self._statics
+        return (
+            self.base_link_pose()
+            @ s["camera_link"]
+            @ s["camera_depth_frame"]
+            @ s["camera_depth_optical_frame"]
+        )
+
+    def tip_pose(self) -> np.ndarray:
+        """True map -> arm_tip_link."""
+        return self.base_link_pose() @ tip_in_base(self.config.arm, self.arm.positions)
+
+    # --- commands ----------------------------------------------------------
+    def command_velocity(self, linear: float, angular: float) -> None:
+        self.base.command(linear, angular, self.time)
+
+    def command_arm(self, joint_names: list[str], points: list[tuple[list[float], float]]) -> None:
+        self.arm.command(joint_names, points, self.time)
+
+    def say(self, text: str) -> tuple[str, str] | None:
+        """(person id, reply) if someone hears the robot say `text` now."""
+        pose = self.base.pose
+        return self.people.answer(text, pose.x, pose.y, pose.yaw, self.time)
+
+    def image_shown(self) -> None:
+        self.people.image_shown(self.time)
+
+    # --- time --------------------------------------------------------------
+    def step(self) -> list[dict]:
+        """Advance one physics step; returns the events of that step."""
+        dt = self.config.physics_step_s
+        self.time += dt
+        distance, rotation = self.base.step(dt, self.time)
+        self.odometry.update(distance, rotation, dt)
+        self.arm.step(self.time, dt)
+        tip = self.tip_pose()
+        pose = self.base.pose
+        was_held = self.events.held_ring
+        events = self.events.collision(self.time, self.base.touching)
+        events += self.events.update(self.time, (pose.x, pose.y, pose.yaw), tip[:3, 3])
+        held = self.events.held_ring
+        if held is not None:
+            if was_held is None:
+                self._held_offset = np.linalg.inv(tip) @ self._ring_matrix(held)
+            ring_matrix = tip @ self._held_offset
+            self.events.ring_positions[held] = ring_matrix[:3, 3]
+            self._ring_matrices[held] = ring_matrix
+        return events
+
+    def _ring_matrix(self, index: int) -> np.ndarray:
+        if index in self._ring_matrices:
+            return self._ring_matrices[index]
+        position, orientation = pb.getBasePositionAndOrientation(
+            self.scene.ring_bodies[index], physicsClientId=self.client
+        )
+        return matrix_from_translation_quaternion(position, orientation)
+
+    def render(self) -> Frame:
+        """Render the Kinect at the current sim time."""
+        for index, matrix in self._ring_matrices.items():
+            move_body(self.client, self.scene.ring_bodies[index], matrix)
+        return self.kinect.render(self.optical_pose())

@@ -1,0 +1,43 @@
+<?xml version="1.0"?>
+<!-- The simulator: PyBullet world, TurtleBot-like robot with Kinect and arm, people, events.
+     roslaunch launch/sim.launch world:=NAME
+     Sim time: the bridge publishes /clock; every node here uses /use_sim_time. -->
+<launch>
+  <!-- World: a name under worlds/ or a path to a world YAML file. -->
+  <arg name="world" default="default"/>
+  <!-- Depth noise, odometry drift and the rgb/depth stamp offset; false for exactness tests. -->
+  <arg name="noise" default="true"/>
+  <!-- Sim seconds per wall second: 0 = as fast as the CPU allows (tests), 1 = real time (interactive). -->
+  <arg name="real_time_factor" default="0"/>
+  <!-- Kinect image size and frame rate. -->
+  <arg name="camera_width" default="640"/>
+  <arg name="camera_height" default="480"/>
+  <arg name="camera_rate" default="10.0"/>
+  <!-- PyBullet's own window (needs a display). -->
+  <arg name="gui" default="false"/>
+  <!-- Tests only: place the robot elsewhere than the world's start, "x y yaw" in map. -->
+  <arg name="start_pose" default=""/>
+  <!-- Chance that a person's answer is unintelligible. -->
+  <arg name="mumble_probability" default="0.0"/>
+  <!-- Seed of the depth noise, drift and people's wording. -->
+  <arg name="seed" default="1"/>
+
+  <param name="/use_sim_time" value="true"/>
+
+  <!-- launch-prefix: catkin writes #!/usr/bin/python3 into the devel wrapper; running it with
+       the python3 on PATH (the venv, via env.sh) gives the node pybullet, scipy and cv2. -->
+  <node pkg="pybullet_bridge" type="bridge.py" name="pybullet_bridge" output="screen" required="true"
+        launch-prefix="python3">
+    <rosparam command="load" file="$(find pybullet_bridge)/config/bridge.yaml"/>
+    <param name="world" value="$(arg world)"/>
+    <param name="noise" value="$(arg noise)"/>
+    <param name="real_time_factor" value="$(arg real_time_factor)"/>
+    <param name="camera_width" value="$(arg camera_width)"/>
+    <param name="camera_height" value="$(arg camera_height)"/>
+    <param name="camera_rate" value="$(arg camera_rate)"/>
+    <param name="gui" value="$(arg gui)"/>
+    <param name="start_pose" value="$(arg start_pose)" type="str"/>
+    <param name="mumble_probability" value="$(arg mumble_probability)"/>
+    <param name="seed" value="$(arg seed)"/>
+  </node>
+</launch>
