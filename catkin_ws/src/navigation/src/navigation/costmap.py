@@ -146,6 +146,10 @@ class Costmap:
             self._costs = costs.astype(np.uint8)
         return self._costs
 
+    def refresh(self) -> None:
+        """Inflate now (costs are cached until a layer changes), e.g. before the first goal arrives."""
+        _ = self.costs
+
     def traversable(self) -> np.ndarray:
         """Cells where the robot's centre may be (cost below inscribed)."""
         return self.costs < INSCRIBED

@@ -122,3 +122,24 @@ class Localiser:
         if anchor is None:
             return None
         return compose(self.pose_at_update, inverse(anchor))
+
+
+@dataclass(frozen=True)
+class LocaliserNodeConfig:
+    """Frames, timing and the initial estimate of the node (config/localiser.yaml documents each)."""
+
+    global_frame: str = "map"
+    odom_frame: str = "odom"
+    base_frame: str = "base_footprint"
+    transform_tolerance: float = 0.2
+    tf_timeout: float = 0.2
+    initial_pose_x: float = 0.0
+    initial_pose_y: float = 0.0
+    initial_pose_a: float = 0.0
+    initial_cov_xx: float = 0.25
+    initial_cov_yy: float = 0.25
+    initial_cov_aa: float = 0.068
+    seed: int = -1
+
+    def initial_covariance(self) -> np.ndarray:
+        return np.diag([self.initial_cov_xx, self.initial_cov_yy, self.initial_cov_aa])

@@ -175,3 +175,15 @@ class Navigator:
             aborted = self._start_recovery(pose)
             return aborted or Step(0.0, 0.0, ACTIVE, self.notes[-1])
         return Step(command.linear, command.angular, ACTIVE, command.state)
+
+
+@dataclass(frozen=True)
+class PlannerNodeConfig:
+    """Frames and rates of the planner node (config/planner.yaml documents each)."""
+
+    global_frame: str = "map"
+    base_frame: str = "base_footprint"
+    controller_frequency: float = 10.0
+    scan_beam_step: int = 4
+    tf_timeout: float = 0.2
+    pose_timeout: float = 1.0

@@ -1,0 +1,51 @@
+# localiser (amcl-like). Names follow amcl where amcl has the parameter; values
+# start from the TurtleBot amcl configuration and are tuned for this robot's
+# Kinect scan (60 deg, 0.45-8 m) and the simulator's wheel odometry (~1 % drift).
+
+# --- frames and timing ---
+global_frame: map            # frame of the map and of the estimate
+odom_frame: odom             # frame of wheel odometry (map -> odom is published)
+base_frame: base_footprint   # the robot's base frame
+transform_tolerance: 0.2     # s the map -> odom stamp is future-dated (amcl: TurtleBot uses 1.0)
+tf_timeout: 0.2              # s to wait for odom -> base at the scan stamp
+seed: -1                     # random seed of the filter; -1 = from the OS
+
+# --- initial estimate (the launch file passes the world's start pose) ---
+initial_pose_x: 0.0          # m
+initial_pose_y: 0.0          # m
+initial_pose_a: 0.0          # rad
+initial_cov_xx: 0.25         # m^2 (amcl default: 0.5 m sd)
+initial_cov_yy: 0.25         # m^2
+initial_cov_aa: 0.068        # rad^2 (amcl default: (pi/12)^2)
+
+# --- particle filter ---
+min_particles: 500           # TurtleBot amcl: 500
+max_particles: 3000          # TurtleBot amcl: 2000-5000; 3000 x 60 beams is ~10 ms per update here
+kld_err: 0.05                # max KL divergence between true and sampled distribution (amcl 0.05)
+kld_z: 0.99                  # upper standard-normal quantile probability (we use the quantile, 2.33)
+bin_size_xy: 0.5             # m, KLD histogram bin (amcl's 0.5 m)
+bin_size_yaw: 0.1745         # rad, KLD histogram bin (amcl's 10 deg)
+# Odometry motion model noise (Probabilistic Robotics). TurtleBot amcl uses 0.2 each,
+# for real wheel slip; the simulator's odometry is within ~1 %, and at 0.2 the
+# cloud spreads ~4 cm per 10 cm driven, which costs accuracy.
+alpha1: 0.05                 # rotation noise from rotation
+alpha2: 0.02                 # rotation noise from translation
+alpha3: 0.02                 # translation noise from translation
+alpha4: 0.02                 # translation noise from rotation
+recovery_alpha_slow: 0.001   # augmented MCL slow average (amcl default 0 = off; 0.001 suggested)
+recovery_alpha_fast: 0.1     # augmented MCL fast average (amcl suggests 0.1)
+
+# --- laser likelihood field ---
+z_hit: 0.95                  # weight of the Gaussian hit component (TurtleBot: 0.5; amcl default 0.95)
+z_rand: 0.05                 # weight of random readings (TurtleBot: 0.5; amcl default 0.05)
+sigma_hit: 0.1               # m, sd of the hit Gaussian (amcl 0.2; the Kinect is better than that inside 4 m)
+max_beams: 60                # beams used per scan (TurtleBot amcl: 60)
+max_distance: 2.0            # m, cap of the distance field (amcl laser_likelihood_max_dist)
+beam_weight: 1.0             # exponent on the product of beam likelihoods (1 = independent beams)
+
+# --- updates ---
+update_min_d: 0.1            # m travelled before a filter update (TurtleBot 0.25; more updates = less lag)
+update_min_a: 0.2            # rad turned before a filter update (TurtleBot 0.2)
+resample_interval: 1         # updates between resamplings (TurtleBot 1)
+cluster_radius: 0.75         # m around the heaviest bin used for the pose estimate (amcl: best cluster)
+random_particle_clearance: 0.18  # m of room a randomly injected particle needs (robot radius)

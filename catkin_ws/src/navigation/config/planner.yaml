@@ -1,0 +1,49 @@
+# planner (move_base-like). Values start from the TurtleBot navigation stack
+# (costmap_common_params, dwa_local_planner, move_base) scaled to this robot.
+
+# --- frames and rates ---
+global_frame: map            # plans and goals in this frame
+base_frame: base_footprint   # the robot pose is map -> base_footprint from tf
+controller_frequency: 10.0   # Hz of velocity commands (TurtleBot move_base: 5)
+planner_frequency: 1.0       # Hz of replanning while a goal is active (TurtleBot: 1)
+tf_timeout: 0.2              # s to wait for a transform
+pose_timeout: 1.0            # s without a robot pose before the goal is aborted
+scan_beam_step: 4            # use every n-th scan beam for the live obstacle layer
+
+# --- costmap ---
+robot_radius: 0.18           # m, the base is a disc (TurtleBot 2: 0.18)
+footprint_padding: 0.03      # m added to the radius: covers cells (0.05 m) and localisation error
+inflation_radius: 0.5        # m, cost decays to 0 here (TurtleBot: 0.5)
+cost_scaling_factor: 5.0     # 1/m, exponential decay of cost beyond the inscribed radius (TurtleBot: 5)
+obstacle_range: 2.5          # m, scan hits farther than this are not marked (TurtleBot: 2.5)
+raytrace_range: 3.0          # m, beams clear live obstacles up to this range (TurtleBot: 3.0)
+live_static_margin: 0.1      # m, hits this close to map walls are the wall itself, not marked live
+
+# --- global planner ---
+cost_weight: 3.0             # path cost per metre = 1 + cost_weight * cost / 252 (navfn-like)
+goal_snap_radius: 0.5        # m, a goal in inflated space moves to the nearest reachable cell this near
+start_escape_radius: 0.5     # m, a robot in inflated space plans from the nearest free cell this near
+
+# --- local controller (pure pursuit) ---
+max_linear: 0.3              # m/s (TurtleBot dwa max_vel_x 0.3... 0.5)
+max_angular: 1.2             # rad/s (TurtleBot dwa max_rot_vel ~1.0-5.0)
+min_linear: 0.05             # m/s, slowest forward speed while following
+lookahead: 0.35              # m, pure-pursuit carrot distance
+rotate_in_place_angle: 0.7   # rad, heading error above which the robot turns on the spot
+angular_gain: 2.0            # rad/s per rad of heading error when turning in place
+goal_slowdown_radius: 0.5    # m, speed ramps down inside this distance to the goal
+xy_goal_tolerance: 0.08      # m (TurtleBot dwa: 0.1-0.15)
+yaw_goal_tolerance: 0.1      # rad (TurtleBot dwa: 0.1-0.3)
+collision_horizon: 1.0       # s a command is simulated forward for the collision check
+collision_step: 0.1          # s between checked poses
+
+# --- progress and recovery ---
+progress_timeout: 10.0       # s without progress_distance of approach before a recovery
+progress_distance: 0.1       # m of approach that counts as progress
+blocked_timeout: 3.0         # s blocked by an obstacle before a recovery
+behaviours: [clear_live, rotate, back_off, clear_live, rotate]  # recovery order
+max_attempts: 5              # recoveries per goal before it is aborted
+rotate_speed: 0.8            # rad/s of the rotate recovery
+rotate_angle: 6.2832         # rad turned by the rotate recovery
+back_off_speed: 0.1          # m/s reversing
+back_off_distance: 0.15      # m reversed

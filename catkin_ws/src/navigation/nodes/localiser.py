@@ -1,0 +1,194 @@
+#!/usr/bin/env python3
+"""localiser: amcl-like Monte Carlo localisation on /scan against /map.
+
+Reads the odometry pose from tf (odom -> base_footprint at the scan stamp) and
+the laser's mounting from tf (base_footprint -> the scan's frame), runs
+navigation.localiser.Localiser, and publishes map -> odom (future-dated by
+transform_tolerance, as amcl does), /amcl_pose and /particlecloud.
+/initialpose (e.g. rviz's "2D Pose Estimate") re-initialises the filter.
+"""
+
+from __future__ import annotations
+
+import threading
+
+import numpy as np
+import rospy
+import tf2_ros
+from geometry_msgs.msg import Pose, PoseArray, PoseWithCovarianceStamped, TransformStamped
+from nav_msgs.msg import OccupancyGrid as OccupancyGridMsg
+from sensor_msgs.msg import LaserScan
+
+from erazem_geometry.grid import OccupancyGrid
+from erazem_geometry.transforms import (
+    matrix_from_transform_msg,
+    pose2d_from_matrix,
+    quaternion_from_yaw,
+    yaw_from_quaternion,
+)
+from navigation.likelihood_field import LaserModelConfig, Scan
+from navigation.localiser import Localiser, LocaliserNodeConfig, UpdateConfig
+from navigation.params import config_from_params, unknown_keys
+from navigation.particle_filter import FilterConfig
+
+COV_INDEX = (0, 1, 5)  # x, y, yaw rows/columns of a 6 x 6 ROS pose covariance
+
+
+def covariance_3x3(flat) -> np.ndarray:
+    full = np.asarray(flat, dtype=float).reshape(6, 6)
+    return full[np.ix_(COV_INDEX, COV_INDEX)]
+
+
+def covariance_6x6(cov: np.ndarray) -> list[float]:
+    full = np.zeros((6, 6))
+    full[np.ix_(COV_INDEX, COV_INDEX)] = cov
+    return full.ravel().tolist()
+
+
+def fill_pose(pose: Pose, x: float, y: float, yaw: float) -> Pose:
+    pose.position.x, pose.position.y = x, y
+    q = quaternion_from_yaw(yaw)
+    pose.orientation.x, pose.orientation.y, pose.orientation.z, pose.orientation.w = q
+    return pose
+
+
+class LocaliserNode:
+    def __init__(self) -> None:
+        params = rospy.get_param("~", {})
+        classes = (FilterConfig, LaserModelConfig, UpdateConfig, LocaliserNodeConfig)
+        for key in unknown_keys(params, *classes):
+            rospy.logwarn("localiser: unknown parameter ~%s ignored", key)
+        self.config = config_from_params(LocaliserNodeConfig, params)
+        seed = self.config.seed if self.config.seed >= 0 else None
+        self.localiser = Localiser(
+            config_from_params(FilterConfig, params),
+            config_from_params(LaserModelConfig, params),
+            config_from_params(UpdateConfig, params),
+            np.random.default_rng(seed),
+        )
+        self.lock = threading.Lock()
+        self.laser_poses: dict[str, tuple[float, float, float]] = {}
+        self.tf_buffer = tf2_ros.Buffer()
+        self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
+        self.tf_broadcaster = tf2_ros.TransformBroadcaster()
+        self.pose_pub = rospy.Publisher("amcl_pose", PoseWithCovarianceStamped, queue_size=2, latch=True)
+        self.cloud_pub = rospy.Publisher("particlecloud", PoseArray, queue_size=2)
+        cfg = self.config
+        self.localiser.set_pose(
+            (cfg.initial_pose_x, cfg.initial_pose_y, cfg.initial_pose_a), cfg.initial_covariance()
+        )
+        rospy.Subscriber("map", OccupancyGridMsg, self.on_map, queue_size=1)
+        rospy.Subscriber("initialpose", PoseWithCovarianceStamped, self.on_initial_pose, queue_size=1)
+        rospy.Subscriber("scan", LaserScan, self.on_scan, queue_size=1, buff_size=2**20)
+        rospy.loginfo(
+            "localiser: initial pose (%.2f, %.2f, %.2f), waiting for /map and /scan",
+            cfg.initial_pose_x,
+            cfg.initial_pose_y,
+            cfg.initial_pose_a,
+        )
+
+    def on_map(self, msg: OccupancyGridMsg) -> None:
+        try:
+            grid = OccupancyGrid.from_msg(msg)
+            with self.lock:
+                self.localiser.set_map(grid)
+            rospy.loginfo("localiser: map %d x %d at %.3f m", grid.width, grid.height, grid.resolution)
+        except ValueError as error:
+            rospy.logwarn("localiser: unusable /map: %s", error)
+
+    def on_initial_pose(self, msg: PoseWithCovarianceStamped) -> None:
+        try:
+            if msg.header.frame_id and msg.header.frame_id.lstrip("/") != self.config.global_frame:
+                raise ValueError(f"frame {msg.header.frame_id!r}, expected {self.config.global_frame!r}")
+            p, q = msg.pose.pose.position, msg.pose.pose.orientation
+            cov = covariance_3x3(msg.pose.covariance)
+            if np.allclose(cov, 0.0):
+                cov = self.config.initial_covariance()
+            pose = (p.x, p.y, yaw_from_quaternion(q.x, q.y, q.z, q.w))
+            if not np.all(np.isfinite(pose)):
+                raise ValueError(f"pose {pose} is not finite")
+            with self.lock:
+                self.localiser.set_pose(pose, cov)
+            rospy.loginfo("localiser: re-initialised at (%.2f, %.2f, %.2f)", *pose)
+        except ValueError as error:
+            rospy.logwarn("localiser: /initialpose ignored: %s", error)
+
+    def lookup_pose2d(self, target: str, source: str, stamp) -> tuple[float, float, float]:
+        transform = self.tf_buffer.lookup_transform(
+            target, source, stamp, rospy.Duration(self.config.tf_timeout)
+        )
+        return pose2d_from_matrix(matrix_from_transform_msg(transform.transform))
+
+    def on_scan(self, msg: LaserScan) -> None:
+        cfg = self.config
+        try:
+            frame = msg.header.frame_id
+            if frame not in self.laser_poses:
+                self.laser_poses[frame] = self.lookup_pose2d(cfg.base_frame, frame, rospy.Time(0))
+            odom = self.lookup_pose2d(cfg.odom_frame, cfg.base_frame, msg.header.stamp)
+            scan = Scan(
+                np.asarray(msg.ranges, dtype=float),
+                msg.angle_min,
+                msg.angle_increment,
+                msg.range_min,
+                msg.range_max,
+            )
+            with self.lock:
+                updated = self.localiser.process_scan(odom, scan, self.laser_poses[frame])
+                map_to_odom = self.localiser.map_to_odom(odom)
+                if updated:
+                    (x, y, yaw), cov = self.localiser.pose_estimate()
+                    particles = self.localiser.filter.particles.copy()
+        except (
+            tf2_ros.LookupException,
+            tf2_ros.ConnectivityException,
+            tf2_ros.ExtrapolationException,
+        ) as error:
+            rospy.logwarn_throttle(5.0, f"localiser: no transform for the scan: {error}")
+            return
+        except ValueError as error:
+            rospy.logwarn_throttle(5.0, f"localiser: scan ignored: {error}")
+            return
+        if map_to_odom is None:
+            return
+        self.publish_transform(map_to_odom, msg.header.stamp)
+        if updated:
+            self.publish_estimate(x, y, yaw, cov, particles, msg.header.stamp)
+
+    def publish_transform(self, map_to_odom, stamp) -> None:
+        cfg = self.config
+        t = TransformStamped()
+        t.header.stamp = stamp + rospy.Duration(cfg.transform_tolerance)
+        t.header.frame_id = cfg.global_frame
+        t.child_frame_id = cfg.odom_frame
+        t.transform.translation.x, t.transform.translation.y = map_to_odom[0], map_to_odom[1]
+        q = quaternion_from_yaw(map_to_odom[2])
+        t.transform.rotation.x, t.transform.rotation.y, t.transform.rotation.z, t.transform.rotation.w = q
+        self.tf_broadcaster.sendTransform(t)
+
+    def publish_estimate(self, x, y, yaw, cov, particles, stamp) -> None:
+        msg = PoseWithCovarianceStamped()
+        msg.header.stamp = stamp
+        msg.header.frame_id = self.config.global_frame
+        fill_pose(msg.pose.pose, x, y, yaw)
+        msg.pose.covariance = covariance_6x6(cov)
+        self.pose_pub.publish(msg)
+        if self.cloud_pub.get_num_connections() > 0:
+            cloud = PoseArray()
+            cloud.header = msg.header
+            cloud.poses = [fill_pose(Pose(), float(px), float(py), float(pa)) for px, py, pa in particles]
+            self.cloud_pub.publish(cloud)
+
+
+def main() -> None:
+    rospy.init_node("localiser")
+    try:
+        LocaliserNode()
+    except ValueError as error:
+        rospy.logfatal("localiser: bad configuration: %s", error)
+        raise SystemExit(1) from error
+    rospy.spin()
+
+
+if __name__ == "__main__":
+    main()

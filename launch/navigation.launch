@@ -1,0 +1,25 @@
+<?xml version="1.0"?>
+<!-- Navigation: the amcl-like localiser and the move_base-like planner.
+     roslaunch launch/navigation.launch initial_x:=X initial_y:=Y initial_yaw:=YAW
+     Needs sim.launch (or a robot) running: /map, /scan, tf odom -> base_footprint. -->
+<launch>
+  <!-- The localiser's initial estimate in map (the world's robot start pose). -->
+  <arg name="initial_x" default="0.0"/>
+  <arg name="initial_y" default="0.0"/>
+  <arg name="initial_yaw" default="0.0"/>
+  <!-- Seed of the particle filter; -1 = from the OS. -->
+  <arg name="seed" default="-1"/>
+
+  <!-- launch-prefix: run the devel wrapper with the venv's python3 (scipy, skimage). -->
+  <node pkg="navigation" type="localiser.py" name="localiser" output="screen" launch-prefix="python3">
+    <rosparam command="load" file="$(find navigation)/config/localiser.yaml"/>
+    <param name="initial_pose_x" value="$(arg initial_x)" type="double"/>
+    <param name="initial_pose_y" value="$(arg initial_y)" type="double"/>
+    <param name="initial_pose_a" value="$(arg initial_yaw)" type="double"/>
+    <param name="seed" value="$(arg seed)" type="int"/>
+  </node>
+
+  <node pkg="navigation" type="planner.py" name="planner" output="screen" launch-prefix="python3">
+    <rosparam command="load" file="$(find navigation)/config/planner.yaml"/>
+  </node>
+</launch>

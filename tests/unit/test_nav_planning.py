@@ -1,0 +1,199 @@
+"""Costmap, global planner, controller, recovery and the navigator on synthetic maps."""
+
+import math
+import time
+
+import numpy as np
+import pytest
+
+from erazem_geometry.grid import OCCUPIED, OccupancyGrid
+from erazem_geometry.transforms import normalize_angle
+from navigation.costmap import INSCRIBED, LETHAL, Costmap, CostmapConfig
+from navigation.global_planner import GlobalPlanner, PlannerConfig, PlanningError
+from navigation.local_controller import ControllerConfig, LocalController
+from navigation.navigator import ABORTED, SUCCEEDED, Navigator, NavigatorConfig
+from navigation.recovery import RecoveryConfig, RecoverySequence
+
+RES = 0.05
+
+
+def two_rooms() -> OccupancyGrid:
+    """6 x 4 m: two rooms joined by a 1 m door, plus a closed 1 x 1 m box in the right room."""
+    data = np.zeros((80, 120), dtype=np.int8)
+    data[:2, :] = data[-2:, :] = OCCUPIED
+    data[:, :2] = data[:, -2:] = OCCUPIED
+    data[:, 59:61] = OCCUPIED
+    data[30:50, 59:61] = 0  # the door, y in [-0.5, 0.5)
+    data[50:72, 90:92] = data[50:72, 110:112] = OCCUPIED  # the closed box
+    data[50:52, 90:112] = data[70:72, 90:112] = OCCUPIED
+    return OccupancyGrid(data, RES, origin_x=-3.0, origin_y=-2.0)
+
+
+def big_map(size_m=20.0) -> OccupancyGrid:
+    """A 20 x 20 m maze of long walls with gaps at alternating ends."""
+    cells = int(size_m / RES)
+    data = np.zeros((cells, cells), dtype=np.int8)
+    data[:2, :] = data[-2:, :] = OCCUPIED
+    data[:, :2] = data[:, -2:] = OCCUPIED
+    for i, col in enumerate(range(40, cells - 20, 40)):
+        if i % 2 == 0:
+            data[: cells - 30, col : col + 2] = OCCUPIED
+        else:
+            data[30:, col : col + 2] = OCCUPIED
+    return OccupancyGrid(data, RES)
+
+
+def make_navigator(grid):
+    costmap = Costmap(grid, CostmapConfig())
+    nav = Navigator(
+        NavigatorConfig(),
+        costmap,
+        GlobalPlanner(PlannerConfig()),
+        LocalController(ControllerConfig()),
+        RecoverySequence(RecoveryConfig(), costmap),
+    )
+    return nav, costmap
+
+
+def simulate(nav, costmap, pose, goal, seconds=60.0, dt=0.1):
+    """Unicycle kinematics driven by the navigator; returns (final step, pose, min clearance)."""
+    step = nav.set_goal(goal, pose, 0.0)
+    min_clear = math.inf
+    t = 0.0
+    while step.status not in (SUCCEEDED, ABORTED) and t < seconds:
+        step = nav.step(pose, t)
+        x, y, yaw = pose
+        yaw = yaw + step.angular * dt
+        pose = (
+            x + step.linear * dt * math.cos(yaw),
+            y + step.linear * dt * math.sin(yaw),
+            float(normalize_angle(yaw)),
+        )
+        min_clear = min(
+            min_clear, float(costmap.grid.wall_distance[costmap.grid.world_to_cell(pose[0], pose[1])])
+        )
+        t += dt
+    return step, pose, min_clear, t
+
+
+def test_costmap_inflates_by_robot_radius_with_decay():
+    costmap = Costmap(two_rooms(), CostmapConfig())
+    costs = costmap.costs
+    row = 40  # y = 0: through the door row
+    assert costs[row, 0] == LETHAL
+    assert costs[row, 4] == INSCRIBED  # 0.15 m from the wall cell: closer than the robot radius
+    near, far = costs[20, 7], costs[20, 14]  # 0.3 m and 0.65 m from the left wall
+    assert 0 < near < INSCRIBED and far == 0
+    assert costs[20, 6] > costs[20, 7] > costs[20, 8]
+
+
+def test_live_layer_marks_hits_and_raytracing_clears_them():
+    costmap = Costmap(two_rooms(), CostmapConfig())
+    assert costmap.traversable()[costmap.grid.world_to_cell(-1.5, 0.0)]
+    costmap.update_from_scan((-2.5, 0.0), np.array([[-1.5, 0.0]]), np.array([True]))
+    assert not costmap.traversable()[costmap.grid.world_to_cell(-1.5, 0.0)]
+    costmap.update_from_scan((-2.5, 0.0), np.array([[-0.5, 0.0]]), np.array([True]))
+    assert costmap.traversable()[costmap.grid.world_to_cell(-1.5, 0.0)], "a beam through it must clear it"
+    costmap.update_from_scan((-2.5, 0.0), np.array([[-2.5, 1.95]]), np.array([True]))
+    assert not costmap.live.any() or not costmap.live[costmap.grid.world_to_cell(-2.5, 1.95)], (
+        "walls stay static"
+    )
+
+
+def test_plan_goes_through_the_door_and_keeps_clear():
+    grid = two_rooms()
+    costmap = Costmap(grid, CostmapConfig())
+    plan = GlobalPlanner(PlannerConfig()).plan(costmap, (-2.0, 1.0), (2.0, -1.2))
+    assert plan.snapped_by == 0.0
+    assert plan.path[0] == pytest.approx([-2.0, 1.0], abs=RES)
+    assert plan.path[-1] == pytest.approx([2.0, -1.2])
+    clearance = grid.wall_distance[grid.world_to_cell(plan.path[:, 0], plan.path[:, 1])]
+    assert clearance.min() >= 0.2
+    door = plan.path[np.argmin(np.abs(plan.path[:, 0]))]
+    assert abs(door[1]) < 0.15, "the cost gradient keeps the path in the middle of the door"
+    steps = np.hypot(*np.diff(plan.path, axis=0).T)
+    assert steps[:-1].max() <= RES * math.sqrt(2) + 1e-9  # 8-connected cells, then the exact goal
+    assert 4.0 < steps.sum() < 6.0
+
+
+def test_goals_in_walls_off_the_map_or_walled_off_are_refused_with_a_reason():
+    costmap = Costmap(two_rooms(), CostmapConfig())
+    planner = GlobalPlanner(PlannerConfig())
+    with pytest.raises(PlanningError, match="inside an obstacle") as err:
+        planner.plan(costmap, (-2.0, 1.0), (0.0, 1.5))
+    assert err.value.static
+    with pytest.raises(PlanningError, match="outside the map"):
+        planner.plan(costmap, (-2.0, 1.0), (5.0, 0.0))
+    with pytest.raises(PlanningError, match="unreachable") as err:
+        planner.plan(costmap, (-2.0, 1.0), (2.0, 1.05))  # inside the closed box
+    assert err.value.static
+
+
+def test_goal_close_to_a_wall_is_moved_to_the_nearest_reachable_pose():
+    costmap = Costmap(two_rooms(), CostmapConfig())
+    plan = GlobalPlanner(PlannerConfig()).plan(costmap, (-2.0, 1.0), (-2.85, -1.0))  # 0.1 m from the wall
+    assert 0.1 < plan.snapped_by < 0.25  # to robot radius + padding from the wall surface
+    assert plan.goal_xy[0] > -2.85
+    assert costmap.traversable()[costmap.grid.world_to_cell(*plan.goal_xy)]
+
+
+def test_planning_time_on_a_20_m_map():
+    grid = big_map()
+    costmap = Costmap(grid, CostmapConfig())
+    planner = GlobalPlanner(PlannerConfig())
+    costmap.refresh()
+    start = time.perf_counter()
+    plan = planner.plan(costmap, (1.0, 1.0), (19.0, 19.0))
+    elapsed = time.perf_counter() - start
+    assert len(plan.path) > 500
+    assert elapsed < 0.5
+
+
+def test_controller_turns_in_place_then_drives_within_limits_and_stops_for_obstacles():
+    grid = two_rooms()
+    costmap = Costmap(grid, CostmapConfig())
+    controller = LocalController(ControllerConfig())
+    path = np.column_stack([np.linspace(-2.0, -1.0, 21), np.zeros(21)])
+    behind = controller.compute((-2.0, 0.0, math.pi), path, 0.0, costmap)
+    assert behind.state == "turning" and behind.linear == 0.0 and abs(behind.angular) <= 1.2
+    ahead = controller.compute((-2.0, 0.0, 0.05), path, 0.0, costmap)
+    assert ahead.state == "following" and 0.2 < ahead.linear <= 0.3 and abs(ahead.angular) < 0.5
+    costmap.update_from_scan((-2.0, 0.0), np.array([[-1.75, 0.0]]), np.array([True]))
+    blocked = controller.compute((-2.0, 0.0, 0.0), path, 0.0, costmap)
+    assert blocked.state == "blocked" and blocked.linear == 0.0
+    at_goal = controller.compute((-1.0, 0.0, 1.0), path, 0.0, costmap)
+    assert at_goal.state == "rotating_to_goal" and at_goal.angular < 0
+    assert controller.compute((-1.0, 0.0, 0.05), path, 0.0, costmap).state == "arrived"
+
+
+def test_navigator_reaches_a_goal_in_the_other_room_without_touching_walls():
+    nav, costmap = make_navigator(two_rooms())
+    step, pose, min_clear, t = simulate(nav, costmap, (-2.0, 1.0, 0.0), (2.0, -1.2, -1.0))
+    assert step.status == SUCCEEDED, step.message
+    assert math.hypot(pose[0] - 2.0, pose[1] + 1.2) < 0.1
+    assert abs(normalize_angle(pose[2] + 1.0)) < 0.15
+    assert min_clear > 0.18
+    assert t < 40.0
+
+
+def test_navigator_aborts_unreachable_goal_at_once_and_gives_up_when_blocked():
+    nav, costmap = make_navigator(two_rooms())
+    step = nav.set_goal((2.0, 1.05, 0.0), (-2.0, 1.0, 0.0), 0.0)
+    assert step.status == ABORTED and "unreachable" in step.message
+    nav, costmap = make_navigator(two_rooms())
+    wall = np.column_stack([np.full(30, -0.2), np.linspace(-0.75, 0.75, 30)])
+    nav.set_goal((2.0, 0.0, 0.0), (-2.0, 0.0, 0.0), 0.0)
+    t, step, pose = 0.0, None, (-2.0, 0.0, 0.0)
+    while t < 200.0:
+        costmap.update_from_scan(
+            (pose[0], pose[1]), wall, np.ones(len(wall), dtype=bool)
+        )  # a person in the door
+        step = nav.step(pose, t)
+        if step.status != "active":
+            break
+        yaw = pose[2] + step.angular * 0.1
+        pose = (pose[0] + step.linear * 0.1 * math.cos(yaw), pose[1] + step.linear * 0.1 * math.sin(yaw), yaw)
+        t += 0.1
+    assert step.status == ABORTED, "a permanently blocked door must end in abort, not hang"
+    assert "recovery" in step.message or "gave up" in step.message
+    assert nav.recoveries.attempts == RecoveryConfig().max_attempts
