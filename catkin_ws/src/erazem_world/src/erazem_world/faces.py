@@ -92,8 +92,11 @@ def face_traits(
     hair_colour = hair_colour or str(rng.choice(HAIR_COLOURS))
     hairstyle = hairstyle or str(rng.choice(HAIRSTYLES))
     palette = _BRIGHT_HAIR if hair_colour == "bright" else _DARK_HAIR
-    hair = palette[rng.integers(len(palette))] * rng.uniform(0.92, 1.05)
-    skin = _SKIN_TONES[rng.integers(len(_SKIN_TONES))] * rng.uniform(0.95, 1.04, size=3)
+    hair = palette[rng.integers(len(palette))] * rng.uniform(0.85, 0.97)
+    # Bright hair around the deepest skin tone reverses the face/surround contrast the
+    # Haar cascade relies on; those two are not combined.
+    tones = len(_SKIN_TONES) - (1 if hair_colour == "bright" else 0)
+    skin = _SKIN_TONES[rng.integers(tones)] * rng.uniform(0.95, 1.04, size=3)
     brow = np.minimum(hair * (0.55 if hair_colour == "bright" else 0.9), skin * 0.4)
     gargamel = look == "gargamel"
     if gargamel:
@@ -209,7 +212,7 @@ def _draw_face(c: _Canvas, t: FaceTraits) -> np.ndarray:
     lambert = np.clip(
         (nu * _LIGHT_DIRECTION[0] + nv * _LIGHT_DIRECTION[1] + nz * _LIGHT_DIRECTION[2]) / norm, 0, 1
     )
-    shade = 0.42 + 0.62 * lambert
+    shade = 0.5 + 0.56 * lambert
     mask = c.soft(inside, 0.01)
     c.paint(mask, t.skin[None, None, :] * shade[..., None])
     return mask
@@ -319,7 +322,7 @@ def _draw_front_hair(c: _Canvas, t: FaceTraits, texture: np.ndarray, face_mask: 
     else:
         for s in (-1.0, 1.0):
             side = (s * c.u > t.face_half_width * 0.86) & (s * c.u < t.face_half_width * 1.1)
-            side &= (c.v > hairline - 0.1) & (c.v < t.eye_height + 0.02)
+            side &= (c.v > hairline - 0.1) & (c.v < t.eye_height - 0.06)
             c.paint(c.soft(side, 0.012), hair_rgb * 0.85)
 
 
