@@ -1,0 +1,58 @@
+# Robustifier for rings: groups raw ring detections into trusted objects.
+# Loaded as private parameters (~name) of one robustifier node by launch/perception.launch.
+
+# object type handled by this node; also the prefix of the stable ids ("ring-1", "ring-2", ...)
+type: ring
+# raw detections in (erazem_msgs/ObjectDetection from the ring detector, poses in map)
+input_topic: /ring_detections_raw
+# true positives out, re-sent with the same id on every update
+output_topic: /ring_detections
+# visualization_msgs/MarkerArray for rviz
+marker_topic: /markers/rings
+# static map (latched) for the approach-point check
+map_topic: /map
+# the frame every detection must be in (and the outputs are in)
+frame_id: map
+
+# --- grouping (seed report section 2.6) ---
+# m: a detection this close to an object's current estimate belongs to that object
+min_distance: 0.5
+# inlier detections an object needs before it is sent as a true positive
+threshold: 4
+# m: detections farther than this from the cluster's geometric median are outliers (counted, not used)
+inlier_distance: 0.15
+# m: objects whose estimates come this close (on the same side) are merged into the older one
+merge_distance: 0.3
+# deg: a detection joins / objects merge only if seen from sides within this angle (180: any side)
+max_side_angle_deg: 180
+# deg: approach directions farther than this from their medoid are left out of the approach point
+approach_inlier_angle_deg: 45
+# detections remembered per object (the oldest are forgotten)
+max_members: 300
+# labels that win a colour / face-label vote only when nothing else was voted
+ignored_labels: [unknown]
+
+# --- approach-point check against the static map ---
+# m: free room needed around an approach point (robot radius 0.18 m + margin for localisation)
+approach_clearance: 0.22
+# m: farthest an approach point is pushed off the walls before falling back to a detection's own point
+approach_max_shift: 0.5
+
+# s: every true positive is re-sent this often for late subscribers (0: only on updates)
+republish_period: 2.0
+
+# --- markers ---
+# shape of the object marker: sphere or cylinder
+marker_shape: sphere
+# m: marker size x, y, z
+marker_size: [0.15, 0.15, 0.15]
+# RGBA of an object without a colour label (faces)
+marker_default_rgba: [1.0, 0.4, 0.7, 1.0]
+# draw every raw detection too (inliers in the object's colour, outliers grey)
+show_raw: true
+# m: diameter of a raw detection's dot
+raw_marker_size: 0.04
+# m: approach arrow length, shaft width, head width
+arrow_size: [0.3, 0.05, 0.08]
+# m: height of the label text
+text_height: 0.1

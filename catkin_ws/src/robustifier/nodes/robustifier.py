@@ -1,0 +1,274 @@
+#!/usr/bin/env python3
+"""Robustifier node: raw detections of one object type in, trusted objects out.
+
+Subscribes to ~input_topic (erazem_msgs/ObjectDetection, poses in map) and the
+static map; groups detections with robustifier.clustering; every update of a
+true positive is re-sent on ~output_topic with its stable id once its
+approach pose has been re-checked against the map; markers go to
+~marker_topic. All thresholds come from config/robustifier_<type>.yaml.
+"""
+
+# ruff: noqa: E402 - the package imports must follow the sys.path fix below
+
+from __future__ import annotations
+
+import math
+import os
+import sys
+import threading
+
+# This script is named like its package: the folder it runs from (sys.path[0],
+# catkin's devel relay folder or nodes/) would shadow the `robustifier` package.
+sys.path = [p for p in sys.path if not os.path.isfile(os.path.join(p or os.curdir, "robustifier.py"))]
+
+import rospy
+from geometry_msgs.msg import Point, Pose, Quaternion
+from nav_msgs.msg import OccupancyGrid as OccupancyGridMsg
+from sensor_msgs.msg import Image
+from std_msgs.msg import ColorRGBA
+from visualization_msgs.msg import Marker, MarkerArray
+
+from erazem_geometry.grid import OccupancyGrid
+from erazem_geometry.transforms import quaternion_from_yaw, yaw_from_quaternion
+from erazem_msgs.msg import ObjectDetection
+from robustifier.approach import reachable_approach
+from robustifier.clustering import ClusterParams, Detection, ObjectClusterer, TrackedObject
+from robustifier.markers import (
+    APPROACH_RGBA,
+    OUTLIER_RGBA,
+    TEXT_RGBA,
+    marker_number,
+    object_rgba,
+    object_text,
+)
+
+MARKER_SHAPES = {"sphere": Marker.SPHERE, "cylinder": Marker.CYLINDER}
+OBJECT_TYPES = ("face", "ring", "cylinder")
+WARN_PERIOD_S = 5.0  # throttle period of repeated warnings
+
+
+def param(name: str):
+    """A private parameter that the config file must provide."""
+    key = f"~{name}"
+    if not rospy.has_param(key):
+        raise KeyError(
+            f"robustifier: parameter {rospy.resolve_name(key)} is not set (see config/robustifier_*.yaml)"
+        )
+    return rospy.get_param(key)
+
+
+def pose_msg(x: float, y: float, z: float, yaw: float) -> Pose:
+    return Pose(Point(x, y, z), Quaternion(*quaternion_from_yaw(yaw)))
+
+
+def rgba(values) -> ColorRGBA:
+    return ColorRGBA(*[float(v) for v in values])
+
+
+class RobustifierNode:
+    """Wires topics and parameters to an ObjectClusterer."""
+
+    def __init__(self) -> None:
+        self.object_type = str(param("type"))
+        if self.object_type not in OBJECT_TYPES:
+            raise ValueError(f"robustifier: ~type must be one of {OBJECT_TYPES}, got {self.object_type!r}")
+        self.frame_id = str(param("frame_id"))
+        self.clusterer = ObjectClusterer(
+            ClusterParams(
+                min_distance=float(param("min_distance")),
+                threshold=int(param("threshold")),
+                inlier_distance=float(param("inlier_distance")),
+                merge_distance=float(param("merge_distance")),
+                max_side_angle=math.radians(float(param("max_side_angle_deg"))),
+                approach_inlier_angle=math.radians(float(param("approach_inlier_angle_deg"))),
+                max_members=int(param("max_members")),
+                ignored_labels=tuple(str(v) for v in param("ignored_labels")),
+            ),
+            id_prefix=self.object_type,
+        )
+        self.approach_clearance = float(param("approach_clearance"))
+        self.approach_max_shift = float(param("approach_max_shift"))
+        shape = str(param("marker_shape"))
+        if shape not in MARKER_SHAPES:
+            raise ValueError(
+                f"robustifier: ~marker_shape must be one of {sorted(MARKER_SHAPES)}, got {shape!r}"
+            )
+        self.marker_shape = MARKER_SHAPES[shape]
+        self.marker_size = [float(v) for v in param("marker_size")]
+        self.marker_default_rgba = tuple(float(v) for v in param("marker_default_rgba"))
+        self.raw_marker_size = float(param("raw_marker_size"))
+        self.show_raw = bool(param("show_raw"))
+        self.arrow_size = [float(v) for v in param("arrow_size")]
+        self.text_height = float(param("text_height"))
+
+        self.lock = threading.Lock()
+        self.grid: OccupancyGrid | None = None
+        self.unreachable: set[str] = set()
+        self.sent_approach: dict[str, tuple[float, float, float]] = {}  # checked pose per object id
+        self.pub = rospy.Publisher(str(param("output_topic")), ObjectDetection, queue_size=50)
+        self.marker_pub = rospy.Publisher(str(param("marker_topic")), MarkerArray, queue_size=5, latch=True)
+        rospy.Subscriber(str(param("map_topic")), OccupancyGridMsg, self.on_map, queue_size=1)
+        rospy.Subscriber(str(param("input_topic")), ObjectDetection, self.on_detection, queue_size=100)
+        period = float(param("republish_period"))
+        if period > 0.0:
+            rospy.Timer(rospy.Duration(period), self.on_timer)
+
+    # ---- callbacks ---------------------------------------------------------
+    def on_map(self, msg: OccupancyGridMsg) -> None:
+        try:
+            grid = OccupancyGrid.from_msg(msg)
+        except (ValueError, AttributeError) as exc:
+            rospy.logwarn_throttle(WARN_PERIOD_S, f"robustifier[{self.object_type}]: bad map ignored: {exc}")
+            return
+        with self.lock:
+            self.grid = grid
+            self.unreachable.clear()
+            for obj in self.clusterer.true_positives:
+                self.send(obj)
+            self.publish_markers()
+
+    def on_detection(self, msg: ObjectDetection) -> None:
+        try:
+            detection = self.to_detection(msg)
+        except ValueError as exc:
+            rospy.logwarn_throttle(
+                WARN_PERIOD_S, f"robustifier[{self.object_type}]: detection {msg.id!r} dropped: {exc}"
+            )
+            return
+        try:
+            with self.lock:
+                update = self.clusterer.add(detection)
+                if update.promoted:
+                    rospy.loginfo(
+                        f"robustifier[{self.object_type}]: {update.obj.object_id} confirmed at "
+                        f"({update.obj.position[0]:.2f}, {update.obj.position[1]:.2f}) after "
+                        f"{update.obj.inlier_count} detections"
+                    )
+                for merged in update.merged_ids:
+                    rospy.loginfo(
+                        f"robustifier[{self.object_type}]: {merged} merged into {update.obj.object_id}"
+                    )
+                if update.obj.is_true_positive:
+                    self.send(update.obj)
+                self.publish_markers()
+        except Exception as exc:  # one bad message must not kill the node
+            rospy.logwarn_throttle(WARN_PERIOD_S, f"robustifier[{self.object_type}]: update failed: {exc!r}")
+
+    def on_timer(self, _event) -> None:
+        """Re-send every true positive, for subscribers that joined late."""
+        with self.lock:
+            for obj in self.clusterer.true_positives:
+                self.send(obj)
+
+    # ---- conversions -------------------------------------------------------
+    def to_detection(self, msg: ObjectDetection) -> Detection:
+        if msg.type and msg.type != self.object_type:
+            raise ValueError(f"type {msg.type!r} on the {self.object_type} topic")
+        frame = msg.header.frame_id.lstrip("/")
+        if frame != self.frame_id:
+            raise ValueError(f"frame {msg.header.frame_id!r}, expected {self.frame_id!r}")
+        p, a = msg.object_pose.position, msg.approaching_point_pose
+        return Detection(
+            position=(p.x, p.y, p.z),
+            approach=(
+                a.position.x,
+                a.position.y,
+                yaw_from_quaternion(a.orientation.x, a.orientation.y, a.orientation.z, a.orientation.w),
+            ),
+            color=msg.color,
+            face_label=msg.face_label,
+            stamp=msg.header.stamp.to_sec(),
+            image=msg.image if msg.image.data else None,
+        )
+
+    def send(self, obj: TrackedObject) -> None:
+        """Publish a true positive once its approach pose has room on the map."""
+        if self.grid is None:
+            rospy.logwarn_throttle(
+                WARN_PERIOD_S, f"robustifier[{self.object_type}]: no map yet, holding {obj.object_id}"
+            )
+            return
+        x, y = float(obj.position[0]), float(obj.position[1])
+        found = reachable_approach(
+            self.grid,
+            (x, y),
+            obj.approach,
+            obj.approach_candidates(),
+            self.approach_clearance,
+            self.approach_max_shift,
+        )
+        if found is None:
+            if obj.object_id not in self.unreachable:
+                rospy.logwarn(
+                    f"robustifier[{self.object_type}]: {obj.object_id} has no reachable approach point yet"
+                )
+                self.unreachable.add(obj.object_id)
+            return
+        self.unreachable.discard(obj.object_id)
+        (ax, ay, ayaw), _how = found
+        self.sent_approach[obj.object_id] = (ax, ay, ayaw)
+        msg = ObjectDetection()
+        msg.header.frame_id = self.frame_id
+        msg.header.stamp = rospy.Time.from_sec(obj.members[-1].stamp)
+        msg.id = obj.object_id
+        msg.image = obj.latest_image or Image()
+        msg.object_pose = pose_msg(x, y, float(obj.position[2]), obj.side_angle)
+        msg.approaching_point_pose = pose_msg(ax, ay, 0.0, ayaw)
+        msg.color = obj.color
+        msg.face_label = obj.face_label
+        msg.type = self.object_type
+        msg.detection_count = obj.inlier_count
+        self.pub.publish(msg)
+
+    # ---- markers -----------------------------------------------------------
+    def marker(self, ns: str, number: int, kind: int) -> Marker:
+        m = Marker()
+        m.header.frame_id = self.frame_id
+        m.header.stamp = rospy.Time.now()
+        m.ns, m.id, m.type, m.action = ns, number, kind, Marker.ADD
+        m.pose.orientation.w = 1.0
+        return m
+
+    def publish_markers(self) -> None:
+        clear = Marker()
+        clear.action = Marker.DELETEALL
+        markers = [clear]
+        for obj in self.clusterer.true_positives:
+            number = marker_number(obj.object_id)
+            x, y, z = (float(v) for v in obj.position)
+            body = self.marker(f"{self.object_type}s", number, self.marker_shape)
+            body.pose.position = Point(x, y, z)
+            body.scale.x, body.scale.y, body.scale.z = self.marker_size
+            body.color = rgba(object_rgba(obj, self.marker_default_rgba))
+            arrow = self.marker(f"{self.object_type}_approach", number, Marker.ARROW)
+            ax, ay, ayaw = self.sent_approach.get(obj.object_id, obj.approach)
+            arrow.pose = pose_msg(ax, ay, 0.0, ayaw)
+            arrow.scale.x, arrow.scale.y, arrow.scale.z = self.arrow_size
+            arrow.color = rgba(APPROACH_RGBA)
+            text = self.marker(f"{self.object_type}_labels", number, Marker.TEXT_VIEW_FACING)
+            text.pose.position = Point(x, y, z + self.marker_size[2])
+            text.scale.z = self.text_height
+            text.color = rgba(TEXT_RGBA)
+            text.text = object_text(obj)
+            markers += [body, arrow, text]
+        if self.show_raw:
+            raw = self.marker(f"{self.object_type}_raw", 0, Marker.SPHERE_LIST)
+            raw.scale.x = raw.scale.y = raw.scale.z = self.raw_marker_size
+            for obj in self.clusterer.objects:
+                colour = rgba(object_rgba(obj, self.marker_default_rgba))
+                for detection, inlier in zip(obj.members, obj.inliers):
+                    raw.points.append(Point(*detection.position))
+                    raw.colors.append(colour if inlier else rgba(OUTLIER_RGBA))
+            if raw.points:
+                markers.append(raw)
+        self.marker_pub.publish(MarkerArray(markers=markers))
+
+
+def main() -> None:
+    rospy.init_node("robustifier")
+    RobustifierNode()
+    rospy.spin()
+
+
+if __name__ == "__main__":
+    main()
