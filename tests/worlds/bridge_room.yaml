@@ -1,5 +1,6 @@
 # A 4 m x 4 m room for the bridge's integration tests: a face straight ahead of
-# the start pose, a woman on the left wall, a ring on the right wall and a well.
+# the start pose, a woman on the left wall, a ring on the right wall and a well
+# 0.35 m ahead of the pose (1.0, -1.55, 0) from which the ring is 0.35 m to the right.
 name: bridge_room
 robot: {x: 0.0, y: 0.0, yaw: 0.0}
 walls:
@@ -25,4 +26,4 @@ people:
 rings:
   - {colour: green, x: 1.0, y: -1.9, z: 0.78}
 cylinders:
-  - {colour: green, x: -1.0, y: -1.0, radius: 0.12, height: 0.45}
+  - {colour: green, x: 1.35, y: -1.55, radius: 0.12, height: 0.45}

@@ -32,9 +32,9 @@ sim:
     cmd_timeout_s: 0.5           # stop when no /cmd_vel arrived for this long
     contact_tolerance_m: 0.002   # closer than radius + this counts as touching
   odometry_noise:                # used only with noise on
-    left_scale_error: 0.01       # left wheel reads 1 % long
-    right_scale_error: -0.008    # right wheel reads 0.8 % short
-    slip_sigma_per_sqrt_m: 0.004 # random slip, metres per sqrt(metre) travelled
+    left_scale_error: 0.003      # left wheel reads 0.3 % long
+    right_scale_error: -0.002    # right wheel reads 0.2 % short
+    slip_sigma_per_sqrt_m: 0.002 # random slip, metres per sqrt(metre) travelled
   kinect:
     width: 640
     height: 480
@@ -53,11 +53,14 @@ sim:
     range_min_m: 0.45
     range_max_m: 8.0
   lighting:
-    ambient_gain: 0.80           # brightness multiplier far from every lamp
-    light_position: [2.0, -3.0, 6.0]  # the renderer's directional light
-    gain_grid_stride: 8          # the brightness field is evaluated every n-th pixel
+    ambient_gain: 0.85           # brightness multiplier far from every lamp
+    light_direction: [2.0, -3.0, 6.0]  # towards the renderer's directional light (walls facing it are brighter)
+    ambient_coefficient: 0.6     # renderer shading: ambient, diffuse and specular parts
+    diffuse_coefficient: 0.45
+    specular_coefficient: 0.0
+    gain_grid_stride: 2          # the brightness field is evaluated every n-th pixel
     lamps:                       # ceiling lamps: +gain near (x, y), Gaussian radius
-      - {x: 0.0, y: 0.0, gain: 0.30, radius_m: 2.0}
+      - {x: 0.0, y: 0.0, gain: 0.25, radius_m: 2.0}
       - {x: 3.0, y: 2.0, gain: 0.20, radius_m: 1.5}
       - {x: -3.0, y: -2.0, gain: 0.25, radius_m: 1.8}
   appearance:
@@ -73,8 +76,7 @@ sim:
     floor_half_extent_m: 15.0
     ring_major_radius_m: 0.07
     ring_tube_radius_m: 0.015
-    face_edge_m: 0.25            # erazem_world.faces.FACE_PICTURE_SIZE_M
-    face_texture_px: 256
+    face_texture_px: 256         # texture size of a face picture (edge: erazem_world.faces.FACE_PICTURE_SIZE_M)
     face_wall_offset_m: 0.005    # pictures float this far in front of their pose (no z-fighting)
   arm:
     mount_xyz: [-0.02, 0.0, 0.40]        # arm_base_link in base_link

@@ -36,9 +36,9 @@ class DriveConfig:
 class OdometryNoise:
     """Encoder errors: fixed wheel scale errors and random slip per metre travelled."""
 
-    left_scale_error: float = 0.01
-    right_scale_error: float = -0.008
-    slip_sigma_per_sqrt_m: float = 0.004
+    left_scale_error: float = 0.003
+    right_scale_error: float = -0.002
+    slip_sigma_per_sqrt_m: float = 0.002
 
 
 @dataclass

@@ -55,8 +55,11 @@ class Lighting:
 
     ambient_gain: float = 0.85
     lamps: tuple = ()
-    light_position: tuple = (2.0, -3.0, 6.0)
-    gain_grid_stride: int = 8
+    light_direction: tuple = (2.0, -3.0, 6.0)
+    ambient_coefficient: float = 0.6
+    diffuse_coefficient: float = 0.4
+    specular_coefficient: float = 0.0
+    gain_grid_stride: int = 2
 
     def gain_at(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         """Brightness multiplier at map positions (same shape as x)."""
@@ -115,8 +118,6 @@ class Kinect:
         self.renderer = pb.ER_TINY_RENDERER
         if config.renderer == "egl":
             self.renderer = pb.ER_BULLET_HARDWARE_OPENGL
-        pb.configureDebugVisualizer(lightPosition=list(lighting.light_position), physicsClientId=client)
-        pb.configureDebugVisualizer(pb.COV_ENABLE_SHADOWS, 0, physicsClientId=client)
 
     def render(self, optical_pose: np.ndarray) -> Frame:
         """Render from `optical_pose` (4 x 4, map frame)."""
@@ -128,6 +129,10 @@ class Kinect:
             self.projection,
             renderer=self.renderer,
             flags=pb.ER_NO_SEGMENTATION_MASK,
+            lightDirection=list(self.lighting.light_direction),
+            lightAmbientCoeff=self.lighting.ambient_coefficient,
+            lightDiffuseCoeff=self.lighting.diffuse_coefficient,
+            lightSpecularCoeff=self.lighting.specular_coefficient,
             physicsClientId=self.client,
         )
         rgba = np.asarray(rgba, dtype=np.uint8).reshape(cfg.height, cfg.width, 4)
@@ -146,14 +151,19 @@ class Kinect:
         return Frame(rgb, depth, raw)
 
     def _lit(self, rgb: np.ndarray, depth: np.ndarray, optical_pose: np.ndarray) -> np.ndarray:
-        """Apply the room's brightness field, evaluated where each pixel's surface lies."""
+        """Apply the room's brightness field where each pixel's surface lies (not to the empty background).
+
+        The field is evaluated on every `gain_grid_stride`-th pixel and spread to
+        its neighbours unblended, so no brightness bleeds across object edges.
+        """
         stride = self.lighting.gain_grid_stride
         rows, cols = np.mgrid[0 : self.config.height : stride, 0 : self.config.width : stride]
         z = depth[rows, cols]
         points = self.camera.pixel_to_point(cols.ravel(), rows.ravel(), z.ravel())
         world = transform_points(optical_pose, points)
         gain = self.lighting.gain_at(world[:, 0], world[:, 1]).reshape(rows.shape)
-        gain = cv2.resize(gain, (self.config.width, self.config.height), interpolation=cv2.INTER_LINEAR)
+        gain[z >= 0.999 * self.config.clip_far_m] = 1.0
+        gain = cv2.resize(gain, (self.config.width, self.config.height), interpolation=cv2.INTER_NEAREST)
         return cv2.multiply(rgb, cv2.merge([gain, gain, gain]), dtype=cv2.CV_8U)
 
 
@@ -174,7 +184,7 @@ def scan_angles(camera: PinholeCamera) -> tuple[float, float, float]:
 
 
 def depth_to_scan(depth: np.ndarray, camera: PinholeCamera, config: ScanConfig) -> np.ndarray:
-    """Laser ranges (angle_min first) from the rows around the optical centre.
+    """Laser ranges (angle_min first, equal angle steps) from the rows around the optical centre.
 
     Per column the nearest valid return in the band wins, its range measured in
     the camera's x-z plane. A column with no return gets +inf when something lay
@@ -191,11 +201,9 @@ def depth_to_scan(depth: np.ndarray, camera: PinholeCamera, config: ScanConfig) 
     far = (np.isfinite(ranges_2d) & (ranges_2d > config.range_max_m)).any(axis=0)
     nearest = np.where(np.isfinite(nearest), nearest, np.where(far, np.inf, np.nan))
     angle_min, _, increment = scan_angles(camera)
-    theta = np.arctan2(-(cols - camera.cx), camera.fx)
-    index = np.clip(np.round((theta - angle_min) / increment).astype(int), 0, camera.width - 1)
-    ranges = np.full(camera.width, np.nan, dtype=np.float32)
-    np.fmin.at(ranges, index, nearest.astype(np.float32))
-    return ranges
+    angles = angle_min + increment * np.arange(camera.width)
+    columns = np.clip(np.round(camera.cx - camera.fx * np.tan(angles)).astype(int), 0, camera.width - 1)
+    return nearest[columns].astype(np.float32)
 
 
 CLOUD_DTYPE = np.dtype([("x", "<f4"), ("y", "<f4"), ("z", "<f4"), ("rgb", "<f4")])

@@ -17,7 +17,8 @@ import numpy as np
 import pybullet as pb
 
 from erazem_geometry.transforms import quaternion_from_matrix
-from erazem_world.world import Person, World
+from erazem_world.faces import FACE_PICTURE_SIZE_M, face_image
+from erazem_world.world import World
 from pybullet_bridge.meshes import picture_quad, torus, write_obj
 
 
@@ -31,7 +32,6 @@ class Appearance:
     floor_half_extent_m: float = 15.0
     ring_major_radius_m: float = 0.07
     ring_tube_radius_m: float = 0.015
-    face_edge_m: float = 0.25
     face_texture_px: int = 256
     face_wall_offset_m: float = 0.005
 
@@ -68,27 +68,6 @@ def ring_yaw(world: World, x: float, y: float) -> float:
     return nearest.yaw + math.pi / 2.0
 
 
-def load_face_image(person: Person, world: World, size_px: int) -> np.ndarray:
-    """The person's face picture as an RGB uint8 array (size_px x size_px).
-
-    An image file (relative to the world file) is read here; a generated face
-    comes from the worlds package's procedural generator.
-    """
-    if person.face.image is not None:
-        path = Path(person.face.image)
-        if not path.is_absolute():
-            path = world.directory / path
-        bgr = cv2.imread(str(path), cv2.IMREAD_COLOR)
-        if bgr is None:
-            raise FileNotFoundError(f"{world.path}: face image of {person.id!r} cannot be read: {path}")
-        return cv2.resize(
-            cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB), (size_px, size_px), interpolation=cv2.INTER_AREA
-        )
-    from erazem_world import faces
-
-    return faces.face_image(person, size_px=size_px)
-
-
 def build_scene(client: int, world: World, appearance: Appearance) -> Scene:
     """Create every visual body of `world` in `client`; returns their ids."""
     scene = Scene(texture_dir=Path(tempfile.mkdtemp(prefix="erazem-textures-")))
@@ -108,9 +87,9 @@ def build_scene(client: int, world: World, appearance: Appearance) -> Scene:
         )
         scene.wall_bodies.append(_static_body(client, visual, (wall.x, wall.y, wall.height / 2.0), wall.yaw))
     quad_path = scene.texture_dir / "picture.obj"
-    write_obj(picture_quad(appearance.face_edge_m), quad_path)
+    write_obj(picture_quad(FACE_PICTURE_SIZE_M), quad_path)
     for person in world.people:
-        image = load_face_image(person, world, appearance.face_texture_px)
+        image = face_image(person, size_px=appearance.face_texture_px)
         texture_path = scene.texture_dir / f"{person.id}.png"
         cv2.imwrite(str(texture_path), cv2.cvtColor(image, cv2.COLOR_RGB2BGR))
         visual = pb.createVisualShape(

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 import pkgutil
+import shutil
 from dataclasses import dataclass, field, fields
 
 import numpy as np
@@ -160,8 +161,11 @@ class Simulator:
         self._ring_matrices: dict[int, np.ndarray] = {}
 
     def close(self) -> None:
+        """Disconnect PyBullet and remove the scene's temporary textures."""
         if pb.isConnected(self.client):
             pb.disconnect(self.client)
+        if self.scene.texture_dir is not None:
+            shutil.rmtree(self.scene.texture_dir, ignore_errors=True)
 
     # --- poses -------------------------------------------------------------
     def base_pose(self) -> np.ndarray:

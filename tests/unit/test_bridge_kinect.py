@@ -1,0 +1,143 @@
+"""The Kinect model: rendered depth is metric, pictures are upright, /scan and the cloud are right."""
+
+import math
+
+import cv2
+import numpy as np
+import pytest
+import yaml
+
+from erazem_geometry.camera import PinholeCamera
+from erazem_world.loader import load_world
+from pybullet_bridge.drive import Pose
+from pybullet_bridge.kinect import (
+    CLOUD_DTYPE,
+    ScanConfig,
+    cloud_array,
+    depth_to_scan,
+    planar_depth,
+    scan_angles,
+)
+from pybullet_bridge.simulator import SimConfig, Simulator
+
+CONFIG = yaml.safe_load(open("catkin_ws/src/pybullet_bridge/config/bridge.yaml"))["sim"]
+CAMERA = PinholeCamera.from_fov(640, 480, math.radians(60.0))
+
+
+def small_config(**kinect):
+    values = {**CONFIG, "kinect": {**CONFIG["kinect"], "width": 320, "height": 240, **kinect}}
+    return SimConfig.from_dict(values)
+
+
+def test_planar_depth_inverts_the_zbuffer():
+    near, far, z = 0.05, 12.0, np.array([0.5, 2.0, 7.5])
+    zbuffer = (far / (far - near)) * (1.0 - near / z)
+    assert planar_depth(zbuffer, near, far) == pytest.approx(z, rel=1e-5)
+
+
+def test_scan_angles_increase_to_the_left():
+    depth = np.full((480, 640), 3.0, dtype=np.float32)
+    depth[:, :320] = 1.0  # image left half (robot's left) is near
+    ranges = depth_to_scan(depth, CAMERA, ScanConfig())
+    angle_min, angle_max, inc = scan_angles(CAMERA)
+    assert angle_min == pytest.approx(-angle_max)
+    assert angle_max == pytest.approx(math.radians(30.0), abs=math.radians(0.2))
+    angles = angle_min + inc * np.arange(640)
+    left = angles > 0.02
+    right = angles < -0.02
+    assert np.all(ranges[left] < 1.2) and np.all(ranges[right] > 2.9)
+    at_20_deg = np.argmin(np.abs(angles - math.radians(20)))
+    assert ranges[at_20_deg] == pytest.approx(1.0 / math.cos(math.radians(20)), abs=0.01)
+
+
+def test_scan_no_return_is_inf_beyond_range_and_nan_too_close():
+    depth = np.full((480, 640), 9.5, dtype=np.float32)
+    depth[:, 600:] = 0.2
+    ranges = depth_to_scan(depth, CAMERA, ScanConfig())
+    assert np.isposinf(ranges[100])  # columns 0..39 (right-most ranges) are near: NaN
+    assert np.isnan(ranges[5])
+
+
+def test_cloud_packs_rgb_like_pcl():
+    depth = np.full((480, 640), np.nan, dtype=np.float32)
+    depth[240, 320] = 2.0
+    rgb = np.zeros((480, 640, 3), dtype=np.uint8)
+    rgb[240, 320] = (10, 20, 30)
+    cloud = cloud_array(depth, rgb, CAMERA, stride=1)
+    assert cloud.dtype == CLOUD_DTYPE and len(cloud) == 1
+    assert cloud["z"][0] == pytest.approx(2.0)
+    assert cloud["rgb"][0:1].view(np.uint32)[0] == (10 << 16) | (20 << 8) | 30
+
+
+def test_rendered_wall_depth_and_range_limits():
+    world = load_world("tests/worlds/bridge_room.yaml")
+    sim = Simulator(world, small_config(), noise=False, seed=1, start=Pose(0.0, 0.5, 0.0))
+    try:
+        frame = sim.render()
+        camera = sim.kinect.camera
+        centre = frame.depth[int(camera.cy), int(camera.cx)]
+        assert centre == pytest.approx(1.95 - 0.10, abs=0.01)
+        floor = frame.depth[-1, int(camera.cx)]
+        assert floor == pytest.approx(0.35 / math.tan(camera.vertical_fov / 2.0), abs=0.02)
+        assert frame.rgb.shape == (240, 320, 3) and frame.rgb.dtype == np.uint8
+    finally:
+        sim.close()
+
+
+def test_depth_nearer_than_the_minimum_is_nan():
+    world = load_world("tests/worlds/bridge_room.yaml")
+    sim = Simulator(world, small_config(), noise=False, seed=1, start=Pose(1.6, -1.0, 0.0))
+    try:
+        frame = sim.render()
+        centre = (int(sim.kinect.camera.cy), int(sim.kinect.camera.cx))
+        assert frame.raw_depth[centre] == pytest.approx(0.25, abs=0.01)
+        assert np.isnan(frame.depth[centre])
+    finally:
+        sim.close()
+
+
+def test_depth_noise_grows_with_distance():
+    world = load_world("tests/worlds/bridge_room.yaml")
+    sim = Simulator(world, small_config(), noise=True, seed=1, start=Pose(-1.0, 0.0, 0.0))
+    try:
+        frame = sim.render()
+        rows = slice(100, 140)
+        error = (frame.depth - frame.raw_depth)[rows, 140:180]
+        assert 0.004 < np.nanstd(error) < 0.02  # sigma at 2.85 m: 1.2e-3 + 1.9e-3 * 2.45^2 = 0.0126
+    finally:
+        sim.close()
+
+
+def test_picture_is_upright_and_not_mirrored(tmp_path):
+    picture = np.zeros((64, 64, 3), dtype=np.uint8)
+    picture[:32, :32] = (255, 0, 0)  # top left red
+    picture[:32, 32:] = (0, 0, 255)  # top right blue
+    picture[32:] = (0, 255, 0)  # bottom green
+    cv2.imwrite(str(tmp_path / "quad.png"), cv2.cvtColor(picture, cv2.COLOR_RGB2BGR))
+    world_yaml = {
+        "name": "picture",
+        "robot": {"x": 0.0, "y": 0.0, "yaw": 0.0},
+        "walls": [{"x": 1.05, "y": 0.0, "yaw": 1.5708, "length": 3.0, "thickness": 0.1, "height": 0.6}],
+        "people": [
+            {
+                "id": "gargamel",
+                "role": "gargamel",
+                "face": {"image": "quad.png"},
+                "pose": {"x": 0.99, "y": 0.0, "z": 0.35, "yaw": math.pi},
+                "preferences": {"hair_colour": "dark", "hairstyle": "long"},
+            }
+        ],
+    }
+    (tmp_path / "picture.yaml").write_text(yaml.safe_dump(world_yaml))
+    sim = Simulator(load_world(tmp_path / "picture.yaml"), small_config(), noise=False, seed=1)
+    try:
+        rgb = sim.render().rgb.astype(int)
+        u, v = sim.kinect.camera.cx, sim.kinect.camera.cy  # picture centre at the optical centre
+        offset = 12  # pixels: 0.25 m picture at 0.89 m spans about 77 px at 320x240
+        top_left, top_right = rgb[int(v - offset), int(u - offset)], rgb[int(v - offset), int(u + offset)]
+        bottom = rgb[int(v + offset), int(u)]
+        assert top_left[0] > 150 and top_left[2] < 80, top_left
+        assert top_right[2] > 150 and top_right[0] < 80, top_right
+        assert bottom[1] > 150 and bottom[0] < 80, bottom
+    finally:
+        sim.close()

@@ -1,0 +1,49 @@
+"""Bridge bookkeeping: schedules, start pose parameter, config parsing, meshes."""
+
+import numpy as np
+import pytest
+import yaml
+
+from pybullet_bridge.meshes import picture_quad, torus
+from pybullet_bridge.runtime import Schedule, parse_start_pose
+from pybullet_bridge.simulator import SimConfig
+
+
+def test_schedule_rate_in_sim_time():
+    schedule = Schedule(30.0)
+    due = sum(schedule.due(i / 120.0) for i in range(1, 1201))
+    assert due == 300
+
+
+def test_start_pose_parameter():
+    assert parse_start_pose("") is None
+    pose = parse_start_pose("1.5 -0.5 3.14")
+    assert (pose.x, pose.y, pose.yaw) == (1.5, -0.5, 3.14)
+    assert parse_start_pose({"x": 1, "y": 2}).yaw == 0.0
+    with pytest.raises(ValueError, match="start_pose"):
+        parse_start_pose("1 2 3 4")
+
+
+def test_config_file_parses_and_rejects_unknown_keys():
+    values = yaml.safe_load(open("catkin_ws/src/pybullet_bridge/config/bridge.yaml"))["sim"]
+    config = SimConfig.from_dict(values)
+    assert config.kinect.width == 640 and len(config.lighting.lamps) == 3
+    assert set(config.appearance.colours) == {"black", "white", "red", "green", "blue", "yellow"}
+    with pytest.raises(ValueError, match="unknown DriveConfig"):
+        SimConfig.from_dict({**values, "drive": {"wheels": 3}})
+
+
+def test_torus_dimensions_and_axis():
+    mesh = torus(0.07, 0.015)
+    radial = np.hypot(mesh.vertices[:, 1], mesh.vertices[:, 2])
+    assert radial.max() == pytest.approx(0.085, abs=1e-6)
+    assert radial.min() == pytest.approx(0.055, abs=1e-3)
+    assert np.abs(mesh.vertices[:, 0]).max() == pytest.approx(0.015, abs=1e-6)
+    assert mesh.indices.max() < len(mesh.vertices)
+
+
+def test_picture_quad_faces_plus_x():
+    mesh = picture_quad(0.25)
+    a, b, c = mesh.vertices[mesh.indices[0]]
+    normal = np.cross(b - a, c - a)
+    assert normal[0] > 0 and np.allclose(mesh.vertices[:, 0], 0.0)
