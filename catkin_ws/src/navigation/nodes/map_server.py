@@ -51,7 +51,7 @@ def main() -> int:
     rospy.init_node("map_server")
     map_file = str(rospy.get_param("~map_file", ""))
     world = str(rospy.get_param("~world", ""))
-    frame_id = str(rospy.get_param("~frame_id"))
+    frame_id = str(rospy.get_param("~frame_id", "map"))
     if bool(map_file) == bool(world):
         rospy.logerr(
             "map_server: set exactly one of ~map_file (a map_server YAML) or ~world (a world name/path)"
