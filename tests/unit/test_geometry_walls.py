@@ -92,6 +92,21 @@ def test_corner_picks_the_wall_the_object_hangs_on():
     np.testing.assert_allclose(anchor.normal, [-1.0, 0.0], atol=0.035)
 
 
+def test_t_junction_measurement_behind_the_wall_uses_the_sight_line():
+    grid = empty_grid()
+    add_wall(grid, -0.5, -1.5, -0.5, 1.5)  # the face's wall, x = -0.5
+    add_wall(grid, -2.0, 0.0, -0.5, 0.0)  # a wall meeting it from behind, y = 0
+    viewer = (1.1, 0.8)
+    # depth error put the face 0.16 m behind its wall, next to the other wall's end
+    anchor = anchor_on_wall(grid, (-0.66, 0.1), viewer)
+    np.testing.assert_allclose(anchor.normal, [1.0, 0.0], atol=0.02)
+    assert anchor.surface_x == pytest.approx(-0.45, abs=0.03)
+    # the wall behind is never chosen for a viewer in front, wherever near the junction the face is
+    for y in np.linspace(-0.15, 0.15, 7):
+        anchor = anchor_on_wall(grid, (-0.42, y), viewer)
+        np.testing.assert_allclose(anchor.normal, [1.0, 0.0], atol=0.02)
+
+
 def test_cube_side_gives_its_outline_not_a_line_across_it():
     grid = empty_grid()
     rows, cols = np.mgrid[0 : grid.height, 0 : grid.width]

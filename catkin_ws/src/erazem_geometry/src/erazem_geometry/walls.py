@@ -140,22 +140,25 @@ def _patch(grid: OccupancyGrid, cell: tuple[int, int], radius_cells: int) -> tup
 
 
 def _refine(grid: OccupancyGrid, patch: np.ndarray, r0: int, c0: int, seg: np.ndarray) -> WallLine:
-    """Total least-squares fit of the surface cells along a Hough segment's line.
+    """A Hough segment with its direction refined by a total least-squares fit of nearby surface cells.
 
     Hough's angle step and the staircase of a rasterised diagonal wall leave a
-    few degrees of error; fitting the cells in a band around the line, twice
-    with a narrowing band, removes it. The result spans the cells used.
+    few degrees of error; fitting the cells in a band around the segment,
+    twice with a narrowing band, removes it. The endpoints stay those Hough
+    found (projected onto the fitted line), so a wall ending at a junction
+    does not grow into the wall it meets.
     """
     xa, ya, xb, yb = (float(v) for v in seg)
-    base = np.array([xa, ya])
-    d = np.array([xb - xa, yb - ya])
-    d /= float(np.linalg.norm(d))
+    start, end = np.array([xa, ya]), np.array([xb, yb])
+    length = float(np.linalg.norm(end - start))
+    base, d = start, (end - start) / length
     rows, cols = np.nonzero(patch)
     pts = np.stack([cols, rows], axis=1).astype(float)  # (x = col, y = row) in patch pixels
-    start, end = base, base + d * float(np.linalg.norm([xb - xa, yb - ya]))
     for band in (2.0, 1.2):
+        rel = pts - start
+        along = rel @ ((end - start) / length)
         across = np.abs((pts - base) @ np.array([-d[1], d[0]]))
-        near = across <= band
+        near = (across <= band) & (along >= -2.0) & (along <= length + 2.0)
         if near.sum() < 3:
             break
         vx, vy, px, py = cv2.fitLine(pts[near].astype(np.float32), cv2.DIST_L2, 0, 0.01, 0.01).ravel()
@@ -164,10 +167,10 @@ def _refine(grid: OccupancyGrid, patch: np.ndarray, r0: int, c0: int, seg: np.nd
             break
         d = fit_d * np.sign(np.dot(fit_d, d))
         base = np.array([px, py], dtype=float)
-        t = (pts[near] - base) @ d
-        start, end = base + t.min() * d, base + t.max() * d
-    wx0, wy0 = grid.cell_to_world(r0 + start[1], c0 + start[0])
-    wx1, wy1 = grid.cell_to_world(r0 + end[1], c0 + end[0])
+    a = base + float(np.dot(start - base, d)) * d
+    b = base + float(np.dot(end - base, d)) * d
+    wx0, wy0 = grid.cell_to_world(r0 + a[1], c0 + a[0])
+    wx1, wy1 = grid.cell_to_world(r0 + b[1], c0 + b[0])
     return WallLine(float(wx0), float(wy0), float(wx1), float(wy1))
 
 
@@ -177,13 +180,18 @@ def wall_line_near(
     patch_radius: float = 0.75,
     min_length: float = 0.25,
     near_xy: tuple[float, float] | None = None,
+    viewer_xy: tuple[float, float] | None = None,
+    max_view_angle: float = math.radians(80.0),
 ) -> WallLine:
-    """The straight wall through (or nearest to) `wall_cell`, by Hough transform on a local patch.
+    """The straight wall nearest to `near_xy` (default: `wall_cell`), by Hough transform on a local patch.
 
-    `cv2.HoughLinesP` runs on the occupied cells within `patch_radius` metres;
-    the segment closest to the wall cell wins; where several are about as close
-    (a corner), the one closest to `near_xy` (the object) wins. Raises
-    NoWallNearError when no segment of `min_length` metres is found.
+    `cv2.HoughLinesP` runs on the wall-surface cells within `patch_radius`
+    metres of the wall cell; each segment's direction is refined by a line
+    fit. With a `viewer_xy`, walls the viewer would see at more than
+    `max_view_angle` from their normal are dropped (a face on such a wall
+    could not have been detected). The segment closest to the object wins;
+    where several are about as close (a corner), the one seen most squarely.
+    Raises NoWallNearError when no wall qualifies.
     """
     radius_cells = max(3, int(math.ceil(patch_radius / grid.resolution)))
     patch, r0, c0 = _patch(grid, wall_cell, radius_cells)
@@ -195,20 +203,34 @@ def wall_line_near(
         raise NoWallNearError(
             f"no straight wall of {min_length:.2f} m within {patch_radius:.2f} m of map cell {wall_cell}"
         )
-    cell_x, cell_y = (float(v) for v in grid.cell_to_world(*wall_cell))
-    candidates = []
-    for seg in segments[:, 0, :]:
-        xa, ya, xb, yb = (float(v) for v in seg)
-        wx0, wy0 = grid.cell_to_world(r0 + ya, c0 + xa)
-        wx1, wy1 = grid.cell_to_world(r0 + yb, c0 + xb)
-        raw = WallLine(float(wx0), float(wy0), float(wx1), float(wy1))
-        candidates.append((raw.segment_distance(cell_x, cell_y), seg))
-    closest = min(dist for dist, _ in candidates)
-    tied = [seg for dist, seg in candidates if dist <= closest + grid.resolution]
-    lines = [_refine(grid, patch, r0, c0, seg) for seg in tied]
-    if near_xy is not None and len(lines) > 1:
-        return min(lines, key=lambda line: line.segment_distance(*near_xy))
-    return min(lines, key=lambda line: line.segment_distance(cell_x, cell_y))
+    if near_xy is None:
+        near_xy = tuple(float(v) for v in grid.cell_to_world(*wall_cell))
+    lines = [_refine(grid, patch, r0, c0, seg) for seg in segments[:, 0, :]]
+    angles = [0.0] * len(lines)
+    if viewer_xy is not None:
+        angles = [_view_angle(line, near_xy, viewer_xy) for line in lines]
+        keep = [i for i, angle in enumerate(angles) if angle <= max_view_angle]
+        if not keep:
+            raise NoWallNearError(
+                f"no wall near map cell {wall_cell} faces the viewer at ({viewer_xy[0]:.2f}, "
+                f"{viewer_xy[1]:.2f}) within {math.degrees(max_view_angle):.0f} deg"
+            )
+        lines, angles = [lines[i] for i in keep], [angles[i] for i in keep]
+    distances = [line.segment_distance(*near_xy) for line in lines]
+    closest = min(distances)
+    tied = [i for i, dist in enumerate(distances) if dist <= closest + grid.resolution]
+    return lines[min(tied, key=lambda i: (angles[i], distances[i]))]
+
+
+def _view_angle(line: WallLine, at_xy: tuple[float, float], viewer_xy: tuple[float, float]) -> float:
+    """Angle between the wall's normal (viewer side) and the sight line from its point near `at_xy`."""
+    foot = line.foot(*at_xy)
+    sight = np.asarray(viewer_xy, dtype=float) - foot
+    norm = float(np.linalg.norm(sight))
+    if norm < 1e-9:
+        return 0.0
+    normal = np.array(wall_normal_towards(line, viewer_xy))
+    return math.acos(float(np.clip(np.dot(normal, sight) / norm, -1.0, 1.0)))
 
 
 def wall_normal_towards(line: WallLine, viewer_xy: tuple[float, float]) -> tuple[float, float]:
@@ -264,6 +286,41 @@ def _surface_offset(grid: OccupancyGrid, line: WallLine, foot: np.ndarray, norma
     return float(np.median(found)) if found else 0.0
 
 
+def sight_line_hit(
+    grid: OccupancyGrid, viewer_xy: tuple[float, float], target_xy: tuple[float, float], min_cells: int = 5
+) -> tuple[float, float] | None:
+    """First wall point on the straight line from the viewer to the target, or None.
+
+    Sampled every quarter cell; only occupied blobs of at least `min_cells`
+    cells count as walls; a viewer standing in a wall sees nothing.
+    """
+    v, t = np.asarray(viewer_xy, dtype=float), np.asarray(target_xy, dtype=float)
+    length = float(np.linalg.norm(t - v))
+    steps = max(2, int(math.ceil(length / (0.25 * grid.resolution))) + 1)
+    s = np.linspace(0.0, 1.0, steps)
+    xs, ys = v[0] + s * (t[0] - v[0]), v[1] + s * (t[1] - v[1])
+    rows, cols = grid.world_to_cell(xs, ys)
+    inside = grid.in_bounds(rows, cols)
+    occupied = np.zeros(steps, dtype=bool)
+    occupied[inside] = _solid_mask(grid, min_cells)[rows[inside], cols[inside]]
+    if occupied[0] or not occupied.any():
+        return None
+    first = int(np.argmax(occupied))
+    return float(xs[first]), float(ys[first])
+
+
+def _solid_mask(grid: OccupancyGrid, min_cells: int) -> np.ndarray:
+    """Occupied cells in 8-connected blobs of at least `min_cells` cells (no map speckle)."""
+    key = f"walls.solid_mask.{min_cells}"
+    if key not in grid._cache:
+        labels, count = ndimage.label(grid.occupied_mask, structure=np.ones((3, 3), dtype=bool))
+        sizes = np.bincount(labels.ravel(), minlength=count + 1)
+        big = sizes >= min_cells
+        big[0] = False
+        grid._cache[key] = big[labels]
+    return grid._cache[key]
+
+
 def anchor_on_wall(
     grid: OccupancyGrid,
     object_xy: tuple[float, float],
@@ -273,13 +330,20 @@ def anchor_on_wall(
 ) -> WallAnchor:
     """Nearest wall cell, wall line, outward normal and surface point of an object on a wall.
 
-    With a `viewer_xy` the normal points to the viewer's side of the wall (the
-    robot saw the object, so it stands in front of it); without one, to the
-    side with more free space. Raises NoWallNearError when no wall is near.
+    With a `viewer_xy` (where the camera stood) the object must be visible:
+    when the sight line to the measured position runs into a wall first (a
+    depth error put it behind the wall), the point where it meets the wall is
+    used instead (if within `search_radius`), since the bearing of a
+    detection is far more precise than its depth. The normal then points to the viewer's side; without a viewer,
+    to the side with more free space. Raises NoWallNearError when no wall is near.
     """
     x, y = float(object_xy[0]), float(object_xy[1])
+    if viewer_xy is not None:
+        hit = sight_line_hit(grid, viewer_xy, (x, y))
+        if hit is not None and math.hypot(hit[0] - x, hit[1] - y) <= search_radius:
+            x, y = hit
     cell = nearest_wall_cell(grid, x, y, search_radius)
-    line = wall_line_near(grid, cell, patch_radius, near_xy=(x, y))
+    line = wall_line_near(grid, cell, patch_radius, near_xy=(x, y), viewer_xy=viewer_xy)
     if viewer_xy is not None:
         normal = np.array(wall_normal_towards(line, viewer_xy))
     else:
