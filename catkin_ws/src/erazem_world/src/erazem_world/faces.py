@@ -22,12 +22,10 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
-from erazem_world.world import HAIR_COLOURS, HAIRSTYLES, Person
+from erazem_world.world import HAIR_COLOURS, HAIRSTYLES, LOOKS, Person
 
 FACE_PICTURE_SIZE_M = 0.25
 """Edge of the square picture on the wall (metres); its centre is the person's pose."""
-
-LOOKS = ("woman", "gargamel")
 
 FACE_HEIGHT_FRACTION = 0.78
 """Height of the face proper (forehead to chin) as a fraction of the picture edge, on average."""

@@ -16,6 +16,7 @@ from erazem_world.world import (
     COLOURS,
     HAIR_COLOURS,
     HAIRSTYLES,
+    LOOKS,
     ROLES,
     Cylinder,
     FaceSpec,
@@ -216,6 +217,7 @@ def _parse_person(r: _Reader, item: Any, key: str, directory: Path) -> Person:
             raise r.error(f"{key}.face.generate.seed", f"must be an integer, got {gen['seed']!r}")
         r.choice(gen, "hair_colour", f"{key}.face.generate", HAIR_COLOURS, required=False)
         r.choice(gen, "hairstyle", f"{key}.face.generate", HAIRSTYLES, required=False)
+        r.choice(gen, "look", f"{key}.face.generate", LOOKS, required=False)
         spec = FaceSpec(generate=dict(gen))
     pose = r.mapping(m["pose"], f"{key}.pose", {"x", "y", "z", "yaw"}, {"x", "y", "yaw"})
     kwargs: dict[str, Any] = dict(

@@ -32,6 +32,8 @@ CYLINDER_APPROACH_M = 0.6
 RING_APPROACH_M = 0.55
 """Pick up a ring with the arm: robot centre within this distance of the ring (in the plane)."""
 LOOK_PROBE_M = 0.05
+SIGHT_END_MARGIN_M = 0.12
+"""A face's line of sight is checked up to this far from the picture (its own wall lies there)."""
 
 
 def validate_world_geometry(world: World) -> None:
@@ -133,23 +135,50 @@ def _check_reachability(world: World, source: str) -> None:
             FACE_APPROACH_HALF_ANGLE_RAD
         )
         near = (distance >= FACE_APPROACH_RANGE_M[0]) & (distance <= FACE_APPROACH_RANGE_M[1])
-        if not (reachable & near & facing).any():
+        if not _any_with_sight(
+            grid, reachable & near & facing, xs, ys, person.x, person.y, SIGHT_END_MARGIN_M
+        ):
             raise WorldError(
                 source,
                 f"people[{i}]",
                 f"the robot cannot reach a spot {FACE_APPROACH_RANGE_M[0]}-{FACE_APPROACH_RANGE_M[1]} m"
-                f" in front of {person.id!r}",
+                f" in front of {person.id!r} that sees the face",
             )
     for i, cyl in enumerate(world.cylinders):
-        if not (reachable & (np.hypot(xs - cyl.x, ys - cyl.y) <= cyl.radius + CYLINDER_APPROACH_M)).any():
+        near = reachable & (np.hypot(xs - cyl.x, ys - cyl.y) <= cyl.radius + CYLINDER_APPROACH_M)
+        if not _any_with_sight(grid, near, xs, ys, cyl.x, cyl.y, cyl.radius):
             raise WorldError(
-                source, f"cylinders[{i}]", f"the robot cannot get within {CYLINDER_APPROACH_M} m of the well"
+                source,
+                f"cylinders[{i}]",
+                f"the robot cannot get within {CYLINDER_APPROACH_M} m of the well in sight of it",
             )
     for i, ring in enumerate(world.rings):
         if not (reachable & (np.hypot(xs - ring.x, ys - ring.y) <= RING_APPROACH_M)).any():
             raise WorldError(
                 source, f"rings[{i}]", f"the robot cannot get within {RING_APPROACH_M} m of the ring"
             )
+
+
+def _any_with_sight(
+    grid, candidates: np.ndarray, xs: np.ndarray, ys: np.ndarray, tx: float, ty: float, margin: float
+) -> bool:
+    """True when some candidate cell sees the point (tx, ty) without an occupied cell in between.
+
+    The last `margin` metres before the target are not checked (the face's own wall, the well itself).
+    """
+    cx, cy = xs[candidates], ys[candidates]
+    if cx.size == 0:
+        return False
+    length = np.hypot(tx - cx, ty - cy)
+    t = np.linspace(0.0, 1.0, int(np.ceil(FACE_APPROACH_RANGE_M[1] / (0.5 * grid.resolution))) + 1)
+    t = t[None, :] * np.clip((length - margin) / np.maximum(length, 1e-9), 0, 1)[:, None]
+    rows, cols = grid.world_to_cell(
+        cx[:, None] + t * (tx - cx)[:, None], cy[:, None] + t * (ty - cy)[:, None]
+    )
+    inside = grid.in_bounds(rows, cols)
+    blocked = np.zeros(rows.shape, bool)
+    blocked[inside] = grid.occupied_mask[rows[inside], cols[inside]]
+    return bool((~blocked.any(axis=1)).any())
 
 
 def matches_preferences(world: World, person_id: str) -> bool:

@@ -18,6 +18,8 @@ COLOURS = ("black", "white", "red", "green", "blue", "yellow")
 HAIR_COLOURS = ("bright", "dark")
 HAIRSTYLES = ("long", "short")
 ROLES = ("gargamel", "woman")
+LOOKS = ("woman", "gargamel")
+"""Face generator looks (`face.generate.look`); Gargamel always gets his own."""
 
 WORLDS_DIR = Path(__file__).resolve().parents[5] / "worlds"
 
