@@ -6,4 +6,8 @@
   <maintainer email="erazem@example.org">Erazem developers</maintainer>
   <license>MIT</license>
   <buildtool_depend>catkin</buildtool_depend>
+  <!-- train.py renders samples with the simulator's scene and Kinect code -->
+  <exec_depend>erazem_geometry</exec_depend>
+  <exec_depend>erazem_world</exec_depend>
+  <exec_depend>pybullet_bridge</exec_depend>
 </package>

@@ -9,6 +9,7 @@
   <exec_depend>rospy</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
+  <exec_depend>nav_msgs</exec_depend>
   <exec_depend>message_filters</exec_depend>
   <exec_depend>cv_bridge</exec_depend>
   <exec_depend>image_geometry</exec_depend>

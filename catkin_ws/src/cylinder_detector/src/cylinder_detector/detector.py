@@ -19,6 +19,8 @@ from dataclasses import dataclass, fields
 import numpy as np
 import pcl
 
+from erazem_geometry.walls import push_off_walls
+
 POINTFIELD_FLOAT32 = 7  # sensor_msgs/PointField.FLOAT32
 
 
@@ -236,3 +238,25 @@ def _accept(
         height_span_m=z_high - z_low,
         mean_rgb=np.asarray(rgb[on_surface], dtype=float).mean(axis=0),
     )
+
+
+def approach_point(
+    grid,
+    centre_xy: tuple[float, float],
+    viewer_xy,
+    distance: float,
+    clearance: float,
+    max_push: float,
+) -> tuple[float, float] | None:
+    """`distance` metres from the centre towards the viewer, pushed off walls until `clearance` is free.
+
+    `grid` is an erazem_geometry OccupancyGrid; None when no such point exists
+    (the push would exceed `max_push`, or the viewer stands on the centre).
+    """
+    centre = np.asarray(centre_xy, dtype=float)
+    towards = np.asarray(viewer_xy, dtype=float)[:2] - centre
+    norm = float(np.linalg.norm(towards))
+    if norm < 1e-6:
+        return None
+    x, y = centre + towards / norm * distance
+    return push_off_walls(grid, float(x), float(y), clearance, max_push)

@@ -1,0 +1,62 @@
+# cylinder_detector node parameters (private namespace). Units: metres, seconds.
+
+# Input: the Kinect's xyz + rgb cloud (camera_depth_optical_frame).
+cloud_topic: /camera/depth/points
+# Latched static map: approach points are pushed off its walls.
+map_topic: /map
+# Raw detections (erazem_msgs/ObjectDetection), at most one per cloud.
+output_topic: /cylinder_detections_raw
+# Frame of every published pose.
+map_frame: map
+# How long to wait for the cloud's tf at its stamp, and how much tf history to keep.
+tf_timeout_s: 0.2
+tf_cache_s: 30.0
+# The approach point lies this far from the cylinder's centre on the line to the robot ...
+approach_distance_m: 0.6
+# ... moved away from walls until a disc of this radius around it is free (robot radius 0.18 + margin) ...
+approach_clearance_m: 0.22
+# ... by at most this much; otherwise the detection is not published.
+max_push_m: 0.5
+# Colour model file; empty = erazem_colour/models/colours.npz (make models-colours).
+colour_model: ""
+# Seconds between repeated warnings about bad input.
+warn_throttle_s: 5.0
+
+detector:
+  # Points farther than this (horizontally, from the camera) are dropped.
+  max_distance_m: 3.0
+  # Height band (map z) kept: above the floor, below the rings over the cubes
+  # (wells are 0.45 m tall).
+  min_height_m: 0.03
+  max_height_m: 0.55
+  # A cloud with more points than this is refused (the Kinect gives at most 307200).
+  max_points: 400000
+  # Voxel grid leaf (m) for downsampling (pcl VoxelGrid).
+  voxel_leaf_m: 0.02
+  # Neighbours for the normal estimation of both RANSAC models.
+  normal_ksearch: 30
+  # Plane removal (SACMODEL_NORMAL_PLANE): normal weight, iterations, inlier
+  # distance; at most max_planes planes, stopping when the largest has fewer
+  # than min_plane_points points.
+  plane_normal_weight: 0.1
+  plane_max_iterations: 100
+  plane_distance_m: 0.02
+  max_planes: 6
+  min_plane_points: 150
+  # Cylinder fit (SACMODEL_CYLINDER): normal weight, iterations, inlier distance, radius limits.
+  cylinder_normal_weight: 0.1
+  cylinder_max_iterations: 1500
+  cylinder_distance_m: 0.02
+  min_radius_m: 0.08
+  max_radius_m: 0.17
+  # Fewest points left to try a fit, fewest inliers, and the least inlier share
+  # of what is left after the planes are gone.
+  min_points: 40
+  min_inliers: 40
+  min_inlier_fraction: 0.5
+  # The axis may lean at most this much from vertical (deg).
+  max_axis_tilt_deg: 15.0
+  # The inliers must span at least this height (m).
+  min_height_span_m: 0.15
+  # Full-resolution points within this distance of the fitted surface give the mean colour.
+  colour_distance_m: 0.02

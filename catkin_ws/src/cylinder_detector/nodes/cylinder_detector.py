@@ -1,0 +1,129 @@
+#!/usr/bin/env python3
+"""ROS node: cylinders (wishing wells) in /camera/depth/points, published on /cylinder_detections_raw.
+
+Converts the cloud, moves it into `map` with tf2, calls
+cylinder_detector.detector, labels the colour with erazem_colour and places
+the approach point on the line to the robot, pushed off walls with
+erazem_geometry.walls. Every parameter comes from config/cylinder_detector.yaml.
+"""
+
+# ruff: noqa: E402 - the package imports must follow the sys.path fix below
+
+from __future__ import annotations
+
+import itertools
+import os
+import sys
+
+# This script is named like its package: the folder it runs from (sys.path[0],
+# catkin's devel relay folder or nodes/) would shadow the `cylinder_detector` package.
+sys.path = [p for p in sys.path if not os.path.isfile(os.path.join(p or os.curdir, "cylinder_detector.py"))]
+import math
+
+import rospy
+import tf2_ros
+from geometry_msgs.msg import Pose
+from nav_msgs.msg import OccupancyGrid as OccupancyGridMsg
+from sensor_msgs.msg import PointCloud2
+
+from cylinder_detector.detector import CylinderParams, approach_point, cloud_arrays, detect_cylinder
+from erazem_colour.classifier import DEFAULT_MODEL_PATH, ColourClassifier
+from erazem_geometry.grid import OccupancyGrid
+from erazem_geometry.transforms import matrix_from_transform_msg, quaternion_from_yaw, transform_points
+from erazem_msgs.msg import ObjectDetection
+
+
+def make_pose(x: float, y: float, z: float, yaw: float) -> Pose:
+    pose = Pose()
+    pose.position.x, pose.position.y, pose.position.z = x, y, z
+    q = quaternion_from_yaw(yaw)
+    pose.orientation.x, pose.orientation.y, pose.orientation.z, pose.orientation.w = q
+    return pose
+
+
+class CylinderDetectorNode:
+    """Wires the cloud, tf and the map to the cylinder detection algorithm."""
+
+    def __init__(self) -> None:
+        self.params = CylinderParams.from_dict(rospy.get_param("~detector", {}))
+        self.map_frame = rospy.get_param("~map_frame")
+        self.approach_distance = float(rospy.get_param("~approach_distance_m"))
+        self.clearance = float(rospy.get_param("~approach_clearance_m"))
+        self.max_push = float(rospy.get_param("~max_push_m"))
+        self.tf_timeout = rospy.Duration(float(rospy.get_param("~tf_timeout_s")))
+        self.warn_period = float(rospy.get_param("~warn_throttle_s"))
+        model_path = rospy.get_param("~colour_model", "") or str(DEFAULT_MODEL_PATH)
+        self.classifier = ColourClassifier.load(model_path)
+        self.grid: OccupancyGrid | None = None
+        self.ids = itertools.count()
+        self.tf_buffer = tf2_ros.Buffer(rospy.Duration(float(rospy.get_param("~tf_cache_s"))))
+        self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
+        self.publisher = rospy.Publisher(rospy.get_param("~output_topic"), ObjectDetection, queue_size=10)
+        rospy.Subscriber(rospy.get_param("~map_topic"), OccupancyGridMsg, self.on_map, queue_size=1)
+        rospy.Subscriber(
+            rospy.get_param("~cloud_topic"), PointCloud2, self.on_cloud, queue_size=1, buff_size=2**25
+        )
+        rospy.loginfo(
+            "cylinder_detector: colour model %s (%s in %s)",
+            model_path,
+            self.classifier.method,
+            self.classifier.space,
+        )
+
+    def on_map(self, msg: OccupancyGridMsg) -> None:
+        try:
+            self.grid = OccupancyGrid.from_msg(msg)
+        except ValueError as error:
+            rospy.logwarn_throttle(self.warn_period, f"cylinder_detector: bad map ignored: {error}")
+
+    def on_cloud(self, msg: PointCloud2) -> None:
+        try:
+            self.process(msg)
+        except Exception as error:  # one bad cloud must never stop the node
+            rospy.logwarn_throttle(self.warn_period, f"cylinder_detector: cloud skipped: {error}")
+
+    def process(self, msg: PointCloud2) -> None:
+        if self.grid is None:
+            rospy.logwarn_throttle(self.warn_period, "cylinder_detector: waiting for the map")
+            return
+        fields = [(f.name, f.offset, f.datatype) for f in msg.fields]
+        points, rgb = cloud_arrays(msg.data, fields, msg.point_step, msg.width * msg.height)
+        if len(points) == 0:
+            rospy.logwarn_throttle(self.warn_period, "cylinder_detector: empty or all-NaN cloud skipped")
+            return
+        transform = self.tf_buffer.lookup_transform(
+            self.map_frame, msg.header.frame_id, msg.header.stamp, self.tf_timeout
+        )
+        cloud_to_map = matrix_from_transform_msg(transform.transform)
+        viewpoint = cloud_to_map[:3, 3]
+        found = detect_cylinder(transform_points(cloud_to_map, points), rgb, viewpoint, self.params)
+        if found is None:
+            return
+        cx, cy, cz = (float(v) for v in found.centre)
+        goal = approach_point(
+            self.grid, (cx, cy), viewpoint[:2], self.approach_distance, self.clearance, self.max_push
+        )
+        if goal is None:
+            rospy.logwarn_throttle(
+                self.warn_period,
+                f"cylinder_detector: no room to approach the cylinder at ({cx:.2f}, {cy:.2f})",
+            )
+            return
+        detection = ObjectDetection()
+        detection.header.stamp = msg.header.stamp
+        detection.header.frame_id = self.map_frame
+        detection.id = f"cylinder-{next(self.ids)}"
+        detection.object_pose = make_pose(cx, cy, cz, 0.0)
+        detection.approaching_point_pose = make_pose(
+            goal[0], goal[1], 0.0, math.atan2(cy - goal[1], cx - goal[0])
+        )
+        detection.color = self.classifier.predict_one(found.mean_rgb)
+        detection.type = "cylinder"
+        detection.detection_count = 1
+        self.publisher.publish(detection)
+
+
+if __name__ == "__main__":
+    rospy.init_node("cylinder_detector")
+    CylinderDetectorNode()
+    rospy.spin()

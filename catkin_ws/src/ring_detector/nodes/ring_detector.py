@@ -1,0 +1,146 @@
+#!/usr/bin/env python3
+"""ROS node: rings in synchronised RGB-D frames, published on /ring_detections_raw.
+
+Converts messages, looks up the camera pose in `map` with tf2, calls
+ring_detector.detector, labels the colour with erazem_colour and places the
+approach point with erazem_geometry.walls. Every parameter comes from
+config/ring_detector.yaml.
+"""
+
+# ruff: noqa: E402 - the package imports must follow the sys.path fix below
+
+from __future__ import annotations
+
+import itertools
+import os
+import sys
+
+# This script is named like its package: the folder it runs from (sys.path[0],
+# catkin's devel relay folder or nodes/) would shadow the `ring_detector` package.
+sys.path = [p for p in sys.path if not os.path.isfile(os.path.join(p or os.curdir, "ring_detector.py"))]
+
+import message_filters
+import numpy as np
+import rospy
+import tf2_ros
+from cv_bridge import CvBridge
+from geometry_msgs.msg import Pose
+from nav_msgs.msg import OccupancyGrid as OccupancyGridMsg
+from sensor_msgs.msg import CameraInfo, Image
+
+from erazem_colour.classifier import DEFAULT_MODEL_PATH, ColourClassifier
+from erazem_geometry.camera import PinholeCamera
+from erazem_geometry.grid import OccupancyGrid
+from erazem_geometry.transforms import matrix_from_transform_msg, quaternion_from_yaw
+from erazem_geometry.walls import NoWallNearError, approach_point_for_wall_object
+from erazem_msgs.msg import ObjectDetection
+from ring_detector.detector import RingParams, detect_rings
+
+
+def make_pose(x: float, y: float, z: float, yaw: float) -> Pose:
+    pose = Pose()
+    pose.position.x, pose.position.y, pose.position.z = x, y, z
+    q = quaternion_from_yaw(yaw)
+    pose.orientation.x, pose.orientation.y, pose.orientation.z, pose.orientation.w = q
+    return pose
+
+
+class RingDetectorNode:
+    """Wires topics, tf and the map to the ring detection algorithm."""
+
+    def __init__(self) -> None:
+        self.params = RingParams.from_dict(rospy.get_param("~detector", {}))
+        self.map_frame = rospy.get_param("~map_frame")
+        self.approach_distance = float(rospy.get_param("~approach_distance_m"))
+        self.wall_search_radius = float(rospy.get_param("~wall_search_radius_m"))
+        self.robot_radius = float(rospy.get_param("~robot_radius_m"))
+        self.tf_timeout = rospy.Duration(float(rospy.get_param("~tf_timeout_s")))
+        self.warn_period = float(rospy.get_param("~warn_throttle_s"))
+        model_path = rospy.get_param("~colour_model", "") or str(DEFAULT_MODEL_PATH)
+        self.classifier = ColourClassifier.load(model_path)
+        self.bridge = CvBridge()
+        self.grid: OccupancyGrid | None = None
+        self.ids = itertools.count()
+        self.tf_buffer = tf2_ros.Buffer(rospy.Duration(float(rospy.get_param("~tf_cache_s"))))
+        self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
+        self.publisher = rospy.Publisher(rospy.get_param("~output_topic"), ObjectDetection, queue_size=10)
+        rospy.Subscriber(rospy.get_param("~map_topic"), OccupancyGridMsg, self.on_map, queue_size=1)
+        subscribers = [
+            message_filters.Subscriber(rospy.get_param("~rgb_topic"), Image, queue_size=2, buff_size=2**24),
+            message_filters.Subscriber(rospy.get_param("~depth_topic"), Image, queue_size=2, buff_size=2**24),
+            message_filters.Subscriber(rospy.get_param("~camera_info_topic"), CameraInfo, queue_size=2),
+        ]
+        self.sync = message_filters.ApproximateTimeSynchronizer(
+            subscribers, int(rospy.get_param("~sync_queue_size")), float(rospy.get_param("~sync_slop_s"))
+        )
+        self.sync.registerCallback(self.on_frame)
+        rospy.loginfo(
+            "ring_detector: colour model %s (%s in %s)",
+            model_path,
+            self.classifier.method,
+            self.classifier.space,
+        )
+
+    def on_map(self, msg: OccupancyGridMsg) -> None:
+        try:
+            self.grid = OccupancyGrid.from_msg(msg)
+        except ValueError as error:
+            rospy.logwarn_throttle(self.warn_period, f"ring_detector: bad map ignored: {error}")
+
+    def on_frame(self, rgb_msg: Image, depth_msg: Image, info: CameraInfo) -> None:
+        try:
+            self.process(rgb_msg, depth_msg, info)
+        except Exception as error:  # one bad frame must never stop the node
+            rospy.logwarn_throttle(self.warn_period, f"ring_detector: frame skipped: {error}")
+
+    def process(self, rgb_msg: Image, depth_msg: Image, info: CameraInfo) -> None:
+        if self.grid is None:
+            rospy.logwarn_throttle(self.warn_period, "ring_detector: waiting for the map")
+            return
+        if depth_msg.encoding != "32FC1":
+            raise ValueError(f"depth encoding is {depth_msg.encoding}, expected 32FC1 metres")
+        rgb = self.bridge.imgmsg_to_cv2(rgb_msg, desired_encoding="rgb8")
+        depth = self.bridge.imgmsg_to_cv2(depth_msg, desired_encoding="32FC1")
+        camera = PinholeCamera.from_camera_info(info)
+        transform = self.tf_buffer.lookup_transform(
+            self.map_frame, depth_msg.header.frame_id, depth_msg.header.stamp, self.tf_timeout
+        )
+        camera_to_map = matrix_from_transform_msg(transform.transform)
+        viewer_xy = (float(camera_to_map[0, 3]), float(camera_to_map[1, 3]))
+        for ring in detect_rings(np.asarray(rgb), np.asarray(depth), camera, camera_to_map, self.params):
+            x, y, z = (float(v) for v in ring.position_map)
+            try:
+                ax, ay, ayaw = approach_point_for_wall_object(
+                    self.grid, (x, y), viewer_xy, self.approach_distance, self.wall_search_radius
+                )
+            except NoWallNearError as error:
+                rospy.logwarn_throttle(
+                    self.warn_period, f"ring_detector: ring at ({x:.2f}, {y:.2f}) skipped: {error}"
+                )
+                continue
+            if not self.grid.has_room(ax, ay, self.robot_radius):
+                rospy.logwarn_throttle(
+                    self.warn_period,
+                    f"ring_detector: no room at the approach point ({ax:.2f}, {ay:.2f}); skipped",
+                )
+                continue
+            detection = ObjectDetection()
+            detection.header.stamp = depth_msg.header.stamp
+            detection.header.frame_id = self.map_frame
+            detection.id = f"ring-{next(self.ids)}"
+            x0, y0, x1, y1 = ring.bounding_box
+            detection.image = self.bridge.cv2_to_imgmsg(
+                np.ascontiguousarray(rgb[y0:y1, x0:x1]), encoding="rgb8"
+            )
+            detection.object_pose = make_pose(x, y, z, ayaw + np.pi)
+            detection.approaching_point_pose = make_pose(ax, ay, 0.0, ayaw)
+            detection.color = self.classifier.predict_one(ring.mean_rgb)
+            detection.type = "ring"
+            detection.detection_count = 1
+            self.publisher.publish(detection)
+
+
+if __name__ == "__main__":
+    rospy.init_node("ring_detector")
+    RingDetectorNode()
+    rospy.spin()
