@@ -222,8 +222,9 @@ def _people(rng: np.random.Generator, seed: int, spots: list, bride_colour: str)
     other_looks = [(c, s) for c in HAIR_COLOURS for s in HAIRSTYLES if (c, s) != tuple(prefs.values())]
     n_women = len(spots) - 1
     n_matching = int(rng.integers(2, min(3, n_women) + 1))
-    gx, gy = spots[0][0], spots[0][1]
-    order = sorted(range(1, len(spots)), key=lambda k: math.hypot(spots[k][0] - gx, spots[k][1] - gy))
+    poses = [_person_entry("", "", 0, spot)["pose"] for spot in spots]
+    gx, gy = poses[0]["x"], poses[0]["y"]
+    order = sorted(range(1, len(spots)), key=lambda k: math.hypot(poses[k]["x"] - gx, poses[k]["y"] - gy))
     nearest = order[0]
     matching = [nearest] + [int(k) for k in rng.permutation(order[1:])[: n_matching - 1]]
     bride = matching[1]
