@@ -40,4 +40,10 @@
     <param name="mumble_probability" value="$(arg mumble_probability)"/>
     <param name="seed" value="$(arg seed)"/>
   </node>
+
+  <!-- The static map of the same world (generated from its walls when missing or stale). -->
+  <node pkg="navigation" type="map_server.py" name="map_server" output="screen" launch-prefix="python3">
+    <rosparam command="load" file="$(find navigation)/config/map_server.yaml"/>
+    <param name="world" value="$(arg world)"/>
+  </node>
 </launch>
