@@ -1,0 +1,113 @@
+"""The arm through ROS: named poses from config/arm_poses.yaml reach a wishing well
+in front and a ring on the right, /sim/events reports both, tf follows the joints,
+and a bad trajectory does not kill the bridge.
+
+The robot starts at (1.0, -1.55, 0) in tests/worlds/bridge_room.yaml: the green
+well stands 0.35 m ahead, the green ring hangs 0.35 m to the right at 0.78 m.
+"""
+
+# harness-timeout: 120
+
+import json
+
+import numpy as np
+import pytest
+import yaml
+
+from harness import REPO_ROOT, wait_until
+
+pytestmark = pytest.mark.integration
+
+WORLD = REPO_ROOT / "tests/worlds/bridge_room.yaml"
+POSES = yaml.safe_load((REPO_ROOT / "catkin_ws/src/pybullet_bridge/config/arm_poses.yaml").read_text())
+START = np.array([1.0, -1.55])
+WELL = np.array([1.35, -1.55, 0.45])
+RING = np.array([1.0, -1.9, 0.78])
+
+
+@pytest.fixture(scope="module")
+def arm(ros_master, ros_node):
+    launch = ros_master.roslaunch(
+        "launch/sim.launch",
+        world=str(WORLD),
+        noise=False,
+        camera_width=160,
+        camera_height=120,
+        start_pose="1.0 -1.55 0.0",
+    )
+    rospy = ros_node
+    import tf2_ros
+    from sensor_msgs.msg import JointState
+    from std_msgs.msg import String
+    from trajectory_msgs.msg import JointTrajectory
+
+    events, joints = [], []
+    rospy.Subscriber("/sim/events", String, lambda m: events.append(json.loads(m.data)), queue_size=100)
+    rospy.Subscriber("/joint_states", JointState, joints.append, queue_size=100)
+    buffer = tf2_ros.Buffer()
+    listener = tf2_ros.TransformListener(buffer)
+    pub = rospy.Publisher("/arm_controller/command", JointTrajectory, queue_size=1)
+    assert wait_until(lambda: rospy.get_time() > 0.5 and pub.get_num_connections() > 0, 60.0), (
+        launch.log_tail()
+    )
+    yield {
+        "rospy": rospy,
+        "pub": pub,
+        "events": events,
+        "joints": joints,
+        "tf": buffer,
+        "listener": listener,
+        "launch": launch,
+    }
+    assert launch.alive(), f"the bridge died:\n{launch.log_tail()}"
+
+
+def move_to(arm, pose_name, seconds=2.0):
+    from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+
+    rospy = arm["rospy"]
+    msg = JointTrajectory(joint_names=POSES["joint_names"])
+    msg.points = [
+        JointTrajectoryPoint(positions=POSES["poses"][pose_name], time_from_start=rospy.Duration(seconds))
+    ]
+    arm["pub"].publish(msg)
+    end = rospy.get_time() + seconds + 0.5
+    assert wait_until(lambda: rospy.get_time() >= end, 60.0)
+
+
+def tip_in_map(arm):
+    rospy = arm["rospy"]
+    tf = arm["tf"].lookup_transform("odom", "arm_tip_link", rospy.Time(0), rospy.Duration(5.0))
+    t = tf.transform.translation
+    return np.array([t.x + START[0], t.y + START[1], t.z])  # odom = the start pose, yaw 0
+
+
+def test_toss_coin_pose_is_over_the_well_and_fires_the_event(arm):
+    move_to(arm, "toss_coin")
+    assert arm["joints"][-1].position == pytest.approx(POSES["poses"]["toss_coin"], abs=1e-3)
+    tip = tip_in_map(arm)
+    assert np.hypot(*(tip[:2] - WELL[:2])) < 0.03
+    assert tip[2] > WELL[2]
+    tossed = [e for e in arm["events"] if e["event"] == "coin_tossed"]
+    assert tossed and tossed[0]["colour"] == "green"
+
+
+def test_bad_trajectory_is_ignored(arm):
+    from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+
+    rospy = arm["rospy"]
+    bad = JointTrajectory(joint_names=["elbow"], points=[JointTrajectoryPoint(positions=[1.0])])
+    arm["pub"].publish(bad)
+    end = rospy.get_time() + 0.5
+    assert wait_until(lambda: rospy.get_time() >= end, 30.0)
+    assert arm["launch"].alive()
+    assert arm["joints"][-1].position == pytest.approx(POSES["poses"]["toss_coin"], abs=1e-3)
+
+
+def test_reach_ring_pose_picks_the_ring(arm):
+    move_to(arm, "home")
+    move_to(arm, "reach_ring_right")
+    tip = tip_in_map(arm)
+    assert np.linalg.norm(tip - RING) < 0.03
+    picked = [e for e in arm["events"] if e["event"] == "ring_picked"]
+    assert picked and picked[0]["colour"] == "green" and picked[0]["time"] > 0
