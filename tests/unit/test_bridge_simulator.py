@@ -1,0 +1,43 @@
+"""The simulator without ROS: a picked ring travels with the arm tip and is drawn there."""
+
+import numpy as np
+import pybullet as pb
+import yaml
+
+from erazem_world.loader import load_world
+from pybullet_bridge.drive import Pose
+from pybullet_bridge.simulator import SimConfig, Simulator
+
+CONFIG = yaml.safe_load(open("catkin_ws/src/pybullet_bridge/config/bridge.yaml"))["sim"]
+POSES = yaml.safe_load(open("catkin_ws/src/pybullet_bridge/config/arm_poses.yaml"))
+
+
+def run(sim, seconds, linear=0.0):
+    events = []
+    for _ in range(int(seconds / sim.config.physics_step_s)):
+        sim.command_velocity(linear, 0.0)
+        events += sim.step()
+    return events
+
+
+def test_picked_ring_follows_the_tip():
+    config = SimConfig.from_dict({**CONFIG, "kinect": {**CONFIG["kinect"], "width": 160, "height": 120}})
+    sim = Simulator(
+        load_world("tests/worlds/bridge_room.yaml"), config, noise=False, seed=1, start=Pose(1.0, -1.55)
+    )
+    try:
+        names = POSES["joint_names"]
+        sim.command_arm(names, [(POSES["poses"]["reach_ring_right"], 2.0)])
+        events = run(sim, 2.5)
+        assert [e["event"] for e in events] == ["ring_picked"]
+        sim.command_arm(names, [(POSES["poses"]["hold_ring"], 1.5)])
+        run(sim, 2.0, linear=-0.2)  # backwards: the well stands 5 cm ahead
+        sim.render()
+        ring_position, _ = pb.getBasePositionAndOrientation(
+            sim.scene.ring_bodies[0], physicsClientId=sim.client
+        )
+        tip = sim.tip_pose()[:3, 3]
+        assert np.linalg.norm(np.array(ring_position) - tip) < 0.06
+        assert ring_position[0] < 0.8, "the ring went with the robot"
+    finally:
+        sim.close()
