@@ -173,6 +173,20 @@ def test_depth_of_the_wall_projects_onto_the_wall(sim):
     assert np.all((wall_points[:, 2] > 0.0) & (wall_points[:, 2] < 0.62))
 
 
+def test_scan_sees_the_wall_ahead(sim):
+    rospy = sim["rospy"]
+    from sensor_msgs.msg import LaserScan
+
+    scan = rospy.wait_for_message("/scan", LaserScan, timeout=20.0)
+    ranges = np.array(scan.ranges)
+    angles = scan.angle_min + scan.angle_increment * np.arange(len(ranges))
+    assert scan.angle_max == pytest.approx(-scan.angle_min) and scan.angle_max == pytest.approx(
+        math.radians(30), abs=0.01
+    )
+    expected = (WALL_FACE_X - 0.10) / np.cos(angles)  # the wall x = 1.95 seen from the camera at x = 0.10
+    assert np.all(np.abs(ranges - expected) < 0.02)
+
+
 def drive_for(rospy, linear, angular, sim_seconds):
     """Publish /cmd_vel for `sim_seconds` of sim time, then a stop."""
     from geometry_msgs.msg import Twist
