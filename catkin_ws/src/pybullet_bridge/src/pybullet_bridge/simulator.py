@@ -140,6 +140,7 @@ class Simulator:
         self.config = config
         self.noise = noise
         self.time = 0.0
+        self.steps = 0
         self.client = pb.connect(pb.GUI if gui else pb.DIRECT)
         kinect_config = config.kinect
         if kinect_config.renderer == "egl" and not gui and not _egl_plugin(self.client):
@@ -208,7 +209,8 @@ class Simulator:
     def step(self) -> list[dict]:
         """Advance one physics step; returns the events of that step."""
         dt = self.config.physics_step_s
-        self.time += dt
+        self.steps += 1
+        self.time = self.steps * dt  # no accumulated rounding over long runs
         distance, rotation = self.base.step(dt, self.time)
         self.odometry.update(distance, rotation, dt)
         self.arm.step(self.time, dt)
