@@ -44,6 +44,8 @@ _BRIGHT_HAIR = np.array([[0.90, 0.76, 0.45], [0.86, 0.68, 0.38], [0.92, 0.82, 0.
 _DARK_HAIR = np.array([[0.10, 0.07, 0.05], [0.22, 0.13, 0.07], [0.05, 0.05, 0.06], [0.30, 0.17, 0.09]])
 _IRIS = np.array([[0.25, 0.42, 0.65], [0.35, 0.22, 0.10], [0.30, 0.48, 0.30], [0.45, 0.32, 0.18]])
 _LIGHT_DIRECTION = np.array([-0.35, -0.45, 0.82])
+HAIR_CONTRAST = 0.3
+"""Least difference (any RGB channel, 0..1) of background and clothes from the hair, so hair stays visible."""
 
 
 @dataclass(frozen=True)
@@ -101,7 +103,8 @@ def face_traits(
         skin = np.array([0.93, 0.82, 0.74]) * rng.uniform(0.97, 1.02, size=3)
         hair = np.array([0.08, 0.07, 0.07])
         brow = hair
-    bg = rng.uniform(0.35, 0.8, size=3)
+    bg = _unlike(rng, hair, 0.35, 0.8)
+    clothes = np.array([0.15, 0.12, 0.25]) if gargamel else _unlike(rng, hair, 0.1, 0.8)
     return FaceTraits(
         look=look,
         hair_colour=hair_colour,
@@ -128,8 +131,16 @@ def face_traits(
         else np.array([rng.uniform(0.6, 0.8), rng.uniform(0.2, 0.32), rng.uniform(0.25, 0.35)]),
         background_top=bg,
         background_bottom=bg * rng.uniform(0.6, 0.85),
-        clothes=np.array([0.15, 0.12, 0.25]) if gargamel else rng.uniform(0.1, 0.8, size=3),
+        clothes=clothes,
     )
+
+
+def _unlike(rng: np.random.Generator, hair: np.ndarray, low: float, high: float) -> np.ndarray:
+    """A random colour that hair cannot be mistaken for (background, clothes)."""
+    while True:
+        colour = rng.uniform(low, high, size=3)
+        if np.abs(colour - hair).max() >= HAIR_CONTRAST:
+            return colour
 
 
 class _Canvas:
