@@ -100,7 +100,9 @@ def depth_noise_sigma(z: np.ndarray, config: KinectConfig) -> np.ndarray:
 class Kinect:
     """Renders RGB-D frames from a PyBullet client with the shared pinhole model."""
 
-    def __init__(self, client: int, config: KinectConfig, lighting: Lighting, noise: bool, seed: int):
+    def __init__(
+        self, client: int, config: KinectConfig, lighting: Lighting, floor_rgba: tuple, noise: bool, seed: int
+    ):
         self.client = client
         self.config = config
         self.lighting = lighting
@@ -115,6 +117,13 @@ class Kinect:
             config.clip_near_m,
             config.clip_far_m,
         )
+        rows, cols = np.mgrid[0 : config.height, 0 : config.width].astype(np.float32)
+        self._ray_x = (cols - self.camera.cx) / self.camera.fx
+        self._ray_y = (rows - self.camera.cy) / self.camera.fy
+        to_light = np.asarray(lighting.light_direction, dtype=float)
+        lambert = max(to_light[2] / np.linalg.norm(to_light), 0.0)
+        shade = lighting.ambient_coefficient + lighting.diffuse_coefficient * lambert
+        self._floor_rgb = np.clip(255.0 * shade * np.asarray(floor_rgba[:3]), 0, 255).astype(np.uint8)
         self.renderer = pb.ER_TINY_RENDERER
         if config.renderer == "egl":
             self.renderer = pb.ER_BULLET_HARDWARE_OPENGL
@@ -135,13 +144,11 @@ class Kinect:
             lightSpecularCoeff=self.lighting.specular_coefficient,
             physicsClientId=self.client,
         )
-        rgba = np.asarray(rgba, dtype=np.uint8).reshape(cfg.height, cfg.width, 4)
-        raw = planar_depth(
-            np.asarray(zbuffer, dtype=np.float32).reshape(cfg.height, cfg.width),
-            cfg.clip_near_m,
-            cfg.clip_far_m,
-        )
-        rgb = self._lit(np.ascontiguousarray(rgba[:, :, :3]), raw, optical_pose)
+        rgb = np.asarray(rgba, dtype=np.uint8).reshape(cfg.height, cfg.width, 4)[:, :, :3].copy()
+        zbuffer = np.asarray(zbuffer, dtype=np.float32).reshape(cfg.height, cfg.width)
+        raw = planar_depth(zbuffer, cfg.clip_near_m, cfg.clip_far_m)
+        self._add_floor(rgb, raw, optical_pose)
+        rgb = self._lit(rgb, raw, optical_pose)
         depth = raw.copy()
         if self.noise:
             depth += (self.rng.standard_normal(depth.shape) * depth_noise_sigma(depth, cfg)).astype(
@@ -149,6 +156,21 @@ class Kinect:
             )
         depth[(depth < cfg.min_range_m) | (depth > cfg.max_range_m)] = np.nan
         return Frame(rgb, depth, raw)
+
+    def _add_floor(self, rgb: np.ndarray, depth: np.ndarray, optical_pose: np.ndarray) -> None:
+        """Draw the floor plane z = 0 in place where it is nearer than what was rendered.
+
+        Planar depth of the floor along pixel ray r (optical frame, r_z = 1):
+        the ray's world z component is R[2] . r, so it meets z = 0 at
+        depth = -camera_z / (R[2] . r) when that is positive.
+        """
+        r = optical_pose[2, :3]
+        ray_z = r[0] * self._ray_x + r[1] * self._ray_y + r[2]
+        with np.errstate(divide="ignore"):
+            floor = np.where(ray_z < 0.0, -optical_pose[2, 3] / ray_z, np.inf).astype(np.float32)
+        nearer = floor < depth
+        depth[nearer] = floor[nearer]
+        rgb[nearer] = self._floor_rgb
 
     def _lit(self, rgb: np.ndarray, depth: np.ndarray, optical_pose: np.ndarray) -> np.ndarray:
         """Apply the room's brightness field where each pixel's surface lies (not to the empty background).

@@ -1,4 +1,4 @@
-"""Builds an Erazem world in a PyBullet client: walls, floor, faces, rings, wells.
+"""Builds an Erazem world in a PyBullet client: walls, faces, rings, wells (and a floor for the GUI).
 
 Everything here is visual geometry for the camera; the robot's collisions are
 solved analytically in `drive.py` against the same `World` walls and
@@ -68,16 +68,21 @@ def ring_yaw(world: World, x: float, y: float) -> float:
     return nearest.yaw + math.pi / 2.0
 
 
-def build_scene(client: int, world: World, appearance: Appearance) -> Scene:
-    """Create every visual body of `world` in `client`; returns their ids."""
+def build_scene(client: int, world: World, appearance: Appearance, with_floor: bool) -> Scene:
+    """Create every visual body of `world` in `client`; returns their ids.
+
+    The Kinect draws the floor itself (kinect.py: half the pixels, for a fraction
+    of the renderer's cost), so a floor body is only needed for the GUI window.
+    """
     scene = Scene(texture_dir=Path(tempfile.mkdtemp(prefix="erazem-textures-")))
-    floor_visual = pb.createVisualShape(
-        pb.GEOM_BOX,
-        halfExtents=[appearance.floor_half_extent_m, appearance.floor_half_extent_m, 0.005],
-        rgbaColor=list(appearance.floor_rgba),
-        physicsClientId=client,
-    )
-    scene.floor_body = _static_body(client, floor_visual, (0.0, 0.0, -0.005))
+    if with_floor:
+        floor_visual = pb.createVisualShape(
+            pb.GEOM_BOX,
+            halfExtents=[appearance.floor_half_extent_m, appearance.floor_half_extent_m, 0.005],
+            rgbaColor=list(appearance.floor_rgba),
+            physicsClientId=client,
+        )
+        scene.floor_body = _static_body(client, floor_visual, (0.0, 0.0, -0.005))
     for wall in world.walls:
         visual = pb.createVisualShape(
             pb.GEOM_BOX,

@@ -146,14 +146,16 @@ class Simulator:
         if kinect_config.renderer == "egl" and not gui and not _egl_plugin(self.client):
             kinect_config = _build(KinectConfig, {**kinect_config.__dict__, "renderer": "tiny"})
         self.renderer = kinect_config.renderer
-        self.scene = build_scene(self.client, world, config.appearance)
+        self.scene = build_scene(self.client, world, config.appearance, with_floor=gui)
         self.collisions = CollisionWorld(world)
         start = start or Pose(world.robot.x, world.robot.y, world.robot.yaw)
         self.base = DiffDriveBase(config.drive, self.collisions, start)
         self.odometry = WheelOdometry(
             config.drive.wheel_separation_m, config.odometry_noise if noise else None, seed + 1
         )
-        self.kinect = Kinect(self.client, kinect_config, config.lighting, noise, seed + 2)
+        self.kinect = Kinect(
+            self.client, kinect_config, config.lighting, config.appearance.floor_rgba, noise, seed + 2
+        )
         self.arm = ArmController(config.arm)
         self.people = People(world, config.hearing, seed + 3)
         self.events = EventMonitor(world, config.events)
