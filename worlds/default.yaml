@@ -28,10 +28,10 @@ walls:
   # diagonal wall across the top-right corner, from (2.0, 2.5) to (3.0, 1.5)
   - {x: 2.5, y: 2.0, yaw: -0.7854, length: 1.48, thickness: 0.1, height: 0.6}
   # ring cubes (0.2 m, against a wall)
-  - {x: -1.0, y: -2.3, yaw: 0.0, length: 0.2, thickness: 0.2, height: 0.6}
-  - {x: -0.95, y: 2.3, yaw: 0.0, length: 0.2, thickness: 0.2, height: 0.6}
-  - {x: 2.3, y: -2.3, yaw: 0.0, length: 0.2, thickness: 0.2, height: 0.6}
-  - {x: 0.8, y: 2.3, yaw: 0.0, length: 0.2, thickness: 0.2, height: 0.6}
+  - {x: -1.0, y: -2.35, yaw: 0.0, length: 0.2, thickness: 0.2, height: 0.6}
+  - {x: -0.95, y: 2.35, yaw: 0.0, length: 0.2, thickness: 0.2, height: 0.6}
+  - {x: 2.3, y: -2.35, yaw: 0.0, length: 0.2, thickness: 0.2, height: 0.6}
+  - {x: 0.8, y: 2.35, yaw: 0.0, length: 0.2, thickness: 0.2, height: 0.6}
   - {x: 2.3, y: 0.15, yaw: 0.0, length: 0.2, thickness: 0.2, height: 0.6}
   # obstacle cubes (0.3 m)
   - {x: 0.2, y: 1.3, yaw: 0.0, length: 0.3, thickness: 0.3, height: 0.6}
@@ -92,10 +92,10 @@ people:
     favourite_colour: red
     will_marry: false
 rings:
-  - {colour: yellow, x: -1.0, y: -2.3, z: 0.795}
-  - {colour: blue, x: -0.95, y: 2.3, z: 0.795}
-  - {colour: red, x: 2.3, y: -2.3, z: 0.795}
-  - {colour: green, x: 0.8, y: 2.3, z: 0.795}
+  - {colour: yellow, x: -1.0, y: -2.35, z: 0.795}
+  - {colour: blue, x: -0.95, y: 2.35, z: 0.795}
+  - {colour: red, x: 2.3, y: -2.35, z: 0.795}
+  - {colour: green, x: 0.8, y: 2.35, z: 0.795}
   - {colour: black, x: 2.3, y: 0.15, z: 0.795}
 cylinders:
   - {colour: yellow, x: -1.6, y: -1.0, radius: 0.12, height: 0.45}
