@@ -1,0 +1,41 @@
+# Parameters of the face_detector node (private namespace; loaded by launch/perception.launch
+# and launch/face_detector.launch). Units: metres, seconds, pixels.
+
+# --- topics and frames
+rgb_topic: /camera/rgb/image_raw            # sensor_msgs/Image rgb8
+depth_topic: /camera/depth/image_raw        # sensor_msgs/Image 32FC1, metres, NaN = no return
+camera_info_topic: /camera/rgb/camera_info  # intrinsics of the rgb image (depth is registered to it)
+map_topic: /map                             # latched nav_msgs/OccupancyGrid for the approach point
+output_topic: /face_detections_raw          # erazem_msgs/ObjectDetection, one per face per frame
+target_frame: map                           # poses are published in this frame
+tf_timeout: 0.2                             # seconds to wait for the camera pose at the image stamp
+
+# --- synchronisation of rgb + depth + camera_info (message_filters)
+sync: exact            # exact (TimeSynchronizer, same stamps) or approximate (ApproximateTimeSynchronizer)
+sync_queue_size: 10    # messages kept per topic while waiting for partners
+sync_slop: 0.05        # approximate only: largest stamp difference (s) in one set
+
+# --- Haar cascade (cv2.data.haarcascades/haarcascade_frontalface_default.xml)
+haar_scale_factor: 1.1     # image pyramid step; larger is faster but misses more
+haar_min_neighbours: 3     # overlapping raw hits needed for a detection
+haar_min_size: 20          # smallest face box edge (px, full resolution): ~2.5 m away for a 0.25 m picture
+haar_max_size: 0           # largest face box edge (px); 0 = no limit
+haar_downscale: 1.0        # detect on the image resized by this factor (1 = full 640 x 480)
+haar_equalise: false       # histogram-equalise the grey image before detecting
+
+# --- localisation
+depth_centre_fraction: 0.5     # the central part of the box (fraction of its edge) whose depths are used
+min_valid_depth_fraction: 0.3  # at least this share of those depths must be valid (finite, in range)
+max_distance: 3.5              # faces farther than this (planar depth) are ignored: too few pixels
+
+# --- wall anchoring and approach point (erazem_geometry.walls)
+approach_distance: 0.6      # approach point this far out from the wall surface, along the wall normal
+wall_search_radius: 0.6     # BFS radius from the face to the nearest wall cell
+wall_patch_radius: 0.75     # half-size of the map patch the Hough transform runs on
+image_padding: 0.25         # the published face image extends the Haar box by this fraction each side
+
+# --- recognition
+# world: set by the launch file (name under worlds/ or a path); its face gallery trains the SVM.
+model_path: ""        # CNN weights; "" = the package's models/face_embedding.pt
+svm_cache_dir: ""     # where face_svm_<gallery key>.pkl lives; "" = $ERAZEM_ROOT/.ros, else $ROS_HOME, else ~/.ros
+torch_threads: 1      # CPU threads for the embedding network

@@ -1,0 +1,16 @@
+<?xml version="1.0"?>
+<!-- The face detector alone: roslaunch face_detector face_detector.launch world:=NAME
+     Needs camera topics, /map and tf map -> camera_rgb_optical_frame (sim.launch + a localiser). -->
+<launch>
+  <!-- World: a name under worlds/ or a path; its face gallery trains the recogniser's SVM. -->
+  <arg name="world" default="default"/>
+  <!-- exact or approximate rgb/depth synchronisation. -->
+  <arg name="sync" default="exact"/>
+
+  <!-- launch-prefix: the devel wrapper runs /usr/bin/python3; the venv's python3 has torch and cv2. -->
+  <node pkg="face_detector" type="face_detector.py" name="face_detector" output="screen" launch-prefix="python3">
+    <rosparam command="load" file="$(find face_detector)/config/face_detector.yaml"/>
+    <param name="world" value="$(arg world)"/>
+    <param name="sync" value="$(arg sync)"/>
+  </node>
+</launch>

@@ -1,0 +1,184 @@
+"""Per-world face recognition: a linear SVM on CNN embeddings of the world's gallery.
+
+The gallery (erazem_world.gallery: id, role, picture, hair attributes) is all
+the robot knows about people beforehand. Each picture is seen through
+`augment.camera_view` many times, embedded, and a linear SVM (C = 0.05, the
+student team's choice) separates the people. A face whose best one-vs-rest
+margin is below a threshold is `unknown`; the threshold is calibrated on
+held-out views of the gallery and of strangers (procedural identities not in
+the world). The trained SVM is cached under a key made of the gallery's ids
+and pictures, the CNN weights and the training settings (by default in
+$ERAZEM_ROOT/.ros/face_svm_<key>.pkl), so launching a world whose gallery the
+cache does not cover trains it (seconds, no simulator).
+
+Hair colour and style are not classified from the image: they come from the
+gallery by the recognised id (GalleryEntry.hair_colour / hairstyle).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import pickle
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import cv2
+import numpy as np
+from sklearn.svm import LinearSVC
+
+from erazem_world.faces import generate_face
+from face_detector.augment import ViewRanges, camera_view
+from face_detector.embedding import INPUT_PX, FaceEmbedder
+
+UNKNOWN_LABEL = "unknown"
+STRANGER_SEED_BASE = 200_000  # seeds of the calibration strangers (CNN training uses 100_000+)
+CACHE_VERSION = 1
+
+
+@dataclass(frozen=True)
+class RecogniserSettings:
+    """How the per-world SVM is trained (part of the cache key)."""
+
+    svm_c: float = 0.05
+    views_per_face: int = 80
+    calibration_views: int = 30
+    strangers: int = 24
+    picture_px: int = 128
+    seed: int = 5
+    gallery_quantile: float = 0.01  # keep 99 % of held-out gallery views above the threshold ...
+    stranger_quantile: float = 0.95  # ... and put 95 % of strangers below it where both fit
+
+
+@dataclass
+class FaceRecogniser:
+    """A trained SVM with its labels and the margin below which a face is `unknown`."""
+
+    svm: LinearSVC
+    labels: list[str]
+    threshold: float
+    key: str
+    stats: dict = field(default_factory=dict)
+
+    def margins(self, embeddings: np.ndarray) -> np.ndarray:
+        """N x classes one-vs-rest decision values."""
+        scores = self.svm.decision_function(np.atleast_2d(embeddings))
+        if scores.ndim == 1:  # two classes: sklearn gives one column for the second class
+            scores = np.stack([-scores, scores], axis=1)
+        return scores
+
+    def classify(self, embeddings: np.ndarray) -> list[tuple[str, float]]:
+        """(label or 'unknown', best margin) per embedding."""
+        scores = self.margins(embeddings)
+        best = scores.argmax(axis=1)
+        out = []
+        for row, index in enumerate(best):
+            margin = float(scores[row, index])
+            label = self.svm.classes_[index]
+            out.append((str(label) if margin >= self.threshold else UNKNOWN_LABEL, margin))
+        return out
+
+
+def gallery_key(gallery, embedder: FaceEmbedder, settings: RecogniserSettings) -> str:
+    """Hash of what the SVM depends on: ids and pictures, CNN weights, settings."""
+    digest = hashlib.sha256()
+    digest.update(f"v{CACHE_VERSION}|{embedder.digest}|{settings}".encode())
+    for entry in gallery:
+        digest.update(entry.id.encode())
+        digest.update(np.ascontiguousarray(entry.image).tobytes())
+    return digest.hexdigest()[:20]
+
+
+def views(pictures: list[np.ndarray], count: int, rng: np.random.Generator, ranges: ViewRanges) -> list:
+    """`count` camera views of each picture, in picture order."""
+    return [camera_view(p, rng, INPUT_PX, ranges) for p in pictures for _ in range(count)]
+
+
+def stranger_pictures(count: int, size_px: int) -> list[np.ndarray]:
+    """Pictures of procedural people who are in no world (threshold calibration)."""
+    return [generate_face(STRANGER_SEED_BASE + i, size_px=size_px) for i in range(count)]
+
+
+def train_recogniser(
+    gallery,
+    embedder: FaceEmbedder,
+    settings: RecogniserSettings = RecogniserSettings(),
+    ranges: ViewRanges | None = None,
+) -> FaceRecogniser:
+    """Train the SVM on augmented gallery views and calibrate the unknown threshold."""
+    ranges = ranges or ViewRanges()
+    if not gallery:
+        raise ValueError("the face gallery is empty: the world has no people to recognise")
+    rng = np.random.default_rng(settings.seed)
+    pictures = [_resized(entry.image, settings.picture_px) for entry in gallery]
+    ids = [entry.id for entry in gallery]
+    x_train = embedder.embed(views(pictures, settings.views_per_face, rng, ranges))
+    y_train = np.repeat(ids, settings.views_per_face)
+    strangers = stranger_pictures(settings.strangers, settings.picture_px)
+    if len(set(ids)) < 2:  # one person: the strangers are the other class
+        x_train = np.concatenate([x_train, embedder.embed(views(strangers, 4, rng, ranges))])
+        y_train = np.concatenate([y_train, np.repeat(UNKNOWN_LABEL, 4 * len(strangers))])
+    svm = LinearSVC(C=settings.svm_c, max_iter=20_000).fit(x_train, y_train)
+    recogniser = FaceRecogniser(svm, ids, threshold=-np.inf, key=gallery_key(gallery, embedder, settings))
+    x_held = embedder.embed(views(pictures, settings.calibration_views, rng, ranges))
+    y_held = np.repeat(ids, settings.calibration_views)
+    held = recogniser.margins(x_held)
+    best_held = held.max(axis=1)
+    x_strange = embedder.embed(views(strangers, max(1, settings.calibration_views // 6), rng, ranges))
+    best_strange = recogniser.margins(x_strange).max(axis=1)
+    keep = float(np.quantile(best_held, settings.gallery_quantile))
+    reject = float(np.quantile(best_strange, settings.stranger_quantile))
+    recogniser.threshold = 0.5 * (keep + reject) if reject < keep else keep
+    predicted = svm.classes_[held.argmax(axis=1)]
+    recogniser.stats = {
+        "held_out_accuracy": float(np.mean((predicted == y_held) & (best_held >= recogniser.threshold))),
+        "stranger_rejection": float(np.mean(best_strange < recogniser.threshold)),
+        "threshold": recogniser.threshold,
+        "train_views": int(len(y_train)),
+    }
+    return recogniser
+
+
+def _resized(image: np.ndarray, size_px: int) -> np.ndarray:
+    if image.shape[0] == size_px:
+        return image
+    return cv2.resize(image, (size_px, size_px), interpolation=cv2.INTER_AREA)
+
+
+def default_cache_dir() -> Path:
+    """$ERAZEM_ROOT/.ros (env.sh sets ERAZEM_ROOT; tests give ROS_HOME a temporary folder, this
+    keeps one cache for all runs), else $ROS_HOME, else ~/.ros."""
+    if os.environ.get("ERAZEM_ROOT"):
+        return Path(os.environ["ERAZEM_ROOT"]) / ".ros"
+    return Path(os.environ.get("ROS_HOME") or Path.home() / ".ros")
+
+
+def load_or_train(
+    gallery,
+    embedder: FaceEmbedder,
+    cache_dir: Path | None = None,
+    settings: RecogniserSettings = RecogniserSettings(),
+    retrain: bool = False,
+) -> tuple[FaceRecogniser, bool]:
+    """The cached SVM for this gallery, or a newly trained (and cached) one; (recogniser, was_cached).
+
+    The cache file is <cache_dir>/face_svm_<key>.pkl; `retrain` ignores an existing one.
+    """
+    cache_dir = Path(cache_dir or default_cache_dir())
+    key = gallery_key(gallery, embedder, settings)
+    path = cache_dir / f"face_svm_{key}.pkl"
+    if path.is_file() and not retrain:
+        try:
+            with open(path, "rb") as handle:
+                cached = pickle.load(handle)
+            if isinstance(cached, FaceRecogniser) and cached.key == key:
+                return cached, True
+        except (OSError, pickle.UnpicklingError, EOFError, AttributeError, ImportError):
+            pass  # a broken cache entry is retrained and overwritten below
+    recogniser = train_recogniser(gallery, embedder, settings)
+    cache_dir.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(f".{os.getpid()}.tmp")
+    with open(tmp, "wb") as handle:
+        pickle.dump(recogniser, handle)
+    tmp.replace(path)
+    return recogniser, False
