@@ -356,3 +356,8 @@ def test_yaml_round_trip(tmp_path):
     path = tmp_path / "box.yaml"
     path.write_text(yaml.safe_dump(BASE))
     assert load_world(path) == parse_world(copy.deepcopy(BASE), path)
+
+
+def test_relative_world_path_found_from_the_repository_root(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert load_world("worlds/default.yaml").path == load_world("default").path

@@ -143,8 +143,15 @@ class World:
 
 
 def resolve_world_path(name_or_path: str | Path) -> Path:
-    """`default` -> worlds/default.yaml; a path is taken as it is."""
+    """`default` -> worlds/default.yaml; a path is taken as it is.
+
+    A relative path that does not exist from the working directory is tried from
+    the repository root, since roslaunch runs nodes in ROS_HOME.
+    """
     candidate = Path(name_or_path)
     if candidate.suffix in (".yaml", ".yml") or candidate.exists() or "/" in str(name_or_path):
+        from_repo = WORLDS_DIR.parent / candidate
+        if not candidate.is_absolute() and not candidate.exists() and from_repo.exists():
+            return from_repo.resolve()
         return candidate.resolve()
     return (WORLDS_DIR / f"{name_or_path}.yaml").resolve()
