@@ -33,7 +33,8 @@ max_members: 300
 ignored_labels: [unknown]
 
 # --- approach-point check against the static map ---
-# m: free room needed around an approach point (robot radius 0.18 m + margin for localisation)
+# m: free room needed around an approach point: more than the planner's inscribed radius
+# (robot_radius 0.18 + footprint_padding 0.03 in navigation/config/planner.yaml)
 approach_clearance: 0.22
 # m: farthest an approach point is pushed off the walls before falling back to a detection's own point
 approach_max_shift: 0.5

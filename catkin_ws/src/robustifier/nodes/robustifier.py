@@ -148,6 +148,8 @@ class RobustifierNode:
                     rospy.loginfo(
                         f"robustifier[{self.object_type}]: {merged} merged into {update.obj.object_id}"
                     )
+                    self.sent_approach.pop(merged, None)
+                    self.unreachable.discard(merged)
                 if update.obj.is_true_positive:
                     self.send(update.obj)
                 self.publish_markers()
