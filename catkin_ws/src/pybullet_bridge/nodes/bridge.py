@@ -75,7 +75,7 @@ class BridgeNode:
     def __init__(self):
         world_name = rospy.get_param("~world", "default")
         self.world = load_world(world_name)
-        sim_params = dict(rospy.get_param("~sim", {}))
+        sim_params = dict(rospy.get_param("~sim"))
         kinect = dict(sim_params.get("kinect", {}))
         for key, param in (
             ("width", "~camera_width"),
@@ -97,7 +97,7 @@ class BridgeNode:
             self.world,
             self.config,
             noise=self.noise,
-            seed=int(rospy.get_param("~seed", 1)),
+            seed=int(rospy.get_param("~seed")),
             start=start,
             gui=bool(rospy.get_param("~gui", False)),
         )
@@ -112,14 +112,14 @@ class BridgeNode:
             self.config.kinect.rate_hz,
         )
         self.pacer = RealTimePacer(float(rospy.get_param("~real_time_factor", 0.0)))
-        self.state_schedule = Schedule(float(rospy.get_param("~state_rate_hz", 30.0)))
-        self.truth_schedule = Schedule(float(rospy.get_param("~ground_truth_rate_hz", 30.0)))
+        self.state_schedule = Schedule(float(rospy.get_param("~state_rate_hz")))
+        self.truth_schedule = Schedule(float(rospy.get_param("~ground_truth_rate_hz")))
         self.camera_schedule = Schedule(self.config.kinect.rate_hz)
-        self.cloud_stride = int(rospy.get_param("~cloud_stride", 2))
-        self.depth_offset = float(rospy.get_param("~depth_stamp_offset", 0.0)) if self.noise else 0.0
-        self.answer_delay = float(rospy.get_param("~answer_delay_s", 0.5))
-        self.pose_covariance = _diagonal_covariance(rospy.get_param("~odom_pose_covariance", [0.0] * 6))
-        self.twist_covariance = _diagonal_covariance(rospy.get_param("~odom_twist_covariance", [0.0] * 6))
+        self.cloud_stride = int(rospy.get_param("~cloud_stride"))
+        self.depth_offset = float(rospy.get_param("~depth_stamp_offset")) if self.noise else 0.0
+        self.answer_delay = float(rospy.get_param("~answer_delay_s"))
+        self.pose_covariance = _diagonal_covariance(rospy.get_param("~odom_pose_covariance"))
+        self.twist_covariance = _diagonal_covariance(rospy.get_param("~odom_twist_covariance"))
         self.bridge = CvBridge()
         self.inbox: queue.Queue = queue.Queue()
         self.pending_answers: list[tuple[float, str, str]] = []
@@ -185,7 +185,7 @@ class BridgeNode:
                 return
             try:
                 self._handle(kind, msg)
-            except ValueError as exc:
+            except (ValueError, TypeError) as exc:
                 rospy.logwarn_throttle(2.0, f"pybullet_bridge: ignored bad {kind} message: {exc}")
 
     def _deliver_answers(self) -> None:
@@ -298,6 +298,9 @@ def main() -> None:
     rospy.init_node("pybullet_bridge")
     try:
         node = BridgeNode()
+    except KeyError as exc:
+        rospy.logfatal(f"pybullet_bridge cannot start: parameter {exc} missing (load config/bridge.yaml)")
+        raise SystemExit(1) from exc
     except (WorldError, ValueError, FileNotFoundError) as exc:
         rospy.logfatal(f"pybullet_bridge cannot start: {exc}")
         raise SystemExit(1) from exc
