@@ -9,7 +9,7 @@ import pytest
 import yaml
 
 from erazem_world import load_world
-from erazem_world.maps import MAPS_DIR, ensure_map, footprint_mask, world_occupancy, write_map
+from erazem_world.maps import MAPS_DIR, ensure_map, footprint_mask, map_cache_dir, world_occupancy, write_map
 from erazem_world.world import Pose2D, Wall, World
 from navigation.map_io import load_map_yaml
 
@@ -115,3 +115,17 @@ def test_open_world_map_has_only_its_wall_occupied():
     assert grid.data[grid.world_to_cell(1.0, 0.0)] == 100
     assert grid.is_free(0.0, 0.0)
     assert not grid.unknown_mask.any(), "nothing is closed off in an open world"
+
+
+def test_maps_of_worlds_outside_the_repository_go_to_a_cache(tmp_path, monkeypatch):
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
+    default = load_world("default")
+    assert map_cache_dir(default) == MAPS_DIR
+    copies = []
+    for folder in ("a", "b"):
+        (tmp_path / folder).mkdir()
+        path = tmp_path / folder / "default.yaml"
+        path.write_text(default.path.read_text())
+        copies.append(ensure_map(load_world(path)))
+    assert copies[0] != copies[1] and all(str(tmp_path / "cache") in str(p) for p in copies)
+    assert all(p.exists() and p.with_suffix(".pgm").exists() for p in copies)

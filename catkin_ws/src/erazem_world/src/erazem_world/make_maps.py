@@ -11,7 +11,7 @@ import sys
 from pathlib import Path
 
 from erazem_world.loader import load_world
-from erazem_world.maps import MAPS_DIR, ensure_map, write_map
+from erazem_world.maps import MAPS_DIR, ensure_map, map_cache_dir, write_map
 from erazem_world.world import WORLDS_DIR, WorldError
 
 
@@ -20,7 +20,9 @@ def main(argv: list[str] | None = None) -> int:
     which = parser.add_mutually_exclusive_group(required=True)
     which.add_argument("--all", action="store_true", help=f"every world in {WORLDS_DIR}")
     which.add_argument("--world", action="append", help="a world name or path (repeatable)")
-    parser.add_argument("--maps-dir", type=Path, default=MAPS_DIR, help="where the maps go")
+    parser.add_argument(
+        "--maps-dir", type=Path, help=f"where the maps go (default {MAPS_DIR} for worlds there, else a cache)"
+    )
     parser.add_argument("--force", action="store_true", help="regenerate even when up to date")
     args = parser.parse_args(argv)
     worlds = sorted(WORLDS_DIR.glob("*.yaml")) if args.all else args.world
@@ -32,7 +34,8 @@ def main(argv: list[str] | None = None) -> int:
             print(f"error: {exc}", file=sys.stderr)
             failed = True
             continue
-        path = write_map(world, args.maps_dir) if args.force else ensure_map(world, args.maps_dir)
+        maps_dir = args.maps_dir or map_cache_dir(world)
+        path = write_map(world, maps_dir) if args.force else ensure_map(world, maps_dir)
         print(f"{world.name}: {path}")
     return 1 if failed else 0
 

@@ -9,6 +9,7 @@ PGM 0 = occupied, 254 = free, 205 = unknown, with the YAML beside it.
 
 from __future__ import annotations
 
+import hashlib
 import math
 import os
 import tempfile
@@ -164,9 +165,27 @@ def _source_label(world: World) -> str:
         return str(path)
 
 
-def ensure_map(world: World, maps_dir: Path = MAPS_DIR) -> Path:
-    """The map YAML of `world`, (re)generated when missing, older than the world file, or of another world."""
-    yaml_path = Path(maps_dir) / f"{world.name}.yaml"
+def map_cache_dir(world: World) -> Path:
+    """Where `ensure_map` keeps the map of `world`.
+
+    Worlds of the repository (worlds/*.yaml) have theirs in maps/ (committed);
+    a world given by any other path gets one in the user's cache, named after
+    the world and a hash of its path, so the repository stays clean and two
+    worlds of the same name do not overwrite each other's map.
+    """
+    path = Path(world.path).resolve()
+    if path.parent == WORLDS_DIR.resolve():
+        return MAPS_DIR
+    cache = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "erazem" / "maps"
+    return cache / hashlib.sha1(str(path).encode()).hexdigest()[:12]
+
+
+def ensure_map(world: World, maps_dir: Path | None = None) -> Path:
+    """The map YAML of `world`, (re)generated when missing, older than the world file, or of another world.
+
+    `maps_dir` defaults to `map_cache_dir(world)`.
+    """
+    yaml_path = Path(maps_dir or map_cache_dir(world)) / f"{world.name}.yaml"
     pgm_path = yaml_path.with_suffix(".pgm")
     if yaml_path.exists() and pgm_path.exists():
         map_time = min(yaml_path.stat().st_mtime, pgm_path.stat().st_mtime)
@@ -174,4 +193,4 @@ def ensure_map(world: World, maps_dir: Path = MAPS_DIR) -> Path:
         same_source = first_line.endswith(f" from {_source_label(world)}")
         if same_source and map_time >= Path(world.path).stat().st_mtime:
             return yaml_path
-    return write_map(world, maps_dir)
+    return write_map(world, yaml_path.parent)
