@@ -146,7 +146,11 @@ class Simulator:
         if kinect_config.renderer == "egl" and not gui and not _egl_plugin(self.client):
             kinect_config = _build(KinectConfig, {**kinect_config.__dict__, "renderer": "tiny"})
         self.renderer = kinect_config.renderer
+        if gui:  # building with the window drawing every change is very slow
+            pb.configureDebugVisualizer(pb.COV_ENABLE_RENDERING, 0, physicsClientId=self.client)
         self.scene = build_scene(self.client, world, config.appearance, with_floor=gui)
+        if gui:
+            pb.configureDebugVisualizer(pb.COV_ENABLE_RENDERING, 1, physicsClientId=self.client)
         self.collisions = CollisionWorld(world)
         start = start or Pose(world.robot.x, world.robot.y, world.robot.yaw)
         self.base = DiffDriveBase(config.drive, self.collisions, start)
