@@ -19,6 +19,8 @@
   <arg name="start_pose" default=""/>
   <!-- Chance that a person's answer is unintelligible. -->
   <arg name="mumble_probability" default="0.0"/>
+  <!-- Seconds added to the depth images' stamps (unsynchronised rgb/depth; only with noise on). -->
+  <arg name="depth_stamp_offset" default="0.0"/>
   <!-- Seed of the depth noise, drift and people's wording. -->
   <arg name="seed" default="1"/>
 
@@ -39,6 +41,7 @@
     <param name="start_pose" value="$(arg start_pose)" type="str"/>
     <param name="mumble_probability" value="$(arg mumble_probability)"/>
     <param name="seed" value="$(arg seed)"/>
+    <param name="depth_stamp_offset" value="$(arg depth_stamp_offset)" type="double"/>
   </node>
 
   <!-- The static map of the same world (generated from its walls when missing or stale). -->

@@ -1,6 +1,7 @@
 """The arm through ROS: named poses from config/arm_poses.yaml reach a wishing well
 in front and a ring on the right, /sim/events reports both, tf follows the joints,
-and a bad trajectory does not kill the bridge.
+and a bad trajectory does not kill the bridge. Runs with noise on and a depth
+stamp offset, which must show in the stamps of the depth images.
 
 The robot starts at (1.0, -1.55, 0) in tests/worlds/bridge_room.yaml: the green
 well stands 0.35 m ahead, the green ring hangs 0.35 m to the right at 0.78 m.
@@ -23,6 +24,7 @@ POSES = yaml.safe_load((REPO_ROOT / "catkin_ws/src/pybullet_bridge/config/arm_po
 START = np.array([1.0, -1.55])
 WELL = np.array([1.35, -1.55, 0.45])
 RING = np.array([1.0, -1.9, 0.78])
+DEPTH_OFFSET = 0.05
 
 
 @pytest.fixture(scope="module")
@@ -30,7 +32,8 @@ def arm(ros_master, ros_node):
     launch = ros_master.roslaunch(
         "launch/sim.launch",
         world=str(WORLD),
-        noise=False,
+        noise=True,
+        depth_stamp_offset=DEPTH_OFFSET,
         camera_width=160,
         camera_height=120,
         start_pose="1.0 -1.55 0.0",
@@ -90,6 +93,19 @@ def test_toss_coin_pose_is_over_the_well_and_fires_the_event(arm):
     assert tip[2] > WELL[2]
     tossed = [e for e in arm["events"] if e["event"] == "coin_tossed"]
     assert tossed and tossed[0]["colour"] == "green"
+
+
+def test_depth_stamps_carry_the_offset(arm):
+    from sensor_msgs.msg import Image
+
+    rospy = arm["rospy"]
+    rgb = rospy.wait_for_message("/camera/rgb/image_raw", Image, timeout=20.0)
+    depth = rospy.wait_for_message("/camera/depth/image_raw", Image, timeout=20.0)
+    offset = (depth.header.stamp - rgb.header.stamp).to_sec()
+    frame_period = 0.1
+    assert (offset - DEPTH_OFFSET) / frame_period == pytest.approx(
+        round((offset - DEPTH_OFFSET) / frame_period), abs=1e-3
+    )
 
 
 def test_bad_trajectory_is_ignored(arm):
