@@ -1,0 +1,369 @@
+#!/usr/bin/env python3
+"""Face benchmark, in the student report's tables: frames processed and faces
+detected per frame size over a recorded drive; detection rate at 0/30/45/60
+deg to the face; time per frame; single-detection localisation error; face
+classification accuracy on held-out renders and a comparison of classifiers.
+
+Frames are rendered offline by the simulator (pybullet_bridge.Simulator, depth
+noise on) with the robot placed on a route through the default world's right
+half, facing each face in turn, or on circles around each face at fixed
+angles. "Processed" replays a recording at the Kinect's 10 Hz: a frame that
+arrives while the previous one is still being processed is dropped.
+Classifiers train on embeddings of augmented gallery pictures (cv2 camera
+views, as the node's SVM does) and are tested on Haar crops of renders.
+Writes bench/results/faces.json.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import platform
+import sys
+import time
+from pathlib import Path
+
+import cv2
+import numpy as np
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+WORLD = "default"
+FRAME_SIZES = ((640, 480), (320, 240), (160, 120))
+ANGLES_DEG = (0, 30, 45, 60)
+ANGLE_DISTANCES_M = (1.0, 1.5, 2.0)
+CAMERA_RATE_HZ = 10.0
+MATCH_RADIUS_M = 0.5  # a detection this close to a true face is that face's
+FRONTAL_DEG = 30.0
+SEEN_RANGE_M = 2.5
+
+
+def make_sim():
+    from erazem_world.loader import load_world
+    from pybullet_bridge.simulator import SimConfig, Simulator
+
+    values = yaml.safe_load((ROOT / "catkin_ws/src/pybullet_bridge/config/bridge.yaml").read_text())["sim"]
+    world = load_world(WORLD)
+    return world, Simulator(world, SimConfig.from_dict(values), noise=True, seed=7)
+
+
+def camera_base_pose(face, distance: float, angle: float, camera_forward: float):
+    """Base pose whose camera is `distance` from the face at `angle` off its normal, facing it."""
+    from pybullet_bridge.drive import Pose
+
+    a = face.yaw + angle
+    cx, cy = face.x + distance * math.cos(a), face.y + distance * math.sin(a)
+    yaw = math.atan2(face.y - cy, face.x - cx)
+    return Pose(cx - camera_forward * math.cos(yaw), cy - camera_forward * math.sin(yaw), yaw)
+
+
+def record(sim, poses) -> list[dict]:
+    """Render a frame at each base pose: rgb, depth, the optical pose in map."""
+    frames = []
+    for pose in poses:
+        sim.base.pose = pose
+        frame = sim.render()
+        frames.append({"rgb": frame.rgb, "depth": frame.depth, "optical": sim.optical_pose(), "base": pose})
+    return frames
+
+
+def drive_poses(world, step_m: float = 0.12, turn_step: float = 0.12):
+    """Poses of a drive like the integration test's: turn to each stop, drive on, facing faces."""
+    from pybullet_bridge.drive import Pose
+
+    stops = [(1.7, -1.0, 0.0), (1.7, -1.0, -2.03), (1.2, -0.2, math.pi), (1.0, 0.9, 0.62)]
+    poses, (x, y, yaw) = [], stops[0]
+    for sx, sy, syaw in stops:
+        heading = math.atan2(sy - y, sx - x) if math.hypot(sx - x, sy - y) > 1e-6 else yaw
+        for target in (heading, None):
+            if target is None:
+                n = int(math.hypot(sx - x, sy - y) / step_m)
+                for i in range(1, n + 1):
+                    poses.append(Pose(x + (sx - x) * i / n, y + (sy - y) * i / n, yaw))
+                x, y = sx, sy
+            else:
+                delta = math.atan2(math.sin(target - yaw), math.cos(target - yaw))
+                for i in range(1, int(abs(delta) / turn_step) + 1):
+                    poses.append(Pose(x, y, yaw + math.copysign(turn_step * i, delta)))
+                yaw = target
+        for offset in (-0.25, -0.12, 0.0, 0.12, 0.25, 0.12, 0.0):
+            poses.append(Pose(x, y, syaw + offset))
+        yaw = syaw
+    return poses
+
+
+def visible_faces(world, optical: np.ndarray) -> list[str]:
+    """Faces within SEEN_RANGE_M, within FRONTAL_DEG of their normal and inside the image."""
+    from erazem_geometry.camera import PinholeCamera
+
+    camera = PinholeCamera.from_fov(640, 480, math.radians(60.0))
+    inverse = np.linalg.inv(optical)
+    out = []
+    for p in world.people:
+        to_cam = optical[:2, 3] - [p.x, p.y]
+        distance = float(np.linalg.norm(to_cam))
+        off = math.degrees(math.acos(float(np.dot(to_cam / distance, [math.cos(p.yaw), math.sin(p.yaw)]))))
+        local = inverse[:3, :3] @ np.array([p.x, p.y, p.z]) + inverse[:3, 3]
+        u, v = camera.project(local[None, :])
+        inside = local[2] > 0 and 40 <= u[0] <= 600 and 40 <= v[0] <= 440
+        if distance <= SEEN_RANGE_M and off <= FRONTAL_DEG and inside:
+            out.append(p.id)
+    return out
+
+
+def match(world, position: np.ndarray):
+    """(person, error) of the true face nearest to a detection, or (None, error) beyond MATCH_RADIUS_M."""
+    best = min(world.people, key=lambda p: np.linalg.norm(position - [p.x, p.y, p.z]))
+    error = float(np.linalg.norm(position - [best.x, best.y, best.z]))
+    return (best if error <= MATCH_RADIUS_M else None), error
+
+
+def frame_size_table(world, frames, detector_params) -> list[dict]:
+    """Per frame size: frames processed at 10 Hz, frames with a detection of a visible face, time."""
+    from erazem_geometry.camera import PinholeCamera
+    from face_detector.detection import HaarFaceDetector
+
+    camera = PinholeCamera.from_fov(640, 480, math.radians(60.0))
+    rows = []
+    period = 1.0 / CAMERA_RATE_HZ
+    for width, height in FRAME_SIZES:
+        scale = width / 640.0
+        detector = HaarFaceDetector(detector_params)
+        busy_until, processed, detected, times = 0.0, 0, 0, []
+        for index, frame in enumerate(frames):
+            arrival = index * period
+            if arrival < busy_until:
+                continue  # the detector is still on the previous frame: this one is dropped
+            rgb = (
+                frame["rgb"]
+                if scale == 1.0
+                else cv2.resize(frame["rgb"], (width, height), interpolation=cv2.INTER_AREA)
+            )
+            start = time.perf_counter()
+            boxes = detector.detect(rgb)
+            spent = time.perf_counter() - start
+            times.append(spent * 1000.0)
+            busy_until = arrival + spent
+            processed += 1
+            visible = visible_faces(world, frame["optical"])
+            hits = 0
+            for box in boxes:
+                u, v = box.centre[0] / scale, box.centre[1] / scale
+                z = frame["depth"][int(round(v)), int(round(u))]
+                if not np.isfinite(z):
+                    continue
+                point = frame["optical"][:3, :3] @ camera.pixel_to_point(u, v, z)[0] + frame["optical"][:3, 3]
+                person, _ = match(world, point)
+                hits += person is not None and person.id in visible
+            detected += hits
+        rows.append(
+            {
+                "frame_size": f"{width} x {height}",
+                "processed": processed,
+                "frames": len(frames),
+                "face_detections": detected,
+                "frames_with_visible_face": sum(bool(visible_faces(world, f["optical"])) for f in frames),
+                "median_ms": float(np.median(times)),
+            }
+        )
+    return rows
+
+
+def angle_table(world, sim, pipeline, grid) -> tuple[list[dict], list[float]]:
+    """Detection rate per angle to the face, and every single-detection localisation error."""
+    forward = sim.config.frames.camera_xyz[0]
+    rows, errors = [], []
+    for angle in ANGLES_DEG:
+        hits, total = 0, 0
+        for p in world.people:
+            for distance in ANGLE_DISTANCES_M:
+                for side in (1, -1) if angle else (1,):
+                    frame = record(sim, [camera_base_pose(p, distance, side * math.radians(angle), forward)])[
+                        0
+                    ]
+                    total += 1
+                    result = pipeline.process(
+                        frame["rgb"], frame["depth"], sim.kinect.camera, frame["optical"], grid
+                    )
+                    found = False
+                    for face in result.faces:
+                        person, error = match(world, face.position)
+                        if person is not None and person.id == p.id:
+                            found = True
+                            errors.append(error)
+                    hits += found
+        rows.append({"angle_deg": angle, "detected": hits, "views": total, "rate": hits / total})
+    return rows, errors
+
+
+def classification(world, sim, embedder, views: int, seed: int) -> dict:
+    """Accuracy of classifiers trained on augmented gallery views, tested on Haar crops of renders."""
+    from sklearn.ensemble import RandomForestClassifier
+    from sklearn.naive_bayes import GaussianNB
+    from sklearn.neighbors import KNeighborsClassifier
+    from sklearn.svm import LinearSVC
+    from sklearn.tree import DecisionTreeClassifier
+
+    from erazem_world.gallery import face_gallery
+    from face_detector.augment import ViewRanges
+    from face_detector.detection import HaarFaceDetector, HaarParams
+    from face_detector.pipeline import FacePipeline
+    from face_detector.recognition import RecogniserSettings, train_recogniser
+    from face_detector.recognition import views as gallery_views
+
+    settings = RecogniserSettings()
+    gallery = face_gallery(world, size_px=settings.picture_px)
+    rng = np.random.default_rng(seed)
+    train_crops = gallery_views([g.image for g in gallery], settings.views_per_face, rng, ViewRanges())
+    x_train = embedder.embed(train_crops)
+    y_train = np.repeat([g.id for g in gallery], settings.views_per_face)
+    detector = HaarFaceDetector(HaarParams())
+    forward = sim.config.frames.camera_xyz[0]
+    crops, labels = [], []
+    for p in world.people:
+        for _ in range(views):
+            pose = camera_base_pose(p, rng.uniform(0.7, 2.4), math.radians(rng.uniform(-40, 40)), forward)
+            frame = record(sim, [pose])[0]
+            boxes = detector.detect(frame["rgb"])
+            if not boxes:
+                continue
+            box = min(boxes, key=lambda b: math.hypot(b.centre[0] - 319.5, b.centre[1] - 239.5))
+            crops.append(FacePipeline._classifier_crop(frame["rgb"], box))
+            labels.append(p.id)
+    x_test, y_test = embedder.embed(crops), np.array(labels)
+    classifiers = {
+        "knn, k = 1": KNeighborsClassifier(1),
+        "knn, k = 3": KNeighborsClassifier(3),
+        "knn, k = 5": KNeighborsClassifier(5),
+        "decision tree, gini": DecisionTreeClassifier(criterion="gini", random_state=0),
+        "decision tree, entropy": DecisionTreeClassifier(criterion="entropy", random_state=0),
+        "random forest, gini": RandomForestClassifier(100, criterion="gini", random_state=0),
+        "random forest, entropy": RandomForestClassifier(100, criterion="entropy", random_state=0),
+        "naive bayes": GaussianNB(),
+        "svm, kernel=linear, c=0.05": LinearSVC(C=0.05, max_iter=20_000),
+        "svm, kernel=linear, c=0.1": LinearSVC(C=0.1, max_iter=20_000),
+        "svm, kernel=linear, c=0.2": LinearSVC(C=0.2, max_iter=20_000),
+    }
+    accuracy = {
+        name: float(np.mean(clf.fit(x_train, y_train).predict(x_test) == y_test))
+        for name, clf in classifiers.items()
+    }
+    recogniser = train_recogniser(gallery, embedder, settings)
+    node_labels = [label for label, _ in recogniser.classify(x_test)]
+    return {
+        "people": len(gallery),
+        "test_crops": len(y_test),
+        "train_views": len(y_train),
+        "accuracy": accuracy,
+        "node_recogniser_accuracy": float(np.mean(np.array(node_labels) == y_test)),
+        "node_recogniser_unknown": float(np.mean(np.array(node_labels) == "unknown")),
+        "node_recogniser_stats": recogniser.stats,
+    }
+
+
+def pipeline_times(frames, pipeline, grid, camera) -> dict:
+    """Wall time of the node's whole per-frame work (Haar, depth, walls, CNN, SVM) at 640 x 480."""
+    times, faces = [], 0
+    for frame in frames:
+        start = time.perf_counter()
+        result = pipeline.process(frame["rgb"], frame["depth"], camera, frame["optical"], grid)
+        times.append(1000.0 * (time.perf_counter() - start))
+        faces += len(result.faces)
+    return {
+        "frames": len(frames),
+        "median_ms": float(np.median(times)),
+        "p90_ms": float(np.percentile(times, 90)),
+        "faces": faces,
+    }
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    parser.add_argument(
+        "--views", type=int, default=12, help="held-out renders per person for classification"
+    )
+    parser.add_argument("--out", type=Path, default=ROOT / "bench/results/faces.json")
+    args = parser.parse_args()
+
+    from erazem_world.gallery import face_gallery
+    from erazem_world.maps import world_occupancy
+    from face_detector.detection import HaarFaceDetector, HaarParams
+    from face_detector.embedding import FaceEmbedder
+    from face_detector.pipeline import FacePipeline, PipelineParams
+    from face_detector.recognition import load_or_train
+
+    config = yaml.safe_load((ROOT / "catkin_ws/src/face_detector/config/face_detector.yaml").read_text())
+    params = HaarParams(
+        scale_factor=config["haar_scale_factor"],
+        min_neighbours=config["haar_min_neighbours"],
+        min_size_px=config["haar_min_size"],
+        max_size_px=config["haar_max_size"],
+    )
+    started = time.monotonic()
+    world, sim = make_sim()
+    grid = world_occupancy(world)
+    embedder = FaceEmbedder(threads=1)
+    recogniser, _ = load_or_train(face_gallery(world, size_px=128), embedder)
+    pipeline = FacePipeline(HaarFaceDetector(params), PipelineParams(), embedder, recogniser)
+    try:
+        drive = record(sim, drive_poses(world))
+        sizes = frame_size_table(world, drive, params)
+        per_frame = pipeline_times(drive, pipeline, grid, sim.kinect.camera)
+        angles, errors = angle_table(world, sim, pipeline, grid)
+        classes = classification(world, sim, embedder, args.views, seed=3)
+    finally:
+        sim.close()
+    errors = np.array(errors)
+    results = {
+        "world": WORLD,
+        "machine": f"{platform.machine()}, {platform.processor() or 'cpu'}; shared 2-core CPU",
+        "renderer": "pybullet TinyRenderer via pybullet_bridge.Simulator, depth noise on",
+        "frame_sizes": sizes,
+        "pipeline_640x480": per_frame,
+        "angles": angles,
+        "localisation_error_m": {
+            "detections": int(errors.size),
+            "median": float(np.median(errors)),
+            "p90": float(np.percentile(errors, 90)),
+            "max": float(errors.max()),
+            "within_0.15": float(np.mean(errors <= 0.15)),
+        },
+        "classification": classes,
+        "bench_wall_s": time.monotonic() - started,
+    }
+    print(f"\nFrames processed at {CAMERA_RATE_HZ:.0f} Hz over a recorded drive ({len(drive)} frames)")
+    print(f"{'frame size':12s} {'processed':>12s} {'face detections':>16s} {'median ms':>10s}")
+    for row in sizes:
+        print(
+            f"{row['frame_size']:12s} {row['processed']:>5d} / {row['frames']:<5d} {row['face_detections']:>16d} {row['median_ms']:>10.1f}"
+        )
+    print(f"(frames with a face frontally within {SEEN_RANGE_M} m: {sizes[0]['frames_with_visible_face']})")
+    print(
+        f"\nWhole pipeline per 640x480 frame: median {per_frame['median_ms']:.1f} ms, p90 {per_frame['p90_ms']:.1f} ms"
+    )
+    print("\nDetection rate by angle to the face (7 people x 1.0/1.5/2.0 m, both sides)")
+    for row in angles:
+        print(f"{row['angle_deg']:>3d} deg  {row['detected']:>3d} / {row['views']:<3d} {row['rate']:.2f}")
+    loc = results["localisation_error_m"]
+    print(
+        f"\nSingle-detection localisation error over {loc['detections']} detections: median {loc['median']:.3f} m, "
+        f"p90 {loc['p90']:.3f} m, max {loc['max']:.3f} m, within 0.15 m: {loc['within_0.15']:.3f}"
+    )
+    print(f"\nClassification of {classes['test_crops']} held-out render crops of {classes['people']} people")
+    for name, acc in classes["accuracy"].items():
+        print(f"{name:28s} {acc:.3f}")
+    print(
+        f"node recogniser (SVM + unknown threshold): {classes['node_recogniser_accuracy']:.3f} correct, "
+        f"{classes['node_recogniser_unknown']:.3f} unknown"
+    )
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.write_text(json.dumps(results, indent=2) + "\n")
+    print(f"\nwrote {args.out} ({results['bench_wall_s']:.0f} s)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
