@@ -1,11 +1,13 @@
 """Bridge bookkeeping: schedules, start pose parameter, config parsing, meshes."""
 
+import time
+
 import numpy as np
 import pytest
 import yaml
 
 from pybullet_bridge.meshes import picture_quad, torus
-from pybullet_bridge.runtime import Schedule, parse_start_pose
+from pybullet_bridge.runtime import RealTimePacer, Schedule, parse_start_pose
 from pybullet_bridge.simulator import SimConfig
 
 
@@ -47,3 +49,16 @@ def test_picture_quad_faces_plus_x():
     a, b, c = mesh.vertices[mesh.indices[0]]
     normal = np.cross(b - a, c - a)
     assert normal[0] > 0 and np.allclose(mesh.vertices[:, 0], 0.0)
+
+
+def test_pacer_holds_the_real_time_factor():
+    pacer = RealTimePacer(4.0)
+    pacer.start(10.0)
+    start = time.monotonic()
+    pacer.wait(10.4)
+    assert 0.09 < time.monotonic() - start < 0.3
+    unlimited = RealTimePacer(0.0)
+    unlimited.start(0.0)
+    start = time.monotonic()
+    unlimited.wait(100.0)
+    assert time.monotonic() - start < 0.01
