@@ -53,15 +53,14 @@ STATIONS = [
 
 
 def ring_normal(index: int) -> np.ndarray:
-    """Unit vector (map xy) along the ring's hole axis, pointing to the free side it faces."""
-    from pybullet_bridge.scene import ring_yaw
-
+    """Unit vector (map xy) from the wall the ring's cube stands against towards the ring: its side."""
     ring = WORLD.rings[index]
-    yaw = ring_yaw(WORLD, ring.x, ring.y)
-    normal = np.array([math.cos(yaw), math.sin(yaw)])
-    if not GRID.is_free(ring.x + 0.4 * normal[0], ring.y + 0.4 * normal[1]):
-        normal = -normal
-    return normal
+    back = min(
+        (w for w in WORLD.walls if w.distance_to(ring.x, ring.y) > 0.0),
+        key=lambda w: w.distance_to(ring.x, ring.y),
+    )
+    normal = np.array([-math.sin(back.yaw), math.cos(back.yaw)])
+    return normal if np.dot([ring.x - back.x, ring.y - back.y], normal) > 0 else -normal
 
 
 def target_xyz(kind: str, index: int) -> np.ndarray:
@@ -252,8 +251,9 @@ def test_every_faced_object_is_detected_where_it_is(drive_results, kind):
         if wkind != kind:
             continue
         in_window = [m for m in found.get(index, []) if start - 0.2 <= m.header.stamp.to_sec() <= end + 0.2]
+        counts = {i: len(m) for i, m in sorted(found.items())}
         assert in_window, (
-            f"{kind} {index} ({WORLD.rings[index].colour if kind == 'ring' else WORLD.cylinders[index].colour}) faced for {end - start:.1f} s but never detected\n{log}"
+            f"{kind} {index} ({WORLD.rings[index].colour if kind == 'ring' else WORLD.cylinders[index].colour}) faced for {end - start:.1f} s but never detected; detections per object {counts}\n{log}"
         )
 
 

@@ -9,8 +9,15 @@ import time
 import numpy as np
 import pytest
 
-from cylinder_detector.detector import CylinderParams, cloud_arrays, detect_cylinder
+from cylinder_detector.detector import (
+    CylinderParams,
+    approach_point,
+    cloud_arrays,
+    detect_cylinders,
+    off_walls,
+)
 from erazem_geometry.camera import PinholeCamera
+from erazem_geometry.grid import OCCUPIED, OccupancyGrid
 from erazem_geometry.transforms import transform_points
 
 CAMERA = PinholeCamera.from_fov(640, 480, math.radians(60.0))
@@ -78,8 +85,9 @@ def test_cylinder_beside_walls_is_found_within_centimetres(distance):
     )
     pose = camera_pose(yaw=0.1)
     points, rgb = ray_cast(pose, **scene)
-    found = detect_cylinder(noisy(points, 0.004), rgb, pose[:3, 3], CylinderParams())
-    assert found is not None, f"no cylinder at {distance} m"
+    cylinders = detect_cylinders(noisy(points, 0.004), rgb, pose[:3, 3], CylinderParams())
+    assert len(cylinders) == 1, f"{len(cylinders)} cylinders at {distance} m"
+    found = cylinders[0]
     assert np.linalg.norm(found.centre[:2] - centre) < 0.03
     assert abs(found.radius_m - 0.12) < 0.03
     assert found.mean_rgb[0] > 150 and found.mean_rgb[1] < 80
@@ -95,27 +103,27 @@ def test_walls_corners_and_cubes_alone_give_no_cylinder():
         ]
     )
     points, rgb = ray_cast(pose, **scene)
-    assert detect_cylinder(noisy(points, 0.004), rgb, pose[:3, 3], CylinderParams()) is None
+    assert detect_cylinders(noisy(points, 0.004), rgb, pose[:3, 3], CylinderParams()) == []
 
 
 def test_far_cylinder_is_dropped():
     pose = camera_pose()
     points, rgb = ray_cast(pose, cylinders=[((4.0, 0.0, 0.12, 0.45), RED)])
-    assert detect_cylinder(points, rgb, pose[:3, 3], CylinderParams(max_distance_m=3.0)) is None
+    assert detect_cylinders(points, rgb, pose[:3, 3], CylinderParams(max_distance_m=3.0)) == []
 
 
 def test_bad_clouds_are_rejected_or_empty():
     params = CylinderParams()
     viewpoint = np.zeros(3)
-    assert detect_cylinder(np.zeros((0, 3)), np.zeros((0, 3)), viewpoint, params) is None
+    assert detect_cylinders(np.zeros((0, 3)), np.zeros((0, 3)), viewpoint, params) == []
     nan = np.full((1000, 3), np.nan)
-    assert detect_cylinder(nan, np.zeros((1000, 3)), viewpoint, params) is None
+    assert detect_cylinders(nan, np.zeros((1000, 3)), viewpoint, params) == []
     with pytest.raises(ValueError, match="max_points"):
-        detect_cylinder(
+        detect_cylinders(
             np.zeros((params.max_points + 1, 3)), np.zeros((params.max_points + 1, 3)), viewpoint, params
         )
     with pytest.raises(ValueError, match="N x 3"):
-        detect_cylinder(np.zeros((10, 2)), np.zeros((10, 3)), viewpoint, params)
+        detect_cylinders(np.zeros((10, 2)), np.zeros((10, 3)), viewpoint, params)
 
 
 def test_cloud_bytes_round_trip_with_packed_rgb():
@@ -142,8 +150,8 @@ def test_cloud_in_optical_frame_transforms_like_the_node_does():
     pose = camera_pose(x=1.0, y=-1.0, yaw=math.pi / 2)
     points, rgb = ray_cast(pose, cylinders=[((1.0, 0.6, 0.12, 0.45), RED)])
     optical = transform_points(np.linalg.inv(pose), points)
-    found = detect_cylinder(transform_points(pose, optical), rgb, pose[:3, 3], CylinderParams())
-    assert found is not None and np.linalg.norm(found.centre[:2] - [1.0, 0.6]) < 0.03
+    found = detect_cylinders(transform_points(pose, optical), rgb, pose[:3, 3], CylinderParams())
+    assert len(found) == 1 and np.linalg.norm(found[0].centre[:2] - [1.0, 0.6]) < 0.03
 
 
 def test_per_cloud_time_is_reasonable():
@@ -153,6 +161,46 @@ def test_per_cloud_time_is_reasonable():
     )
     points = noisy(points, 0.004)
     start = time.perf_counter()
-    detect_cylinder(points, rgb, pose[:3, 3], CylinderParams())
+    detect_cylinders(points, rgb, pose[:3, 3], CylinderParams())
     elapsed = time.perf_counter() - start
     assert elapsed < 0.6, f"one cloud took {elapsed * 1000:.0f} ms"
+
+
+def test_a_well_behind_another_is_found_too():
+    pose = camera_pose()
+    scene = [((1.2, 0.1, 0.12, 0.45), RED), ((2.2, -0.3, 0.12, 0.45), (25, 40, 200))]
+    points, rgb = ray_cast(pose, cylinders=scene)
+    found = detect_cylinders(noisy(points, 0.004), rgb, pose[:3, 3], CylinderParams())
+    centres = sorted(tuple(np.round(c.centre[:2], 2)) for c in found)
+    assert len(found) == 2, centres
+    assert np.linalg.norm(np.array(centres[0]) - [1.2, 0.1]) < 0.03
+    assert np.linalg.norm(np.array(centres[1]) - [2.2, -0.3]) < 0.03
+
+
+def room_grid() -> OccupancyGrid:
+    """6 x 6 m room (origin (-3, -3), 0.05 m cells) with 0.1 m walls."""
+    data = np.zeros((120, 120), dtype=np.int8)
+    data[:2, :] = data[-2:, :] = data[:, :2] = data[:, -2:] = OCCUPIED
+    return OccupancyGrid(data, 0.05, -3.0, -3.0)
+
+
+def test_points_on_map_walls_are_dropped_and_approach_points_have_room():
+    grid = room_grid()
+    points = np.array([[-2.92, 0.0, 0.3], [-2.7, 0.0, 0.3], [0.0, 0.0, 0.3], [5.0, 5.0, 0.3]])
+    np.testing.assert_array_equal(off_walls(points, grid, 0.08), [False, True, True, True])
+    x, y = approach_point(grid, (0.0, 0.0), (2.0, 0.0), 0.6, 0.22, 0.5)
+    assert (x, y) == pytest.approx((0.6, 0.0))
+    x, y = approach_point(grid, (-2.45, 0.0), (-2.8, -0.5), 0.6, 0.22, 0.5)  # seen along the wall
+    assert grid.has_room(x, y, 0.22) and math.hypot(x + 2.45, y) > 0.12 + 0.18
+    assert approach_point(grid, (0.0, 0.0), (0.0, 0.0), 0.6, 0.22, 0.5) is None
+
+
+def test_defaults_are_the_shipped_config():
+    from pathlib import Path
+
+    import yaml
+
+    config = (
+        Path(__file__).resolve().parents[2] / "catkin_ws/src/cylinder_detector/config/cylinder_detector.yaml"
+    )
+    assert CylinderParams.from_dict(yaml.safe_load(config.read_text())["detector"]) == CylinderParams()

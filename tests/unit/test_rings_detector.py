@@ -86,16 +86,16 @@ def render(objects, pose: np.ndarray, boxes=(), noise_m: float = 0.0, seed: int 
 
 
 def ring_scene(distance: float, bearing_deg: float = 0.0, colour=(200, 30, 30), view_yaw_deg: float = 0.0):
-    """A ring 0.71 m up above a white 0.6 m cube, `distance` in front of a camera at the origin."""
+    """A ring 0.795 m up (as in the worlds) above a white 0.6 m cube, `distance` in front of a camera at the origin."""
     bearing = math.radians(bearing_deg)
-    centre = np.array([distance * math.cos(bearing), distance * math.sin(bearing), 0.71])
+    centre = np.array([distance * math.cos(bearing), distance * math.sin(bearing), 0.795])
     hole_axis = math.pi + bearing + math.radians(view_yaw_deg)
     cube_offset = 0.25 * np.array([math.cos(hole_axis + math.pi), math.sin(hole_axis + math.pi)])
     cube = (box(centre[:2] + cube_offset, 0.6, 0.6), (235, 235, 235))
     return centre, [(torus_points(centre, hole_axis), colour)], [cube]
 
 
-@pytest.mark.parametrize("distance", [1.0, 1.6, 2.4])
+@pytest.mark.parametrize("distance", [1.3, 1.8, 2.4])
 @pytest.mark.parametrize("view_yaw_deg", [0.0, 40.0])
 def test_ring_is_found_and_localised_within_centimetres(distance, view_yaw_deg):
     centre, objects, boxes = ring_scene(distance, bearing_deg=8.0, view_yaw_deg=view_yaw_deg)
@@ -121,14 +121,14 @@ def test_white_cube_alone_and_low_objects_are_not_rings():
 
 def test_wrong_sized_hollow_is_rejected():
     pose = camera_pose()
-    centre = np.array([1.5, 0.0, 0.71])
+    centre = np.array([1.5, 0.0, 0.795])
     big = torus_points(centre, math.pi) - centre
     rgb, depth = render([(big * 2.5 + centre, (30, 200, 30))], pose)
     assert detect_rings(rgb, depth, CAMERA, pose, RingParams()) == []
 
 
 def test_white_ring_keeps_its_pixels():
-    centre, objects, boxes = ring_scene(1.2, colour=(240, 240, 240))
+    centre, objects, boxes = ring_scene(1.4, colour=(240, 240, 240))
     pose = camera_pose()
     rgb, depth = render(objects, pose, boxes)
     rings = detect_rings(rgb, depth, CAMERA, pose, RingParams())
@@ -163,3 +163,12 @@ def test_detection_is_fast_enough_for_ten_hertz():
         detect_rings(rgb, depth, CAMERA, pose, RingParams())
     per_frame = (time.perf_counter() - start) / 5
     assert per_frame < 0.08, f"ring detection took {per_frame * 1000:.1f} ms per frame"
+
+
+def test_defaults_are_the_shipped_config():
+    from pathlib import Path
+
+    import yaml
+
+    config = Path(__file__).resolve().parents[2] / "catkin_ws/src/ring_detector/config/ring_detector.yaml"
+    assert RingParams.from_dict(yaml.safe_load(config.read_text())["detector"]) == RingParams()

@@ -24,7 +24,11 @@ warn_throttle_s: 5.0
 
 detector:
   # Points farther than this (horizontally, from the camera) are dropped.
-  max_distance_m: 3.0
+  max_distance_m: 2.8
+  # Points within this distance (m) of an occupied cell of the static map are
+  # dropped before RANSAC (walls and cubes; wells stand at least 0.75 m from walls).
+  # Larger than the localisation error; 0 = off.
+  wall_margin_m: 0.08
   # Height band (map z) kept: above the floor, below the rings over the cubes
   # (wells are 0.45 m tall).
   min_height_m: 0.03
@@ -37,12 +41,14 @@ detector:
   normal_ksearch: 30
   # Plane removal (SACMODEL_NORMAL_PLANE): normal weight, iterations, inlier
   # distance; at most max_planes planes, stopping when the largest has fewer
-  # than min_plane_points points.
+  # than min_plane_points points or spans less than min_plane_extent_m
+  # horizontally (a vertical strip of a well, 0.18 m wide at 2 cm, fits a plane too).
   plane_normal_weight: 0.1
   plane_max_iterations: 100
   plane_distance_m: 0.02
   max_planes: 6
   min_plane_points: 150
+  min_plane_extent_m: 0.3
   # Cylinder fit (SACMODEL_CYLINDER): normal weight, iterations, inlier distance, radius limits.
   cylinder_normal_weight: 0.1
   cylinder_max_iterations: 1500
@@ -53,10 +59,14 @@ detector:
   # of what is left after the planes are gone.
   min_points: 40
   min_inliers: 40
-  min_inlier_fraction: 0.5
+  min_inlier_fraction: 0.3
   # The axis may lean at most this much from vertical (deg).
   max_axis_tilt_deg: 15.0
   # The inliers must span at least this height (m).
   min_height_span_m: 0.15
   # Full-resolution points within this distance of the fitted surface give the mean colour.
   colour_distance_m: 0.02
+  # Wells sought per cloud: after each, the points within its radius + clearance (m) of
+  # its axis are removed and the next is fitted.
+  max_cylinders: 2
+  cylinder_clearance_m: 0.05

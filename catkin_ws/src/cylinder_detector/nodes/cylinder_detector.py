@@ -26,7 +26,7 @@ from geometry_msgs.msg import Pose
 from nav_msgs.msg import OccupancyGrid as OccupancyGridMsg
 from sensor_msgs.msg import PointCloud2
 
-from cylinder_detector.detector import CylinderParams, approach_point, cloud_arrays, detect_cylinder
+from cylinder_detector.detector import CylinderParams, approach_point, cloud_arrays, detect_cylinders
 from erazem_colour.classifier import DEFAULT_MODEL_PATH, ColourClassifier
 from erazem_geometry.grid import OccupancyGrid
 from erazem_geometry.transforms import matrix_from_transform_msg, quaternion_from_yaw, transform_points
@@ -96,9 +96,13 @@ class CylinderDetectorNode:
         )
         cloud_to_map = matrix_from_transform_msg(transform.transform)
         viewpoint = cloud_to_map[:3, 3]
-        found = detect_cylinder(transform_points(cloud_to_map, points), rgb, viewpoint, self.params)
-        if found is None:
-            return
+        cylinders = detect_cylinders(
+            transform_points(cloud_to_map, points), rgb, viewpoint, self.params, self.grid
+        )
+        for found in cylinders:
+            self.publish(found, viewpoint, msg.header.stamp)
+
+    def publish(self, found, viewpoint, stamp) -> None:
         cx, cy, cz = (float(v) for v in found.centre)
         goal = approach_point(
             self.grid, (cx, cy), viewpoint[:2], self.approach_distance, self.clearance, self.max_push
@@ -110,7 +114,7 @@ class CylinderDetectorNode:
             )
             return
         detection = ObjectDetection()
-        detection.header.stamp = msg.header.stamp
+        detection.header.stamp = stamp
         detection.header.frame_id = self.map_frame
         detection.id = f"cylinder-{next(self.ids)}"
         detection.object_pose = make_pose(cx, cy, cz, 0.0)

@@ -21,6 +21,10 @@ tf_cache_s: 30.0
 approach_distance_m: 0.45
 # The nearest wall must lie within this distance of the ring (its cube counts as wall).
 wall_search_radius_m: 0.6
+# Rings are seen over walls too: of the approach points on both sides of the wall, the one
+# with the least solid map between it and the ring is kept (its cube, ~0.1 m; behind the
+# wall also the wall), and none with more than this (m).
+max_blocked_m: 0.35
 # Base radius: an approach point without this much free room around it is not published.
 robot_radius_m: 0.18
 # Colour model file; empty = erazem_colour/models/colours.npz (make models-colours).

@@ -3,7 +3,8 @@
 
 Converts messages, looks up the camera pose in `map` with tf2, calls
 ring_detector.detector, labels the colour with erazem_colour and places the
-approach point with erazem_geometry.walls. Every parameter comes from
+approach point on the ring's side of its wall (ring_detector.approach, built on
+erazem_geometry.walls). Every parameter comes from
 config/ring_detector.yaml.
 """
 
@@ -32,8 +33,8 @@ from erazem_colour.classifier import DEFAULT_MODEL_PATH, ColourClassifier
 from erazem_geometry.camera import PinholeCamera
 from erazem_geometry.grid import OccupancyGrid
 from erazem_geometry.transforms import matrix_from_transform_msg, quaternion_from_yaw
-from erazem_geometry.walls import NoWallNearError, approach_point_for_wall_object
 from erazem_msgs.msg import ObjectDetection
+from ring_detector.approach import facing_yaw, ring_approach
 from ring_detector.detector import RingParams, detect_rings
 
 
@@ -54,6 +55,7 @@ class RingDetectorNode:
         self.approach_distance = float(rospy.get_param("~approach_distance_m"))
         self.wall_search_radius = float(rospy.get_param("~wall_search_radius_m"))
         self.robot_radius = float(rospy.get_param("~robot_radius_m"))
+        self.max_blocked = float(rospy.get_param("~max_blocked_m"))
         self.tf_timeout = rospy.Duration(float(rospy.get_param("~tf_timeout_s")))
         self.warn_period = float(rospy.get_param("~warn_throttle_s"))
         model_path = rospy.get_param("~colour_model", "") or str(DEFAULT_MODEL_PATH)
@@ -106,24 +108,24 @@ class RingDetectorNode:
             self.map_frame, depth_msg.header.frame_id, depth_msg.header.stamp, self.tf_timeout
         )
         camera_to_map = matrix_from_transform_msg(transform.transform)
-        viewer_xy = (float(camera_to_map[0, 3]), float(camera_to_map[1, 3]))
         for ring in detect_rings(np.asarray(rgb), np.asarray(depth), camera, camera_to_map, self.params):
             x, y, z = (float(v) for v in ring.position_map)
-            try:
-                ax, ay, ayaw = approach_point_for_wall_object(
-                    self.grid, (x, y), viewer_xy, self.approach_distance, self.wall_search_radius
-                )
-            except NoWallNearError as error:
-                rospy.logwarn_throttle(
-                    self.warn_period, f"ring_detector: ring at ({x:.2f}, {y:.2f}) skipped: {error}"
-                )
-                continue
-            if not self.grid.has_room(ax, ay, self.robot_radius):
+            approach = ring_approach(
+                self.grid,
+                (x, y),
+                (float(camera_to_map[0, 3]), float(camera_to_map[1, 3])),
+                self.approach_distance,
+                self.wall_search_radius,
+                self.max_blocked,
+                self.robot_radius,
+            )
+            if approach is None:
                 rospy.logwarn_throttle(
                     self.warn_period,
-                    f"ring_detector: no room at the approach point ({ax:.2f}, {ay:.2f}); skipped",
+                    f"ring_detector: no approach point for the ring at ({x:.2f}, {y:.2f}); skipped",
                 )
                 continue
+            ax, ay, ayaw = approach
             detection = ObjectDetection()
             detection.header.stamp = depth_msg.header.stamp
             detection.header.frame_id = self.map_frame
@@ -132,7 +134,7 @@ class RingDetectorNode:
             detection.image = self.bridge.cv2_to_imgmsg(
                 np.ascontiguousarray(rgb[y0:y1, x0:x1]), encoding="rgb8"
             )
-            detection.object_pose = make_pose(x, y, z, ayaw + np.pi)
+            detection.object_pose = make_pose(x, y, z, facing_yaw(ayaw))
             detection.approaching_point_pose = make_pose(ax, ay, 0.0, ayaw)
             detection.color = self.classifier.predict_one(ring.mean_rgb)
             detection.type = "ring"

@@ -1,8 +1,9 @@
 """Cylinder detection in one coloured point cloud (the seed report, section 2.5).
 
 The cloud (already in the map frame, z up) is cropped to the sensor's useful
-range and the height band where cylinders stand, voxel-downsampled with PCL,
-and its planes (floor, walls, cube faces) are removed by repeated RANSAC with
+range and the height band where cylinders stand, points on the static map's
+walls are dropped (the robot knows its map; wells stand free), the rest is
+voxel-downsampled with PCL, and its planes (floor, walls, cube faces) are removed by repeated RANSAC with
 the normal-plane model until the largest plane left is small. One cylinder is
 then fitted (PCL's SACMODEL_CYLINDER with radius limits) and accepted only
 with enough inliers, a vertical axis, a tall enough inlier span and its axis
@@ -19,6 +20,7 @@ from dataclasses import dataclass, fields
 import numpy as np
 import pcl
 
+from erazem_geometry.grid import OccupancyGrid
 from erazem_geometry.walls import push_off_walls
 
 POINTFIELD_FLOAT32 = 7  # sensor_msgs/PointField.FLOAT32
@@ -28,7 +30,8 @@ POINTFIELD_FLOAT32 = 7  # sensor_msgs/PointField.FLOAT32
 class CylinderParams:
     """Tuning of the cylinder detector; config/cylinder_detector.yaml documents each value."""
 
-    max_distance_m: float = 3.0
+    max_distance_m: float = 2.8
+    wall_margin_m: float = 0.08
     min_height_m: float = 0.03
     max_height_m: float = 0.55
     max_points: int = 400000
@@ -39,6 +42,7 @@ class CylinderParams:
     plane_distance_m: float = 0.02
     max_planes: int = 6
     min_plane_points: int = 150
+    min_plane_extent_m: float = 0.3
     cylinder_normal_weight: float = 0.1
     cylinder_max_iterations: int = 1500
     cylinder_distance_m: float = 0.02
@@ -46,10 +50,12 @@ class CylinderParams:
     max_radius_m: float = 0.17
     min_points: int = 40
     min_inliers: int = 40
-    min_inlier_fraction: float = 0.5
+    min_inlier_fraction: float = 0.3
     max_axis_tilt_deg: float = 15.0
     min_height_span_m: float = 0.15
     colour_distance_m: float = 0.02
+    max_cylinders: int = 2
+    cylinder_clearance_m: float = 0.05
 
     @classmethod
     def from_dict(cls, values: dict) -> CylinderParams:
@@ -126,8 +132,31 @@ def _segmenter(
     return segmenter
 
 
+def _horizontal_extent(points: np.ndarray, max_gap: float) -> float:
+    """Length (m) of the longest gap-free run of a point set along its main horizontal direction.
+
+    A wall gives one long run; a plane that grazes the fronts of two wells
+    gives two short ones.
+    """
+    xy = points[:, :2] - points[:, :2].mean(axis=0)
+    if len(xy) < 2:
+        return 0.0
+    direction = np.linalg.svd(xy, full_matrices=False)[2][0]
+    along = np.sort(xy @ direction)
+    breaks = np.nonzero(np.diff(along) > max_gap)[0]
+    starts = np.concatenate([[0], breaks + 1])
+    ends = np.concatenate([breaks, [len(along) - 1]])
+    return float(np.max(along[ends] - along[starts]))
+
+
 def remove_planes(cloud: pcl.PointCloud, params: CylinderParams) -> pcl.PointCloud:
-    """Strip the largest planes one by one until the largest left has fewer than min_plane_points."""
+    """Strip the largest planes one by one while they are big and wide.
+
+    Stops when the largest plane left has fewer than min_plane_points points
+    or no gap-free stretch (gaps up to three voxels) of min_plane_extent_m: a
+    vertical strip of a well fits a plane too, and removing it would cut the
+    well apart.
+    """
     for _ in range(params.max_planes):
         if cloud.size < params.min_points:
             break
@@ -141,6 +170,11 @@ def remove_planes(cloud: pcl.PointCloud, params: CylinderParams) -> pcl.PointClo
         )
         indices, _ = segmenter.segment()
         if len(indices) < params.min_plane_points:
+            break
+        if (
+            _horizontal_extent(cloud.to_array()[indices], 3.0 * params.voxel_leaf_m)
+            < params.min_plane_extent_m
+        ):
             break
         cloud = cloud.extract(indices, negative=True)
     return cloud
@@ -157,12 +191,29 @@ def crop(points: np.ndarray, rgb: np.ndarray, viewpoint: np.ndarray, params: Cyl
     return points[keep], rgb[keep]
 
 
-def detect_cylinder(
-    points: np.ndarray, rgb: np.ndarray, viewpoint: np.ndarray, params: CylinderParams
-) -> CylinderCandidate | None:
-    """The one cylinder in a cloud (map frame, N x 3) seen from `viewpoint` (camera position), or None.
+def off_walls(points: np.ndarray, grid: OccupancyGrid, margin: float) -> np.ndarray:
+    """Mask of points farther than `margin` from every occupied cell of the static map (outside counts as far)."""
+    rows, cols = grid.world_to_cell(points[:, 0], points[:, 1])
+    inside = grid.in_bounds(rows, cols)
+    keep = np.ones(len(points), dtype=bool)
+    keep[inside] = grid.wall_distance[rows[inside], cols[inside]] > margin
+    return keep
 
-    Raises ValueError for a cloud that is malformed or larger than max_points.
+
+def detect_cylinders(
+    points: np.ndarray,
+    rgb: np.ndarray,
+    viewpoint: np.ndarray,
+    params: CylinderParams,
+    grid: OccupancyGrid | None = None,
+) -> list[CylinderCandidate]:
+    """The cylinders (at most max_cylinders) in a cloud (map frame, N x 3) seen from `viewpoint`.
+
+    With a static map `grid`, points within wall_margin_m of its walls are
+    dropped first. After each accepted cylinder its points are removed and
+    the next one is sought (the student system fitted one per cloud and
+    missed a well standing behind another). Raises ValueError for a cloud
+    that is malformed or larger than max_points.
     """
     points = np.asarray(points, dtype=np.float32)
     if points.ndim != 2 or points.shape[1] != 3:
@@ -171,30 +222,44 @@ def detect_cylinder(
         raise ValueError(f"{len(points)} points but {len(rgb)} colours")
     if len(points) > params.max_points:
         raise ValueError(f"point cloud has {len(points)} points, more than max_points={params.max_points}")
+    viewpoint = np.asarray(viewpoint, dtype=float)
     finite = np.all(np.isfinite(points), axis=1)
-    points, rgb = crop(points[finite], np.asarray(rgb)[finite], np.asarray(viewpoint, dtype=float), params)
+    points, rgb = crop(points[finite], np.asarray(rgb)[finite], viewpoint, params)
+    if grid is not None and params.wall_margin_m > 0:
+        keep = off_walls(points, grid, params.wall_margin_m)
+        points, rgb = points[keep], rgb[keep]
     if len(points) < params.min_points:
-        return None
+        return []
     voxel = _pcl_cloud(points).make_voxel_grid_filter()
     voxel.set_leaf_size(params.voxel_leaf_m, params.voxel_leaf_m, params.voxel_leaf_m)
     cloud = remove_planes(voxel.filter(), params)
-    if cloud.size < params.min_points:
-        return None
-    segmenter = _segmenter(
-        cloud,
-        pcl.SACMODEL_CYLINDER,
-        params.cylinder_normal_weight,
-        params.cylinder_max_iterations,
-        params.cylinder_distance_m,
-        params.normal_ksearch,
-    )
-    segmenter.set_radius_limits(params.min_radius_m, params.max_radius_m)
-    indices, coefficients = segmenter.segment()
-    if len(indices) < params.min_inliers or len(coefficients) != 7:
-        return None
-    if len(indices) < params.min_inlier_fraction * cloud.size:
-        return None
-    return _accept(cloud.to_array()[indices], coefficients, points, rgb, np.asarray(viewpoint, float), params)
+    found: list[CylinderCandidate] = []
+    while len(found) < params.max_cylinders and cloud.size >= params.min_points:
+        segmenter = _segmenter(
+            cloud,
+            pcl.SACMODEL_CYLINDER,
+            params.cylinder_normal_weight,
+            params.cylinder_max_iterations,
+            params.cylinder_distance_m,
+            params.normal_ksearch,
+        )
+        segmenter.set_radius_limits(params.min_radius_m, params.max_radius_m)
+        indices, coefficients = segmenter.segment()
+        if len(indices) < params.min_inliers or len(coefficients) != 7:
+            break
+        if len(indices) < params.min_inlier_fraction * cloud.size:
+            break
+        remaining = cloud.to_array()
+        candidate = _accept(remaining[indices], coefficients, points, rgb, viewpoint, params)
+        if candidate is None:
+            break
+        found.append(candidate)
+        near_axis = np.hypot(remaining[:, 0] - candidate.centre[0], remaining[:, 1] - candidate.centre[1])
+        rest = remaining[near_axis > candidate.radius_m + params.cylinder_clearance_m]
+        if len(rest) < params.min_points:
+            break
+        cloud = _pcl_cloud(rest)
+    return found
 
 
 def _accept(

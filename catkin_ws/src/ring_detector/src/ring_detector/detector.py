@@ -29,7 +29,7 @@ class RingParams:
     """Tuning of the ring detector; config/ring_detector.yaml documents each value."""
 
     max_depth_m: float = 3.0
-    depth_slices_m: tuple = (1.0, 1.6, 2.2, 3.0)
+    depth_slices_m: tuple = (1.4, 2.0, 2.6, 3.0)
     min_hole_area_px: float = 60.0
     max_hole_area_px: float = 40000.0
     min_axis_ratio: float = 0.35
@@ -46,8 +46,8 @@ class RingParams:
     ring_depth_window_m: float = 0.06
     min_ring_pixels: int = 25
     surface_to_centre_m: float = 0.015
-    min_height_m: float = 0.5
-    max_height_m: float = 1.1
+    min_height_m: float = 0.6
+    max_height_m: float = 1.05
     merge_distance_m: float = 0.1
 
     @classmethod
