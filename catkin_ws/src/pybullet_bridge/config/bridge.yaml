@@ -58,7 +58,7 @@ sim:
     ambient_coefficient: 0.6     # renderer shading: ambient, diffuse and specular parts
     diffuse_coefficient: 0.45
     specular_coefficient: 0.0
-    gain_grid_stride: 2          # the brightness field is evaluated every n-th pixel
+    gain_grid_stride: 4          # the brightness field is evaluated every n-th pixel (it varies over metres)
     lamps:                       # ceiling lamps: +gain near (x, y), Gaussian radius
       - {x: 0.0, y: 0.0, gain: 0.25, radius_m: 2.0}
       - {x: 3.0, y: 2.0, gain: 0.20, radius_m: 1.5}

@@ -59,7 +59,7 @@ class Lighting:
     ambient_coefficient: float = 0.6
     diffuse_coefficient: float = 0.4
     specular_coefficient: float = 0.0
-    gain_grid_stride: int = 2
+    gain_grid_stride: int = 4
 
     def gain_at(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         """Brightness multiplier at map positions (same shape as x)."""
@@ -124,6 +124,9 @@ class Kinect:
         lambert = max(to_light[2] / np.linalg.norm(to_light), 0.0)
         shade = lighting.ambient_coefficient + lighting.diffuse_coefficient * lambert
         self._floor_rgb = np.clip(255.0 * shade * np.asarray(floor_rgba[:3]), 0, 255).astype(np.uint8)
+        self._floor_key: tuple | None = None
+        self._noise_buffer = self.rng.standard_normal(2 * config.width * config.height, dtype=np.float32)
+        self._floor_depth = np.empty((config.height, config.width), dtype=np.float32)
         self.renderer = pb.ER_TINY_RENDERER
         if config.renderer == "egl":
             self.renderer = pb.ER_BULLET_HARDWARE_OPENGL
@@ -151,26 +154,37 @@ class Kinect:
         rgb = self._lit(rgb, raw, optical_pose)
         depth = raw.copy()
         if self.noise:
-            depth += (self.rng.standard_normal(depth.shape) * depth_noise_sigma(depth, cfg)).astype(
-                np.float32
-            )
+            depth += self._unit_noise() * depth_noise_sigma(depth, cfg)
         depth[(depth < cfg.min_range_m) | (depth > cfg.max_range_m)] = np.nan
         return Frame(rgb, depth, raw)
+
+    def _unit_noise(self) -> np.ndarray:
+        """A frame of standard normal noise: a random window into a buffer drawn once (saves a draw per frame)."""
+        pixels = self.config.width * self.config.height
+        start = int(self.rng.integers(pixels))
+        return self._noise_buffer[start : start + pixels].reshape(self.config.height, self.config.width)
 
     def _add_floor(self, rgb: np.ndarray, depth: np.ndarray, optical_pose: np.ndarray) -> None:
         """Draw the floor plane z = 0 in place where it is nearer than what was rendered.
 
         Planar depth of the floor along pixel ray r (optical frame, r_z = 1):
         the ray's world z component is R[2] . r, so it meets z = 0 at
-        depth = -camera_z / (R[2] . r) when that is positive.
+        depth = -camera_z / (R[2] . r) when that is positive. The base never
+        tilts, so this image only changes with the camera's height and pitch:
+        it is cached.
         """
-        r = optical_pose[2, :3]
-        ray_z = r[0] * self._ray_x + r[1] * self._ray_y + r[2]
-        with np.errstate(divide="ignore"):
-            floor = np.where(ray_z < 0.0, -optical_pose[2, 3] / ray_z, np.inf).astype(np.float32)
-        nearer = floor < depth
-        depth[nearer] = floor[nearer]
-        rgb[nearer] = self._floor_rgb
+        key = tuple(np.round(optical_pose[2], 9))
+        if key != self._floor_key:
+            r = optical_pose[2, :3]
+            ray_z = r[0] * self._ray_x + r[1] * self._ray_y + r[2]
+            with np.errstate(divide="ignore"):
+                self._floor_depth = np.where(ray_z < 0.0, -optical_pose[2, 3] / ray_z, np.inf).astype(
+                    np.float32
+                )
+            self._floor_key = key
+        nearer = self._floor_depth < depth
+        np.copyto(depth, self._floor_depth, where=nearer)
+        np.copyto(rgb, self._floor_rgb, where=nearer[:, :, None])
 
     def _lit(self, rgb: np.ndarray, depth: np.ndarray, optical_pose: np.ndarray) -> np.ndarray:
         """Apply the room's brightness field where each pixel's surface lies (not to the empty background).
