@@ -4,10 +4,13 @@ per frame and publish latency, at 640 x 480 and 320 x 240 (Kinect at 10 Hz).
 
 Real-time factor: sim seconds per wall second of the running bridge (sim.launch,
 real_time_factor 0 = as fast as it can) while this process subscribes to RGB,
-depth, both camera_infos, the point cloud and /scan. Render time: the PyBullet
-render plus depth/lighting post-processing of one frame, in-process. Publish
-latency: wall time from receiving /clock at a frame's sim time to receiving that
-frame's RGB image (render, conversion and transport). Writes bench/results/sim.json.
+depth, both camera_infos, the point cloud and /scan; and sim seconds per CPU
+second of the bridge process, which is what it reaches on a core of its own
+(the machine is shared, so the wall figure depends on everyone else's load).
+Render time: the PyBullet render plus depth/lighting post-processing of one
+frame, in-process, wall and CPU. Publish latency: wall time from receiving
+/clock at a frame's sim time to receiving that frame's RGB image (render,
+conversion and transport). Writes bench/results/sim.json.
 """
 
 from __future__ import annotations
@@ -43,17 +46,39 @@ def render_times(width: int, height: int, frames: int) -> dict:
     sim = Simulator(load_world(WORLD), SimConfig.from_dict(values), noise=True, seed=1)
     try:
         sim.render()
-        times = []
+        times, cpu_times = [], []
         for _ in range(frames):
             sim.command_velocity(0.0, 1.0)
             for _ in range(12):
                 sim.step()
-            start = time.perf_counter()
+            start, cpu_start = time.perf_counter(), time.process_time()
             sim.render()
             times.append(1000.0 * (time.perf_counter() - start))
+            cpu_times.append(1000.0 * (time.process_time() - cpu_start))
     finally:
         sim.close()
-    return {"mean_ms": statistics.mean(times), "median_ms": statistics.median(times), "frames": frames}
+    return {
+        "mean_ms": statistics.mean(times),
+        "median_ms": statistics.median(times),
+        "cpu_median_ms": statistics.median(cpu_times),
+        "frames": frames,
+    }
+
+
+def process_cpu_seconds(pid: int) -> float:
+    """User + system CPU time of a process so far (Linux /proc)."""
+    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def bridge_pid(master_uri: str) -> int:
+    """The pybullet_bridge node's process id, asked through its own XML-RPC API."""
+    import xmlrpc.client
+
+    code, _, uri = xmlrpc.client.ServerProxy(master_uri).lookupNode("/bench", "/pybullet_bridge")
+    if code != 1:
+        raise RuntimeError("pybullet_bridge is not registered with the master")
+    return int(xmlrpc.client.ServerProxy(uri).getPid("/bench")[2])
 
 
 def ros_run(width: int, height: int, wall_s: float) -> dict:
@@ -99,9 +124,10 @@ def ros_run(width: int, height: int, wall_s: float) -> dict:
         for stamps in received.values():
             stamps.clear()
         latencies.clear()
-        sim0, wall0 = rospy.get_time(), time.monotonic()
+        pid = bridge_pid(master.uri)
+        sim0, wall0, cpu0 = rospy.get_time(), time.monotonic(), process_cpu_seconds(pid)
         time.sleep(wall_s)
-        sim1, wall1 = rospy.get_time(), time.monotonic()
+        sim1, wall1, cpu1 = rospy.get_time(), time.monotonic(), process_cpu_seconds(pid)
         rates = {
             topic: (len(stamps) - 1) / (stamps[-1] - stamps[0]) if len(stamps) > 1 else 0.0
             for topic, stamps in received.items()
@@ -111,6 +137,7 @@ def ros_run(width: int, height: int, wall_s: float) -> dict:
         rospy.signal_shutdown("bench done")
         return {
             "real_time_factor": (sim1 - sim0) / (wall1 - wall0),
+            "real_time_factor_per_cpu_second": (sim1 - sim0) / (cpu1 - cpu0),
             "sim_seconds": sim1 - sim0,
             "rates_hz_sim_time": rates,
             "latency_ms_median": statistics.median(latencies) if latencies else None,
@@ -137,16 +164,31 @@ def main() -> int:
             "render": render_times(width, height, args.frames),
             **_ros_in_subprocess(key, args.wall_seconds),
         }
-    print(
-        f"{'resolution':>10} {'RTF':>6} {'render ms':>10} {'latency ms':>11} {'rgb Hz':>7} {'points Hz':>9}"
+    print(f"load average (1 min) {os.getloadavg()[0]:.1f} on {os.cpu_count()} CPUs")
+    header = (
+        "resolution",
+        "RTF wall",
+        "RTF/CPU s",
+        "render ms",
+        "render CPU ms",
+        "latency ms",
+        "rgb Hz",
+        "points Hz",
     )
+    print(" ".join(f"{h:>13}" for h in header))
     for key, r in results.items():
         rates = r["rates_hz_sim_time"]
-        print(
-            f"{key:>10} {r['real_time_factor']:6.2f} {r['render']['median_ms']:10.1f} "
-            f"{r['latency_ms_median'] or float('nan'):11.1f} {rates['/camera/rgb/image_raw']:7.2f} "
-            f"{rates['/camera/depth/points']:9.2f}"
+        row = (
+            key,
+            f"{r['real_time_factor']:.2f}",
+            f"{r['real_time_factor_per_cpu_second']:.2f}",
+            f"{r['render']['median_ms']:.1f}",
+            f"{r['render']['cpu_median_ms']:.1f}",
+            f"{r['latency_ms_median'] or float('nan'):.1f}",
+            f"{rates['/camera/rgb/image_raw']:.2f}",
+            f"{rates['/camera/depth/points']:.2f}",
         )
+        print(" ".join(f"{v:>13}" for v in row))
     out = ROOT / "bench/results/sim.json"
     out.parent.mkdir(parents=True, exist_ok=True)
     report = {
