@@ -163,7 +163,20 @@ def test_controller_turns_in_place_then_drives_within_limits_and_stops_for_obsta
     assert blocked.state == "blocked" and blocked.linear == 0.0
     at_goal = controller.compute((-1.0, 0.0, 1.0), path, 0.0, costmap)
     assert at_goal.state == "rotating_to_goal" and at_goal.angular < 0
+    jittered = controller.compute((-1.1, 0.0, 1.0), path, 0.0, costmap)
+    assert jittered.state == "rotating_to_goal", "position reached stays reached while turning"
     assert controller.compute((-1.0, 0.0, 0.05), path, 0.0, costmap).state == "arrived"
+    controller.reset()
+    assert controller.compute((-1.1, 0.0, 0.0), path, 0.0, costmap).state == "following"
+
+
+def test_robot_inside_inflation_may_move_away_or_along_but_not_creep_closer():
+    costmap = Costmap(two_rooms(), CostmapConfig())
+    controller = LocalController(ControllerConfig())
+    pose_near_wall = (-2.78, 1.0, math.pi)  # 0.12 m from the left wall's surface, facing it
+    assert not controller.trajectory_is_safe(pose_near_wall, 0.05, 0.0, costmap)
+    assert controller.trajectory_is_safe((-2.78, 1.0, 0.0), 0.05, 0.0, costmap)  # away
+    assert controller.trajectory_is_safe((-2.78, 1.0, math.pi / 2), 0.05, 0.0, costmap)  # along
 
 
 def test_navigator_reaches_a_goal_in_the_other_room_without_touching_walls():

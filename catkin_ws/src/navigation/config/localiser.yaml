@@ -26,18 +26,19 @@ kld_z: 0.99                  # upper standard-normal quantile probability (we us
 bin_size_xy: 0.5             # m, KLD histogram bin (amcl's 0.5 m)
 bin_size_yaw: 0.1745         # rad, KLD histogram bin (amcl's 10 deg)
 # Odometry motion model noise (Probabilistic Robotics). TurtleBot amcl uses 0.2 each,
-# for real wheel slip; the simulator's odometry is within ~1 %, and at 0.2 the
-# cloud spreads ~4 cm per 10 cm driven, which costs accuracy.
-alpha1: 0.05                 # rotation noise from rotation
-alpha2: 0.02                 # rotation noise from translation
-alpha3: 0.02                 # translation noise from translation
-alpha4: 0.02                 # translation noise from rotation
+# for real wheel slip; the simulator's odometry is within ~1 %. Replaying a recorded
+# 200 s drive on the default world: 0.2 each gave 6.6 cm mean error, 0.02 gave 3.6 cm,
+# these 2.7 cm (max 10 cm), while a 1 m wrong start still converged within 7 s.
+alpha1: 0.01                 # rotation noise from rotation
+alpha2: 0.005                # rotation noise from translation
+alpha3: 0.005                # translation noise from translation
+alpha4: 0.005                # translation noise from rotation
 recovery_alpha_slow: 0.001   # augmented MCL slow average (amcl default 0 = off; 0.001 suggested)
 recovery_alpha_fast: 0.1     # augmented MCL fast average (amcl suggests 0.1)
 
 # --- laser likelihood field ---
-z_hit: 0.95                  # weight of the Gaussian hit component (TurtleBot: 0.5; amcl default 0.95)
-z_rand: 0.05                 # weight of random readings (TurtleBot: 0.5; amcl default 0.05)
+z_hit: 0.5                   # weight of the Gaussian hit component (TurtleBot: 0.5; amcl default 0.95)
+z_rand: 0.5                  # weight of random readings (TurtleBot: 0.5): cylinders are not in the map
 sigma_hit: 0.1               # m, sd of the hit Gaussian (amcl 0.2; the Kinect is better than that inside 4 m)
 max_beams: 60                # beams used per scan (TurtleBot amcl: 60)
 max_distance: 2.0            # m, cap of the distance field (amcl laser_likelihood_max_dist)

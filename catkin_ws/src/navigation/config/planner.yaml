@@ -7,7 +7,8 @@ base_frame: base_footprint   # the robot pose is map -> base_footprint from tf
 controller_frequency: 10.0   # Hz of velocity commands (TurtleBot move_base: 5)
 planner_frequency: 1.0       # Hz of replanning while a goal is active (TurtleBot: 1)
 tf_timeout: 0.2              # s to wait for a transform
-pose_timeout: 1.0            # s without a robot pose before the goal is aborted
+pose_timeout: 2.0            # s (sim) without a robot pose before the goal is aborted
+costmap_publish_frequency: 0.5  # Hz of /move_base/global_costmap/costmap (only while subscribed)
 scan_beam_step: 4            # use every n-th scan beam for the live obstacle layer
 
 # --- costmap ---

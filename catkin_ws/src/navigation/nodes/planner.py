@@ -70,7 +70,10 @@ class PlannerNode:
         self.cmd_pub = rospy.Publisher("cmd_vel", Twist, queue_size=1)
         self.plan_pub = rospy.Publisher("move_base/global_plan", Path, queue_size=1, latch=True)
         self.goal_pub = rospy.Publisher("move_base/goal", MoveBaseActionGoal, queue_size=1)
+        self.costmap_pub = rospy.Publisher("move_base/global_costmap/costmap", OccupancyGridMsg, queue_size=1)
+        self.map_info = None
         rospy.Subscriber("map", OccupancyGridMsg, self.on_map, queue_size=1)
+        rospy.Timer(rospy.Duration(1.0 / self.config.costmap_publish_frequency), self.publish_costmap)
         rospy.Subscriber("scan", LaserScan, self.on_scan, queue_size=1, buff_size=2**20)
         rospy.Subscriber("move_base_simple/goal", PoseStamped, self.on_simple_goal, queue_size=1)
         self.server = actionlib.SimpleActionServer(
@@ -88,6 +91,7 @@ class PlannerNode:
             rospy.logwarn("planner: unusable /map: %s", error)
             return
         with self.lock:
+            self.map_info = msg.info
             if self.navigator is None:
                 self.navigator = Navigator(
                     self.navigator_config,
@@ -99,6 +103,18 @@ class PlannerNode:
             else:
                 self.navigator.set_costmap(costmap)
         rospy.loginfo("planner: costmap %d x %d", costmap.grid.width, costmap.grid.height)
+
+    def publish_costmap(self, _event=None) -> None:
+        """The inflated costmap with the live layer, for rviz (costmap_2d's 0..100 scale)."""
+        if self.navigator is None or self.costmap_pub.get_num_connections() == 0:
+            return
+        with self.lock:
+            values = self.navigator.costmap.occupancy_values()
+            msg = OccupancyGridMsg(info=self.map_info)
+        msg.header.stamp = rospy.Time.now()
+        msg.header.frame_id = self.config.global_frame
+        msg.data = values.ravel().tolist()
+        self.costmap_pub.publish(msg)
 
     def lookup_matrix(self, target: str, source: str, stamp) -> np.ndarray:
         transform = self.tf_buffer.lookup_transform(
@@ -138,9 +154,14 @@ class PlannerNode:
         self.goal_pub.publish(goal)
 
     # ---- action --------------------------------------------------------------
-    def robot_pose(self) -> tuple[float, float, float]:
-        matrix = self.lookup_matrix(self.config.global_frame, self.config.base_frame, rospy.Time(0))
-        return pose2d_from_matrix(matrix)
+    def robot_pose(self, timeout: float | None = None) -> tuple[float, float, float]:
+        transform = self.tf_buffer.lookup_transform(
+            self.config.global_frame,
+            self.config.base_frame,
+            rospy.Time(0),
+            rospy.Duration(self.config.tf_timeout if timeout is None else timeout),
+        )
+        return pose2d_from_matrix(matrix_from_transform_msg(transform.transform))
 
     def goal_from(self, target: PoseStamped) -> tuple[float, float, float]:
         frame = target.header.frame_id.lstrip("/") or self.config.global_frame
@@ -179,7 +200,7 @@ class PlannerNode:
             return "no map received yet"
         try:
             goal = self.goal_from(goal_msg.target_pose)
-            pose = self.robot_pose()
+            pose = self.robot_pose(timeout=self.config.pose_timeout)
         except TF_ERRORS as error:
             return f"no robot pose or goal frame transform: {error}"
         except ValueError as error:

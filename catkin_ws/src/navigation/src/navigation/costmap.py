@@ -150,6 +150,14 @@ class Costmap:
         """Inflate now (costs are cached until a layer changes), e.g. before the first goal arrives."""
         _ = self.costs
 
+    def occupancy_values(self) -> np.ndarray:
+        """int8 0..100 view of the costs, as costmap_2d publishes them (99 inscribed, 100 lethal)."""
+        costs = self.costs.astype(np.int16)
+        values = np.where(costs > 0, 1 + (costs - 1) * 97 // (MAX_NON_LETHAL - 1), 0)
+        values[costs == INSCRIBED] = 99
+        values[costs == LETHAL] = 100
+        return values.astype(np.int8)
+
     def traversable(self) -> np.ndarray:
         """Cells where the robot's centre may be (cost below inscribed)."""
         return self.costs < INSCRIBED

@@ -6,9 +6,10 @@ likelihood z_hit * N(d; 0, sigma_hit) + z_rand / range_max; beams at or past
 range_max, or below range_min, carry no information and are skipped.
 Endpoints are computed for all particles x beams at once.
 
-The distance is a signed field made unsigned: outside walls, the grid's
-distance transform (wall_distance) less half a cell; inside, the distance to
-the nearest non-wall cell less half a cell; read with bilinear interpolation.
+The distance comes from a signed field: outside walls, the grid's distance
+transform (wall_distance) less half a cell; inside, minus the distance to the
+nearest non-wall cell less half a cell. It is read with bilinear
+interpolation, then made unsigned, so it is zero on the surface itself.
 Plain amcl scores every endpoint inside a wall as a perfect hit, so a pose
 shifted by up to the wall thickness (0.1 m here) scores as well as the truth;
 measured against the surface, the field keeps a gradient there and sub-cell
@@ -30,8 +31,8 @@ from erazem_geometry.grid import OccupancyGrid
 class LaserModelConfig:
     """Sensor-model parameters (config/localiser.yaml documents each)."""
 
-    z_hit: float = 0.95
-    z_rand: float = 0.05
+    z_hit: float = 0.5
+    z_rand: float = 0.5
     sigma_hit: float = 0.1
     max_beams: int = 60
     max_distance: float = 2.0
@@ -74,7 +75,9 @@ class LikelihoodField:
     def __init__(self, grid: OccupancyGrid, config: LaserModelConfig):
         self.grid = grid
         self.config = config
-        self.distance = np.minimum(surface_distance(grid), config.max_distance)
+        self.signed_distance = np.clip(
+            signed_surface_distance(grid), -config.max_distance, config.max_distance
+        )
         c, s = math.cos(grid.origin_yaw), math.sin(grid.origin_yaw)
         self._rotation = (c, s)
 
@@ -87,9 +90,9 @@ class LikelihoodField:
         row = (-s * dx + c * dy) / grid.resolution - 0.5
         coords = np.stack([row.ravel(), col.ravel()])
         d = ndimage.map_coordinates(
-            self.distance, coords, order=1, mode="constant", cval=self.config.max_distance
+            self.signed_distance, coords, order=1, mode="constant", cval=self.config.max_distance
         )
-        return d.reshape(x.shape)
+        return np.abs(d).reshape(x.shape)
 
     def endpoints(self, particles: np.ndarray, laser_pose: tuple[float, float, float], ranges, angles):
         """World (x, y) of every beam endpoint, arrays of shape particles x beams."""
@@ -119,15 +122,15 @@ class LikelihoodField:
         return cfg.beam_weight * total, np.exp(total / len(ranges)), len(ranges)
 
 
-def surface_distance(grid: OccupancyGrid) -> np.ndarray:
-    """Metres from each cell centre to the nearest wall surface, inside or outside walls."""
+def signed_surface_distance(grid: OccupancyGrid) -> np.ndarray:
+    """Metres from each cell centre to the nearest wall surface: positive outside walls, negative inside."""
     walls = grid.occupied_mask
     if not walls.any():
         return np.full(walls.shape, np.inf)
     half = 0.5 * grid.resolution
-    outside = np.maximum(grid.wall_distance - half, 0.0)
-    inside = np.maximum(ndimage.distance_transform_edt(walls) * grid.resolution - half, 0.0)
-    return np.where(walls, inside, outside)
+    outside = grid.wall_distance - half
+    inside = ndimage.distance_transform_edt(walls) * grid.resolution - half
+    return np.where(walls, -inside, outside)
 
 
 def free_space_sampler(grid: OccupancyGrid, rng: np.random.Generator, min_clearance: float):

@@ -6,7 +6,7 @@ the pure-pursuit arc (w = 2 v sin(alpha) / L), slowing near the goal. Each
 command is simulated forward over collision_horizon seconds on the costmap's
 obstacle distances; a command that would bring the disc closer to an obstacle
 than it may come is cut to half, a quarter, then to turning in place, and the
-step is reported as blocked. At the goal position it turns to the goal yaw.
+step is reported as blocked. Once at the goal position (latched) it turns to the goal yaw.
 """
 
 from __future__ import annotations
@@ -53,6 +53,11 @@ class LocalController:
 
     def __init__(self, config: ControllerConfig):
         self.config = config
+        self.position_reached = False
+
+    def reset(self) -> None:
+        """A new goal: forget that the last goal's position was reached."""
+        self.position_reached = False
 
     def compute(
         self, pose: tuple[float, float, float], path: np.ndarray, goal_yaw: float | None, costmap: Costmap
@@ -61,7 +66,10 @@ class LocalController:
         x, y, yaw = pose
         goal = path[-1]
         dist_goal = math.hypot(goal[0] - x, goal[1] - y)
-        if dist_goal <= cfg.xy_goal_tolerance:
+        if dist_goal <= cfg.xy_goal_tolerance or self.position_reached:
+            # latched, like move_base's latch_xy_goal_tolerance: turning on the spot must not
+            # send the robot after a goal a few centimetres off when the estimate jitters
+            self.position_reached = True
             if goal_yaw is None:
                 return Command(0.0, 0.0, "arrived")
             error = float(normalize_angle(goal_yaw - yaw))
@@ -101,8 +109,9 @@ class LocalController:
     def trajectory_is_safe(self, pose, linear: float, angular: float, costmap: Costmap) -> bool:
         """Whether (linear, angular) held for the horizon keeps the disc clear.
 
-        Allowed clearance is the inscribed radius, or the current clearance when
-        the robot already stands closer (so it can always move away or along).
+        The disc must stay at the inscribed radius from obstacles. A robot that
+        already stands closer may only move so that it ends no closer than it is
+        (away or along, never creeping in by small steps).
         """
         cfg = self.config
         steps = max(int(round(cfg.collision_horizon / cfg.collision_step)), 1)
@@ -117,6 +126,10 @@ class LocalController:
             xs = x0 + r * (np.sin(yaws) - math.sin(yaw0))
             ys = y0 - r * (np.cos(yaws) - math.cos(yaw0))
         clearance = costmap.clearance_at(xs, ys)
+        inscribed = costmap.config.inscribed_radius
+        if np.all(clearance >= inscribed):
+            return True
         now = float(costmap.clearance_at(np.array([x0]), np.array([y0]))[0])
-        allowed = min(costmap.config.inscribed_radius, now - 0.5 * costmap.resolution)
-        return bool(np.all(clearance >= allowed))
+        if now >= inscribed:
+            return False
+        return bool(clearance[-1] >= now and np.all(clearance >= now - 0.5 * costmap.resolution))

@@ -80,6 +80,7 @@ class Navigator:
         self.plan = None
         self.notes = []
         self.recoveries.reset()
+        self.controller.reset()
         self._recovering = False
         self._blocked_since = None
         self._best_distance = math.inf
@@ -186,4 +187,5 @@ class PlannerNodeConfig:
     controller_frequency: float = 10.0
     scan_beam_step: int = 4
     tf_timeout: float = 0.2
-    pose_timeout: float = 1.0
+    pose_timeout: float = 2.0
+    costmap_publish_frequency: float = 0.5

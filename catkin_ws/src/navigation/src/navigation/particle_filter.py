@@ -32,10 +32,10 @@ class FilterConfig:
     kld_z: float = 0.99
     bin_size_xy: float = 0.5
     bin_size_yaw: float = math.radians(10.0)
-    alpha1: float = 0.05
-    alpha2: float = 0.02
-    alpha3: float = 0.02
-    alpha4: float = 0.02
+    alpha1: float = 0.01
+    alpha2: float = 0.005
+    alpha3: float = 0.005
+    alpha4: float = 0.005
     recovery_alpha_slow: float = 0.001
     recovery_alpha_fast: float = 0.1
 
