@@ -2,6 +2,7 @@
 
 import numpy as np
 import pybullet as pb
+import pytest
 import yaml
 
 from erazem_world.loader import load_world
@@ -41,3 +42,9 @@ def test_picked_ring_follows_the_tip():
         assert ring_position[0] < 0.8, "the ring went with the robot"
     finally:
         sim.close()
+
+
+def test_start_pose_inside_an_obstacle_is_rejected():
+    world = load_world("tests/worlds/bridge_room.yaml")
+    with pytest.raises(ValueError, match="overlaps wall:0"):
+        Simulator(world, SimConfig.from_dict(CONFIG), noise=False, seed=1, start=Pose(1.9, 0.0))

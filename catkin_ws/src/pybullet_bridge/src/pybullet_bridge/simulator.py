@@ -153,6 +153,10 @@ class Simulator:
             pb.configureDebugVisualizer(pb.COV_ENABLE_RENDERING, 1, physicsClientId=self.client)
         self.collisions = CollisionWorld(world)
         start = start or Pose(world.robot.x, world.robot.y, world.robot.yaw)
+        blocked = self.collisions.obstacle_hit(start.x, start.y, config.drive.radius_m)
+        if blocked is not None:
+            self.close()
+            raise ValueError(f"{world.path}: robot start ({start.x}, {start.y}) overlaps {blocked}")
         self.base = DiffDriveBase(config.drive, self.collisions, start)
         self.odometry = WheelOdometry(
             config.drive.wheel_separation_m, config.odometry_noise if noise else None, seed + 1
