@@ -32,6 +32,8 @@ class Appearance:
     floor_half_extent_m: float = 15.0
     ring_major_radius_m: float = 0.07
     ring_tube_radius_m: float = 0.015
+    arm_rgba: tuple = (0.25, 0.25, 0.28, 1.0)
+    arm_link_radius_m: float = 0.02
     face_texture_px: int = 256
     face_wall_offset_m: float = 0.005
 
@@ -43,6 +45,7 @@ class Scene:
     wall_bodies: list = field(default_factory=list)
     face_bodies: dict = field(default_factory=dict)
     ring_bodies: list = field(default_factory=list)
+    arm_bodies: list = field(default_factory=list)
     cylinder_bodies: list = field(default_factory=list)
     floor_body: int = -1
     texture_dir: Path | None = None
@@ -134,6 +137,33 @@ def build_scene(client: int, world: World, appearance: Appearance, with_floor: b
             _static_body(client, visual, (cylinder.x, cylinder.y, cylinder.height / 2.0))
         )
     return scene
+
+
+def build_arm(client: int, appearance: Appearance, link_lengths_m: tuple) -> list[int]:
+    """One capsule per arm link (shoulder post, upper arm, forearm, wrist), placed by `move_body`."""
+    bodies = []
+    for length in link_lengths_m:
+        visual = pb.createVisualShape(
+            pb.GEOM_CAPSULE,
+            radius=appearance.arm_link_radius_m,
+            length=length,
+            rgbaColor=list(appearance.arm_rgba),
+            physicsClientId=client,
+        )
+        bodies.append(_static_body(client, visual, (0.0, 0.0, -10.0)))
+    return bodies
+
+
+def build_robot_body(client: int, appearance: Appearance, radius_m: float, height_m: float) -> int:
+    """The base as a cylinder, for the GUI window only (the Kinect sits inside it)."""
+    visual = pb.createVisualShape(
+        pb.GEOM_CYLINDER,
+        radius=radius_m,
+        length=height_m,
+        rgbaColor=list(appearance.arm_rgba),
+        physicsClientId=client,
+    )
+    return _static_body(client, visual, (0.0, 0.0, -10.0))
 
 
 def move_body(client: int, body: int, matrix: np.ndarray) -> None:

@@ -16,7 +16,7 @@ import pybullet as pb
 
 from erazem_geometry.transforms import matrix_from_pose2d, matrix_from_translation_quaternion
 from erazem_world.world import World
-from pybullet_bridge.arm import ArmConfig, ArmController, mount_transform, tip_in_base
+from pybullet_bridge.arm import ArmConfig, ArmController, link_transforms, mount_transform, tip_in_base
 from pybullet_bridge.drive import (
     CollisionWorld,
     DiffDriveBase,
@@ -28,7 +28,7 @@ from pybullet_bridge.drive import (
 from pybullet_bridge.events import EventConfig, EventMonitor
 from pybullet_bridge.kinect import Frame, Kinect, KinectConfig, Lamp, Lighting, ScanConfig
 from pybullet_bridge.people import HearingConfig, People
-from pybullet_bridge.scene import Appearance, build_scene, move_body
+from pybullet_bridge.scene import Appearance, build_arm, build_robot_body, build_scene, move_body
 
 OPTICAL_RPY = (-math.pi / 2.0, 0.0, -math.pi / 2.0)
 
@@ -149,6 +149,15 @@ class Simulator:
         if gui:  # building with the window drawing every change is very slow
             pb.configureDebugVisualizer(pb.COV_ENABLE_RENDERING, 0, physicsClientId=self.client)
         self.scene = build_scene(self.client, world, config.appearance, with_floor=gui)
+        self.scene.arm_bodies = build_arm(
+            self.client, config.appearance, (config.arm.shoulder_height_m, *config.arm.link_lengths_m)
+        )
+        body_height = config.arm.mount_xyz[2] + config.frames.base_link_z_m
+        self._robot_body = (
+            build_robot_body(self.client, config.appearance, config.drive.radius_m, body_height)
+            if gui
+            else None
+        )
         if gui:
             pb.configureDebugVisualizer(pb.COV_ENABLE_RENDERING, 1, physicsClientId=self.client)
         self.collisions = CollisionWorld(world)
@@ -250,4 +259,25 @@ class Simulator:
         """Render the Kinect at the current sim time."""
         for index, matrix in self._ring_matrices.items():
             move_body(self.client, self.scene.ring_bodies[index], matrix)
-        return self.kinect.render(self.optical_pose())
+        self._place_arm()
+        if self._robot_body is not None:  # out of the Kinect's way, which sits inside it
+            move_body(
+                self.client, self._robot_body, matrix_from_translation_quaternion((0, 0, -10), (0, 0, 0, 1))
+            )
+        frame = self.kinect.render(self.optical_pose())
+        if self._robot_body is not None:
+            body = self.base_pose()
+            body[2, 3] = (self.config.arm.mount_xyz[2] + self.config.frames.base_link_z_m) / 2.0
+            move_body(self.client, self._robot_body, body)
+        return frame
+
+    def _place_arm(self) -> None:
+        """Put each link capsule between its joint and the next (capsules are centred on their z axis)."""
+        frame = self.base_link_pose() @ mount_transform(self.config.arm)
+        transforms = link_transforms(self.config.arm, self.arm.positions)
+        lengths = (self.config.arm.shoulder_height_m, *self.config.arm.link_lengths_m)
+        for body, step, length in zip(self.scene.arm_bodies, transforms, lengths):
+            frame = frame @ step
+            centre = frame.copy()
+            centre[:3, 3] += frame[:3, 2] * (length / 2.0)
+            move_body(self.client, body, centre)
