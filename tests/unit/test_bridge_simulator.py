@@ -48,3 +48,22 @@ def test_start_pose_inside_an_obstacle_is_rejected():
     world = load_world("tests/worlds/bridge_room.yaml")
     with pytest.raises(ValueError, match="overlaps wall:0"):
         Simulator(world, SimConfig.from_dict(CONFIG), noise=False, seed=1, start=Pose(1.9, 0.0))
+
+
+def test_drawn_arm_ends_at_the_tip_and_stays_out_of_the_kinect_view():
+    config = SimConfig.from_dict({**CONFIG, "kinect": {**CONFIG["kinect"], "width": 160, "height": 120}})
+    sim = Simulator(load_world("tests/worlds/bridge_room.yaml"), config, noise=False, seed=1)
+    try:
+        for name in ("home", "toss_coin", "reach_ring_right", "hold_ring"):
+            sim.command_arm(POSES["joint_names"], [(POSES["poses"][name], 1.0)])
+            run(sim, 1.2)
+            frame = sim.render()
+            assert np.nanmin(frame.raw_depth) > 0.8, f"{name}: something right in front of the camera"
+            position, orientation = pb.getBasePositionAndOrientation(
+                sim.scene.arm_bodies[-1], physicsClientId=sim.client
+            )
+            axis = np.array(pb.getMatrixFromQuaternion(orientation)).reshape(3, 3)[:, 2]
+            end = np.array(position) + axis * config.arm.link_lengths_m[-1] / 2.0
+            assert np.linalg.norm(end - sim.tip_pose()[:3, 3]) < 1e-6, name
+    finally:
+        sim.close()
