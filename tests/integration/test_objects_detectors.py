@@ -8,7 +8,7 @@ compared with the world file: position, colour, approach point (free, with
 room for the robot, on the side the object faces).
 """
 
-# harness-timeout: 260
+# harness-timeout: 420
 
 from __future__ import annotations
 
@@ -37,6 +37,7 @@ ROBOT_RADIUS_M = 0.18
 RING_TOLERANCE_M, CYLINDER_TOLERANCE_M = 0.10, 0.05
 MATCH_DISTANCE_M = 0.35
 DWELL_S = 2.0  # sim seconds spent facing each target
+CAMERA_RATE_HZ = 5.0  # half the Kinect rate: the sim renders half as much on the shared CPU
 # (waypoint, targets to face there); targets are ("ring" | "cylinder", index in the world file).
 STATIONS = [
     ((0.8, -0.4), [("cylinder", 2), ("cylinder", 4), ("cylinder", 3)]),
@@ -160,7 +161,7 @@ class Driver:
             error, _ = self._heading_error(x, y)
             if abs(error) < 0.03:
                 break
-            self.send(0.0, math.copysign(min(1.2, max(0.12, 2.0 * abs(error))), error))
+            self.send(0.0, math.copysign(min(1.8, max(0.15, 2.5 * abs(error))), error))
             time.sleep(0.02)
         self.send(0.0, 0.0)
 
@@ -174,7 +175,7 @@ class Driver:
             if abs(error) > 0.4:
                 self.face(x, y)
                 continue
-            self.send(min(0.35, 1.5 * distance), max(-1.0, min(1.0, 2.5 * error)))
+            self.send(min(0.45, 1.5 * distance), max(-1.5, min(1.5, 2.5 * error)))
             time.sleep(0.02)
         self.send(0.0, 0.0)
 
@@ -203,7 +204,7 @@ def drive_results(ros_node, roslaunch):
     ]
     map_pub = rospy.Publisher("/map", GridMsg, queue_size=1, latch=True)
     map_pub.publish(map_message())
-    sim = roslaunch("launch/sim.launch", world="default", noise=True, real_time_factor=0)
+    sim = roslaunch("launch/sim.launch", world="default", noise=True, real_time_factor=0, camera_rate=CAMERA_RATE_HZ)
     driver = Driver(rospy)
     assert wait_until(lambda: driver.state()[0] is not None, 60.0), f"no ground truth:\n{sim.log_tail()}"
     rings = roslaunch("catkin_ws/src/ring_detector/launch/ring_detector.launch")

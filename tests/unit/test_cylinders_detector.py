@@ -193,6 +193,11 @@ def test_points_on_map_walls_are_dropped_and_approach_points_have_room():
     x, y = approach_point(grid, (-2.45, 0.0), (-2.8, -0.5), 0.6, 0.22, 0.5)  # seen along the wall
     assert grid.has_room(x, y, 0.22) and math.hypot(x + 2.45, y) > 0.12 + 0.18
     assert approach_point(grid, (0.0, 0.0), (0.0, 0.0), 0.6, 0.22, 0.5) is None
+    # another well right on the line to the robot: the point turns about the centre
+    theta = np.linspace(0, 2 * np.pi, 100)
+    other_well = np.stack([0.65 + 0.12 * np.cos(theta), 0.12 * np.sin(theta)], axis=1)
+    x, y = approach_point(grid, (0.0, 0.0), (2.0, 0.0), 0.6, 0.22, 0.5, obstacle_xy=other_well)
+    assert math.hypot(x - 0.65, y) >= 0.12 + 0.22 and math.hypot(x, y) == pytest.approx(0.6)
 
 
 def test_defaults_are_the_shipped_config():

@@ -30,7 +30,7 @@ def room_with_divider() -> OccupancyGrid:
 def test_approach_is_on_the_cube_side_from_either_room(camera, error):
     grid = room_with_divider()
     ring = (0.5 + error[0], 0.15 + error[1])
-    x, y, yaw = ring_approach(grid, ring, camera, 0.45, 0.6, 0.35, 0.18)
+    x, y, yaw = ring_approach(grid, ring, camera, 0.45, 0.6, 0.35, 0.18, 0.75)
     assert y < 0.0, f"approach point ({x:.2f}, {y:.2f}) is behind the wall"
     assert abs(y - (0.05 - 0.45)) < 0.06 and abs(x - 0.5) < 0.1
     assert grid.has_room(x, y, 0.18)
@@ -40,9 +40,23 @@ def test_approach_is_on_the_cube_side_from_either_room(camera, error):
     assert abs(facing_yaw(yaw) + math.pi / 2) < 0.1
 
 
+def test_a_ring_near_a_side_wall_is_approached_from_its_own_front():
+    """A cube 0.5 m from a perpendicular wall, seen diagonally over that wall."""
+    grid = room_with_divider()
+    data = grid.data.copy()
+    rows, cols = np.mgrid[0:120, 0:120]
+    x, y = grid.cell_to_world(rows, cols)
+    data[(np.abs(x + 1.0) < 0.05) & (y < 0.25)] = OCCUPIED  # wall x = -1 from the divider southwards
+    data[(np.abs(x + 0.45) < 0.1) & (y > 0.05) & (y < 0.25)] = OCCUPIED  # the ring's cube
+    grid = OccupancyGrid(data, RES, -3.0, -3.0)
+    for camera in [(-2.8, -1.9), (-1.5, -1.2), (0.4, -1.4)]:
+        x, y, yaw = ring_approach(grid, (-0.45, 0.16), camera, 0.45, 0.6, 0.35, 0.18, 0.75)
+        assert y < -0.3 and abs(x + 0.45) < 0.15, f"from {camera}: ({x:.2f}, {y:.2f})"
+
+
 def test_no_wall_near_gives_none():
     grid = room_with_divider()
-    assert ring_approach(grid, (-1.5, -1.5), (-1.5, -2.5), 0.45, 0.6, 0.35, 0.18) is None
+    assert ring_approach(grid, (-1.5, -1.5), (-1.5, -2.5), 0.45, 0.6, 0.35, 0.18, 0.75) is None
 
 
 def test_blocked_length_counts_solid_map():

@@ -15,8 +15,15 @@ tf_cache_s: 30.0
 approach_distance_m: 0.6
 # ... moved away from walls until a disc of this radius around it is free (robot radius 0.18 + margin) ...
 approach_clearance_m: 0.22
-# ... by at most this much; otherwise the detection is not published.
+# ... by at most this much (m).
 max_push_m: 0.5
+# ... by at most this much. The map has no wells: the point is also blocked when this many
+# cloud points (in the detector's height band) lie within the clearance of it.
+approach_min_obstacle_points: 5
+# Where the point is blocked the line is turned about the centre in these steps, alternately to either
+# side, up to the largest turn (deg); otherwise the detection is not published.
+approach_turn_step_deg: 30.0
+approach_max_turn_deg: 90.0
 # Colour model file; empty = erazem_colour/models/colours.npz (make models-colours).
 colour_model: ""
 # Seconds between repeated warnings about bad input.

@@ -26,7 +26,7 @@ from geometry_msgs.msg import Pose
 from nav_msgs.msg import OccupancyGrid as OccupancyGridMsg
 from sensor_msgs.msg import PointCloud2
 
-from cylinder_detector.detector import CylinderParams, approach_point, cloud_arrays, detect_cylinders
+from cylinder_detector.detector import CylinderParams, approach_point, cloud_arrays, crop, detect_cylinders
 from erazem_colour.classifier import DEFAULT_MODEL_PATH, ColourClassifier
 from erazem_geometry.grid import OccupancyGrid
 from erazem_geometry.transforms import matrix_from_transform_msg, quaternion_from_yaw, transform_points
@@ -50,6 +50,9 @@ class CylinderDetectorNode:
         self.approach_distance = float(rospy.get_param("~approach_distance_m"))
         self.clearance = float(rospy.get_param("~approach_clearance_m"))
         self.max_push = float(rospy.get_param("~max_push_m"))
+        self.turn_step_deg = float(rospy.get_param("~approach_turn_step_deg"))
+        self.min_obstacle_points = int(rospy.get_param("~approach_min_obstacle_points"))
+        self.max_turn_deg = float(rospy.get_param("~approach_max_turn_deg"))
         self.tf_timeout = rospy.Duration(float(rospy.get_param("~tf_timeout_s")))
         self.warn_period = float(rospy.get_param("~warn_throttle_s"))
         model_path = rospy.get_param("~colour_model", "") or str(DEFAULT_MODEL_PATH)
@@ -96,16 +99,26 @@ class CylinderDetectorNode:
         )
         cloud_to_map = matrix_from_transform_msg(transform.transform)
         viewpoint = cloud_to_map[:3, 3]
-        cylinders = detect_cylinders(
-            transform_points(cloud_to_map, points), rgb, viewpoint, self.params, self.grid
-        )
-        for found in cylinders:
-            self.publish(found, viewpoint, msg.header.stamp)
+        points = transform_points(cloud_to_map, points)
+        cylinders = detect_cylinders(points, rgb, viewpoint, self.params, self.grid)
+        if cylinders:
+            obstacles = crop(points, rgb, viewpoint, self.params)[0][:, :2]
+            for found in cylinders:
+                self.publish(found, viewpoint, msg.header.stamp, obstacles)
 
-    def publish(self, found, viewpoint, stamp) -> None:
+    def publish(self, found, viewpoint, stamp, obstacles) -> None:
         cx, cy, cz = (float(v) for v in found.centre)
         goal = approach_point(
-            self.grid, (cx, cy), viewpoint[:2], self.approach_distance, self.clearance, self.max_push
+            self.grid,
+            (cx, cy),
+            viewpoint[:2],
+            self.approach_distance,
+            self.clearance,
+            self.max_push,
+            obstacles,
+            self.min_obstacle_points,
+            self.turn_step_deg,
+            self.max_turn_deg,
         )
         if goal is None:
             rospy.logwarn_throttle(

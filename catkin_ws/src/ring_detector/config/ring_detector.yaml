@@ -25,6 +25,8 @@ wall_search_radius_m: 0.6
 # with the least solid map between it and the ring is kept (its cube, ~0.1 m; behind the
 # wall also the wall), and none with more than this (m).
 max_blocked_m: 0.35
+# ... and none farther than this from the ring (distance out + a cube's depth).
+max_ring_distance_m: 0.75
 # Base radius: an approach point without this much free room around it is not published.
 robot_radius_m: 0.18
 # Colour model file; empty = erazem_colour/models/colours.npz (make models-colours).

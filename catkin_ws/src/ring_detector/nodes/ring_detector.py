@@ -56,6 +56,7 @@ class RingDetectorNode:
         self.wall_search_radius = float(rospy.get_param("~wall_search_radius_m"))
         self.robot_radius = float(rospy.get_param("~robot_radius_m"))
         self.max_blocked = float(rospy.get_param("~max_blocked_m"))
+        self.max_ring_distance = float(rospy.get_param("~max_ring_distance_m"))
         self.tf_timeout = rospy.Duration(float(rospy.get_param("~tf_timeout_s")))
         self.warn_period = float(rospy.get_param("~warn_throttle_s"))
         model_path = rospy.get_param("~colour_model", "") or str(DEFAULT_MODEL_PATH)
@@ -118,6 +119,7 @@ class RingDetectorNode:
                 self.wall_search_radius,
                 self.max_blocked,
                 self.robot_radius,
+                self.max_ring_distance,
             )
             if approach is None:
                 rospy.logwarn_throttle(

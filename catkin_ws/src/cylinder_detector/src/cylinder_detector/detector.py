@@ -312,16 +312,38 @@ def approach_point(
     distance: float,
     clearance: float,
     max_push: float,
+    obstacle_xy: np.ndarray | None = None,
+    min_obstacle_points: int = 5,
+    turn_step_deg: float = 30.0,
+    max_turn_deg: float = 90.0,
 ) -> tuple[float, float] | None:
     """`distance` metres from the centre towards the viewer, pushed off walls until `clearance` is free.
 
-    `grid` is an erazem_geometry OccupancyGrid; None when no such point exists
-    (the push would exceed `max_push`, or the viewer stands on the centre).
+    `grid` is an erazem_geometry OccupancyGrid. The static map does not hold
+    the wells, so `obstacle_xy` (N x 2: the cloud's points in the wells'
+    height band) must also keep `clearance` away: at least
+    `min_obstacle_points` of them nearer block a point (a few are noise).
+    When the point on the line to the viewer cannot be used, the line is
+    turned about the centre in steps of `turn_step_deg`, alternately to
+    either side, up to `max_turn_deg`. None when nothing works (or the
+    viewer stands on the centre).
     """
     centre = np.asarray(centre_xy, dtype=float)
     towards = np.asarray(viewer_xy, dtype=float)[:2] - centre
-    norm = float(np.linalg.norm(towards))
-    if norm < 1e-6:
+    if float(np.linalg.norm(towards)) < 1e-6:
         return None
-    x, y = centre + towards / norm * distance
-    return push_off_walls(grid, float(x), float(y), clearance, max_push)
+    obstacles = np.zeros((0, 2)) if obstacle_xy is None else np.asarray(obstacle_xy, dtype=float)[:, :2]
+    base = math.atan2(towards[1], towards[0])
+    steps = int(max_turn_deg // turn_step_deg)
+    for turn in [0.0] + [sign * k * turn_step_deg for k in range(1, steps + 1) for sign in (1, -1)]:
+        heading = base + math.radians(turn)
+        x, y = centre + distance * np.array([math.cos(heading), math.sin(heading)])
+        pushed = push_off_walls(grid, float(x), float(y), clearance, max_push)
+        if pushed is None:
+            continue
+        near = np.count_nonzero(
+            np.hypot(obstacles[:, 0] - pushed[0], obstacles[:, 1] - pushed[1]) < clearance
+        )
+        if near < min_obstacle_points:
+            return pushed
+    return None

@@ -1,12 +1,14 @@
 """Where to stand to pick a ring up: in front of its wall, on the side it hangs on.
 
 Rings float above cubes standing against walls, higher than the walls, so
-the camera also sees a ring over a wall from the room behind it. The
+the camera also sees a ring over a wall from the room behind it, and the
+wall nearest to a ring in a corner is not always the one it hangs on. The
 approach point (erazem_geometry.walls: nearest wall by Hough, normal, a fixed
-distance out, facing the wall) is computed for both sides of the wall, and
-the side kept is the one with the least solid map between the point and the
-ring: from the ring's own side only its cube (about half a cube deep) lies
-in between, from behind also the wall.
+distance out, facing the wall) is computed as seen from the camera and from
+eight directions around the ring; of the points with room for the robot and
+near enough to the ring, the one with the least solid map between it and the
+ring wins: from the ring's own side only its cube (about half a cube deep)
+lies in between, from behind also the wall.
 """
 
 from __future__ import annotations
@@ -37,30 +39,35 @@ def ring_approach(
     search_radius: float,
     max_blocked: float,
     robot_radius: float,
+    max_ring_distance: float,
 ) -> tuple[float, float, float] | None:
     """(x, y, yaw facing the wall) of the approach point on the ring's side, or None when there is none.
 
-    A side qualifies when its point has room for the robot and at most
-    `max_blocked` metres of solid map lie between it and the ring.
+    A candidate qualifies when it has room for the robot, lies at most
+    `max_ring_distance` from the ring and at most `max_blocked` metres of
+    solid map lie between it and the ring.
     """
     ring = np.asarray(ring_xy, dtype=float)
-    camera = np.asarray(camera_xy, dtype=float)
+    angles = np.arange(8) * (math.pi / 4.0)
+    viewers = [np.asarray(camera_xy, dtype=float)] + [
+        ring + np.array([math.cos(a), math.sin(a)]) for a in angles
+    ]
     candidates = []
-    for viewer in (camera, 2.0 * ring - camera):  # the camera's side, then the other side of the wall
+    for viewer in viewers:
         try:
             x, y, yaw = approach_point_for_wall_object(
                 grid, tuple(ring), tuple(viewer), distance, search_radius
             )
         except NoWallNearError:
             continue
-        if not grid.has_room(x, y, robot_radius):
+        if math.hypot(x - ring[0], y - ring[1]) > max_ring_distance or not grid.has_room(x, y, robot_radius):
             continue
         blocked = blocked_length(grid, (x, y), ring)
         if blocked <= max_blocked:
-            candidates.append((blocked, (x, y, yaw)))
+            candidates.append((round(blocked / (0.25 * grid.resolution)), len(candidates), (x, y, yaw)))
     if not candidates:
         return None
-    return min(candidates, key=lambda c: c[0])[1]
+    return min(candidates)[2]  # least blocked; among equals, the camera's view first
 
 
 def facing_yaw(approach_yaw: float) -> float:
