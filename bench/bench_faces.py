@@ -68,7 +68,7 @@ def record(sim, poses) -> list[dict]:
     return frames
 
 
-def drive_poses(world, step_m: float = 0.12, turn_step: float = 0.12):
+def drive_poses(world, step_m: float = 0.08, turn_step: float = 0.08):
     """Poses of a drive like the integration test's: turn to each stop, drive on, facing faces."""
     from pybullet_bridge.drive import Pose
 
@@ -119,6 +119,20 @@ def match(world, position: np.ndarray):
     return (best if error <= MATCH_RADIUS_M else None), error
 
 
+def realtime_schedule(durations: list[float], period: float) -> list[bool]:
+    """Which frames of a `period`-spaced stream a single worker takes, given each frame's processing time.
+
+    A frame that arrives while the previous one is still being processed is dropped.
+    """
+    busy_until, taken = 0.0, []
+    for index, duration in enumerate(durations):
+        arrival = index * period
+        taken.append(arrival >= busy_until)
+        if taken[-1]:
+            busy_until = arrival + duration
+    return taken
+
+
 def frame_size_table(world, frames, detector_params) -> list[dict]:
     """Per frame size: frames processed at 10 Hz, frames with a detection of a visible face, time."""
     from erazem_geometry.camera import PinholeCamera
@@ -130,22 +144,17 @@ def frame_size_table(world, frames, detector_params) -> list[dict]:
     for width, height in FRAME_SIZES:
         scale = width / 640.0
         detector = HaarFaceDetector(detector_params)
-        busy_until, processed, detected, times = 0.0, 0, 0, []
-        for index, frame in enumerate(frames):
-            arrival = index * period
-            if arrival < busy_until:
-                continue  # the detector is still on the previous frame: this one is dropped
+        times, cpu_times, hits_per_frame = [], [], []
+        for frame in frames:  # every frame is timed; the schedules below decide which were in time
             rgb = (
                 frame["rgb"]
                 if scale == 1.0
                 else cv2.resize(frame["rgb"], (width, height), interpolation=cv2.INTER_AREA)
             )
-            start = time.perf_counter()
+            start, start_cpu = time.perf_counter(), time.process_time()
             boxes = detector.detect(rgb)
-            spent = time.perf_counter() - start
-            times.append(spent * 1000.0)
-            busy_until = arrival + spent
-            processed += 1
+            times.append(time.perf_counter() - start)
+            cpu_times.append(time.process_time() - start_cpu)
             visible = visible_faces(world, frame["optical"])
             hits = 0
             for box in boxes:
@@ -156,15 +165,21 @@ def frame_size_table(world, frames, detector_params) -> list[dict]:
                 point = frame["optical"][:3, :3] @ camera.pixel_to_point(u, v, z)[0] + frame["optical"][:3, 3]
                 person, _ = match(world, point)
                 hits += person is not None and person.id in visible
-            detected += hits
+            hits_per_frame.append(hits)
+        processed = realtime_schedule(times, period)
+        processed_cpu = realtime_schedule(cpu_times, period)
+        detected = int(sum(h for h, done in zip(hits_per_frame, processed) if done))
         rows.append(
             {
                 "frame_size": f"{width} x {height}",
-                "processed": processed,
+                "processed": int(sum(processed)),
                 "frames": len(frames),
                 "face_detections": detected,
+                "face_detections_every_frame": int(sum(hits_per_frame)),
                 "frames_with_visible_face": sum(bool(visible_faces(world, f["optical"])) for f in frames),
-                "median_ms": float(np.median(times)),
+                "median_ms": 1000.0 * float(np.median(times)),
+                "median_cpu_ms": 1000.0 * float(np.median(cpu_times)),
+                "processed_at_cpu_time": int(sum(processed_cpu)),
             }
         )
     return rows
@@ -208,7 +223,6 @@ def classification(world, sim, embedder, views: int, seed: int) -> dict:
     from erazem_world.gallery import face_gallery
     from face_detector.augment import ViewRanges
     from face_detector.detection import HaarFaceDetector, HaarParams
-    from face_detector.pipeline import FacePipeline
     from face_detector.recognition import RecogniserSettings, train_recogniser
     from face_detector.recognition import views as gallery_views
 
@@ -219,18 +233,7 @@ def classification(world, sim, embedder, views: int, seed: int) -> dict:
     x_train = embedder.embed(train_crops)
     y_train = np.repeat([g.id for g in gallery], settings.views_per_face)
     detector = HaarFaceDetector(HaarParams())
-    forward = sim.config.frames.camera_xyz[0]
-    crops, labels = [], []
-    for p in world.people:
-        for _ in range(views):
-            pose = camera_base_pose(p, rng.uniform(0.7, 2.4), math.radians(rng.uniform(-40, 40)), forward)
-            frame = record(sim, [pose])[0]
-            boxes = detector.detect(frame["rgb"])
-            if not boxes:
-                continue
-            box = min(boxes, key=lambda b: math.hypot(b.centre[0] - 319.5, b.centre[1] - 239.5))
-            crops.append(FacePipeline._classifier_crop(frame["rgb"], box))
-            labels.append(p.id)
+    crops, labels = render_crops_of(sim, world, detector, views, rng)
     x_test, y_test = embedder.embed(crops), np.array(labels)
     classifiers = {
         "knn, k = 1": KNeighborsClassifier(1),
@@ -249,6 +252,9 @@ def classification(world, sim, embedder, views: int, seed: int) -> dict:
         name: float(np.mean(clf.fit(x_train, y_train).predict(x_test) == y_test))
         for name, clf in classifiers.items()
     }
+    render_crops, render_labels = render_crops_of(sim, world, detector, max(4, views // 2), rng)
+    on_renders = LinearSVC(C=0.05, max_iter=20_000).fit(embedder.embed(render_crops), render_labels)
+    accuracy["svm c=0.05 trained on pybullet renders"] = float(np.mean(on_renders.predict(x_test) == y_test))
     recogniser = train_recogniser(gallery, embedder, settings)
     node_labels = [label for label, _ in recogniser.classify(x_test)]
     return {
@@ -262,18 +268,39 @@ def classification(world, sim, embedder, views: int, seed: int) -> dict:
     }
 
 
+def render_crops_of(sim, world, detector, views: int, rng: np.random.Generator) -> tuple[list, np.ndarray]:
+    """Haar crops (as the node cuts them) of renders of every person from random distances and angles."""
+    from face_detector.pipeline import FacePipeline
+
+    forward = sim.config.frames.camera_xyz[0]
+    crops, labels = [], []
+    for p in world.people:
+        for _ in range(views):
+            pose = camera_base_pose(p, rng.uniform(0.7, 2.4), math.radians(rng.uniform(-40, 40)), forward)
+            frame = record(sim, [pose])[0]
+            boxes = detector.detect(frame["rgb"])
+            if not boxes:
+                continue
+            box = min(boxes, key=lambda b: math.hypot(b.centre[0] - 319.5, b.centre[1] - 239.5))
+            crops.append(FacePipeline._classifier_crop(frame["rgb"], box))
+            labels.append(p.id)
+    return crops, np.array(labels)
+
+
 def pipeline_times(frames, pipeline, grid, camera) -> dict:
     """Wall time of the node's whole per-frame work (Haar, depth, walls, CNN, SVM) at 640 x 480."""
-    times, faces = [], 0
+    times, cpu_times, faces = [], [], 0
     for frame in frames:
-        start = time.perf_counter()
+        start, start_cpu = time.perf_counter(), time.process_time()
         result = pipeline.process(frame["rgb"], frame["depth"], camera, frame["optical"], grid)
         times.append(1000.0 * (time.perf_counter() - start))
+        cpu_times.append(1000.0 * (time.process_time() - start_cpu))
         faces += len(result.faces)
     return {
         "frames": len(frames),
         "median_ms": float(np.median(times)),
         "p90_ms": float(np.percentile(times, 90)),
+        "median_cpu_ms": float(np.median(cpu_times)),
         "faces": faces,
     }
 
@@ -335,14 +362,20 @@ def main() -> int:
         "bench_wall_s": time.monotonic() - started,
     }
     print(f"\nFrames processed at {CAMERA_RATE_HZ:.0f} Hz over a recorded drive ({len(drive)} frames)")
-    print(f"{'frame size':12s} {'processed':>12s} {'face detections':>16s} {'median ms':>10s}")
+    print(
+        f"{'frame size':12s} {'processed':>12s} {'face detections':>16s} {'wall ms':>8s} {'cpu ms':>7s} "
+        f"{'processed at cpu time':>22s}"
+    )
     for row in sizes:
         print(
-            f"{row['frame_size']:12s} {row['processed']:>5d} / {row['frames']:<5d} {row['face_detections']:>16d} {row['median_ms']:>10.1f}"
+            f"{row['frame_size']:12s} {row['processed']:>5d} / {row['frames']:<5d} {row['face_detections']:>16d} "
+            f"{row['median_ms']:>8.1f} {row['median_cpu_ms']:>7.1f} {row['processed_at_cpu_time']:>14d} / {row['frames']}"
         )
+    print("(wall: this shared, loaded CPU; processed at cpu time: had the detector had a core to itself)")
     print(f"(frames with a face frontally within {SEEN_RANGE_M} m: {sizes[0]['frames_with_visible_face']})")
     print(
-        f"\nWhole pipeline per 640x480 frame: median {per_frame['median_ms']:.1f} ms, p90 {per_frame['p90_ms']:.1f} ms"
+        f"\nWhole pipeline per 640x480 frame: median {per_frame['median_ms']:.1f} ms wall "
+        f"(p90 {per_frame['p90_ms']:.1f}), {per_frame['median_cpu_ms']:.1f} ms CPU"
     )
     print("\nDetection rate by angle to the face (7 people x 1.0/1.5/2.0 m, both sides)")
     for row in angles:
