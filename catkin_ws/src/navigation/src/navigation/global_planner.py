@@ -64,6 +64,11 @@ class GlobalPlanner:
         traversable = costmap.traversable()
         start = self._cell(costmap, start_xy, "start")
         goal = self._cell(costmap, goal_xy, "goal")
+        if costmap.grid.unknown_mask[goal]:
+            raise PlanningError(
+                f"goal ({goal_xy[0]:.2f}, {goal_xy[1]:.2f}) lies in unknown space, outside the mapped free area",
+                True,
+            )
         if costmap.static_lethal[goal]:
             raise PlanningError(
                 f"goal ({goal_xy[0]:.2f}, {goal_xy[1]:.2f}) lies inside an obstacle of the static map", True

@@ -1,0 +1,291 @@
+"""Navigation in the simulator on the default world (noise on): one sim, several checks.
+
+The robot drives at least 10 seeded random goals (>= 2 minutes of sim time)
+through the planner while the localiser's tf estimate is compared with
+/sim/ground_truth; then a goal beside a wall, an unreachable goal, and a
+restart of the filter from a pose 1 m off. The tests run in file order on the
+one simulator (module fixture), so the later ones start where the drive ended.
+The camera runs at 320 x 240 (same 60 deg field of view) so the simulator keeps
+up with real time on a loaded 2-core machine.
+"""
+
+# harness-timeout: 420
+
+import json
+import math
+import threading
+import time
+
+import numpy as np
+import pytest
+
+from harness import wait_until
+
+pytestmark = pytest.mark.integration
+
+WORLD = "default"
+GOALS = 10
+MIN_DRIVE_SIM_S = 120.0
+GOAL_TIMEOUT_SIM_S = 60.0
+ROBOT_RADIUS = 0.18
+GOAL_CLEARANCE = 0.4  # from map walls: "free space with room"
+CYLINDER_CLEARANCE = 0.55  # wells are not in the static map; keep random goals off them
+
+
+class Recorder:
+    """Ground truth, events and the localiser's tf estimate, sampled in a background thread."""
+
+    def __init__(self, rospy):
+        import tf2_ros
+        from nav_msgs.msg import Odometry
+        from std_msgs.msg import String
+
+        self.rospy = rospy
+        self.tf_buffer = tf2_ros.Buffer()
+        self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
+        self.truth = None
+        self.events = []
+        self.errors = []  # (sim time, position error m, yaw error rad)
+        self.lock = threading.Lock()
+        rospy.Subscriber("/sim/ground_truth", Odometry, self.on_truth, queue_size=5)
+        rospy.Subscriber(
+            "/sim/events", String, lambda msg: self.events.append(json.loads(msg.data)), queue_size=50
+        )
+        self.running = True
+        self.thread = threading.Thread(target=self.sample, daemon=True)
+        self.thread.start()
+
+    def on_truth(self, msg):
+        from erazem_geometry.transforms import yaw_from_quaternion
+
+        q = msg.pose.pose.orientation
+        with self.lock:
+            self.truth = (
+                msg.header.stamp,
+                msg.pose.pose.position.x,
+                msg.pose.pose.position.y,
+                yaw_from_quaternion(q.x, q.y, q.z, q.w),
+            )
+
+    def estimate_at(self, stamp):
+        from erazem_geometry.transforms import yaw_from_quaternion
+
+        t = self.tf_buffer.lookup_transform("map", "base_footprint", stamp, self.rospy.Duration(0.3))
+        q = t.transform.rotation
+        return t.transform.translation.x, t.transform.translation.y, yaw_from_quaternion(q.x, q.y, q.z, q.w)
+
+    def sample(self):
+        import tf2_ros
+
+        while self.running and not self.rospy.is_shutdown():
+            with self.lock:
+                truth = self.truth
+            if truth is not None:
+                try:
+                    x, y, yaw = self.estimate_at(truth[0])
+                    error = (
+                        truth[0].to_sec(),
+                        math.hypot(x - truth[1], y - truth[2]),
+                        abs(math.remainder(yaw - truth[3], math.tau)),
+                    )
+                    self.errors.append(error)
+                except (
+                    tf2_ros.LookupException,
+                    tf2_ros.ConnectivityException,
+                    tf2_ros.ExtrapolationException,
+                ):
+                    pass
+            time.sleep(0.1)
+
+    def collisions(self):
+        return [e for e in self.events if e.get("event") == "collision"]
+
+    def truth_xy(self):
+        with self.lock:
+            return self.truth[1], self.truth[2]
+
+
+@pytest.fixture(scope="module")
+def nav(ros_node, roslaunch):
+    import actionlib
+    from move_base_msgs.msg import MoveBaseAction
+
+    from erazem_world import load_world
+
+    world = load_world(WORLD)
+    start = world.robot
+    roslaunch(
+        "launch/sim.launch", world=WORLD, noise=True, real_time_factor=0, camera_width=320, camera_height=240
+    )
+    roslaunch("launch/navigation.launch", initial_x=start.x, initial_y=start.y, initial_yaw=start.yaw, seed=7)
+    recorder = Recorder(ros_node)
+    client = actionlib.SimpleActionClient("/move_base", MoveBaseAction)
+    assert client.wait_for_server(ros_node.Duration(60)), "no /move_base action server"
+    assert wait_until(lambda: len(recorder.errors) > 5, 60.0), (
+        "the localiser never gave map -> base_footprint"
+    )
+    yield world, recorder, client
+    recorder.running = False
+
+
+def goal_msg(x, y, yaw):
+    from move_base_msgs.msg import MoveBaseGoal
+
+    goal = MoveBaseGoal()
+    goal.target_pose.header.frame_id = "map"
+    goal.target_pose.pose.position.x, goal.target_pose.pose.position.y = x, y
+    goal.target_pose.pose.orientation.z, goal.target_pose.pose.orientation.w = (
+        math.sin(yaw / 2),
+        math.cos(yaw / 2),
+    )
+    return goal
+
+
+def random_goals(world, count, seed):
+    """Seeded goals in free space with room: away from walls and wells, reachable from the start."""
+    from scipy import ndimage
+
+    from erazem_world.maps import world_occupancy
+
+    grid = world_occupancy(world)
+    roomy = grid.obstacle_distance >= GOAL_CLEARANCE
+    labels, _ = ndimage.label(grid.obstacle_distance >= ROBOT_RADIUS + 0.05)
+    start_cell = grid.world_to_cell(world.robot.x, world.robot.y)
+    rows, cols = np.nonzero(roomy & (labels == labels[start_cell]))
+    xs, ys = grid.cell_to_world(rows, cols)
+    keep = np.ones(len(xs), dtype=bool)
+    for cylinder in world.cylinders:
+        keep &= np.hypot(xs - cylinder.x, ys - cylinder.y) > CYLINDER_CLEARANCE
+    xs, ys = xs[keep], ys[keep]
+    rng = np.random.default_rng(seed)
+    goals, last = [], (world.robot.x, world.robot.y)
+    while len(goals) < count:
+        i = rng.integers(len(xs))
+        if math.hypot(xs[i] - last[0], ys[i] - last[1]) < 1.0:
+            continue  # at least a metre apart, so every goal is a real drive
+        goals.append((float(xs[i]), float(ys[i]), float(rng.uniform(-math.pi, math.pi))))
+        last = goals[-1]
+    return goals
+
+
+def drive_to(rospy, client, recorder, goal):
+    """Send a goal, wait for its end (sim-time bounded); (state, text, sim seconds, truth at the end)."""
+    from actionlib_msgs.msg import GoalStatus
+
+    started = rospy.Time.now()
+    client.send_goal(goal_msg(*goal))
+    done = client.wait_for_result(rospy.Duration(GOAL_TIMEOUT_SIM_S))
+    if not done:
+        client.cancel_goal()
+        client.wait_for_result(rospy.Duration(5.0))
+    state = client.get_state() if done else GoalStatus.ACTIVE
+    return state, client.get_goal_status_text(), (rospy.Time.now() - started).to_sec(), recorder.truth_xy()
+
+
+def test_planner_reaches_random_goals_without_collisions(nav, ros_node):
+    from actionlib_msgs.msg import GoalStatus
+
+    world, recorder, client = nav
+    rospy = ros_node
+    drive_start = rospy.Time.now().to_sec()
+    results = []
+    for goal in random_goals(world, 16, seed=2026):
+        if len(results) >= GOALS and rospy.Time.now().to_sec() - drive_start >= MIN_DRIVE_SIM_S:
+            break
+        state, text, sim_s, (tx, ty) = drive_to(rospy, client, recorder, goal)
+        results.append((goal, state, text, sim_s, math.hypot(tx - goal[0], ty - goal[1])))
+    report = "\n".join(
+        f"goal ({g[0]:.2f}, {g[1]:.2f}) state {s} '{t}' {d:.1f} s, off by {e:.3f} m"
+        for g, s, t, d, e in results
+    )
+    assert len(results) >= GOALS
+    assert all(state == GoalStatus.SUCCEEDED for _, state, _, _, _ in results), report
+    assert all(error < 0.2 for *_, error in results), "the true pose must end near each goal:\n" + report
+    assert not recorder.collisions(), f"collisions: {recorder.collisions()[:3]}\n{report}"
+    recorder.drive_window = (drive_start, rospy.Time.now().to_sec())
+
+
+def test_localiser_tracks_ground_truth_through_the_drive(nav):
+    world, recorder, client = nav
+    start, end = getattr(recorder, "drive_window", (None, None))
+    assert start is not None, "the drive test did not run"
+    errors = np.array([e for e in recorder.errors if start <= e[0] <= end])
+    assert end - start >= MIN_DRIVE_SIM_S and len(errors) > 100
+    position, yaw = errors[:, 1], errors[:, 2]
+    summary = f"mean {position.mean():.3f} m, p95 {np.percentile(position, 95):.3f} m, max {position.max():.3f} m, max yaw {math.degrees(yaw.max()):.1f} deg"
+    assert position.max() < 0.10, summary
+    assert yaw.max() < math.radians(5.0), summary
+    assert position.mean() < 0.06, summary
+
+
+def test_goal_beside_a_wall_is_reached_at_the_nearest_reachable_pose(nav, ros_node):
+    from actionlib_msgs.msg import GoalStatus
+
+    world, recorder, client = nav
+    goal = (1.0, -2.35, -math.pi / 2)  # 0.1 m from the bottom wall's surface: the centre cannot get there
+    state, text, sim_s, (tx, ty) = drive_to(ros_node, client, recorder, goal)
+    assert state == GoalStatus.SUCCEEDED, text
+    assert "nearest reachable pose" in text
+    assert math.hypot(tx - goal[0], ty - goal[1]) < 0.3
+    assert not recorder.collisions()
+
+
+def test_unreachable_goals_are_aborted_within_5_s_with_a_reason(nav, ros_node):
+    from actionlib_msgs.msg import GoalStatus
+
+    world, recorder, client = nav
+    for goal, reason in [((0.0, 2.5, 0.0), "inside an obstacle"), ((3.3, 0.0, 0.0), "unknown space")]:
+        started = time.monotonic()
+        client.send_goal(goal_msg(*goal))
+        assert client.wait_for_result(ros_node.Duration(5.0)), "an unreachable goal must not hang"
+        assert time.monotonic() - started < 5.0
+        assert client.get_state() == GoalStatus.ABORTED
+        assert reason in client.get_goal_status_text()
+
+
+def test_localiser_converges_from_a_pose_one_metre_off(nav, ros_node):
+    from geometry_msgs.msg import PoseWithCovarianceStamped
+
+    world, recorder, client = nav
+    rospy = ros_node
+    tx, ty = recorder.truth_xy()
+    with recorder.lock:
+        true_yaw = recorder.truth[3]
+    wrong = PoseWithCovarianceStamped()
+    wrong.header.frame_id = "map"
+    wrong.header.stamp = rospy.Time.now()
+    offset = (0.8, 0.6)  # 1 m
+    wrong.pose.pose.position.x, wrong.pose.pose.position.y = tx + offset[0], ty + offset[1]
+    wrong.pose.pose.orientation.z, wrong.pose.pose.orientation.w = (
+        math.sin(true_yaw / 2),
+        math.cos(true_yaw / 2),
+    )
+    covariance = np.zeros((6, 6))
+    covariance[0, 0] = covariance[1, 1] = 0.25
+    covariance[5, 5] = 0.068
+    wrong.pose.covariance = covariance.ravel().tolist()
+    publisher = rospy.Publisher("/initialpose", PoseWithCovarianceStamped, queue_size=1, latch=True)
+    restart = rospy.Time.now().to_sec()
+    publisher.publish(wrong)
+    assert wait_until(lambda: any(e[0] > restart and e[1] > 0.5 for e in recorder.errors), 20.0), (
+        "the filter was not re-initialised 1 m off"
+    )
+    # turn on the spot (safe whatever the estimate says) so the camera sweeps the room
+    from geometry_msgs.msg import Twist
+
+    cmd_pub = rospy.Publisher("/cmd_vel", Twist, queue_size=1)
+    turn = Twist()
+    turn.angular.z = 0.8
+    deadline = restart + 30.0
+    while rospy.Time.now().to_sec() < deadline:
+        cmd_pub.publish(turn)
+        rospy.sleep(0.1)
+    cmd_pub.publish(Twist())
+    window = np.array([e for e in recorder.errors if e[0] > restart])
+    reinitialised = int(np.argmax(window[:, 1] > 0.5))  # first estimate from the wrong pose
+    window = window[reinitialised:]
+    converged = [t for t, pos, yaw in window if pos < 0.1 and yaw < math.radians(5)]
+    assert converged, f"never converged; last errors {window[-3:]}"
+    later = window[window[:, 0] >= converged[0]]
+    assert converged[0] - window[0, 0] < 30.0
+    assert later[:, 1].max() < 0.1 and later[:, 2].max() < math.radians(5), "it must stay converged"
