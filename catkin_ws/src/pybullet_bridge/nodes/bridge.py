@@ -32,6 +32,8 @@ from pybullet_bridge.kinect import CLOUD_DTYPE, cloud_array, depth_to_scan, scan
 from pybullet_bridge.runtime import RealTimePacer, Schedule, parse_start_pose
 from pybullet_bridge.simulator import SimConfig, Simulator, static_frames
 
+WARN_PERIOD_S = 2.0  # at most one warning per this many seconds about bad input
+
 CLOUD_FIELDS = [
     PointField(name=name, offset=CLOUD_DTYPE.fields[name][1], datatype=PointField.FLOAT32, count=1)
     for name in ("x", "y", "z", "rgb")
@@ -186,7 +188,7 @@ class BridgeNode:
             try:
                 self._handle(kind, msg)
             except (ValueError, TypeError) as exc:
-                rospy.logwarn_throttle(2.0, f"pybullet_bridge: ignored bad {kind} message: {exc}")
+                rospy.logwarn_throttle(WARN_PERIOD_S, f"pybullet_bridge: ignored bad {kind} message: {exc}")
 
     def _deliver_answers(self) -> None:
         due = [a for a in self.pending_answers if a[0] <= self.sim.time]
