@@ -11,13 +11,13 @@ walls:
 people:
   - id: gargamel
     role: gargamel
-    face: {image: faces/astronaut.png}
+    face: {generate: {seed: 7}}
     pose: {x: 1.94, y: 0.0, z: 0.35, yaw: 3.14159}
     preferences: {hair_colour: bright, hairstyle: short}
     likes: [woman_a]
   - id: woman_a
     role: woman
-    face: {image: faces/astronaut.png}
+    face: {generate: {seed: 11, hair_colour: bright, hairstyle: short}}
     pose: {x: -1.0, y: 1.94, z: 0.35, yaw: -1.5708}
     hair_colour: bright
     hairstyle: short
