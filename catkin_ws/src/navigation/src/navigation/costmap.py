@@ -61,6 +61,8 @@ class Costmap:
         self._live_allowed = ~near_static
         self._costs: np.ndarray | None = None
         self._distance: np.ndarray | None = None
+        self._components: np.ndarray | None = None
+        self.version = 0  # bumped whenever a layer changes, so planners can cache per version
 
     @property
     def resolution(self) -> float:
@@ -70,7 +72,11 @@ class Costmap:
         """Forget every live obstacle (recovery: 'clear costmaps')."""
         if self.live.any():
             self.live[:] = False
-            self._costs = self._distance = None
+            self._invalidate()
+
+    def _invalidate(self) -> None:
+        self._costs = self._distance = self._components = None
+        self.version += 1
 
     def update_from_scan(
         self, sensor_xy: tuple[float, float], endpoints_xy: np.ndarray, hit: np.ndarray
@@ -115,7 +121,7 @@ class Costmap:
                 self.live[row, col] = True
                 changed = True
         if changed:
-            self._costs = self._distance = None
+            self._invalidate()
 
     @property
     def lethal(self) -> np.ndarray:
@@ -161,6 +167,12 @@ class Costmap:
     def traversable(self) -> np.ndarray:
         """Cells where the robot's centre may be (cost below inscribed)."""
         return self.costs < INSCRIBED
+
+    def components(self) -> np.ndarray:
+        """8-connected regions of traversable cells (0 = not traversable), cached per version."""
+        if self._components is None:
+            self._components, _ = ndimage.label(self.traversable(), structure=np.ones((3, 3), dtype=bool))
+        return self._components
 
     def clearance_at(self, x, y) -> np.ndarray:
         """Distance to the nearest lethal cell at world points (0 outside the map)."""

@@ -57,6 +57,8 @@ class GlobalPlanner:
 
     def __init__(self, config: PlannerConfig):
         self.config = config
+        self._cached_key: tuple[Costmap, int] | None = None
+        self._cached_weights = np.zeros((0, 0))
 
     def plan(self, costmap: Costmap, start_xy: tuple[float, float], goal_xy: tuple[float, float]) -> Plan:
         grid = costmap.grid
@@ -80,7 +82,7 @@ class GlobalPlanner:
                 f" {self.config.start_escape_radius:.2f} m",
                 False,
             )
-        labels, _ = ndimage.label(traversable, structure=np.ones((3, 3), dtype=bool))
+        labels = costmap.components()
         region = labels == labels[start]
         snapped = self._nearest(region, goal, self.config.goal_snap_radius / res)
         if snapped is None:
@@ -89,10 +91,7 @@ class GlobalPlanner:
                 f" {self.config.goal_snap_radius:.2f} m of it",
                 not self._static_reachable(costmap, start, goal),
             )
-        weights = np.where(
-            traversable, 1.0 + self.config.cost_weight * costmap.costs.astype(float) / MAX_NON_LETHAL, np.inf
-        )
-        mcp = MCP_Geometric(weights)
+        mcp = MCP_Geometric(self._weights(costmap))
         cumulative, _ = mcp.find_costs([start], [snapped], find_all_ends=False)
         if not math.isfinite(cumulative[snapped]):
             raise PlanningError("no path found between start and goal", False)
@@ -104,6 +103,23 @@ class GlobalPlanner:
             path[-1] = goal_xy
         goal_used = (float(path[-1, 0]), float(path[-1, 1]))
         return Plan(path, goal_used, snapped_by, float(cumulative[snapped]) * res)
+
+    def _weights(self, costmap: Costmap) -> np.ndarray:
+        """Per-cell step costs (inf where impassable), cached for the costmap's current version."""
+        key = (costmap, costmap.version)
+        if (
+            self._cached_key is None
+            or self._cached_key[0] is not costmap
+            or self._cached_key[1] != costmap.version
+        ):
+            traversable = costmap.traversable()
+            self._cached_weights = np.where(
+                traversable,
+                1.0 + self.config.cost_weight * costmap.costs.astype(float) / MAX_NON_LETHAL,
+                np.inf,
+            )
+            self._cached_key = key
+        return self._cached_weights
 
     def _cell(self, costmap: Costmap, xy: tuple[float, float], what: str) -> tuple[int, int]:
         if not all(math.isfinite(v) for v in xy):

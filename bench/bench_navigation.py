@@ -1,0 +1,279 @@
+#!/usr/bin/env python3
+"""Navigation benchmark: planning time, goals reached, localisation error, update time.
+
+Offline: global planning time (costmap built, Dijkstra through
+skimage.graph.MCP_Geometric, start and goal drawn from free space) on the
+default map (maps/default.yaml) and on a 20 x 20 m synthetic map of 16 rooms.
+Live: sim.launch (noise on, real_time_factor 0, camera 320 x 240 at 60 deg)
+and navigation.launch on the default world; the planner drives N seeded random
+goals (default 50) and the localiser's tf estimate is compared with
+/sim/ground_truth throughout (mean, 95th percentile, max); /sim/events counts
+collisions. The scans and odometry of that drive are then replayed through the
+localiser's own code with config/localiser.yaml to time each filter update
+and record its particle count. Writes bench/results/navigation.json.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import platform
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "tests"))
+sys.path.insert(0, str(ROOT / "tests" / "integration"))
+
+from erazem_geometry.grid import OCCUPIED, OccupancyGrid  # noqa: E402
+from harness import RosMaster, wait_until  # noqa: E402
+from navigation.costmap import Costmap, CostmapConfig  # noqa: E402
+from navigation.global_planner import GlobalPlanner, PlannerConfig  # noqa: E402
+from navigation.likelihood_field import LaserModelConfig, Scan  # noqa: E402
+from navigation.localiser import Localiser, UpdateConfig  # noqa: E402
+from navigation.map_io import load_map_yaml  # noqa: E402
+from navigation.params import config_from_params  # noqa: E402
+from navigation.particle_filter import FilterConfig  # noqa: E402
+
+CONFIG = ROOT / "catkin_ws" / "src" / "navigation" / "config"
+RESULTS = ROOT / "bench" / "results" / "navigation.json"
+
+
+def sixteen_rooms(size_m: float = 20.0, resolution: float = 0.05) -> OccupancyGrid:
+    """20 x 20 m: a 4 x 4 grid of 5 m rooms, each wall with a 1 m door in its middle."""
+    cells = int(round(size_m / resolution))
+    room = cells // 4
+    door = int(round(1.0 / resolution))
+    data = np.zeros((cells, cells), dtype=np.int8)
+    for k in range(5):
+        line = min(k * room, cells - 2)
+        data[line : line + 2, :] = OCCUPIED
+        data[:, line : line + 2] = OCCUPIED
+    for k in range(1, 4):
+        line = k * room
+        for j in range(4):
+            middle = j * room + room // 2
+            data[line : line + 2, middle - door // 2 : middle + door // 2] = 0
+            data[middle - door // 2 : middle + door // 2, line : line + 2] = 0
+    return OccupancyGrid(data, resolution)
+
+
+def planning_times(grid: OccupancyGrid, planner_params: dict, pairs: int, seed: int) -> dict:
+    """Wall ms of GlobalPlanner.plan between random free cells (costmap inflated beforehand)."""
+    costmap = Costmap(grid, config_from_params(CostmapConfig, planner_params))
+    costmap.refresh()
+    planner = GlobalPlanner(config_from_params(PlannerConfig, planner_params))
+    rows, cols = np.nonzero(grid.obstacle_distance >= 0.3)
+    xs, ys = grid.cell_to_world(rows, cols)
+    rng = np.random.default_rng(seed)
+    times, lengths = [], []
+    while len(times) < pairs:
+        a, b = rng.integers(len(xs), size=2)
+        start = time.perf_counter()
+        plan = planner.plan(costmap, (xs[a], ys[a]), (xs[b], ys[b]))
+        times.append((time.perf_counter() - start) * 1000.0)
+        lengths.append(float(np.hypot(*np.diff(plan.path, axis=0).T).sum()))
+    return {
+        "map_cells": f"{grid.width} x {grid.height}",
+        "plans": pairs,
+        "mean_ms": statistics.mean(times),
+        "p95_ms": float(np.percentile(times, 95)),
+        "max_ms": max(times),
+        "mean_path_m": statistics.mean(lengths),
+    }
+
+
+def live_drive(goals: int, seed: int) -> tuple[dict, dict]:
+    """Drive `goals` random goals in the simulator; results and the recorded scans/odometry."""
+    from test_nav_default_world import Recorder, drive_to, random_goals
+
+    from erazem_world import load_world
+
+    world = load_world("default")
+    master = RosMaster(sim_time=True).start()
+    os.environ.update(ROS_MASTER_URI=master.uri, ROS_IP="127.0.0.1", ROS_LOG_DIR=str(master.log_dir))
+    try:
+        master.roslaunch(
+            "launch/sim.launch",
+            world="default",
+            noise=True,
+            real_time_factor=0,
+            camera_width=320,
+            camera_height=240,
+        )
+        start = world.robot
+        master.roslaunch(
+            "launch/navigation.launch", initial_x=start.x, initial_y=start.y, initial_yaw=start.yaw, seed=seed
+        )
+        import actionlib
+        import rospy
+        from actionlib_msgs.msg import GoalStatus
+        from move_base_msgs.msg import MoveBaseAction
+        from sensor_msgs.msg import LaserScan
+
+        from erazem_geometry.transforms import matrix_from_transform_msg, pose2d_from_matrix
+
+        rospy.init_node("bench_navigation", disable_signals=True)
+        recorder = Recorder(rospy)
+        scans = []
+
+        def on_scan(msg):
+            try:
+                t = recorder.tf_buffer.lookup_transform(
+                    "odom", "base_footprint", msg.header.stamp, rospy.Duration(0.3)
+                )
+            except Exception:  # noqa: BLE001 - a scan without odometry is just not recorded
+                return
+            odom = pose2d_from_matrix(matrix_from_transform_msg(t.transform))
+            scans.append(
+                (
+                    odom,
+                    np.asarray(msg.ranges, dtype=np.float32),
+                    msg.angle_min,
+                    msg.angle_increment,
+                    msg.range_min,
+                    msg.range_max,
+                )
+            )
+
+        rospy.Subscriber("/scan", LaserScan, on_scan, queue_size=20)
+        client = actionlib.SimpleActionClient("/move_base", MoveBaseAction)
+        if not client.wait_for_server(rospy.Duration(60)) or not wait_until(
+            lambda: len(recorder.errors) > 5, 60.0
+        ):
+            raise RuntimeError("navigation did not come up")
+        wall_start, sim_start = time.monotonic(), rospy.Time.now().to_sec()
+        results = []
+        for i, goal in enumerate(random_goals(world, goals, seed=seed)):
+            state, text, sim_s, (tx, ty) = drive_to(rospy, client, recorder, goal)
+            ok = state == GoalStatus.SUCCEEDED
+            results.append(
+                {
+                    "goal": goal,
+                    "reached": ok,
+                    "sim_s": sim_s,
+                    "true_error_m": math.hypot(tx - goal[0], ty - goal[1]),
+                    "text": text,
+                }
+            )
+            print(
+                f"  goal {i + 1:2d} ({goal[0]:5.2f}, {goal[1]:5.2f}) {'ok ' if ok else 'FAIL'} {sim_s:5.1f} s  {text}",
+                flush=True,
+            )
+        sim_total, wall_total = rospy.Time.now().to_sec() - sim_start, time.monotonic() - wall_start
+        recorder.running = False
+        errors = np.array([e for e in recorder.errors if e[0] >= sim_start])
+        reached = [r for r in results if r["reached"]]
+        summary = {
+            "goals": len(results),
+            "reached": len(reached),
+            "success_rate": len(reached) / len(results),
+            "mean_time_to_goal_sim_s": statistics.mean(r["sim_s"] for r in reached) if reached else None,
+            "mean_true_distance_to_goal_m": statistics.mean(r["true_error_m"] for r in reached)
+            if reached
+            else None,
+            "collisions": len(recorder.collisions()),
+            "drive_sim_s": sim_total,
+            "drive_wall_s": wall_total,
+            "localisation_samples": len(errors),
+            "loc_error_mean_m": float(errors[:, 1].mean()),
+            "loc_error_p95_m": float(np.percentile(errors[:, 1], 95)),
+            "loc_error_max_m": float(errors[:, 1].max()),
+            "yaw_error_mean_deg": math.degrees(float(errors[:, 2].mean())),
+            "yaw_error_p95_deg": math.degrees(float(np.percentile(errors[:, 2], 95))),
+            "yaw_error_max_deg": math.degrees(float(errors[:, 2].max())),
+            "failures": [r for r in results if not r["reached"]],
+        }
+        laser = recorder.tf_buffer.lookup_transform("base_footprint", "camera_depth_frame", rospy.Time(0))
+        laser_pose = pose2d_from_matrix(matrix_from_transform_msg(laser.transform))
+        return summary, {"scans": scans, "start": (start.x, start.y, start.yaw), "laser_pose": laser_pose}
+    finally:
+        master.stop()
+
+
+def update_times(recording: dict, localiser_params: dict) -> dict:
+    """Replay the drive through Localiser: wall ms per filter update and its particle count."""
+    grid = load_map_yaml(ROOT / "maps" / "default.yaml")
+    localiser = Localiser(
+        config_from_params(FilterConfig, localiser_params),
+        config_from_params(LaserModelConfig, localiser_params),
+        config_from_params(UpdateConfig, localiser_params),
+        np.random.default_rng(0),
+    )
+    localiser.set_map(grid)
+    localiser.set_pose(recording["start"], np.diag([0.01, 0.01, 0.003]))
+    laser_pose = recording["laser_pose"]
+    times, counts = [], []
+    for odom, ranges, angle_min, increment, range_min, range_max in recording["scans"]:
+        scan = Scan(ranges, angle_min, increment, range_min, range_max)
+        particles = len(localiser.filter.particles)
+        start = time.perf_counter()
+        if localiser.process_scan(tuple(odom), scan, laser_pose):
+            times.append((time.perf_counter() - start) * 1000.0)
+            counts.append(particles)
+    return {
+        "scans": len(recording["scans"]),
+        "updates": len(times),
+        "update_mean_ms": statistics.mean(times),
+        "update_p95_ms": float(np.percentile(times, 95)),
+        "update_max_ms": max(times),
+        "particles_mean": statistics.mean(counts),
+        "particles_min": min(counts),
+        "particles_max": max(counts),
+    }
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--goals", type=int, default=50, help="random goals in the live drive")
+    parser.add_argument("--seed", type=int, default=11)
+    parser.add_argument("--offline-only", action="store_true", help="planning times only (no simulator)")
+    args = parser.parse_args()
+    planner_params = yaml.safe_load((CONFIG / "planner.yaml").read_text())
+    localiser_params = yaml.safe_load((CONFIG / "localiser.yaml").read_text())
+    results = {"machine": f"{platform.node()} ({os.cpu_count()} cores), load {os.getloadavg()[0]:.1f}"}
+    results["planning_default_map"] = planning_times(
+        load_map_yaml(ROOT / "maps" / "default.yaml"), planner_params, 200, 1
+    )
+    results["planning_20x20_map"] = planning_times(sixteen_rooms(), planner_params, 50, 2)
+    if not args.offline_only:
+        results["drive"], recording = live_drive(args.goals, args.seed)
+        results["localiser_updates"] = update_times(recording, localiser_params)
+    print("\nNavigation benchmark")
+    print(f"{'what':44s} {'value':>14s}")
+    for name in ("planning_default_map", "planning_20x20_map"):
+        r = results[name]
+        print(
+            f"{'global plan ' + r['map_cells'] + ' mean / p95 / max ms':44s} {r['mean_ms']:5.1f} / {r['p95_ms']:5.1f} / {r['max_ms']:5.1f}"
+        )
+    if "drive" in results:
+        d, u = results["drive"], results["localiser_updates"]
+        print(f"{'goals reached':44s} {d['reached']:>6d} / {d['goals']:<6d}")
+        print(f"{'mean time to goal (sim s)':44s} {d['mean_time_to_goal_sim_s']:14.1f}")
+        print(f"{'collisions':44s} {d['collisions']:14d}")
+        print(
+            f"{'loc error mean / p95 / max (m)':44s} {d['loc_error_mean_m']:.3f} / {d['loc_error_p95_m']:.3f} / {d['loc_error_max_m']:.3f}"
+        )
+        print(
+            f"{'yaw error mean / p95 / max (deg)':44s} {d['yaw_error_mean_deg']:.1f} / {d['yaw_error_p95_deg']:.1f} / {d['yaw_error_max_deg']:.1f}"
+        )
+        print(f"{'drive sim s / wall s':44s} {d['drive_sim_s']:.0f} / {d['drive_wall_s']:.0f}")
+        print(f"{'filter update mean / p95 ms':44s} {u['update_mean_ms']:.1f} / {u['update_p95_ms']:.1f}")
+        print(
+            f"{'particles mean (min-max)':44s} {u['particles_mean']:.0f} ({u['particles_min']}-{u['particles_max']})"
+        )
+    RESULTS.parent.mkdir(parents=True, exist_ok=True)
+    RESULTS.write_text(json.dumps(results, indent=2, default=float) + "\n")
+    print(f"wrote {RESULTS.relative_to(ROOT)}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
