@@ -46,6 +46,9 @@ from robustifier.approach import reachable_approach  # noqa: E402
 from robustifier.clustering import ClusterParams, Detection, ObjectClusterer  # noqa: E402
 
 RESULTS = ROOT / "bench" / "results" / "robustifier.json"
+OUTLIER_FRACTION = 0.15  # share of recorded detections given a wrong depth in the stress replay
+OUTLIER_SHIFT_M = (0.25, 0.5)  # m: size of that depth error
+OUTLIER_SEED = 8
 CONFIG_DIR = ROOT / "catkin_ws" / "src" / "robustifier" / "config"
 TYPES = ("face", "ring", "cylinder")
 WORLD = "default"
@@ -54,7 +57,8 @@ WORLD = "default"
 TOUR = [(1.5, -1.0), (0.6, 0.8), (-1.2, 0.8), (-1.2, -1.4)]
 SPIN_SPEED = 0.6  # rad/s while turning on the spot
 GOAL_TIMEOUT_S = 40.0  # sim seconds allowed per waypoint
-GOAL_ATTEMPTS = 3  # a goal the planner aborts is sent again (sim second apart) this often
+GOAL_ATTEMPTS = 3  # a goal the planner aborts is sent again (a sim second apart) this often
+ARRIVAL_RADIUS = 0.15  # m: the true pose this close to a waypoint counts as there
 MATCH_RADIUS = 0.5  # m: a trusted object this close to a true one (same type) is "of" it
 SEEN_RADIUS = 0.3  # m: raw detections this close to a true object count as seeing it
 ACCURACY = {"face": 0.10, "ring": 0.10, "cylinder": 0.05}  # m: the issue's targets (xy)
@@ -269,6 +273,30 @@ def replay(raw: list[dict], grid: OccupancyGrid, robust: bool = True) -> list[di
     return objects
 
 
+def with_depth_outliers(
+    raw: list[dict], fraction: float, shift_range: tuple[float, float], seed: int
+) -> list[dict]:
+    """A copy of the recording where `fraction` of the detections got a wrong depth.
+
+    The object is moved along the viewing direction (approach point -> object)
+    by a random shift in `shift_range`, towards or away from the robot, and its
+    approach point with it, as a detector without a map check would report it.
+    """
+    rng = np.random.default_rng(seed)
+    out = []
+    for r in raw:
+        r = dict(r)
+        if rng.random() < fraction:
+            dx, dy = r["x"] - r["approach_x"], r["y"] - r["approach_y"]
+            norm = math.hypot(dx, dy) or 1.0
+            shift = float(rng.uniform(*shift_range)) * float(rng.choice([-1.0, 1.0]))
+            for key_x, key_y in (("x", "y"), ("approach_x", "approach_y")):
+                r[key_x] += shift * dx / norm
+                r[key_y] += shift * dy / norm
+        out.append(r)
+    return out
+
+
 # ---- live drive ---------------------------------------------------------------
 @dataclass
 class DriveRecorder:
@@ -390,14 +418,26 @@ def spin_in_place(speed: float) -> None:
 
 
 def drive_tour(tour, wall_budget_s: float, log=print) -> list[str]:
-    """Visit every waypoint with move_base and turn a full circle there; returns a line per waypoint."""
+    """Visit every waypoint with move_base and turn a full circle there; returns a line per waypoint.
+
+    A waypoint counts as visited once the true pose is within ARRIVAL_RADIUS of it
+    (the tour only needs the view from there, not move_base's final alignment);
+    an aborted goal is sent again up to GOAL_ATTEMPTS times.
+    """
     import actionlib
     import rospy
     from actionlib_msgs.msg import GoalStatus
     from move_base_msgs.msg import MoveBaseAction, MoveBaseGoal
+    from nav_msgs.msg import Odometry
 
     from erazem_geometry.transforms import quaternion_from_yaw
 
+    true_xy = [float("nan"), float("nan")]
+
+    def on_truth(msg) -> None:
+        true_xy[0], true_xy[1] = msg.pose.pose.position.x, msg.pose.pose.position.y
+
+    truth_sub = rospy.Subscriber("/sim/ground_truth", Odometry, on_truth, queue_size=1)
     client = actionlib.SimpleActionClient("move_base", MoveBaseAction)
     client.wait_for_server(rospy.Duration(10.0))
     started = time.monotonic()
@@ -409,25 +449,43 @@ def drive_tour(tour, wall_budget_s: float, log=print) -> list[str]:
         nxt = tour[i + 1] if i + 1 < len(tour) else (x + 1.0, y)
         goal = MoveBaseGoal()
         goal.target_pose.header.frame_id = "map"
-        goal.target_pose.header.stamp = rospy.Time.now()
         goal.target_pose.pose.position.x, goal.target_pose.pose.position.y = x, y
         qx, qy, qz, qw = quaternion_from_yaw(math.atan2(nxt[1] - y, nxt[0] - x))
         o = goal.target_pose.pose.orientation
         o.x, o.y, o.z, o.w = qx, qy, qz, qw
         t0 = rospy.get_time()
-        for _attempt in range(GOAL_ATTEMPTS):
-            client.send_goal(goal)
-            client.wait_for_result(rospy.Duration(GOAL_TIMEOUT_S))
+        attempts = 1
+        goal.target_pose.header.stamp = rospy.Time.now()
+        client.send_goal(goal)
+        while True:
+            done = client.wait_for_result(rospy.Duration(0.5))
             state = client.get_state()
-            if state == GoalStatus.SUCCEEDED or rospy.get_time() - t0 > GOAL_TIMEOUT_S:
+            if done and state == GoalStatus.SUCCEEDED:
+                outcome = "reached"
                 break
-            rospy.sleep(1.0)
-        if state != GoalStatus.SUCCEEDED:
-            client.cancel_goal()
-        line = f"waypoint {i} ({x}, {y}): state {state} after {rospy.get_time() - t0:.1f} s sim"
+            if math.hypot(true_xy[0] - x, true_xy[1] - y) <= ARRIVAL_RADIUS:
+                outcome = "near"
+                break
+            if rospy.get_time() - t0 > GOAL_TIMEOUT_S:
+                outcome = "timed out"
+                break
+            if done and attempts < GOAL_ATTEMPTS:
+                attempts += 1
+                rospy.sleep(1.0)
+                goal.target_pose.header.stamp = rospy.Time.now()
+                client.send_goal(goal)
+            elif done:
+                outcome = f"failed (state {state})"
+                break
+        client.cancel_all_goals()
+        line = (
+            f"waypoint {i} ({x}, {y}): {outcome} after {rospy.get_time() - t0:.1f} s sim, "
+            f"at ({true_xy[0]:.2f}, {true_xy[1]:.2f})"
+        )
         spin_in_place(SPIN_SPEED)
         report.append(line)
         log(line)
+    truth_sub.unregister()
     return report
 
 
@@ -510,6 +568,9 @@ def main() -> int:
     naive = score(
         recording["raw"], replay(recording["raw"], grid, robust=False), truth, grid, start, thresholds
     )
+    noisy = with_depth_outliers(recording["raw"], OUTLIER_FRACTION, OUTLIER_SHIFT_M, OUTLIER_SEED)
+    noisy_robust = score(noisy, replay(noisy, grid, robust=True), truth, grid, start, thresholds)
+    noisy_naive = score(noisy, replay(noisy, grid, robust=False), truth, grid, start, thresholds)
     print(
         f"drive: {recording['sim_s']} s sim, {recording['wall_s']} s wall; "
         + "; ".join(recording["waypoints"])
@@ -517,10 +578,23 @@ def main() -> int:
     print_table("live robustifier nodes (the drive's /*_detections)", live)
     print_table("replay: robustifier algorithm", robust)
     print_table("replay: seed report's plain running mean (no outlier rejection, no map check)", naive)
+    stress = (
+        f"{OUTLIER_FRACTION:.0%} of the detections {OUTLIER_SHIFT_M[0]}-{OUTLIER_SHIFT_M[1]} m off in depth"
+    )
+    print_table(f"stress replay ({stress}): robustifier algorithm", noisy_robust)
+    print_table(f"stress replay ({stress}): plain running mean", noisy_naive)
     RESULTS.parent.mkdir(parents=True, exist_ok=True)
     RESULTS.write_text(
         json.dumps(
-            {"live": live, "replay_robust": robust, "replay_running_mean": naive, "recording": recording},
+            {
+                "live": live,
+                "replay_robust": robust,
+                "replay_running_mean": naive,
+                "stress": stress,
+                "stress_robust": noisy_robust,
+                "stress_running_mean": noisy_naive,
+                "recording": recording,
+            },
             indent=1,
         )
     )
