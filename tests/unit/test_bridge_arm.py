@@ -39,7 +39,7 @@ def test_ring_poses_reach_beside_the_right_side(name, right):
     tip = tip_above_floor(name)
     assert tip[1] == pytest.approx(-right, abs=0.005)
     assert abs(tip[0]) < 0.01
-    assert tip[2] == pytest.approx(0.775, abs=0.01)
+    assert tip[2] == pytest.approx(0.79, abs=0.005)
 
 
 def test_joint_names_match():

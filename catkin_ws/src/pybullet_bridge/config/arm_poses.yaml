@@ -13,10 +13,11 @@ poses:
   toss_coin: [0.0, 0.413, 1.217, 1.512]
   toss_coin_near: [0.0, 0.242, 1.454, 1.446]   # well 0.30 m ahead
   toss_coin_far: [0.0, 0.604, 0.915, 1.623]    # well 0.40 m ahead
-  # Tip horizontal, 0.775 m above the floor, 0.35 m to the robot's right:
-  # into a ring (centre 0.75-0.80 m up) beside the robot's right side.
-  reach_ring_right: [-1.514, -0.063, 1.572, 0.062]
-  reach_ring_right_near: [-1.504, -0.23, 1.709, 0.092]   # ring 0.30 m to the right
-  reach_ring_right_far: [-1.521, 0.104, 1.401, 0.066]    # ring 0.40 m to the right
+  # Tip horizontal, 0.79 m above the floor, 0.35 m to the robot's right:
+  # into a ring (centre 0.75-0.80 m up; 0.795 m on the worlds' cubes) beside
+  # the robot's right side. The tip picks a ring within 6 cm of its centre.
+  reach_ring_right: [-1.514, -0.059, 1.507, 0.122]
+  reach_ring_right_near: [-1.504, -0.224, 1.644, 0.15]   # ring 0.30 m to the right
+  reach_ring_right_far: [-1.521, 0.109, 1.335, 0.127]    # ring 0.40 m to the right
   # Ring lifted off its hook and held above the robot's right side.
   hold_ring: [-1.514, -0.3, 1.2, 0.4]
