@@ -3,10 +3,14 @@
 classifier:
   # Method and colour space the detectors use: bench/bench_colours.py compares
   # knn (k = 3/5/7), decision_tree, random_forest, naive_bayes and linear_svm in
-  # rgb, hsv and lab on held-out ring and cylinder samples; see the README table
-  # for the measured accuracies and why this one was picked.
-  method: knn
-  space: rgb
+  # rgb, hsv and lab on held-out ring and cylinder samples (bench/results/colours.json).
+  # Under the training worlds' light every combination scores 1.000; on the same
+  # held-out worlds under darker light than any training view, naive Bayes in HSV
+  # stays at 1.000 for rings and wells, while kNN in RGB (the student system's
+  # choice) falls to 0.85 / 0.78: dimmed colours drift towards black in RGB
+  # distance, but keep their hue. So: naive Bayes in HSV.
+  method: naive_bayes
+  space: hsv
   # Neighbours for knn (ignored by the other methods).
   k: 5
 

@@ -59,7 +59,7 @@ def _sim_config():
 
 
 def random_lighting(rng: np.random.Generator, base, settings: dict):
-    """A Lighting like the simulator's, with a random ambient level, lamps and light direction."""
+    """A Lighting like the simulator's, with a random ambient level, lamps and (unit) light direction."""
     from pybullet_bridge.kinect import Lamp
 
     lamps = tuple(
@@ -74,12 +74,12 @@ def random_lighting(rng: np.random.Generator, base, settings: dict):
     azimuth = rng.uniform(0.0, 2.0 * math.pi)
     elevation = rng.uniform(*np.radians(settings["light_elevation_deg"]))
     light = (
-        6.0 * math.cos(elevation) * math.cos(azimuth),
-        6.0 * math.cos(elevation) * math.sin(azimuth),
-        6.0 * math.sin(elevation),
+        math.cos(elevation) * math.cos(azimuth),
+        math.cos(elevation) * math.sin(azimuth),
+        math.sin(elevation),
     )
     return replace(
-        base, ambient_gain=float(rng.uniform(*settings["ambient_gain"])), lamps=lamps, light_position=light
+        base, ambient_gain=float(rng.uniform(*settings["ambient_gain"])), lamps=lamps, light_direction=light
     )
 
 
@@ -196,7 +196,14 @@ def generate_samples(seeds, config: dict, log=print) -> SampleSet:
             for kind, colour, xy, facing, distance_range, mask_of in targets:
                 for x, y, yaw, distance in _views(rng, grid, xy, facing, settings, distance_range):
                     lighting = random_lighting(rng, sim_config.lighting, settings["lighting"])
-                    kinect = Kinect(sim.client, sim.kinect.config, lighting, True, int(rng.integers(1 << 30)))
+                    kinect = Kinect(
+                        sim.client,
+                        sim.kinect.config,
+                        lighting,
+                        floor_rgba=appearance.floor_rgba,
+                        noise=True,
+                        seed=int(rng.integers(1 << 30)),
+                    )
                     pose = optical_pose(sim_config, x, y, yaw)
                     frame = kinect.render(pose)
                     points, pixels = camera.depth_image_to_points(frame.raw_depth)

@@ -1,0 +1,103 @@
+"""Colour classifier benchmark: methods x colour spaces on held-out ring and well samples.
+
+Like the student report's table (section 4.3): kNN (k = 3/5/7), decision
+trees, random forests, naive Bayes and linear SVMs in RGB, HSV and Lab,
+trained on the samples of the training worlds (erazem_colour/models/
+colour_samples.npz, written by `make models-colours`) and tested on the
+held-out worlds' rings and wells, and on a dim set rendered here: the same
+held-out worlds under lighting darker than any training view (ambient 0.3 to
+0.55, no lamps), to see which method degrades gracefully. Prints a table and
+writes bench/results/colours.json.
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from erazem_colour.classifier import ColourClassifier
+from erazem_colour.features import SPACES
+from erazem_colour.train import generate_samples, load_config, load_samples
+
+RESULTS = Path(__file__).resolve().parent / "results" / "colours.json"
+CANDIDATES = [
+    ("knn, k = 3", "knn", 3),
+    ("knn, k = 5", "knn", 5),
+    ("knn, k = 7", "knn", 7),
+    ("decision tree", "decision_tree", 0),
+    ("random forest", "random_forest", 0),
+    ("naive bayes", "naive_bayes", 0),
+    ("linear svm", "linear_svm", 0),
+]
+DIM_LIGHTING = {"ambient_gain": [0.3, 0.55], "lamp_gain": [0.0, 0.0]}
+
+
+def dim_samples(config: dict):
+    """The held-out worlds rendered under darker light than training saw."""
+    dim = copy.deepcopy(config)
+    dim["generation"]["lighting"].update(DIM_LIGHTING)
+    dim["generation"]["seed"] = int(config["generation"]["seed"]) + 1
+    return generate_samples(config["generation"]["heldout_world_seeds"], dim, log=lambda _: None)
+
+
+def main() -> int:
+    config = load_config()
+    train, heldout = load_samples()
+    start = time.perf_counter()
+    dim = dim_samples(config)
+    render_s = time.perf_counter() - start
+    sets = {
+        "rings": heldout.select(heldout.kinds == "ring"),
+        "cylinders": heldout.select(heldout.kinds == "cylinder"),
+        "dim rings": dim.select(dim.kinds == "ring"),
+        "dim cylinders": dim.select(dim.kinds == "cylinder"),
+    }
+    rows = []
+    for name, method, k in CANDIDATES:
+        for space in SPACES:
+            classifier = ColourClassifier(method, space, max(k, 1), train.rgb, train.labels)
+            row = {"classifier": name, "method": method, "k": k, "space": space}
+            for set_name, samples in sets.items():
+                predicted = np.array(classifier.predict(samples.rgb))
+                row[set_name] = float(np.mean(predicted == samples.labels))
+            rows.append(row)
+    chosen = config["classifier"]
+    print(
+        f"train: {len(train.rgb)} samples; held-out: "
+        + ", ".join(f"{k} {len(v.rgb)}" for k, v in sets.items())
+    )
+    header = f"{'classifier':<16}" + "".join(f"{s + ' ' + space:>19}" for s in sets for space in SPACES)
+    print(header)
+    for name, _, _ in CANDIDATES:
+        cells = []
+        for set_name in sets:
+            for space in SPACES:
+                row = next(r for r in rows if r["classifier"] == name and r["space"] == space)
+                cells.append(f"{row[set_name]:>19.3f}")
+        print(f"{name:<16}" + "".join(cells))
+    print(f"chosen (config/colour.yaml): {chosen['method']} k={chosen['k']} in {chosen['space']}")
+    RESULTS.parent.mkdir(parents=True, exist_ok=True)
+    RESULTS.write_text(
+        json.dumps(
+            {
+                "train_samples": len(train.rgb),
+                "heldout_samples": {k: len(v.rgb) for k, v in sets.items()},
+                "dim_lighting": DIM_LIGHTING,
+                "dim_render_s": round(render_s, 1),
+                "chosen": chosen,
+                "rows": rows,
+            },
+            indent=2,
+        )
+    )
+    print(f"wrote {RESULTS}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
