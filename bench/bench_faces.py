@@ -233,7 +233,7 @@ def classification(world, sim, embedder, views: int, seed: int) -> dict:
     x_train = embedder.embed(train_crops)
     y_train = np.repeat([g.id for g in gallery], settings.views_per_face)
     detector = HaarFaceDetector(HaarParams())
-    crops, labels = render_crops_of(sim, world, detector, views, rng)
+    crops, labels, hidden = render_crops_of(sim, world, detector, views, rng)
     x_test, y_test = embedder.embed(crops), np.array(labels)
     classifiers = {
         "knn, k = 1": KNeighborsClassifier(1),
@@ -252,7 +252,7 @@ def classification(world, sim, embedder, views: int, seed: int) -> dict:
         name: float(np.mean(clf.fit(x_train, y_train).predict(x_test) == y_test))
         for name, clf in classifiers.items()
     }
-    render_crops, render_labels = render_crops_of(sim, world, detector, max(4, views // 2), rng)
+    render_crops, render_labels, _ = render_crops_of(sim, world, detector, max(4, views // 2), rng)
     on_renders = LinearSVC(C=0.05, max_iter=20_000).fit(embedder.embed(render_crops), render_labels)
     accuracy["svm c=0.05 trained on pybullet renders"] = float(np.mean(on_renders.predict(x_test) == y_test))
     recogniser = train_recogniser(gallery, embedder, settings)
@@ -264,16 +264,34 @@ def classification(world, sim, embedder, views: int, seed: int) -> dict:
         "accuracy": accuracy,
         "node_recogniser_accuracy": float(np.mean(np.array(node_labels) == y_test)),
         "node_recogniser_unknown": float(np.mean(np.array(node_labels) == "unknown")),
+        "hidden_by_a_well": int(hidden.sum()),
+        "node_recogniser_accuracy_unhidden": float(np.mean((np.array(node_labels) == y_test)[~hidden])),
+        "node_recogniser_on_hidden": [label for label, h in zip(node_labels, hidden) if h],
         "node_recogniser_stats": recogniser.stats,
     }
 
 
-def render_crops_of(sim, world, detector, views: int, rng: np.random.Generator) -> tuple[list, np.ndarray]:
-    """Haar crops (as the node cuts them) of renders of every person from random distances and angles."""
+def hidden_by_a_well(world, camera_xy, face) -> bool:
+    """True when a cylinder stands on the straight line between the camera and the face centre."""
+    a, b = np.asarray(camera_xy, dtype=float), np.array([face.x, face.y])
+    for c in world.cylinders:
+        t = np.clip(np.dot([c.x, c.y] - a, b - a) / np.dot(b - a, b - a), 0.0, 1.0)
+        if np.linalg.norm(a + t * (b - a) - [c.x, c.y]) < c.radius:
+            return True
+    return False
+
+
+def render_crops_of(
+    sim, world, detector, views: int, rng: np.random.Generator
+) -> tuple[list, np.ndarray, np.ndarray]:
+    """Haar crops (as the node cuts them) of renders of every person from random distances and angles.
+
+    Returns crops, labels and whether a wishing well hid part of the face.
+    """
     from face_detector.pipeline import FacePipeline
 
     forward = sim.config.frames.camera_xyz[0]
-    crops, labels = [], []
+    crops, labels, hidden = [], [], []
     for p in world.people:
         for _ in range(views):
             pose = camera_base_pose(p, rng.uniform(0.7, 2.4), math.radians(rng.uniform(-40, 40)), forward)
@@ -284,7 +302,8 @@ def render_crops_of(sim, world, detector, views: int, rng: np.random.Generator) 
             box = min(boxes, key=lambda b: math.hypot(b.centre[0] - 319.5, b.centre[1] - 239.5))
             crops.append(FacePipeline._classifier_crop(frame["rgb"], box))
             labels.append(p.id)
-    return crops, np.array(labels)
+            hidden.append(hidden_by_a_well(world, frame["optical"][:2, 3], p))
+    return crops, np.array(labels), np.array(hidden, dtype=bool)
 
 
 def pipeline_times(frames, pipeline, grid, camera) -> dict:
@@ -310,7 +329,7 @@ def main() -> int:
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
     parser.add_argument(
-        "--views", type=int, default=12, help="held-out renders per person for classification"
+        "--views", type=int, default=20, help="held-out renders per person for classification"
     )
     parser.add_argument("--out", type=Path, default=ROOT / "bench/results/faces.json")
     args = parser.parse_args()
@@ -390,7 +409,9 @@ def main() -> int:
         print(f"{name:28s} {acc:.3f}")
     print(
         f"node recogniser (SVM + unknown threshold): {classes['node_recogniser_accuracy']:.3f} correct, "
-        f"{classes['node_recogniser_unknown']:.3f} unknown"
+        f"{classes['node_recogniser_unknown']:.3f} unknown; {classes['hidden_by_a_well']} crops partly hidden by a "
+        f"wishing well (labelled {classes['node_recogniser_on_hidden']}), "
+        f"{classes['node_recogniser_accuracy_unhidden']:.3f} correct on the others"
     )
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(results, indent=2) + "\n")
