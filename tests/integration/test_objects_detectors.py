@@ -204,7 +204,9 @@ def drive_results(ros_node, roslaunch):
     ]
     map_pub = rospy.Publisher("/map", GridMsg, queue_size=1, latch=True)
     map_pub.publish(map_message())
-    sim = roslaunch("launch/sim.launch", world="default", noise=True, real_time_factor=0, camera_rate=CAMERA_RATE_HZ)
+    sim = roslaunch(
+        "launch/sim.launch", world="default", noise=True, real_time_factor=0, camera_rate=CAMERA_RATE_HZ
+    )
     driver = Driver(rospy)
     assert wait_until(lambda: driver.state()[0] is not None, 60.0), f"no ground truth:\n{sim.log_tail()}"
     rings = roslaunch("catkin_ws/src/ring_detector/launch/ring_detector.launch")
@@ -311,3 +313,49 @@ def test_positions_colours_and_approach_points(drive_results, kind):
     assert np.mean(errors <= tolerance) >= 0.9, f"{kind} errors: {np.round(np.sort(errors)[-10:], 3)}"
     assert errors.max() <= 2.0 * tolerance
     assert colours_right >= 0.9 * n, f"{kind} colours right in only {colours_right}/{n}"
+
+
+def test_bad_images_and_clouds_do_not_stop_the_detectors(drive_results, ros_node):
+    """A wrong depth encoding, empty, all-NaN and z-less clouds: a warning each, no crash, detections go on."""
+    rospy = ros_node
+    from sensor_msgs.msg import CameraInfo, Image, PointCloud2, PointField
+
+    from erazem_msgs.msg import ObjectDetection
+
+    _, _, rings, cylinders = drive_results
+    frames = []
+    rospy.Subscriber("/camera/rgb/image_raw", Image, lambda m: frames.append(m.header.stamp), queue_size=1)
+    after = []
+    rospy.Subscriber("/cylinder_detections_raw", ObjectDetection, after.append, queue_size=50)
+    publishers = {
+        "rgb": rospy.Publisher("/camera/rgb/image_raw", Image, queue_size=10),
+        "depth": rospy.Publisher("/camera/depth/image_raw", Image, queue_size=10),
+        "info": rospy.Publisher("/camera/depth/camera_info", CameraInfo, queue_size=10),
+        "cloud": rospy.Publisher("/camera/depth/points", PointCloud2, queue_size=10),
+    }
+    assert wait_until(lambda: frames, 20.0), "no camera frames"
+    time.sleep(1.0)
+    xyz = [
+        PointField(name=n, offset=4 * i, datatype=PointField.FLOAT32, count=1) for i, n in enumerate("xyz")
+    ]
+    nan_points = np.full((100, 3), np.nan, dtype=np.float32)
+    for _ in range(3):
+        # between two Kinect frames, so that the synchroniser pairs exactly these three
+        stamp = frames[-1] + rospy.Duration(0.5 / CAMERA_RATE_HZ)
+        rgb = Image(encoding="rgb8", height=480, width=640, step=1920, data=bytes(480 * 1920))
+        depth = Image(encoding="16UC1", height=480, width=640, step=1280, data=bytes(480 * 1280))
+        info = CameraInfo(width=640, height=480, K=[554.26, 0, 319.5, 0, 554.26, 239.5, 0, 0, 1])
+        for name, msg in (("rgb", rgb), ("depth", depth), ("info", info)):
+            msg.header.stamp, msg.header.frame_id = stamp, "camera_depth_optical_frame"
+            publishers[name].publish(msg)
+        for fields, data, n in ((xyz, b"", 0), (xyz, nan_points.tobytes(), 100), (xyz[:2], bytes(800), 100)):
+            cloud = PointCloud2(height=1, width=n, fields=fields, point_step=12, row_step=12 * n, data=data)
+            cloud.header.stamp, cloud.header.frame_id = stamp, "camera_depth_optical_frame"
+            publishers["cloud"].publish(cloud)
+        time.sleep(0.5)
+    after.clear()
+    assert wait_until(lambda: len(after) >= 2, 30.0), "no cylinder detections after the bad clouds"
+    assert rings.alive(), rings.log_tail()
+    assert cylinders.alive(), cylinders.log_tail()
+    assert "depth encoding is 16UC1" in rings.log_tail(400), rings.log_tail(40)
+    assert "empty or all-NaN cloud skipped" in cylinders.log_tail(400), cylinders.log_tail(40)
