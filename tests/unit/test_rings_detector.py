@@ -172,3 +172,14 @@ def test_defaults_are_the_shipped_config():
 
     config = Path(__file__).resolve().parents[2] / "catkin_ws/src/ring_detector/config/ring_detector.yaml"
     assert RingParams.from_dict(yaml.safe_load(config.read_text())["detector"]) == RingParams()
+
+
+def test_hollow_showing_a_wall_close_behind_is_found_by_a_nearer_depth_slice():
+    """The hollow need not be empty: a white wall 0.5 m behind the ring, inside max_depth."""
+    centre, objects, boxes = ring_scene(1.6)
+    wall = ((2.1, -3.0, 0.0), (2.2, 3.0, 1.5))  # taller than the worlds' walls, so it fills the hollow
+    pose = camera_pose()
+    rgb, depth = render(objects, pose, [*boxes, (wall, (235, 235, 235))], noise_m=0.004)
+    rings = detect_rings(rgb, depth, CAMERA, pose, RingParams())
+    assert len(rings) == 1
+    assert np.linalg.norm(rings[0].position_map - centre) < 0.05
