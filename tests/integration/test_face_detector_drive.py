@@ -1,5 +1,5 @@
 """The face detector on the simulator: the robot is driven (cmd_vel, noise on)
-past four faces of the default world's right half; every face it saw
+through all four rooms of the default world past its seven faces; every face it saw
 frontally within 2.5 m must be detected, each single detection localised
 within 15 cm, its approach point on the face's side of the wall and 0.6 m
 (+-10 cm) out, and the faces recognised.
@@ -8,14 +8,14 @@ map -> odom comes from the ground truth here (a perfect localiser), so the
 numbers measure the face detector, not the localiser.
 """
 
-# harness-timeout: 420
+# harness-timeout: 600
 
 from __future__ import annotations
 
 import math
 import threading
 import time
-from collections import deque
+from collections import Counter, deque
 
 import numpy as np
 import pytest
@@ -24,13 +24,22 @@ from harness import wait_until
 
 pytestmark = pytest.mark.integration
 
-START = (1.7, -1.0, 0.0)
-# (x, y, yaw) stops of the drive; at each the robot turns to the yaw, then drives to the next
+START = (-1.6, -1.7, 2.78)
+# (x, y, yaw) stops of the drive: the robot drives straight to each, then turns to the yaw and
+# sweeps a little either side; yaw None = a waypoint to pass (around the wells, through doors)
 ROUTE = [
+    (-1.6, -1.7, 2.78),  # room A: woman_5 on the west wall, 21 deg off her normal
+    (-1.6, -1.7, -1.84),  # woman_6 on the south wall
+    (-2.1, -1.0, None),  # around the yellow well
+    (-1.7, 0.0, None),  # the door A -> B
+    (-1.8, 1.3, math.pi / 2),  # room B: woman_3 on the north wall
+    (-1.2, 1.0, None),  # around the blue well
+    (-0.5, 1.2, None),  # the door B -> C
+    (0.0, 0.6, None),  # below the obstacle cube
+    (1.0, 0.9, 0.62),  # room C: woman_2 on the diagonal wall, north-east
+    (1.2, -0.2, math.pi),  # woman_4 on the x = -0.5 wall, to the west
     (1.7, -1.0, 0.0),  # Gargamel ahead (east wall)
     (1.7, -1.0, -2.03),  # woman_1 (south wall), seen about 26 deg off her normal
-    (1.2, -0.2, math.pi),  # woman_4 on the x = -0.5 wall, to the west
-    (1.0, 0.9, 0.62),  # woman_2 on the diagonal wall, north-east
 ]
 FRONTAL_DEG = 30.0  # "seen frontally": camera within this angle of the face normal
 SEEN_RANGE_M = 2.5
@@ -126,20 +135,24 @@ def drive(rospy, localiser: GroundTruthLocaliser, route, on_tick) -> None:
             heading = math.atan2(y - py, x - px)
             error = normalize_angle(heading - pyaw)
             if abs(error) > math.radians(20.0):
-                turn_to(heading, 1.0)
+                turn_to(heading, 1.5)
                 continue
-            command(min(0.3, 0.8 * distance), float(np.clip(2.0 * error, -1.0, 1.0)))
+            command(min(0.45, 0.8 * distance), float(np.clip(2.0 * error, -1.0, 1.0)))
+        if yaw is None:
+            continue
         # look at the face slowly: sweep a little either side of the stop's yaw, then face it
-        for offset in (-0.25, 0.25, 0.0):
-            turn_to(yaw + offset, 0.4)
-        for _ in range(10):  # hold still for half a second of sim time
+        for offset in (-0.2, 0.2, 0.0):
+            turn_to(yaw + offset, 0.6)
+        for _ in range(5):  # hold still for a quarter of a second of sim time
             command(0.0, 0.0)
     command(0.0, 0.0)
 
 
 def test_faces_detected_localised_and_approached_while_driving(ros_master, roslaunch, ros_node):
+    from erazem_geometry.walls import sight_line_hit
     from erazem_msgs.msg import ObjectDetection
     from erazem_world.loader import load_world
+    from erazem_world.maps import world_occupancy
 
     rospy = ros_node
     world = load_world("default")
@@ -161,6 +174,18 @@ def test_faces_detected_localised_and_approached_while_driving(ros_master, rosla
     assert detector.alive(), detector.log_tail()
 
     seen_frames = {pid: 0 for pid in faces}
+    grid = world_occupancy(world)
+
+    def in_sight(cam: np.ndarray, p) -> bool:
+        """No wall (map) and no well between the camera and the face centre."""
+        front = np.array([p.x + 0.1 * math.cos(p.yaw), p.y + 0.1 * math.sin(p.yaw)])
+        if sight_line_hit(grid, tuple(cam), tuple(front)) is not None:
+            return False
+        for c in world.cylinders:
+            t = np.clip(np.dot([c.x, c.y] - cam, front - cam) / np.dot(front - cam, front - cam), 0.0, 1.0)
+            if np.linalg.norm(cam + t * (front - cam) - [c.x, c.y]) < c.radius:
+                return False
+        return True
 
     def on_tick() -> None:
         x, y, yaw = localiser.truth
@@ -179,7 +204,8 @@ def test_faces_detected_localised_and_approached_while_driving(ros_master, rosla
                     )
                 )
             )
-            if distance <= SEEN_RANGE_M and off_normal <= FRONTAL_DEG and bearing <= 22.0:
+            frontal = distance <= SEEN_RANGE_M and off_normal <= FRONTAL_DEG and bearing <= 22.0
+            if frontal and in_sight(cam, p):
                 seen_frames[pid] += 1  # 20 Hz ticks: 2 ticks per camera frame
 
     started = time.monotonic()
@@ -190,9 +216,7 @@ def test_faces_detected_localised_and_approached_while_driving(ros_master, rosla
     assert detector.alive(), detector.log_tail()
 
     seen = sorted(pid for pid, n in seen_frames.items() if n >= 2 * MIN_FRAMES_SEEN)
-    assert set(seen) >= {"gargamel", "woman_1", "woman_4", "woman_2"}, (
-        f"route did not show the faces: {seen_frames}"
-    )
+    assert set(seen) == set(faces), f"the route did not show every face: {seen_frames}"
     per_face = {pid: [] for pid in faces}
     false_positives = 0
     for msg in detections:
@@ -236,7 +260,7 @@ def test_faces_detected_localised_and_approached_while_driving(ros_master, rosla
         lines.append(
             f"{pid}: {len(msgs)} detections, error median {np.median(errors) if errors else float('nan'):.3f} "
             f"max {max(errors, default=float('nan')):.3f} m, approach out {min(out, default=0):.2f}..{max(out, default=0):.2f} m, "
-            f"labels {sorted(set(labels))}"
+            f"labels {dict(Counter(labels))}"
         )
     report = "\n".join(lines)
     print(report)
@@ -261,6 +285,8 @@ def test_faces_detected_localised_and_approached_while_driving(ros_master, rosla
             assert 0.5 <= out <= 0.7, f"{pid} approach point {out:.2f} m out along the normal\n{report}"
             assert abs(float(np.cross(normal, ap))) <= 0.2, f"{pid} approach point off to the side\n{report}"
             assert m.type == "face" and m.detection_count == 1 and m.image.encoding == "rgb8"
-        labels = [m.face_label for m in msgs]
-        assert labels.count(pid) >= 0.8 * len(labels), f"{pid} recognised as {labels}\n{report}"
+        # single detections may say "unknown" (a low SVM margin); they must not name someone else
+        named = [m.face_label for m in msgs if m.face_label != "unknown"]
+        assert named.count(pid) >= 0.5 * len(msgs), f"{pid} recognised too rarely: {named}\n{report}"
+        assert named.count(pid) >= 0.95 * len(named), f"{pid} taken for someone else: {named}\n{report}"
     assert false_positives <= 0.05 * max(len(detections), 1), report
