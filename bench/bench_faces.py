@@ -288,7 +288,7 @@ def render_crops_of(
 
     Returns crops, labels and whether a wishing well hid part of the face.
     """
-    from face_detector.pipeline import FacePipeline
+    from face_detector.pipeline import classifier_crop
 
     forward = sim.config.frames.camera_xyz[0]
     crops, labels, hidden = [], [], []
@@ -300,7 +300,7 @@ def render_crops_of(
             if not boxes:
                 continue
             box = min(boxes, key=lambda b: math.hypot(b.centre[0] - 319.5, b.centre[1] - 239.5))
-            crops.append(FacePipeline._classifier_crop(frame["rgb"], box))
+            crops.append(classifier_crop(frame["rgb"], box))
             labels.append(p.id)
             hidden.append(hidden_by_a_well(world, frame["optical"][:2, 3], p))
     return crops, np.array(labels), np.array(hidden, dtype=bool)

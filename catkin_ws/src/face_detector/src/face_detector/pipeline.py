@@ -64,6 +64,11 @@ class FrameResult:
         self.rejected[reason] = self.rejected.get(reason, 0) + 1
 
 
+def classifier_crop(rgb: np.ndarray, box: FaceBox) -> np.ndarray:
+    """The Haar box itself at the network's input size: what the CNN was trained on (augment.camera_view)."""
+    return crop_square(rgb, box.x, box.y, box.w, INPUT_PX)
+
+
 class FacePipeline:
     """Detector, localiser, wall anchoring and recogniser for one camera."""
 
@@ -124,7 +129,7 @@ class FacePipeline:
             kept.append((box, z, position, anchor))
         if not kept:
             return result
-        crops = [self._classifier_crop(rgb, box) for box, *_ in kept]
+        crops = [classifier_crop(rgb, box) for box, *_ in kept]
         labels = self._classify(crops)
         for (box, z, position, anchor), (label, margin) in zip(kept, labels):
             nx, ny = anchor.normal
@@ -146,10 +151,6 @@ class FacePipeline:
                 )
             )
         return result
-
-    @staticmethod
-    def _classifier_crop(rgb: np.ndarray, box: FaceBox) -> np.ndarray:
-        return crop_square(rgb, box.x, box.y, box.w, INPUT_PX)
 
     def _message_crop(self, rgb: np.ndarray, box: FaceBox) -> np.ndarray:
         pad = int(round(box.w * self.params.image_padding))
