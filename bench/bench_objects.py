@@ -189,6 +189,10 @@ def main() -> int:
     approach_ok = {"ring": [0, 0], "cylinder": [0, 0]}
     false = {"ring": [], "cylinder": []}
     poses = route_poses()
+    warm_up = sim.kinect.render(optical_pose(sim_config, *poses[0]))
+    detect_rings(
+        warm_up.rgb, warm_up.depth, camera, optical_pose(sim_config, *poses[0]), ring_params
+    )  # imports, caches
     try:
         for frame_index, (x, y, yaw) in enumerate(poses):
             pose = optical_pose(sim_config, x, y, yaw)

@@ -41,6 +41,9 @@ detector:
   # near regions are ring hollow candidates (a hollow showing a surface behind
   # the ring needs a slice between the ring and that surface).
   depth_slices_m: [1.4, 2.0, 2.6, 3.0]
+  # Each slice is closed with a disc of this size (px; 1 = off) first: noise near the
+  # sensor's minimum range leaves pixel-sized specks of no return, each one a hole.
+  speckle_kernel_px: 3
   # Hole contour area limits (pixels) and the least minor/major axis ratio of
   # its ellipse (roundness; a ring seen 65 deg off its axis still passes).
   min_hole_area_px: 60.0

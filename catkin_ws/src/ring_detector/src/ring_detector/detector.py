@@ -30,6 +30,7 @@ class RingParams:
 
     max_depth_m: float = 3.0
     depth_slices_m: tuple = (1.4, 2.0, 2.6, 3.0)
+    speckle_kernel_px: int = 3
     min_hole_area_px: float = 60.0
     max_hole_area_px: float = 40000.0
     min_axis_ratio: float = 0.35
@@ -89,18 +90,25 @@ def validate_frame(rgb: np.ndarray, depth: np.ndarray, camera: PinholeCamera) ->
         raise ValueError(f"depth image must hold float metres, got {depth.dtype}")
 
 
-def find_holes(depth: np.ndarray, params: RingParams) -> list[tuple]:
+def find_holes(depth: np.ndarray, params: RingParams, focal_px: float) -> list[tuple]:
     """Hole ellipses of near regions over all depth slices, as cv2.fitEllipse gives them.
 
     Each is ((u, v), (semi-axis along `angle`, semi-axis across it), angle in degrees).
+    A hole whose size cannot be a ring's at the depth of its rim (the
+    contour's own pixels, which belong to the near region) is dropped here,
+    cheaply: noise speckles near the sensor's minimum range are holes too.
 
     A hole is a child contour of a near region: a far or empty area entirely
     enclosed by something nearer than the slice's depth.
     """
     finite = np.nan_to_num(depth, nan=np.inf)
+    size = params.speckle_kernel_px
+    kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (size, size)) if size > 1 else None
     holes: list[tuple] = []
     for limit in params.depth_slices_m:
         near = ((finite < min(limit, params.max_depth_m)) & (finite > 0)).astype(np.uint8)
+        if kernel is not None:
+            near = cv2.morphologyEx(near, cv2.MORPH_CLOSE, kernel)  # fills pixel-sized specks of no return
         contours, hierarchy = cv2.findContours(near, cv2.RETR_CCOMP, cv2.CHAIN_APPROX_SIMPLE)
         if hierarchy is None:
             continue
@@ -113,6 +121,17 @@ def find_holes(depth: np.ndarray, params: RingParams) -> list[tuple]:
             (u, v), (width, height), angle = cv2.fitEllipse(contour)
             major, minor = max(width, height) / 2.0, min(width, height) / 2.0
             if major <= 0 or minor / major < params.min_axis_ratio:
+                continue
+            rim = finite[contour[:, 0, 1], contour[:, 0, 0]]
+            rim = rim[np.isfinite(rim)]
+            if rim.size == 0:
+                continue
+            expected = focal_px * params.hole_radius_m / float(np.median(rim))
+            if (
+                not (1.0 - params.hole_radius_tolerance) * expected
+                <= major
+                <= (1.0 + params.hole_radius_tolerance) * expected
+            ):
                 continue
             holes.append(((u, v), (width / 2.0, height / 2.0), angle))
     return holes
@@ -233,7 +252,7 @@ def detect_rings(
     depth = depth.astype(np.float32, copy=False)
     white = _white_mask(rgb, params)
     found: list[RingCandidate] = []
-    for hole in _dedupe_holes(find_holes(depth, params)):
+    for hole in _dedupe_holes(find_holes(depth, params, camera.fx)):
         candidate = examine_hole(hole, rgb, depth, white, camera, camera_to_map, params)
         if candidate is None:
             continue
