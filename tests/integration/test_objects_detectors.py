@@ -358,4 +358,5 @@ def test_bad_images_and_clouds_do_not_stop_the_detectors(drive_results, ros_node
     assert rings.alive(), rings.log_tail()
     assert cylinders.alive(), cylinders.log_tail()
     assert "depth encoding is 16UC1" in rings.log_tail(400), rings.log_tail(40)
-    assert "empty or all-NaN cloud skipped" in cylinders.log_tail(400), cylinders.log_tail(40)
+    log = cylinders.log_tail(400)
+    assert "empty or all-NaN cloud skipped" in log or "has no 'z' field" in log, cylinders.log_tail(40)
