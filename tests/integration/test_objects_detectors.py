@@ -352,7 +352,7 @@ def test_bad_images_and_clouds_do_not_stop_the_detectors(drive_results, ros_node
             cloud = PointCloud2(height=1, width=n, fields=fields, point_step=12, row_step=12 * n, data=data)
             cloud.header.stamp, cloud.header.frame_id = stamp, "camera_depth_optical_frame"
             publishers["cloud"].publish(cloud)
-        time.sleep(0.5)
+            time.sleep(0.4)  # the node keeps only the newest cloud while it works
     after.clear()
     assert wait_until(lambda: len(after) >= 2, 30.0), "no cylinder detections after the bad clouds"
     assert rings.alive(), rings.log_tail()
