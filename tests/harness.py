@@ -95,6 +95,7 @@ class RosMaster:
         self.port = free_port()
         self.uri = f"http://127.0.0.1:{self.port}/"
         self.log_dir = Path(log_dir or tempfile.mkdtemp(prefix="erazem-ros-"))
+        self.log_dir.mkdir(parents=True, exist_ok=True)
         self.env = dict(os.environ)
         self.env.update(
             ROS_MASTER_URI=self.uri,

@@ -44,6 +44,8 @@ BAG_TOPICS = [
     "/tf_static",
 ]
 FINAL_STATES = ("DONE", "FAILED")
+BRAIN_NODE = ROOT / "catkin_ws" / "src" / "brain" / "nodes" / "brain.py"
+NO_BRAIN_TIME_LIMIT_S = 60.0
 
 
 class RunMonitor:
@@ -143,10 +145,10 @@ def write_plot(world, monitor: RunMonitor, path: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from erazem_world.draw import draw_world
+    from erazem_world.draw import draw_world_on
 
     fig, ax = plt.subplots(figsize=(8, 7))
-    draw_world(world, ax)
+    draw_world_on(ax, world)
     if monitor.truth_path:
         ax.plot(
             [p[1] for p in monitor.truth_path],
@@ -193,6 +195,14 @@ def main() -> int:
     out = args.out or ROOT / "runs" / f"{time.strftime('%Y%m%d-%H%M%S')}-{world.name}"
     out.mkdir(parents=True, exist_ok=True)
     print(f"[run] world {world.path} -> run folder {out}", flush=True)
+    if not BRAIN_NODE.exists():
+        args.time_limit = min(args.time_limit, NO_BRAIN_TIME_LIMIT_S)
+        print(
+            "[run] this build has no brain node yet (catkin_ws/src/brain): the simulator, navigation and"
+            f" perception come up and the robot waits for goals (rviz '2D Nav Goal'); stopping after"
+            f" {args.time_limit:.0f} sim s",
+            flush=True,
+        )
 
     master = RosMaster(sim_time=True, log_dir=out / "ros_logs").start()
     import os
@@ -292,6 +302,8 @@ def main() -> int:
     loc = summary["localisation_error_m"]
     print(f"  localisation err  mean {loc['mean']} m, max {loc['max']} m over {loc['samples']} poses")
     print(f"  run folder        {out}")
+    if not BRAIN_NODE.exists():
+        return 0 if reason == "time limit" else 1
     return 0 if monitor.final_state == "DONE" else 1
 
 

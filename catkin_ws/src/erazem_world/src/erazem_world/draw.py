@@ -38,6 +38,15 @@ FACE_ARROW_M = 0.3
 def draw_world(world: World, out: Path, dpi: int = 110) -> None:
     """Write the top-down picture of `world` to `out` (PNG)."""
     fig, ax = plt.subplots(figsize=(9, 8))
+    draw_world_on(ax, world)
+    fig.tight_layout()
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out, dpi=dpi)
+    plt.close(fig)
+
+
+def draw_world_on(ax, world: World) -> None:
+    """Draw `world` top-down on a matplotlib axis (run plots draw paths over it)."""
     for wall in world.walls:
         ax.add_patch(Polygon(wall.corners(), closed=True, facecolor="0.55", edgecolor="0.2", lw=0.6))
     for cyl in world.cylinders:
@@ -78,10 +87,6 @@ def draw_world(world: World, out: Path, dpi: int = 110) -> None:
         f"accepts {', '.join(gargamel.likes) or 'nobody'}",
         fontsize=10,
     )
-    fig.tight_layout()
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=dpi)
-    plt.close(fig)
 
 
 def _draw_face(ax, person, liked: tuple) -> None:

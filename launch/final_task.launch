@@ -1,0 +1,33 @@
+<?xml version="1.0"?>
+<!-- The whole Erazem system on one world (`make run` wraps this and writes a run folder).
+     roslaunch launch/final_task.launch world:=NAME initial_x:=X initial_y:=Y initial_yaw:=YAW
+     The initial pose is the localiser's start estimate (the world's robot pose), as an operator
+     gives amcl one; tools/run_final_task.py reads it from the world file. -->
+<launch>
+  <!-- World: a name under worlds/ or a path to a world YAML file. -->
+  <arg name="world" default="default"/>
+  <arg name="initial_x" default="0.0"/>
+  <arg name="initial_y" default="0.0"/>
+  <arg name="initial_yaw" default="0.0"/>
+  <!-- PyBullet window (needs a display). -->
+  <arg name="gui" default="false"/>
+  <!-- 1 = real time, as a person watches it; 0 = as fast as the CPU allows. -->
+  <arg name="real_time_factor" default="1.0"/>
+  <!-- Chance that a person's answer is unintelligible (exercises asking again). -->
+  <arg name="mumble_probability" default="0.0"/>
+
+  <include file="$(dirname)/sim.launch">
+    <arg name="world" value="$(arg world)"/>
+    <arg name="gui" value="$(arg gui)"/>
+    <arg name="real_time_factor" value="$(arg real_time_factor)"/>
+    <arg name="mumble_probability" value="$(arg mumble_probability)"/>
+  </include>
+  <include file="$(dirname)/navigation.launch">
+    <arg name="initial_x" value="$(arg initial_x)"/>
+    <arg name="initial_y" value="$(arg initial_y)"/>
+    <arg name="initial_yaw" value="$(arg initial_yaw)"/>
+  </include>
+  <include file="$(dirname)/perception.launch">
+    <arg name="world" value="$(arg world)"/>
+  </include>
+</launch>
