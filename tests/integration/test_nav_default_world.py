@@ -117,8 +117,11 @@ def nav(ros_node, roslaunch):
     roslaunch(
         "launch/sim.launch", world=WORLD, noise=True, real_time_factor=0, camera_width=320, camera_height=240
     )
-    roslaunch("launch/navigation.launch", initial_x=start.x, initial_y=start.y, initial_yaw=start.yaw, seed=7)
+    navigation = roslaunch(
+        "launch/navigation.launch", initial_x=start.x, initial_y=start.y, initial_yaw=start.yaw, seed=7
+    )
     recorder = Recorder(ros_node)
+    recorder.navigation = navigation
     client = actionlib.SimpleActionClient("/move_base", MoveBaseAction)
     assert client.wait_for_server(ros_node.Duration(60)), "no /move_base action server"
     assert wait_until(lambda: len(recorder.errors) > 5, 60.0), (
@@ -243,6 +246,43 @@ def test_unreachable_goals_are_aborted_within_5_s_with_a_reason(nav, ros_node):
         assert reason in client.get_goal_status_text()
 
 
+def test_cancel_stops_the_robot_and_simple_goals_are_served(nav, ros_node):
+    from actionlib_msgs.msg import GoalStatus
+    from geometry_msgs.msg import PoseStamped
+    from move_base_msgs.msg import MoveBaseActionResult
+
+    world, recorder, client = nav
+    rospy = ros_node
+    far = max(random_goals(world, 8, seed=5), key=lambda g: math.dist(g[:2], recorder.truth_xy()))
+    client.send_goal(goal_msg(*far))
+    rospy.sleep(3.0)
+    moved_from = recorder.truth_xy()
+    client.cancel_goal()
+    assert client.wait_for_result(rospy.Duration(3.0))
+    assert client.get_state() == GoalStatus.PREEMPTED
+    rospy.sleep(1.5)
+    stopped_at = recorder.truth_xy()
+    rospy.sleep(1.0)
+    assert math.dist(stopped_at, recorder.truth_xy()) < 0.02, "the robot must stand still after a cancel"
+    assert math.dist(moved_from, stopped_at) < 0.5
+
+    results = []
+    rospy.Subscriber("/move_base/result", MoveBaseActionResult, results.append)
+    simple = rospy.Publisher("/move_base_simple/goal", PoseStamped, queue_size=1, latch=True)
+    target = min(random_goals(world, 8, seed=6), key=lambda g: math.dist(g[:2], stopped_at))
+    msg = PoseStamped()
+    msg.header.frame_id = "map"
+    msg.header.stamp = rospy.Time.now()
+    msg.pose = goal_msg(*target).target_pose.pose
+    rospy.sleep(0.5)  # let the planner connect to the latched publisher
+    simple.publish(msg)
+    assert wait_until(lambda: any(r.status.status == GoalStatus.SUCCEEDED for r in results), 90.0), [
+        (r.status.status, r.status.text) for r in results
+    ]
+    assert math.dist(target[:2], recorder.truth_xy()) < 0.2
+    assert not recorder.collisions()
+
+
 def test_localiser_converges_from_a_pose_one_metre_off(nav, ros_node):
     from geometry_msgs.msg import PoseWithCovarianceStamped
 
@@ -254,7 +294,16 @@ def test_localiser_converges_from_a_pose_one_metre_off(nav, ros_node):
     wrong = PoseWithCovarianceStamped()
     wrong.header.frame_id = "map"
     wrong.header.stamp = rospy.Time.now()
-    offset = (0.8, 0.6)  # 1 m
+    from erazem_world.maps import world_occupancy
+
+    grid = world_occupancy(world)
+    directions = [(math.cos(a), math.sin(a)) for a in np.arange(8) * math.pi / 4]
+    # 1 m off, in free space (where an operator would click), preferably the same room
+    offset = next(
+        d
+        for d in directions
+        if grid.clearance(tx + d[0], ty + d[1]) >= 0.3 and grid.segment_is_free(tx, ty, tx + d[0], ty + d[1])
+    )
     wrong.pose.pose.position.x, wrong.pose.pose.position.y = tx + offset[0], ty + offset[1]
     wrong.pose.pose.orientation.z, wrong.pose.pose.orientation.w = (
         math.sin(true_yaw / 2),
@@ -266,26 +315,26 @@ def test_localiser_converges_from_a_pose_one_metre_off(nav, ros_node):
     wrong.pose.covariance = covariance.ravel().tolist()
     publisher = rospy.Publisher("/initialpose", PoseWithCovarianceStamped, queue_size=1, latch=True)
     restart = rospy.Time.now().to_sec()
+    rospy.sleep(0.5)  # let the localiser connect to the latched publisher
     publisher.publish(wrong)
-    assert wait_until(lambda: any(e[0] > restart and e[1] > 0.5 for e in recorder.errors), 20.0), (
-        "the filter was not re-initialised 1 m off"
+    said = f"re-initialised at ({wrong.pose.pose.position.x:.2f}, {wrong.pose.pose.position.y:.2f}"
+    assert wait_until(lambda: said in recorder.navigation.log_tail(400), 20.0), (
+        "the filter was not re-initialised"
     )
-    # turn on the spot (safe whatever the estimate says) so the camera sweeps the room
-    from geometry_msgs.msg import Twist
-
-    cmd_pub = rospy.Publisher("/cmd_vel", Twist, queue_size=1)
-    turn = Twist()
-    turn.angular.z = 0.8
-    deadline = restart + 30.0
-    while rospy.Time.now().to_sec() < deadline:
-        cmd_pub.publish(turn)
-        rospy.sleep(0.1)
-    cmd_pub.publish(Twist())
+    line = next(line for line in recorder.navigation.log_tail(400).splitlines() if said in line)
+    restart = float(line.split("]")[1].split(",")[1])  # rospy log lines: [LEVEL] [wall, sim]: text
+    # drive on (the planner follows the estimate, so this also shows it is usable at once)
+    for goal in sorted(random_goals(world, 6, seed=9), key=lambda g: math.dist(g[:2], (tx, ty)))[:3]:
+        remaining = restart + 30.0 - rospy.Time.now().to_sec()
+        if remaining <= 0.0:
+            break
+        client.send_goal(goal_msg(*goal))
+        if not client.wait_for_result(rospy.Duration(remaining)):
+            client.cancel_goal()
+    wait_until(lambda: rospy.Time.now().to_sec() > restart + 30.0, 60.0)
     window = np.array([e for e in recorder.errors if e[0] > restart])
-    reinitialised = int(np.argmax(window[:, 1] > 0.5))  # first estimate from the wrong pose
-    window = window[reinitialised:]
-    converged = [t for t, pos, yaw in window if pos < 0.1 and yaw < math.radians(5)]
-    assert converged, f"never converged; last errors {window[-3:]}"
-    later = window[window[:, 0] >= converged[0]]
-    assert converged[0] - window[0, 0] < 30.0
-    assert later[:, 1].max() < 0.1 and later[:, 2].max() < math.radians(5), "it must stay converged"
+    bad = np.nonzero((window[:, 1] >= 0.1) | (window[:, 2] >= math.radians(5)))[0]
+    settled = window[bad[-1] + 1 :] if len(bad) else window
+    assert len(settled) >= 20, f"not converged for good: last errors {window[-3:]}"
+    converged_after = settled[0, 0] - restart
+    assert converged_after < 30.0, f"converged only after {converged_after:.1f} s"

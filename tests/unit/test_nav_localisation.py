@@ -177,3 +177,30 @@ def test_bad_inputs_are_named():
     pf.initialise_gaussian(0, 0, 0, np.eye(3))
     with pytest.raises(ValueError, match="log-likelihoods"):
         pf.weigh(np.zeros(3))
+
+
+def test_augmented_mcl_injects_random_particles_when_likelihood_drops():
+    drawn = []
+
+    def sampler(n):
+        drawn.append(n)
+        return np.tile([9.0, 9.0, 0.0], (n, 1))
+
+    config = FilterConfig(
+        min_particles=100, max_particles=200, recovery_alpha_slow=0.01, recovery_alpha_fast=0.5
+    )
+    pf = ParticleFilter(config, np.random.default_rng(7), uniform_sampler=sampler)
+    pf.initialise_gaussian(0.0, 0.0, 0.0, np.diag([1e-4, 1e-4, 1e-4]))
+    for _ in range(5):
+        pf.weigh(np.zeros(len(pf.particles)), np.full(len(pf.particles), 0.5))
+        pf.resample()
+    assert not drawn and pf.random_fraction() == 0.0
+    pf.weigh(np.zeros(len(pf.particles)), np.full(len(pf.particles), 0.05))  # the scan stops fitting
+    assert pf.random_fraction() > 0.3
+    pf.resample()
+    assert drawn and np.sum(pf.particles[:, 0] == 9.0) == drawn[0]
+    off = ParticleFilter(FilterConfig(), np.random.default_rng(7), uniform_sampler=sampler)
+    off.initialise_gaussian(0.0, 0.0, 0.0, np.eye(3))
+    off.weigh(np.zeros(len(off.particles)), np.full(len(off.particles), 0.5))
+    off.weigh(np.zeros(len(off.particles)), np.full(len(off.particles), 0.01))
+    assert off.random_fraction() == 0.0, "off by default, as in the TurtleBot configuration"

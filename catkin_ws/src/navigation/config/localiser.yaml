@@ -28,25 +28,29 @@ bin_size_yaw: 0.1745         # rad, KLD histogram bin (amcl's 10 deg)
 # Odometry motion model noise (Probabilistic Robotics). TurtleBot amcl uses 0.2 each,
 # for real wheel slip; the simulator's odometry is within ~1 %. Replaying a recorded
 # 200 s drive on the default world: 0.2 each gave 6.6 cm mean error, 0.02 gave 3.6 cm,
-# these 2.7 cm (max 10 cm), while a 1 m wrong start still converged within 7 s.
+# these 2.7 cm, while a 1 m wrong start still converged within 7 s.
 alpha1: 0.01                 # rotation noise from rotation
 alpha2: 0.005                # rotation noise from translation
 alpha3: 0.005                # translation noise from translation
 alpha4: 0.005                # translation noise from rotation
-recovery_alpha_slow: 0.001   # augmented MCL slow average (amcl default 0 = off; 0.001 suggested)
-recovery_alpha_fast: 0.1     # augmented MCL fast average (amcl suggests 0.1)
+# Augmented MCL (random particles when the likelihood drops). Off, as in the TurtleBot
+# config: replaying the recorded drive with 0.001 / 0.1 it once kidnapped a well
+# localised filter (1 m mean error); a 1 m wrong start converges without it.
+recovery_alpha_slow: 0.0     # slow average rate (amcl suggests 0.001 to turn it on)
+recovery_alpha_fast: 0.0     # fast average rate (amcl suggests 0.1 to turn it on)
 
 # --- laser likelihood field ---
 z_hit: 0.5                   # weight of the Gaussian hit component (TurtleBot: 0.5; amcl default 0.95)
 z_rand: 0.5                  # weight of random readings (TurtleBot: 0.5): cylinders are not in the map
-sigma_hit: 0.1               # m, sd of the hit Gaussian (amcl 0.2; the Kinect is better than that inside 4 m)
+sigma_hit: 0.15              # m, sd of the hit Gaussian (amcl 0.2; 0.1 gave the same mean, higher peaks)
 max_beams: 60                # beams used per scan (TurtleBot amcl: 60)
 max_distance: 2.0            # m, cap of the distance field (amcl laser_likelihood_max_dist)
 beam_weight: 1.0             # exponent on the product of beam likelihoods (1 = independent beams)
 
 # --- updates ---
-update_min_d: 0.1            # m travelled before a filter update (TurtleBot 0.25; more updates = less lag)
-update_min_a: 0.2            # rad turned before a filter update (TurtleBot 0.2)
+update_min_d: 0.05           # m travelled before a filter update (TurtleBot 0.25; more updates = less lag)
+update_min_a: 0.1            # rad turned before a filter update (TurtleBot 0.2)
 resample_interval: 1         # updates between resamplings (TurtleBot 1)
 cluster_radius: 0.75         # m around the heaviest bin used for the pose estimate (amcl: best cluster)
 random_particle_clearance: 0.18  # m of room a randomly injected particle needs (robot radius)
+off_map_log_penalty: -50.0   # log-likelihood added to particles in walls or unknown space (the robot cannot be there)

@@ -29,6 +29,7 @@ start_escape_radius: 0.5     # m, a robot in inflated space plans from the neare
 max_linear: 0.3              # m/s (TurtleBot dwa max_vel_x 0.3... 0.5)
 max_angular: 1.2             # rad/s (TurtleBot dwa max_rot_vel ~1.0-5.0)
 min_linear: 0.05             # m/s, slowest forward speed while following
+min_angular: 0.3             # rad/s, slowest turn on the spot, so small heading errors still close quickly
 lookahead: 0.35              # m, pure-pursuit carrot distance
 rotate_in_place_angle: 0.7   # rad, heading error above which the robot turns on the spot
 angular_gain: 2.0            # rad/s per rad of heading error when turning in place

@@ -247,9 +247,17 @@ class PlannerNode:
                     return
                 rate.sleep()
                 continue
-            with self.lock:
-                step = self.navigator.step(pose, rospy.Time.now().to_sec())
-                notes = list(self.navigator.notes)
+            try:
+                with self.lock:
+                    step = self.navigator.step(pose, rospy.Time.now().to_sec())
+                    notes = list(self.navigator.notes)
+            except ValueError as error:
+                self.stop()
+                with self.lock:
+                    self.navigator.cancel()
+                rospy.logwarn("planner: goal aborted on an internal error: %s", error)
+                self.server.set_aborted(MoveBaseResult(), f"internal error: {error}")
+                return
             for note in notes[notes_logged:]:
                 rospy.loginfo("planner: %s", note)
             notes_logged = len(notes)

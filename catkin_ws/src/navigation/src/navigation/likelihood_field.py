@@ -33,7 +33,7 @@ class LaserModelConfig:
 
     z_hit: float = 0.5
     z_rand: float = 0.5
-    sigma_hit: float = 0.1
+    sigma_hit: float = 0.15
     max_beams: int = 60
     max_distance: float = 2.0
     beam_weight: float = 1.0

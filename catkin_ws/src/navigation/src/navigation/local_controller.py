@@ -26,6 +26,7 @@ class ControllerConfig:
 
     max_linear: float = 0.3
     max_angular: float = 1.2
+    min_angular: float = 0.3
     min_linear: float = 0.05
     lookahead: float = 0.35
     rotate_in_place_angle: float = 0.7
@@ -96,7 +97,7 @@ class LocalController:
     def _turn(self, error: float) -> float:
         cfg = self.config
         w = cfg.angular_gain * error
-        w = math.copysign(max(abs(w), 0.3), w)
+        w = math.copysign(max(abs(w), cfg.min_angular), w)
         return float(np.clip(w, -cfg.max_angular, cfg.max_angular))
 
     def carrot(self, path: np.ndarray, x: float, y: float) -> np.ndarray:

@@ -5,6 +5,8 @@ base_footprint) at the scan's stamp. The filter moves and weighs only once the
 robot has travelled update_min_d or turned update_min_a since the last update
 (as amcl does: a standing robot would otherwise collapse its particle cloud on
 repeated, correlated scans), and resamples every resample_interval updates.
+A particle standing in a wall or in unknown space is implausible whatever it
+sees: its log-likelihood gets off_map_log_penalty.
 Between updates the estimate follows odometry through the map -> odom transform.
 """
 
@@ -27,11 +29,12 @@ Pose2 = tuple[float, float, float]
 class UpdateConfig:
     """When to update and how to read the estimate (config/localiser.yaml documents each)."""
 
-    update_min_d: float = 0.1
-    update_min_a: float = 0.2
+    update_min_d: float = 0.05
+    update_min_a: float = 0.1
     resample_interval: int = 1
     cluster_radius: float = 0.75
     random_particle_clearance: float = 0.18
+    off_map_log_penalty: float = -50.0
 
 
 def compose(a: Pose2, b: Pose2) -> Pose2:
@@ -98,6 +101,8 @@ class Localiser:
             self.filter.predict(self.odom_at_update, odom)
         log_l, mean_beam, beams = self.field.log_likelihood(self.filter.particles, scan, laser_pose)
         if beams > 0:
+            off_free = ~self.field.grid.is_free(self.filter.particles[:, 0], self.filter.particles[:, 1])
+            log_l = np.where(off_free, log_l + self.update_config.off_map_log_penalty, log_l)
             self.filter.weigh(log_l, mean_beam)
             self.updates += 1
             if self.updates % self.update_config.resample_interval == 0:

@@ -36,8 +36,8 @@ class FilterConfig:
     alpha2: float = 0.005
     alpha3: float = 0.005
     alpha4: float = 0.005
-    recovery_alpha_slow: float = 0.001
-    recovery_alpha_fast: float = 0.1
+    recovery_alpha_slow: float = 0.0
+    recovery_alpha_fast: float = 0.0
 
     def __post_init__(self) -> None:
         if not 1 <= self.min_particles <= self.max_particles:
@@ -174,7 +174,7 @@ class ParticleFilter:
 
     def random_fraction(self) -> float:
         """Share of the next set drawn uniformly (augmented MCL), 0 when likelihood is steady."""
-        if self.uniform_sampler is None or self.w_slow <= 0.0:
+        if self.uniform_sampler is None or self.config.recovery_alpha_slow <= 0.0 or self.w_slow <= 0.0:
             return 0.0
         return max(0.0, 1.0 - self.w_fast / self.w_slow)
 

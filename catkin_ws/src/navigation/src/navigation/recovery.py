@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Protocol
 
 from erazem_geometry.transforms import normalize_angle
 from navigation.costmap import Costmap
@@ -36,17 +37,17 @@ class RecoveryConfig:
             raise ValueError("recovery speeds must be positive and max_attempts non-negative")
 
 
-class Behaviour:
-    name = ""
+class Behaviour(Protocol):
+    """A recovery: `start` once, then `step` each control cycle until it says done."""
 
-    def start(self, pose) -> None:
-        raise NotImplementedError
+    name: str
 
-    def step(self, pose) -> tuple[float, float, bool]:
-        raise NotImplementedError
+    def start(self, pose) -> None: ...
+
+    def step(self, pose) -> tuple[float, float, bool]: ...
 
 
-class ClearLive(Behaviour):
+class ClearLive:
     """Forget live obstacles (they may have been ghosts or have moved); instant."""
 
     name = "clear_live"
@@ -61,7 +62,7 @@ class ClearLive(Behaviour):
         return 0.0, 0.0, True
 
 
-class Rotate(Behaviour):
+class Rotate:
     """Turn in place by rotate_angle so the camera sweeps (and clears) the surroundings."""
 
     name = "rotate"
@@ -83,7 +84,7 @@ class Rotate(Behaviour):
         return 0.0, self.config.rotate_speed, False
 
 
-class BackOff(Behaviour):
+class BackOff:
     """Reverse back_off_distance where the static map shows room behind (the camera cannot see there)."""
 
     name = "back_off"
@@ -99,7 +100,7 @@ class BackOff(Behaviour):
     def step(self, pose) -> tuple[float, float, bool]:
         if math.hypot(pose[0] - self.origin[0], pose[1] - self.origin[1]) >= self.config.back_off_distance:
             return 0.0, 0.0, True
-        step = 0.05
+        step = self.costmap.resolution
         bx, by = pose[0] - step * math.cos(pose[2]), pose[1] - step * math.sin(pose[2])
         here = float(self.costmap.clearance_at([pose[0]], [pose[1]])[0])
         behind = float(self.costmap.clearance_at([bx], [by])[0])
