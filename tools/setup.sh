@@ -55,13 +55,16 @@ fi
 
 # ---- 3. catkin workspace ----------------------------------------------------
 # Rebuild when any package.xml, CMakeLists.txt, setup.py, msg/srv/action file changed.
-ws_hash=$(find catkin_ws/src \( -name package.xml -o -name CMakeLists.txt -o -name setup.py \
-  -o -name '*.msg' -o -name '*.srv' -o -name '*.action' \) -print0 | sort -z | xargs -0 sha256sum | sha256sum | cut -d' ' -f1)
+# The venv's python3 (Debian's /usr/bin/python3 in a --system-site-packages venv) goes into the
+# devel wrappers' shebangs, so `rosrun` and roslaunch find pip's packages (scipy, cv2, torch) too.
+CATKIN_ARGS=(-DPYTHON_EXECUTABLE="$ROOT/.venv/bin/python3" -DCATKIN_ENABLE_TESTING=OFF)
+ws_hash=$( (echo "${CATKIN_ARGS[*]}"; find catkin_ws/src \( -name package.xml -o -name CMakeLists.txt -o -name setup.py \
+  -o -name '*.msg' -o -name '*.srv' -o -name '*.action' \) -print0 | sort -z | xargs -0 sha256sum) | sha256sum | cut -d' ' -f1)
 if [ ! -f catkin_ws/devel/setup.bash ] || [ "$(cat "$STAMP_DIR/catkin" 2>/dev/null)" != "$ws_hash" ]; then
   step "catkin: catkin_make in catkin_ws"
   # Debian's ROS CMake modules must see /usr/bin/python3, not a pyenv shim.
   ( cd catkin_ws && PATH="$ROOT/.venv/bin:/usr/bin:/bin:$PATH" \
-      catkin_make -DPYTHON_EXECUTABLE=/usr/bin/python3 -DCATKIN_ENABLE_TESTING=OFF >/tmp/erazem-catkin.log 2>&1 ) \
+      catkin_make "${CATKIN_ARGS[@]}" >/tmp/erazem-catkin.log 2>&1 ) \
     || fail "catkin_make" "see /tmp/erazem-catkin.log: $(grep -m5 -iE 'error' /tmp/erazem-catkin.log)"
   echo "$ws_hash" >"$STAMP_DIR/catkin"
 else
