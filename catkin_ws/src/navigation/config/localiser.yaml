@@ -21,6 +21,7 @@ initial_cov_aa: 0.068        # rad^2 (amcl default: (pi/12)^2)
 # --- particle filter ---
 min_particles: 500           # TurtleBot amcl: 500
 max_particles: 3000          # TurtleBot amcl: 2000-5000; 3000 x 60 beams is ~10 ms per update here
+initial_particles: 20000     # particles drawn at (re)initialisation: a 0.5 m sd cloud needs them to hold the truth
 kld_err: 0.05                # max KL divergence between true and sampled distribution (amcl 0.05)
 kld_z: 0.99                  # upper standard-normal quantile probability (we use the quantile, 2.33)
 bin_size_xy: 0.5             # m, KLD histogram bin (amcl's 0.5 m)

@@ -28,6 +28,7 @@ class FilterConfig:
 
     min_particles: int = 500
     max_particles: int = 3000
+    initial_particles: int = 20000
     kld_err: float = 0.05
     kld_z: float = 0.99
     bin_size_xy: float = 0.5
@@ -131,11 +132,15 @@ class ParticleFilter:
         return len(self.particles) > 0
 
     def initialise_gaussian(self, x: float, y: float, yaw: float, covariance: np.ndarray) -> None:
-        """max_particles drawn around (x, y, yaw) with the 3 x 3 covariance (x, y, yaw)."""
+        """initial_particles drawn around (x, y, yaw) with the 3 x 3 covariance (x, y, yaw).
+
+        More than max_particles: a wide initial cloud is sparse near the truth, and the
+        first resampling (KLD, back to at most max_particles) keeps only what fits.
+        """
         covariance = np.asarray(covariance, dtype=float)
         if covariance.shape != (3, 3) or not np.all(np.isfinite(covariance)):
             raise ValueError(f"initial covariance must be a finite 3 x 3 matrix, got {covariance!r}")
-        n = self.config.max_particles
+        n = max(self.config.initial_particles, self.config.max_particles)
         samples = self.rng.multivariate_normal([x, y, yaw], covariance, size=n, check_valid="ignore")
         samples[:, 2] = normalize_angle(samples[:, 2])
         self.particles = samples
