@@ -43,6 +43,31 @@ def _die_with_parent() -> None:
         pass
 
 
+def descendants(pid: int) -> list[int]:
+    """All live descendants of a process (roslaunch puts each node in its own session,
+    so killing roslaunch's process group does not reach them)."""
+    children: dict[int, list[int]] = {}
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        children.setdefault(int(fields[1]), []).append(int(stat.parent.name))
+    found, frontier = [], [pid]
+    while frontier:
+        for child in children.get(frontier.pop(), []):
+            found.append(child)
+            frontier.append(child)
+    return found
+
+
+def _kill(pid: int) -> None:
+    try:
+        os.kill(pid, signal.SIGKILL)
+    except ProcessLookupError:
+        pass
+
+
 class ManagedProcess:
     """A child process in its own process group, stopped with SIGINT, then SIGKILL."""
 
@@ -67,7 +92,9 @@ class ManagedProcess:
         return "\n".join(text[-lines:])
 
     def stop(self, grace_s: float = 8.0) -> None:
-        """Interrupt the whole process group; kill it if it does not end in time."""
+        """Interrupt the whole process group; kill it, and every process it started
+        (nodes in sessions of their own included), if it does not end in time."""
+        started = descendants(self.popen.pid)
         if self.alive():
             try:
                 os.killpg(self.popen.pid, signal.SIGINT)
@@ -81,6 +108,11 @@ class ManagedProcess:
             os.killpg(self.popen.pid, signal.SIGKILL)
         except ProcessLookupError:
             pass
+        leftovers = [pid for pid in started + descendants(self.popen.pid) if Path(f"/proc/{pid}").exists()]
+        if leftovers:
+            time.sleep(1.0)  # nodes interrupted by roslaunch may still be shutting down
+            for pid in leftovers:
+                _kill(pid)
         try:
             self.popen.wait(2.0)
         except subprocess.TimeoutExpired:
