@@ -138,3 +138,12 @@ def test_from_msg_rejects_wrong_size():
         OccupancyGrid.from_msg(Msg)
     Msg.data = [0] * 12
     assert OccupancyGrid.from_msg(Msg).data.shape == (3, 4)
+
+
+def test_pose_messages_round_trip():
+    from erazem_geometry.messages import pose2d_from_pose, pose_from_xyz_yaw
+
+    pose = pose_from_xyz_yaw(1.5, -0.25, 0.35, 2.0)
+    assert (pose.position.x, pose.position.y, pose.position.z) == (1.5, -0.25, 0.35)
+    assert pose.orientation.z == pytest.approx(math.sin(1.0))
+    assert pose2d_from_pose(pose) == pytest.approx((1.5, -0.25, 2.0))

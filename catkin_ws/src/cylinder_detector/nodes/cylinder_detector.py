@@ -22,23 +22,15 @@ import math
 
 import rospy
 import tf2_ros
-from geometry_msgs.msg import Pose
 from nav_msgs.msg import OccupancyGrid as OccupancyGridMsg
 from sensor_msgs.msg import PointCloud2
 
 from cylinder_detector.detector import CylinderParams, approach_point, cloud_arrays, crop, detect_cylinders
 from erazem_colour.classifier import DEFAULT_MODEL_PATH, ColourClassifier
 from erazem_geometry.grid import OccupancyGrid
-from erazem_geometry.transforms import matrix_from_transform_msg, quaternion_from_yaw, transform_points
+from erazem_geometry.messages import pose_from_xyz_yaw
+from erazem_geometry.transforms import matrix_from_transform_msg, transform_points
 from erazem_msgs.msg import ObjectDetection
-
-
-def make_pose(x: float, y: float, z: float, yaw: float) -> Pose:
-    pose = Pose()
-    pose.position.x, pose.position.y, pose.position.z = x, y, z
-    q = quaternion_from_yaw(yaw)
-    pose.orientation.x, pose.orientation.y, pose.orientation.z, pose.orientation.w = q
-    return pose
 
 
 class CylinderDetectorNode:
@@ -130,8 +122,8 @@ class CylinderDetectorNode:
         detection.header.stamp = stamp
         detection.header.frame_id = self.map_frame
         detection.id = f"cylinder-{next(self.ids)}"
-        detection.object_pose = make_pose(cx, cy, cz, 0.0)
-        detection.approaching_point_pose = make_pose(
+        detection.object_pose = pose_from_xyz_yaw(cx, cy, cz, 0.0)
+        detection.approaching_point_pose = pose_from_xyz_yaw(
             goal[0], goal[1], 0.0, math.atan2(cy - goal[1], cx - goal[0])
         )
         detection.color = self.classifier.predict_one(found.mean_rgb)

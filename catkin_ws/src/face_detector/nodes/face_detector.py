@@ -29,13 +29,13 @@ import numpy as np
 import rospy
 import tf2_ros
 from cv_bridge import CvBridge, CvBridgeError
-from geometry_msgs.msg import Point, Pose, Quaternion
 from nav_msgs.msg import OccupancyGrid as OccupancyGridMsg
 from sensor_msgs.msg import CameraInfo, Image
 
 from erazem_geometry.camera import PinholeCamera
 from erazem_geometry.grid import OccupancyGrid
-from erazem_geometry.transforms import matrix_from_transform_msg, quaternion_from_yaw
+from erazem_geometry.messages import pose_from_xyz_yaw
+from erazem_geometry.transforms import matrix_from_transform_msg
 from erazem_msgs.msg import ObjectDetection
 from erazem_world.gallery import face_gallery
 from erazem_world.loader import load_world
@@ -188,9 +188,9 @@ class FaceDetectorNode:
         msg.image = self.bridge.cv2_to_imgmsg(np.ascontiguousarray(face.crop), encoding="rgb8")
         msg.image.header = rgb_msg.header
         x, y, z = (float(v) for v in face.position)
-        msg.object_pose = Pose(Point(x, y, z), Quaternion(*quaternion_from_yaw(face.facing_yaw)))
+        msg.object_pose = pose_from_xyz_yaw(x, y, z, face.facing_yaw)
         ax, ay, ayaw = face.approach
-        msg.approaching_point_pose = Pose(Point(ax, ay, 0.0), Quaternion(*quaternion_from_yaw(ayaw)))
+        msg.approaching_point_pose = pose_from_xyz_yaw(ax, ay, 0.0, ayaw)
         msg.face_label = face.label
         msg.type = "face"
         msg.detection_count = 1

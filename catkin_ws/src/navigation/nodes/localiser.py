@@ -15,11 +15,12 @@ import threading
 import numpy as np
 import rospy
 import tf2_ros
-from geometry_msgs.msg import Pose, PoseArray, PoseWithCovarianceStamped, TransformStamped
+from geometry_msgs.msg import PoseArray, PoseWithCovarianceStamped, TransformStamped
 from nav_msgs.msg import OccupancyGrid as OccupancyGridMsg
 from sensor_msgs.msg import LaserScan
 
 from erazem_geometry.grid import OccupancyGrid
+from erazem_geometry.messages import pose_from_xyz_yaw
 from erazem_geometry.transforms import (
     matrix_from_transform_msg,
     pose2d_from_matrix,
@@ -43,13 +44,6 @@ def covariance_6x6(cov: np.ndarray) -> list[float]:
     full = np.zeros((6, 6))
     full[np.ix_(COV_INDEX, COV_INDEX)] = cov
     return full.ravel().tolist()
-
-
-def fill_pose(pose: Pose, x: float, y: float, yaw: float) -> Pose:
-    pose.position.x, pose.position.y = x, y
-    q = quaternion_from_yaw(yaw)
-    pose.orientation.x, pose.orientation.y, pose.orientation.z, pose.orientation.w = q
-    return pose
 
 
 class LocaliserNode:
@@ -170,13 +164,13 @@ class LocaliserNode:
         msg = PoseWithCovarianceStamped()
         msg.header.stamp = stamp
         msg.header.frame_id = self.config.global_frame
-        fill_pose(msg.pose.pose, x, y, yaw)
+        msg.pose.pose = pose_from_xyz_yaw(x, y, 0.0, yaw)
         msg.pose.covariance = covariance_6x6(cov)
         self.pose_pub.publish(msg)
         if self.cloud_pub.get_num_connections() > 0:
             cloud = PoseArray()
             cloud.header = msg.header
-            cloud.poses = [fill_pose(Pose(), float(px), float(py), float(pa)) for px, py, pa in particles]
+            cloud.poses = [pose_from_xyz_yaw(px, py, 0.0, pa) for px, py, pa in particles]
             self.cloud_pub.publish(cloud)
 
 

@@ -25,25 +25,17 @@ import numpy as np
 import rospy
 import tf2_ros
 from cv_bridge import CvBridge
-from geometry_msgs.msg import Pose
 from nav_msgs.msg import OccupancyGrid as OccupancyGridMsg
 from sensor_msgs.msg import CameraInfo, Image
 
 from erazem_colour.classifier import DEFAULT_MODEL_PATH, ColourClassifier
 from erazem_geometry.camera import PinholeCamera
 from erazem_geometry.grid import OccupancyGrid
-from erazem_geometry.transforms import matrix_from_transform_msg, quaternion_from_yaw
+from erazem_geometry.messages import pose_from_xyz_yaw
+from erazem_geometry.transforms import matrix_from_transform_msg
 from erazem_msgs.msg import ObjectDetection
 from ring_detector.approach import facing_yaw, ring_approach
 from ring_detector.detector import RingParams, detect_rings
-
-
-def make_pose(x: float, y: float, z: float, yaw: float) -> Pose:
-    pose = Pose()
-    pose.position.x, pose.position.y, pose.position.z = x, y, z
-    q = quaternion_from_yaw(yaw)
-    pose.orientation.x, pose.orientation.y, pose.orientation.z, pose.orientation.w = q
-    return pose
 
 
 class RingDetectorNode:
@@ -136,8 +128,8 @@ class RingDetectorNode:
             detection.image = self.bridge.cv2_to_imgmsg(
                 np.ascontiguousarray(rgb[y0:y1, x0:x1]), encoding="rgb8"
             )
-            detection.object_pose = make_pose(x, y, z, facing_yaw(ayaw))
-            detection.approaching_point_pose = make_pose(ax, ay, 0.0, ayaw)
+            detection.object_pose = pose_from_xyz_yaw(x, y, z, facing_yaw(ayaw))
+            detection.approaching_point_pose = pose_from_xyz_yaw(ax, ay, 0.0, ayaw)
             detection.color = self.classifier.predict_one(ring.mean_rgb)
             detection.type = "ring"
             detection.detection_count = 1

@@ -22,14 +22,15 @@ import threading
 sys.path = [p for p in sys.path if not os.path.isfile(os.path.join(p or os.curdir, "robustifier.py"))]
 
 import rospy
-from geometry_msgs.msg import Point, Pose, Quaternion
+from geometry_msgs.msg import Point
 from nav_msgs.msg import OccupancyGrid as OccupancyGridMsg
 from sensor_msgs.msg import Image
 from std_msgs.msg import ColorRGBA
 from visualization_msgs.msg import Marker, MarkerArray
 
 from erazem_geometry.grid import OccupancyGrid
-from erazem_geometry.transforms import quaternion_from_yaw, yaw_from_quaternion
+from erazem_geometry.messages import pose_from_xyz_yaw
+from erazem_geometry.transforms import yaw_from_quaternion
 from erazem_msgs.msg import ObjectDetection
 from robustifier.approach import reachable_approach
 from robustifier.clustering import ClusterParams, Detection, ObjectClusterer, TrackedObject
@@ -55,10 +56,6 @@ def param(name: str):
             f"robustifier: parameter {rospy.resolve_name(key)} is not set (see config/robustifier_*.yaml)"
         )
     return rospy.get_param(key)
-
-
-def pose_msg(x: float, y: float, z: float, yaw: float) -> Pose:
-    return Pose(Point(x, y, z), Quaternion(*quaternion_from_yaw(yaw)))
 
 
 def rgba(values) -> ColorRGBA:
@@ -214,8 +211,8 @@ class RobustifierNode:
         msg.header.stamp = rospy.Time.from_sec(obj.members[-1].stamp)
         msg.id = obj.object_id
         msg.image = obj.latest_image or Image()
-        msg.object_pose = pose_msg(x, y, float(obj.position[2]), obj.side_angle)
-        msg.approaching_point_pose = pose_msg(ax, ay, 0.0, ayaw)
+        msg.object_pose = pose_from_xyz_yaw(x, y, float(obj.position[2]), obj.side_angle)
+        msg.approaching_point_pose = pose_from_xyz_yaw(ax, ay, 0.0, ayaw)
         msg.color = obj.color
         msg.face_label = obj.face_label
         msg.type = self.object_type
@@ -244,7 +241,7 @@ class RobustifierNode:
             body.color = rgba(object_rgba(obj, self.marker_default_rgba))
             arrow = self.marker(f"{self.object_type}_approach", number, Marker.ARROW)
             ax, ay, ayaw = self.sent_approach.get(obj.object_id, obj.approach)
-            arrow.pose = pose_msg(ax, ay, 0.0, ayaw)
+            arrow.pose = pose_from_xyz_yaw(ax, ay, 0.0, ayaw)
             arrow.scale.x, arrow.scale.y, arrow.scale.z = self.arrow_size
             arrow.color = rgba(APPROACH_RGBA)
             text = self.marker(f"{self.object_type}_labels", number, Marker.TEXT_VIEW_FACING)
