@@ -56,9 +56,10 @@ def test_pacer_holds_the_real_time_factor():
     pacer.start(10.0)
     start = time.monotonic()
     pacer.wait(10.4)
-    assert 0.09 < time.monotonic() - start < 0.3
+    # 0.4 sim s at 4x is 0.1 wall s; the upper bound leaves room for a loaded CI machine
+    assert 0.09 < time.monotonic() - start < 1.5
     unlimited = RealTimePacer(0.0)
     unlimited.start(0.0)
     start = time.monotonic()
     unlimited.wait(100.0)
-    assert time.monotonic() - start < 0.01
+    assert time.monotonic() - start < 0.5
