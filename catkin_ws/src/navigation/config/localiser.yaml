@@ -14,9 +14,13 @@ seed: -1                     # random seed of the filter; -1 = from the OS
 initial_pose_x: 0.0          # m
 initial_pose_y: 0.0          # m
 initial_pose_a: 0.0          # rad
-initial_cov_xx: 0.25         # m^2 (amcl default: 0.5 m sd)
-initial_cov_yy: 0.25         # m^2
-initial_cov_aa: 0.068        # rad^2 (amcl default: (pi/12)^2)
+# The start pose is the world's robot pose, known to the centimetre (a robot put on a marked
+# spot), not a click in rviz: amcl's 0.5 m / 15 deg default let the filter lock onto a wrong
+# mode 0.6 m off with sd 1 cm in one start of ten, poisoning every detection for ~20 s.
+# /initialpose messages bring their own covariance (rviz: amcl's defaults).
+initial_cov_xx: 0.01         # m^2 (0.1 m sd; amcl default 0.25)
+initial_cov_yy: 0.01         # m^2
+initial_cov_aa: 0.0076       # rad^2 (5 deg sd; amcl default (pi/12)^2)
 
 # --- particle filter ---
 min_particles: 500           # TurtleBot amcl: 500
