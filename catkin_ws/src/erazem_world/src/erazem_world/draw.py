@@ -21,16 +21,8 @@ from matplotlib.patches import Circle, Polygon, Wedge  # noqa: E402
 from erazem_world.faces import FACE_PICTURE_SIZE_M  # noqa: E402
 from erazem_world.loader import load_world  # noqa: E402
 from erazem_world.validation import ROBOT_RADIUS_M  # noqa: E402
-from erazem_world.world import World, WorldError  # noqa: E402
+from erazem_world.world import DISPLAY_RGB, World, WorldError  # noqa: E402
 
-RGB_OF_COLOUR = {
-    "black": (0.05, 0.05, 0.05),
-    "white": (0.92, 0.92, 0.92),
-    "red": (0.85, 0.1, 0.1),
-    "green": (0.1, 0.65, 0.15),
-    "blue": (0.1, 0.25, 0.9),
-    "yellow": (0.95, 0.85, 0.1),
-}
 RING_DRAW_RADIUS_M = 0.085
 FACE_ARROW_M = 0.3
 
@@ -50,7 +42,7 @@ def draw_world_on(ax, world: World) -> None:
     for wall in world.walls:
         ax.add_patch(Polygon(wall.corners(), closed=True, facecolor="0.55", edgecolor="0.2", lw=0.6))
     for cyl in world.cylinders:
-        ax.add_patch(Circle((cyl.x, cyl.y), cyl.radius, facecolor=RGB_OF_COLOUR[cyl.colour], edgecolor="k"))
+        ax.add_patch(Circle((cyl.x, cyl.y), cyl.radius, facecolor=DISPLAY_RGB[cyl.colour], edgecolor="k"))
         ax.annotate(
             f"well {cyl.colour}", (cyl.x, cyl.y - cyl.radius - 0.04), ha="center", va="top", fontsize=7
         )
@@ -62,7 +54,7 @@ def draw_world_on(ax, world: World) -> None:
                 0,
                 360,
                 width=0.035,
-                facecolor=RGB_OF_COLOUR[ring.colour],
+                facecolor=DISPLAY_RGB[ring.colour],
                 edgecolor="k",
                 lw=0.5,
             )

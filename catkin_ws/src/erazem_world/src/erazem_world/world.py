@@ -15,6 +15,15 @@ from pathlib import Path
 import numpy as np
 
 COLOURS = ("black", "white", "red", "green", "blue", "yellow")
+# How each colour label is drawn (RGB in 0..1) in pictures and rviz markers: one table for all.
+DISPLAY_RGB: dict[str, tuple[float, float, float]] = {
+    "black": (0.05, 0.05, 0.05),
+    "white": (0.92, 0.92, 0.92),
+    "red": (0.85, 0.1, 0.1),
+    "green": (0.1, 0.65, 0.15),
+    "blue": (0.1, 0.25, 0.9),
+    "yellow": (0.95, 0.85, 0.1),
+}
 HAIR_COLOURS = ("bright", "dark")
 HAIRSTYLES = ("long", "short")
 ROLES = ("gargamel", "woman")

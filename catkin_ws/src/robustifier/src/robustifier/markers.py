@@ -6,16 +6,12 @@ numbers scattered through message code.
 
 from __future__ import annotations
 
+from erazem_world.world import DISPLAY_RGB
 from robustifier.clustering import TrackedObject
 
-# RGBA of each colour label of the project (ARCHITECTURE.md section 4).
+# RGBA of each colour label of the project (ARCHITECTURE.md section 4), opaque.
 LABEL_RGBA: dict[str, tuple[float, float, float, float]] = {
-    "black": (0.05, 0.05, 0.05, 1.0),
-    "white": (0.95, 0.95, 0.95, 1.0),
-    "red": (0.9, 0.1, 0.1, 1.0),
-    "green": (0.1, 0.75, 0.1, 1.0),
-    "blue": (0.1, 0.2, 0.9, 1.0),
-    "yellow": (0.95, 0.85, 0.1, 1.0),
+    label: (*rgb, 1.0) for label, rgb in DISPLAY_RGB.items()
 }
 OUTLIER_RGBA = (0.5, 0.5, 0.5, 0.6)  # raw detections rejected as outliers
 APPROACH_RGBA = (1.0, 0.6, 0.0, 1.0)  # approach-point arrows
