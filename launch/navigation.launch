@@ -10,8 +10,7 @@
   <!-- Seed of the particle filter; -1 = from the OS. -->
   <arg name="seed" default="-1"/>
 
-  <!-- launch-prefix: run the devel wrapper with the venv's python3 (scipy, skimage). -->
-  <node pkg="navigation" type="localiser.py" name="localiser" output="screen" launch-prefix="python3">
+  <node pkg="navigation" type="localiser.py" name="localiser" output="screen">
     <rosparam command="load" file="$(find navigation)/config/localiser.yaml"/>
     <param name="initial_pose_x" value="$(arg initial_x)" type="double"/>
     <param name="initial_pose_y" value="$(arg initial_y)" type="double"/>
@@ -19,7 +18,7 @@
     <param name="seed" value="$(arg seed)" type="int"/>
   </node>
 
-  <node pkg="navigation" type="planner.py" name="planner" output="screen" launch-prefix="python3">
+  <node pkg="navigation" type="planner.py" name="planner" output="screen">
     <rosparam command="load" file="$(find navigation)/config/planner.yaml"/>
   </node>
 </launch>

@@ -26,10 +26,7 @@
 
   <param name="/use_sim_time" value="true"/>
 
-  <!-- launch-prefix: catkin writes #!/usr/bin/python3 into the devel wrapper; running it with
-       the python3 on PATH (the venv, via env.sh) gives the node pybullet, scipy and cv2. -->
-  <node pkg="pybullet_bridge" type="bridge.py" name="pybullet_bridge" output="screen" required="true"
-        launch-prefix="python3">
+  <node pkg="pybullet_bridge" type="bridge.py" name="pybullet_bridge" output="screen" required="true">
     <rosparam command="load" file="$(find pybullet_bridge)/config/bridge.yaml"/>
     <param name="world" value="$(arg world)"/>
     <param name="noise" value="$(arg noise)"/>
@@ -45,7 +42,7 @@
   </node>
 
   <!-- The static map of the same world (generated from its walls when missing or stale). -->
-  <node pkg="navigation" type="map_server.py" name="map_server" output="screen" launch-prefix="python3">
+  <node pkg="navigation" type="map_server.py" name="map_server" output="screen">
     <rosparam command="load" file="$(find navigation)/config/map_server.yaml"/>
     <param name="world" value="$(arg world)"/>
   </node>

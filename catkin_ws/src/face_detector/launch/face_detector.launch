@@ -7,8 +7,7 @@
   <!-- exact or approximate rgb/depth synchronisation. -->
   <arg name="sync" default="exact"/>
 
-  <!-- launch-prefix: the devel wrapper runs /usr/bin/python3; the venv's python3 has torch and cv2. -->
-  <node pkg="face_detector" type="face_detector.py" name="face_detector" output="screen" launch-prefix="python3">
+  <node pkg="face_detector" type="face_detector.py" name="face_detector" output="screen">
     <rosparam command="load" file="$(find face_detector)/config/face_detector.yaml"/>
     <param name="world" value="$(arg world)"/>
     <param name="sync" value="$(arg sync)"/>

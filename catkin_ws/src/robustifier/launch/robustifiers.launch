@@ -2,15 +2,13 @@
      parameter from config/robustifier_<type>s.yaml. launch/perception.launch
      includes this with the detectors; tests start it alone. -->
 <launch>
-  <!-- launch-prefix: catkin's devel wrapper runs /usr/bin/python3; the python3 on PATH (the venv,
-       via env.sh) has scipy. -->
-  <node pkg="robustifier" type="robustifier.py" name="robustifier_faces" output="screen" launch-prefix="python3">
+  <node pkg="robustifier" type="robustifier.py" name="robustifier_faces" output="screen">
     <rosparam command="load" file="$(find robustifier)/config/robustifier_faces.yaml"/>
   </node>
-  <node pkg="robustifier" type="robustifier.py" name="robustifier_rings" output="screen" launch-prefix="python3">
+  <node pkg="robustifier" type="robustifier.py" name="robustifier_rings" output="screen">
     <rosparam command="load" file="$(find robustifier)/config/robustifier_rings.yaml"/>
   </node>
-  <node pkg="robustifier" type="robustifier.py" name="robustifier_cylinders" output="screen" launch-prefix="python3">
+  <node pkg="robustifier" type="robustifier.py" name="robustifier_cylinders" output="screen">
     <rosparam command="load" file="$(find robustifier)/config/robustifier_cylinders.yaml"/>
   </node>
 </launch>
