@@ -2,11 +2,12 @@
 <package format="2">
   <name>erazem_msgs</name>
   <version>0.1.0</version>
-  <description>Messages of the Erazem robot: ObjectDetection.</description>
+  <description>Messages of the Erazem robot: ObjectDetection and the movement controller's MovementTask action.</description>
   <maintainer email="erazem@example.org">Erazem developers</maintainer>
   <license>MIT</license>
   <buildtool_depend>catkin</buildtool_depend>
   <build_depend>message_generation</build_depend>
+  <depend>actionlib_msgs</depend>
   <depend>std_msgs</depend>
   <depend>sensor_msgs</depend>
   <depend>geometry_msgs</depend>
