@@ -42,6 +42,12 @@ def test_ring_poses_reach_beside_the_right_side(name, right):
     assert tip[2] == pytest.approx(0.79, abs=0.005)
 
 
+def test_drop_pose_lowers_the_tip_below_the_release_height_beside_the_robot():
+    tip = tip_above_floor("drop_ring")
+    assert tip[1] == pytest.approx(-0.35, abs=0.005)
+    assert tip[2] < BRIDGE["sim"]["events"]["ring_release_height_m"] - 0.05
+
+
 def test_joint_names_match():
     assert tuple(POSES["joint_names"]) == JOINT_NAMES
 

@@ -3,6 +3,7 @@
 import math
 
 import numpy as np
+import pytest
 
 from erazem_world.loader import load_world
 from pybullet_bridge.events import EventConfig, EventMonitor
@@ -33,6 +34,21 @@ def test_ring_picked_and_delivered_to_the_woman():
     events = monitor.update(3.0, (-1.0, 1.2, math.pi / 2), ring)
     assert events == [{"event": "ring_delivered", "time": 3.0, "colour": "green", "woman": "woman_a"}]
     assert monitor.update(3.1, (-1.0, 1.2, math.pi / 2), ring) == []
+
+
+def test_held_ring_dropped_when_the_tip_goes_low_and_never_picked_again():
+    config = EventConfig()
+    monitor = EventMonitor(WORLD, config)
+    ring = np.array([1.0, -1.9, 0.78])
+    monitor.update(1.0, ROBOT, ring)
+    assert monitor.held_ring == 0
+    assert monitor.update(1.5, ROBOT, np.array([1.0, -1.6, config.ring_release_height_m + 0.01])) == []
+    low = np.array([1.0, -1.6, config.ring_release_height_m - 0.1])
+    assert monitor.update(2.0, ROBOT, low) == [{"event": "ring_dropped", "time": 2.0, "colour": "green"}]
+    assert monitor.held_ring is None
+    assert monitor.ring_positions[0] == pytest.approx([1.0, -1.6, config.ring_floor_z_m])
+    assert monitor.update(2.1, ROBOT, monitor.ring_positions[0]) == [], "a dropped ring stays on the floor"
+    assert monitor.update(2.2, ROBOT, ring) == []
 
 
 def test_collision_debounce():

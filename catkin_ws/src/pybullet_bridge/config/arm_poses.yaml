@@ -21,3 +21,6 @@ poses:
   reach_ring_right_far: [-1.521, 0.109, 1.335, 0.127]    # ring 0.40 m to the right
   # Ring lifted off its hook and held above the robot's right side.
   hold_ring: [-1.514, -0.3, 1.2, 0.4]
+  # Tip pointing down 0.20 m above the floor, 0.35 m to the robot's right: below
+  # the simulator's ring_release_height_m, so a held ring drops there.
+  drop_ring: [-1.514, 1.229, 1.638, 0.275]

@@ -93,6 +93,8 @@ sim:
     coin_horizontal_tolerance_m: 0.08  # tip this close to a well's axis ...
     coin_max_height_above_top_m: 0.30  # ... and above its top, at most this high
     ring_pick_distance_m: 0.06         # tip this close to a ring's centre picks it
+    ring_release_height_m: 0.3         # a held ring is dropped when the tip goes lower than this
+    ring_floor_z_m: 0.015              # height of a dropped ring's centre (it lies on the floor)
     delivery_range_m: 1.0              # holding a ring this close to a woman's face ...
     delivery_facing_tolerance_deg: 45.0  # ... and facing her delivers it
     collision_debounce_s: 1.0          # one collision event per contact and second

@@ -3,6 +3,9 @@
 `EventMonitor.update` is called every physics step with the true robot pose
 and arm tip; it returns the events that became true in that step (rising
 edges, so one coin toss is one event) and keeps track of the ring the arm holds.
+A held ring is let go (`ring_dropped`) when the tip goes down below
+`ring_release_height_m`; it then lies on the floor and cannot be picked again,
+so a robot whose woman refused can fetch a ring of the next woman's colour.
 """
 
 from __future__ import annotations
@@ -23,6 +26,8 @@ class EventConfig:
     coin_horizontal_tolerance_m: float = 0.08
     coin_max_height_above_top_m: float = 0.30
     ring_pick_distance_m: float = 0.06
+    ring_release_height_m: float = 0.3
+    ring_floor_z_m: float = 0.015
     delivery_range_m: float = 1.0
     delivery_facing_tolerance_deg: float = 45.0
     collision_debounce_s: float = 1.0
@@ -36,6 +41,7 @@ class EventMonitor:
         self.config = config
         self.ring_positions = [np.array([r.x, r.y, r.z]) for r in world.rings]
         self.held_ring: int | None = None
+        self.dropped_rings: set[int] = set()
         self.delivered: set[tuple[int, str]] = set()
         self._over_cylinder: set[int] = set()
         self._last_collision_time = -math.inf
@@ -47,6 +53,7 @@ class EventMonitor:
     def update(self, now: float, robot_xy_yaw: tuple[float, float, float], tip_xyz: np.ndarray) -> list[dict]:
         """Events that happened at sim time `now`; tip_xyz is the arm tip in map."""
         events = self._coins(now, tip_xyz)
+        events += self._release(now, tip_xyz)
         events += self._rings(now, tip_xyz)
         events += self._deliveries(now, robot_xy_yaw)
         return events
@@ -78,10 +85,21 @@ class EventMonitor:
                 self._over_cylinder.discard(i)
         return events
 
+    def _release(self, now: float, tip: np.ndarray) -> list[dict]:
+        """Let the held ring go when the tip is lowered; it lands on the floor under the tip."""
+        if self.held_ring is None or tip[2] >= self.config.ring_release_height_m:
+            return []
+        index, self.held_ring = self.held_ring, None
+        self.dropped_rings.add(index)
+        self.ring_positions[index] = np.array([tip[0], tip[1], self.config.ring_floor_z_m])
+        return [{"event": "ring_dropped", "time": now, "colour": self.world.rings[index].colour}]
+
     def _rings(self, now: float, tip: np.ndarray) -> list[dict]:
         if self.held_ring is not None:
             return []
         for i, position in enumerate(self.ring_positions):
+            if i in self.dropped_rings:
+                continue
             if np.linalg.norm(tip - position) <= self.config.ring_pick_distance_m:
                 self.held_ring = i
                 return [{"event": "ring_picked", "time": now, "colour": self.world.rings[i].colour}]

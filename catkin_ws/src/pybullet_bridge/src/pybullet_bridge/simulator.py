@@ -245,6 +245,10 @@ class Simulator:
             ring_matrix = tip @ self._held_offset
             self.events.ring_positions[held] = ring_matrix[:3, 3]
             self._ring_matrices[held] = ring_matrix
+        elif was_held is not None:  # dropped: it lies flat on the floor where the tip let it go
+            self._ring_matrices[was_held] = matrix_from_translation_quaternion(
+                self.events.ring_positions[was_held], (0.0, 0.0, 0.0, 1.0)
+            )
         return events
 
     def _ring_matrix(self, index: int) -> np.ndarray:
