@@ -1,0 +1,320 @@
+"""The match-maker's finite-state automaton (report section 2.9), without ROS.
+
+Ten working states and two final ones. Each state has one function that does
+the state's work through a `Body` (the robot as the brain sees it: movement
+tasks, speech, the picture display) and returns an outcome word; the
+transition table `TRANSITIONS` alone says where each outcome leads. The two
+"no" loops (Gargamel rejects her; she will not marry him) lead back to
+FINDING_WOMAN with that woman excluded for good. Objects already trusted are
+used at once: a FINDING_* state only wanders while what it needs is unknown.
+
+The ROS node (nodes/brain.py) implements `Body`; the unit tests drive the
+automaton with a scripted fake body.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from enum import Enum
+from typing import Any, Protocol
+
+from brain.memory import Memory, Pose2D, TrustedObject
+
+
+class State(str, Enum):
+    FINDING_GARGAMEL = "FINDING_GARGAMEL"
+    APPROACHING_GARGAMEL = "APPROACHING_GARGAMEL"
+    FINDING_WOMAN = "FINDING_WOMAN"
+    APPROACHING_WOMAN = "APPROACHING_WOMAN"
+    APPROACHING_GARGAMEL_2 = "APPROACHING_GARGAMEL_2"
+    FINDING_CYLINDER = "FINDING_CYLINDER"
+    APPROACHING_CYLINDER = "APPROACHING_CYLINDER"
+    FINDING_RING = "FINDING_RING"
+    APPROACHING_RING = "APPROACHING_RING"
+    APPROACHING_WOMAN_2 = "APPROACHING_WOMAN_2"
+    DONE = "DONE"
+    FAILED = "FAILED"
+
+
+FINAL_STATES = (State.DONE, State.FAILED)
+
+TRANSITIONS: dict[State, dict[str, State]] = {
+    State.FINDING_GARGAMEL: {"found": State.APPROACHING_GARGAMEL, "missing": State.FAILED},
+    State.APPROACHING_GARGAMEL: {"told": State.FINDING_WOMAN, "failed": State.FAILED},
+    State.FINDING_WOMAN: {"found": State.APPROACHING_WOMAN, "missing": State.FAILED},
+    State.APPROACHING_WOMAN: {"told": State.APPROACHING_GARGAMEL_2, "failed": State.FINDING_WOMAN},
+    State.APPROACHING_GARGAMEL_2: {
+        "likes": State.FINDING_CYLINDER,
+        "dislikes": State.FINDING_WOMAN,
+        "failed": State.FAILED,
+    },
+    State.FINDING_CYLINDER: {
+        "found": State.APPROACHING_CYLINDER,
+        "already_tossed": State.FINDING_RING,
+        "missing": State.FAILED,
+    },
+    State.APPROACHING_CYLINDER: {"tossed": State.FINDING_RING, "failed": State.FAILED},
+    State.FINDING_RING: {"found": State.APPROACHING_RING, "missing": State.FAILED},
+    State.APPROACHING_RING: {"picked": State.APPROACHING_WOMAN_2, "failed": State.FAILED},
+    State.APPROACHING_WOMAN_2: {"yes": State.DONE, "no": State.FINDING_WOMAN, "failed": State.FAILED},
+}
+
+
+@dataclass
+class TaskResult:
+    """What a movement task or a conversation ended with."""
+
+    success: bool
+    reason: str = ""
+    value: Any = None
+
+
+class Body(Protocol):
+    """The robot as the automaton uses it; every call returns when the task has ended."""
+
+    memory: Memory
+
+    def now(self) -> float: ...
+    def robot_pose(self) -> Pose2D: ...
+    def localise(self) -> TaskResult: ...
+    def approach(self, pose: Pose2D, label: str) -> TaskResult: ...
+    def fine_approach(self, pose: Pose2D, label: str) -> TaskResult: ...
+    def wander_until(self, found: Callable[[], bool], label: str) -> TaskResult: ...
+    def toss_coin_point(self, well: TrustedObject) -> TaskResult: ...
+    def pick_ring_point(self, ring: TrustedObject) -> TaskResult: ...
+    def toss_coin(self, well: TrustedObject) -> TaskResult: ...
+    def pick_ring(self, ring: TrustedObject) -> TaskResult: ...
+    def drop_ring(self) -> TaskResult: ...
+    def ask(self, kind: str, person_id: str) -> TaskResult: ...
+    def show_image(self, face: TrustedObject) -> None: ...
+    def say(self, text: str) -> None: ...
+
+
+@dataclass(frozen=True)
+class MissionConfig:
+    """Brain parameters (config/brain.yaml documents each)."""
+
+    time_limit_s: float = 900.0
+    nudge_distance_m: float = 0.25  # a person who does not answer: step this much closer and ask again
+    wander_passes: int = 2  # full exploration tours before a missing object is given up
+
+
+@dataclass
+class Mission:
+    """Runs the automaton from FINDING_GARGAMEL to DONE or FAILED."""
+
+    body: Body
+    config: MissionConfig = field(default_factory=MissionConfig)
+    on_state: Callable[[State, str], None] = lambda state, reason: None
+    state: State = State.FINDING_GARGAMEL
+    reason: str = ""
+    woman: str | None = None  # the woman the mission is working for
+    history: list[tuple[float, State, str]] = field(default_factory=list)
+    localised: bool = False
+
+    @property
+    def memory(self) -> Memory:
+        return self.body.memory
+
+    def run(self) -> State:
+        """Step until a final state; returns it (`reason` says why)."""
+        self.deadline = self.body.now() + self.config.time_limit_s
+        self._enter(self.state, "mission started")
+        while self.state not in FINAL_STATES:
+            self.step()
+        return self.state
+
+    def step(self) -> None:
+        """Run the current state's function and follow the transition table."""
+        if self.body.now() > self.deadline:
+            self._enter(
+                State.FAILED, f"time limit of {self.config.time_limit_s:.0f} s reached in {self.state.value}"
+            )
+            return
+        outcome, reason = STATE_FUNCTIONS[self.state](self)
+        table = TRANSITIONS[self.state]
+        if outcome not in table:
+            raise KeyError(f"state {self.state.value} returned {outcome!r}, not one of {sorted(table)}")
+        self._enter(table[outcome], reason)
+
+    def _enter(self, state: State, reason: str) -> None:
+        self.state, self.reason = state, reason
+        self.history.append((self.body.now(), state, reason))
+        self.on_state(state, reason)
+
+    # ---- helpers -------------------------------------------------------------
+    def _wander_for(self, found: Callable[[], bool], what: str) -> tuple[bool, str]:
+        """Explore until `found()` (True at once if already known); (found, why not)."""
+        last = ""
+        for _ in range(self.config.wander_passes):
+            if found():
+                return True, ""
+            result = self.body.wander_until(found, what)
+            if found():
+                return True, ""
+            last = result.reason
+        return False, f"{what} not found after {self.config.wander_passes} exploration tours ({last})"
+
+    def _talk_to(self, face: TrustedObject, kind: str, label: str) -> TaskResult:
+        """Approach a person, ask; if nobody answers, nudge closer and ask once more."""
+        moved = self.body.approach(face.approach, label)
+        if not moved.success:
+            return TaskResult(False, f"could not reach {label}: {moved.reason}")
+        answer = self.body.ask(kind, face.label)
+        if answer.success:
+            return answer
+        x, y, yaw = face.approach
+        d = self.config.nudge_distance_m
+        nudged = (x + d * math.cos(yaw), y + d * math.sin(yaw), yaw)
+        if self.body.fine_approach(nudged, f"{label} (closer)").success:
+            second = self.body.ask(kind, face.label)
+            if second.success:
+                return second
+            return TaskResult(False, f"{label} did not answer, also from closer: {second.reason}")
+        return TaskResult(
+            False, f"{label} did not answer ({answer.reason}) and the robot could not get closer"
+        )
+
+    def _colour(self) -> str:
+        return self.memory.favourite_colours[self.woman]
+
+    # ---- states ----------------------------------------------------------------
+    def finding_gargamel(self) -> tuple[str, str]:
+        if not self.localised:
+            self.localised = True
+            result = self.body.localise()
+            if not result.success:
+                self.body.say("I could not turn around to find my bearings; I go on anyway.")
+        ok, why = self._wander_for(lambda: self.memory.gargamel() is not None, "Gargamel")
+        return ("found", "Gargamel's face is trusted") if ok else ("missing", why)
+
+    def approaching_gargamel(self) -> tuple[str, str]:
+        gargamel = self.memory.gargamel()
+        answer = self._talk_to(gargamel, "preferences", "Gargamel")
+        if not answer.success:
+            return "failed", f"Gargamel's preferences unknown: {answer.reason}"
+        prefs = answer.value
+        self.memory.preferences = (prefs.hair_colour, prefs.hairstyle)
+        return "told", f"Gargamel likes {prefs.hairstyle} {prefs.hair_colour} hair"
+
+    def finding_woman(self) -> tuple[str, str]:
+        if not self.memory.candidate_women():
+            hair = " ".join(reversed(self.memory.preferences or ("?", "?")))
+            excluded = "; ".join(f"{k}: {v}" for k, v in self.memory.excluded_women.items()) or "none"
+            return "missing", f"no woman with {hair} hair is left (excluded: {excluded})"
+
+        def known() -> bool:
+            return self.memory.nearest_known_candidate(self.body.robot_pose()[:2]) is not None
+
+        ok, why = self._wander_for(known, "a woman who matches")
+        if not ok:
+            return "missing", why
+        self.woman = self.memory.nearest_known_candidate(self.body.robot_pose()[:2]).label
+        return "found", f"{self.woman} matches and is the nearest such woman"
+
+    def approaching_woman(self) -> tuple[str, str]:
+        face = self.memory.person(self.woman)
+        if self.woman in self.memory.favourite_colours:
+            return "told", f"{self.woman}'s favourite colour is already known"
+        answer = self._talk_to(face, "colour", self.woman)
+        if not answer.success:
+            self.memory.exclude(self.woman, answer.reason)
+            return "failed", answer.reason
+        self.memory.favourite_colours[self.woman] = answer.value
+        return "told", f"{self.woman}'s favourite colour is {answer.value}"
+
+    def approaching_gargamel_2(self) -> tuple[str, str]:
+        gargamel = self.memory.gargamel()
+        moved = self.body.approach(gargamel.approach, "Gargamel")
+        if not moved.success:
+            return "failed", f"could not reach Gargamel: {moved.reason}"
+        self.body.show_image(self.memory.person(self.woman))
+        answer = self.body.ask("judge", gargamel.label)
+        if not answer.success:
+            return "failed", f"Gargamel did not judge {self.woman}: {answer.reason}"
+        if answer.value:
+            return "likes", f"Gargamel likes {self.woman}"
+        self.memory.exclude(self.woman, "Gargamel does not like her")
+        return "dislikes", f"Gargamel does not like {self.woman}"
+
+    def finding_cylinder(self) -> tuple[str, str]:
+        colour = self._colour()
+        if self.memory.coin_tossed_for == colour:
+            return "already_tossed", f"a coin is already in the {colour} well"
+        ok, why = self._wander_for(
+            lambda: self.memory.of_colour("cylinder", colour) is not None, f"the {colour} well"
+        )
+        return ("found", f"the {colour} well is trusted") if ok else ("missing", why)
+
+    def approaching_cylinder(self) -> tuple[str, str]:
+        well = self.memory.of_colour("cylinder", self._colour())
+        point = self.body.toss_coin_point(well)
+        if not point.success:
+            return "failed", f"no safe place to toss a coin into the {well.colour} well: {point.reason}"
+        for step in (
+            lambda: self.body.approach(well.approach, f"{well.colour} well"),
+            lambda: self.body.fine_approach(point.value, f"{well.colour} well (toss point)"),
+            lambda: self.body.toss_coin(well),
+        ):
+            result = step()
+            if not result.success:
+                return "failed", f"coin toss into the {well.colour} well failed: {result.reason}"
+        self.memory.coin_tossed_for = well.colour
+        return "tossed", f"coin tossed into the {well.colour} well"
+
+    def finding_ring(self) -> tuple[str, str]:
+        colour = self._colour()
+        if self.memory.held_ring is not None and self.memory.held_ring != colour:
+            result = self.body.drop_ring()
+            if not result.success:
+                return "missing", f"cannot let go of the {self.memory.held_ring} ring: {result.reason}"
+            self.memory.held_ring = None
+        ok, why = self._wander_for(
+            lambda: self.memory.of_colour("ring", colour) is not None, f"the {colour} ring"
+        )
+        return ("found", f"the {colour} ring is trusted") if ok else ("missing", why)
+
+    def approaching_ring(self) -> tuple[str, str]:
+        colour = self._colour()
+        if self.memory.held_ring == colour:
+            return "picked", f"the {colour} ring is already in the arm"
+        ring = self.memory.of_colour("ring", colour)
+        point = self.body.pick_ring_point(ring)
+        if not point.success:
+            return "failed", f"no safe place to pick up the {colour} ring: {point.reason}"
+        for step in (
+            lambda: self.body.approach(ring.approach, f"{colour} ring"),
+            lambda: self.body.fine_approach(point.value, f"{colour} ring (pick-up point)"),
+            lambda: self.body.pick_ring(ring),
+        ):
+            result = step()
+            if not result.success:
+                return "failed", f"picking up the {colour} ring failed: {result.reason}"
+        self.memory.held_ring = colour
+        return "picked", f"the {colour} ring is in the arm"
+
+    def approaching_woman_2(self) -> tuple[str, str]:
+        face = self.memory.person(self.woman)
+        answer = self._talk_to(face, "marry", self.woman)
+        if not answer.success:
+            return "failed", f"{self.woman} did not say whether she will marry Gargamel: {answer.reason}"
+        if answer.value:
+            return "yes", f"{self.woman} will marry Gargamel"
+        self.memory.exclude(self.woman, "she will not marry Gargamel")
+        return "no", f"{self.woman} will not marry Gargamel"
+
+
+STATE_FUNCTIONS: dict[State, Callable[[Mission], tuple[str, str]]] = {
+    State.FINDING_GARGAMEL: Mission.finding_gargamel,
+    State.APPROACHING_GARGAMEL: Mission.approaching_gargamel,
+    State.FINDING_WOMAN: Mission.finding_woman,
+    State.APPROACHING_WOMAN: Mission.approaching_woman,
+    State.APPROACHING_GARGAMEL_2: Mission.approaching_gargamel_2,
+    State.FINDING_CYLINDER: Mission.finding_cylinder,
+    State.APPROACHING_CYLINDER: Mission.approaching_cylinder,
+    State.FINDING_RING: Mission.finding_ring,
+    State.APPROACHING_RING: Mission.approaching_ring,
+    State.APPROACHING_WOMAN_2: Mission.approaching_woman_2,
+}

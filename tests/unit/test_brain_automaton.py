@@ -1,0 +1,371 @@
+"""The brain's automaton, driven by a scripted fake body: every transition, both loops, memory."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import pytest
+
+from brain.automaton import STATE_FUNCTIONS, TRANSITIONS, Mission, MissionConfig, State, TaskResult
+from brain.memory import GalleryPerson, Memory, TrustedObject
+
+
+@dataclass(frozen=True)
+class Prefs:
+    hair_colour: str
+    hairstyle: str
+
+
+GALLERY = [
+    GalleryPerson("gargamel", "gargamel"),
+    GalleryPerson("woman_1", "woman", "dark", "long"),
+    GalleryPerson("woman_2", "woman", "dark", "long"),
+    GalleryPerson("woman_3", "woman", "dark", "long"),
+    GalleryPerson("woman_4", "woman", "bright", "short"),
+]
+
+
+def face(label: str, x: float, y: float) -> TrustedObject:
+    return TrustedObject(f"face_{label}", "face", x, y, 0.35, (x, y - 0.6, math.pi / 2), label=label, count=5)
+
+
+def thing(kind: str, colour: str, x: float, y: float) -> TrustedObject:
+    return TrustedObject(f"{kind}_{colour}", kind, x, y, 0.2, (x - 0.6, y, 0.0), colour=colour, count=5)
+
+
+@dataclass
+class FakeBody:
+    """A world in which each wander reveals the next batch of objects, and people answer from a script."""
+
+    memory: Memory
+    reveal: list[list[TrustedObject]] = field(default_factory=list)
+    answers: dict[tuple[str, str], list[TaskResult]] = field(default_factory=dict)
+    failing: set[str] = field(default_factory=set)  # body methods that fail
+    time: float = 0.0
+    calls: list[tuple] = field(default_factory=list)
+    pose: tuple = (0.0, 0.0, 0.0)
+
+    def _task(self, name: str, *args) -> TaskResult:
+        self.calls.append((name, *args))
+        self.time += 10.0
+        if name in self.failing:
+            return TaskResult(False, f"{name} blocked")
+        return TaskResult(True)
+
+    def now(self) -> float:
+        return self.time
+
+    def robot_pose(self):
+        return self.pose
+
+    def localise(self):
+        return self._task("localise")
+
+    def approach(self, pose, label):
+        result = self._task("approach", label)
+        if result.success:
+            self.pose = pose
+        return result
+
+    def fine_approach(self, pose, label):
+        return self._task("fine_approach", label)
+
+    def wander_until(self, found, label):
+        self.calls.append(("wander", label))
+        self.time += 60.0
+        while self.reveal and not found():
+            for obj in self.reveal.pop(0):
+                self.memory.update(obj)
+        return TaskResult(found(), "" if found() else "every goal visited")
+
+    def toss_coin_point(self, well):
+        return TaskResult(
+            "toss_coin_point" not in self.failing, "too close to a wall", (well.x - 0.35, well.y, 0.0)
+        )
+
+    def pick_ring_point(self, ring):
+        return TaskResult("pick_ring_point" not in self.failing, "no room", (ring.x, ring.y - 0.35, 0.0))
+
+    def toss_coin(self, well):
+        return self._task("toss_coin", well.colour)
+
+    def pick_ring(self, ring):
+        return self._task("pick_ring", ring.colour)
+
+    def drop_ring(self):
+        return self._task("drop_ring")
+
+    def ask(self, kind, person_id):
+        self.calls.append(("ask", kind, person_id))
+        script = self.answers.get((kind, person_id), [])
+        return script.pop(0) if script else TaskResult(False, "nobody answered")
+
+    def show_image(self, face_obj):
+        self.calls.append(("show_image", face_obj.label))
+
+    def say(self, text):
+        self.calls.append(("say", text))
+
+
+def yes(value=True):
+    return TaskResult(True, value=value)
+
+
+def story_body(**overrides) -> FakeBody:
+    """The default world's story: Gargamel rejects woman_1, woman_2 refuses, woman_3 accepts."""
+    body = FakeBody(
+        Memory(GALLERY),
+        reveal=[
+            [face("gargamel", 3.0, -1.2), face("woman_1", 1.0, -2.4), thing("cylinder", "red", 0.3, -1.8)],
+            [face("woman_2", 2.4, 1.9), face("woman_4", -0.4, 0.1), thing("ring", "red", 2.3, -2.3)],
+            [
+                face("woman_3", -1.8, 2.4),
+                thing("cylinder", "green", -2.0, 0.5),
+                thing("ring", "green", 1.0, 2.3),
+            ],
+        ],
+        answers={
+            ("preferences", "gargamel"): [yes(Prefs("dark", "long"))],
+            ("colour", "woman_1"): [yes("blue")],
+            ("colour", "woman_2"): [yes("red")],
+            ("colour", "woman_3"): [yes("green")],
+            ("judge", "gargamel"): [yes(False), yes(True), yes(True)],
+            ("marry", "woman_2"): [yes(False)],
+            ("marry", "woman_3"): [yes(True)],
+        },
+    )
+    for key, value in overrides.items():
+        setattr(body, key, value)
+    return body
+
+
+def run_states(body: FakeBody, start: State, **mission_fields) -> Mission:
+    mission = Mission(body, MissionConfig(time_limit_s=10_000.0), state=start, **mission_fields)
+    mission.deadline = body.now() + 10_000.0
+    mission.step()
+    return mission
+
+
+def test_table_and_functions_cover_every_working_state():
+    working = [s for s in State if s not in (State.DONE, State.FAILED)]
+    assert len(working) == 10
+    assert set(TRANSITIONS) == set(working) == set(STATE_FUNCTIONS)
+    targets = {t for table in TRANSITIONS.values() for t in table.values()}
+    assert State.DONE in targets and State.FAILED in targets
+
+
+def test_whole_story_exercises_both_loops_and_ends_done():
+    body = story_body()
+    states = []
+    mission = Mission(body, MissionConfig(time_limit_s=10_000.0), on_state=lambda s, r: states.append(s))
+    assert mission.run() == State.DONE, mission.reason
+    assert states.count(State.FINDING_WOMAN) == 3
+    assert body.memory.excluded_women == {
+        "woman_1": "Gargamel does not like her",
+        "woman_2": "she will not marry Gargamel",
+    }
+    asked = [c[1:] for c in body.calls if c[0] == "ask"]
+    assert ("colour", "woman_4") not in asked, "a woman whose hair does not match is never approached"
+    judge_calls = [i for i, c in enumerate(body.calls) if c == ("ask", "judge", "gargamel")]
+    shown = [i for i, c in enumerate(body.calls) if c[0] == "show_image"]
+    assert len(judge_calls) == 3 and all(any(s == j - 1 for s in shown) for j in judge_calls), (
+        "her picture is shown right before every judgement"
+    )
+    assert [c[1] for c in body.calls if c[0] == "toss_coin"] == ["red", "green"]
+    assert [c[1] for c in body.calls if c[0] == "pick_ring"] == ["red", "green"]
+    drop = body.calls.index(("drop_ring",))
+    assert drop < body.calls.index(("pick_ring", "green")), "the refused red ring is let go first"
+    assert body.calls[0] == ("localise",)
+
+
+def test_known_objects_are_used_without_wandering():
+    body = story_body()
+    for batch in body.reveal:
+        for obj in batch:
+            body.memory.update(obj)
+    body.reveal = []
+    mission = Mission(body, MissionConfig(time_limit_s=10_000.0))
+    assert mission.run() == State.DONE
+    assert not [c for c in body.calls if c[0] == "wander"]
+
+
+def test_finding_gargamel_known_found_after_wander_or_missing():
+    body = story_body()
+    assert run_states(body, State.FINDING_GARGAMEL).state == State.APPROACHING_GARGAMEL
+    assert ("wander", "Gargamel") in body.calls
+    empty = story_body(reveal=[])
+    mission = run_states(empty, State.FINDING_GARGAMEL)
+    assert mission.state == State.FAILED
+    assert "Gargamel not found after 2 exploration tours" in mission.reason
+
+
+def test_approaching_gargamel_told_nudged_or_failed():
+    body = story_body()
+    body.memory.update(face("gargamel", 3.0, -1.2))
+    mission = run_states(body, State.APPROACHING_GARGAMEL)
+    assert mission.state == State.FINDING_WOMAN
+    assert body.memory.preferences == ("dark", "long")
+
+    body = story_body()
+    body.memory.update(face("gargamel", 3.0, -1.2))
+    body.answers[("preferences", "gargamel")] = [
+        TaskResult(False, "no answer"),
+        yes(Prefs("bright", "short")),
+    ]
+    mission = run_states(body, State.APPROACHING_GARGAMEL)
+    assert mission.state == State.FINDING_WOMAN
+    assert ("fine_approach", "Gargamel (closer)") in body.calls, "nudged closer before asking again"
+
+    body = story_body()
+    body.memory.update(face("gargamel", 3.0, -1.2))
+    body.answers[("preferences", "gargamel")] = []
+    mission = run_states(body, State.APPROACHING_GARGAMEL)
+    assert mission.state == State.FAILED and "also from closer" in mission.reason
+
+    body = story_body(failing={"approach"})
+    body.memory.update(face("gargamel", 3.0, -1.2))
+    mission = run_states(body, State.APPROACHING_GARGAMEL)
+    assert mission.state == State.FAILED and "could not reach Gargamel" in mission.reason
+
+
+def test_finding_woman_picks_the_nearest_match_or_fails_with_who_was_excluded():
+    body = story_body(reveal=[])
+    body.memory.preferences = ("dark", "long")
+    for obj in (face("woman_1", 1.0, -2.4), face("woman_2", 2.4, 1.9), face("woman_4", 0.1, 0.1)):
+        body.memory.update(obj)
+    body.pose = (2.0, 1.0, 0.0)
+    mission = run_states(body, State.FINDING_WOMAN)
+    assert mission.state == State.APPROACHING_WOMAN and mission.woman == "woman_2"
+
+    body.memory.exclude("woman_2", "Gargamel does not like her")
+    mission = run_states(body, State.FINDING_WOMAN)
+    assert mission.woman == "woman_1"
+
+    for pid in ("woman_1", "woman_3"):
+        body.memory.exclude(pid, "she will not marry Gargamel")
+    mission = run_states(body, State.FINDING_WOMAN)
+    assert mission.state == State.FAILED
+    assert "no woman with long dark hair is left" in mission.reason and "woman_2" in mission.reason
+
+    nobody = story_body(reveal=[[face("woman_4", 0.1, 0.1)]])
+    nobody.memory.preferences = ("dark", "long")
+    mission = run_states(nobody, State.FINDING_WOMAN)
+    assert mission.state == State.FAILED and "a woman who matches not found" in mission.reason
+
+
+def test_approaching_woman_told_known_or_excluded():
+    body = story_body()
+    body.memory.update(face("woman_2", 2.4, 1.9))
+    mission = run_states(body, State.APPROACHING_WOMAN, woman="woman_2")
+    assert mission.state == State.APPROACHING_GARGAMEL_2
+    assert body.memory.favourite_colours == {"woman_2": "red"}
+    calls = len(body.calls)
+    mission = run_states(body, State.APPROACHING_WOMAN, woman="woman_2")
+    assert mission.state == State.APPROACHING_GARGAMEL_2 and len(body.calls) == calls, "asked only once"
+
+    body = story_body()
+    body.memory.update(face("woman_1", 1.0, -2.4))
+    body.answers[("colour", "woman_1")] = []
+    mission = run_states(body, State.APPROACHING_WOMAN, woman="woman_1")
+    assert mission.state == State.FINDING_WOMAN and "woman_1" in body.memory.excluded_women
+
+
+@pytest.mark.parametrize("liked, expected", [(True, State.FINDING_CYLINDER), (False, State.FINDING_WOMAN)])
+def test_gargamel_judges_after_the_picture(liked, expected):
+    body = story_body()
+    body.memory.update(face("gargamel", 3.0, -1.2))
+    body.memory.update(face("woman_1", 1.0, -2.4))
+    body.answers[("judge", "gargamel")] = [yes(liked)]
+    mission = run_states(body, State.APPROACHING_GARGAMEL_2, woman="woman_1")
+    assert mission.state == expected
+    assert body.calls.index(("show_image", "woman_1")) < body.calls.index(("ask", "judge", "gargamel"))
+    assert ("woman_1" in body.memory.excluded_women) is (not liked)
+
+
+def test_gargamel_2_fails_without_a_judgement():
+    body = story_body()
+    body.memory.update(face("gargamel", 3.0, -1.2))
+    body.memory.update(face("woman_1", 1.0, -2.4))
+    body.answers[("judge", "gargamel")] = []
+    assert run_states(body, State.APPROACHING_GARGAMEL_2, woman="woman_1").state == State.FAILED
+
+
+def test_finding_cylinder_found_missing_or_already_tossed():
+    body = story_body()
+    body.memory.favourite_colours["woman_2"] = "red"
+    assert run_states(body, State.FINDING_CYLINDER, woman="woman_2").state == State.APPROACHING_CYLINDER
+    body.memory.coin_tossed_for = "red"
+    assert run_states(body, State.FINDING_CYLINDER, woman="woman_2").state == State.FINDING_RING
+    body = story_body(reveal=[])
+    body.memory.favourite_colours["woman_2"] = "red"
+    mission = run_states(body, State.FINDING_CYLINDER, woman="woman_2")
+    assert mission.state == State.FAILED and "the red well not found" in mission.reason
+
+
+@pytest.mark.parametrize("failing", [set(), {"toss_coin_point"}, {"fine_approach"}, {"toss_coin"}])
+def test_approaching_cylinder_tosses_or_fails_with_a_reason(failing):
+    body = story_body(failing=failing)
+    body.memory.favourite_colours["woman_2"] = "red"
+    body.memory.update(thing("cylinder", "red", 0.3, -1.8))
+    mission = run_states(body, State.APPROACHING_CYLINDER, woman="woman_2")
+    if failing:
+        assert mission.state == State.FAILED and "red well" in mission.reason
+        assert body.memory.coin_tossed_for is None
+    else:
+        assert mission.state == State.FINDING_RING and body.memory.coin_tossed_for == "red"
+        names = [c[0] for c in body.calls]
+        assert names == ["approach", "fine_approach", "toss_coin"]
+
+
+def test_finding_ring_drops_a_wrong_ring_then_finds():
+    body = story_body()
+    body.memory.favourite_colours["woman_3"] = "green"
+    body.memory.held_ring = "red"
+    mission = run_states(body, State.FINDING_RING, woman="woman_3")
+    assert mission.state == State.APPROACHING_RING
+    assert ("drop_ring",) in body.calls and body.memory.held_ring is None
+    body = story_body(reveal=[])
+    body.memory.favourite_colours["woman_3"] = "green"
+    assert run_states(body, State.FINDING_RING, woman="woman_3").state == State.FAILED
+
+
+@pytest.mark.parametrize("failing", [set(), {"pick_ring_point"}, {"approach"}, {"pick_ring"}])
+def test_approaching_ring_picks_or_fails(failing):
+    body = story_body(failing=failing)
+    body.memory.favourite_colours["woman_2"] = "red"
+    body.memory.update(thing("ring", "red", 2.3, -2.3))
+    mission = run_states(body, State.APPROACHING_RING, woman="woman_2")
+    expected = State.FAILED if failing else State.APPROACHING_WOMAN_2
+    assert mission.state == expected
+    assert (body.memory.held_ring == "red") is (not failing)
+
+
+@pytest.mark.parametrize(
+    "script, expected",
+    [([yes(True)], State.DONE), ([yes(False)], State.FINDING_WOMAN), ([], State.FAILED)],
+)
+def test_approaching_woman_2_yes_no_or_no_answer(script, expected):
+    body = story_body()
+    body.memory.update(face("woman_3", -1.8, 2.4))
+    body.answers[("marry", "woman_3")] = script
+    mission = run_states(body, State.APPROACHING_WOMAN_2, woman="woman_3")
+    assert mission.state == expected
+    assert ("woman_3" in body.memory.excluded_women) is (expected == State.FINDING_WOMAN)
+
+
+def test_time_limit_ends_in_failed_with_the_state_named():
+    body = story_body()
+    mission = Mission(body, MissionConfig(time_limit_s=50.0))
+    assert mission.run() == State.FAILED
+    assert "time limit of 50 s" in mission.reason
+
+
+def test_memory_round_trip_keeps_what_was_learnt():
+    body = story_body()
+    Mission(body, MissionConfig(time_limit_s=10_000.0)).run()
+    saved = body.memory.to_dict()
+    fresh = Memory(GALLERY)
+    fresh.restore(saved)
+    assert fresh.to_dict() == saved
+    assert fresh.person("woman_3").approach == body.memory.person("woman_3").approach
