@@ -17,13 +17,13 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from enum import Enum
+from enum import StrEnum
 from typing import Any, Protocol
 
 from brain.memory import Memory, Pose2D, TrustedObject
 
 
-class State(str, Enum):
+class State(StrEnum):
     FINDING_GARGAMEL = "FINDING_GARGAMEL"
     APPROACHING_GARGAMEL = "APPROACHING_GARGAMEL"
     FINDING_WOMAN = "FINDING_WOMAN"
