@@ -96,7 +96,7 @@ class FakeBody:
     def drop_ring(self):
         return self._task("drop_ring")
 
-    def ask(self, kind, person_id):
+    def ask(self, kind, person_id, first_try):
         self.calls.append(("ask", kind, person_id))
         script = self.answers.get((kind, person_id), [])
         return script.pop(0) if script else TaskResult(False, "nobody answered")

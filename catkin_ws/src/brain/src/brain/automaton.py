@@ -87,7 +87,7 @@ class Body(Protocol):
     def toss_coin(self, well: TrustedObject) -> TaskResult: ...
     def pick_ring(self, ring: TrustedObject) -> TaskResult: ...
     def drop_ring(self) -> TaskResult: ...
-    def ask(self, kind: str, person_id: str) -> TaskResult: ...
+    def ask(self, kind: str, person_id: str, first_try: bool) -> TaskResult: ...
     def show_image(self, face: TrustedObject) -> None: ...
     def say(self, text: str) -> None: ...
 
@@ -157,19 +157,22 @@ class Mission:
             last = result.reason
         return False, f"{what} not found after {self.config.wander_passes} exploration tours ({last})"
 
-    def _talk_to(self, face: TrustedObject, kind: str, label: str) -> TaskResult:
+    def _talk_to(
+        self, face: TrustedObject, kind: str, label: str, before_asking: Callable[[], None] = lambda: None
+    ) -> TaskResult:
         """Approach a person, ask; if nobody answers, nudge closer and ask once more."""
         moved = self.body.approach(face.approach, label)
         if not moved.success:
             return TaskResult(False, f"could not reach {label}: {moved.reason}")
-        answer = self.body.ask(kind, face.label)
+        before_asking()
+        answer = self.body.ask(kind, face.label, first_try=True)
         if answer.success:
             return answer
         x, y, yaw = face.approach
         d = self.config.nudge_distance_m
         nudged = (x + d * math.cos(yaw), y + d * math.sin(yaw), yaw)
         if self.body.fine_approach(nudged, f"{label} (closer)").success:
-            second = self.body.ask(kind, face.label)
+            second = self.body.ask(kind, face.label, first_try=False)
             if second.success:
                 return second
             return TaskResult(False, f"{label} did not answer, also from closer: {second.reason}")
@@ -227,11 +230,10 @@ class Mission:
 
     def approaching_gargamel_2(self) -> tuple[str, str]:
         gargamel = self.memory.gargamel()
-        moved = self.body.approach(gargamel.approach, "Gargamel")
-        if not moved.success:
-            return "failed", f"could not reach Gargamel: {moved.reason}"
-        self.body.show_image(self.memory.person(self.woman))
-        answer = self.body.ask("judge", gargamel.label)
+        woman = self.memory.person(self.woman)
+        answer = self._talk_to(
+            gargamel, "judge", "Gargamel", before_asking=lambda: self.body.show_image(woman)
+        )
         if not answer.success:
             return "failed", f"Gargamel did not judge {self.woman}: {answer.reason}"
         if answer.value:

@@ -1,0 +1,70 @@
+"""Driving one `Conversation` with speech: say, wait for the reply, re-ask, ask the operator.
+
+Pure (no rospy): the node passes in how to say a sentence, how to wait for
+what `/speech/heard` brings, and how to ask the operator (terminal or
+`/speech/manual`). Silence after the very first question means nobody heard
+it (the robot stands too far or not facing the person): with `first_try` the
+talk then ends at once, so the automaton can nudge the robot closer and ask
+again, instead of bothering the operator about a person who never heard it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+from brain.automaton import TaskResult
+from brain.dialogue import Conversation
+
+
+@dataclass
+class TalkStats:
+    """Questions said, re-asked and sent to the operator, over a whole mission."""
+
+    asked: int = 0
+    reasked: int = 0
+    manual: int = 0
+    log: list[str] = field(default_factory=list)
+
+
+def converse(
+    kind: str,
+    say: Callable[[str], None],
+    wait_for_reply: Callable[[float], str | None],
+    ask_operator: Callable[[str, float], str | None],
+    reply_timeout_s: float,
+    manual_timeout_s: float,
+    first_try: bool,
+    stats: TalkStats,
+) -> TaskResult:
+    """Ask one question of `kind` until answered or failed; the value is the parsed answer."""
+    conversation = Conversation(kind)
+    sentence = conversation.next_utterance()
+    stats.asked += 1
+    while True:
+        say(sentence)
+        reply = wait_for_reply(reply_timeout_s)
+        if reply is None and first_try and conversation.spoken_failures == 0:
+            return TaskResult(False, f"nobody answered within {reply_timeout_s:.0f} s")
+        outcome = conversation.on_timeout() if reply is None else conversation.on_heard(reply)
+        stats.log.append(f"{kind}: {reply!r} -> {outcome.status} ({outcome.reason})")
+        if outcome.status == "answered":
+            return TaskResult(True, outcome.reason, outcome.value)
+        if outcome.status == "failed":
+            return TaskResult(False, outcome.reason)
+        if outcome.status == "ask_again":
+            stats.reasked += 1
+            sentence = outcome.say
+            continue
+        break
+    if outcome.say:
+        say(outcome.say)
+    while True:  # the operator's turn
+        stats.manual += 1
+        typed = ask_operator(outcome.prompt, manual_timeout_s)
+        outcome = conversation.on_timeout() if typed is None else conversation.on_manual(typed)
+        stats.log.append(f"{kind} (operator): {typed!r} -> {outcome.status} ({outcome.reason})")
+        if outcome.status == "answered":
+            return TaskResult(True, outcome.reason, outcome.value)
+        if outcome.status == "failed":
+            return TaskResult(False, outcome.reason)

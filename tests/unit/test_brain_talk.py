@@ -1,0 +1,57 @@
+"""converse(): the spoken question, re-asking, the operator fallback and the nudge signal."""
+
+from brain.dialogue import GARGAMEL_PREFERENCES_QUESTION, MANUAL_ANNOUNCEMENT, WOMAN_COLOUR_QUESTION
+from brain.talk import TalkStats, converse
+
+
+def talk(kind, replies, typed=(), first_try=False):
+    said, prompts = [], []
+    replies, typed = list(replies), list(typed)
+
+    def ask_operator(prompt, timeout):
+        prompts.append(prompt)
+        return typed.pop(0) if typed else None
+
+    stats = TalkStats()
+    result = converse(
+        kind,
+        said.append,
+        lambda timeout: replies.pop(0) if replies else None,
+        ask_operator,
+        reply_timeout_s=5.0,
+        manual_timeout_s=30.0,
+        first_try=first_try,
+        stats=stats,
+    )
+    return result, said, prompts, stats
+
+
+def test_answered_at_the_first_question():
+    result, said, prompts, stats = talk("preferences", ["I like women with long dark hair"])
+    assert result.success and (result.value.hair_colour, result.value.hairstyle) == ("dark", "long")
+    assert said == [GARGAMEL_PREFERENCES_QUESTION] and not prompts
+    assert (stats.asked, stats.reasked, stats.manual) == (1, 0, 0)
+
+
+def test_a_mumble_and_a_greeting_make_it_ask_again_then_the_operator_answers():
+    result, said, prompts, stats = talk("colour", ["mmhm... hrm", "Hello"], typed=["green"])
+    assert result.success and result.value == "green"
+    assert said[0] == WOMAN_COLOUR_QUESTION and said[-1] == MANUAL_ANNOUNCEMENT and len(said) == 3
+    assert len(prompts) == 1 and stats.reasked == 1 and stats.manual == 1
+
+
+def test_silence_on_a_first_try_ends_at_once_so_the_robot_can_step_closer():
+    result, said, prompts, _ = talk("marry", [], first_try=True)
+    assert not result.success and "nobody answered" in result.reason
+    assert len(said) == 1 and not prompts
+
+
+def test_nobody_answers_and_nobody_types_fails_with_a_reason():
+    result, said, prompts, stats = talk("judge", [])
+    assert not result.success and "manual time-out" in result.reason
+    assert len(prompts) == 1 and stats.manual == 1
+
+
+def test_a_reply_after_silence_is_still_understood():
+    result, _, _, stats = talk("marry", [None, "No way"])
+    assert result.success and result.value is False and stats.reasked == 1
