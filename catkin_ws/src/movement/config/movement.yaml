@@ -1,0 +1,72 @@
+# Movement controller (nodes/movement.py). Times are sim seconds, distances metres,
+# angles radians. launch/movement.launch loads this file into the node's ~ namespace.
+
+# ---- node wiring ----
+# frames of the localiser's pose (tf map -> base_footprint)
+global_frame: map
+base_frame: base_footprint
+# s: how long a /move_base goal may wait for the planner's action server to appear
+move_base_wait_s: 30.0
+# rad: an arm joint counts as arrived within this of its commanded position (/joint_states)
+arm_joint_tolerance_rad: 0.05
+# s: time_from_start of the single trajectory point sent to /arm_controller/command
+arm_motion_s: 2.0
+# Hz: how often the queue state is republished even without a change (latched anyway)
+queue_publish_rate_hz: 1.0
+# Exploration goals for the wander task. Empty: computed from /map with
+# movement.exploration (config/exploration.yaml). A list of [x, y, yaw] overrides them.
+wander_goals: []
+
+# ---- tasks (movement.tasks.TaskConfig) ----
+# Hz: control loop rate of the fine approach and the localisation turn
+control_rate_hz: 20.0
+# s: wait for the localiser's pose before a task that needs it fails
+pose_timeout_s: 5.0
+# rad/s: turning speed of the localisation turn (one full turn, measured on /odom)
+localise_angular_rps: 0.8
+# s: the localisation turn fails when it has not turned 360 deg in this time
+localise_timeout_s: 30.0
+# retries of a failed /move_base approach before the task is moved to the queue's end
+approach_retries: 3
+# s: one /move_base attempt of an approach fails after this long
+approach_timeout_s: 120.0
+# s: one exploration goal of a wander is skipped after this long
+wander_goal_timeout_s: 90.0
+# s: an arm pose must be reached (joint_states) within this
+arm_timeout_s: 10.0
+# s: the toss / reach pose is held this long before the next pose
+arm_hold_s: 1.0
+# m: toss_coin fails (approach again) when the best toss pose would miss the well's centre by more
+coin_tolerance_m: 0.07
+# m: pick_ring fails when the best reach pose would miss the ring's centre by more
+ring_tolerance_m: 0.05
+
+# ---- fine approach (movement.fine_approach.FineApproachConfig) ----
+# m / rad: the goal is reached within these (the contract asks 5 cm / 5 deg)
+position_tolerance_m: 0.02
+yaw_tolerance_rad: 0.035
+# m/s: forward speed limits while driving (slow: it drives close to walls and wells)
+max_linear_mps: 0.15
+min_linear_mps: 0.03
+# rad/s: turning speed limits
+max_angular_rps: 0.8
+min_angular_rps: 0.12
+# 1/s: proportional gains (speed per metre, turn rate per radian of heading error)
+linear_gain: 1.0
+angular_gain: 2.0
+# rad: heading error above which the robot stops and turns on the spot
+drive_heading_tolerance_rad: 0.35
+# m: a goal this close and behind the robot is reached by driving backwards (no swing round)
+reverse_distance_m: 0.15
+# s: the whole fine approach fails after this long
+timeout_s: 40.0
+# s, m, rad: fails when the phase's error has not shrunk by min_progress in the window
+no_progress_window_s: 6.0
+min_progress_m: 0.01
+min_progress_rad: 0.035
+# m: robot disc and well radius for the straight-line check (wells are not on the static map)
+robot_radius_m: 0.18
+well_radius_m: 0.12
+# m: extra room demanded along the line beyond the radii (half a map cell: the map's
+# cell-centre distances can overstate a gap)
+line_margin_m: 0.025

@@ -1,0 +1,312 @@
+"""What each kind of movement task does (report 3.4.1), against an abstract robot.
+
+The node implements `Robot` with rospy (tf pose, /odom, /cmd_vel, /move_base,
+/arm_controller/command + /joint_states); the unit tests with a simulated
+unicycle. Every wait is bounded by a time-out whose expiry is a failure with a
+reason, and every loop polls `should_stop` so a cancel or pre-emption stops the
+robot within one control period.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Protocol
+
+from erazem_geometry.grid import OccupancyGrid
+from movement.arm_points import ArmPointError, choose_arm_pose, object_in_robot_frame
+from movement.fine_approach import FineApproach, FineApproachConfig, line_blocked_reason
+from movement.task_queue import Outcome, Task
+from movement.wander import WanderPlan
+
+Pose2D = tuple[float, float, float]
+StopCheck = Callable[[], str | None]
+Report = Callable[[str, int], None]
+
+LOCALISE = "localise"
+APPROACH = "approach"
+FINE_APPROACH = "fine_approach"
+WANDER = "wander"
+TOSS_COIN = "toss_coin"
+PICK_RING = "pick_ring"
+DROP_RING = "drop_ring"
+KINDS = (LOCALISE, APPROACH, FINE_APPROACH, WANDER, TOSS_COIN, PICK_RING, DROP_RING)
+
+
+class Robot(Protocol):
+    """What the tasks need from the robot; times are sim seconds."""
+
+    def now(self) -> float: ...
+    def sleep(self, seconds: float) -> None: ...
+    def pose(self) -> Pose2D | None: ...  # localiser: map -> base_footprint
+    def odom_yaw(self) -> float | None: ...  # wheel odometry's yaw
+    def drive(self, linear: float, angular: float) -> None: ...
+    def stop(self) -> None: ...
+    def navigate(self, goal: Pose2D, timeout_s: float, should_stop: StopCheck) -> tuple[bool, str]: ...
+    def move_arm(
+        self, positions: list[float], timeout_s: float, should_stop: StopCheck
+    ) -> tuple[bool, str]: ...
+    def grid(self) -> OccupancyGrid | None: ...
+    def wells(self) -> list[tuple[float, float]]: ...
+
+
+@dataclass(frozen=True)
+class TaskConfig:
+    """Task-level settings (config/movement.yaml documents each)."""
+
+    control_rate_hz: float = 20.0
+    pose_timeout_s: float = 5.0
+    localise_angular_rps: float = 0.8
+    localise_timeout_s: float = 30.0
+    approach_retries: int = 3
+    approach_timeout_s: float = 120.0
+    wander_goal_timeout_s: float = 90.0
+    arm_timeout_s: float = 10.0
+    arm_hold_s: float = 1.0  # the toss pose is held this long before going home
+    coin_tolerance_m: float = 0.07  # the tip must land this close over the well's centre
+    ring_tolerance_m: float = 0.05  # ... and this close to the ring's centre
+
+
+@dataclass(frozen=True)
+class ArmPoses:
+    """Named joint positions and how far each toss / reach variant puts the tip."""
+
+    joint_names: tuple[str, ...]
+    poses: dict[str, list[float]]
+    toss_reach_m: dict[str, float]  # toss pose name -> tip distance ahead of the robot centre
+    ring_reach_m: dict[str, float]  # reach pose name -> tip distance to the robot's right
+    toss_default: str = "toss_coin"
+    ring_default: str = "reach_ring_right"
+    home: str = "home"
+    hold_ring: str = "hold_ring"
+    drop_ring: str = "drop_ring"
+
+    @classmethod
+    def from_dict(cls, data: dict) -> ArmPoses:
+        """From config/arm.yaml's contents; raises ValueError on a pose that is not a full joint vector."""
+        names = tuple(data["joint_names"])
+        poses = {str(k): [float(v) for v in vs] for k, vs in data["poses"].items()}
+        for name, values in poses.items():
+            if len(values) != len(names):
+                raise ValueError(f"arm pose {name} has {len(values)} values, expected {len(names)}")
+        toss = {str(k): float(v) for k, v in data["toss_reach_m"].items()}
+        ring = {str(k): float(v) for k, v in data["ring_reach_m"].items()}
+        needed = [*toss, *ring, "toss_coin", "reach_ring_right", "home", "hold_ring", "drop_ring"]
+        missing = [n for n in needed if n not in poses]
+        if missing:
+            raise ValueError(f"arm poses missing: {', '.join(missing)}")
+        return cls(names, poses, toss, ring)
+
+
+class TaskRunner:
+    """Runs one task to its end and says how it went (an `Outcome` for the queue)."""
+
+    def __init__(
+        self,
+        robot: Robot,
+        config: TaskConfig,
+        fine_config: FineApproachConfig,
+        arm: ArmPoses,
+        wander: WanderPlan,
+    ):
+        self.robot = robot
+        self.config = config
+        self.fine_config = fine_config
+        self.arm = arm
+        self.wander = wander
+        self.last_fine_result: dict | None = None
+
+    def run(self, task: Task, should_stop: StopCheck, report: Report) -> Outcome:
+        handlers = {
+            LOCALISE: self.localise,
+            APPROACH: self.approach,
+            FINE_APPROACH: self.fine_approach,
+            WANDER: self.wander_goals,
+            TOSS_COIN: self.toss_coin,
+            PICK_RING: self.pick_ring,
+            DROP_RING: self.drop_ring,
+        }
+        handler = handlers.get(task.kind)
+        if handler is None:
+            return Outcome(False, f"unknown task kind '{task.kind}' (known: {', '.join(KINDS)})")
+        try:
+            outcome = handler(task, should_stop, report)
+        finally:
+            self.robot.stop()
+        stop = should_stop()
+        if stop is not None and not outcome.success:
+            return Outcome(False, stop, cancelled=stop == "cancelled", preempted=stop == "preempted")
+        return outcome
+
+    # ---- helpers -------------------------------------------------------------
+    def _period(self) -> float:
+        return 1.0 / self.config.control_rate_hz
+
+    def _wait_pose(self, should_stop: StopCheck) -> Pose2D | None:
+        deadline = self.robot.now() + self.config.pose_timeout_s
+        while should_stop() is None and self.robot.now() < deadline:
+            pose = self.robot.pose()
+            if pose is not None:
+                return pose
+            self.robot.sleep(self._period())
+        return None
+
+    # ---- kinds -----------------------------------------------------------------
+    def localise(self, task: Task, should_stop: StopCheck, report: Report) -> Outcome:
+        """One full turn measured on odometry (integrated yaw, not time)."""
+        c = self.config
+        started = self.robot.now()
+        last = self.robot.odom_yaw()
+        turned = 0.0
+        while turned < math.tau:
+            if should_stop() is not None:
+                return Outcome(False, f"stopped after {math.degrees(turned):.0f} deg of the turn")
+            if self.robot.now() - started > c.localise_timeout_s:
+                return Outcome(
+                    False, f"timed out after {c.localise_timeout_s:.0f} s at {math.degrees(turned):.0f} deg"
+                )
+            self.robot.drive(0.0, c.localise_angular_rps)
+            self.robot.sleep(self._period())
+            yaw = self.robot.odom_yaw()
+            if yaw is not None and last is not None:
+                turned += math.remainder(yaw - last, math.tau)
+            last = yaw if yaw is not None else last
+        return Outcome(True, f"turned {math.degrees(turned):.0f} deg in {self.robot.now() - started:.1f} s")
+
+    def approach(self, task: Task, should_stop: StopCheck, report: Report) -> Outcome:
+        """Through /move_base; up to `approach_retries` retries, then ask to be moved to the end."""
+        retries, reason = 0, ""
+        for attempt in range(self.config.approach_retries + 1):
+            if attempt:
+                retries += 1
+                report(f"retry {attempt}/{self.config.approach_retries}: {reason}", task.retries + retries)
+            ok, reason = self.robot.navigate(task.payload, self.config.approach_timeout_s, should_stop)
+            if ok:
+                return Outcome(True, reason or "reached", retries=retries)
+            if should_stop() is not None:
+                return Outcome(False, reason, retries=retries)
+        return Outcome(False, f"{retries} retries failed: {reason}", move_to_end=True, retries=retries)
+
+    def fine_approach(self, task: Task, should_stop: StopCheck, report: Report) -> Outcome:
+        """Straight Twist drive from the localiser's pose; refused when the line is not clear."""
+        goal = task.payload
+        pose = self._wait_pose(should_stop)
+        if pose is None:
+            return Outcome(
+                False, f"no localiser pose (map -> base_footprint) within {self.config.pose_timeout_s:.0f} s"
+            )
+        blocked = line_blocked_reason(
+            self.robot.grid(), self.robot.wells(), pose[:2], goal[:2], self.fine_config
+        )
+        if blocked is not None:
+            return Outcome(False, f"refused: {blocked}")
+        started = self.robot.now()
+        controller = FineApproach(goal, self.fine_config, started)
+        while should_stop() is None:
+            pose = self.robot.pose()
+            if pose is None:
+                return Outcome(False, "lost the localiser pose during the fine approach")
+            command = controller.step(pose, self.robot.now())
+            if command.finished:
+                self.robot.stop()
+                self.last_fine_result = {
+                    "goal": list(goal),
+                    "pose": list(pose),
+                    "success": command.success,
+                    "sim_s": self.robot.now() - started,
+                }
+                return Outcome(command.success, command.reason)
+            self.robot.drive(command.linear, command.angular)
+            self.robot.sleep(self._period())
+        return Outcome(False, "stopped during the fine approach")
+
+    def wander_goals(self, task: Task, should_stop: StopCheck, report: Report) -> Outcome:
+        """Visit the exploration goals left in this pass, in tour order."""
+        if not self.wander.goals:
+            return Outcome(False, "no exploration goals (no static map yet?)")
+        skipped: list[str] = []
+        visited = 0
+        for index, goal in self.wander.remaining():
+            if should_stop() is not None:
+                return Outcome(False, f"stopped after {visited} goals")
+            report(f"goal {index + 1}/{len(self.wander.goals)}", 0)
+            ok, reason = self.robot.navigate(goal, self.config.wander_goal_timeout_s, should_stop)
+            if should_stop() is not None:
+                return Outcome(False, f"stopped on the way to goal {index + 1}: {reason}")
+            self.wander.mark_done(index)
+            if ok:
+                visited += 1
+            else:
+                skipped.append(f"goal {index + 1} ({goal[0]:.2f}, {goal[1]:.2f}): {reason}")
+        self.wander.finish_pass()
+        summary = f"visited {visited} goals"
+        if skipped:
+            return Outcome(True, f"{summary}; skipped {len(skipped)}: " + "; ".join(skipped))
+        return Outcome(True, summary)
+
+    def _arm_sequence(self, names: list[str], hold_s: float, should_stop: StopCheck) -> tuple[bool, str]:
+        for i, name in enumerate(names):
+            ok, reason = self.robot.move_arm(self.arm.poses[name], self.config.arm_timeout_s, should_stop)
+            if not ok:
+                return False, f"arm pose {name}: {reason}"
+            if i == 0 and hold_s > 0.0:
+                self.robot.sleep(hold_s)
+        return True, " -> ".join(names)
+
+    def _variant(
+        self,
+        task: Task,
+        variants: dict[str, float],
+        default: str,
+        right_side: bool,
+        tolerance: float,
+        should_stop: StopCheck,
+    ) -> tuple[str | None, str]:
+        """The arm pose for the object's actual distance (the normal pose without a position)."""
+        if task.payload is None:
+            return default, "no object position given: normal pose"
+        pose = self._wait_pose(should_stop)
+        if pose is None:
+            return None, "no localiser pose to measure the distance to the object"
+        ahead, left = object_in_robot_frame(pose, task.payload[:2])
+        reach, across = (-left, ahead) if right_side else (ahead, left)
+        try:
+            name, miss = choose_arm_pose(reach, variants, across, tolerance)
+        except ArmPointError as error:
+            return None, str(error)
+        return name, f"object {reach:.3f} m away, predicted tip miss {miss:.3f} m"
+
+    def toss_coin(self, task: Task, should_stop: StopCheck, report: Report) -> Outcome:
+        name, why = self._variant(
+            task,
+            self.arm.toss_reach_m,
+            self.arm.toss_default,
+            False,
+            self.config.coin_tolerance_m,
+            should_stop,
+        )
+        if name is None:
+            return Outcome(False, why)
+        ok, reason = self._arm_sequence([name, self.arm.home], self.config.arm_hold_s, should_stop)
+        return Outcome(ok, f"{reason} ({why})")
+
+    def pick_ring(self, task: Task, should_stop: StopCheck, report: Report) -> Outcome:
+        name, why = self._variant(
+            task,
+            self.arm.ring_reach_m,
+            self.arm.ring_default,
+            True,
+            self.config.ring_tolerance_m,
+            should_stop,
+        )
+        if name is None:
+            return Outcome(False, why)
+        ok, reason = self._arm_sequence([name, self.arm.hold_ring], self.config.arm_hold_s, should_stop)
+        return Outcome(ok, f"{reason} ({why})")
+
+    def drop_ring(self, task: Task, should_stop: StopCheck, report: Report) -> Outcome:
+        ok, reason = self._arm_sequence(
+            [self.arm.drop_ring, self.arm.home], self.config.arm_hold_s, should_stop
+        )
+        return Outcome(ok, reason)

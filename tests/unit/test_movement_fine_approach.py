@@ -1,0 +1,229 @@
+"""Fine approach on a simulated unicycle (the bridge's speed and acceleration limits),
+plus the task runner's localise turn and approach retries on the same fake robot."""
+
+import math
+
+import numpy as np
+import pytest
+
+from erazem_geometry.grid import OccupancyGrid
+from movement.fine_approach import FineApproach, FineApproachConfig, line_blocked_reason
+from movement.task_queue import Outcome, Task
+from movement.tasks import ArmPoses, TaskConfig, TaskRunner
+from movement.wander import WanderPlan
+
+CONFIG = FineApproachConfig()
+PHYSICS_DT = 1.0 / 120.0
+CONTROL_EVERY = 6  # 20 Hz
+
+
+class Unicycle:
+    """Base with |v| <= 0.5, |w| <= 2, accelerations 1.0 m/s^2 and 4.0 rad/s^2 (bridge.yaml)."""
+
+    def __init__(self, x, y, yaw, stuck=False):
+        self.x, self.y, self.yaw = x, y, yaw
+        self.v = self.w = 0.0
+        self.stuck = stuck
+
+    def step(self, v_cmd, w_cmd, dt):
+        v_cmd, w_cmd = np.clip(v_cmd, -0.5, 0.5), np.clip(w_cmd, -2.0, 2.0)
+        self.v += np.clip(v_cmd - self.v, -1.0 * dt, 1.0 * dt)
+        self.w += np.clip(w_cmd - self.w, -4.0 * dt, 4.0 * dt)
+        if self.stuck:
+            return
+        self.yaw = math.remainder(self.yaw + self.w * dt, math.tau)
+        self.x += self.v * math.cos(self.yaw) * dt
+        self.y += self.v * math.sin(self.yaw) * dt
+
+    @property
+    def pose(self):
+        return self.x, self.y, self.yaw
+
+
+def drive(robot, goal, config=CONFIG, limit_s=60.0):
+    t = 0.0
+    controller = FineApproach(goal, config, t)
+    command = controller.step(robot.pose, t)
+    while not command.finished and t < limit_s:
+        for _ in range(CONTROL_EVERY):
+            robot.step(command.linear, command.angular, PHYSICS_DT)
+            t += PHYSICS_DT
+        command = controller.step(robot.pose, t)
+    for _ in range(120):  # the base brakes after the last command
+        robot.step(0.0, 0.0, PHYSICS_DT)
+    return command, t
+
+
+def test_reaches_within_2_cm_and_2_deg_from_many_starts():
+    rng = np.random.default_rng(11)
+    errors, times = [], []
+    for _ in range(60):
+        distance = rng.uniform(0.0, 0.8)
+        bearing = rng.uniform(-math.pi, math.pi)
+        robot = Unicycle(
+            distance * math.cos(bearing), distance * math.sin(bearing), rng.uniform(-math.pi, math.pi)
+        )
+        goal = (0.0, 0.0, rng.uniform(-math.pi, math.pi))
+        command, t = drive(robot, goal)
+        assert command.success, command.reason
+        position = math.hypot(robot.x - goal[0], robot.y - goal[1])
+        yaw = abs(math.remainder(robot.yaw - goal[2], math.tau))
+        errors.append((position, yaw))
+        times.append(t)
+    errors = np.array(errors)
+    assert errors[:, 0].max() < 0.02, errors[:, 0].max()
+    assert errors[:, 1].max() < math.radians(2.0), math.degrees(errors[:, 1].max())
+    assert max(times) < CONFIG.timeout_s
+
+
+def test_a_goal_just_behind_is_reached_backwards_without_turning_round():
+    robot = Unicycle(0.0, 0.0, 0.0)
+    command, _ = drive(robot, (-0.08, 0.0, 0.0))
+    assert command.success, command.reason
+    assert abs(robot.yaw) < math.radians(2.0)
+    assert abs(robot.x + 0.08) < 0.02
+
+
+def test_a_robot_that_cannot_move_reports_no_progress_before_the_time_out():
+    robot = Unicycle(0.0, 0.0, 0.0, stuck=True)
+    command, t = drive(robot, (0.5, 0.3, 1.0))
+    assert command.finished and not command.success
+    assert "no progress" in command.reason
+    assert t < CONFIG.timeout_s
+
+
+def test_the_time_out_ends_a_slow_approach_with_a_reason():
+    slow = FineApproachConfig(max_linear_mps=0.03, timeout_s=3.0, no_progress_window_s=10.0)
+    robot = Unicycle(0.0, 0.0, 0.0)
+    command, t = drive(robot, (1.0, 0.0, 0.0), slow)
+    assert not command.success and "timed out" in command.reason
+    assert 3.0 <= t < 3.5
+
+
+def open_room():
+    data = np.zeros((60, 60), dtype=np.int8)  # 3 x 3 m, origin (0, 0)
+    data[:, 0] = data[:, -1] = data[0, :] = data[-1, :] = 100
+    data[28:32, 40:44] = 100  # a 0.2 m box at about (2.1, 1.5)
+    return OccupancyGrid(data, 0.05)
+
+
+def test_the_line_check_refuses_walls_and_wells_and_passes_a_clear_line():
+    grid = open_room()
+    wells = [(1.0, 2.2)]
+    assert line_blocked_reason(grid, wells, (0.5, 1.5), (1.5, 1.5), CONFIG) is None
+    assert "wall" in line_blocked_reason(grid, wells, (0.5, 1.5), (2.5, 1.5), CONFIG)
+    reason = line_blocked_reason(grid, wells, (0.5, 1.95), (1.5, 1.95), CONFIG)
+    assert "well at (1.00, 2.20)" in reason
+    # 0.33 m beside the well's centre: 3 cm to spare
+    assert line_blocked_reason(None, wells, (0.5, 1.87), (1.5, 1.87), CONFIG) is None
+
+
+class FakeRobot:
+    """The task runner's Robot on the unicycle; navigate fails a given number of times."""
+
+    def __init__(self, nav_failures=0):
+        self.base = Unicycle(1.0, 1.0, 0.3)
+        self.t = 0.0
+        self.cmd = (0.0, 0.0)
+        self.nav_failures = nav_failures
+        self.nav_calls = 0
+
+    def now(self):
+        return self.t
+
+    def sleep(self, seconds):
+        for _ in range(max(1, round(seconds / PHYSICS_DT))):
+            self.base.step(*self.cmd, PHYSICS_DT)
+            self.t += PHYSICS_DT
+
+    def pose(self):
+        return self.base.pose
+
+    def odom_yaw(self):
+        return self.base.yaw
+
+    def drive(self, linear, angular):
+        self.cmd = (linear, angular)
+
+    def stop(self):
+        self.cmd = (0.0, 0.0)
+
+    def navigate(self, goal, timeout_s, should_stop):
+        self.nav_calls += 1
+        self.sleep(1.0)
+        if self.nav_calls <= self.nav_failures:
+            return False, "no progress towards the goal"
+        self.base.x, self.base.y, self.base.yaw = goal
+        return True, "reached"
+
+    def move_arm(self, positions, timeout_s, should_stop):
+        return True, ""
+
+    def grid(self):
+        return open_room()
+
+    def wells(self):
+        return []
+
+
+ARM = ArmPoses.from_dict(
+    {
+        "joint_names": ["a"],
+        "poses": {n: [0.0] for n in ["home", "toss_coin", "reach_ring_right", "hold_ring", "drop_ring"]},
+        "toss_reach_m": {"toss_coin": 0.35},
+        "ring_reach_m": {"reach_ring_right": 0.35},
+    }
+)
+
+
+def runner(robot):
+    return TaskRunner(robot, TaskConfig(), CONFIG, ARM, WanderPlan([(1.5, 1.5, 0.0), (0.6, 0.6, 1.0)]))
+
+
+def never():
+    return None
+
+
+def test_localise_turns_once_on_odometry():
+    robot = FakeRobot()
+    outcome = runner(robot).run(Task("localise"), never, lambda *a: None)
+    assert outcome.success, outcome.reason
+    assert 2 * math.pi / 0.8 < robot.t < TaskConfig().localise_timeout_s
+
+
+@pytest.mark.parametrize("failures, success, moved", [(2, True, False), (4, False, True)])
+def test_approach_retries_three_times_then_asks_to_move_to_the_end(failures, success, moved):
+    robot = FakeRobot(nav_failures=failures)
+    reports = []
+    outcome = runner(robot).run(Task("approach", (1.5, 1.5, 0.0)), never, lambda s, r: reports.append((s, r)))
+    assert outcome.success == success and outcome.move_to_end == moved
+    assert outcome.retries == min(failures, 3)
+    assert [r for _, r in reports] == list(range(1, min(failures, 3) + 1))
+    assert all("no progress" in s for s, _ in reports)
+
+
+def test_fine_approach_task_reaches_and_refuses_through_a_wall():
+    robot = FakeRobot()
+    run = runner(robot)
+    outcome = run.run(Task("fine_approach", (1.3, 1.2, 1.0)), never, lambda *a: None)
+    assert outcome.success, outcome.reason
+    assert math.hypot(robot.base.x - 1.3, robot.base.y - 1.2) < 0.03
+    refused = run.run(Task("fine_approach", (2.6, 1.5, 0.0)), never, lambda *a: None)
+    assert not refused.success and refused.reason.startswith("refused")
+
+
+def test_a_cancelled_wander_resumes_with_the_goals_left():
+    robot = FakeRobot()
+    run = runner(robot)
+    stop = iter([None, None, None, "cancelled"])
+    outcome = run.run(Task("wander"), lambda: next(stop, "cancelled"), lambda *a: None)
+    assert outcome.cancelled and not outcome.success
+    assert run.wander.done == {0}
+    outcome = run.run(Task("wander"), never, lambda *a: None)
+    assert outcome.success and outcome.reason == "visited 1 goals"
+    assert list(run.wander.remaining()) == [(0, (1.5, 1.5, 0.0)), (1, (0.6, 0.6, 1.0))]
+
+
+def test_a_run_that_ends_for_a_stop_is_reported_as_such():
+    outcome = runner(FakeRobot()).run(Task("localise"), lambda: "preempted", lambda *a: None)
+    assert outcome == Outcome(False, "preempted", preempted=True)
