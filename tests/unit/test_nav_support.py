@@ -72,12 +72,13 @@ def test_mistyped_parameters_are_named():
 
 def test_recoveries_run_in_order_and_are_bounded():
     costmap = Costmap(box_room(), CostmapConfig())
-    costmap.update_from_scan((0.0, 0.0), np.array([[0.5, 0.0]]), np.array([True]))
-    assert costmap.live.any()
+    costmap.update_from_scan((0.0, 0.0), np.array([[0.5, 0.0], [0.0, 1.2]]), np.array([True, True]))
+    assert costmap.live.sum() == 2
     config = RecoveryConfig(behaviours=("clear_live", "rotate", "back_off"), max_attempts=3)
     sequence = RecoverySequence(config, costmap)
     assert sequence.begin((0.0, 0.0, 0.0)) == "clear_live"
-    assert not costmap.live.any()
+    # 1.2 m away is forgotten; 0.5 m away (within clear_keep_radius, maybe unseen) stays
+    assert costmap.live.sum() == 1 and costmap.live[costmap.grid.world_to_cell(0.5, 0.0)]
     assert sequence.step((0.0, 0.0, 0.0))[2]
     assert sequence.begin((0.0, 0.0, 0.0)) == "rotate"
     yaw, turned = 0.0, 0
@@ -101,8 +102,12 @@ def test_recoveries_run_in_order_and_are_bounded():
 
 def test_back_off_refuses_to_reverse_into_a_wall():
     costmap = Costmap(box_room(), CostmapConfig())
-    sequence = RecoverySequence(RecoveryConfig(behaviours=("back_off",)), costmap)
+    sequence = RecoverySequence(RecoveryConfig(behaviours=("back_off", "back_off")), costmap)
     sequence.begin((-1.2, 0.0, 0.0))  # 0.2 m in front of the left wall, facing away from it
+    linear, angular, done = sequence.step((-1.2, 0.0, 0.0))
+    assert not done and linear == RecoveryConfig().back_off_speed and angular == 0.0, "away: forward"
+    sequence.begin((-1.2, 0.0, 0.0))
+    sequence.current.direction = -1.0  # were it to reverse, it would stop at once
     assert sequence.step((-1.2, 0.0, 0.0)) == (0.0, 0.0, True)
 
 

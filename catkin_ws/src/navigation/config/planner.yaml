@@ -17,7 +17,12 @@ footprint_padding: 0.03      # m added to the radius: covers cells (0.05 m) and 
 inflation_radius: 0.5        # m, cost decays to 0 here (TurtleBot: 0.5)
 cost_scaling_factor: 5.0     # 1/m, exponential decay of cost beyond the inscribed radius (TurtleBot: 5)
 obstacle_range: 2.5          # m, scan hits farther than this are not marked (TurtleBot: 2.5)
-raytrace_range: 3.0          # m, beams clear live obstacles up to this range (TurtleBot: 3.0)
+raytrace_range: 3.0          # m, beams that returned a hit clear live obstacles up to this range, and
+                             # only up to a cell short of the hit (TurtleBot: 3.0); beams without a
+                             # return (NaN: closer than 0.45 m, +inf: beyond range) clear nothing, so a
+                             # well stays marked while it is in the Kinect's blind zone beside the robot
+clear_beam_width: 0.025      # m, a beam clears only live cells whose centre it passes this close to
+                             # (half a cell): one grazing a cell corner beside a well proves nothing
 live_static_margin: 0.1      # m, hits this close to map walls are the wall itself, not marked live
 
 # --- global planner ---
@@ -47,5 +52,8 @@ behaviours: [clear_live, rotate, back_off, clear_live, rotate]  # recovery order
 max_attempts: 5              # recoveries per goal before it is aborted
 rotate_speed: 0.8            # rad/s of the rotate recovery
 rotate_angle: 6.2832         # rad turned by the rotate recovery
-back_off_speed: 0.1          # m/s reversing
-back_off_distance: 0.15      # m reversed
+back_off_speed: 0.1          # m/s of the back-off (reversing, or forward when the obstacle is behind)
+back_off_distance: 0.15      # m driven away from the nearest obstacle (reversing unless it is behind);
+                             # a robot closer than the inscribed radius backs off before any other recovery
+clear_keep_radius: 1.0       # m, clear_live keeps live obstacles this near the robot: it cannot see them
+                             # (blind zone within 0.45 m of the camera, beside, behind) to mark them again

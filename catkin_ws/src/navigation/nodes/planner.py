@@ -33,7 +33,7 @@ from erazem_geometry.transforms import (
     transform_points,
     yaw_from_quaternion,
 )
-from navigation.costmap import Costmap, CostmapConfig
+from navigation.costmap import Costmap, CostmapConfig, scan_beams
 from navigation.global_planner import GlobalPlanner, PlannerConfig
 from navigation.local_controller import ControllerConfig, LocalController
 from navigation.navigator import ABORTED, SUCCEEDED, Navigator, NavigatorConfig, PlannerNodeConfig
@@ -133,18 +133,12 @@ class PlannerNode:
         step = max(self.config.scan_beam_step, 1)
         ranges = np.asarray(msg.ranges, dtype=float)[::step]
         angles = (msg.angle_min + msg.angle_increment * np.arange(len(msg.ranges)))[::step]
-        returned = np.isfinite(ranges) & (ranges >= msg.range_min) & (ranges <= msg.range_max)
-        no_return = np.isposinf(ranges) | (np.isfinite(ranges) & (ranges > msg.range_max))
-        use = returned | no_return
-        reach = np.where(returned, ranges, self.costmap_config.raytrace_range)[use]
-        local = np.column_stack(
-            [reach * np.cos(angles[use]), reach * np.sin(angles[use]), np.zeros(use.sum())]
+        ends, hit = scan_beams(
+            ranges, angles, msg.range_min, msg.range_max, self.costmap_config.raytrace_range
         )
-        points = transform_points(sensor, local)
+        points = transform_points(sensor, np.column_stack([ends, np.zeros(len(ends))]))
         with self.lock:
-            self.navigator.costmap.update_from_scan(
-                (sensor[0, 3], sensor[1, 3]), points[:, :2], returned[use]
-            )
+            self.navigator.costmap.update_from_scan((sensor[0, 3], sensor[1, 3]), points[:, :2], hit)
 
     def on_simple_goal(self, msg: PoseStamped) -> None:
         """Like move_base: a simple goal becomes an action goal (so it preempts the current one)."""

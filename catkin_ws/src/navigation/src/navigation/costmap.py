@@ -5,8 +5,13 @@ robot's centre there would touch an obstacle: closer than robot_radius +
 footprint_padding, the padding covering cell discretisation), then an exponential decay
 252 * exp(-cost_scaling_factor * (d - inscribed)) out to inflation_radius,
 0 beyond. The live layer holds scan endpoints within obstacle_range that are
-not already walls of the map; each scan also clears the cells its beams pass
-through (raytracing up to raytrace_range), so obstacles that moved away vanish.
+not already walls of the map. A live cell stays marked until a valid return
+proves it free: only a beam that returned a hit clears, only up to a cell short
+of that hit (raytracing up to raytrace_range), and only cells whose centre it
+passes within clear_beam_width of (a beam grazing a cell corner beside a well
+says nothing about the well). A beam without a return (NaN: closer than the
+Kinect's 0.45 m or nothing at all; +inf: beyond its range) clears nothing, so a
+well stays on the map while it is in the blind zone beside the robot.
 Unknown cells of the static map are lethal (the robot never plans into them).
 """
 
@@ -24,6 +29,22 @@ INSCRIBED = 253
 MAX_NON_LETHAL = 252
 
 
+def scan_beams(
+    ranges: np.ndarray, angles: np.ndarray, range_min: float, range_max: float, no_return_reach: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Beam ends in the sensor frame (B x 2) and which beams returned a hit, from LaserScan ranges.
+
+    A valid range is a hit at that range; anything else (NaN, +inf, out of
+    [range_min, range_max]) is a beam without a return, given no_return_reach
+    so it can be drawn, but update_from_scan never clears along it.
+    """
+    ranges = np.asarray(ranges, dtype=float)
+    angles = np.asarray(angles, dtype=float)
+    hit = np.isfinite(ranges) & (ranges >= range_min) & (ranges <= range_max)
+    reach = np.where(hit, ranges, no_return_reach)
+    return np.column_stack([reach * np.cos(angles), reach * np.sin(angles)]), hit
+
+
 @dataclass(frozen=True)
 class CostmapConfig:
     """Costmap parameters (config/planner.yaml documents each)."""
@@ -35,6 +56,7 @@ class CostmapConfig:
     obstacle_range: float = 2.5
     raytrace_range: float = 3.0
     live_static_margin: float = 0.1
+    clear_beam_width: float = 0.025
 
     def __post_init__(self) -> None:
         if not 0.0 < self.robot_radius <= self.inflation_radius or self.footprint_padding < 0.0:
@@ -68,11 +90,25 @@ class Costmap:
     def resolution(self) -> float:
         return self.grid.resolution
 
-    def clear_live(self) -> None:
-        """Forget every live obstacle (recovery: 'clear costmaps')."""
-        if self.live.any():
-            self.live[:] = False
+    def clear_live(self, keep_xy: tuple[float, float] | None = None, keep_radius: float = 0.0) -> int:
+        """Forget live obstacles (recovery: 'clear costmaps'), except those within keep_radius of keep_xy.
+
+        The robot cannot see what is near it (blind zone, beside and behind the
+        camera), so what it saw there must survive a recovery, as
+        clear_costmap_recovery's reset_distance keeps the robot's surroundings.
+        Returns how many cells were cleared.
+        """
+        forget = self.live.copy()
+        if keep_xy is not None and keep_radius > 0.0:
+            rows, cols = np.nonzero(forget)
+            xs, ys = self.grid.cell_to_world(rows, cols)
+            near = np.hypot(xs - keep_xy[0], ys - keep_xy[1]) <= keep_radius
+            forget[rows[near], cols[near]] = False
+        cleared = int(forget.sum())
+        if cleared:
+            self.live[forget] = False
             self._invalidate()
+        return cleared
 
     def _invalidate(self) -> None:
         self._costs = self._distance = self._components = None
@@ -81,35 +117,20 @@ class Costmap:
     def update_from_scan(
         self, sensor_xy: tuple[float, float], endpoints_xy: np.ndarray, hit: np.ndarray
     ) -> None:
-        """Raytrace-clear along each beam, then mark its endpoint if it hit something in range.
+        """Clear along each beam that returned a hit, then mark the hits in range.
 
-        `endpoints_xy` (B x 2, map frame) are beam ends (for no-return beams, a
-        point at raytrace_range); `hit` says which beams returned an obstacle.
+        `endpoints_xy` (B x 2, map frame) are beam ends; `hit` says which beams
+        returned an obstacle there. Beams without a return are ignored: no
+        return is not free space (module docstring).
         """
         cfg = self.config
         grid = self.grid
-        sx, sy = sensor_xy
         endpoints_xy = np.asarray(endpoints_xy, dtype=float).reshape(-1, 2)
-        hit = np.asarray(hit, dtype=bool)
-        vec = endpoints_xy - np.array([sx, sy])
+        hit = np.asarray(hit, dtype=bool).reshape(-1)
+        sensor = np.asarray(sensor_xy, dtype=float)
+        vec = endpoints_xy - sensor
         length = np.hypot(vec[:, 0], vec[:, 1])
-        changed = False
-        if len(length):
-            clear_len = np.minimum(length, cfg.raytrace_range)
-            step = 0.5 * grid.resolution
-            samples = int(np.ceil(clear_len.max() / step)) + 1
-            t = np.arange(samples) * step
-            # stop a cell short of the endpoint so the obstacle itself is not cleared
-            keep = t[None, :] < (clear_len[:, None] - grid.resolution)
-            unit = vec / np.maximum(length, 1e-9)[:, None]
-            px = sx + unit[:, 0:1] * t[None, :]
-            py = sy + unit[:, 1:2] * t[None, :]
-            row, col = grid.world_to_cell(px[keep], py[keep])
-            inside = grid.in_bounds(row, col)
-            row, col = row[inside], col[inside]
-            if self.live[row, col].any():
-                self.live[row, col] = False
-                changed = True
+        changed = self._clear_along(sensor, vec[hit], length[hit])
         mark = hit & (length <= cfg.obstacle_range)
         if mark.any():
             row, col = grid.world_to_cell(endpoints_xy[mark, 0], endpoints_xy[mark, 1])
@@ -122,6 +143,41 @@ class Costmap:
                 changed = True
         if changed:
             self._invalidate()
+
+    def _clear_along(self, sensor: np.ndarray, vec: np.ndarray, length: np.ndarray) -> bool:
+        """Clear live cells that beams (sensor + vec, all returned hits) pass through near their centre."""
+        if not len(length) or not self.live.any():
+            return False
+        grid = self.grid
+        cfg = self.config
+        # stop a cell short of the hit so the obstacle itself is never cleared
+        clear_len = np.minimum(length - grid.resolution, cfg.raytrace_range)
+        if clear_len.max() <= 0.0:
+            return False
+        step = 0.5 * grid.resolution
+        t = np.arange(int(np.ceil(clear_len.max() / step)) + 1) * step
+        unit = vec / np.maximum(length, 1e-9)[:, None]
+        beam = np.broadcast_to(np.arange(len(length))[:, None], (len(length), len(t)))
+        keep = t[None, :] < clear_len[:, None]
+        px = sensor[0] + unit[:, 0:1] * t[None, :]
+        py = sensor[1] + unit[:, 1:2] * t[None, :]
+        row, col = grid.world_to_cell(px[keep], py[keep])
+        beam = beam[keep]
+        inside = grid.in_bounds(row, col)
+        row, col, beam = row[inside], col[inside], beam[inside]
+        live = self.live[row, col]
+        row, col, beam = row[live], col[live], beam[live]
+        if not len(row):
+            return False
+        cx, cy = grid.cell_to_world(row, col)
+        dx, dy = cx - sensor[0], cy - sensor[1]
+        along = dx * unit[beam, 0] + dy * unit[beam, 1]
+        across = np.abs(dx * unit[beam, 1] - dy * unit[beam, 0])
+        free = (across <= cfg.clear_beam_width) & (along <= clear_len[beam])
+        if not free.any():
+            return False
+        self.live[row[free], col[free]] = False
+        return True
 
     @property
     def lethal(self) -> np.ndarray:

@@ -3,7 +3,11 @@
 Each behaviour is a small state machine: `start(pose)` then `step(pose)` ->
 (linear, angular, done). A `RecoverySequence` runs them in the configured order,
 at most max_attempts in all for one goal, so a stuck robot gives up instead of
-trying forever.
+trying forever. A robot closer to an obstacle than its inscribed radius (in
+contact, or nearly) backs off first: turning or clearing there cannot free it.
+Clearing keeps the live obstacles within clear_keep_radius of the robot: the
+camera cannot see them (blind zone, beside, behind), so forgetting them would
+let the planner drive straight back into a well it is standing beside.
 """
 
 from __future__ import annotations
@@ -27,6 +31,7 @@ class RecoveryConfig:
     rotate_angle: float = 2.0 * math.pi
     back_off_speed: float = 0.1
     back_off_distance: float = 0.15
+    clear_keep_radius: float = 1.0
     max_attempts: int = 5
 
     def __post_init__(self) -> None:
@@ -35,6 +40,8 @@ class RecoveryConfig:
             raise ValueError(f"unknown recovery behaviours {unknown}; known: {BEHAVIOURS}")
         if self.rotate_speed <= 0.0 or self.back_off_speed <= 0.0 or self.max_attempts < 0:
             raise ValueError("recovery speeds must be positive and max_attempts non-negative")
+        if self.clear_keep_radius < 0.0:
+            raise ValueError(f"clear_keep_radius must be non-negative, got {self.clear_keep_radius}")
 
 
 class Behaviour(Protocol):
@@ -48,15 +55,20 @@ class Behaviour(Protocol):
 
 
 class ClearLive:
-    """Forget live obstacles (they may have been ghosts or have moved); instant."""
+    """Forget live obstacles farther than keep_radius (ghosts, or moved away); instant.
+
+    Those near the robot stay: it cannot see them to re-mark them.
+    """
 
     name = "clear_live"
 
-    def __init__(self, costmap: Costmap):
+    def __init__(self, costmap: Costmap, keep_radius: float):
         self.costmap = costmap
+        self.keep_radius = keep_radius
+        self.cleared = 0
 
     def start(self, pose) -> None:
-        self.costmap.clear_live()
+        self.cleared = self.costmap.clear_live((pose[0], pose[1]), self.keep_radius)
 
     def step(self, pose) -> tuple[float, float, bool]:
         return 0.0, 0.0, True
@@ -85,7 +97,15 @@ class Rotate:
 
 
 class BackOff:
-    """Reverse back_off_distance where the static map shows room behind (the camera cannot see there)."""
+    """Drive back_off_distance straight away from the nearest obstacle, also from contact.
+
+    Reverses (the usual case: the robot drove into what it touches) unless the
+    costmap shows the obstacle behind, then it drives forward. It never asks the
+    controller's collision check, which refuses every move from a pose that is
+    already in collision; it only refuses a step that would bring the disc
+    closer to an obstacle than it is now (the camera cannot see behind, so the
+    static map and the live obstacles seen before are all it has).
+    """
 
     name = "back_off"
 
@@ -93,20 +113,26 @@ class BackOff:
         self.config = config
         self.costmap = costmap
         self.origin = (0.0, 0.0)
+        self.direction = -1.0
+
+    def _clearance_after(self, pose, direction: float) -> float:
+        step = self.costmap.resolution
+        x = pose[0] + direction * step * math.cos(pose[2])
+        y = pose[1] + direction * step * math.sin(pose[2])
+        return float(self.costmap.clearance_at([x], [y])[0])
 
     def start(self, pose) -> None:
         self.origin = (pose[0], pose[1])
+        behind, ahead = self._clearance_after(pose, -1.0), self._clearance_after(pose, 1.0)
+        self.direction = 1.0 if ahead > behind else -1.0
 
     def step(self, pose) -> tuple[float, float, bool]:
         if math.hypot(pose[0] - self.origin[0], pose[1] - self.origin[1]) >= self.config.back_off_distance:
             return 0.0, 0.0, True
-        step = self.costmap.resolution
-        bx, by = pose[0] - step * math.cos(pose[2]), pose[1] - step * math.sin(pose[2])
         here = float(self.costmap.clearance_at([pose[0]], [pose[1]])[0])
-        behind = float(self.costmap.clearance_at([bx], [by])[0])
-        if behind < min(self.costmap.config.inscribed_radius, here):
+        if self._clearance_after(pose, self.direction) < min(self.costmap.config.inscribed_radius, here):
             return 0.0, 0.0, True
-        return -self.config.back_off_speed, 0.0, False
+        return self.direction * self.config.back_off_speed, 0.0, False
 
 
 class RecoverySequence:
@@ -130,10 +156,13 @@ class RecoverySequence:
         return self.attempts >= min(self.config.max_attempts, len(self.config.behaviours))
 
     def begin(self, pose) -> str | None:
-        """Start the next behaviour; its name, or None when all tries are spent."""
+        """Start the next behaviour (back_off first when too close); its name, or None when all are spent."""
         if self.exhausted:
             return None
         name = self.config.behaviours[self.attempts]
+        clearance = float(self.costmap.clearance_at([pose[0]], [pose[1]])[0])
+        if "back_off" in self.config.behaviours and clearance < self.costmap.config.inscribed_radius:
+            name = "back_off"
         self.attempts += 1
         self.current = self._make(name)
         self.current.start(pose)
@@ -149,7 +178,7 @@ class RecoverySequence:
 
     def _make(self, name: str) -> Behaviour:
         if name == "clear_live":
-            return ClearLive(self.costmap)
+            return ClearLive(self.costmap, self.config.clear_keep_radius)
         if name == "rotate":
             return Rotate(self.config)
         return BackOff(self.config, self.costmap)

@@ -1,0 +1,206 @@
+"""The live layer keeps what the robot cannot see: no-return beams, grazing beams and
+recoveries leave live obstacles; a drive past a well that is not on the static map
+(synthetic Kinect scans with its 0.45 m blind zone) never touches it."""
+
+import math
+
+import numpy as np
+
+from erazem_geometry.grid import OCCUPIED, OccupancyGrid
+from erazem_geometry.transforms import normalize_angle
+from navigation.costmap import INSCRIBED, Costmap, CostmapConfig, scan_beams
+from navigation.global_planner import GlobalPlanner, PlannerConfig
+from navigation.local_controller import ControllerConfig, LocalController
+from navigation.navigator import ABORTED, SUCCEEDED, Navigator, NavigatorConfig
+from navigation.raycast import cast_ranges
+from navigation.recovery import RecoveryConfig, RecoverySequence
+
+RES = 0.05
+KINECT_MIN, KINECT_MAX = 0.45, 8.0
+FOV = math.radians(60.0)
+CAMERA_AHEAD = 0.10  # camera_link in base_link (pybullet_bridge config)
+ROBOT_RADIUS = 0.18
+WELL_RADIUS = 0.12
+
+
+def room() -> OccupancyGrid:
+    """4 x 3 m, walls 0.1 m thick: x in [-2, 2], y in [-1.5, 1.5]; inner faces at +-1.9, +-1.4."""
+    data = np.zeros((60, 80), dtype=np.int8)
+    data[:2, :] = data[-2:, :] = OCCUPIED
+    data[:, :2] = data[:, -2:] = OCCUPIED
+    return OccupancyGrid(data, RES, origin_x=-2.0, origin_y=-1.5)
+
+
+def with_well(grid: OccupancyGrid, x: float, y: float, radius: float = WELL_RADIUS) -> OccupancyGrid:
+    """The world as the camera sees it: the map plus a well (a disc of occupied cells)."""
+    rows, cols = np.indices(grid.data.shape)
+    cx, cy = grid.cell_to_world(rows, cols)
+    data = grid.data.copy()
+    data[np.hypot(cx - x, cy - y) <= radius] = OCCUPIED
+    return OccupancyGrid(data, grid.resolution, origin_x=grid.origin_x, origin_y=grid.origin_y)
+
+
+def kinect_scan(truth: OccupancyGrid, costmap: Costmap, pose, beams: int = 80) -> None:
+    """One /scan as the bridge makes it (NaN closer than 0.45 m), fed as the planner node feeds it."""
+    sx = pose[0] + CAMERA_AHEAD * math.cos(pose[2])
+    sy = pose[1] + CAMERA_AHEAD * math.sin(pose[2])
+    angles = np.linspace(-FOV / 2, FOV / 2, beams)
+    ranges = cast_ranges(truth, (sx, sy, pose[2]), angles, KINECT_MAX)
+    ranges[ranges < KINECT_MIN] = np.nan
+    local, hit = scan_beams(ranges, angles, KINECT_MIN, KINECT_MAX, costmap.config.raytrace_range)
+    c, s = math.cos(pose[2]), math.sin(pose[2])
+    ends = np.column_stack([sx + c * local[:, 0] - s * local[:, 1], sy + s * local[:, 0] + c * local[:, 1]])
+    costmap.update_from_scan((sx, sy), ends, hit)
+
+
+def live_at(costmap: Costmap, x: float, y: float) -> bool:
+    return bool(costmap.live[costmap.grid.world_to_cell(x, y)])
+
+
+def test_scan_beams_marks_only_valid_ranges_as_hits():
+    ranges = np.array([1.0, np.nan, np.inf, 0.3, 9.0])
+    ends, hit = scan_beams(ranges, np.zeros(5), KINECT_MIN, KINECT_MAX, 3.0)
+    assert hit.tolist() == [True, False, False, False, False]
+    assert ends[:, 0].tolist() == [1.0, 3.0, 3.0, 3.0, 3.0]
+
+
+def test_a_beam_without_a_return_does_not_clear_a_live_obstacle():
+    costmap = Costmap(room(), CostmapConfig())
+    costmap.update_from_scan((-1.5, 0.01), np.array([[-0.5, 0.01]]), np.array([True]))
+    assert live_at(costmap, -0.5, 0.01)
+    version = costmap.version
+    # NaN or +inf beams, drawn at raytrace_range right through the obstacle
+    costmap.update_from_scan((-1.5, 0.01), np.array([[1.5, 0.01]] * 3), np.array([False] * 3))
+    assert live_at(costmap, -0.5, 0.01) and costmap.version == version
+    assert costmap.costs[costmap.grid.world_to_cell(-0.5, 0.01)] > INSCRIBED
+
+
+def test_a_hit_beyond_the_obstacle_clears_it_but_not_the_hit_itself():
+    costmap = Costmap(room(), CostmapConfig())
+    costmap.update_from_scan((-1.5, 0.01), np.array([[-0.5, 0.01]]), np.array([True]))
+    costmap.update_from_scan((-1.5, 0.01), np.array([[0.5, 0.01]]), np.array([True]))
+    assert not live_at(costmap, -0.5, 0.01), "a return beyond it proves the cell free"
+    assert live_at(costmap, 0.5, 0.01), "the new hit is marked"
+    # a hit that falls in the obstacle's own cell (the same object seen again) keeps it
+    costmap.update_from_scan((-1.5, 0.01), np.array([[0.51, 0.02]]), np.array([True]))
+    assert live_at(costmap, 0.5, 0.01)
+
+
+def test_a_beam_grazing_a_cell_corner_does_not_clear_it():
+    costmap = Costmap(room(), CostmapConfig())
+    costmap.update_from_scan((-1.5, 0.025), np.array([[0.025, 0.025]]), np.array([True]))  # cell centre
+    assert live_at(costmap, 0.025, 0.025)
+    # beams crossing the cell's corner 0.027-0.032 m from its centre (x + y = k), each hitting beyond
+    for k in np.linspace(0.09, 0.0965, 8):
+        start = -1.0 + 0.013 * k / 0.0965  # vary where the samples fall
+        costmap.update_from_scan((start, k - start), np.array([[1.0, k - 1.0]]), np.array([True]))
+    assert live_at(costmap, 0.025, 0.025)
+    # straight through its centre
+    costmap.update_from_scan((-1.5, 0.025), np.array([[1.9, 0.025]]), np.array([True]))
+    assert not live_at(costmap, 0.025, 0.025)
+
+
+def test_clear_live_recovery_keeps_the_obstacles_the_robot_cannot_see():
+    costmap = Costmap(room(), CostmapConfig())
+    costmap.update_from_scan((-1.5, 0.0), np.array([[-1.1, 0.21], [0.5, 0.81]]), np.array([True, True]))
+    assert live_at(costmap, -1.1, 0.21) and live_at(costmap, 0.5, 0.81)
+    recoveries = RecoverySequence(RecoveryConfig(behaviours=("clear_live",), max_attempts=1), costmap)
+    assert recoveries.begin((-1.2, 0.0, 0.0)) == "clear_live"
+    assert recoveries.step((-1.2, 0.0, 0.0)) == (0.0, 0.0, True)
+    assert live_at(costmap, -1.1, 0.21), "0.23 m from the robot: in the blind zone, it must stay"
+    assert not live_at(costmap, 0.5, 0.81), "1.9 m away: the camera can see it again"
+    assert costmap.live.sum() == 1
+
+
+def test_back_off_works_from_contact_and_goes_away_from_the_obstacle():
+    for obstacle_x, expected_sign in [(0.16, -1.0), (-0.11, 1.0)]:  # ahead: reverse; behind: forward
+        costmap = Costmap(room(), CostmapConfig())
+        seen_from = (math.copysign(1.5, obstacle_x), 0.0)  # seen before, from afar
+        costmap.update_from_scan(seen_from, np.array([[obstacle_x, 0.0]]), np.array([True]))
+        pose = (0.0, 0.0, 0.0)
+        start_clearance = float(costmap.clearance_at([0.0], [0.0])[0])
+        assert start_clearance < ROBOT_RADIUS, "in contact: the controller's check refuses every move"
+        recoveries = RecoverySequence(RecoveryConfig(), costmap)
+        assert recoveries.begin(pose) == "back_off", "a robot in contact backs off before anything else"
+        travelled = 0.0
+        for _ in range(100):
+            linear, angular, done = recoveries.step(pose)
+            if done:
+                break
+            assert math.copysign(1.0, linear) == expected_sign and angular == 0.0
+            pose = (pose[0] + linear * 0.1, pose[1], 0.0)
+            travelled += abs(linear) * 0.1
+        assert done
+        assert abs(travelled - RecoveryConfig().back_off_distance) < 0.011
+        assert (
+            float(costmap.clearance_at([pose[0]], [pose[1]])[0]) > start_clearance + 0.09
+        )  # 0.15 m, to a cell
+
+
+def test_a_gap_narrower_than_the_robot_beside_a_seen_well_is_never_planned_through():
+    grid = room()
+    well = (0.0, -1.0)  # surface at y = -1.12; the wall face at -1.4: a 0.28 m gap
+    truth = with_well(grid, *well)
+    costmap = Costmap(grid, CostmapConfig())
+    planner = GlobalPlanner(PlannerConfig())
+    pose = (-1.0, -1.15, 0.0)
+    kinect_scan(truth, costmap, pose)
+    plan = planner.plan(costmap, pose[:2], (1.0, -1.15))
+    beside = np.abs(plan.path[:, 0] - well[0]) < 0.05
+    assert beside.any() and np.all(plan.path[beside, 1] > well[1] + WELL_RADIUS + ROBOT_RADIUS), (
+        "the plan must go round the north side of the well"
+    )
+    rows, cols = np.nonzero(costmap.live)
+    xs, ys = grid.cell_to_world(rows, cols)
+    marks = int((np.hypot(xs - well[0], ys - well[1]) < WELL_RADIUS + 0.05).sum())
+    assert marks >= 3
+    # the robot now stands close in front of the well (0.33 m from the camera: NaN), then beside it
+    for pose in [(-0.55, -1.0, 0.0), (-0.55, -1.0, 0.8), (-0.3, -0.6, 0.0), (0.0, -0.6, 0.0)]:
+        kinect_scan(truth, costmap, pose)
+        live = costmap.live[grid.world_to_cell(xs, ys)]
+        assert live.sum() == len(xs), f"from {pose} the blind zone erased {len(xs) - live.sum()} marks"
+    plan = planner.plan(costmap, (-0.4, -1.2), (0.4, -1.2))
+    beside = np.abs(plan.path[:, 0] - well[0]) < 0.05
+    assert np.all(plan.path[beside, 1] > well[1] + WELL_RADIUS + ROBOT_RADIUS)
+
+
+def drive(truth: OccupancyGrid, grid: OccupancyGrid, pose, goals, seconds=90.0, dt=0.1):
+    """Navigator + unicycle + synthetic Kinect at 10 Hz over `goals`; (statuses, true poses)."""
+    costmap = Costmap(grid, CostmapConfig())
+    nav = Navigator(
+        NavigatorConfig(),
+        costmap,
+        GlobalPlanner(PlannerConfig()),
+        LocalController(ControllerConfig()),
+        RecoverySequence(RecoveryConfig(), costmap),
+    )
+    statuses, poses, t = [], [pose], 0.0
+    for goal in goals:
+        kinect_scan(truth, costmap, pose)
+        step = nav.set_goal(goal, pose, t)
+        end = t + seconds
+        while step.status not in (SUCCEEDED, ABORTED) and t < end:
+            kinect_scan(truth, costmap, pose)
+            step = nav.step(pose, t)
+            yaw = pose[2] + step.angular * dt
+            pose = (
+                pose[0] + step.linear * dt * math.cos(yaw),
+                pose[1] + step.linear * dt * math.sin(yaw),
+                float(normalize_angle(yaw)),
+            )
+            poses.append(pose)
+            t += dt
+        statuses.append((step.status, step.message))
+    return statuses, np.array(poses)
+
+
+def test_a_drive_past_a_well_off_the_static_map_never_touches_it():
+    grid = room()
+    for well in [(0.0, -0.95), (0.0, -0.75), (0.3, 0.0)]:  # gaps to the wall 0.33 and 0.53 m; open room
+        truth = with_well(grid, *well)
+        # the straight line from goal to goal runs through the well, and back
+        goals = [(1.4, well[1] - 0.05, 0.0), (-1.4, well[1] + 0.05, math.pi), (1.4, well[1], 0.0)]
+        statuses, poses = drive(truth, grid, (-1.4, well[1], 0.0), goals)
+        assert all(s == SUCCEEDED for s, _ in statuses), (well, statuses)
+        gap = np.hypot(poses[:, 0] - well[0], poses[:, 1] - well[1]).min() - WELL_RADIUS - ROBOT_RADIUS
+        assert gap > 0.02, f"well {well}: the disc came within {gap:.3f} m of the well's surface"
