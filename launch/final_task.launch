@@ -15,12 +15,25 @@
   <arg name="real_time_factor" default="1.0"/>
   <!-- Chance that a person's answer is unintelligible (exercises asking again). -->
   <arg name="mumble_probability" default="0.0"/>
+  <!-- Kinect resolution (the detectors are measured at 640 x 480). -->
+  <arg name="camera_width" default="640"/>
+  <arg name="camera_height" default="480"/>
+  <!-- Run folder pieces: the brain's state/memory JSON and the greeter's WAV files ("" = none / $ROS_HOME). -->
+  <arg name="memory_file" default=""/>
+  <arg name="speech_dir" default=""/>
+  <!-- Sim seconds before the brain gives the mission up (FAILED, naming the state). -->
+  <arg name="time_limit_s" default="900.0"/>
+  <!-- Simulator seed (noise, people's wording, mumbles). -->
+  <arg name="seed" default="1"/>
 
   <include file="$(dirname)/sim.launch">
     <arg name="world" value="$(arg world)"/>
     <arg name="gui" value="$(arg gui)"/>
     <arg name="real_time_factor" value="$(arg real_time_factor)"/>
     <arg name="mumble_probability" value="$(arg mumble_probability)"/>
+    <arg name="camera_width" value="$(arg camera_width)"/>
+    <arg name="camera_height" value="$(arg camera_height)"/>
+    <arg name="seed" value="$(arg seed)"/>
   </include>
   <include file="$(dirname)/navigation.launch">
     <arg name="initial_x" value="$(arg initial_x)"/>
@@ -29,5 +42,14 @@
   </include>
   <include file="$(dirname)/perception.launch">
     <arg name="world" value="$(arg world)"/>
+  </include>
+  <include file="$(dirname)/movement.launch"/>
+  <include file="$(find brain)/launch/greeter.launch">
+    <arg name="output_dir" value="$(arg speech_dir)"/>
+  </include>
+  <include file="$(find brain)/launch/brain.launch">
+    <arg name="world" value="$(arg world)"/>
+    <arg name="memory_file" value="$(arg memory_file)"/>
+    <arg name="time_limit_s" value="$(arg time_limit_s)"/>
   </include>
 </launch>

@@ -35,6 +35,8 @@ BAG_TOPICS = [
     "/amcl_pose",
     "/greeter/say",
     "/speech/heard",
+    "/speech/manual",
+    "/brain/shown_image",
     "/face_detections",
     "/ring_detections",
     "/cylinder_detections",
@@ -44,8 +46,7 @@ BAG_TOPICS = [
     "/tf_static",
 ]
 FINAL_STATES = ("DONE", "FAILED")
-BRAIN_NODE = ROOT / "catkin_ws" / "src" / "brain" / "nodes" / "brain.py"
-NO_BRAIN_TIME_LIMIT_S = 60.0
+RUN_LIMIT_MARGIN_S = 60.0  # sim s the run waits past the brain's own time limit before stopping it
 
 
 class RunMonitor:
@@ -74,6 +75,12 @@ class RunMonitor:
     def on_state(self, msg) -> None:
         self.states.append((self.sim_now(), msg.data))
         self.say(f"brain: {msg.data}")
+
+    def on_prompt(self, msg) -> None:
+        where = "type the answer here and press Enter" if sys.stdin.isatty() else "headless: answer with"
+        self.say(
+            f"operator wanted: {msg.data} ({where} rostopic pub -1 /speech/manual std_msgs/String 'ANSWER')"
+        )
 
     def on_event(self, msg) -> None:
         try:
@@ -139,6 +146,33 @@ def localisation_errors(truth, estimate) -> list[float]:
     return errors
 
 
+def distance_driven(truth) -> float:
+    """Length of the true path (metres)."""
+    return sum(math.hypot(b[1] - a[1], b[2] - a[2]) for a, b in zip(truth, truth[1:]))
+
+
+def pose_at(truth, t: float) -> tuple[float, float] | None:
+    """True position at sim time t (the last sample before it)."""
+    before = [p for p in truth if p[0] <= t]
+    return (before[-1][1], before[-1][2]) if before else (truth[0][1], truth[0][2]) if truth else None
+
+
+def forward_terminal_answers(rospy_module) -> None:
+    """Lines typed in the terminal go to /speech/manual (the brain's operator fallback)."""
+    import threading
+
+    from std_msgs.msg import String
+
+    pub = rospy_module.Publisher("/speech/manual", String, queue_size=5)
+
+    def read() -> None:
+        for line in sys.stdin:
+            if line.strip():
+                pub.publish(String(line.strip()))
+
+    threading.Thread(target=read, daemon=True).start()
+
+
 def write_plot(world, monitor: RunMonitor, path: Path) -> None:
     import matplotlib
 
@@ -165,6 +199,18 @@ def write_plot(world, monitor: RunMonitor, path: Path) -> None:
             lw=1.0,
             label="localiser",
         )
+    for number, (t, state) in enumerate(monitor.states):
+        at = pose_at(monitor.truth_path, t)
+        if at is not None:
+            ax.plot(*at, "o", color="tab:orange", ms=5)
+            ax.annotate(
+                f"{number + 1} {state.lower()}",
+                at,
+                fontsize=6,
+                color="tab:orange",
+                xytext=(3, 3),
+                textcoords="offset points",
+            )
     for obj_id, obj in monitor.objects.items():
         ax.plot(obj["x"], obj["y"], "m+", ms=12, mew=2)
         ax.annotate(obj["face_label"] or obj["color"] or obj_id, (obj["x"], obj["y"]), fontsize=7, color="m")
@@ -180,9 +226,15 @@ def main() -> int:
     )
     parser.add_argument("--world", default="default", help="world name (worlds/NAME.yaml) or path")
     parser.add_argument("--gui", action="store_true", help="open the PyBullet window")
-    parser.add_argument("--time-limit", type=float, default=1200.0, help="sim seconds before giving up")
+    parser.add_argument(
+        "--time-limit", type=float, default=900.0, help="sim seconds before the brain gives up"
+    )
     parser.add_argument("--real-time-factor", type=float, default=1.0, help="0 = as fast as the CPU allows")
     parser.add_argument("--out", type=Path, default=None, help="run folder (default runs/<time>-<world>)")
+    parser.add_argument("--mumble", type=float, default=0.0, help="probability that a person mumbles")
+    parser.add_argument("--seed", type=int, default=1, help="simulator seed")
+    parser.add_argument("--camera-width", type=int, default=640)
+    parser.add_argument("--camera-height", type=int, default=480)
     args = parser.parse_args()
 
     from erazem_world import WorldError, load_world
@@ -195,14 +247,13 @@ def main() -> int:
     out = args.out or ROOT / "runs" / f"{time.strftime('%Y%m%d-%H%M%S')}-{world.name}"
     out.mkdir(parents=True, exist_ok=True)
     print(f"[run] world {world.path} -> run folder {out}", flush=True)
-    if not BRAIN_NODE.exists():
-        args.time_limit = min(args.time_limit, NO_BRAIN_TIME_LIMIT_S)
-        print(
-            "[run] this build has no brain node yet (catkin_ws/src/brain): the simulator, navigation and"
-            f" perception come up and the robot waits for goals (rviz '2D Nav Goal'); stopping after"
-            f" {args.time_limit:.0f} sim s",
-            flush=True,
-        )
+    interactive = sys.stdin.isatty()
+    print(
+        f"[run] the mission ends in DONE or FAILED, or after {args.time_limit:.0f} sim s; answers the robot"
+        " cannot understand are asked of the operator: "
+        + ("type them here" if interactive else "headless, publish them on /speech/manual"),
+        flush=True,
+    )
 
     master = RosMaster(sim_time=True, log_dir=out / "ros_logs").start()
     import os
@@ -224,6 +275,13 @@ def main() -> int:
         initial_yaw=world.robot.yaw,
         gui=args.gui,
         real_time_factor=args.real_time_factor,
+        mumble_probability=args.mumble,
+        seed=args.seed,
+        camera_width=args.camera_width,
+        camera_height=args.camera_height,
+        memory_file=str(out / "brain.json"),
+        speech_dir=str(out / "speech"),
+        time_limit_s=args.time_limit,
     )
     bag = master.run_node(["rosbag", "record", "-O", str(out / "run.bag"), *BAG_TOPICS], "rosbag")
     import rospy
@@ -238,6 +296,7 @@ def main() -> int:
         monitor = RunMonitor(rospy, log_file)
         subs = [
             rospy.Subscriber("/brain/state", String, monitor.on_state),
+            rospy.Subscriber("/brain/manual_prompt", String, monitor.on_prompt),
             rospy.Subscriber("/sim/events", String, monitor.on_event),
             rospy.Subscriber("/greeter/say", String, monitor.on_say),
             rospy.Subscriber("/speech/heard", String, monitor.on_heard),
@@ -246,6 +305,8 @@ def main() -> int:
         ]
         for topic in ("/face_detections", "/ring_detections", "/cylinder_detections"):
             subs.append(rospy.Subscriber(topic, ObjectDetection, monitor.on_object))
+        if interactive:
+            forward_terminal_answers(rospy)
         reason = "time limit"
         while True:
             time.sleep(0.2)
@@ -258,7 +319,8 @@ def main() -> int:
             if monitor.final_state:
                 reason = f"brain reached {monitor.final_state}"
                 break
-            if monitor.sim_now() > args.time_limit:
+            if monitor.sim_now() > args.time_limit + RUN_LIMIT_MARGIN_S:
+                reason = f"time limit of {args.time_limit:.0f} sim s (the brain did not stop by itself)"
                 break
         monitor.say(f"stopping: {reason}")
         sim_duration = monitor.sim_now()
@@ -272,10 +334,19 @@ def main() -> int:
     event_counts: dict[str, int] = {}
     for event in monitor.events:
         event_counts[event.get("event", "?")] = event_counts.get(event.get("event", "?"), 0) + 1
+    try:
+        brain = json.loads((out / "brain.json").read_text())
+    except (OSError, ValueError):
+        brain = {}
+    questions = brain.get("questions", {})
     summary = {
         "world": str(world.path),
         "result": monitor.final_state or "unfinished",
+        "why": brain.get("reason", reason),
         "stop_reason": reason,
+        "distance_m": round(distance_driven(monitor.truth_path), 2),
+        "questions": questions,
+        "memory": brain.get("memory"),
         "sim_duration_s": round(sim_duration, 1),
         "wall_duration_s": round(time.monotonic() - monitor.started_wall, 1),
         "states": monitor.states,
@@ -295,15 +366,19 @@ def main() -> int:
     except Exception as exc:  # the plot is a convenience; never lose the summary over it
         print(f"[run] could not draw the top-down plot: {exc}", file=sys.stderr)
     print("\n[run] summary")
-    print(f"  result            {summary['result']} ({reason})")
+    print(f"  result            {summary['result']}: {summary['why']}")
     print(f"  sim / wall time   {summary['sim_duration_s']} s / {summary['wall_duration_s']} s")
+    print(f"  distance driven   {summary['distance_m']} m")
+    print(
+        f"  questions         {questions.get('asked', 0)} asked, {questions.get('reasked', 0)} re-asked,"
+        f" {questions.get('manual', 0)} to the operator"
+    )
+    print("  states            " + " -> ".join(f"{state} ({t:.0f} s)" for t, state in monitor.states))
     print(f"  events            {event_counts}")
     print(f"  trusted objects   {len(monitor.objects)}")
     loc = summary["localisation_error_m"]
     print(f"  localisation err  mean {loc['mean']} m, max {loc['max']} m over {loc['samples']} poses")
     print(f"  run folder        {out}")
-    if not BRAIN_NODE.exists():
-        return 0 if reason == "time limit" else 1
     return 0 if monitor.final_state == "DONE" else 1
 
 

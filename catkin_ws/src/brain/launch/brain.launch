@@ -1,0 +1,17 @@
+<?xml version="1.0"?>
+<!-- The brain alone (with sim, navigation, perception and movement running):
+     roslaunch brain brain.launch world:=NAME -->
+<launch>
+  <!-- World: a name under worlds/ or a path; only its face gallery (ids, roles, hair) is read. -->
+  <arg name="world" default="default"/>
+  <!-- JSON file the brain keeps its state and memory in ("" = none). -->
+  <arg name="memory_file" default=""/>
+  <!-- Sim seconds before the mission is given up. -->
+  <arg name="time_limit_s" default="900.0"/>
+  <node pkg="brain" type="brain.py" name="brain" output="screen" required="false">
+    <rosparam command="load" file="$(find brain)/config/brain.yaml"/>
+    <param name="world" value="$(arg world)"/>
+    <param name="memory_file" value="$(arg memory_file)"/>
+    <param name="time_limit_s" value="$(arg time_limit_s)"/>
+  </node>
+</launch>

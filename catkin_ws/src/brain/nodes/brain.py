@@ -1,0 +1,247 @@
+#!/usr/bin/env python3
+"""brain: the match-maker's automaton (brain.automaton) wired to ROS.
+
+Trusted objects from the robustifiers fill the memory; movement tasks go to
+the movement controller (/movement, erazem_msgs/MovementTask); questions go
+out on /greeter/say and answers come in on /speech/heard, with /speech/manual
+(prompts on /brain/manual_prompt) as the operator's fallback; the woman's
+picture goes to /brain/shown_image; each state goes to /brain/state (latched)
+and the memory to ~memory_file. Parameters: config/brain.yaml.
+"""
+
+# ruff: noqa: E402 - the package imports must follow the sys.path fix below
+
+from __future__ import annotations
+
+import json
+import os
+import queue
+import sys
+
+# This script is named like its package: keep nodes/ (or catkin's relay folder) from shadowing it.
+sys.path = [p for p in sys.path if not os.path.isfile(os.path.join(p or os.curdir, "brain.py"))]
+
+import actionlib
+import rospy
+import tf2_ros
+from geometry_msgs.msg import PoseStamped
+from nav_msgs.msg import OccupancyGrid as OccupancyGridMsg
+from sensor_msgs.msg import Image
+from std_msgs.msg import String
+
+from brain.automaton import Mission, MissionConfig, State, TaskResult
+from brain.memory import GalleryPerson, Memory, TrustedObject
+from brain.talk import TalkStats, converse
+from erazem_geometry.grid import OccupancyGrid
+from erazem_geometry.messages import pose2d_from_pose, pose_from_xyz_yaw
+from erazem_geometry.transforms import yaw_from_quaternion
+from erazem_msgs.msg import MovementTaskAction, MovementTaskGoal, ObjectDetection
+from erazem_world.loader import load_world
+from movement.arm_points import ArmPointError, pick_ring_point, toss_coin_point
+
+
+def detection_to_object(msg: ObjectDetection) -> TrustedObject:
+    p = msg.object_pose.position
+    return TrustedObject(
+        id=msg.id,
+        type=msg.type,
+        x=p.x,
+        y=p.y,
+        z=p.z,
+        approach=pose2d_from_pose(msg.approaching_point_pose),
+        colour=msg.color,
+        label=msg.face_label,
+        count=msg.detection_count,
+        image=msg.image if msg.image.data else None,
+    )
+
+
+class RosBody:
+    """The automaton's Body on ROS: each call blocks until its task ends (or times out)."""
+
+    def __init__(self, memory: Memory) -> None:
+        self.memory = memory
+        self.cfg = rospy.get_param("~")
+        self.stats = TalkStats()
+        self.grid: OccupancyGrid | None = None
+        self.replies: queue.Queue[str] = queue.Queue()
+        self.typed: queue.Queue[str] = queue.Queue()
+        self.tf = tf2_ros.Buffer()
+        self.tf_listener = tf2_ros.TransformListener(self.tf)
+        self.say_pub = rospy.Publisher("/greeter/say", String, queue_size=10)
+        self.image_pub = rospy.Publisher("/brain/shown_image", Image, queue_size=1, latch=True)
+        self.prompt_pub = rospy.Publisher("/brain/manual_prompt", String, queue_size=1, latch=True)
+        for topic in ("/face_detections", "/ring_detections", "/cylinder_detections"):
+            rospy.Subscriber(topic, ObjectDetection, self.on_detection, queue_size=50)
+        rospy.Subscriber("/speech/heard", String, lambda m: self.replies.put(m.data), queue_size=10)
+        rospy.Subscriber("/speech/manual", String, lambda m: self.typed.put(m.data), queue_size=10)
+        rospy.Subscriber("/map", OccupancyGridMsg, self.on_map, queue_size=1)
+        self.movement = actionlib.SimpleActionClient("/movement", MovementTaskAction)
+        if not self.movement.wait_for_server(rospy.Duration(self.cfg["server_timeout_s"])):
+            raise RuntimeError("brain: the movement controller (/movement) did not come up")
+
+    # ---- callbacks ---------------------------------------------------------------
+    def on_detection(self, msg: ObjectDetection) -> None:
+        try:
+            obj = detection_to_object(msg)
+        except (AttributeError, ValueError) as exc:
+            rospy.logwarn_throttle(5.0, f"brain: bad detection ignored: {exc}")
+            return
+        if self.memory.update(obj):
+            rospy.loginfo(
+                f"brain: new trusted {obj.type} {obj.label or obj.colour} at ({obj.x:.2f}, {obj.y:.2f})"
+            )
+
+    def on_map(self, msg: OccupancyGridMsg) -> None:
+        self.grid = OccupancyGrid.from_msg(msg)
+
+    # ---- Body --------------------------------------------------------------------
+    def now(self) -> float:
+        return rospy.get_time()
+
+    def robot_pose(self) -> tuple[float, float, float]:
+        try:
+            t = self.tf.lookup_transform("map", "base_footprint", rospy.Time(0), rospy.Duration(1.0))
+        except tf2_ros.TransformException as exc:
+            rospy.logwarn_throttle(5.0, f"brain: no robot pose ({exc}); using the map origin")
+            return (0.0, 0.0, 0.0)
+        q = t.transform.rotation
+        return t.transform.translation.x, t.transform.translation.y, yaw_from_quaternion(q.x, q.y, q.z, q.w)
+
+    def _goal(self, kind: str, label: str, pose=(0.0, 0.0, 0.0), z: float = 0.0) -> MovementTaskGoal:
+        target = PoseStamped()
+        target.header.frame_id, target.header.stamp = "map", rospy.Time.now()
+        target.pose = pose_from_xyz_yaw(pose[0], pose[1], z, pose[2])
+        return MovementTaskGoal(kind=kind, target=target, placement="end", label=label)
+
+    def _task(self, goal: MovementTaskGoal, found=None) -> TaskResult:
+        """Send one task and wait for it; with `found`, cancel it as soon as found() is true."""
+        self.movement.send_goal(goal)
+        limit = rospy.get_time() + float(self.cfg["task_timeout_s"].get(goal.kind, 300.0))
+        while not rospy.is_shutdown():
+            if self.movement.wait_for_result(rospy.Duration(0.5)):
+                result = self.movement.get_result()
+                if result is None:
+                    return TaskResult(False, f"{goal.kind} ended without a result")
+                return TaskResult(result.success, result.reason)
+            if found is not None and found():
+                self.movement.cancel_goal()
+                self.movement.wait_for_result(rospy.Duration(5.0))
+                return TaskResult(True, f"{goal.label} found while wandering")
+            if rospy.get_time() > limit:
+                self.movement.cancel_goal()
+                return TaskResult(False, f"{goal.kind} '{goal.label}' took longer than its time-out")
+        return TaskResult(False, "shutting down")
+
+    def localise(self) -> TaskResult:
+        return self._task(self._goal("localise", "start"))
+
+    def approach(self, pose, label: str) -> TaskResult:
+        return self._task(self._goal("approach", label, pose))
+
+    def fine_approach(self, pose, label: str) -> TaskResult:
+        return self._task(self._goal("fine_approach", label, pose))
+
+    def wander_until(self, found, label: str) -> TaskResult:
+        return self._task(self._goal("wander", label), found=found)
+
+    def _arm_point(self, function, obj: TrustedObject) -> TaskResult:
+        if self.grid is None:
+            return TaskResult(False, "no map yet")
+        wells = [o.xy for o in self.memory.objects("cylinder") if o.id != obj.id]
+        try:
+            return TaskResult(True, value=function(obj.xy, obj.approach, self.grid, wells))
+        except ArmPointError as exc:
+            return TaskResult(False, str(exc))
+
+    def toss_coin_point(self, well: TrustedObject) -> TaskResult:
+        return self._arm_point(toss_coin_point, well)
+
+    def pick_ring_point(self, ring: TrustedObject) -> TaskResult:
+        return self._arm_point(pick_ring_point, ring)
+
+    def toss_coin(self, well: TrustedObject) -> TaskResult:
+        return self._task(self._goal("toss_coin", f"{well.colour} well", (well.x, well.y, 0.0), well.z))
+
+    def pick_ring(self, ring: TrustedObject) -> TaskResult:
+        return self._task(self._goal("pick_ring", f"{ring.colour} ring", (ring.x, ring.y, 0.0), ring.z))
+
+    def drop_ring(self) -> TaskResult:
+        return self._task(self._goal("drop_ring", "refused ring"))
+
+    def say(self, text: str) -> None:
+        self.say_pub.publish(String(text))
+
+    def show_image(self, face: TrustedObject) -> None:
+        if face.image is None:
+            rospy.logwarn(f"brain: no picture of {face.label} to show; showing an empty image")
+        self.image_pub.publish(face.image or Image())
+        rospy.sleep(float(self.cfg["show_image_settle_s"]))
+
+    def _wait(self, inbox: queue.Queue, timeout_s: float) -> str | None:
+        end = rospy.get_time() + timeout_s
+        while not rospy.is_shutdown() and rospy.get_time() < end:
+            try:
+                return inbox.get(timeout=0.1)
+            except queue.Empty:
+                continue
+        return None
+
+    def _ask_operator(self, prompt: str, timeout_s: float) -> str | None:
+        rospy.logwarn(f"brain: operator, please answer on /speech/manual: {prompt}")
+        self.prompt_pub.publish(String(prompt))
+        return self._wait(self.typed, timeout_s)
+
+    def ask(self, kind: str, person_id: str, first_try: bool) -> TaskResult:
+        while not self.replies.empty():
+            self.replies.get_nowait()
+        result = converse(
+            kind,
+            self.say,
+            lambda timeout: self._wait(self.replies, timeout),
+            self._ask_operator,
+            float(self.cfg["reply_timeout_s"]),
+            float(self.cfg["manual_timeout_s"]),
+            first_try,
+            self.stats,
+        )
+        rospy.loginfo(f"brain: asked {person_id} ({kind}): {result.reason}")
+        return result
+
+
+def main() -> None:
+    rospy.init_node("brain")
+    world = load_world(rospy.get_param("~world"))
+    gallery = [GalleryPerson(p.id, p.role, p.hair_colour, p.hairstyle) for p in world.people]
+    memory = Memory(gallery)
+    state_pub = rospy.Publisher("/brain/state", String, queue_size=10, latch=True)
+    body = RosBody(memory)
+    memory_file = str(rospy.get_param("~memory_file", ""))
+
+    def on_state(state: State, reason: str) -> None:
+        rospy.loginfo(f"brain: {state.value}: {reason}")
+        state_pub.publish(String(state.value))
+        if memory_file:
+            data = {"state": state.value, "reason": reason, "memory": memory.to_dict()}
+            data["questions"] = {
+                "asked": body.stats.asked,
+                "reasked": body.stats.reasked,
+                "manual": body.stats.manual,
+            }
+            with open(memory_file, "w") as handle:
+                json.dump(data, handle, indent=1)
+
+    config = MissionConfig(
+        time_limit_s=float(rospy.get_param("~time_limit_s")),
+        nudge_distance_m=float(rospy.get_param("~nudge_distance_m")),
+        wander_passes=int(rospy.get_param("~wander_passes")),
+    )
+    rospy.sleep(float(rospy.get_param("~start_delay_s")))
+    mission = Mission(body, config, on_state=on_state)
+    final = mission.run()
+    rospy.loginfo(f"brain: mission ended in {final.value}: {mission.reason}")
+    rospy.spin()
+
+
+if __name__ == "__main__":
+    main()
