@@ -1,0 +1,164 @@
+#!/usr/bin/env python3
+"""Mission benchmark: the whole match-maker task, `make run` style, on many worlds.
+
+Each mission is `tools/run_final_task.py` (final_task.launch, brain included,
+a private roscore, its own run folder) on one world; its summary.json gives
+the result and why, sim and wall time, distance, questions asked and the
+time spent in each brain state. Worlds: the default one and generated ones
+(seeds fixed below); the default world once more with mumbling people
+(probability 0.3). Writes bench/results/mission.json and prints a table.
+
+    python3 bench/bench_mission.py                    # default + 10 generated + mumbling
+    python3 bench/bench_mission.py --seeds 1 2 --no-mumble --camera 320x240
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+RESULTS = ROOT / "bench" / "results" / "mission.json"
+SEEDS = (1, 2, 3, 4, 5, 6, 7, 8, 9, 10)
+MUMBLE = 0.3
+
+
+def generated_world(seed: int, folder: Path) -> Path:
+    """Write worlds/generate.py's world for `seed` into `folder`; return its path."""
+    from erazem_world.generator import generate_world_data
+
+    path = folder / f"gen_{seed}.yaml"
+    path.write_text(yaml.safe_dump(generate_world_data(seed, path), sort_keys=False))
+    return path
+
+
+def time_per_state(states: list) -> dict[str, float]:
+    """Sim seconds spent in each brain state (summed over visits)."""
+    spent: dict[str, float] = {}
+    for (t0, state), (t1, _) in zip(states, states[1:]):
+        spent[state] = round(spent.get(state, 0.0) + t1 - t0, 1)
+    return spent
+
+
+def run_mission(world: str, out: Path, args, mumble: float) -> dict:
+    """One mission; its summary plus how it was run."""
+    width, height = args.camera.split("x")
+    command = [
+        sys.executable,
+        str(ROOT / "tools" / "run_final_task.py"),
+        "--world",
+        world,
+        "--out",
+        str(out),
+        "--real-time-factor",
+        str(args.real_time_factor),
+        "--time-limit",
+        str(args.time_limit),
+        "--mumble",
+        str(mumble),
+        "--camera-width",
+        width,
+        "--camera-height",
+        height,
+    ]
+    started = time.monotonic()
+    with open(out.parent / f"{out.name}.log", "w") as log:
+        subprocess.run(command, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL, check=False)
+    wall = time.monotonic() - started
+    try:
+        summary = json.loads((out / "summary.json").read_text())
+    except (OSError, ValueError):
+        return {
+            "world": world,
+            "result": "no summary",
+            "why": f"see {out.parent / out.name}.log",
+            "wall_s": wall,
+        }
+    collisions = summary.get("event_counts", {}).get("collision", 0)
+    sim = summary.get("sim_duration_s") or 0.0
+    return {
+        "world": Path(world).stem,
+        "mumble": mumble,
+        "result": summary["result"],
+        "why": summary.get("why"),
+        "last_state": summary["states"][-2][1] if len(summary["states"]) > 1 else None,
+        "sim_s": sim,
+        "wall_s": round(wall, 1),
+        "real_time_factor": round(sim / summary["wall_duration_s"], 2)
+        if summary.get("wall_duration_s")
+        else None,
+        "distance_m": summary.get("distance_m"),
+        "questions": summary.get("questions"),
+        "collisions": collisions,
+        "time_per_state_s": time_per_state(summary["states"]),
+    }
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    parser.add_argument("--seeds", type=int, nargs="*", default=list(SEEDS))
+    parser.add_argument("--no-mumble", action="store_true", help="skip the mumbling run")
+    parser.add_argument("--no-default", action="store_true", help="skip the default world")
+    parser.add_argument("--camera", default="640x480", help="Kinect resolution WxH")
+    parser.add_argument("--real-time-factor", type=float, default=0.0, help="0 = as fast as the CPU allows")
+    parser.add_argument("--time-limit", type=float, default=900.0, help="sim s per mission")
+    args = parser.parse_args()
+
+    folder = Path(tempfile.mkdtemp(prefix="erazem-bench-mission-"))
+    plan = [] if args.no_default else [("default", 0.0)]
+    plan += [(str(generated_world(seed, folder)), 0.0) for seed in args.seeds]
+    if not args.no_mumble:
+        plan.append(("default", MUMBLE))
+    rows = []
+    for number, (world, mumble) in enumerate(plan, 1):
+        name = f"{Path(world).stem}{'-mumble' if mumble else ''}"
+        print(f"[{number}/{len(plan)}] {name} ...", flush=True)
+        row = run_mission(world, folder / name, args, mumble)
+        rows.append(row)
+        print(
+            f"    {row['result']:8s} sim {row.get('sim_s', 0):6.0f} s  wall {row['wall_s']:6.0f} s"
+            f"  {row.get('why')}",
+            flush=True,
+        )
+    done = [r for r in rows if r["result"] == "DONE"]
+    table = {
+        "machine": {"cores": os.cpu_count(), "python": platform.python_version()},
+        "camera": args.camera,
+        "real_time_factor_asked": args.real_time_factor,
+        "missions": rows,
+        "success_rate": round(len(done) / len(rows), 3) if rows else None,
+        "failures": [
+            {"world": r["world"], "state": r.get("last_state"), "why": r.get("why")}
+            for r in rows
+            if r not in done
+        ],
+    }
+    RESULTS.parent.mkdir(parents=True, exist_ok=True)
+    RESULTS.write_text(json.dumps(table, indent=2))
+    print(
+        f"\n{'world':16s} {'result':8s} {'sim s':>6s} {'wall s':>7s} {'RTF':>5s} {'m':>5s} {'asked':>5s} {'re':>3s}"
+    )
+    for r in rows:
+        q = r.get("questions") or {}
+        print(
+            f"{r['world'] + ('-mumble' if r.get('mumble') else ''):16s} {r['result']:8s} {r.get('sim_s', 0):6.0f}"
+            f" {r['wall_s']:7.0f} {r.get('real_time_factor') or 0:5.2f} {r.get('distance_m') or 0:5.1f}"
+            f" {q.get('asked', 0):5d} {q.get('reasked', 0):3d}"
+        )
+    print(f"success {len(done)}/{len(rows)}; results in {RESULTS}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
