@@ -13,6 +13,9 @@ arm_joint_tolerance_rad: 0.05
 arm_motion_s: 2.0
 # Hz: how often the queue state is republished even without a change (latched anyway)
 queue_publish_rate_hz: 1.0
+# s: wait this long for the localiser's pose before the exploration tour is planned from
+# the map's centre instead
+start_pose_wait_s: 20.0
 # Exploration goals for the wander task. Empty: computed from /map with
 # movement.exploration (config/exploration.yaml). A list of [x, y, yaw] overrides them.
 wander_goals: []
