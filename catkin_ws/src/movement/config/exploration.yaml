@@ -1,0 +1,39 @@
+# Smart exploration (movement.exploration.ExplorationConfig; student report 2.7).
+# Goals come from the static map: closing, Harris corners, Delaunay
+# circumcentres, hierarchical clustering, push off walls, coverage goals,
+# a short tour and a look-at-walls heading per goal.
+
+# --- the robot and where it may stand ---
+robot_radius: 0.18           # m, the base's disc: closing kernel radius (TurtleBot 2: 0.18)
+goal_margin: 0.12            # m, a goal keeps robot_radius + this from walls and unknown space (0.30 m)
+passage_clearance: 0.21      # m, cells the robot's centre can pass (the planner's inscribed radius 0.18 + 0.03)
+
+# --- corners (Harris + non-maximum suppression on the closed, cropped map) ---
+crop_border: 0.5             # m of border kept around the free area when cropping the map image
+harris_blur_sigma: 1.0       # cells, Gaussian smoothing before Harris
+harris_block_size: 3         # cells, Harris neighbourhood
+harris_aperture: 3           # Sobel aperture of Harris (odd)
+harris_k: 0.04               # Harris detector free parameter
+harris_threshold: 0.02       # a corner needs at least this share of the strongest response
+nms_window: 0.25             # m, side of the window in which only the strongest response stays a corner
+
+# --- goals from the triangulation ---
+min_goal_distance: 0.9       # m, circumcentres closer than this are merged (hierarchical clustering); goals keep it apart
+max_push: 0.6                # m, farthest a goal is moved off a wall before it is dropped
+
+# --- coverage goals ---
+view_range: 2.5              # m, a goal looks over the floor in line of sight this far (Kinect's useful depth)
+coverage_target: 0.99        # share of the reachable floor that some goal must see; goals are added until it is
+candidate_spacing: 0.25      # m, lattice of spots tried as added goals
+max_extra_goals: 30          # most goals added for coverage
+
+# --- tour ---
+two_opt_passes: 20           # most 2-opt passes over the nearest-neighbour tour
+
+# --- headings (look at walls: faces and rings hang there) ---
+camera_fov: 1.0472           # rad, the camera's horizontal field of view (60 deg)
+camera_min_range: 0.45       # m, the depth camera sees nothing closer
+min_new_wall_cells: 8        # fewer new wall cells than this in view: look on toward the next goal instead
+heading_count: 72            # headings tried per goal (every 5 deg)
+lookahead: 0.35              # m, the robot looks along its path this far ahead while driving (the planner's pure pursuit)
+drive_view_spacing: 0.3      # m between the poses on each leg whose camera view counts as already seen

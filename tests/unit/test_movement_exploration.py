@@ -1,0 +1,194 @@
+"""Smart exploration (movement.exploration, movement.coverage) on synthetic, default and generated maps."""
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from scipy import ndimage
+
+from erazem_geometry.grid import OCCUPIED, UNKNOWN, OccupancyGrid
+from erazem_geometry.walls import surface_mask
+from erazem_world import load_world, parse_world
+from erazem_world.generator import generate_world_data
+from erazem_world.maps import world_occupancy
+from movement.coverage import camera_hits, coverage, visible_cells
+from movement.exploration import (
+    ExplorationConfig,
+    geodesics,
+    grid_baseline_goals,
+    plan_exploration,
+    reachable_region,
+    tour_length,
+)
+from navigation.costmap import Costmap, CostmapConfig
+from navigation.global_planner import GlobalPlanner, PlannerConfig
+from navigation.params import config_from_params, unknown_keys
+
+REPO = Path(__file__).resolve().parents[2]
+CONFIG_YAML = REPO / "catkin_ws" / "src" / "movement" / "config" / "exploration.yaml"
+PLANNER_YAML = REPO / "catkin_ws" / "src" / "navigation" / "config" / "planner.yaml"
+RESOLUTION = 0.05
+GENERATED_SEEDS = range(100, 120)
+CONFIG = ExplorationConfig()
+
+
+def rooms_grid(free_boxes: list[tuple[float, float, float, float]], size_m: float) -> OccupancyGrid:
+    """A map of axis-aligned free boxes (x0, y0, x1, y1 in metres), walled by 2 cells, unknown outside."""
+    cells = int(round(size_m / RESOLUTION))
+    inside = np.zeros((cells, cells), dtype=bool)
+    for x0, y0, x1, y1 in free_boxes:
+        rows = slice(int(round(y0 / RESOLUTION)), int(round(y1 / RESOLUTION)))
+        cols = slice(int(round(x0 / RESOLUTION)), int(round(x1 / RESOLUTION)))
+        inside[rows, cols] = True
+    walls = ndimage.binary_dilation(inside, structure=np.ones((3, 3), dtype=bool), iterations=2) & ~inside
+    data = np.full((cells, cells), UNKNOWN, dtype=np.int8)
+    data[walls] = OCCUPIED
+    data[inside] = 0
+    return OccupancyGrid(data, RESOLUTION)
+
+
+# ---- synthetic maps: exact expectations ------------------------------------------
+def test_square_room_gets_one_goal_in_its_centre_looking_at_walls():
+    grid = rooms_grid([(1.0, 1.0, 4.0, 4.0)], 5.0)  # 3 x 3 m: the centre sees every corner (2.12 m)
+    plan = plan_exploration(grid, (1.5, 1.5), CONFIG)
+    assert len(plan.corners) == 4
+    assert len(plan.goals) == 1 and len(plan.added) == 0
+    goal = plan.goals[0]
+    assert math.hypot(goal.x - 2.5, goal.y - 2.5) <= RESOLUTION
+    assert coverage(grid, plan.goals, start_xy=(1.5, 1.5)) == 1.0
+    rows, _ = camera_hits(grid, goal.x, goal.y, goal.yaw, surface_mask(grid))
+    assert len(rows) > 30
+
+
+def test_large_square_room_adds_goals_for_the_corners_out_of_range():
+    grid = rooms_grid([(1.0, 1.0, 5.0, 5.0)], 6.0)  # 4 x 4 m: corners 2.83 m from the centre
+    plan = plan_exploration(grid, (1.5, 1.5), CONFIG)
+    assert plan.clustered.shape == (1, 2)
+    assert np.allclose(plan.clustered[0], (3.0, 3.0), atol=RESOLUTION)
+    assert len(plan.added) >= 1
+    assert coverage(grid, [plan.clustered[0]], start_xy=(1.5, 1.5)) < CONFIG.coverage_target
+    assert coverage(grid, plan.goals, start_xy=(1.5, 1.5)) >= CONFIG.coverage_target
+
+
+def test_l_corridor_gets_one_goal_per_arm_on_its_centre_line_in_driving_order():
+    grid = rooms_grid([(1.0, 1.0, 5.0, 2.0), (4.0, 1.0, 5.0, 5.0)], 6.0)  # 1 m wide, arms 4 m long
+    start = (1.4, 1.5)
+    plan = plan_exploration(grid, start, CONFIG)
+    assert len(plan.corners) == 6
+    assert len(plan.goals) == 2
+    first, second = plan.goals
+    assert abs(first.y - 1.5) <= RESOLUTION and 1.5 < first.x < 4.0  # horizontal arm, visited first
+    assert abs(second.x - 4.5) <= RESOLUTION and 2.0 < second.y < 5.0  # vertical arm
+    assert coverage(grid, plan.goals, start_xy=start) == 1.0
+
+
+def test_visibility_stops_at_walls_and_range():
+    grid = rooms_grid([(1.0, 1.0, 7.0, 7.0)], 8.0)
+    seen = visible_cells(grid, 4.0, 4.0, 2.5)
+    rows, cols = np.indices(grid.data.shape)
+    xs, ys = grid.cell_to_world(rows, cols)
+    distance = np.hypot(xs - 4.0, ys - 4.0)
+    assert seen[grid.free_mask & (distance <= 2.5 - RESOLUTION)].all()
+    assert not seen[distance > 2.5 + RESOLUTION].any()
+    divided = rooms_grid([(1.0, 1.0, 3.0, 4.0), (3.1, 1.0, 5.0, 4.0)], 6.0)  # a 0.1 m wall between
+    seen = visible_cells(divided, 2.0, 2.5, 2.5)
+    assert not divided.is_free(3.05, 2.5)
+    assert seen[divided.world_to_cell(2.9, 2.5)] and not seen[divided.world_to_cell(3.2, 2.5)]
+
+
+def test_config_yaml_documents_exactly_the_defaults():
+    params = yaml.safe_load(CONFIG_YAML.read_text())
+    assert unknown_keys(params, ExplorationConfig) == []
+    assert config_from_params(ExplorationConfig, params) == ExplorationConfig()
+    assert set(params) == set(ExplorationConfig.__dataclass_fields__)
+
+
+# ---- default and generated maps ----------------------------------------------------
+@pytest.fixture(scope="module")
+def maps(tmp_path_factory):
+    """(name, grid, start, plan) for the default world and 20 generated ones."""
+    folder = tmp_path_factory.mktemp("exploration_worlds")
+    worlds = [("default", load_world("default"))]
+    for seed in GENERATED_SEEDS:
+        path = folder / f"gen_{seed}.yaml"
+        worlds.append((f"gen_{seed}", parse_world(generate_world_data(seed, path), path)))
+    result = []
+    for name, world in worlds:
+        grid = world_occupancy(world)
+        start = (world.robot.x, world.robot.y)
+        result.append((name, grid, start, plan_exploration(grid, start, CONFIG)))
+    return result
+
+
+def test_goals_have_room_and_the_planner_reaches_each_without_moving_it(maps):
+    planner_params = yaml.safe_load(PLANNER_YAML.read_text())
+    for name, grid, start, plan in maps:
+        assert len(plan.goals) >= 5, name
+        costmap = Costmap(grid, config_from_params(CostmapConfig, planner_params))
+        planner = GlobalPlanner(config_from_params(PlannerConfig, planner_params))
+        region = reachable_region(grid, start, CONFIG.passage_clearance)
+        for goal in plan.goals:
+            assert grid.clearance(goal.x, goal.y) >= CONFIG.goal_clearance - 1e-9, (name, goal)
+            assert region[grid.world_to_cell(goal.x, goal.y)], (name, goal)
+            assert planner.plan(costmap, start, (goal.x, goal.y)).snapped_by == 0.0, (name, goal)
+
+
+def test_goals_see_the_whole_floor(maps):
+    for name, grid, start, plan in maps:
+        assert coverage(grid, plan.goals, 2.5, start) >= 0.98, name
+
+
+def test_goals_keep_the_minimum_distance(maps):
+    for name, _, _, plan in maps:
+        points = np.array([(g.x, g.y) for g in plan.goals])
+        gaps = np.hypot(*(points[:, None, :] - points[None, :, :]).transpose(2, 0, 1))
+        np.fill_diagonal(gaps, np.inf)
+        assert gaps.min() >= CONFIG.min_goal_distance - 1e-9, name
+
+
+def test_tour_is_shorter_than_random_orders(maps):
+    rng = np.random.default_rng(5)
+    for name, _, _, plan in maps:
+        lengths = plan.path_lengths
+        ours = tour_length(lengths, list(range(1, len(lengths))))
+        assert ours == pytest.approx(plan.tour_length)
+        shuffled = [
+            tour_length(lengths, list(rng.permutation(np.arange(1, len(lengths))))) for _ in range(20)
+        ]
+        assert ours < 0.8 * min(shuffled), (name, ours, min(shuffled))
+
+
+def test_path_lengths_follow_the_free_space(maps):
+    name, grid, start, plan = maps[0]
+    nodes = np.vstack([start, [(g.x, g.y) for g in plan.goals]])
+    lengths = geodesics(grid, reachable_region(grid, start, CONFIG.passage_clearance), nodes).lengths
+    assert np.allclose(lengths, plan.path_lengths)
+    straight = np.hypot(*(nodes[:, None, :] - nodes[None, :, :]).transpose(2, 0, 1))
+    assert (lengths >= straight - RESOLUTION).all()
+    assert (lengths > straight + 0.5).any()  # some goals lie in other rooms, round a wall
+
+
+def test_headings_look_at_walls(maps):
+    for name, grid, _, plan in maps:
+        walls = surface_mask(grid)
+        seen = [len(camera_hits(grid, g.x, g.y, g.yaw, walls)[0]) for g in plan.goals]
+        assert min(seen) >= CONFIG.min_new_wall_cells, (name, seen)
+
+
+def test_baseline_is_a_reachable_lattice_visited_nearest_first(maps):
+    name, grid, start, _ = maps[0]
+    goals = grid_baseline_goals(grid, start, 1.0, CONFIG.goal_clearance)
+    assert 15 <= len(goals) <= 30, len(goals)
+    region = reachable_region(grid, start, CONFIG.passage_clearance)
+    here, left = start, [(g.x, g.y) for g in goals]
+    for goal in goals:
+        assert grid.clearance(goal.x, goal.y) >= CONFIG.goal_clearance - 1e-9
+        assert region[grid.world_to_cell(goal.x, goal.y)]
+        assert (goal.x, goal.y) == min(left, key=lambda p: math.hypot(p[0] - here[0], p[1] - here[1]))
+        left.remove((goal.x, goal.y))
+        here = (goal.x, goal.y)
+    offsets = np.array([(g.x - goals[0].x, g.y - goals[0].y) for g in goals])
+    assert np.allclose(offsets, np.round(offsets), atol=1e-9)  # on a 1 m lattice
+    assert coverage(grid, goals, 2.5, start) > 0.9
