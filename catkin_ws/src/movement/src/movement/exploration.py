@@ -421,7 +421,9 @@ def look_headings(
     its arrival direction to the goal heading and later on to the next leg's
     direction (the short way each time), seeing everything the field of view
     sweeps over. Of the headings that see nearly the most new wall cells
-    (within min_new_wall_cells of the best) the one that turns least wins.
+    (within min_new_wall_cells of the best), those that end with at least
+    min_new_wall_cells of wall in view are preferred (the robot stops facing
+    a wall, not open floor), and of those the one that turns least wins.
     """
     walls = surface_mask(grid)
     seen = np.zeros(grid.data.shape, dtype=bool)
