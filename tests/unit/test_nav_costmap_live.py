@@ -47,10 +47,10 @@ def kinect_scan(truth: OccupancyGrid, costmap: Costmap, pose, beams: int = 80) -
     angles = np.linspace(-FOV / 2, FOV / 2, beams)
     ranges = cast_ranges(truth, (sx, sy, pose[2]), angles, KINECT_MAX)
     ranges[ranges < KINECT_MIN] = np.nan
-    local, hit = scan_beams(ranges, angles, KINECT_MIN, KINECT_MAX, costmap.config.raytrace_range)
+    local, hit, blind = scan_beams(ranges, angles, KINECT_MIN, KINECT_MAX, costmap.config.raytrace_range)
     c, s = math.cos(pose[2]), math.sin(pose[2])
     ends = np.column_stack([sx + c * local[:, 0] - s * local[:, 1], sy + s * local[:, 0] + c * local[:, 1]])
-    costmap.update_from_scan((sx, sy), ends, hit)
+    costmap.update_from_scan((sx, sy), ends, hit, blind)
 
 
 def live_at(costmap: Costmap, x: float, y: float) -> bool:
@@ -59,9 +59,10 @@ def live_at(costmap: Costmap, x: float, y: float) -> bool:
 
 def test_scan_beams_marks_only_valid_ranges_as_hits():
     ranges = np.array([1.0, np.nan, np.inf, 0.3, 9.0])
-    ends, hit = scan_beams(ranges, np.zeros(5), KINECT_MIN, KINECT_MAX, 3.0)
+    ends, hit, blind = scan_beams(ranges, np.zeros(5), KINECT_MIN, KINECT_MAX, 3.0)
     assert hit.tolist() == [True, False, False, False, False]
-    assert ends[:, 0].tolist() == [1.0, 3.0, 3.0, 3.0, 3.0]
+    assert blind.tolist() == [False, True, False, True, False]
+    assert ends[:, 0].tolist() == [1.0, KINECT_MIN, 3.0, KINECT_MIN, 3.0]
 
 
 def test_a_beam_without_a_return_does_not_clear_a_live_obstacle():
@@ -204,3 +205,15 @@ def test_a_drive_past_a_well_off_the_static_map_never_touches_it():
         assert all(s == SUCCEEDED for s, _ in statuses), (well, statuses)
         gap = np.hypot(poses[:, 0] - well[0], poses[:, 1] - well[1]).min() - WELL_RADIUS - ROBOT_RADIUS
         assert gap > 0.02, f"well {well}: the disc came within {gap:.3f} m of the well's surface"
+
+
+def test_a_well_first_met_from_close_by_is_not_driven_into():
+    grid = room()
+    well = (0.0, 0.0)
+    truth = with_well(grid, *well)
+    # 0.06 m beside the well, facing away from it (never seen); the goal lies straight through it.
+    # Turning round, the camera meets it at 0.14 m: NaN only, yet it must not be driven into.
+    statuses, poses = drive(truth, grid, (-0.36, 0.0, math.pi), [(1.2, 0.0, 0.0)])
+    assert statuses[0][0] == SUCCEEDED, statuses
+    gap = np.hypot(poses[:, 0] - well[0], poses[:, 1] - well[1]).min() - WELL_RADIUS - ROBOT_RADIUS
+    assert gap > 0.0, f"the disc came within {gap:.3f} m of the well's surface"

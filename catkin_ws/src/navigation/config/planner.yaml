@@ -23,6 +23,9 @@ raytrace_range: 3.0          # m, beams that returned a hit clear live obstacles
                              # well stays marked while it is in the Kinect's blind zone beside the robot
 clear_beam_width: 0.025      # m, a beam clears only live cells whose centre it passes this close to
                              # (half a cell): one grazing a cell corner beside a well proves nothing
+blind_mark_from: 0.1         # m from the camera: a NaN beam (something closer than the Kinect's 0.45 m)
+                             # that no map wall explains marks its cells from here (the robot's front
+                             # edge) to 0.45 m, so a well first met from close by is not driven into
 live_static_margin: 0.1      # m, hits this close to map walls are the wall itself, not marked live
 
 # --- global planner ---

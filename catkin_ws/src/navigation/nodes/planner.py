@@ -133,12 +133,12 @@ class PlannerNode:
         step = max(self.config.scan_beam_step, 1)
         ranges = np.asarray(msg.ranges, dtype=float)[::step]
         angles = (msg.angle_min + msg.angle_increment * np.arange(len(msg.ranges)))[::step]
-        ends, hit = scan_beams(
+        ends, hit, blind = scan_beams(
             ranges, angles, msg.range_min, msg.range_max, self.costmap_config.raytrace_range
         )
         points = transform_points(sensor, np.column_stack([ends, np.zeros(len(ends))]))
         with self.lock:
-            self.navigator.costmap.update_from_scan((sensor[0, 3], sensor[1, 3]), points[:, :2], hit)
+            self.navigator.costmap.update_from_scan((sensor[0, 3], sensor[1, 3]), points[:, :2], hit, blind)
 
     def on_simple_goal(self, msg: PoseStamped) -> None:
         """Like move_base: a simple goal becomes an action goal (so it preempts the current one)."""

@@ -11,7 +11,11 @@ of that hit (raytracing up to raytrace_range), and only cells whose centre it
 passes within clear_beam_width of (a beam grazing a cell corner beside a well
 says nothing about the well). A beam without a return (NaN: closer than the
 Kinect's 0.45 m or nothing at all; +inf: beyond its range) clears nothing, so a
-well stays on the map while it is in the blind zone beside the robot.
+well stays on the map while it is in the blind zone beside the robot. A blind
+beam (NaN in the depth band: something closer than the Kinect's 0.45 m) that
+the static map does not explain (no wall within reach of it) marks its cells
+from blind_mark_from to its end: a well the robot never saw from afar, because
+it turned to face it from close by, is still not driven into.
 Unknown cells of the static map are lethal (the robot never plans into them).
 """
 
@@ -31,18 +35,21 @@ MAX_NON_LETHAL = 252
 
 def scan_beams(
     ranges: np.ndarray, angles: np.ndarray, range_min: float, range_max: float, no_return_reach: float
-) -> tuple[np.ndarray, np.ndarray]:
-    """Beam ends in the sensor frame (B x 2) and which beams returned a hit, from LaserScan ranges.
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Beam ends in the sensor frame (B x 2), which beams hit, which saw something too close.
 
-    A valid range is a hit at that range; anything else (NaN, +inf, out of
-    [range_min, range_max]) is a beam without a return, given no_return_reach
-    so it can be drawn, but update_from_scan never clears along it.
+    A valid range is a hit at that range. NaN (or a range below range_min) is
+    a blind beam: in a walled apartment the depth band always sees a surface
+    within range_max, so NaN means something closer than range_min; its end is
+    drawn at range_min. Anything else (+inf, beyond range_max) is a beam
+    without a return, drawn at no_return_reach. Neither ever clears.
     """
     ranges = np.asarray(ranges, dtype=float)
     angles = np.asarray(angles, dtype=float)
     hit = np.isfinite(ranges) & (ranges >= range_min) & (ranges <= range_max)
-    reach = np.where(hit, ranges, no_return_reach)
-    return np.column_stack([reach * np.cos(angles), reach * np.sin(angles)]), hit
+    blind = np.isnan(ranges) | (np.isfinite(ranges) & (ranges < range_min))
+    reach = np.where(hit, ranges, np.where(blind, range_min, no_return_reach))
+    return np.column_stack([reach * np.cos(angles), reach * np.sin(angles)]), hit, blind
 
 
 @dataclass(frozen=True)
@@ -57,6 +64,7 @@ class CostmapConfig:
     raytrace_range: float = 3.0
     live_static_margin: float = 0.1
     clear_beam_width: float = 0.025
+    blind_mark_from: float = 0.1
 
     def __post_init__(self) -> None:
         if not 0.0 < self.robot_radius <= self.inflation_radius or self.footprint_padding < 0.0:
@@ -115,13 +123,18 @@ class Costmap:
         self.version += 1
 
     def update_from_scan(
-        self, sensor_xy: tuple[float, float], endpoints_xy: np.ndarray, hit: np.ndarray
+        self,
+        sensor_xy: tuple[float, float],
+        endpoints_xy: np.ndarray,
+        hit: np.ndarray,
+        blind: np.ndarray | None = None,
     ) -> None:
-        """Clear along each beam that returned a hit, then mark the hits in range.
+        """Clear along each beam that returned a hit, then mark the hits in range and the blind beams.
 
         `endpoints_xy` (B x 2, map frame) are beam ends; `hit` says which beams
-        returned an obstacle there. Beams without a return are ignored: no
-        return is not free space (module docstring).
+        returned an obstacle there, `blind` which saw something closer than
+        their end (scan_beams). Other beams are ignored: no return is not free
+        space (module docstring).
         """
         cfg = self.config
         grid = self.grid
@@ -141,8 +154,42 @@ class Costmap:
             if len(row) and not self.live[row, col].all():
                 self.live[row, col] = True
                 changed = True
+        if blind is not None:
+            blind = np.asarray(blind, dtype=bool).reshape(-1) & ~hit
+            changed |= self._mark_blind(sensor, vec[blind], length[blind])
         if changed:
             self._invalidate()
+
+    def _mark_blind(self, sensor: np.ndarray, vec: np.ndarray, length: np.ndarray) -> bool:
+        """Mark blind beams from blind_mark_from to their end, unless a map wall explains them."""
+        if not len(length):
+            return False
+        grid = self.grid
+        step = 0.5 * grid.resolution
+        # look a little past the end: a wall there (localisation error) explains the beam too
+        reach = length + self.config.live_static_margin + grid.resolution
+        t = np.arange(int(np.ceil(reach.max() / step)) + 1) * step
+        unit = vec / np.maximum(length, 1e-9)[:, None]
+        px = sensor[0] + unit[:, 0:1] * t[None, :]
+        py = sensor[1] + unit[:, 1:2] * t[None, :]
+        row, col = grid.world_to_cell(px, py)
+        inside = grid.in_bounds(row, col)
+        allowed = np.zeros(px.shape, dtype=bool)
+        allowed[inside] = self._live_allowed[row[inside], col[inside]]
+        explained = ~(allowed | (t[None, :] > reach[:, None])).all(axis=1)
+        mark = (
+            ~explained[:, None]
+            & (t[None, :] >= self.config.blind_mark_from)
+            & (t[None, :] <= length[:, None])
+            & allowed
+        )
+        if not mark.any():
+            return False
+        row, col = row[mark], col[mark]
+        if self.live[row, col].all():
+            return False
+        self.live[row, col] = True
+        return True
 
     def _clear_along(self, sensor: np.ndarray, vec: np.ndarray, length: np.ndarray) -> bool:
         """Clear live cells that beams (sensor + vec, all returned hits) pass through near their centre."""
