@@ -4,6 +4,6 @@ find_package(catkin REQUIRED)
 catkin_python_setup()
 catkin_package()
 
-catkin_install_python(PROGRAMS nodes/${PROJECT_NAME}.py
+catkin_install_python(PROGRAMS nodes/${PROJECT_NAME}_controller.py
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY config DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})

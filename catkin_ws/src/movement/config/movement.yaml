@@ -1,9 +1,11 @@
-# Movement controller (nodes/movement.py). Times are sim seconds, distances metres,
+# Movement controller (nodes/movement_controller.py). Times are sim seconds, distances metres,
 # angles radians. launch/movement.launch loads this file into the node's ~ namespace.
 
 # ---- node wiring ----
-# frames of the localiser's pose (tf map -> base_footprint)
+# frames of the localiser's pose: tf map -> odom (localiser) -> base_footprint (odometry),
+# each looked up at its latest stamp so that the pose stays fresh when the localiser lags
 global_frame: map
+odom_frame: odom
 base_frame: base_footprint
 # s: how long a /move_base goal may wait for the planner's action server to appear
 move_base_wait_s: 30.0
@@ -32,7 +34,7 @@ localise_timeout_s: 30.0
 # retries of a failed /move_base approach before the task is moved to the queue's end
 approach_retries: 3
 # s: one /move_base attempt of an approach fails after this long
-approach_timeout_s: 120.0
+approach_timeout_s: 60.0
 # s: one exploration goal of a wander is skipped after this long
 wander_goal_timeout_s: 90.0
 # s: an arm pose must be reached (joint_states) within this
@@ -64,12 +66,12 @@ reverse_distance_m: 0.15
 # s: the whole fine approach fails after this long
 timeout_s: 40.0
 # s, m, rad: fails when the phase's error has not shrunk by min_progress in the window
-no_progress_window_s: 6.0
+no_progress_window_s: 3.0
 min_progress_m: 0.01
 min_progress_rad: 0.035
 # m: robot disc and well radius for the straight-line check (wells are not on the static map)
 robot_radius_m: 0.18
 well_radius_m: 0.12
-# m: extra room demanded along the line beyond the radii (half a map cell: the map's
-# cell-centre distances can overstate a gap)
-line_margin_m: 0.025
+# m: extra room demanded from static-map walls along the line (half a map cell: the map's
+# cell-centre distances can overstate a gap); wells are checked exactly (disc against disc)
+map_margin_m: 0.025

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""movement: the movement controller's ROS side (package README: the interface for the brain).
+"""movement_controller: the movement controller's ROS side (package README: the interface for the brain).
 
 /movement (actionlib ActionServer, erazem_msgs/MovementTask): each goal is one task
 in movement.task_queue.TaskQueue, run one at a time by movement.tasks.TaskRunner in
@@ -29,7 +29,7 @@ from visualization_msgs.msg import MarkerArray
 
 from erazem_geometry.grid import OccupancyGrid
 from erazem_geometry.messages import pose2d_from_pose, pose_from_xyz_yaw
-from erazem_geometry.transforms import yaw_from_quaternion
+from erazem_geometry.transforms import matrix_from_transform_msg, pose2d_from_matrix, yaw_from_quaternion
 from erazem_msgs.msg import MovementTaskAction, MovementTaskFeedback, MovementTaskResult, ObjectDetection
 from movement.exploration import ExplorationConfig, exploration_goals
 from movement.fine_approach import FineApproachConfig
@@ -90,14 +90,18 @@ class RosRobot:
         rospy.sleep(seconds)
 
     def pose(self):
+        """The localiser's latest map -> odom times the latest odometry: fresh even when the
+        localiser lags (one lookup through both would freeze at the localiser's last stamp)."""
+        config, latest = self.config, rospy.Time(0)
         try:
-            t = self.tf_buffer.lookup_transform(
-                self.config.global_frame, self.config.base_frame, rospy.Time(0)
-            )
+            map_odom = self.tf_buffer.lookup_transform(config.global_frame, config.odom_frame, latest)
+            odom_base = self.tf_buffer.lookup_transform(config.odom_frame, config.base_frame, latest)
         except TF_ERRORS:
             return None
-        q = t.transform.rotation
-        return t.transform.translation.x, t.transform.translation.y, yaw_from_quaternion(q.x, q.y, q.z, q.w)
+        matrix = matrix_from_transform_msg(map_odom.transform) @ matrix_from_transform_msg(
+            odom_base.transform
+        )
+        return pose2d_from_matrix(matrix)
 
     def odom_yaw(self):
         return self._odom_yaw

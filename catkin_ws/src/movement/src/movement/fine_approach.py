@@ -41,12 +41,12 @@ class FineApproachConfig:
     drive_heading_tolerance_rad: float = math.radians(20.0)  # turn on the spot above this
     reverse_distance_m: float = 0.15  # goals this close behind are reached backwards
     timeout_s: float = 40.0
-    no_progress_window_s: float = 6.0
+    no_progress_window_s: float = 3.0
     min_progress_m: float = 0.01
     min_progress_rad: float = math.radians(2.0)
     robot_radius_m: float = 0.18
     well_radius_m: float = 0.12
-    line_margin_m: float = 0.025  # extra room along the line beyond the disc radii (half a map cell)
+    map_margin_m: float = 0.025  # extra room from static-map walls along the line (half a map cell)
 
 
 @dataclass(frozen=True)
@@ -81,13 +81,13 @@ def line_blocked_reason(
 ) -> str | None:
     """Why the robot's disc cannot sweep the straight line start -> goal, or None when it can."""
     (x0, y0), (x1, y1) = start, goal
-    radius = config.robot_radius_m + config.line_margin_m
+    radius = config.robot_radius_m + config.map_margin_m
     if grid is not None and not grid.segment_is_free(x0, y0, x1, y1, radius):
         return (
             f"the straight line ({x0:.2f}, {y0:.2f}) -> ({x1:.2f}, {y1:.2f}) touches a wall of the static map"
         )
     for wx, wy in wells:
-        gap = point_segment_distance(wx, wy, x0, y0, x1, y1) - config.well_radius_m - radius
+        gap = point_segment_distance(wx, wy, x0, y0, x1, y1) - config.well_radius_m - config.robot_radius_m
         if gap < 0.0:
             return (
                 f"the straight line ({x0:.2f}, {y0:.2f}) -> ({x1:.2f}, {y1:.2f}) passes "

@@ -10,6 +10,7 @@ class NodeConfig:
     """Frames, waits and rates of nodes/movement.py (the tasks' settings are TaskConfig)."""
 
     global_frame: str = "map"
+    odom_frame: str = "odom"
     base_frame: str = "base_footprint"
     move_base_wait_s: float = 30.0
     arm_joint_tolerance_rad: float = 0.05

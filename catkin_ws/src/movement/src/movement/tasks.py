@@ -60,7 +60,7 @@ class TaskConfig:
     localise_angular_rps: float = 0.8
     localise_timeout_s: float = 30.0
     approach_retries: int = 3
-    approach_timeout_s: float = 120.0
+    approach_timeout_s: float = 60.0
     wander_goal_timeout_s: float = 90.0
     arm_timeout_s: float = 10.0
     arm_hold_s: float = 1.0  # the toss pose is held this long before going home

@@ -1,0 +1,293 @@
+"""The movement controller on the default world (noise on): one simulator, the brain's part played by the test.
+
+sim.launch (camera 320 x 240, as fast as the CPU allows) + navigation.launch +
+the cylinder detector and the robustifiers (so the controller knows the wells
+it must keep off; the face and ring detectors are left out to save CPU) +
+movement.launch. The test acts as the brain: it picks targets from the world
+file (ground truth only picks targets and checks results; the robot never sees
+it), sends approach + fine_approach to the toss-a-coin point of every well and
+the pick-up point of every ring (movement.arm_points), then the arm tasks, and
+checks the true pose, the simulator's coin_tossed / ring_picked events, that a
+cancelled task stops the robot within 1 s, and that nothing collided. The
+fine-approach figures go to bench/results/movement_fine_approach.json.
+"""
+
+# harness-timeout: 600
+
+import json
+import math
+import threading
+import time
+
+import numpy as np
+import pytest
+
+from harness import REPO_ROOT, wait_until
+
+pytestmark = pytest.mark.integration
+
+WORLD = "default"
+RESULT_WAIT_S = 200.0  # wall seconds for one task's result
+RESULTS_JSON = REPO_ROOT / "bench" / "results" / "movement_fine_approach.json"
+FIGURES: dict = {"targets": []}
+
+
+class Truth:
+    """Ground truth poses (sim stamp, x, y, yaw) and simulator events, for checking only."""
+
+    def __init__(self, rospy):
+        from nav_msgs.msg import Odometry
+        from std_msgs.msg import String
+
+        from erazem_msgs.msg import ObjectDetection
+
+        self.lock = threading.Lock()
+        self.poses: list[tuple[float, float, float, float]] = []
+        self.events: list[dict] = []
+        rospy.Subscriber("/sim/ground_truth", Odometry, self.on_truth, queue_size=20)
+        rospy.Subscriber(
+            "/sim/events", String, lambda m: self.events.append(json.loads(m.data)), queue_size=50
+        )
+        self.detected_wells: dict[str, tuple[float, float]] = {}  # what the robot knows (the brain's view)
+        rospy.Subscriber("/cylinder_detections", ObjectDetection, self.on_well, queue_size=20)
+
+    def on_well(self, msg):
+        self.detected_wells[msg.id] = (msg.object_pose.position.x, msg.object_pose.position.y)
+
+    def on_truth(self, msg):
+        from erazem_geometry.transforms import yaw_from_quaternion
+
+        q = msg.pose.pose.orientation
+        with self.lock:
+            self.poses.append(
+                (
+                    msg.header.stamp.to_sec(),
+                    msg.pose.pose.position.x,
+                    msg.pose.pose.position.y,
+                    yaw_from_quaternion(q.x, q.y, q.z, q.w),
+                )
+            )
+            del self.poses[:-4000]
+
+    def pose(self):
+        with self.lock:
+            return self.poses[-1][1:]
+
+    def since(self, t):
+        with self.lock:
+            return [p for p in self.poses if p[0] >= t]
+
+    def named(self, name, after_index=0):
+        return [e for e in self.events[after_index:] if e.get("event") == name]
+
+
+@pytest.fixture(scope="module")
+def sim(ros_node, roslaunch):
+    import actionlib
+
+    from erazem_msgs.msg import MovementTaskAction
+    from erazem_world import load_world
+
+    world = load_world(WORLD)
+    start = world.robot
+    roslaunch("launch/sim.launch", world=WORLD, real_time_factor=0, camera_width=320, camera_height=240)
+    roslaunch("launch/navigation.launch", initial_x=start.x, initial_y=start.y, initial_yaw=start.yaw, seed=3)
+    roslaunch("catkin_ws/src/cylinder_detector/launch/cylinder_detector.launch")
+    roslaunch("catkin_ws/src/robustifier/launch/robustifiers.launch")
+    movement = roslaunch("launch/movement.launch")
+    truth = Truth(ros_node)
+    client = actionlib.SimpleActionClient("/movement", MovementTaskAction)
+    assert client.wait_for_server(ros_node.Duration(90)), "no /movement action server"
+    assert wait_until(lambda: len(truth.poses) > 10, 60.0)
+    yield world, truth, client, movement
+    RESULTS_JSON.parent.mkdir(parents=True, exist_ok=True)
+    RESULTS_JSON.write_text(json.dumps(FIGURES, indent=2) + "\n")
+
+
+def task_goal(kind, target=None, label="", placement="end"):
+    from erazem_geometry.messages import pose_from_xyz_yaw
+    from erazem_msgs.msg import MovementTaskGoal
+
+    goal = MovementTaskGoal(kind=kind, label=label, placement=placement)
+    if target is not None:
+        goal.target.header.frame_id = "map"
+        goal.target.pose = pose_from_xyz_yaw(target[0], target[1], 0.0, target[2] if len(target) > 2 else 0.0)
+    return goal
+
+
+def run_task(rospy, client, goal, wait_s=RESULT_WAIT_S):
+    """Send one task and wait for its result: (succeeded, result, sim seconds, wall seconds)."""
+    from actionlib_msgs.msg import GoalStatus
+
+    sim_start, wall_start = rospy.get_time(), time.monotonic()
+    client.send_goal(goal)
+    finished = wait_until(lambda: client.wait_for_result(rospy.Duration(0.2)), wait_s, 0.0)
+    if not finished:
+        client.cancel_goal()  # or it would hold up the queue for the next test
+    assert finished, f"{goal.kind} gave no result within {wait_s} s wall"
+    result = client.get_result()
+    return (
+        client.get_state() == GoalStatus.SUCCEEDED,
+        result,
+        rospy.get_time() - sim_start,
+        time.monotonic() - wall_start,
+    )
+
+
+def test_localise_turns_once(sim, ros_node):
+    world, truth, client, _ = sim
+    t0 = ros_node.get_time()
+    ok, result, sim_s, _ = run_task(ros_node, client, task_goal("localise"))
+    assert ok, result.reason
+    yaws = np.unwrap([p[3] for p in truth.since(t0)])
+    assert abs(yaws[-1] - yaws[0]) == pytest.approx(2 * math.pi, abs=0.35)
+    FIGURES["localise"] = {"sim_s": round(sim_s, 1), "reason": result.reason}
+
+
+def well_approach_poses(grid, well, wells):
+    poses = []
+    for angle in np.arange(8) * math.pi / 4:
+        x, y = well[0] + 0.6 * math.cos(angle), well[1] + 0.6 * math.sin(angle)
+        if grid.has_room(x, y, 0.3) and all(math.dist((x, y), w) > 0.5 for w in wells if w != well):
+            poses.append((x, y, math.atan2(well[1] - y, well[0] - x)))
+    return poses
+
+
+def ring_approach_pose(grid, ring):
+    candidates = [
+        (ring.x + 0.35 * math.cos(a), ring.y + 0.35 * math.sin(a)) for a in np.arange(4) * math.pi / 2
+    ]
+    x, y = max(candidates, key=lambda p: grid.clearance(*p))
+    return x, y, math.atan2(ring.y - y, ring.x - x)
+
+
+def as_detected(xy, detected):
+    """The robot's estimate of a well (as the brain would use it), else the world's position."""
+    nearest = min(detected, key=lambda d: math.dist(d, xy), default=None)
+    return nearest if nearest is not None and math.dist(nearest, xy) < 0.15 else xy
+
+
+def targets(world, grid, start_xy, detected):
+    """(kind, colour, object xy, approach pose, arm pose) for every well and ring, on a greedy short tour.
+
+    Wells are placed where perception put them when it has (the arm points and the
+    robot's line check then agree); rings from the world (the ring detector is not run).
+    """
+    from movement.arm_points import pick_ring_point, toss_coin_point
+
+    wells = [as_detected((c.x, c.y), detected) for c in world.cylinders]
+    todo = [("toss_coin", c.colour, w) for c, w in zip(world.cylinders, wells)]
+    todo += [("pick_ring", r.colour, (r.x, r.y)) for r in world.rings]
+    tour, here = [], start_xy
+    while todo:
+        kind, colour, xy = min(todo, key=lambda t: math.dist(t[2], here))
+        todo.remove((kind, colour, xy))
+        if kind == "toss_coin":
+            approach = min(well_approach_poses(grid, xy, wells), key=lambda p: math.dist(p[:2], here))
+            point = toss_coin_point(xy, approach, grid, wells)
+        else:
+            approach = ring_approach_pose(grid, next(r for r in world.rings if (r.x, r.y) == xy))
+            point = pick_ring_point(xy, approach, grid, wells)
+        tour.append((kind, colour, xy, approach, point))
+        here = point[:2]
+    return tour
+
+
+def test_fine_approach_and_arm_at_every_well_and_ring(sim, ros_node):
+    from erazem_world.maps import world_occupancy
+
+    world, truth, client, movement = sim
+    rospy = ros_node
+    grid = world_occupancy(world)
+    report = []
+    for kind, colour, xy, approach, point in targets(
+        world, grid, truth.pose()[:2], list(truth.detected_wells.values())
+    ):
+        entry = {"kind": kind, "colour": colour, "point": [round(v, 3) for v in point]}
+        ok, result, sim_s, _ = run_task(rospy, client, task_goal("approach", approach, f"{kind} {colour}"))
+        entry.update(approach_ok=ok, approach_sim_s=round(sim_s, 1), retries=result.retries)
+        if not ok:
+            entry["reason"] = result.reason
+            FIGURES["targets"].append(entry)
+            report.append(entry)
+            continue
+        if kind == "toss_coin":  # perception has seen the well by now: stand where its estimate says
+            from movement.arm_points import toss_coin_point
+
+            wells = [as_detected((c.x, c.y), list(truth.detected_wells.values())) for c in world.cylinders]
+            xy = min(wells, key=lambda w: math.dist(w, xy))
+            point = toss_coin_point(xy, approach, grid, wells)
+            entry["point"] = [round(v, 3) for v in point]
+        ok, result, sim_s, _ = run_task(rospy, client, task_goal("fine_approach", point, f"{kind} {colour}"))
+        rospy.sleep(0.6)  # the base brakes
+        x, y, yaw = truth.pose()
+        entry.update(
+            fine_ok=ok,
+            fine_sim_s=round(sim_s, 1),
+            fine_reason=result.reason,
+            error_m=round(math.dist((x, y), point[:2]), 4),
+            error_deg=round(math.degrees(abs(math.remainder(yaw - point[2], math.tau))), 2),
+        )
+        if ok:
+            first_event = len(truth.events)
+            arm_ok, arm_result, _, _ = run_task(rospy, client, task_goal(kind, (*xy, 0.0), colour))
+            wanted = "coin_tossed" if kind == "toss_coin" else "ring_picked"
+            fired = [e for e in truth.named(wanted, first_event) if e.get("colour") == colour]
+            entry.update(arm_ok=arm_ok, arm_reason=arm_result.reason, event=bool(fired))
+            if kind == "pick_ring":
+                run_task(rospy, client, task_goal("drop_ring"))
+        FIGURES["targets"].append(entry)
+        report.append(entry)
+    text = "\n".join(json.dumps(e) for e in report) + "\n" + movement.log_tail(30)
+    reached = [e for e in report if e.get("fine_ok")]
+    for entry in report:
+        if not entry.get("fine_ok"):
+            assert entry.get("reason") or entry.get("fine_reason"), text  # a failure says why
+    assert len(reached) >= 8, text
+    assert all(e["error_m"] < 0.05 and e["error_deg"] < 5.0 for e in reached), text
+    assert all(e["arm_ok"] and e["event"] for e in reached), text
+    errors = np.array([e["error_m"] for e in reached])
+    FIGURES["fine_approach"] = {
+        "reached": len(reached),
+        "tried": len(report),
+        "error_m_mean": round(float(errors.mean()), 4),
+        "error_m_max": round(float(errors.max()), 4),
+        "error_deg_max": max(e["error_deg"] for e in reached),
+        "sim_s_mean": round(float(np.mean([e["fine_sim_s"] for e in reached])), 1),
+        "approaches_with_retries": sum(1 for e in report if e["retries"] > 0),
+        "arm_events": sum(1 for e in reached if e["event"]),
+    }
+    assert not truth.named("collision"), truth.named("collision")[:3]
+
+
+def test_a_cancelled_approach_stops_the_robot_within_1_s(sim, ros_node):
+    from actionlib_msgs.msg import GoalStatus
+
+    world, truth, client, _ = sim
+    rospy = ros_node
+    x, y, _ = truth.pose()
+    far = max([(2.0, -1.6), (-2.0, -1.8), (-2.0, 1.9), (1.2, 0.8)], key=lambda p: math.dist(p, (x, y)))
+    client.send_goal(task_goal("approach", (*far, 0.0), "far"))
+    assert wait_until(lambda: speed_since(truth, rospy.get_time() - 0.5) > 0.15, 60.0), "never drove"
+    cancelled_at = rospy.get_time()
+    client.cancel_goal()
+    assert wait_until(lambda: client.get_state() == GoalStatus.PREEMPTED, 10.0), client.get_state()
+    wait_until(lambda: rospy.get_time() > cancelled_at + 2.0, 20.0)
+    samples = truth.since(cancelled_at)
+    stopped = next(
+        p[0]
+        for i, p in enumerate(samples)
+        if i > 0 and all(speed(a, b) < 0.02 for a, b in zip(samples[i:], samples[i + 1 :]))
+    )
+    FIGURES["cancel_stop_sim_s"] = round(stopped - cancelled_at, 2)
+    assert stopped - cancelled_at < 1.0, f"stopped {stopped - cancelled_at:.2f} s after the cancel"
+    assert not truth.named("collision")
+
+
+def speed(a, b):
+    return math.dist(a[1:3], b[1:3]) / max(b[0] - a[0], 1e-3)
+
+
+def speed_since(truth, t):
+    samples = truth.since(t)
+    return speed(samples[0], samples[-1]) if len(samples) > 1 else 0.0
