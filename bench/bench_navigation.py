@@ -11,6 +11,10 @@ goals (default 50) and the localiser's tf estimate is compared with
 collisions. The scans and odometry of that drive are then replayed through the
 localiser's own code with config/localiser.yaml to time each filter update
 and record its particle count. Writes bench/results/navigation.json.
+--wells: instead, drive past every well of the default world and of 5
+generated worlds with the straight line grazing it (tests/integration/
+test_nav_wells.py, one simulator per world): goals reached, collisions, sim and
+wall time per world. Writes bench/results/navigation_wells.json.
 """
 
 from __future__ import annotations
@@ -230,12 +234,69 @@ def update_times(recording: dict, localiser_params: dict) -> dict:
     }
 
 
+def wells_drive() -> int:
+    """Every well of the default world and of BENCH_WORLD_SEEDS generated worlds, grazed; a table."""
+    import tempfile
+
+    from test_nav_wells import BENCH_WORLD_SEEDS, ISSUE_DRIVE, generated_world, grazing_goals, run_world, tour
+
+    from erazem_world import load_world
+
+    rows = []
+    with tempfile.TemporaryDirectory() as folder:
+        worlds = ["default"] + [str(generated_world(seed, Path(folder))) for seed in BENCH_WORLD_SEEDS]
+        for world_arg in worlds:
+            world = load_world(world_arg)
+            pairs = grazing_goals(world)
+            start = (world.robot.x, world.robot.y)
+            goals = (
+                ISSUE_DRIVE + tour(ISSUE_DRIVE[-1][:2], pairs)
+                if world_arg == "default"
+                else tour(start, pairs)
+            )
+            report = run_world(world_arg, goals)
+            reached = sum(r["state"] == 3 for r in report["results"])  # actionlib GoalStatus.SUCCEEDED
+            rows.append(
+                {
+                    "world": world.name,
+                    "wells": len(world.cylinders),
+                    "wells_grazed": len(pairs),
+                    "goals": len(goals),
+                    "reached": reached,
+                    "collisions": report["collisions"],
+                    "sim_s": report["sim_s"],
+                    "wall_s": report["wall_s"],
+                    "failures": [
+                        (g, r) for g, r in zip(goals, report["results"], strict=True) if r["state"] != 3
+                    ],
+                }
+            )
+            print(f"  {rows[-1]}", flush=True)
+    print(
+        f"\n{'world':10s} {'wells':>5s} {'grazed':>6s} {'reached':>9s} {'collisions':>10s} {'sim s':>7s} {'wall s':>7s}"
+    )
+    for r in rows:
+        print(
+            f"{r['world']:10s} {r['wells']:5d} {r['wells_grazed']:6d} {r['reached']:4d} / {r['goals']:<3d}"
+            f" {r['collisions']:10d} {r['sim_s']:7.0f} {r['wall_s']:7.0f}"
+        )
+    out = RESULTS.with_name("navigation_wells.json")
+    out.parent.mkdir(parents=True, exist_ok=True)
+    machine = f"{platform.node()} ({os.cpu_count()} cores), load {os.getloadavg()[0]:.1f}"
+    out.write_text(json.dumps({"machine": machine, "worlds": rows}, indent=2, default=float) + "\n")
+    print(f"wrote {out.relative_to(ROOT)}")
+    return 0 if all(r["reached"] == r["goals"] and r["collisions"] == 0 for r in rows) else 1
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--goals", type=int, default=50, help="random goals in the live drive")
     parser.add_argument("--seed", type=int, default=11)
     parser.add_argument("--offline-only", action="store_true", help="planning times only (no simulator)")
+    parser.add_argument("--wells", action="store_true", help="only the well-grazing drive on 6 worlds")
     args = parser.parse_args()
+    if args.wells:
+        return wells_drive()
     planner_params = yaml.safe_load((CONFIG / "planner.yaml").read_text())
     localiser_params = yaml.safe_load((CONFIG / "localiser.yaml").read_text())
     results = {"machine": f"{platform.node()} ({os.cpu_count()} cores), load {os.getloadavg()[0]:.1f}"}

@@ -217,3 +217,15 @@ def test_a_well_first_met_from_close_by_is_not_driven_into():
     assert statuses[0][0] == SUCCEEDED, statuses
     gap = np.hypot(poses[:, 0] - well[0], poses[:, 1] - well[1]).min() - WELL_RADIUS - ROBOT_RADIUS
     assert gap > 0.0, f"the disc came within {gap:.3f} m of the well's surface"
+
+
+def test_a_blind_beam_onto_a_well_seen_before_adds_no_marks_in_front_of_it():
+    grid = room()
+    truth = with_well(grid, 0.45, 0.0)
+    costmap = Costmap(grid, CostmapConfig())
+    kinect_scan(truth, costmap, (-0.6, 0.0, 0.0))  # 0.8 m from the camera: hits, marked
+    marked = costmap.live.copy()
+    assert marked.sum() >= 3
+    kinect_scan(truth, costmap, (0.0, 0.0, 0.0))  # now 0.23 m: NaN, explained by the marks
+    assert (costmap.live == marked).all()
+    assert float(costmap.clearance_at([0.0], [0.0])[0]) >= CostmapConfig().inscribed_radius

@@ -27,6 +27,9 @@ blind_mark_from: 0.1         # m from the camera: a NaN beam (something closer t
                              # that no map wall explains marks its cells from here (the robot's front
                              # edge) to 0.45 m, so a well first met from close by is not driven into
 live_static_margin: 0.1      # m, hits this close to map walls are the wall itself, not marked live
+live_padding: 0.05           # m more room kept from live obstacles than from walls: only the arc the camera
+                             # saw is marked, placed with the localiser's error (~5 cm); a gap beside a well
+                             # needs 2 x 0.21 + 0.05 m to be planned through
 
 # --- global planner ---
 cost_weight: 3.0             # path cost per metre = 1 + cost_weight * cost / 252 (navfn-like)

@@ -13,9 +13,11 @@ says nothing about the well). A beam without a return (NaN: closer than the
 Kinect's 0.45 m or nothing at all; +inf: beyond its range) clears nothing, so a
 well stays on the map while it is in the blind zone beside the robot. A blind
 beam (NaN in the depth band: something closer than the Kinect's 0.45 m) that
-the static map does not explain (no wall within reach of it) marks its cells
-from blind_mark_from to its end: a well the robot never saw from afar, because
-it turned to face it from close by, is still not driven into.
+neither a map wall nor a live obstacle seen before explains (none within a
+cell of its reach) marks its cells from blind_mark_from to its end: a well the
+robot never saw from afar, because it turned to face it from close by, is
+still not driven into, while a well it saw on the way in (the usual case) adds
+no marks in front of it, so the robot can still come close to it.
 Unknown cells of the static map are lethal (the robot never plans into them).
 """
 
@@ -65,6 +67,7 @@ class CostmapConfig:
     live_static_margin: float = 0.1
     clear_beam_width: float = 0.025
     blind_mark_from: float = 0.1
+    live_padding: float = 0.05
 
     def __post_init__(self) -> None:
         if not 0.0 < self.robot_radius <= self.inflation_radius or self.footprint_padding < 0.0:
@@ -161,7 +164,7 @@ class Costmap:
             self._invalidate()
 
     def _mark_blind(self, sensor: np.ndarray, vec: np.ndarray, length: np.ndarray) -> bool:
-        """Mark blind beams from blind_mark_from to their end, unless a map wall explains them."""
+        """Mark blind beams from blind_mark_from to their end, unless a wall or a live obstacle explains them."""
         if not len(length):
             return False
         grid = self.grid
@@ -176,7 +179,10 @@ class Costmap:
         inside = grid.in_bounds(row, col)
         allowed = np.zeros(px.shape, dtype=bool)
         allowed[inside] = self._live_allowed[row[inside], col[inside]]
-        explained = ~(allowed | (t[None, :] > reach[:, None])).all(axis=1)
+        known = ndimage.binary_dilation(self.live, structure=np.ones((3, 3), dtype=bool))
+        seen = np.zeros(px.shape, dtype=bool)
+        seen[inside] = known[row[inside], col[inside]]
+        explained = ~((allowed & ~seen) | (t[None, :] > reach[:, None])).all(axis=1)
         mark = (
             ~explained[:, None]
             & (t[None, :] >= self.config.blind_mark_from)
@@ -232,13 +238,21 @@ class Costmap:
 
     @property
     def obstacle_distance(self) -> np.ndarray:
-        """Metres from each cell centre to the nearest lethal cell (static or live)."""
+        """Metres from each cell centre to the nearest obstacle; live ones count live_padding nearer.
+
+        A live obstacle is known only by the arc the camera saw, placed with the
+        localiser's error, so the robot keeps live_padding more room from it
+        than from a map wall (a gap beside a well must be wider to be used).
+        """
         if self._distance is None:
-            lethal = self.lethal
-            if lethal.any():
-                self._distance = ndimage.distance_transform_edt(~lethal) * self.grid.resolution
-            else:
-                self._distance = np.full(lethal.shape, np.inf)
+            res = self.grid.resolution
+            distance = np.full(self.live.shape, np.inf)
+            if self.static_lethal.any():
+                distance = ndimage.distance_transform_edt(~self.static_lethal) * res
+            if self.live.any():
+                live = ndimage.distance_transform_edt(~self.live) * res - self.config.live_padding
+                distance = np.minimum(distance, np.maximum(live, 0.0))
+            self._distance = distance
         return self._distance
 
     @property
