@@ -175,7 +175,9 @@ def test_whole_story_exercises_both_loops_and_ends_done():
     assert [c[1] for c in body.calls if c[0] == "toss_coin"] == ["red", "green"]
     assert [c[1] for c in body.calls if c[0] == "pick_ring"] == ["red", "green"]
     drop = body.calls.index(("drop_ring",))
-    assert drop < body.calls.index(("pick_ring", "green")), "the refused red ring is let go first"
+    refusal = body.calls.index(("ask", "marry", "woman_2"))
+    assert drop == refusal + 1, "the refused red ring is let go right after her no"
+    assert body.memory.held_ring == "green"
     assert body.calls[0] == ("localise",)
 
 

@@ -305,6 +305,8 @@ class Mission:
         if answer.value:
             return "yes", f"{self.woman} will marry Gargamel"
         self.memory.exclude(self.woman, "she will not marry Gargamel")
+        if self.body.drop_ring().success:  # her ring is let go at once, not carried to the next woman
+            self.memory.held_ring = None
         return "no", f"{self.woman} will not marry Gargamel"
 
 
