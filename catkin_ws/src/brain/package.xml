@@ -10,4 +10,11 @@
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>erazem_msgs</exec_depend>
+  <exec_depend>geometry_msgs</exec_depend>
+  <exec_depend>nav_msgs</exec_depend>
+  <exec_depend>actionlib</exec_depend>
+  <exec_depend>tf2_ros</exec_depend>
+  <exec_depend>erazem_geometry</exec_depend>
+  <exec_depend>erazem_world</exec_depend>
+  <exec_depend>movement</exec_depend>
 </package>
