@@ -4,6 +4,9 @@
      The initial pose is the localiser's start estimate (the world's robot pose), as an operator
      gives amcl one; tools/run_final_task.py reads it from the world file. -->
 <launch>
+  <!-- One numeric thread per node (env.sh sets the same; see README "threads"). -->
+  <env name="OPENBLAS_NUM_THREADS" value="$(optenv OPENBLAS_NUM_THREADS 1)"/>
+  <env name="OMP_NUM_THREADS" value="$(optenv OMP_NUM_THREADS 1)"/>
   <!-- World: a name under worlds/ or a path to a world YAML file. -->
   <arg name="world" default="default"/>
   <arg name="initial_x" default="0.0"/>

@@ -3,6 +3,9 @@
      roslaunch launch/navigation.launch initial_x:=X initial_y:=Y initial_yaw:=YAW
      Needs sim.launch (or a robot) running: /map, /scan, tf odom -> base_footprint. -->
 <launch>
+  <!-- One numeric thread per node (env.sh sets the same; see README "threads"). -->
+  <env name="OPENBLAS_NUM_THREADS" value="$(optenv OPENBLAS_NUM_THREADS 1)"/>
+  <env name="OMP_NUM_THREADS" value="$(optenv OMP_NUM_THREADS 1)"/>
   <!-- The localiser's initial estimate in map (the world's robot start pose). -->
   <arg name="initial_x" default="0.0"/>
   <arg name="initial_y" default="0.0"/>

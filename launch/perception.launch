@@ -6,6 +6,9 @@
      true positives: /face_detections, /ring_detections, /cylinder_detections;
      markers: /markers/faces, /markers/rings, /markers/cylinders. -->
 <launch>
+  <!-- One numeric thread per node (env.sh sets the same; see README "threads"). -->
+  <env name="OPENBLAS_NUM_THREADS" value="$(optenv OPENBLAS_NUM_THREADS 1)"/>
+  <env name="OMP_NUM_THREADS" value="$(optenv OMP_NUM_THREADS 1)"/>
   <!-- World: a name under worlds/ or a path; the face detector trains on its face gallery. -->
   <arg name="world" default="default"/>
 

@@ -3,6 +3,9 @@
      roslaunch launch/sim.launch world:=NAME
      Sim time: the bridge publishes /clock; every node here uses /use_sim_time. -->
 <launch>
+  <!-- One numeric thread per node (env.sh sets the same; see README "threads"). -->
+  <env name="OPENBLAS_NUM_THREADS" value="$(optenv OPENBLAS_NUM_THREADS 1)"/>
+  <env name="OMP_NUM_THREADS" value="$(optenv OMP_NUM_THREADS 1)"/>
   <!-- World: a name under worlds/ or a path to a world YAML file. -->
   <arg name="world" default="default"/>
   <!-- Depth noise, odometry drift and the rgb/depth stamp offset; false for exactness tests. -->
