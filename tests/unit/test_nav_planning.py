@@ -132,9 +132,14 @@ def test_goals_in_walls_off_the_map_or_walled_off_are_refused_with_a_reason():
 def test_goal_close_to_a_wall_is_moved_to_the_nearest_reachable_pose():
     costmap = Costmap(two_rooms(), CostmapConfig())
     plan = GlobalPlanner(PlannerConfig()).plan(costmap, (-2.0, 1.0), (-2.85, -1.0))  # 0.1 m from the wall
-    assert 0.1 < plan.snapped_by < 0.25  # to robot radius + padding from the wall surface
+    # to robot radius + padding + goal_snap_margin (0.26 m) from the wall cells: 0.15-0.2 m further in
+    assert 0.15 <= plan.snapped_by < 0.3, plan.snapped_by
     assert plan.goal_xy[0] > -2.85
     assert costmap.traversable()[costmap.grid.world_to_cell(*plan.goal_xy)]
+    assert (
+        costmap.clearance_at(*plan.goal_xy)
+        >= CostmapConfig().inscribed_radius + PlannerConfig().goal_snap_margin
+    )
 
 
 def test_planning_time_on_a_20_m_map():

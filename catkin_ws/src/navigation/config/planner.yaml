@@ -34,6 +34,8 @@ live_padding: 0.05           # m more room kept from live obstacles than from wa
 # --- global planner ---
 cost_weight: 3.0             # path cost per metre = 1 + cost_weight * cost / 252 (navfn-like)
 goal_snap_radius: 0.5        # m, a goal in inflated space moves to the nearest reachable cell this near
+goal_snap_margin: 0.05       # m beyond the inscribed radius a moved goal keeps (when such a cell is near),
+                             # so localisation jitter at the goal does not block the last approach
 start_escape_radius: 0.5     # m, a robot in inflated space plans from the nearest free cell this near
 
 # --- local controller (pure pursuit) ---

@@ -28,6 +28,7 @@ class PlannerConfig:
 
     cost_weight: float = 3.0
     goal_snap_radius: float = 0.5
+    goal_snap_margin: float = 0.05
     start_escape_radius: float = 0.5
 
     def __post_init__(self) -> None:
@@ -84,7 +85,16 @@ class GlobalPlanner:
             )
         labels = costmap.components()
         region = labels == labels[start]
-        snapped = self._nearest(region, goal, self.config.goal_snap_radius / res)
+        snapped = None
+        if not region[goal]:
+            # a moved goal keeps goal_snap_margin beyond the inscribed radius: on the very edge of
+            # inscribed space a few cm of localisation jitter block the last approach for good
+            roomy = region & (
+                costmap.obstacle_distance >= costmap.config.inscribed_radius + self.config.goal_snap_margin
+            )
+            snapped = self._nearest(roomy, goal, self.config.goal_snap_radius / res)
+        if snapped is None:
+            snapped = self._nearest(region, goal, self.config.goal_snap_radius / res)
         if snapped is None:
             raise PlanningError(
                 f"goal ({goal_xy[0]:.2f}, {goal_xy[1]:.2f}) is unreachable: no reachable pose within"
