@@ -375,7 +375,13 @@ def main() -> int:
     )
     print("  states            " + " -> ".join(f"{state} ({t:.0f} s)" for t, state in monitor.states))
     print(f"  events            {event_counts}")
-    print(f"  trusted objects   {len(monitor.objects)}")
+    found: dict[str, list[str]] = {}
+    for obj in monitor.objects.values():
+        found.setdefault(obj["type"], []).append(obj["face_label"] or obj["color"] or "?")
+    print(
+        f"  objects found     {len(monitor.objects)}: "
+        + "; ".join(f"{kind}s {', '.join(sorted(names))}" for kind, names in sorted(found.items()))
+    )
     loc = summary["localisation_error_m"]
     print(f"  localisation err  mean {loc['mean']} m, max {loc['max']} m over {loc['samples']} poses")
     print(f"  run folder        {out}")
