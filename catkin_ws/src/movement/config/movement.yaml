@@ -45,6 +45,12 @@ arm_hold_s: 1.0
 coin_tolerance_m: 0.07
 # m: pick_ring fails when the best reach pose would miss the ring's centre by more
 ring_tolerance_m: 0.05
+# s: after a fine approach the pose is read again this long after stopping (the localiser
+# updates after the final turn and may move its estimate)
+fine_settle_s: 0.5
+# passes of a fine approach: another one runs when the settled pose is off the goal by more
+# than twice the tolerances
+fine_passes: 2
 
 # ---- fine approach (movement.fine_approach.FineApproachConfig) ----
 # m / rad: the goal is reached within these (the contract asks 5 cm / 5 deg)

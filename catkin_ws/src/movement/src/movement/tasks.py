@@ -66,6 +66,8 @@ class TaskConfig:
     arm_hold_s: float = 1.0  # the toss pose is held this long before going home
     coin_tolerance_m: float = 0.07  # the tip must land this close over the well's centre
     ring_tolerance_m: float = 0.05  # ... and this close to the ring's centre
+    fine_settle_s: float = 0.5  # after a fine approach the localiser's last update may still move the pose
+    fine_passes: int = 2  # passes of the fine approach when the settled pose is off the goal again
 
 
 @dataclass(frozen=True)
@@ -189,8 +191,35 @@ class TaskRunner:
         return Outcome(False, f"{retries} retries failed: {reason}", move_to_end=True, retries=retries)
 
     def fine_approach(self, task: Task, should_stop: StopCheck, report: Report) -> Outcome:
-        """Straight Twist drive from the localiser's pose; refused when the line is not clear."""
-        goal = task.payload
+        """Straight Twist drive from the localiser's pose; refused when the line is not clear.
+
+        The localiser updates after the final turn, so its estimate may move once
+        the robot stands still: the pose is read again after `fine_settle_s` and,
+        when it is off the goal by more than twice the tolerance, another pass runs.
+        """
+        started = self.robot.now()
+        outcome = Outcome(False, "no pass run")
+        for attempt in range(max(self.config.fine_passes, 1)):
+            if attempt:
+                report(f"pass {attempt + 1}: settled pose off the goal", task.retries)
+            outcome = self._fine_pass(task.payload, should_stop)
+            if not outcome.success:
+                break
+            self.robot.sleep(self.config.fine_settle_s)
+            pose = self.robot.pose()
+            if pose is None or not self._off_goal(pose, task.payload):
+                break
+        if self.last_fine_result is not None:
+            self.last_fine_result["sim_s"] = self.robot.now() - started
+        return outcome
+
+    def _off_goal(self, pose: Pose2D, goal: Pose2D) -> bool:
+        c = self.fine_config
+        distance = math.hypot(goal[0] - pose[0], goal[1] - pose[1])
+        yaw = abs(math.remainder(goal[2] - pose[2], math.tau))
+        return distance > 2.0 * c.position_tolerance_m or yaw > 2.0 * c.yaw_tolerance_rad
+
+    def _fine_pass(self, goal: Pose2D, should_stop: StopCheck) -> Outcome:
         pose = self._wait_pose(should_stop)
         if pose is None:
             return Outcome(
