@@ -1,5 +1,12 @@
 #!/usr/bin/env python3
-"""Movement benchmark, exploration section: smart exploration vs a 1 m lattice, without the simulator.
+"""Movement benchmark: exploration (smart vs a 1 m lattice, on paper) and fine approach (in the simulator).
+
+Fine-approach section (--section fine_approach [--generated N]): the integration
+test's procedure (tests/integration/test_movement_default_world.py) run on the
+default world (and N generated ones); per target the error against ground truth,
+sim time, retries and the arm event; writes bench/results/movement_fine_approach.json.
+
+Exploration section:
 
 For the default world and five generated worlds (fixed seeds) both goal sets
 (movement.exploration: smart goals from the map's shape, and the naive
@@ -23,6 +30,7 @@ import json
 import math
 import os
 import platform
+import subprocess
 import sys
 import tempfile
 import time
@@ -346,14 +354,87 @@ def print_exploration_table(results: dict) -> None:
     print(f"smart reaches 95 % sooner than the baseline in {wins} of {len(smart_t95)} worlds")
 
 
+FINE_RESULTS = ROOT / "bench" / "results" / "movement_fine_approach.json"
+FINE_TEST = ROOT / "tests" / "integration" / "test_movement_default_world.py"
+FINE_TIMEOUT_S = 900
+
+
+def fine_approach_run(world: str) -> dict:
+    """One simulator run of the integration test's procedure on `world` (a name or a YAML path).
+
+    The test acts as the brain (approach, fine approach, arm at every well and
+    ring, ground truth to score) and leaves its figures in a JSON file.
+    """
+    with tempfile.TemporaryDirectory() as folder:
+        out = Path(folder) / "figures.json"
+        env = {**os.environ, "ERAZEM_MOVEMENT_WORLD": world, "ERAZEM_MOVEMENT_RESULTS": str(out)}
+        argv = [sys.executable, "-m", "pytest", str(FINE_TEST), "-q", "-p", "no:cacheprovider"]
+        start = time.monotonic()
+        try:
+            rc = subprocess.run(argv, cwd=ROOT, env=env, timeout=FINE_TIMEOUT_S).returncode
+        except subprocess.TimeoutExpired:
+            rc = -1
+        figures = json.loads(out.read_text()) if out.exists() else {}
+    figures.update(test_rc=rc, wall_s=round(time.monotonic() - start, 1))
+    return figures
+
+
+def fine_approach_section(generated: int = 0) -> dict:
+    """Fine-approach accuracy against ground truth, time and retries, default world (+ generated)."""
+    runs: dict[str, dict] = {"default": fine_approach_run("default")}
+    with tempfile.TemporaryDirectory() as folder:
+        for seed in range(1, generated + 1):
+            path = Path(folder) / f"generated_{seed}.yaml"
+            path.write_text(yaml.safe_dump(generate_world_data(seed)))
+            runs[f"generated_{seed}"] = fine_approach_run(str(path))
+    results = {
+        "machine": {"host": platform.node(), "cpus": os.cpu_count(), "load_1min": os.getloadavg()[0]},
+        "setup": "sim.launch camera 320x240, real_time_factor 0, noise on; navigation, cylinder detector, "
+        "robustifiers, movement; targets: toss-a-coin point of every well, pick-up point of every ring",
+        "worlds": runs,
+    }
+    FINE_RESULTS.parent.mkdir(parents=True, exist_ok=True)
+    FINE_RESULTS.write_text(json.dumps(results, indent=2) + "\n")
+    print_fine_table(runs)
+    print(f"wrote {FINE_RESULTS.relative_to(ROOT)}")
+    return results
+
+
+def print_fine_table(runs: dict) -> None:
+    print(
+        f"{'world':<13} {'target':<18} {'err cm':>7} {'err deg':>7} {'fine s':>7} {'retries':>7} {'arm':>4}  reason"
+    )
+    for world, figures in runs.items():
+        for t in figures.get("targets", []):
+            err = f"{100 * t['error_m']:.1f}" if "error_m" in t else "-"
+            deg = f"{t['error_deg']:.1f}" if "error_deg" in t else "-"
+            reason = "" if t.get("fine_ok") else t.get("fine_reason") or t.get("reason", "")
+            print(
+                f"{world:<13} {t['kind'] + ' ' + t['colour']:<18} {err:>7} {deg:>7} "
+                f"{t.get('fine_sim_s', '-'):>7} {t['retries']:>7} {'yes' if t.get('event') else 'no':>4}  {reason}"
+            )
+        summary = figures.get("fine_approach", {})
+        print(
+            f"{world:<13} summary {summary}, cancel stop {figures.get('cancel_stop_sim_s')} s, rc {figures['test_rc']}"
+        )
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument(
-        "--section", choices=("all", "exploration"), default="all", help="which part of the benchmark to run"
+        "--section",
+        choices=("all", "exploration", "fine_approach"),
+        default="all",
+        help="which part of the benchmark to run",
+    )
+    parser.add_argument(
+        "--generated", type=int, default=0, help="fine_approach: also this many generated worlds (seeds 1..N)"
     )
     args = parser.parse_args()
     if args.section in ("all", "exploration"):
         exploration_section()
+    if args.section in ("all", "fine_approach"):
+        fine_approach_section(args.generated)
     return 0
 
 

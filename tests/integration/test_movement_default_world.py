@@ -7,28 +7,37 @@ movement.launch. The test acts as the brain: it picks targets from the world
 file (ground truth only picks targets and checks results; the robot never sees
 it), sends approach + fine_approach to the toss-a-coin point of every well and
 the pick-up point of every ring (movement.arm_points), then the arm tasks, and
-checks the true pose, the simulator's coin_tossed / ring_picked events, that a
-cancelled task stops the robot within 1 s, and that nothing collided. The
-fine-approach figures go to bench/results/movement_fine_approach.json.
+checks the true pose, the simulator's coin_tossed / ring_picked events (drop_ring
+frees the arm after each ring), that a wander visits its first goals and a cancel
+stops it within 1 s, and that nothing collided. The
+fine-approach figures go to $ERAZEM_MOVEMENT_RESULTS (bench_movement.py collects them).
 """
 
-# harness-timeout: 600
+# harness-timeout: 480
 
 import json
 import math
+import os
+import tempfile
 import threading
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
 
-from harness import REPO_ROOT, wait_until
+from harness import wait_until
 
 pytestmark = pytest.mark.integration
 
-WORLD = "default"
-RESULT_WAIT_S = 200.0  # wall seconds for one task's result
-RESULTS_JSON = REPO_ROOT / "bench" / "results" / "movement_fine_approach.json"
+WORLD = os.environ.get("ERAZEM_MOVEMENT_WORLD", "default")  # bench/bench_movement.py sets another world
+RESULT_WAIT_S = 90.0  # wall seconds for one task's result
+# figures of this run; bench/bench_movement.py --section fine_approach collects them per world
+RESULTS_JSON = Path(
+    os.environ.get(
+        "ERAZEM_MOVEMENT_RESULTS", Path(tempfile.gettempdir()) / "movement_fine_approach_test.json"
+    )
+)
 FIGURES: dict = {"targets": []}
 
 
@@ -243,7 +252,7 @@ def test_fine_approach_and_arm_at_every_well_and_ring(sim, ros_node):
     for entry in report:
         if not entry.get("fine_ok"):
             assert entry.get("reason") or entry.get("fine_reason"), text  # a failure says why
-    assert len(reached) >= 8, text
+    assert len(reached) >= len(report) - 2, text  # default world: at least 8 of its 10
     assert all(e["error_m"] < 0.05 and e["error_deg"] < 5.0 for e in reached), text
     assert all(e["arm_ok"] and e["event"] for e in reached), text
     errors = np.array([e["error_m"] for e in reached])
@@ -260,18 +269,30 @@ def test_fine_approach_and_arm_at_every_well_and_ring(sim, ros_node):
     assert not truth.named("collision"), truth.named("collision")[:3]
 
 
-def test_a_cancelled_approach_stops_the_robot_within_1_s(sim, ros_node):
+WANDER_GOALS_CHECKED = 3  # the full tour takes ~10 sim minutes here: the first goals, then a cancel
+
+
+def test_a_wander_visits_its_first_goals_and_stops_within_1_s_of_a_cancel(sim, ros_node):
+    """Wander in tour order over the first goals (truth passes within the planner's 8 cm of
+    each), then a cancel while it drives stops the robot within 1 s; nothing collided."""
     from actionlib_msgs.msg import GoalStatus
+    from visualization_msgs.msg import Marker, MarkerArray
 
     world, truth, client, _ = sim
     rospy = ros_node
-    x, y, _ = truth.pose()
-    far = max([(2.0, -1.6), (-2.0, -1.8), (-2.0, 1.9), (1.2, 0.8)], key=lambda p: math.dist(p, (x, y)))
-    client.send_goal(task_goal("approach", (*far, 0.0), "far"))
-    assert wait_until(lambda: speed_since(truth, rospy.get_time() - 0.5) > 0.15, 60.0), "never drove"
+    markers = rospy.wait_for_message("/markers/exploration", MarkerArray, timeout=60.0)
+    goals = [(m.pose.position.x, m.pose.position.y) for m in markers.markers if m.type == Marker.ARROW]
+    assert len(goals) >= WANDER_GOALS_CHECKED + 1, goals
+    feedback: list[str] = []
+    t0 = rospy.get_time()
+    client.send_goal(task_goal("wander", label="tour"), feedback_cb=lambda f: feedback.append(f.status))
+    wanted = f"goal {WANDER_GOALS_CHECKED + 1}/{len(goals)}"
+    assert wait_until(lambda: wanted in feedback, 240.0), f"wander feedback {feedback}"
+    assert wait_until(lambda: speed_since(truth, rospy.get_time() - 0.5) > 0.1, 60.0), "never drove"
     cancelled_at = rospy.get_time()
     client.cancel_goal()
     assert wait_until(lambda: client.get_state() == GoalStatus.PREEMPTED, 10.0), client.get_state()
+    assert "cancelled" in client.get_result().reason, client.get_result().reason
     wait_until(lambda: rospy.get_time() > cancelled_at + 2.0, 20.0)
     samples = truth.since(cancelled_at)
     stopped = next(
@@ -279,9 +300,19 @@ def test_a_cancelled_approach_stops_the_robot_within_1_s(sim, ros_node):
         for i, p in enumerate(samples)
         if i > 0 and all(speed(a, b) < 0.02 for a, b in zip(samples[i:], samples[i + 1 :]))
     )
+    path = truth.since(t0)
+    nearest = [min(math.dist(g, p[1:3]) for p in path) for g in goals[:WANDER_GOALS_CHECKED]]
+    FIGURES["wander"] = {
+        "goals": len(goals),
+        "checked": WANDER_GOALS_CHECKED,
+        "nearest_m": [round(d, 3) for d in nearest],
+        "sim_s": round(cancelled_at - t0, 1),
+    }
     FIGURES["cancel_stop_sim_s"] = round(stopped - cancelled_at, 2)
+    assert all(d < 0.15 for d in nearest), nearest
     assert stopped - cancelled_at < 1.0, f"stopped {stopped - cancelled_at:.2f} s after the cancel"
-    assert not truth.named("collision")
+    assert not truth.named("collision"), truth.named("collision")[:3]
+    FIGURES["collision_events"] = 0
 
 
 def speed(a, b):
