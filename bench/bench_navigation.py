@@ -264,6 +264,7 @@ def wells_drive() -> int:
                     "goals": len(goals),
                     "reached": reached,
                     "collisions": report["collisions"],
+                    "first_collisions": report["first_collisions"],
                     "sim_s": report["sim_s"],
                     "wall_s": report["wall_s"],
                     "failures": [
