@@ -316,8 +316,12 @@ def test_approaching_cylinder_tosses_or_fails_with_a_reason(failing):
         assert body.memory.coin_tossed_for is None
     else:
         assert mission.state == State.FINDING_RING and body.memory.coin_tossed_for == "red"
-        names = [c[0] for c in body.calls]
-        assert names == ["approach", "fine_approach", "toss_coin"]
+        assert body.calls == [
+            ("approach", "red well"),
+            ("fine_approach", "red well (toss point)"),
+            ("toss_coin", "red"),
+            ("fine_approach", "back from the red well"),
+        ]
 
 
 def test_finding_ring_drops_a_wrong_ring_then_finds():

@@ -180,6 +180,13 @@ class Mission:
             False, f"{label} did not answer ({answer.reason}) and the robot could not get closer"
         )
 
+    def _step_back(self, approach: Pose2D, label: str) -> None:
+        """Back straight out to the approach point: the arm points stand closer to the object than
+        the planner lets a robot start from, so the next /move_base goal would begin 'blocked'."""
+        result = self.body.fine_approach(approach, f"back from the {label}")
+        if not result.success:
+            self.body.say(f"I could not step back from the {label}; I try to go on.")
+
     def _colour(self) -> str:
         return self.memory.favourite_colours[self.woman]
 
@@ -264,6 +271,7 @@ class Mission:
             if not result.success:
                 return "failed", f"coin toss into the {well.colour} well failed: {result.reason}"
         self.memory.coin_tossed_for = well.colour
+        self._step_back(well.approach, f"{well.colour} well")
         return "tossed", f"coin tossed into the {well.colour} well"
 
     def finding_ring(self) -> tuple[str, str]:
@@ -295,6 +303,7 @@ class Mission:
             if not result.success:
                 return "failed", f"picking up the {colour} ring failed: {result.reason}"
         self.memory.held_ring = colour
+        self._step_back(ring.approach, f"{colour} ring")
         return "picked", f"the {colour} ring is in the arm"
 
     def approaching_woman_2(self) -> tuple[str, str]:
