@@ -36,6 +36,13 @@ image_padding: 0.25         # the published face image extends the Haar box by t
 
 # --- recognition
 # world: set by the launch file (name under worlds/ or a path); its face gallery trains the SVM.
+recogniser: hybrid    # hybrid: CNN + dlib's descriptor, nearest gallery view (README, faces); cnn: the CNN + SVM alone
 model_path: ""        # CNN weights; "" = the package's models/face_embedding.pt
-svm_cache_dir: ""     # where face_svm_<gallery key>.pkl lives; "" = $ERAZEM_ROOT/.ros, else $ROS_HOME, else ~/.ros
+svm_cache_dir: ""     # where face_svm_<gallery key>.pkl (SVM or gallery views) lives; "" = $ERAZEM_ROOT/.ros, else $ROS_HOME, else ~/.ros
 torch_threads: 1      # CPU threads for the embedding network
+
+# --- throttled embedding (hybrid only: dlib costs 40-900 ms a crop here, so it runs in a worker
+# process on the sharpest crop of each tracked face; the other detections go out as `unknown`)
+embed_period: 0.3     # s: at most one embedding per tracked face this often
+track_radius: 0.5     # m: a face this close (in map) to a track is that track's (the robustifier's min_distance)
+track_timeout: 2.0    # s: a track not seen this long is forgotten and its held crop published unlabelled

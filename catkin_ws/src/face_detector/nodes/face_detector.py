@@ -6,8 +6,14 @@ approximate), the optical frame's pose in `map` from tf2 at the image stamp,
 the static map from /map (latched); face_detector.pipeline does the rest.
 Each face goes out on ~output_topic with its crop, position and facing
 direction, approach point, face_label (gallery id or `unknown`), type "face"
-and detection_count 1. The world's SVM is loaded from its cache or trained
-at start-up (face_detector.recognition). All settings: config/face_detector.yaml.
+and detection_count 1. The world's recogniser is loaded from its cache or
+trained at start-up (face_detector.recognition). With ~recogniser `hybrid`
+(CNN + dlib, slow) every frame is still detected and localised in the
+callback, but only the sharpest crop of each tracked face is embedded, every
+~embed_period seconds, by a worker process (face_detector.throttle); a worker
+thread publishes that detection with its label and the others go out as
+`unknown`. With `cnn` every crop is classified in the callback. All settings:
+config/face_detector.yaml.
 """
 
 # ruff: noqa: E402 - the package imports must follow the sys.path fix below
@@ -40,11 +46,14 @@ from erazem_msgs.msg import ObjectDetection
 from erazem_world.gallery import face_gallery
 from erazem_world.loader import load_world
 from face_detector.detection import HaarFaceDetector, HaarParams
-from face_detector.embedding import DEFAULT_MODEL_PATH, FaceEmbedder
+from face_detector.embed_server import make_embedder
+from face_detector.embedding import DEFAULT_MODEL_PATH
 from face_detector.pipeline import FacePipeline, PipelineParams
 from face_detector.recognition import RecogniserSettings, load_or_train
+from face_detector.throttle import FaceTracks, RemoteEmbedder
 
 WARN_PERIOD_S = 5.0  # throttle period of repeated warnings
+WORKER_POLL_S = 0.05  # how often the embedding thread looks for due crops
 
 
 def param(name: str):
@@ -81,7 +90,8 @@ class FaceDetectorNode:
             image_padding=float(param("image_padding")),
         )
         model_path = Path(str(param("model_path")) or DEFAULT_MODEL_PATH)
-        embedder = FaceEmbedder(model_path, threads=int(param("torch_threads")))
+        kind = str(param("recogniser"))
+        embedder = make_embedder(kind, str(model_path), int(param("torch_threads")))
         world = load_world(str(param("world")))
         started = time.monotonic()
         recogniser, cached = load_or_train(
@@ -90,14 +100,26 @@ class FaceDetectorNode:
             Path(str(param("svm_cache_dir"))) if str(param("svm_cache_dir")) else None,
         )
         rospy.loginfo(
-            "face_detector: SVM for world %r (%d people) %s in %.1f s; unknown below margin %.3f",
+            "face_detector: %s recogniser for world %r (%d people) %s in %.1f s; unknown threshold %.3f",
+            kind,
             world.name,
             len(recogniser.labels),
             "loaded from cache" if cached else "trained",
             time.monotonic() - started,
             recogniser.threshold,
         )
-        self.pipeline = FacePipeline(detector, params, embedder, recogniser)
+        self.recogniser = recogniser
+        self.throttled = kind != "cnn"
+        self.tracks = FaceTracks(
+            float(param("track_radius")), float(param("embed_period")), float(param("track_timeout"))
+        )
+        self.tracks_lock = threading.Lock()
+        if self.throttled:
+            self.remote = RemoteEmbedder(kind, str(model_path), embedder.input_px, embedder.digest)
+            del embedder  # the worker process has its own copy
+            self.pipeline = FacePipeline(detector, params, None, None, crop_px=self.remote.input_px)
+        else:
+            self.pipeline = FacePipeline(detector, params, embedder, recogniser)
         self.target_frame = str(param("target_frame"))
         self.tf_timeout = rospy.Duration(float(param("tf_timeout")))
         self.bridge = CvBridge()
@@ -122,6 +144,33 @@ class FaceDetectorNode:
         else:
             raise ValueError(f"face_detector: ~sync must be 'exact' or 'approximate', got {mode!r}")
         self.sync.registerCallback(self.on_frame)
+        if self.throttled:
+            rospy.on_shutdown(self.remote.close)
+            threading.Thread(target=self.embed_loop, name="face_embedding", daemon=True).start()
+
+    def embed_loop(self) -> None:
+        """Embed each track's sharpest crop in turn and publish it labelled (never blocks detection)."""
+        idle = rospy.Rate(1.0 / WORKER_POLL_S)
+        while not rospy.is_shutdown():
+            with self.tracks_lock:
+                due, released = self.tracks.take_due(time.monotonic())
+            for rgb_msg, face in released:
+                self.pub.publish(self.detection_msg(rgb_msg, face))
+            if not due:
+                try:
+                    idle.sleep()
+                except rospy.ROSInterruptException:
+                    return
+                continue
+            try:
+                embeddings = self.remote.embed([crop for crop, _ in due])
+                labels = self.recogniser.classify(embeddings)
+            except (RuntimeError, EOFError, OSError) as exc:
+                rospy.logwarn_throttle(WARN_PERIOD_S, f"face_detector: embedding failed: {exc}")
+                labels = [("unknown", float("nan"))] * len(due)
+            for (_, (rgb_msg, face)), (label, margin) in zip(due, labels):
+                face.label, face.margin = label, margin
+                self.pub.publish(self.detection_msg(rgb_msg, face))
 
     def on_map(self, msg: OccupancyGridMsg) -> None:
         try:
@@ -172,12 +221,25 @@ class FaceDetectorNode:
                 WARN_PERIOD_S, "face_detector: no map yet; faces need it for their approach point"
             )
         result = self.pipeline.process(
-            rgb, depth, camera, matrix_from_transform_msg(transform.transform), grid
+            rgb,
+            depth,
+            camera,
+            matrix_from_transform_msg(transform.transform),
+            grid,
+            classify=not self.throttled,
         )
         if result.rejected:
             rospy.logdebug_throttle(WARN_PERIOD_S, f"face_detector: boxes dropped: {result.rejected}")
         for face in result.faces:
-            self.pub.publish(self.detection_msg(rgb_msg, face))
+            if not self.throttled:
+                self.pub.publish(self.detection_msg(rgb_msg, face))
+                continue
+            with self.tracks_lock:
+                released = self.tracks.offer(
+                    face.position[:2], face.classifier_crop, (rgb_msg, face), time.monotonic()
+                )
+            for released_msg, released_face in released:
+                self.pub.publish(self.detection_msg(released_msg, released_face))
 
     def detection_msg(self, rgb_msg: Image, face) -> ObjectDetection:
         self.count += 1

@@ -81,6 +81,9 @@ def file_digest(path: Path) -> str:
 class FaceEmbedder:
     """Loads the trained network once and embeds batches of crops."""
 
+    input_px = INPUT_PX
+    name = "cnn"
+
     def __init__(self, model_path: Path = DEFAULT_MODEL_PATH, threads: int | None = None):
         self.model_path = Path(model_path)
         if threads:

@@ -49,6 +49,7 @@ class FaceObservation:
     approach: tuple[float, float, float]  # x, y, yaw (facing the face) in map
     crop: np.ndarray  # RGB uint8, the padded box
     label: str = UNKNOWN_LABEL
+    classifier_crop: np.ndarray | None = None  # the Haar box at the embedder's input size
     margin: float = float("nan")
 
 
@@ -64,9 +65,9 @@ class FrameResult:
         self.rejected[reason] = self.rejected.get(reason, 0) + 1
 
 
-def classifier_crop(rgb: np.ndarray, box: FaceBox) -> np.ndarray:
-    """The Haar box itself at the network's input size: what the CNN was trained on (augment.camera_view)."""
-    return crop_square(rgb, box.x, box.y, box.w, INPUT_PX)
+def classifier_crop(rgb: np.ndarray, box: FaceBox, out_px: int = INPUT_PX) -> np.ndarray:
+    """The Haar box itself at the embedder's input size: what it was trained on (augment.camera_view)."""
+    return crop_square(rgb, box.x, box.y, box.w, out_px)
 
 
 class FacePipeline:
@@ -78,11 +79,13 @@ class FacePipeline:
         params: PipelineParams,
         embedder: FaceEmbedder | None = None,
         recogniser: FaceRecogniser | None = None,
+        crop_px: int | None = None,
     ):
         self.detector = detector
         self.params = params
         self.embedder = embedder
         self.recogniser = recogniser
+        self.crop_px = crop_px or (embedder.input_px if embedder is not None else INPUT_PX)
 
     def process(
         self,
@@ -91,8 +94,13 @@ class FacePipeline:
         camera: PinholeCamera,
         map_from_camera: np.ndarray,
         grid: OccupancyGrid | None,
+        classify: bool = True,
     ) -> FrameResult:
-        """Faces in one frame; `map_from_camera` is the 4 x 4 pose of the optical frame in map."""
+        """Faces in one frame; `map_from_camera` is the 4 x 4 pose of the optical frame in map.
+
+        With `classify` False every face is `unknown` and keeps its classifier crop, for a
+        throttled embedder elsewhere (face_detector.throttle).
+        """
         p = self.params
         result = FrameResult()
         boxes = self.detector.detect(rgb)
@@ -129,9 +137,9 @@ class FacePipeline:
             kept.append((box, z, position, anchor))
         if not kept:
             return result
-        crops = [classifier_crop(rgb, box) for box, *_ in kept]
-        labels = self._classify(crops)
-        for (box, z, position, anchor), (label, margin) in zip(kept, labels):
+        crops = [classifier_crop(rgb, box, self.crop_px) for box, *_ in kept]
+        labels = self._classify(crops) if classify else [(UNKNOWN_LABEL, float("nan"))] * len(crops)
+        for (box, z, position, anchor), (label, margin), crop in zip(kept, labels, crops):
             nx, ny = anchor.normal
             approach = (
                 anchor.surface_x + p.approach_distance_m * nx,
@@ -148,6 +156,7 @@ class FacePipeline:
                     crop=self._message_crop(rgb, box),
                     label=label,
                     margin=margin,
+                    classifier_crop=crop,
                 )
             )
         return result

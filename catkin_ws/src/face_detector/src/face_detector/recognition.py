@@ -89,9 +89,11 @@ def gallery_key(gallery, embedder: FaceEmbedder, settings: RecogniserSettings) -
     return digest.hexdigest()[:20]
 
 
-def views(pictures: list[np.ndarray], count: int, rng: np.random.Generator, ranges: ViewRanges) -> list:
-    """`count` camera views of each picture, in picture order."""
-    return [camera_view(p, rng, INPUT_PX, ranges) for p in pictures for _ in range(count)]
+def views(
+    pictures: list[np.ndarray], count: int, rng: np.random.Generator, ranges: ViewRanges, out_px: int = 48
+) -> list:
+    """`count` camera views of each picture, in picture order, `out_px` square (the embedder's input)."""
+    return [camera_view(p, rng, out_px, ranges) for p in pictures for _ in range(count)]
 
 
 def stranger_pictures(count: int, size_px: int) -> list[np.ndarray]:
@@ -101,7 +103,7 @@ def stranger_pictures(count: int, size_px: int) -> list[np.ndarray]:
 
 def train_recogniser(
     gallery,
-    embedder: FaceEmbedder,
+    embedder,
     settings: RecogniserSettings = RecogniserSettings(),
     ranges: ViewRanges | None = None,
 ) -> FaceRecogniser:
@@ -110,21 +112,52 @@ def train_recogniser(
     if not gallery:
         raise ValueError("the face gallery is empty: the world has no people to recognise")
     rng = np.random.default_rng(settings.seed)
+    px = embedder.input_px
     pictures = [_resized(entry.image, settings.picture_px) for entry in gallery]
     ids = [entry.id for entry in gallery]
-    x_train = embedder.embed(views(pictures, settings.views_per_face, rng, ranges))
+    x_train = embedder.embed(views(pictures, settings.views_per_face, rng, ranges, px))
     y_train = np.repeat(ids, settings.views_per_face)
     strangers = stranger_pictures(settings.strangers, settings.picture_px)
+    x_extra = None
     if len(set(ids)) < 2:  # one person: the strangers are the other class
-        x_train = np.concatenate([x_train, embedder.embed(views(strangers, 4, rng, ranges))])
-        y_train = np.concatenate([y_train, np.repeat(UNKNOWN_LABEL, 4 * len(strangers))])
-    svm = LinearSVC(C=settings.svm_c, max_iter=20_000).fit(x_train, y_train)
-    recogniser = FaceRecogniser(svm, ids, threshold=-np.inf, key=gallery_key(gallery, embedder, settings))
-    x_held = embedder.embed(views(pictures, settings.calibration_views, rng, ranges))
+        x_extra = embedder.embed(views(strangers, 4, rng, ranges, px))
+    x_held = embedder.embed(views(pictures, settings.calibration_views, rng, ranges, px))
     y_held = np.repeat(ids, settings.calibration_views)
+    x_strange = embedder.embed(views(strangers, max(1, settings.calibration_views // 6), rng, ranges, px))
+    return fit_recogniser(
+        x_train,
+        y_train,
+        x_held,
+        y_held,
+        x_strange,
+        settings,
+        gallery_key(gallery, embedder, settings),
+        x_extra,
+    )
+
+
+def fit_recogniser(
+    x_train: np.ndarray,
+    y_train: np.ndarray,
+    x_held: np.ndarray,
+    y_held: np.ndarray,
+    x_strange: np.ndarray,
+    settings: RecogniserSettings = RecogniserSettings(),
+    key: str = "",
+    x_extra_strangers: np.ndarray | None = None,
+) -> FaceRecogniser:
+    """SVM and unknown threshold from embeddings (benchmarks reuse one set of embeddings for many fits).
+
+    `x_extra_strangers` are trained as the class `unknown` (needed when the gallery has one person).
+    """
+    ids = list(dict.fromkeys(str(y) for y in y_train))
+    if x_extra_strangers is not None and len(x_extra_strangers):
+        x_train = np.concatenate([x_train, x_extra_strangers])
+        y_train = np.concatenate([y_train, np.repeat(UNKNOWN_LABEL, len(x_extra_strangers))])
+    svm = LinearSVC(C=settings.svm_c, max_iter=20_000).fit(x_train, y_train)
+    recogniser = FaceRecogniser(svm, ids, threshold=-np.inf, key=key)
     held = recogniser.margins(x_held)
     best_held = held.max(axis=1)
-    x_strange = embedder.embed(views(strangers, max(1, settings.calibration_views // 6), rng, ranges))
     best_strange = recogniser.margins(x_strange).max(axis=1)
     keep = float(np.quantile(best_held, settings.gallery_quantile))
     reject = float(np.quantile(best_strange, settings.stranger_quantile))
@@ -155,15 +188,18 @@ def default_cache_dir() -> Path:
 
 def load_or_train(
     gallery,
-    embedder: FaceEmbedder,
+    embedder,
     cache_dir: Path | None = None,
-    settings: RecogniserSettings = RecogniserSettings(),
+    settings: RecogniserSettings | NearestViewSettings | None = None,
     retrain: bool = False,
-) -> tuple[FaceRecogniser, bool]:
-    """The cached SVM for this gallery, or a newly trained (and cached) one; (recogniser, was_cached).
+):
+    """The cached recogniser for this gallery, or a newly trained (and cached) one; (recogniser, was_cached).
 
-    The cache file is <cache_dir>/face_svm_<key>.pkl; `retrain` ignores an existing one.
+    A HybridEmbedder gets a NearestViewRecogniser, the CNN alone a FaceRecogniser (SVM). The cache
+    file is <cache_dir>/face_svm_<key>.pkl; `retrain` ignores an existing one.
     """
+    hybrid = embedder.input_px != INPUT_PX
+    settings = settings or (NearestViewSettings() if hybrid else RecogniserSettings())
     cache_dir = Path(cache_dir or default_cache_dir())
     key = gallery_key(gallery, embedder, settings)
     path = cache_dir / f"face_svm_{key}.pkl"
@@ -171,14 +207,94 @@ def load_or_train(
         try:
             with open(path, "rb") as handle:
                 cached = pickle.load(handle)
-            if isinstance(cached, FaceRecogniser) and cached.key == key:
+            if isinstance(cached, (FaceRecogniser, NearestViewRecogniser)) and cached.key == key:
                 return cached, True
         except (OSError, pickle.UnpicklingError, EOFError, AttributeError, ImportError):
             pass  # a broken cache entry is retrained and overwritten below
-    recogniser = train_recogniser(gallery, embedder, settings)
+    if isinstance(settings, NearestViewSettings):
+        recogniser = train_nearest_view(gallery, embedder, settings)
+    else:
+        recogniser = train_recogniser(gallery, embedder, settings)
     cache_dir.mkdir(parents=True, exist_ok=True)
     tmp = path.with_suffix(f".{os.getpid()}.tmp")
     with open(tmp, "wb") as handle:
         pickle.dump(recogniser, handle)
     tmp.replace(path)
     return recogniser, False
+
+
+@dataclass(frozen=True)
+class NearestViewSettings:
+    """How the nearest-view recogniser is built (part of the cache key); tolerances measured in
+    bench/bench_faces.py on held-out renders of both kinds (README, faces)."""
+
+    views_per_face: int = 30
+    picture_px: int = 128
+    seed: int = 5
+    cnn_tolerance: float = (
+        0.5  # a face farther than this from its person's nearest view (CNN part) is unknown
+    )
+    dlib_tolerance: float = (
+        0.45  # ... (dlib part; dlib's own same-person rule is 0.6, too loose for 6 people)
+    )
+
+
+@dataclass
+class NearestViewRecogniser:
+    """Gallery views embedded by HybridEmbedder; label = the nearest view in dlib's part."""
+
+    views: np.ndarray  # N x 256
+    view_labels: np.ndarray  # N ids
+    labels: list[str]
+    cnn_tolerance: float
+    dlib_tolerance: float
+    key: str
+    stats: dict = field(default_factory=dict)
+
+    @property
+    def threshold(self) -> float:
+        """The dlib tolerance (the node logs it as the unknown threshold)."""
+        return self.dlib_tolerance
+
+    def distances(self, embeddings: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(label of the nearest dlib view, its dlib distance, the CNN distance to that person's nearest view)."""
+        embeddings = np.atleast_2d(embeddings)
+        half = embeddings.shape[1] // 2
+        d_dlib = np.linalg.norm(embeddings[:, None, half:] - self.views[None, :, half:], axis=2)
+        d_cnn = np.linalg.norm(embeddings[:, None, :half] - self.views[None, :, :half], axis=2)
+        nearest = d_dlib.argmin(axis=1)
+        labels = self.view_labels[nearest]
+        same = self.view_labels[None, :] == labels[:, None]
+        return labels, d_dlib.min(axis=1), np.where(same, d_cnn, np.inf).min(axis=1)
+
+    def classify(self, embeddings: np.ndarray) -> list[tuple[str, float]]:
+        """(label or 'unknown', dlib distance) per embedding."""
+        labels, d_dlib, d_cnn = self.distances(embeddings)
+        return [
+            (str(label) if dd < self.dlib_tolerance and dc < self.cnn_tolerance else UNKNOWN_LABEL, float(dd))
+            for label, dd, dc in zip(labels, d_dlib, d_cnn)
+        ]
+
+
+def train_nearest_view(
+    gallery, embedder, settings: NearestViewSettings = NearestViewSettings(), ranges: ViewRanges | None = None
+) -> NearestViewRecogniser:
+    """Embed `views_per_face` camera views of each gallery picture (no training beyond that)."""
+    if not gallery:
+        raise ValueError("the face gallery is empty: the world has no people to recognise")
+    rng = np.random.default_rng(settings.seed)
+    pictures = [_resized(entry.image, settings.picture_px) for entry in gallery]
+    ids = [entry.id for entry in gallery]
+    x = embedder.embed(
+        views(pictures, settings.views_per_face, rng, ranges or ViewRanges(), embedder.input_px)
+    )
+    key = gallery_key(gallery, embedder, settings)
+    return NearestViewRecogniser(
+        x,
+        np.repeat(ids, settings.views_per_face),
+        ids,
+        settings.cnn_tolerance,
+        settings.dlib_tolerance,
+        key,
+        {"train_views": int(len(x))},
+    )

@@ -1,0 +1,134 @@
+"""Slow embeddings on a throttled subset of detections, off the detection thread.
+
+dlib's descriptor costs 40-900 ms per crop on the shared 2-core machine and
+holds Python's GIL while it runs, so it cannot share the node's process with
+10 Hz detection. `RemoteEmbedder` runs the embedder in a child process
+(`python3 -m face_detector.embed_server`) and talks to it over pipes; a
+thread waiting on the pipe does not block the detection callback.
+`FaceTracks` groups a frame's faces by position into tracks and keeps, per
+track, the sharpest crop seen since its last embedding; every `period_s`
+that crop is handed to the embedder and the others go out unlabelled
+(`unknown`, which the robustifier's vote ignores while anything else is voted).
+"""
+
+from __future__ import annotations
+
+import os
+import pickle
+import struct
+import subprocess
+import sys
+from dataclasses import dataclass, field
+from typing import Any, BinaryIO
+
+import cv2
+import numpy as np
+
+_HEADER = struct.Struct("<Q")
+
+
+def sharpness(crop: np.ndarray) -> float:
+    """Variance of the Laplacian of the grey crop: blur and a far (upscaled) face lower it."""
+    grey = cv2.cvtColor(crop, cv2.COLOR_RGB2GRAY) if crop.ndim == 3 else crop
+    return float(cv2.Laplacian(grey, cv2.CV_32F).var())
+
+
+@dataclass
+class _Track:
+    xy: np.ndarray
+    last_seen: float
+    last_embedded: float = -np.inf
+    best: tuple[float, np.ndarray, Any] | None = None  # (sharpness, crop, item)
+
+
+@dataclass
+class FaceTracks:
+    """Faces seen in successive frames, grouped by map position."""
+
+    radius_m: float = 0.5  # a face this close to a track's position is that track's
+    period_s: float = 0.5  # at most one embedding per track this often
+    timeout_s: float = 3.0  # a track not seen for this long is forgotten (its candidate released)
+    tracks: list[_Track] = field(default_factory=list)
+
+    def offer(self, xy: tuple[float, float], crop: np.ndarray, item: Any, now: float) -> list[Any]:
+        """Add a face; returns the items that will not be embedded (publish them unlabelled now)."""
+        released = self._expire(now)
+        xy = np.asarray(xy, float)
+        track = min(self.tracks, key=lambda t: float(np.linalg.norm(t.xy - xy)), default=None)
+        if track is None or np.linalg.norm(track.xy - xy) > self.radius_m:
+            track = _Track(xy, now)
+            self.tracks.append(track)
+        track.xy, track.last_seen = 0.7 * track.xy + 0.3 * xy, now
+        score = sharpness(crop)
+        if track.best is None or score > track.best[0]:
+            if track.best is not None:
+                released.append(track.best[2])
+            track.best = (score, crop, item)
+        else:
+            released.append(item)
+        return released
+
+    def take_due(self, now: float) -> tuple[list[tuple[np.ndarray, Any]], list[Any]]:
+        """(crop, item) of every track whose turn has come, and items of expired tracks to publish as they are."""
+        released = self._expire(now)
+        due = []
+        for track in self.tracks:
+            if track.best is not None and now - track.last_embedded >= self.period_s:
+                due.append((track.best[1], track.best[2]))
+                track.best, track.last_embedded = None, now
+        return due, released
+
+    def _expire(self, now: float) -> list[Any]:
+        old = [t for t in self.tracks if now - t.last_seen > self.timeout_s]
+        self.tracks = [t for t in self.tracks if now - t.last_seen <= self.timeout_s]
+        return [t.best[2] for t in old if t.best is not None]
+
+
+def send(stream: BinaryIO, obj: Any) -> None:
+    """One length-prefixed pickle."""
+    data = pickle.dumps(obj, protocol=pickle.HIGHEST_PROTOCOL)
+    stream.write(_HEADER.pack(len(data)) + data)
+    stream.flush()
+
+
+def receive(stream: BinaryIO) -> Any:
+    """The next length-prefixed pickle; EOFError when the other side closed."""
+    header = stream.read(_HEADER.size)
+    if len(header) < _HEADER.size:
+        raise EOFError("embedding worker closed its pipe")
+    (size,) = _HEADER.unpack(header)
+    return pickle.loads(stream.read(size))
+
+
+class RemoteEmbedder:
+    """An embedder (`kind`: cnn, dlib or hybrid) in a child process, with the embedder interface."""
+
+    def __init__(self, kind: str, model_path: str, input_px: int, digest: str, threads: int = 1):
+        env = dict(os.environ, OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1")
+        self.process = subprocess.Popen(
+            [sys.executable, "-m", "face_detector.embed_server", kind, model_path, str(threads)],
+            stdin=subprocess.PIPE,
+            stdout=subprocess.PIPE,
+            env=env,
+        )
+        self.input_px, self.digest, self.name = input_px, digest, f"{kind} (worker process)"
+        ready = receive(self.process.stdout)
+        if ready != "ready":
+            raise RuntimeError(f"embedding worker failed to start: {ready}")
+
+    def embed(self, crops: list[np.ndarray] | np.ndarray, batch_size: int = 0) -> np.ndarray:
+        """Blocks (without the GIL) until the worker has embedded the crops."""
+        send(self.process.stdin, [np.ascontiguousarray(c) for c in crops])
+        result = receive(self.process.stdout)
+        if isinstance(result, str):
+            raise RuntimeError(f"embedding worker: {result}")
+        return result
+
+    def close(self) -> None:
+        """Ends the worker (closing its stdin ends its loop)."""
+        if self.process.poll() is None:
+            self.process.stdin.close()
+            try:
+                self.process.wait(timeout=5.0)
+            except subprocess.TimeoutExpired:
+                self.process.kill()
