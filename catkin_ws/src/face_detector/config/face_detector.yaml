@@ -42,7 +42,7 @@ svm_cache_dir: ""     # where face_svm_<gallery key>.pkl (SVM or gallery views) 
 torch_threads: 1      # CPU threads for the embedding network
 
 # --- throttled embedding (hybrid only: dlib costs 40-900 ms a crop here, so it runs in a worker
-# process on the sharpest crop of each tracked face; the other detections go out as `unknown`)
+# process on the largest crop (nearest view) of each tracked face; the other detections go out as `unknown`)
 embed_period: 0.3     # s: at most one embedding per tracked face this often
 track_radius: 0.5     # m: a face this close (in map) to a track is that track's (the robustifier's min_distance)
 track_timeout: 2.0    # s: a track not seen this long is forgotten and its held crop published unlabelled

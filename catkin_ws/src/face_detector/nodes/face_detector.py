@@ -9,10 +9,10 @@ direction, approach point, face_label (gallery id or `unknown`), type "face"
 and detection_count 1. The world's recogniser is loaded from its cache or
 trained at start-up (face_detector.recognition). With ~recogniser `hybrid`
 (CNN + dlib, slow) every frame is still detected and localised in the
-callback, but only the sharpest crop of each tracked face is embedded, every
+callback, but only the largest crop (nearest view) of each tracked face is embedded, every
 ~embed_period seconds, by a worker process (face_detector.throttle); a worker
-thread publishes that detection with its label and the others go out as
-`unknown`. With `cnn` every crop is classified in the callback. All settings:
+thread publishes that detection with its own verdict and the others go out
+with their track's majority verdict (`unknown` before the first). With `cnn` every crop is classified in the callback. All settings:
 config/face_detector.yaml.
 """
 
@@ -100,7 +100,8 @@ class FaceDetectorNode:
             Path(str(param("svm_cache_dir"))) if str(param("svm_cache_dir")) else None,
         )
         rospy.loginfo(
-            "face_detector: %s recogniser for world %r (%d people) %s in %.1f s; unknown threshold %.3f",
+            "face_detector: %s recogniser (an SVM for world %r when cnn, its gallery views when hybrid; "
+            "%d people) %s in %.1f s; unknown threshold %.3f",
             kind,
             world.name,
             len(recogniser.labels),
@@ -149,13 +150,12 @@ class FaceDetectorNode:
             threading.Thread(target=self.embed_loop, name="face_embedding", daemon=True).start()
 
     def embed_loop(self) -> None:
-        """Embed each track's sharpest crop in turn and publish it labelled (never blocks detection)."""
+        """Embed each track's best (largest) crop in turn and publish it labelled (never blocks detection)."""
         idle = rospy.Rate(1.0 / WORKER_POLL_S)
         while not rospy.is_shutdown():
             with self.tracks_lock:
                 due, released = self.tracks.take_due(time.monotonic())
-            for rgb_msg, face in released:
-                self.pub.publish(self.detection_msg(rgb_msg, face))
+            self.publish_released(released)
             if not due:
                 try:
                     idle.sleep()
@@ -163,14 +163,22 @@ class FaceDetectorNode:
                     return
                 continue
             try:
-                embeddings = self.remote.embed([crop for crop, _ in due])
+                embeddings = self.remote.embed([crop for crop, _, _ in due])
                 labels = self.recogniser.classify(embeddings)
             except (RuntimeError, EOFError, OSError) as exc:
                 rospy.logwarn_throttle(WARN_PERIOD_S, f"face_detector: embedding failed: {exc}")
                 labels = [("unknown", float("nan"))] * len(due)
-            for (_, (rgb_msg, face)), (label, margin) in zip(due, labels):
-                face.label, face.margin = label, margin
+            for (_, (rgb_msg, face), track), (label, margin) in zip(due, labels):
+                with self.tracks_lock:
+                    self.tracks.vote(track, label)
+                face.label, face.margin = label, margin  # its own verdict, not the track's
                 self.pub.publish(self.detection_msg(rgb_msg, face))
+
+    def publish_released(self, released) -> None:
+        """Detections that were not embedded go out with their track's label."""
+        for (rgb_msg, face), label in released:
+            face.label = label
+            self.pub.publish(self.detection_msg(rgb_msg, face))
 
     def on_map(self, msg: OccupancyGridMsg) -> None:
         try:
@@ -236,10 +244,9 @@ class FaceDetectorNode:
                 continue
             with self.tracks_lock:
                 released = self.tracks.offer(
-                    face.position[:2], face.classifier_crop, (rgb_msg, face), time.monotonic()
+                    face.position[:2], face.classifier_crop, (rgb_msg, face), time.monotonic(), face.box.w
                 )
-            for released_msg, released_face in released:
-                self.pub.publish(self.detection_msg(released_msg, released_face))
+            self.publish_released(released)
 
     def detection_msg(self, rgb_msg: Image, face) -> ObjectDetection:
         self.count += 1

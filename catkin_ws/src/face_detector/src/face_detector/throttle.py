@@ -6,9 +6,13 @@ holds Python's GIL while it runs, so it cannot share the node's process with
 (`python3 -m face_detector.embed_server`) and talks to it over pipes; a
 thread waiting on the pipe does not block the detection callback.
 `FaceTracks` groups a frame's faces by position into tracks and keeps, per
-track, the sharpest crop seen since its last embedding; every `period_s`
-that crop is handed to the embedder and the others go out unlabelled
-(`unknown`, which the robustifier's vote ignores while anything else is voted).
+track, the best crop seen since its last embedding (the node scores a crop by
+its Haar box edge: the nearest view has the most pixels, and the "sharpest"
+crop by Laplacian variance turned out to favour too-tight duplicate boxes,
+which dlib then calls `unknown`); every `period_s`
+that crop is handed to the embedder and the others go out with the track's
+label: the majority of its embedded verdicts so far (`unknown` before the
+first, which the robustifier's vote ignores while anything else is voted).
 """
 
 from __future__ import annotations
@@ -18,6 +22,7 @@ import pickle
 import struct
 import subprocess
 import sys
+from collections import Counter
 from dataclasses import dataclass, field
 from typing import Any, BinaryIO
 
@@ -25,6 +30,7 @@ import cv2
 import numpy as np
 
 _HEADER = struct.Struct("<Q")
+UNKNOWN = "unknown"
 
 
 def sharpness(crop: np.ndarray) -> float:
@@ -39,6 +45,12 @@ class _Track:
     last_seen: float
     last_embedded: float = -np.inf
     best: tuple[float, np.ndarray, Any] | None = None  # (sharpness, crop, item)
+    votes: Counter = field(default_factory=Counter)  # embedded verdicts other than `unknown`
+
+    @property
+    def label(self) -> str:
+        """The most frequent embedded verdict, `unknown` before any."""
+        return self.votes.most_common(1)[0][0] if self.votes else UNKNOWN
 
 
 @dataclass
@@ -50,8 +62,11 @@ class FaceTracks:
     timeout_s: float = 3.0  # a track not seen for this long is forgotten (its candidate released)
     tracks: list[_Track] = field(default_factory=list)
 
-    def offer(self, xy: tuple[float, float], crop: np.ndarray, item: Any, now: float) -> list[Any]:
-        """Add a face; returns the items that will not be embedded (publish them unlabelled now)."""
+    def offer(
+        self, xy: tuple[float, float], crop: np.ndarray, item: Any, now: float, score: float | None = None
+    ) -> list[tuple[Any, str]]:
+        """Add a face (`score`: higher is better, default its sharpness); returns (item, track label)
+        of the items that will not be embedded (publish them now)."""
         released = self._expire(now)
         xy = np.asarray(xy, float)
         track = min(self.tracks, key=lambda t: float(np.linalg.norm(t.xy - xy)), default=None)
@@ -59,29 +74,36 @@ class FaceTracks:
             track = _Track(xy, now)
             self.tracks.append(track)
         track.xy, track.last_seen = 0.7 * track.xy + 0.3 * xy, now
-        score = sharpness(crop)
+        score = sharpness(crop) if score is None else score
         if track.best is None or score > track.best[0]:
             if track.best is not None:
-                released.append(track.best[2])
+                released.append((track.best[2], track.label))
             track.best = (score, crop, item)
         else:
-            released.append(item)
+            released.append((item, track.label))
         return released
 
-    def take_due(self, now: float) -> tuple[list[tuple[np.ndarray, Any]], list[Any]]:
-        """(crop, item) of every track whose turn has come, and items of expired tracks to publish as they are."""
+    def take_due(self, now: float) -> tuple[list[tuple[np.ndarray, Any, _Track]], list[tuple[Any, str]]]:
+        """(crop, item, track) of every track whose turn has come, and (item, label) of expired tracks."""
         released = self._expire(now)
         due = []
         for track in self.tracks:
             if track.best is not None and now - track.last_embedded >= self.period_s:
-                due.append((track.best[1], track.best[2]))
+                due.append((track.best[1], track.best[2], track))
                 track.best, track.last_embedded = None, now
         return due, released
 
-    def _expire(self, now: float) -> list[Any]:
+    @staticmethod
+    def vote(track: _Track, label: str) -> str:
+        """Record an embedded verdict; returns the track's label after it."""
+        if label != UNKNOWN:
+            track.votes[label] += 1
+        return track.label
+
+    def _expire(self, now: float) -> list[tuple[Any, str]]:
         old = [t for t in self.tracks if now - t.last_seen > self.timeout_s]
         self.tracks = [t for t in self.tracks if now - t.last_seen <= self.timeout_s]
-        return [t.best[2] for t in old if t.best is not None]
+        return [(t.best[2], t.label) for t in old if t.best is not None]
 
 
 def send(stream: BinaryIO, obj: Any) -> None:
