@@ -2,6 +2,8 @@
 # `world` (the face gallery: ids, roles, hair) and `memory_file` are set by the launch file.
 
 time_limit_s: 900.0          # sim s: the mission ends in FAILED (naming the state) after this long
+perception_topics: [/face_detections_raw, /ring_detections_raw, /cylinder_detections_raw]
+perception_timeout_s: 600.0  # wall s to wait for every detector to publish (the face recogniser trains a new world's gallery first)
 start_delay_s: 2.0           # sim s to wait before the first task, so trusted objects and tf arrive
 server_timeout_s: 60.0       # wall s to wait for the movement controller (/movement) at start-up
 nudge_distance_m: 0.25       # a person who did not hear the question: step this much closer, ask again

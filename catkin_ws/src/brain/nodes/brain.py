@@ -17,6 +17,7 @@ import json
 import os
 import queue
 import sys
+import time
 
 # This script is named like its package: keep nodes/ (or catkin's relay folder) from shadowing it.
 sys.path = [p for p in sys.path if not os.path.isfile(os.path.join(p or os.curdir, "brain.py"))]
@@ -209,6 +210,22 @@ class RosBody:
         return result
 
 
+def wait_for_perception(topics: list[str], timeout_s: float) -> None:
+    """Wait (wall time) until every detector publishes: a wander before the face recogniser
+    has trained (minutes for a new world's gallery) would pass every face unrecognised."""
+    end = time.monotonic() + timeout_s
+    while not rospy.is_shutdown():
+        published = {name for name, _ in rospy.get_published_topics()}
+        missing = [t for t in topics if t not in published]
+        if not missing:
+            return
+        if time.monotonic() > end:
+            rospy.logwarn(f"brain: starting although {', '.join(missing)} still have no publisher")
+            return
+        rospy.loginfo_throttle(15.0, f"brain: waiting for perception: {', '.join(missing)} (training?)")
+        time.sleep(1.0)
+
+
 def main() -> None:
     rospy.init_node("brain")
     world = load_world(rospy.get_param("~world"))
@@ -235,6 +252,9 @@ def main() -> None:
         time_limit_s=float(rospy.get_param("~time_limit_s")),
         nudge_distance_m=float(rospy.get_param("~nudge_distance_m")),
         wander_passes=int(rospy.get_param("~wander_passes")),
+    )
+    wait_for_perception(
+        list(rospy.get_param("~perception_topics")), float(rospy.get_param("~perception_timeout_s"))
     )
     rospy.sleep(float(rospy.get_param("~start_delay_s")))
     mission = Mission(body, config, on_state=on_state)
