@@ -12,6 +12,15 @@ arrives while the previous one is still being processed is dropped.
 Classifiers train on embeddings of augmented gallery pictures (cv2 camera
 views, as the node's SVM does) and are tested on Haar crops of renders.
 Writes bench/results/faces.json.
+
+The recognition part (--part recognition) compares recognisers side by side on
+held-out renders of both kinds of faces: the default world and 3 generated
+worlds (procedural faces) and the photo world (photographs of real people):
+per detection, per robustified face (the majority of a face's named
+verdicts, as the robustifier votes), stranger rejection (each person left out
+of the gallery in turn must come out `unknown`) and time per crop; then the
+masked photographs and the hybrid node's frames processed at 10 Hz. Writes
+bench/results/faces_recognition.json.
 """
 
 from __future__ import annotations
@@ -22,6 +31,7 @@ import math
 import platform
 import sys
 import time
+from collections import Counter
 from pathlib import Path
 
 import cv2
@@ -324,6 +334,308 @@ def pipeline_times(frames, pipeline, grid, camera) -> dict:
     }
 
 
+# --- recognition on both kinds of faces (issue: faces from photographs) ----------------------------
+
+RECOGNITION_WORLDS = ("default", "photos", "gen:1", "gen:2", "gen:3")
+MASKED = {  # masked photograph -> who it is in the photo world (by eye; README of worlds/faces_real)
+    "masked_1": "unknown",
+    "masked_2": "woman_5",
+    "masked_3": "woman_1",
+    "masked_4": "unknown",
+    "masked_5": "gargamel",
+}
+
+
+def load_bench_world(name: str, tmp: Path):
+    """A world by name, or `gen:N`: worlds/generate.py's world for seed N, written under `tmp`."""
+    from erazem_world.generator import generate_world_data
+    from erazem_world.loader import load_world
+
+    if not name.startswith("gen:"):
+        return load_world(name)
+    seed = int(name.split(":")[1])
+    path = tmp / f"gen_{seed}.yaml"
+    path.write_text(yaml.safe_dump(generate_world_data(seed, path), sort_keys=False))
+    return load_world(str(path))
+
+
+def masked_world(tmp: Path):
+    """The photo world with its first five faces replaced by the masked photographs."""
+    data = yaml.safe_load((ROOT / "worlds/photos.yaml").read_text())
+    data["name"] = "photos_masked"
+    for person, masked in zip(data["people"], MASKED):
+        person["face"] = {"image": str(ROOT / "worlds/faces_real" / f"{masked}.jpg")}
+        person["id"] = masked
+    data["people"] = data["people"][: len(MASKED)]
+    data["people"][0]["likes"] = [p["id"] for p in data["people"][1:2]]
+    path = tmp / "photos_masked.yaml"
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    from erazem_world.loader import load_world
+
+    return load_world(str(path))
+
+
+def render_boxes(world, views: int, seed: int) -> tuple[list, list, np.ndarray]:
+    """Held-out renders (simulator, noise on) of every person from 0.7-2.4 m and -40..40 deg;
+    the Haar crop nearest the image centre at 48 px (CNN) and 150 px (dlib, hybrid)."""
+    from face_detector.augment import crop_square
+    from face_detector.detection import HaarFaceDetector, HaarParams
+    from pybullet_bridge.simulator import SimConfig, Simulator
+
+    values = yaml.safe_load((ROOT / "catkin_ws/src/pybullet_bridge/config/bridge.yaml").read_text())["sim"]
+    sim = Simulator(world, SimConfig.from_dict(values), noise=True, seed=7)
+    detector, rng = HaarFaceDetector(HaarParams()), np.random.default_rng(seed)
+    forward = sim.config.frames.camera_xyz[0]
+    small, large, labels = [], [], []
+    try:
+        for p in world.people:
+            for _ in range(views):
+                pose = camera_base_pose(p, rng.uniform(0.7, 2.4), math.radians(rng.uniform(-40, 40)), forward)
+                frame = record(sim, [pose])[0]
+                boxes = detector.detect(frame["rgb"])
+                if not boxes:
+                    continue
+                b = min(boxes, key=lambda b: math.hypot(b.centre[0] - 319.5, b.centre[1] - 239.5))
+                small.append(crop_square(frame["rgb"], b.x, b.y, b.w, 48))
+                large.append(crop_square(frame["rgb"], b.x, b.y, b.w, 150))
+                labels.append(p.id)
+    finally:
+        sim.close()
+    return small, large, np.array(labels)
+
+
+def timed_embed(embedder, crops) -> tuple[np.ndarray, float]:
+    """Embeddings and wall ms per crop."""
+    start = time.perf_counter()
+    x = embedder.embed(crops)
+    return x, 1000.0 * (time.perf_counter() - start) / max(1, len(crops))
+
+
+def candidates_on(world, views: int, cnn, hybrid) -> tuple[dict, dict]:
+    """Per candidate: accuracy per detection, per face (majority of named verdicts), stranger
+    rejection (each person left out of the gallery in turn, their renders must be `unknown`), ms."""
+    from erazem_world.gallery import face_gallery
+    from face_detector.augment import ViewRanges
+    from face_detector.recognition import (
+        NearestViewRecogniser,
+        NearestViewSettings,
+        RecogniserSettings,
+        fit_recogniser,
+        load_or_train,
+        stranger_pictures,
+    )
+    from face_detector.recognition import views as gallery_views
+
+    gallery = face_gallery(world, size_px=128)
+    ids = [g.id for g in gallery]
+    small, large, y = render_boxes(world, views, seed=3)
+    x_cnn_small, ms_cnn = timed_embed(cnn, small)
+    x_hyb, ms_hyb = timed_embed(hybrid, large)
+    hybrid_rec, _ = load_or_train(gallery, hybrid)
+    nv = NearestViewSettings()
+    gv, gl = hybrid_rec.views, hybrid_rec.view_labels
+    per = nv.views_per_face
+    first = np.concatenate([np.arange(i * per, i * per + 2 * per // 3) for i in range(len(ids))])
+    rest = np.setdiff1d(np.arange(len(gl)), first)
+    strangers = hybrid.embed(
+        gallery_views(stranger_pictures(24, 128), 1, np.random.default_rng(9), ViewRanges(), hybrid.input_px)
+    )
+    svm_settings = RecogniserSettings()
+
+    def nearest(tol_cnn: float, tol_dlib: float):
+        def make(keep: np.ndarray):
+            return NearestViewRecogniser(gv[keep], gl[keep], ids, tol_cnn, tol_dlib, "bench")
+
+        return make
+
+    def part(x, which):
+        return x[:, :128] if which == "cnn" else x[:, 128:]
+
+    def svm_on(which: str):
+        def make(keep: np.ndarray):
+            kept = np.flatnonzero(keep)
+            tr, he = np.intersect1d(first, kept), np.intersect1d(rest, kept)
+            return fit_recogniser(
+                part(gv[tr], which), gl[tr], part(gv[he], which), gl[he], part(strangers, which), svm_settings
+            )
+
+        return make
+
+    inf = float("inf")
+
+    def classify(make, which, keep, x):
+        rec = make(keep)
+        if isinstance(rec, NearestViewRecogniser):
+            if which == "cnn":  # nearest view in the CNN part only: swap halves so `dlib` is the CNN
+                rec = NearestViewRecogniser(
+                    np.hstack([rec.views[:, 128:], rec.views[:, :128]]),
+                    rec.view_labels,
+                    ids,
+                    inf,
+                    rec.dlib_tolerance,  # nearest(inf, cnn tolerance) put the CNN tolerance here
+                    "",
+                )
+                x = np.hstack([x[:, 128:], x[:, :128]])
+            elif which == "dlib":
+                rec.cnn_tolerance = inf
+            return np.array([label for label, _ in rec.classify(x)])
+        return np.array([label for label, _ in rec.classify(part(x, which))])
+
+    cands = {
+        "cnn + svm (before)": None,
+        "cnn, nearest view": (nearest(inf, nv.cnn_tolerance), "cnn", ms_cnn),
+        "dlib + svm": (svm_on("dlib"), "dlib", ms_hyb),
+        "dlib, nearest view": (nearest(inf, nv.dlib_tolerance), "dlib", ms_hyb),
+        "cnn + dlib, nearest view (chosen)": (
+            nearest(nv.cnn_tolerance, nv.dlib_tolerance),
+            "both",
+            ms_hyb,
+        ),
+    }
+    rows = {}
+    everyone = np.ones(len(gl), bool)
+    for name, spec in cands.items():
+        if spec is None:  # today's node: the CNN's own 48 px gallery views and SVM
+            from face_detector.recognition import train_recogniser
+
+            labels = np.array([label for label, _ in train_recogniser(gallery, cnn).classify(x_cnn_small)])
+            rejected = []
+            for k in ids:
+                rec = train_recogniser([g for g in gallery if g.id != k], cnn)
+                rejected += [label == "unknown" for label, _ in rec.classify(x_cnn_small[y == k])]
+            ms = ms_cnn
+        else:
+            make, which, ms = spec
+            labels = classify(make, which, everyone, x_hyb)
+            rejected = []
+            for k in ids:
+                rejected += list(classify(make, which, gl != k, x_hyb[y == k]) == "unknown")
+        per_face = {}
+        for k in ids:
+            named = Counter(label for label in labels[y == k] if label != "unknown")
+            per_face[k] = named.most_common(1)[0][0] if named else "unknown"
+        rows[name] = {
+            "per_detection": float(np.mean(labels == y)),
+            "wrong_name": float(np.mean((labels != y) & (labels != "unknown"))),
+            "robustified_right": int(sum(per_face[k] == k for k in ids)),
+            "faces": len(ids),
+            "stranger_rejection": float(np.mean(rejected)),
+            "ms_per_crop": ms,
+        }
+    return rows, {"crops": int(len(y)), "people": len(ids)}
+
+
+def masked_report(tmp: Path, views: int, hybrid) -> dict:
+    """Renders of the masked photographs, named by the photo world's recogniser."""
+    from erazem_world.gallery import face_gallery
+    from erazem_world.loader import load_world
+    from face_detector.recognition import load_or_train
+
+    rec, _ = load_or_train(face_gallery(load_world("photos"), size_px=128), hybrid)
+    _, large, y = render_boxes(masked_world(tmp), views, seed=4)
+    labels = [label for label, _ in rec.classify(hybrid.embed(large))]
+    out = {}
+    for masked, truth in MASKED.items():
+        got = [label for label, who in zip(labels, y) if who == masked]
+        out[masked] = {
+            "is": truth,
+            "renders": len(got),
+            "labels": dict(Counter(got)),
+            "right": float(np.mean([g == truth for g in got])) if got else float("nan"),
+        }
+    return out
+
+
+def throttled_frames(hybrid_period_s: float = 0.3) -> dict:
+    """Frames of a photo-world drive processed at 10 Hz by the node's callback in hybrid mode:
+    Haar, depth, walls and the track bookkeeping (the embedding runs in the worker process)."""
+    global WORLD
+    from erazem_world.maps import world_occupancy
+    from face_detector.detection import HaarFaceDetector, HaarParams
+    from face_detector.pipeline import FacePipeline, PipelineParams
+    from face_detector.throttle import FaceTracks
+
+    saved, WORLD = WORLD, "photos"
+    try:
+        world, sim = make_sim()
+        try:
+            frames = record(sim, drive_poses(world))
+            camera = sim.kinect.camera
+        finally:
+            sim.close()
+    finally:
+        WORLD = saved
+    grid = world_occupancy(world)
+    pipeline = FacePipeline(HaarFaceDetector(HaarParams()), PipelineParams(), None, None, crop_px=150)
+    tracks, times, embedded = FaceTracks(period_s=hybrid_period_s), [], 0
+    for index, frame in enumerate(frames):
+        start = time.perf_counter()
+        result = pipeline.process(
+            frame["rgb"], frame["depth"], camera, frame["optical"], grid, classify=False
+        )
+        now = index / CAMERA_RATE_HZ
+        for face in result.faces:
+            tracks.offer(face.position[:2], face.classifier_crop, face, now, face.box.w)
+        times.append(time.perf_counter() - start)
+        due, _ = tracks.take_due(now)
+        embedded += len(due)
+    processed = realtime_schedule(times, 1.0 / CAMERA_RATE_HZ)
+    return {
+        "frames": len(frames),
+        "processed": int(sum(processed)),
+        "median_ms": 1000.0 * float(np.median(times)),
+        "p90_ms": 1000.0 * float(np.percentile(times, 90)),
+        "crops_embedded": embedded,
+        "embed_period_s": hybrid_period_s,
+    }
+
+
+def recognition_main(views: int, out: Path) -> int:
+    """Recognition candidates side by side on held-out renders of both kinds; masked photos; frame rate."""
+    import tempfile
+
+    from face_detector.dlib_embedding import HybridEmbedder
+    from face_detector.embedding import FaceEmbedder
+
+    started = time.monotonic()
+    cnn = FaceEmbedder(threads=1)
+    hybrid = HybridEmbedder(cnn)
+    results = {
+        "machine": f"{platform.machine()}; shared, loaded 2-core CPU",
+        "views_per_person": views,
+        "worlds": {},
+    }
+    with tempfile.TemporaryDirectory() as tmp:
+        for name in RECOGNITION_WORLDS:
+            world = load_bench_world(name, Path(tmp))
+            rows, info = candidates_on(world, views, cnn, hybrid)
+            results["worlds"][world.name] = {**info, "candidates": rows}
+            print(f"\n{world.name}: {info['crops']} held-out render crops of {info['people']} people")
+            print(
+                f"{'candidate':36s} {'per det':>8s} {'wrong':>6s} {'faces':>6s} {'strangers':>10s} {'ms/crop':>8s}"
+            )
+            for cand, r in rows.items():
+                print(
+                    f"{cand:36s} {r['per_detection']:8.3f} {r['wrong_name']:6.3f} "
+                    f"{r['robustified_right']:>3d}/{r['faces']:<2d} {r['stranger_rejection']:10.3f} {r['ms_per_crop']:8.1f}"
+                )
+        results["masked"] = masked_report(Path(tmp), views, hybrid)
+    print("\nMasked photographs, named by the photo world's recogniser")
+    for masked, r in results["masked"].items():
+        print(f"{masked}: is {r['is']:9s} labels {r['labels']}")
+    results["throttled_frames_640x480"] = frames = throttled_frames()
+    print(
+        f"\nHybrid node callback at 640x480 on a photo-world drive: {frames['processed']} / {frames['frames']} "
+        f"frames processed at 10 Hz, median {frames['median_ms']:.1f} ms (p90 {frames['p90_ms']:.1f}), "
+        f"{frames['crops_embedded']} crops handed to the embedder"
+    )
+    results["bench_wall_s"] = time.monotonic() - started
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(results, indent=2) + "\n")
+    print(f"\nwrote {out} ({results['bench_wall_s']:.0f} s)")
+    return 0
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
@@ -332,7 +644,19 @@ def main() -> int:
         "--views", type=int, default=20, help="held-out renders per person for classification"
     )
     parser.add_argument("--out", type=Path, default=ROOT / "bench/results/faces.json")
+    parser.add_argument("--recognition-out", type=Path, default=ROOT / "bench/results/faces_recognition.json")
+    parser.add_argument(
+        "--part",
+        choices=["all", "detection", "recognition"],
+        default="all",
+        help="detection: the default world's frame sizes, angles, classifiers; recognition: candidates "
+        "on both kinds of faces, masked photos, the hybrid node's frame rate",
+    )
     args = parser.parse_args()
+    if args.part in ("all", "recognition"):
+        recognition_main(args.views, args.recognition_out)
+        if args.part == "recognition":
+            return 0
 
     from erazem_world.gallery import face_gallery
     from erazem_world.maps import world_occupancy

@@ -5,8 +5,9 @@ seeds 100000 and up, none of them in a world) seen through
 augment.camera_view: perspective, distance, light, blur and noise as the
 Kinect sees pictures on walls. Batches hold P identities x K views; the loss
 is the batch-hard triplet loss (margin 0.2) on unit embeddings. The weights
-go to models/face_embedding.pt; then the world's SVM is trained and cached
-(recognition.load_or_train). `--skip-cnn` retrains only the SVM.
+go to models/face_embedding.pt; then the world's recogniser (hybrid: gallery
+views embedded by CNN + dlib; cnn: the SVM) is built and cached
+(recognition.load_or_train). `--skip-cnn` rebuilds only the recogniser.
 """
 
 from __future__ import annotations
@@ -23,10 +24,10 @@ from erazem_world.faces import generate_face
 from erazem_world.gallery import face_gallery
 from erazem_world.loader import load_world
 from face_detector.augment import ViewRanges, camera_view
+from face_detector.embed_server import make_embedder
 from face_detector.embedding import (
     DEFAULT_MODEL_PATH,
     INPUT_PX,
-    FaceEmbedder,
     FaceEmbeddingNet,
     save_network,
     to_tensor,
@@ -110,6 +111,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--model", type=Path, default=DEFAULT_MODEL_PATH, help="CNN weights file")
     parser.add_argument("--cache-dir", type=Path, default=None, help="SVM cache folder (default $ROS_HOME)")
     parser.add_argument("--skip-cnn", action="store_true", help="keep the CNN weights, train the SVM only")
+    parser.add_argument(
+        "--recogniser",
+        choices=["hybrid", "cnn"],
+        default="hybrid",
+        help="which recogniser to build and cache",
+    )
     parser.add_argument("--identities", type=int, default=320)
     parser.add_argument("--views", type=int, default=12, help="views per identity in the pool")
     parser.add_argument("--picture-px", type=int, default=128)
@@ -127,12 +134,12 @@ def main(argv: list[str] | None = None) -> int:
         train_cnn(args)
     started = time.monotonic()
     world = load_world(args.world)
-    embedder = FaceEmbedder(args.model, threads=args.threads)
+    embedder = make_embedder(args.recogniser, str(args.model), args.threads)
     gallery = face_gallery(world, size_px=RecogniserSettings().picture_px)
     cache_dir = args.cache_dir or default_cache_dir()
     recogniser, _ = load_or_train(gallery, embedder, cache_dir, retrain=True)
     print(
-        f"[train] SVM for world {world.name!r} ({len(gallery)} people) in {time.monotonic() - started:.0f} s: "
+        f"[train] {args.recogniser} recogniser for world {world.name!r} ({len(gallery)} people) in {time.monotonic() - started:.0f} s: "
         + ", ".join(
             f"{k} {v:.3f}" if isinstance(v, float) else f"{k} {v}" for k, v in recogniser.stats.items()
         ),
