@@ -151,21 +151,21 @@ class FaceDetectorNode:
 
     def embed_loop(self) -> None:
         """Embed each track's best (largest) crop in turn and publish it labelled (never blocks detection)."""
-        idle = rospy.Rate(1.0 / WORKER_POLL_S)
         while not rospy.is_shutdown():
             with self.tracks_lock:
                 due, released = self.tracks.take_due(time.monotonic())
             self.publish_released(released)
             if not due:
-                try:
-                    idle.sleep()
-                except rospy.ROSInterruptException:
-                    return
+                time.sleep(
+                    WORKER_POLL_S
+                )  # wall time, like the tracks: sim time may stand still between frames
                 continue
             try:
                 embeddings = self.remote.embed([crop for crop, _, _ in due])
                 labels = self.recogniser.classify(embeddings)
-            except (RuntimeError, EOFError, OSError) as exc:
+            except (
+                Exception
+            ) as exc:  # a failed embedding must not end the thread; the crops go out unlabelled
                 rospy.logwarn_throttle(WARN_PERIOD_S, f"face_detector: embedding failed: {exc}")
                 labels = [("unknown", float("nan"))] * len(due)
             for (_, (rgb_msg, face), track), (label, margin) in zip(due, labels):
