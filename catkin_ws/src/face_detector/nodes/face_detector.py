@@ -46,7 +46,7 @@ from erazem_msgs.msg import ObjectDetection
 from erazem_world.gallery import face_gallery
 from erazem_world.loader import load_world
 from face_detector.detection import HaarFaceDetector, HaarParams
-from face_detector.embed_server import make_embedder
+from face_detector.embed_server import choose_recogniser, make_embedder
 from face_detector.embedding import DEFAULT_MODEL_PATH
 from face_detector.pipeline import FacePipeline, PipelineParams
 from face_detector.recognition import RecogniserSettings, load_or_train
@@ -90,9 +90,9 @@ class FaceDetectorNode:
             image_padding=float(param("image_padding")),
         )
         model_path = Path(str(param("model_path")) or DEFAULT_MODEL_PATH)
-        kind = str(param("recogniser"))
-        embedder = make_embedder(kind, str(model_path), int(param("torch_threads")))
         world = load_world(str(param("world")))
+        kind = choose_recogniser(str(param("recogniser")), world.people)
+        embedder = make_embedder(kind, str(model_path), int(param("torch_threads")))
         started = time.monotonic()
         recogniser, cached = load_or_train(
             face_gallery(world, size_px=RecogniserSettings().picture_px),

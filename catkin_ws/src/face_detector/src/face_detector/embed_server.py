@@ -12,6 +12,17 @@ from pathlib import Path
 from face_detector.throttle import receive, send
 
 
+def choose_recogniser(setting: str, people) -> str:
+    """The recogniser kind for a world's people: `auto` picks hybrid only when a face is a photograph.
+
+    The CNN alone is right on procedural faces (and fast, no start-up training of dlib views);
+    dlib is what names photographed people, at 40-900 ms a crop in a worker process.
+    """
+    if setting != "auto":
+        return setting
+    return "hybrid" if any(person.face.image for person in people) else "cnn"
+
+
 def make_embedder(kind: str, model_path: str, threads: int = 1):
     """The embedder of one kind: cnn (the project's CNN), dlib, or hybrid (both)."""
     from face_detector.embedding import DEFAULT_MODEL_PATH, FaceEmbedder
