@@ -253,6 +253,12 @@ def test_fine_approach_and_arm_at_every_well_and_ring(sim, ros_node):
             entry.update(arm_ok=arm_ok, arm_reason=arm_result.reason, event=bool(fired))
             if kind == "pick_ring":
                 run_task(rospy, client, task_goal("drop_ring"))
+            # as the brain does: back out to the approach pose, which the planner may start from
+            # (from the arm point it may start inside the padded zone and give up 'blocked')
+            back_ok, back, _, _ = run_task(
+                rospy, client, task_goal("fine_approach", approach, f"back {colour}")
+            )
+            entry.update(back_ok=back_ok, back_reason=back.reason)
         FIGURES["targets"].append(entry)
         report.append(entry)
     text = "\n".join(json.dumps(e) for e in report) + "\n" + movement.log_tail(30)
@@ -287,6 +293,43 @@ GOAL_REACHED_M = 0.5
 WANDER_GOALS_CHECKED = 3  # the full tour takes ~10 sim minutes here: the first goals, then a cancel
 
 
+def test_a_full_wander_visits_every_goal_or_says_why_it_skipped_one(sim, ros_node):
+    """One whole tour: the result names every goal it skipped and why; the others were driven to."""
+    import re
+
+    from visualization_msgs.msg import Marker, MarkerArray
+
+    world, truth, client, _ = sim
+    rospy = ros_node
+    markers = rospy.wait_for_message("/markers/exploration", MarkerArray, timeout=60.0)
+    goals = [
+        (m.pose.position.x, m.pose.position.y)
+        for m in markers.markers
+        if m.type == Marker.ARROW and m.action == Marker.ADD
+    ]
+    t0 = rospy.get_time()
+    ok, result, sim_s, wall_s = run_task(rospy, client, task_goal("wander", label="full tour"), wait_s=900.0)
+    assert ok, result.reason
+    visited = int(re.search(r"visited (\d+) goals", result.reason).group(1))
+    skipped = [int(n) for n in re.findall(r"goal (\d+) \(", result.reason)]
+    assert visited + len(skipped) == len(goals), result.reason
+    assert all(": " in part for part in result.reason.split("; ")[2:]), "each skipped goal says why"
+    path = truth.since(t0)
+    nearest = [min(math.dist(g, p[1:3]) for p in path) for g in goals]
+    driven_to = [d for k, d in enumerate(nearest) if k + 1 not in skipped]
+    FIGURES["full_wander"] = {
+        "goals": len(goals),
+        "visited": visited,
+        "skipped": result.reason.split("; ")[1:],
+        "sim_s": round(sim_s, 1),
+        "wall_s": round(wall_s, 1),
+        "nearest_m": [round(d, 3) for d in nearest],
+    }
+    assert visited >= len(goals) - 2, result.reason
+    assert all(d < GOAL_REACHED_M for d in driven_to), nearest
+    assert not truth.named("collision"), truth.named("collision")[:3]
+
+
 def test_a_wander_visits_its_first_goals_and_stops_within_1_s_of_a_cancel(sim, ros_node):
     """Wander in tour order over the first goals (truth passes within GOAL_REACHED_M of
     each), then a cancel while it drives stops the robot within 1 s; nothing collided."""
@@ -296,7 +339,11 @@ def test_a_wander_visits_its_first_goals_and_stops_within_1_s_of_a_cancel(sim, r
     world, truth, client, _ = sim
     rospy = ros_node
     markers = rospy.wait_for_message("/markers/exploration", MarkerArray, timeout=60.0)
-    goals = [(m.pose.position.x, m.pose.position.y) for m in markers.markers if m.type == Marker.ARROW]
+    goals = [
+        (m.pose.position.x, m.pose.position.y)
+        for m in markers.markers
+        if m.type == Marker.ARROW and m.action == Marker.ADD
+    ]
     assert len(goals) >= WANDER_GOALS_CHECKED + 1, goals
     feedback: list[str] = []
     t0 = rospy.get_time()
