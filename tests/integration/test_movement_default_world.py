@@ -78,7 +78,7 @@ class Truth:
                     yaw_from_quaternion(q.x, q.y, q.z, q.w),
                 )
             )
-            del self.poses[:-200000]  # ~28 sim min at 120 Hz: a whole wander stays
+            del self.poses[:-40000]  # ~5.5 sim min at 120 Hz: a whole wander (2-3 min) stays
 
     def pose(self):
         with self.lock:
