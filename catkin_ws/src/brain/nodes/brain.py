@@ -37,7 +37,7 @@ from erazem_geometry.grid import OccupancyGrid
 from erazem_geometry.messages import pose2d_from_pose, pose_from_xyz_yaw
 from erazem_geometry.transforms import yaw_from_quaternion
 from erazem_msgs.msg import MovementTaskAction, MovementTaskGoal, ObjectDetection
-from erazem_world.loader import load_world
+from erazem_world.gallery import gallery_attributes
 from movement.arm_points import ArmPointError, pick_ring_point, toss_coin_point
 
 
@@ -228,8 +228,7 @@ def wait_for_perception(topics: list[str], timeout_s: float) -> None:
 
 def main() -> None:
     rospy.init_node("brain")
-    world = load_world(rospy.get_param("~world"))
-    gallery = [GalleryPerson(p.id, p.role, p.hair_colour, p.hairstyle) for p in world.people]
+    gallery = [GalleryPerson(*entry) for entry in gallery_attributes(rospy.get_param("~world"))]
     memory = Memory(gallery)
     state_pub = rospy.Publisher("/brain/state", String, queue_size=10, latch=True)
     body = RosBody(memory)

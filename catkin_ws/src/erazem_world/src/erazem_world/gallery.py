@@ -38,3 +38,11 @@ def face_gallery(world: World, size_px: int = 256) -> list[GalleryEntry]:
         )
         for person in world.people
     ]
+
+
+def gallery_attributes(world_name_or_path) -> list[tuple[str, str, str | None, str | None]]:
+    """(id, role, hair colour, hairstyle) of every gallery person, without pictures or anything
+    the robot must find out itself (where people are, colours, likes, will_marry)."""
+    from erazem_world.loader import load_world
+
+    return [(p.id, p.role, p.hair_colour, p.hairstyle) for p in load_world(world_name_or_path).people]
