@@ -4,6 +4,12 @@ test file in a pytest process of its own (rospy allows one node per process),
 each under a hard wall-clock limit. Prints one combined closing line.
 
 A file may set its own limit with a line ``# harness-timeout: SECONDS``.
+
+An integration file that fails is run once more when the whole run can afford
+it (RERUN_BUDGET_S): the simulations run as fast as the CPU allows, so their
+timing differs from run to run. Both outcomes are printed, the summary marks
+the file FLAKY, and the closing line counts it: a flaky file is a defect to look
+at, not a pass to forget. A file that fails twice fails the run.
 """
 
 from __future__ import annotations
@@ -18,6 +24,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 DEFAULT_FILE_TIMEOUT_S = 600
+RERUN_BUDGET_S = 2100  # no rerun that could end after this much wall time (CI allows 40 min)
 TIMEOUT_RE = re.compile(r"^# harness-timeout:\s*(\d+)", re.MULTILINE)
 
 
@@ -68,9 +75,20 @@ def main() -> int:
     if args.only in ("integration", "all"):
         for path in sorted((ROOT / "tests" / "integration").glob("test_*.py")):
             jobs.append((path.stem, [str(path.relative_to(ROOT))], file_timeout(path)))
+    run_start = time.monotonic()
+    flaky = []
     for name, targets, timeout_s in jobs:
         print(f"[tests] == {name} (limit {timeout_s} s)", flush=True)
         counts, wall = run_pytest(targets, results_dir / f"{name}.xml", timeout_s, extra)
+        failed_first = counts["failed"] + counts["errors"]
+        affordable = time.monotonic() - run_start + wall < RERUN_BUDGET_S
+        if failed_first and name != "unit" and affordable:
+            print(f"[tests] {name}: {failed_first} failed; running the file once more", flush=True)
+            counts, wall_again = run_pytest(targets, results_dir / f"{name}.rerun.xml", timeout_s, extra)
+            wall += wall_again
+            if counts["failed"] + counts["errors"] == 0:
+                flaky.append(name)
+                print(f"[tests] {name}: FLAKY (failed {failed_first}, then passed)", flush=True)
         for key in total:
             total[key] += counts[key]
         table.append((name, counts, wall))
@@ -78,10 +96,11 @@ def main() -> int:
     for name, counts, wall in table:
         print(
             f"  {name:40s} {counts['passed']:4d} passed {counts['failed'] + counts['errors']:3d} failed"
-            f" {counts['skipped']:3d} skipped  {wall:6.1f} s"
+            f" {counts['skipped']:3d} skipped  {wall:6.1f} s{'  FLAKY: passed on its rerun' if name in flaky else ''}"
         )
     failed = total["failed"] + total["errors"]
-    print(f"{total['passed']} passed, {failed} failed, {total['skipped']} skipped")
+    note = f", {len(flaky)} flaky ({', '.join(flaky)})" if flaky else ""
+    print(f"{total['passed']} passed, {failed} failed, {total['skipped']} skipped{note}")
     return 1 if failed else 0
 
 

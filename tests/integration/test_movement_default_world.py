@@ -47,11 +47,13 @@ class Truth:
     """Ground truth poses (sim stamp, x, y, yaw) and simulator events, for checking only."""
 
     def __init__(self, rospy):
+        from geometry_msgs.msg import PoseWithCovarianceStamped
         from nav_msgs.msg import Odometry
         from std_msgs.msg import String
 
         from erazem_msgs.msg import ObjectDetection
 
+        self.rospy = rospy
         self.lock = threading.Lock()
         self.poses: list[tuple[float, float, float, float]] = []
         self.events: list[dict] = []
@@ -60,10 +62,33 @@ class Truth:
             "/sim/events", String, lambda m: self.events.append(json.loads(m.data)), queue_size=50
         )
         self.detected_wells: dict[str, tuple[float, float]] = {}  # what the robot knows (the brain's view)
+        self.estimate: tuple[float, float, float, float] | None = None  # localiser: stamp, x, y, yaw
+        rospy.Subscriber("/amcl_pose", PoseWithCovarianceStamped, self.on_estimate, queue_size=5)
         rospy.Subscriber("/cylinder_detections", ObjectDetection, self.on_well, queue_size=20)
 
     def on_well(self, msg):
         self.detected_wells[msg.id] = (msg.object_pose.position.x, msg.object_pose.position.y)
+
+    def on_estimate(self, msg):
+        from erazem_geometry.transforms import yaw_from_quaternion
+
+        p, q = msg.pose.pose.position, msg.pose.pose.orientation
+        self.estimate = (msg.header.stamp.to_sec(), p.x, p.y, yaw_from_quaternion(q.x, q.y, q.z, q.w))
+
+    def localiser_error(self) -> dict:
+        """The localiser's latest estimate against the truth of the same stamp (m, deg), and the
+        estimate's age: says whether a miss is the controller's or a localiser that lost track."""
+        if self.estimate is None:
+            return {"localiser_error_m": None}
+        stamp, ex, ey, eyaw = self.estimate
+        with self.lock:
+            latest = self.poses[-1][0]
+            _, x, y, yaw = min(self.poses[-2000:], key=lambda p: abs(p[0] - stamp))
+        return {
+            "estimate_age_s": round(latest - stamp, 2),
+            "localiser_error_m": round(math.dist((x, y), (ex, ey)), 3),
+            "localiser_error_deg": round(math.degrees(abs(math.remainder(yaw - eyaw, math.tau))), 1),
+        }
 
     def on_truth(self, msg):
         from erazem_geometry.transforms import yaw_from_quaternion
@@ -158,7 +183,11 @@ def test_localise_turns_once(sim, ros_node):
     assert ok, result.reason
     yaws = np.unwrap([p[3] for p in truth.since(t0)])
     assert abs(yaws[-1] - yaws[0]) == pytest.approx(2 * math.pi, abs=0.35)
-    FIGURES["localise"] = {"sim_s": round(sim_s, 1), "reason": result.reason}
+    ros_node.sleep(1.0)  # the last update of the turn
+    error = truth.localiser_error()
+    FIGURES["localise"] = {"sim_s": round(sim_s, 1), "reason": result.reason, **error}
+    # the turn is there so the localiser converges: every later target depends on it
+    assert error["localiser_error_m"] is not None and error["localiser_error_m"] < 0.1, error
 
 
 def well_approach_poses(grid, well, wells):
@@ -244,6 +273,7 @@ def test_fine_approach_and_arm_at_every_well_and_ring(sim, ros_node):
             fine_reason=result.reason,
             error_m=round(math.dist((x, y), point[:2]), 4),
             error_deg=round(math.degrees(abs(math.remainder(yaw - point[2], math.tau))), 2),
+            **truth.localiser_error(),
         )
         if ok:
             first_event = len(truth.events)
