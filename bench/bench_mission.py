@@ -103,6 +103,32 @@ def run_mission(world: str, out: Path, args, mumble: float) -> dict:
     }
 
 
+def write_table(rows: list[dict], args, complete: bool) -> None:
+    """bench/results/mission.json (or --out): every mission so far, the success rate and each failure."""
+    done = [r for r in rows if r["result"] == "DONE"]
+    done_default = [r["sim_s"] for r in done if r["world"] == "default" and not r.get("mumble")]
+    table = {
+        "machine": {"cores": os.cpu_count(), "python": platform.python_version()},
+        "camera": args.camera,
+        "real_time_factor_asked": args.real_time_factor,
+        "complete": complete,
+        "success_rate": round(len(done) / len(rows), 3) if rows else None,
+        "default_world_sim_s": done_default[0] if done_default else None,
+        "sim_s_mean_done": round(sum(r["sim_s"] for r in done) / len(done), 1) if done else None,
+        "real_time_factor_mean": round(sum(r.get("real_time_factor") or 0.0 for r in rows) / len(rows), 2)
+        if rows
+        else None,
+        "failures": [
+            {"world": r["world"], "state": r.get("last_state"), "why": r.get("why")}
+            for r in rows
+            if r not in done
+        ],
+        "missions": rows,
+    }
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.write_text(json.dumps(table, indent=2) + "\n")
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
@@ -113,6 +139,7 @@ def main() -> int:
     parser.add_argument("--camera", default="640x480", help="Kinect resolution WxH")
     parser.add_argument("--real-time-factor", type=float, default=0.0, help="0 = as fast as the CPU allows")
     parser.add_argument("--time-limit", type=float, default=900.0, help="sim s per mission")
+    parser.add_argument("--out", type=Path, default=RESULTS, help=f"results JSON (default {RESULTS})")
     args = parser.parse_args()
 
     folder = Path(tempfile.mkdtemp(prefix="erazem-bench-mission-"))
@@ -120,7 +147,7 @@ def main() -> int:
     plan += [(str(generated_world(seed, folder)), 0.0) for seed in args.seeds]
     if not args.no_mumble:
         plan.append(("default", MUMBLE))
-    rows = []
+    rows: list[dict] = []
     for number, (world, mumble) in enumerate(plan, 1):
         name = f"{Path(world).stem}{'-mumble' if mumble else ''}"
         print(f"[{number}/{len(plan)}] {name} ...", flush=True)
@@ -131,21 +158,8 @@ def main() -> int:
             f"  {row.get('why')}",
             flush=True,
         )
+        write_table(rows, args, complete=number == len(plan))  # a cut-short run keeps what it measured
     done = [r for r in rows if r["result"] == "DONE"]
-    table = {
-        "machine": {"cores": os.cpu_count(), "python": platform.python_version()},
-        "camera": args.camera,
-        "real_time_factor_asked": args.real_time_factor,
-        "missions": rows,
-        "success_rate": round(len(done) / len(rows), 3) if rows else None,
-        "failures": [
-            {"world": r["world"], "state": r.get("last_state"), "why": r.get("why")}
-            for r in rows
-            if r not in done
-        ],
-    }
-    RESULTS.parent.mkdir(parents=True, exist_ok=True)
-    RESULTS.write_text(json.dumps(table, indent=2))
     print(
         f"\n{'world':16s} {'result':8s} {'sim s':>6s} {'wall s':>7s} {'RTF':>5s} {'m':>5s} {'asked':>5s} {'re':>3s}"
     )
@@ -156,7 +170,7 @@ def main() -> int:
             f" {r['wall_s']:7.0f} {r.get('real_time_factor') or 0:5.2f} {r.get('distance_m') or 0:5.1f}"
             f" {q.get('asked', 0):5d} {q.get('reasked', 0):3d}"
         )
-    print(f"success {len(done)}/{len(rows)}; results in {RESULTS}")
+    print(f"success {len(done)}/{len(rows)}; results in {args.out}")
     return 0
 
 

@@ -11,6 +11,7 @@ transform_tolerance, as amcl does), /amcl_pose and /particlecloud.
 from __future__ import annotations
 
 import threading
+import time
 
 import numpy as np
 import rospy
@@ -27,6 +28,7 @@ from erazem_geometry.transforms import (
     quaternion_from_yaw,
     yaw_from_quaternion,
 )
+from navigation.cpu_meter import CpuMeter
 from navigation.likelihood_field import LaserModelConfig, Scan
 from navigation.localiser import Localiser, LocaliserNodeConfig, UpdateConfig
 from navigation.params import config_from_params, unknown_keys
@@ -61,6 +63,8 @@ class LocaliserNode:
             np.random.default_rng(seed),
         )
         self.lock = threading.Lock()
+        self.update_cpu = CpuMeter()  # CPU per filter update, logged at shutdown (issue 17: vs amcl)
+        rospy.on_shutdown(lambda: rospy.loginfo("localiser: %s", self.update_cpu.describe("updates")))
         self.laser_poses: dict[str, tuple[float, float, float]] = {}
         self.tf_buffer = tf2_ros.Buffer()
         self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
@@ -128,7 +132,10 @@ class LocaliserNode:
                 msg.range_max,
             )
             with self.lock:
+                cpu_start = time.thread_time()
                 updated = self.localiser.process_scan(odom, scan, self.laser_poses[frame])
+                if updated:  # scans that do not move the robot enough cost nothing
+                    self.update_cpu.add(time.thread_time() - cpu_start)
                 map_to_odom = self.localiser.map_to_odom(odom)
                 if updated:
                     (x, y, yaw), cov = self.localiser.pose_estimate()

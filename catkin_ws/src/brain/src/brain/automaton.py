@@ -180,6 +180,28 @@ class Mission:
             False, f"{label} did not answer ({answer.reason}) and the robot could not get closer"
         )
 
+    def _arm_task_at(
+        self,
+        target: TrustedObject,
+        arm_point: Pose2D,
+        label: str,
+        point_name: str,
+        arm_task: Callable[[TrustedObject], TaskResult],
+    ) -> TaskResult:
+        """Approach `target`, fine-approach its arm point, run the arm task, step back out.
+
+        The first step that fails ends it and its result is returned (the caller says why)."""
+        for step in (
+            lambda: self.body.approach(target.approach, label),
+            lambda: self.body.fine_approach(arm_point, f"{label} ({point_name})"),
+            lambda: arm_task(target),
+        ):
+            result = step()
+            if not result.success:
+                return result
+        self._step_back(target.approach, label)
+        return result
+
     def _step_back(self, approach: Pose2D, label: str) -> None:
         """Back straight out to the approach point: the arm points stand closer to the object than
         the planner lets a robot start from, so the next /move_base goal would begin 'blocked'."""
@@ -262,16 +284,12 @@ class Mission:
         point = self.body.toss_coin_point(well)
         if not point.success:
             return "failed", f"no safe place to toss a coin into the {well.colour} well: {point.reason}"
-        for step in (
-            lambda: self.body.approach(well.approach, f"{well.colour} well"),
-            lambda: self.body.fine_approach(point.value, f"{well.colour} well (toss point)"),
-            lambda: self.body.toss_coin(well),
-        ):
-            result = step()
-            if not result.success:
-                return "failed", f"coin toss into the {well.colour} well failed: {result.reason}"
+        result = self._arm_task_at(
+            well, point.value, f"{well.colour} well", "toss point", self.body.toss_coin
+        )
+        if not result.success:
+            return "failed", f"coin toss into the {well.colour} well failed: {result.reason}"
         self.memory.coin_tossed_for = well.colour
-        self._step_back(well.approach, f"{well.colour} well")
         return "tossed", f"coin tossed into the {well.colour} well"
 
     def finding_ring(self) -> tuple[str, str]:
@@ -294,16 +312,10 @@ class Mission:
         point = self.body.pick_ring_point(ring)
         if not point.success:
             return "failed", f"no safe place to pick up the {colour} ring: {point.reason}"
-        for step in (
-            lambda: self.body.approach(ring.approach, f"{colour} ring"),
-            lambda: self.body.fine_approach(point.value, f"{colour} ring (pick-up point)"),
-            lambda: self.body.pick_ring(ring),
-        ):
-            result = step()
-            if not result.success:
-                return "failed", f"picking up the {colour} ring failed: {result.reason}"
+        result = self._arm_task_at(ring, point.value, f"{colour} ring", "pick-up point", self.body.pick_ring)
+        if not result.success:
+            return "failed", f"picking up the {colour} ring failed: {result.reason}"
         self.memory.held_ring = colour
-        self._step_back(ring.approach, f"{colour} ring")
         return "picked", f"the {colour} ring is in the arm"
 
     def approaching_woman_2(self) -> tuple[str, str]:

@@ -1,0 +1,231 @@
+#!/usr/bin/env python3
+"""Whole-system benchmark: real-time factor and CPU per node while the robot drives.
+
+Starts what `make run` starts for perceiving and driving (sim.launch with the
+Kinect at 640 x 480, navigation.launch, perception.launch: all three detectors
+and their robustifiers, movement.launch) on the default world, then drives a
+fixed route (seeded goals through /move_base, the same goals every run). It
+measures:
+
+- the real-time factor: sim seconds per wall second over the drive;
+- CPU per node: utime + stime from /proc (the node's process and every process
+  it started, e.g. the face detector's dlib worker), per second of sim time and
+  as a share of the 2 cores, so the next bottleneck is visible;
+- the localiser's CPU per filter update, from its shutdown log line.
+
+Writes bench/results/system.json and prints the per-node table.
+
+    python3 bench/bench_system.py                         # 640 x 480, real time asked, 6 goals
+    python3 bench/bench_system.py --camera 320x240 --real-time-factor 0 --goals 4
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import re
+import sys
+import time
+import xmlrpc.client
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "tests"))
+sys.path.insert(0, str(ROOT / "tests" / "integration"))
+
+from harness import RosMaster, wait_until  # noqa: E402
+
+RESULTS = ROOT / "bench" / "results" / "system.json"
+ROUTE_SEED = 2026  # the navigation test's seed: a fixed route of metre-plus drives
+CLOCK_TICKS = os.sysconf("SC_CLK_TCK")
+LOCALISER_CPU_RE = re.compile(r"localiser: (\d+) updates, CPU ([\d.]+) ms mean, ([\d.]+) ms p95")
+
+
+def process_cpu_s(pid: int) -> float:
+    """utime + stime of one process, in seconds (0 when it is gone)."""
+    try:
+        fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    except OSError:
+        return 0.0
+    return (int(fields[11]) + int(fields[12])) / CLOCK_TICKS  # fields 14 and 15 of proc(5)
+
+
+def children_of() -> dict[int, list[int]]:
+    """Parent pid -> child pids, for every process now running."""
+    tree: dict[int, list[int]] = {}
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            ppid = int(stat.read_text().rsplit(")", 1)[1].split()[1])
+        except (OSError, ValueError, IndexError):
+            continue
+        tree.setdefault(ppid, []).append(int(stat.parent.name))
+    return tree
+
+
+def tree_cpu_s(pid: int, tree: dict[int, list[int]]) -> float:
+    """CPU seconds of a process and all its descendants."""
+    total, todo = 0.0, [pid]
+    while todo:
+        current = todo.pop()
+        total += process_cpu_s(current)
+        todo.extend(tree.get(current, []))
+    return total
+
+
+def node_pids(master_uri: str) -> dict[str, int]:
+    """Node name -> pid, asked from the master and each node's XML-RPC API."""
+    master = xmlrpc.client.ServerProxy(master_uri)
+    _, _, (publishers, subscribers, services) = master.getSystemState("/bench_system")
+    names = {node for _, nodes in publishers + subscribers + services for node in nodes}
+    pids = {}
+    for name in sorted(names):
+        if name == "/bench_system":
+            continue
+        code, _, uri = master.lookupNode("/bench_system", name)
+        if code != 1:
+            continue
+        try:
+            code, _, pid = xmlrpc.client.ServerProxy(uri).getPid("/bench_system")
+        except (OSError, xmlrpc.client.Error):
+            continue
+        if code == 1:
+            pids[name] = int(pid)
+    return pids
+
+
+def cpu_snapshot(pids: dict[str, int]) -> dict[str, float]:
+    tree = children_of()
+    return {name: tree_cpu_s(pid, tree) for name, pid in pids.items()}
+
+
+def drive_route(rospy, client, recorder, goals) -> list[dict]:
+    from actionlib_msgs.msg import GoalStatus
+    from test_nav_default_world import drive_to
+
+    results = []
+    for i, goal in enumerate(goals):
+        state, text, sim_s, _ = drive_to(rospy, client, recorder, goal)
+        ok = state == GoalStatus.SUCCEEDED
+        results.append({"goal": [round(v, 2) for v in goal], "reached": ok, "sim_s": round(sim_s, 1)})
+        print(f"  goal {i + 1}/{len(goals)} {'ok ' if ok else 'FAIL'} {sim_s:5.1f} sim s  {text}", flush=True)
+    return results
+
+
+def run(args) -> dict:
+    from test_nav_default_world import Recorder, random_goals
+
+    from erazem_world import load_world
+
+    world = load_world("default")
+    width, height = args.camera.split("x")
+    master = RosMaster(sim_time=True).start()
+    os.environ.update(ROS_MASTER_URI=master.uri, ROS_IP="127.0.0.1", ROS_LOG_DIR=str(master.log_dir))
+    start = world.robot
+    try:
+        master.roslaunch(
+            "launch/sim.launch",
+            world="default",
+            real_time_factor=args.real_time_factor,
+            camera_width=width,
+            camera_height=height,
+        )
+        navigation = master.roslaunch(
+            "launch/navigation.launch", initial_x=start.x, initial_y=start.y, initial_yaw=start.yaw, seed=7
+        )
+        master.roslaunch("launch/perception.launch", world="default")
+        master.roslaunch("launch/movement.launch")
+        import actionlib
+        import rospy
+        from move_base_msgs.msg import MoveBaseAction
+
+        rospy.init_node("bench_system", disable_signals=True)
+        recorder = Recorder(rospy)
+        client = actionlib.SimpleActionClient("/move_base", MoveBaseAction)
+        if not client.wait_for_server(rospy.Duration(90)) or not wait_until(
+            lambda: len(recorder.errors) > 5, 90.0
+        ):
+            raise RuntimeError("navigation did not come up within 90 s")
+        print(
+            f"[bench_system] settling {args.settle_s:.0f} wall s (models load, detectors start)", flush=True
+        )
+        time.sleep(args.settle_s)
+        pids = node_pids(master.uri)
+        cpu_before, sim_before, wall_before = cpu_snapshot(pids), rospy.get_time(), time.monotonic()
+        goals = random_goals(world, args.goals, seed=ROUTE_SEED)
+        print(f"[bench_system] driving {len(goals)} goals, {len(pids)} nodes measured", flush=True)
+        route = drive_route(rospy, client, recorder, goals)
+        cpu_after, sim_after, wall_after = cpu_snapshot(pids), rospy.get_time(), time.monotonic()
+        sim_s, wall_s = sim_after - sim_before, wall_after - wall_before
+        nodes = {
+            name: {
+                "cpu_s": round(cpu_after[name] - cpu_before[name], 2),
+                "cpu_per_sim_s": round((cpu_after[name] - cpu_before[name]) / sim_s, 3),
+                "share_of_2_cores": round((cpu_after[name] - cpu_before[name]) / wall_s / 2, 3),
+            }
+            for name in pids
+        }
+        recorder.running = False
+        rospy.signal_shutdown("bench done")
+    finally:
+        master.stop()
+    localiser = LOCALISER_CPU_RE.search(navigation.log_path.read_text(errors="replace"))
+    return {
+        "camera": args.camera,
+        "real_time_factor_asked": args.real_time_factor,
+        "drive": {
+            "sim_s": round(sim_s, 1),
+            "wall_s": round(wall_s, 1),
+            "goals": len(route),
+            "reached": sum(r["reached"] for r in route),
+        },
+        "real_time_factor": round(sim_s / wall_s, 3),
+        "cpu_total_per_sim_s": round(sum(n["cpu_per_sim_s"] for n in nodes.values()), 3),
+        "localiser_update_cpu": (
+            {"updates": int(localiser[1]), "mean_ms": float(localiser[2]), "p95_ms": float(localiser[3])}
+            if localiser
+            else None
+        ),
+        "nodes": dict(sorted(nodes.items(), key=lambda item: -item[1]["cpu_s"])),
+    }
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    parser.add_argument("--camera", default="640x480", help="Kinect resolution WxH (default 640x480)")
+    parser.add_argument(
+        "--real-time-factor", type=float, default=1.0, help="asked of the simulator (0 = as fast as it can)"
+    )
+    parser.add_argument("--goals", type=int, default=6, help="goals on the fixed route (default 6)")
+    parser.add_argument("--settle-s", type=float, default=20.0, help="wall s before measuring (default 20)")
+    parser.add_argument("--out", type=Path, default=RESULTS)
+    args = parser.parse_args()
+    if not re.fullmatch(r"\d+x\d+", args.camera):
+        parser.error(f"--camera must be WxH, got {args.camera!r}")
+    result = run(args)
+    result["machine"] = {"cores": os.cpu_count(), "python": platform.python_version()}
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.write_text(json.dumps(result, indent=2) + "\n")
+    drive = result["drive"]
+    print(
+        f"\n[bench_system] {drive['sim_s']} sim s in {drive['wall_s']} wall s: real-time factor "
+        f"{result['real_time_factor']} (asked {args.real_time_factor}), camera {args.camera}, "
+        f"{drive['reached']}/{drive['goals']} goals"
+    )
+    print(f"  {'node':32s} {'CPU s':>7s} {'CPU/sim s':>9s} {'of 2 cores':>10s}")
+    for name, node in result["nodes"].items():
+        print(
+            f"  {name:32s} {node['cpu_s']:7.1f} {node['cpu_per_sim_s']:9.3f} {100 * node['share_of_2_cores']:9.1f}%"
+        )
+    if result["localiser_update_cpu"]:
+        cpu = result["localiser_update_cpu"]
+        print(f"  localiser: {cpu['updates']} updates, {cpu['mean_ms']} ms mean, {cpu['p95_ms']} ms p95 CPU")
+    print(f"  wrote {args.out.relative_to(ROOT) if args.out.is_relative_to(ROOT) else args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
