@@ -235,16 +235,23 @@ def update_times(recording: dict, localiser_params: dict) -> dict:
 
 
 def wells_drive() -> int:
-    """Every well of the default world and of BENCH_WORLD_SEEDS generated worlds, grazed; a table."""
+    """Every well of the default world and of GENERATED_WORLD_SEEDS generated worlds, grazed; a table."""
     import tempfile
 
-    from test_nav_wells import BENCH_WORLD_SEEDS, ISSUE_DRIVE, generated_world, grazing_goals, run_world, tour
+    from test_nav_wells import (
+        GENERATED_WORLD_SEEDS,
+        ISSUE_DRIVE,
+        generated_world,
+        grazing_goals,
+        run_world,
+        tour,
+    )
 
     from erazem_world import load_world
 
     rows = []
     with tempfile.TemporaryDirectory() as folder:
-        worlds = ["default"] + [str(generated_world(seed, Path(folder))) for seed in BENCH_WORLD_SEEDS]
+        worlds = ["default"] + [str(generated_world(seed, Path(folder))) for seed in GENERATED_WORLD_SEEDS]
         for world_arg in worlds:
             world = load_world(world_arg)
             pairs = grazing_goals(world)

@@ -181,8 +181,14 @@ def test_localise_turns_once(sim, ros_node):
     t0 = ros_node.get_time()
     ok, result, sim_s, _ = run_task(ros_node, client, task_goal("localise"))
     assert ok, result.reason
-    yaws = np.unwrap([p[3] for p in truth.since(t0)])
-    assert abs(yaws[-1] - yaws[0]) == pytest.approx(2 * math.pi, abs=0.35)
+    samples = truth.since(t0)
+    yaws = np.unwrap([p[3] for p in samples])
+    gaps = np.diff([p[0] for p in samples])
+    turned = abs(yaws[-1] - yaws[0])
+    assert turned == pytest.approx(2 * math.pi, abs=0.35), (
+        f"turned {math.degrees(turned):.0f} deg by the truth ({result.reason}); {len(samples)} truth samples, "
+        f"largest gap {gaps.max() if len(gaps) else 0:.2f} s"
+    )
     ros_node.sleep(1.0)  # the last update of the turn
     error = truth.localiser_error()
     FIGURES["localise"] = {"sim_s": round(sim_s, 1), "reason": result.reason, **error}

@@ -11,7 +11,7 @@ Every goal must be reached with 0 collision events. Each world runs in a child
 process of its own (`python3 tests/integration/test_nav_wells.py WORLD GOALS`:
 own roscore, sim.launch at 320 x 240 and real_time_factor 0, navigation.launch),
 so sim time starts at 0 for each; bench/bench_navigation.py --wells runs the
-same drive on the default world and 5 generated ones.
+same drive and writes a table.
 """
 
 # harness-timeout: 1500
@@ -46,8 +46,7 @@ GOAL_CLEARANCE = 0.35  # m from map walls
 WELL_CLEARANCE = 0.35  # m from a well's surface to a goal
 OTHER_WELL_MARGIN = GRAZE_MARGIN  # the line passes other wells no closer than the one it grazes
 WORLD_TIMEOUT_S = 600  # wall seconds for one world's child process
-TEST_WORLD_SEEDS = (3, 8)  # generated worlds in the test; the bench adds three more
-BENCH_WORLD_SEEDS = (3, 8, 13, 21, 34)
+GENERATED_WORLD_SEEDS = (3, 8, 13, 21, 34)  # the issue's 5 generated worlds (the bench drives the same)
 
 
 def grazing_goals(world) -> list[tuple[tuple[float, float, float], tuple[float, float, float]]]:
@@ -169,7 +168,7 @@ def test_the_drive_that_pinned_the_robot_and_every_well_of_the_default_world():
     assert_clean(run_world("default", goals))
 
 
-@pytest.mark.parametrize("seed", TEST_WORLD_SEEDS)
+@pytest.mark.parametrize("seed", GENERATED_WORLD_SEEDS)
 def test_past_every_well_of_a_generated_world(seed):
     from erazem_world import load_world
 

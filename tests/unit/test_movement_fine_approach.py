@@ -121,7 +121,8 @@ def test_the_line_check_refuses_walls_and_wells_and_passes_a_clear_line():
 class FakeRobot:
     """The task runner's Robot on the unicycle; navigate fails a given number of times."""
 
-    def __init__(self, nav_failures=0):
+    def __init__(self, nav_failures=0, localiser_from_s=0.0):
+        self.localiser_from_s = localiser_from_s  # no localiser pose before this time
         self.base = Unicycle(1.0, 1.0, 0.3)
         self.t = 0.0
         self.cmd = (0.0, 0.0)
@@ -137,7 +138,7 @@ class FakeRobot:
             self.t += PHYSICS_DT
 
     def pose(self):
-        return self.base.pose
+        return self.base.pose if self.t >= self.localiser_from_s else None
 
     def odom_yaw(self):
         return self.base.yaw
@@ -189,6 +190,24 @@ def test_localise_turns_once_on_odometry():
     outcome = runner(robot).run(Task("localise"), never, lambda *a: None)
     assert outcome.success, outcome.reason
     assert 2 * math.pi / 0.8 < robot.t < TaskConfig().localise_timeout_s
+
+
+def test_localise_waits_for_the_localisers_first_estimate_before_turning():
+    robot = FakeRobot(localiser_from_s=4.0)
+    yaw_before = robot.base.yaw
+    outcome = runner(robot).run(Task("localise"), never, lambda *a: None)
+    assert outcome.success, outcome.reason
+    assert 4.0 + 2 * math.pi / 0.8 < robot.t  # the whole turn came after the first estimate
+    assert math.remainder(robot.base.yaw - yaw_before, math.tau) == pytest.approx(0.0, abs=0.15)
+
+
+def test_localise_without_a_localiser_fails_without_turning():
+    robot = FakeRobot(localiser_from_s=math.inf)
+    yaw_before = robot.base.yaw
+    outcome = runner(robot).run(Task("localise"), never, lambda *a: None)
+    assert not outcome.success and "no localiser pose" in outcome.reason
+    assert TaskConfig().localiser_wait_s <= robot.t < TaskConfig().localiser_wait_s + 1.0
+    assert robot.base.yaw == yaw_before
 
 
 @pytest.mark.parametrize("failures, success, moved", [(2, True, False), (4, False, True)])

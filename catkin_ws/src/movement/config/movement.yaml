@@ -31,6 +31,9 @@ pose_timeout_s: 5.0
 localise_angular_rps: 0.8
 # s: the localisation turn fails when it has not turned 360 deg in this time
 localise_timeout_s: 30.0
+# s: the turn first waits this long for the localiser's first estimate (the filter anchors its
+# initial pose to the odometry of its first scan: turning before it leaves the filter wrong)
+localiser_wait_s: 30.0
 # retries of a failed /move_base approach before the task is moved to the queue's end
 approach_retries: 3
 # s: one /move_base attempt of an approach fails after this long

@@ -59,6 +59,7 @@ class TaskConfig:
     pose_timeout_s: float = 5.0
     localise_angular_rps: float = 0.8
     localise_timeout_s: float = 30.0
+    localiser_wait_s: float = 30.0  # the turn waits this long for the localiser's first estimate
     approach_retries: int = 3
     approach_timeout_s: float = 60.0
     wander_goal_timeout_s: float = 90.0
@@ -156,8 +157,24 @@ class TaskRunner:
 
     # ---- kinds -----------------------------------------------------------------
     def localise(self, task: Task, should_stop: StopCheck, report: Report) -> Outcome:
-        """One full turn measured on odometry (integrated yaw, not time)."""
+        """One full turn measured on odometry (integrated yaw, not time).
+
+        It first waits for the localiser's first estimate: the filter anchors its
+        initial pose to the odometry of its first scan, so a turn begun before that
+        scan leaves it sure of a heading the robot has already turned away from
+        (seen in CI: 0.5 m and 126 deg off after the turn)."""
         c = self.config
+        deadline = self.robot.now() + c.localiser_wait_s
+        while self.robot.pose() is None:
+            if should_stop() is not None:
+                return Outcome(False, "stopped while waiting for the localiser")
+            if self.robot.now() > deadline:
+                return Outcome(
+                    False,
+                    f"no localiser pose (map -> base_footprint) within {c.localiser_wait_s:.0f} s: "
+                    "is navigation.launch running and /map published?",
+                )
+            self.robot.sleep(self._period())
         started = self.robot.now()
         last = self.robot.odom_yaw()
         turned = 0.0
