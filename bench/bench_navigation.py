@@ -37,7 +37,7 @@ sys.path.insert(0, str(ROOT / "tests"))
 sys.path.insert(0, str(ROOT / "tests" / "integration"))
 
 from erazem_geometry.grid import OCCUPIED, OccupancyGrid  # noqa: E402
-from harness import RosMaster, wait_until  # noqa: E402
+from harness import RosMaster  # noqa: E402
 from navigation.costmap import Costmap, CostmapConfig  # noqa: E402
 from navigation.global_planner import GlobalPlanner, PlannerConfig  # noqa: E402
 from navigation.likelihood_field import LaserModelConfig, Scan  # noqa: E402
@@ -96,7 +96,7 @@ def planning_times(grid: OccupancyGrid, planner_params: dict, pairs: int, seed: 
 
 def live_drive(goals: int, seed: int) -> tuple[dict, dict]:
     """Drive `goals` random goals in the simulator; results and the recorded scans/odometry."""
-    from test_nav_default_world import Recorder, drive_to, random_goals
+    from test_nav_default_world import Recorder, drive_to, move_base_client, random_goals
 
     from erazem_world import load_world
 
@@ -116,10 +116,8 @@ def live_drive(goals: int, seed: int) -> tuple[dict, dict]:
         master.roslaunch(
             "launch/navigation.launch", initial_x=start.x, initial_y=start.y, initial_yaw=start.yaw, seed=seed
         )
-        import actionlib
         import rospy
         from actionlib_msgs.msg import GoalStatus
-        from move_base_msgs.msg import MoveBaseAction
         from sensor_msgs.msg import LaserScan
 
         from erazem_geometry.transforms import matrix_from_transform_msg, pose2d_from_matrix
@@ -148,11 +146,7 @@ def live_drive(goals: int, seed: int) -> tuple[dict, dict]:
             )
 
         rospy.Subscriber("/scan", LaserScan, on_scan, queue_size=20)
-        client = actionlib.SimpleActionClient("/move_base", MoveBaseAction)
-        if not client.wait_for_server(rospy.Duration(60)) or not wait_until(
-            lambda: len(recorder.errors) > 5, 60.0
-        ):
-            raise RuntimeError("navigation did not come up")
+        client = move_base_client(rospy, recorder, 60.0)
         wall_start, sim_start = time.monotonic(), rospy.Time.now().to_sec()
         results = []
         for i, goal in enumerate(random_goals(world, goals, seed=seed)):

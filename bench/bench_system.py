@@ -35,7 +35,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
 sys.path.insert(0, str(ROOT / "tests" / "integration"))
 
-from harness import RosMaster, wait_until  # noqa: E402
+from harness import RosMaster  # noqa: E402
 
 RESULTS = ROOT / "bench" / "results" / "system.json"
 ROUTE_SEED = 2026  # the navigation test's seed: a fixed route of metre-plus drives
@@ -114,7 +114,7 @@ def drive_route(rospy, client, recorder, goals) -> list[dict]:
 
 
 def run(args) -> dict:
-    from test_nav_default_world import Recorder, random_goals
+    from test_nav_default_world import Recorder, move_base_client, random_goals
 
     from erazem_world import load_world
 
@@ -136,17 +136,11 @@ def run(args) -> dict:
         )
         master.roslaunch("launch/perception.launch", world="default")
         master.roslaunch("launch/movement.launch")
-        import actionlib
         import rospy
-        from move_base_msgs.msg import MoveBaseAction
 
         rospy.init_node("bench_system", disable_signals=True)
         recorder = Recorder(rospy)
-        client = actionlib.SimpleActionClient("/move_base", MoveBaseAction)
-        if not client.wait_for_server(rospy.Duration(90)) or not wait_until(
-            lambda: len(recorder.errors) > 5, 90.0
-        ):
-            raise RuntimeError("navigation did not come up within 90 s")
+        client = move_base_client(rospy, recorder, 90.0)
         print(
             f"[bench_system] settling {args.settle_s:.0f} wall s (models load, detectors start)", flush=True
         )

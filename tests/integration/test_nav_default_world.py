@@ -171,6 +171,22 @@ def random_goals(world, count, seed):
     return goals
 
 
+def move_base_client(rospy, recorder, timeout_s: float = 60.0):
+    """A /move_base action client, once its server answers and the localiser gives poses (the
+    recorder's errors); a RuntimeError naming what is missing otherwise."""
+    import actionlib
+    from move_base_msgs.msg import MoveBaseAction
+
+    client = actionlib.SimpleActionClient("/move_base", MoveBaseAction)
+    if not client.wait_for_server(rospy.Duration(timeout_s)):
+        raise RuntimeError(
+            f"navigation did not come up: no /move_base action server within {timeout_s:.0f} s"
+        )
+    if not wait_until(lambda: len(recorder.errors) > 5, timeout_s):
+        raise RuntimeError(f"navigation did not come up: no localiser pose within {timeout_s:.0f} s")
+    return client
+
+
 def drive_to(rospy, client, recorder, goal):
     """Send a goal, wait for its end (sim-time bounded); (state, text, sim seconds, truth at the end)."""
     from actionlib_msgs.msg import GoalStatus

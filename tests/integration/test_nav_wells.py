@@ -194,10 +194,10 @@ def drive_world(world_arg: str, goals: list) -> dict:
     """Child process: roscore + sim + navigation on one world, then the goals; the report."""
     sys.path.insert(0, str(ROOT / "tests"))
     sys.path.insert(0, str(ROOT / "tests" / "integration"))
-    from test_nav_default_world import Recorder, drive_to
+    from test_nav_default_world import Recorder, drive_to, move_base_client
 
     from erazem_world import load_world
-    from harness import RosMaster, wait_until
+    from harness import RosMaster
 
     world = load_world(world_arg)
     master = RosMaster(sim_time=True).start()
@@ -215,17 +215,11 @@ def drive_world(world_arg: str, goals: list) -> dict:
         master.roslaunch(
             "launch/navigation.launch", initial_x=start.x, initial_y=start.y, initial_yaw=start.yaw, seed=7
         )
-        import actionlib
         import rospy
-        from move_base_msgs.msg import MoveBaseAction
 
         rospy.init_node("test_nav_wells", disable_signals=True)
         recorder = Recorder(rospy)
-        client = actionlib.SimpleActionClient("/move_base", MoveBaseAction)
-        if not client.wait_for_server(rospy.Duration(60)) or not wait_until(
-            lambda: len(recorder.errors) > 5, 60.0
-        ):
-            raise RuntimeError("navigation did not come up")
+        client = move_base_client(rospy, recorder, 60.0)
         sim_start = rospy.Time.now().to_sec()
         results = []
         for goal in goals:

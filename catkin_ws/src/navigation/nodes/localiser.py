@@ -134,10 +134,9 @@ class LocaliserNode:
             with self.lock:
                 cpu_start = time.thread_time()
                 updated = self.localiser.process_scan(odom, scan, self.laser_poses[frame])
-                if updated:  # scans that do not move the robot enough cost nothing
-                    self.update_cpu.add(time.thread_time() - cpu_start)
                 map_to_odom = self.localiser.map_to_odom(odom)
-                if updated:
+                if updated:  # scans that do not move the robot enough are not updates: not metered
+                    self.update_cpu.add(time.thread_time() - cpu_start)
                     (x, y, yaw), cov = self.localiser.pose_estimate()
                     particles = self.localiser.filter.particles.copy()
         except (
