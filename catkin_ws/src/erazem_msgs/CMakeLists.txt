@@ -1,7 +1,7 @@
 cmake_minimum_required(VERSION 3.0.2)
 project(erazem_msgs)
 find_package(catkin REQUIRED COMPONENTS actionlib_msgs geometry_msgs message_generation sensor_msgs std_msgs)
-add_message_files(FILES ObjectDetection.msg)
+add_message_files(FILES Audio.msg ObjectDetection.msg)
 add_action_files(FILES MovementTask.action)
 generate_messages(DEPENDENCIES actionlib_msgs geometry_msgs sensor_msgs std_msgs)
 catkin_package(CATKIN_DEPENDS actionlib_msgs geometry_msgs message_runtime sensor_msgs std_msgs)

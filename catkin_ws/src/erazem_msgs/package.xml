@@ -2,7 +2,7 @@
 <package format="2">
   <name>erazem_msgs</name>
   <version>0.1.0</version>
-  <description>Messages of the Erazem robot: ObjectDetection and the movement controller's MovementTask action.</description>
+  <description>Messages of the Erazem robot: ObjectDetection, Audio (16 kHz mono sound) and the movement controller's MovementTask action.</description>
   <maintainer email="erazem@example.org">Erazem developers</maintainer>
   <license>MIT</license>
   <buildtool_depend>catkin</buildtool_depend>

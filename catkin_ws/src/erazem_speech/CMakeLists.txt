@@ -1,0 +1,7 @@
+cmake_minimum_required(VERSION 3.0.2)
+project(erazem_speech)
+find_package(catkin REQUIRED)
+catkin_python_setup()
+catkin_package()
+catkin_install_python(PROGRAMS nodes/people_voice.py nodes/listener.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(DIRECTORY config launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})

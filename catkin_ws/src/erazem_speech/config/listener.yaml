@@ -1,0 +1,18 @@
+# listener (robot side, erazem_speech): /speech/audio -> pocketsphinx -> /speech/heard.
+# Loaded as private parameters (~name) by launch/listener.launch (final_task.launch, speech:=audio).
+
+# erazem_msgs/Audio in (16 kHz mono int16, one utterance a message), std_msgs/String out
+audio_topic: /speech/audio
+heard_topic: /speech/heard
+# recogniser: generic (pocketsphinx's English model, no grammar), grammar (JSGF sentences of the
+# domain corpus), keywords (keyword spotting), domain_lm (bigram of the domain corpus backing off
+# to every vocabulary word). domain_lm was chosen by bench/bench_speech.py (README: speech).
+mode: domain_lm
+# keywords mode: pocketsphinx's detection threshold per keyword (1e-3 measured best of 1e-1..1e-15)
+keyword_threshold: 1.0e-3
+# pocketsphinx's spectral noise removal (no difference measured at 10 and 20 dB)
+remove_noise: false
+# domain_lm: absolute discount of the bigram counts
+lm_discount: 0.5
+# publish "" when nothing was recognised (the brain then asks again at once)
+publish_empty: true

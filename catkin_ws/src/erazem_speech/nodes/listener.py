@@ -1,0 +1,79 @@
+#!/usr/bin/env python3
+"""listener (robot side): what the microphone hears (/speech/audio) as text on /speech/heard.
+
+Each erazem_msgs/Audio message is one utterance; the recogniser (pocketsphinx,
+erazem_speech.recogniser, mode chosen in config/listener.yaml) decodes it in the
+subscriber's thread and the words go out as std_msgs/String, lower case. An
+utterance in which nothing was recognised is published as an empty string when
+~publish_empty is true, so the brain asks again at once instead of waiting for
+its reply time-out. Sound that cannot be used (empty, another sample rate) is a
+throttled warning naming the problem; the node keeps listening.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import rospy
+from std_msgs.msg import String
+
+from erazem_msgs.msg import Audio
+from erazem_speech.audio import AudioError
+from erazem_speech.recogniser import Recogniser, RecogniserConfig, RecogniserError, default_work_dir
+
+WARN_PERIOD_S = 2.0
+
+
+class Listener:
+    """Audio message in, recognised words out."""
+
+    def __init__(self, recogniser: Recogniser, publisher: rospy.Publisher, publish_empty: bool):
+        self.recogniser = recogniser
+        self.publisher = publisher
+        self.publish_empty = publish_empty
+        self.heard = 0
+
+    def on_audio(self, msg: Audio) -> None:
+        samples = np.asarray(msg.data, dtype=np.int16)
+        try:
+            result = self.recogniser.recognise(samples, int(msg.sample_rate))
+        except AudioError as error:
+            rospy.logwarn_throttle(WARN_PERIOD_S, f"listener: ignored /speech/audio message: {error}")
+            return
+        except RuntimeError as error:  # pocketsphinx refused the utterance
+            rospy.logwarn_throttle(WARN_PERIOD_S, f"listener: the recogniser failed on an utterance: {error}")
+            return
+        self.heard += 1
+        rospy.loginfo(
+            "listener: heard %r in %.2f s (%.1f s of sound, stamp %.2f)",
+            result.text,
+            result.seconds,
+            result.audio_s,
+            msg.header.stamp.to_sec(),
+        )
+        if result.text or self.publish_empty:
+            self.publisher.publish(String(data=result.text))
+
+
+def main() -> None:
+    rospy.init_node("listener")
+    config = RecogniserConfig(
+        mode=str(rospy.get_param("~mode", "domain_lm")),
+        keyword_threshold=float(rospy.get_param("~keyword_threshold", 1e-3)),
+        remove_noise=bool(rospy.get_param("~remove_noise", False)),
+        lm_discount=float(rospy.get_param("~lm_discount", 0.5)),
+    )
+    try:
+        recogniser = Recogniser(config, default_work_dir())
+    except (RecogniserError, ValueError) as error:
+        rospy.logfatal(f"listener cannot start: {error}")
+        raise SystemExit(1) from error
+    publisher = rospy.Publisher(str(rospy.get_param("~heard_topic", "/speech/heard")), String, queue_size=10)
+    listener = Listener(recogniser, publisher, bool(rospy.get_param("~publish_empty", True)))
+    topic = str(rospy.get_param("~audio_topic", "/speech/audio"))
+    rospy.Subscriber(topic, Audio, listener.on_audio, queue_size=5, buff_size=2**22)
+    rospy.loginfo("listener: recognising %s with pocketsphinx (%s) to /speech/heard", topic, config.mode)
+    rospy.spin()
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,17 @@
+<?xml version="1.0"?>
+<package format="2">
+  <name>erazem_speech</name>
+  <version>0.1.0</version>
+  <description>Speech as sound: the simulated people's voices (espeak-ng, room noise at an SNR, 16 kHz audio on /speech/audio) and the robot's listener (pocketsphinx, /speech/audio to /speech/heard).</description>
+  <maintainer email="erazem@example.org">Erazem developers</maintainer>
+  <license>MIT</license>
+  <buildtool_depend>catkin</buildtool_depend>
+  <exec_depend>rospy</exec_depend>
+  <exec_depend>std_msgs</exec_depend>
+  <exec_depend>erazem_msgs</exec_depend>
+  <exec_depend>erazem_world</exec_depend>
+  <!-- brain.voice numbers the WAV files; brain.dialogue's parsers score the recogniser (evaluation) -->
+  <exec_depend>brain</exec_depend>
+  <!-- evaluation: the simulator's answer templates -->
+  <exec_depend>pybullet_bridge</exec_depend>
+</package>

@@ -1,0 +1,135 @@
+"""The robot's offline speech recogniser: pocketsphinx 5 with a choice of language model.
+
+Pure library (no rospy). Modes, compared in bench/bench_speech.py:
+
+- `generic`: pocketsphinx's own English trigram model and 134k-word dictionary (no grammar);
+- `grammar`: a JSGF sentence grammar of the domain corpus (vocabulary.jsgf_grammar);
+- `keywords`: keyword spotting of the answer words only (vocabulary.keyword_list);
+- `domain_lm`: a bigram model of the domain corpus that backs off to every vocabulary word
+  (vocabulary.arpa_bigram), so words may come in orders the corpus never had.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from erazem_speech import vocabulary
+from erazem_speech.audio import SAMPLE_RATE, check_audio, to_int16
+
+MODES = ("generic", "grammar", "keywords", "domain_lm")
+
+
+class RecogniserError(RuntimeError):
+    """pocketsphinx or its model is missing, or a model file is wrong; the message says which."""
+
+
+@dataclass(frozen=True)
+class RecogniserConfig:
+    """How the listener recognises speech (config/listener.yaml documents each)."""
+
+    mode: str = "domain_lm"
+    keyword_threshold: float = 1e-20
+    remove_noise: bool = False
+    lm_discount: float = 0.5
+
+    def __post_init__(self) -> None:
+        if self.mode not in MODES:
+            raise ValueError(f"recogniser mode must be one of {MODES}, not {self.mode!r}")
+
+
+@dataclass(frozen=True)
+class Recognition:
+    """What was recognised: lower-case words ('' when nothing), and the decoding time (wall s)."""
+
+    text: str
+    seconds: float
+    audio_s: float
+
+
+def _model_path() -> Path:
+    try:
+        import pocketsphinx
+    except ImportError as error:
+        raise RecogniserError(
+            "pocketsphinx is not installed (it is in requirements.txt: run `make setup`)"
+        ) from error
+    return Path(pocketsphinx.get_model_path()) / "en-us"
+
+
+class Recogniser:
+    """One pocketsphinx decoder, set up once; `recognise` takes one whole utterance at a time."""
+
+    def __init__(self, config: RecogniserConfig | None = None, work_dir: Path | None = None):
+        from pocketsphinx import Decoder
+
+        self.config = config or RecogniserConfig()
+        model = _model_path()
+        self.work_dir = Path(work_dir or tempfile.mkdtemp(prefix="erazem_listener_"))
+        self.work_dir.mkdir(parents=True, exist_ok=True)
+        full_dict = model / "cmudict-en-us.dict"
+        options: dict = {
+            "hmm": str(model / "en-us"),
+            "loglevel": "FATAL",
+            "remove_noise": self.config.remove_noise,
+            "samprate": SAMPLE_RATE,
+        }
+        mode = self.config.mode
+        if mode == "generic":
+            options.update(lm=str(model / "en-us.lm.bin"), dict=str(full_dict))
+        else:
+            options.update(lm=None, dict=str(self._write_dictionary(full_dict)))
+            if mode == "grammar":
+                options["jsgf"] = str(self._write("answers.gram", vocabulary.jsgf_grammar()))
+            elif mode == "keywords":
+                text = vocabulary.keyword_list(threshold=self.config.keyword_threshold)
+                options["kws"] = str(self._write("keywords.kws", text))
+            else:
+                arpa = vocabulary.arpa_bigram(
+                    extra_words=vocabulary.keywords(), discount=self.config.lm_discount
+                )
+                options["lm"] = str(self._write("answers.arpa", arpa))
+        try:
+            self.decoder = Decoder(**options)
+        except (RuntimeError, ValueError) as error:
+            raise RecogniserError(f"pocketsphinx could not start in mode {mode!r}: {error}") from error
+
+    def _write(self, name: str, text: str) -> Path:
+        path = self.work_dir / name
+        path.write_text(text)
+        return path
+
+    def _write_dictionary(self, full_dict: Path) -> Path:
+        lines, missing = vocabulary.subset_dictionary(full_dict.read_text(), vocabulary.vocabulary())
+        if missing:
+            raise RecogniserError(f"no pronunciation in {full_dict.name} for {', '.join(missing)}")
+        return self._write("answers.dict", lines)
+
+    def recognise(self, samples: np.ndarray, rate: int = SAMPLE_RATE) -> Recognition:
+        """Decode one utterance (int16 or int16-scale floats); raises AudioError for unusable sound."""
+        check_audio(samples, rate)
+        pcm = samples if samples.dtype == np.int16 else to_int16(samples)
+        start = time.perf_counter()
+        self.decoder.start_utt()
+        self.decoder.process_raw(pcm.astype("<i2").tobytes(), no_search=False, full_utt=True)
+        self.decoder.end_utt()
+        hyp = self.decoder.hyp()
+        if self.config.mode == "keywords":
+            # keyword spotting reports the keywords in the order they were spotted
+            words = [seg.word for seg in (self.decoder.seg() if hyp is not None else None) or ()]
+            text = " ".join(w.split("(")[0] for w in words)
+        else:
+            text = hyp.hypstr if hyp is not None else ""
+        text = " ".join(w.split("(")[0] for w in text.split() if not w.startswith(("<", "[")))
+        return Recognition(text=text, seconds=time.perf_counter() - start, audio_s=len(pcm) / rate)
+
+
+def default_work_dir() -> Path:
+    """Where the listener writes its grammar and dictionary: $ROS_HOME/listener or a temp folder."""
+    ros_home = os.environ.get("ROS_HOME")
+    return Path(ros_home) / "listener" if ros_home else Path(tempfile.gettempdir()) / "erazem_listener"

@@ -1,0 +1,72 @@
+"""The listener on recorded espeak-ng answers: understanding rate per question kind at two noise levels.
+
+The answers (the simulator's own phrasings and wordings it never produces) are spoken by
+espeak-ng in the people's voices in this test, mixed with room noise at 30 dB and 15 dB SNR and
+recognised with the listener's chosen mode (domain_lm); brain.dialogue's parsers decide whether
+the value was understood. Bounds are generous: bench/bench_speech.py has the measured figures.
+"""
+
+import shutil
+
+import numpy as np
+import pytest
+
+from erazem_speech.audio import SAMPLE_RATE, AudioError
+from erazem_speech.evaluation import QUESTION_KINDS, run_trials, sim_cases, summarise, unseen_cases
+from erazem_speech.recogniser import Recogniser, RecogniserConfig
+
+pytestmark = pytest.mark.skipif(shutil.which("espeak-ng") is None, reason="espeak-ng not installed")
+
+# the least share of answers understood at the first try, per kind (measured: README, speech)
+BOUNDS = {
+    30.0: {"preferences": 0.8, "colour": 0.7, "yes_no": 0.75},
+    15.0: {"preferences": 0.7, "colour": 0.55, "yes_no": 0.6},
+}
+MAX_WRONG = 0.15  # a wrong value is worse than a re-ask: the dialogue acts on it
+
+
+@pytest.fixture(scope="module")
+def recogniser(tmp_path_factory):
+    return Recogniser(RecogniserConfig(mode="domain_lm"), tmp_path_factory.mktemp("listener"))
+
+
+@pytest.fixture(scope="module")
+def speech():
+    return {}
+
+
+@pytest.mark.parametrize("snr", sorted(BOUNDS, reverse=True))
+def test_understanding_rate_per_question_kind(recogniser, speech, snr):
+    trials = run_trials(recogniser, sim_cases() + unseen_cases(), [snr], seed=11, speech=speech)
+    report = []
+    for kind in QUESTION_KINDS:
+        s = summarise([t for t in trials if t.case.kind == kind], examples=5)
+        report.append(f"{kind}: {s.understood:.2f} understood, {s.wrong:.2f} wrong of {s.n}; {s.examples}")
+    print("\n".join(report))
+    for kind in QUESTION_KINDS:
+        s = summarise([t for t in trials if t.case.kind == kind], examples=5)
+        assert s.understood >= BOUNDS[snr][kind], f"{snr} dB: " + "\n".join(report)
+        assert s.wrong <= MAX_WRONG, f"{snr} dB: " + "\n".join(report)
+    assert max(t.seconds for t in trials) < 10.0, "a decode took longer than the brain's reply time-out"
+
+
+def test_silence_and_noise_alone_give_no_answer(recogniser):
+    rng = np.random.default_rng(0)
+    assert recogniser.recognise(np.zeros(SAMPLE_RATE, dtype=np.int16)).text == ""
+    noise = (rng.standard_normal(SAMPLE_RATE) * 30).astype(np.int16)
+    heard = recogniser.recognise(noise).text
+    from brain.dialogue import parse_colour, parse_preferences
+
+    assert parse_preferences(heard) is None and parse_colour(heard) is None
+
+
+def test_unusable_sound_is_refused_with_the_reason(recogniser):
+    with pytest.raises(AudioError, match="8000 Hz"):
+        recogniser.recognise(np.zeros(8000, dtype=np.int16), 8000)
+    with pytest.raises(AudioError, match="too short"):
+        recogniser.recognise(np.zeros(10, dtype=np.int16))
+
+
+def test_an_unknown_mode_is_refused():
+    with pytest.raises(ValueError, match="mode"):
+        RecogniserConfig(mode="whisper")
