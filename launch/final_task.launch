@@ -28,6 +28,10 @@
   <arg name="time_limit_s" default="900.0"/>
   <!-- Simulator seed (noise, people's wording, mumbles). -->
   <arg name="seed" default="1"/>
+  <!-- text: people answer in clean words on /speech/heard; audio: they speak (espeak-ng in room
+       noise at speech_snr_db on /speech/audio) and the robot's listener recognises them. -->
+  <arg name="speech" default="text"/>
+  <arg name="speech_snr_db" default="20.0"/>
 
   <include file="$(dirname)/sim.launch">
     <arg name="world" value="$(arg world)"/>
@@ -37,7 +41,11 @@
     <arg name="camera_width" value="$(arg camera_width)"/>
     <arg name="camera_height" value="$(arg camera_height)"/>
     <arg name="seed" value="$(arg seed)"/>
+    <arg name="speech" value="$(arg speech)"/>
+    <arg name="speech_snr_db" value="$(arg speech_snr_db)"/>
+    <arg name="speech_dir" value="$(arg speech_dir)"/>
   </include>
+  <include if="$(eval arg('speech') == 'audio')" file="$(find erazem_speech)/launch/listener.launch"/>
   <include file="$(dirname)/navigation.launch">
     <arg name="initial_x" value="$(arg initial_x)"/>
     <arg name="initial_y" value="$(arg initial_y)"/>

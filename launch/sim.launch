@@ -26,6 +26,13 @@
   <arg name="depth_stamp_offset" default="0.0"/>
   <!-- Seed of the depth noise, drift and people's wording. -->
   <arg name="seed" default="1"/>
+  <!-- How people answer: text (clean words on /speech/heard, fast) or audio (espeak-ng voices in
+       room noise on /speech/audio, erazem_speech's people_voice; the robot needs its listener). -->
+  <arg name="speech" default="text"/>
+  <!-- audio: signal-to-noise ratio of the answers in the room noise, dB. -->
+  <arg name="speech_snr_db" default="20.0"/>
+  <!-- audio: folder for the people's utterances (WAV, in <speech_dir>/people); "" = $ROS_HOME/people_voice. -->
+  <arg name="speech_dir" default=""/>
 
   <param name="/use_sim_time" value="true"/>
 
@@ -42,6 +49,17 @@
     <param name="mumble_probability" value="$(arg mumble_probability)"/>
     <param name="seed" value="$(arg seed)"/>
     <param name="depth_stamp_offset" value="$(arg depth_stamp_offset)" type="double"/>
+    <param name="speech" value="$(arg speech)"/>
+  </node>
+
+  <!-- speech:=audio: the people's answers as sound (simulator side). -->
+  <node if="$(eval arg('speech') == 'audio')" pkg="erazem_speech" type="people_voice.py"
+        name="people_voice" output="screen" required="true">
+    <rosparam command="load" file="$(find erazem_speech)/config/people_voice.yaml"/>
+    <param name="world" value="$(arg world)"/>
+    <param name="snr_db" value="$(arg speech_snr_db)" type="double"/>
+    <param name="seed" value="$(arg seed)"/>
+    <param name="output_dir" value="$(eval arg('speech_dir') + '/people' if arg('speech_dir') else '')"/>
   </node>
 
   <!-- The static map of the same world (generated from its walls when missing or stale). -->

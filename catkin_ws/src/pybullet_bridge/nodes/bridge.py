@@ -120,6 +120,11 @@ class BridgeNode:
         self.cloud_stride = int(rospy.get_param("~cloud_stride"))
         self.depth_offset = float(rospy.get_param("~depth_stamp_offset")) if self.noise else 0.0
         self.answer_delay = float(rospy.get_param("~answer_delay_s"))
+        # speech: "text" puts answers on /speech/heard; "audio" only in the `answered` event, which
+        # erazem_speech's people_voice node speaks onto /speech/audio (ARCHITECTURE.md section 6)
+        self.speech = str(rospy.get_param("~speech", "text"))
+        if self.speech not in ("text", "audio"):
+            raise ValueError(f"~speech must be 'text' or 'audio', not {self.speech!r}")
         self.pose_covariance = _diagonal_covariance(rospy.get_param("~odom_pose_covariance"))
         self.twist_covariance = _diagonal_covariance(rospy.get_param("~odom_twist_covariance"))
         self.bridge = CvBridge()
@@ -148,7 +153,9 @@ class BridgeNode:
         self.cloud_pub = rospy.Publisher("/camera/depth/points", PointCloud2, queue_size=2)
         self.scan_pub = rospy.Publisher("/scan", LaserScan, queue_size=5)
         self.events_pub = rospy.Publisher("/sim/events", String, queue_size=50)
-        self.heard_pub = rospy.Publisher("/speech/heard", String, queue_size=10)
+        self.heard_pub = (
+            rospy.Publisher("/speech/heard", String, queue_size=10) if self.speech == "text" else None
+        )
         self.tf_broadcaster = tf2_ros.TransformBroadcaster()
         self.static_broadcaster = tf2_ros.StaticTransformBroadcaster()
 
@@ -194,7 +201,8 @@ class BridgeNode:
         due = [a for a in self.pending_answers if a[0] <= self.sim.time]
         self.pending_answers = [a for a in self.pending_answers if a[0] > self.sim.time]
         for _, who, text in due:
-            self.heard_pub.publish(String(data=text))
+            if self.heard_pub is not None:
+                self.heard_pub.publish(String(data=text))
             self.publish_event({"event": "answered", "who": who, "text": text})
 
     def publish_event(self, event: dict) -> None:
