@@ -10,6 +10,7 @@ time spent in each brain state. Worlds: the default one and generated ones
 
     python3 bench/bench_mission.py                    # default + 10 generated + mumbling
     python3 bench/bench_mission.py --seeds 1 2 --no-mumble --camera 320x240
+    python3 bench/bench_mission.py --speech audio --seeds 1 2 3 --out bench/results/mission_audio.json
 """
 
 from __future__ import annotations
@@ -69,6 +70,10 @@ def run_mission(world: str, out: Path, args, mumble: float) -> dict:
         width,
         "--camera-height",
         height,
+        "--speech",
+        args.speech,
+        "--speech-snr",
+        str(args.speech_snr),
     ]
     started = time.monotonic()
     with open(out.parent / f"{out.name}.log", "w") as log:
@@ -88,6 +93,7 @@ def run_mission(world: str, out: Path, args, mumble: float) -> dict:
     return {
         "world": Path(world).stem,
         "mumble": mumble,
+        "speech": args.speech,
         "result": summary["result"],
         "why": summary.get("why"),
         "last_state": summary["states"][-2][1] if len(summary["states"]) > 1 else None,
@@ -110,6 +116,7 @@ def write_table(rows: list[dict], args, complete: bool) -> None:
     table = {
         "machine": {"cores": os.cpu_count(), "python": platform.python_version()},
         "camera": args.camera,
+        "speech": args.speech if args.speech == "text" else f"audio at {args.speech_snr:g} dB",
         "real_time_factor_asked": args.real_time_factor,
         "complete": complete,
         "success_rate": round(len(done) / len(rows), 3) if rows else None,
@@ -140,6 +147,13 @@ def main() -> int:
     parser.add_argument("--real-time-factor", type=float, default=0.0, help="0 = as fast as the CPU allows")
     parser.add_argument("--time-limit", type=float, default=900.0, help="sim s per mission")
     parser.add_argument("--out", type=Path, default=RESULTS, help=f"results JSON (default {RESULTS})")
+    parser.add_argument(
+        "--speech",
+        choices=("text", "audio"),
+        default="text",
+        help="audio: espeak-ng people, pocketsphinx listener",
+    )
+    parser.add_argument("--speech-snr", type=float, default=20.0, help="audio: dB of speech over room noise")
     args = parser.parse_args()
 
     folder = Path(tempfile.mkdtemp(prefix="erazem-bench-mission-"))

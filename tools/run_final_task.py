@@ -36,6 +36,7 @@ BAG_TOPICS = [
     "/greeter/say",
     "/speech/heard",
     "/speech/manual",
+    "/speech/audio",
     "/brain/shown_image",
     "/face_detections",
     "/ring_detections",
@@ -235,6 +236,10 @@ def main() -> int:
     parser.add_argument("--seed", type=int, default=1, help="simulator seed")
     parser.add_argument("--camera-width", type=int, default=640)
     parser.add_argument("--camera-height", type=int, default=480)
+    parser.add_argument(
+        "--speech", choices=("text", "audio"), default="text", help="audio: people speak, the robot listens"
+    )
+    parser.add_argument("--speech-snr", type=float, default=20.0, help="audio: dB of speech over room noise")
     args = parser.parse_args()
 
     from erazem_world import WorldError, load_world
@@ -282,6 +287,8 @@ def main() -> int:
         memory_file=str(out / "brain.json"),
         speech_dir=str(out / "speech"),
         time_limit_s=args.time_limit,
+        speech=args.speech,
+        speech_snr_db=args.speech_snr,
     )
     bag = master.run_node(["rosbag", "record", "-O", str(out / "run.bag"), *BAG_TOPICS], "rosbag")
     import rospy
