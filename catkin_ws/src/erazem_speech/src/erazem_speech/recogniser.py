@@ -34,7 +34,7 @@ class RecogniserConfig:
     """How the listener recognises speech (config/listener.yaml documents each)."""
 
     mode: str = "domain_lm"
-    keyword_threshold: float = 1e-20
+    keyword_threshold: float = 1e-3
     remove_noise: bool = False
     lm_discount: float = 0.5
 

@@ -199,7 +199,7 @@ def arpa_bigram(
 # --- keyword spotting --------------------------------------------------------------------------
 
 
-def keyword_list(words: Iterable[str] | None = None, threshold: float = 1e-20) -> str:
+def keyword_list(words: Iterable[str] | None = None, threshold: float = 1e-3) -> str:
     """A pocketsphinx keyword file: one 'word /threshold/' a line."""
     return "".join(f"{w} /{threshold:g}/\n" for w in (keywords() if words is None else words))
 

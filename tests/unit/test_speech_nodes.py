@@ -1,0 +1,85 @@
+"""The two speech nodes' message handling, without a ROS master: bad input is a warning, not a crash."""
+
+import importlib.util
+import json
+import shutil
+
+import numpy as np
+import pytest
+from std_msgs.msg import String
+
+from erazem_msgs.msg import Audio
+from erazem_speech.audio import SAMPLE_RATE
+from erazem_speech.speaker import PeopleVoices, RoomConfig
+from harness import REPO_ROOT
+
+NODES = REPO_ROOT / "catkin_ws/src/erazem_speech/nodes"
+
+
+@pytest.fixture(autouse=True)
+def ros_time():
+    """rospy's throttled logging reads ROS time; without init_node it has to be switched on."""
+    import rospy.rostime
+
+    rospy.rostime.set_rostime_initialized(True)
+    yield
+    rospy.rostime.set_rostime_initialized(False)
+
+
+def load(name):
+    spec = importlib.util.spec_from_file_location(f"speech_node_{name}", NODES / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+class FakePublisher:
+    def __init__(self):
+        self.messages = []
+
+    def publish(self, msg):
+        self.messages.append(msg)
+
+
+class FakeRecogniser:
+    def __init__(self, text):
+        self.text = text
+
+    def recognise(self, samples, rate):
+        from erazem_speech.audio import check_audio
+        from erazem_speech.recogniser import Recognition
+
+        check_audio(samples, rate)
+        return Recognition(self.text, 0.01, len(samples) / rate)
+
+
+@pytest.mark.skipif(shutil.which("espeak-ng") is None, reason="espeak-ng not installed")
+def test_people_voice_speaks_answered_events_and_ignores_the_rest(tmp_path):
+    node_module = load("people_voice")
+    publisher = FakePublisher()
+    voices = PeopleVoices({"gargamel": "gargamel"}, room=RoomConfig(snr_db=20.0), seed=1)
+    node = node_module.PeopleVoiceNode(voices, publisher, tmp_path)
+    for data in ("not json", json.dumps([1, 2]), json.dumps({"event": "collision"})):
+        node.on_event(String(data=data))
+    node.on_event(String(data=json.dumps({"event": "answered", "who": "gargamel"})))  # no text
+    assert publisher.messages == []
+    event = {"event": "answered", "who": "gargamel", "text": "Dark hair, long please", "time": 12.5}
+    node.on_event(String(data=json.dumps(event)))
+    (audio,) = publisher.messages
+    assert audio.sample_rate == SAMPLE_RATE and len(audio.data) > SAMPLE_RATE
+    assert audio.header.stamp.to_sec() == pytest.approx(12.5)
+    assert [p.name for p in tmp_path.iterdir()] == ["001_gargamel_dark_hair_long_please.wav"]
+
+
+def test_listener_publishes_words_and_survives_bad_sound():
+    node_module = load("listener")
+    publisher = FakePublisher()
+    listener = node_module.Listener(FakeRecogniser("long dark hair"), publisher, publish_empty=True)
+    listener.on_audio(Audio(sample_rate=8000, data=[0] * 8000))
+    listener.on_audio(Audio(sample_rate=SAMPLE_RATE, data=[]))
+    assert publisher.messages == []
+    listener.on_audio(Audio(sample_rate=SAMPLE_RATE, data=np.zeros(SAMPLE_RATE, dtype=np.int16).tolist()))
+    assert [m.data for m in publisher.messages] == ["long dark hair"]
+    quiet = node_module.Listener(FakeRecogniser(""), publisher, publish_empty=False)
+    quiet.on_audio(Audio(sample_rate=SAMPLE_RATE, data=[0] * SAMPLE_RATE))
+    assert len(publisher.messages) == 1
