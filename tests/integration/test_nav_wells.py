@@ -155,11 +155,6 @@ def assert_clean(report: dict, allowed_aborts: int = 0) -> None:
     assert report["collisions"] == 0, f"{report['first_collisions']}\n{text}"
 
 
-@pytest.mark.xfail(
-    reason="open (issue 11): in a clean CI clone the issue's drive touched the black well 4 times at 23.5 sim s "
-    "in 2 of 2 runs (it passes in the main checkout); marked as a known failure, reported as XFAIL, until fixed",
-    strict=False,
-)
 def test_the_drive_that_pinned_the_robot_and_every_well_of_the_default_world():
     from erazem_world import load_world
 

@@ -5,6 +5,7 @@ recoveries leave live obstacles; a drive past a well that is not on the static m
 import math
 
 import numpy as np
+import pytest
 
 from erazem_geometry.grid import OCCUPIED, OccupancyGrid
 from erazem_geometry.transforms import normalize_angle
@@ -102,7 +103,7 @@ def test_a_beam_grazing_a_cell_corner_does_not_clear_it():
 
 
 def test_clear_live_recovery_keeps_the_obstacles_the_robot_cannot_see():
-    costmap = Costmap(room(), CostmapConfig())
+    costmap = Costmap(room(), CostmapConfig(obstacle_depth=0.0))
     costmap.update_from_scan((-1.5, 0.0), np.array([[-1.1, 0.21], [0.5, 0.81]]), np.array([True, True]))
     assert live_at(costmap, -1.1, 0.21) and live_at(costmap, 0.5, 0.81)
     recoveries = RecoverySequence(RecoveryConfig(behaviours=("clear_live",), max_attempts=1), costmap)
@@ -115,7 +116,7 @@ def test_clear_live_recovery_keeps_the_obstacles_the_robot_cannot_see():
 
 def test_back_off_works_from_contact_and_goes_away_from_the_obstacle():
     for obstacle_x, expected_sign in [(0.16, -1.0), (-0.11, 1.0)]:  # ahead: reverse; behind: forward
-        costmap = Costmap(room(), CostmapConfig())
+        costmap = Costmap(room(), CostmapConfig(obstacle_depth=0.0))
         seen_from = (math.copysign(1.5, obstacle_x), 0.0)  # seen before, from afar
         costmap.update_from_scan(seen_from, np.array([[obstacle_x, 0.0]]), np.array([True]))
         pose = (0.0, 0.0, 0.0)
@@ -153,8 +154,9 @@ def test_a_gap_narrower_than_the_robot_beside_a_seen_well_is_never_planned_throu
     )
     rows, cols = np.nonzero(costmap.live)
     xs, ys = grid.cell_to_world(rows, cols)
-    marks = int((np.hypot(xs - well[0], ys - well[1]) < WELL_RADIUS + 0.05).sum())
-    assert marks >= 3
+    on_well = truth.data[rows, cols] == OCCUPIED
+    xs, ys = xs[on_well], ys[on_well]  # the marks behind the well (obstacle_depth) may be cleared later
+    assert len(xs) >= 3
     # the robot now stands close in front of the well (0.33 m from the camera: NaN), then beside it
     for pose in [(-0.55, -1.0, 0.0), (-0.55, -1.0, 0.8), (-0.3, -0.6, 0.0), (0.0, -0.6, 0.0)]:
         kinect_scan(truth, costmap, pose)
@@ -227,5 +229,47 @@ def test_a_blind_beam_onto_a_well_seen_before_adds_no_marks_in_front_of_it():
     marked = costmap.live.copy()
     assert marked.sum() >= 3
     kinect_scan(truth, costmap, (0.0, 0.0, 0.0))  # now 0.23 m: NaN, explained by the marks
-    assert (costmap.live == marked).all()
+    added = costmap.live & ~marked
+    assert not added.any(), f"{int(added.sum())} cells marked in front of the well"
     assert float(costmap.clearance_at([0.0], [0.0])[0]) >= CostmapConfig().inscribed_radius
+
+
+@pytest.mark.parametrize(
+    "well, offset, start",
+    [
+        ((0.0, -0.6), (-0.28, -0.13), (1.2, -0.3, math.pi)),
+        ((0.0, -1.0), (-0.28, -0.13), (1.0, -1.0, math.pi)),
+        ((0.0, -1.0), (-0.25, -0.18), (1.0, -1.2, math.pi)),
+        ((0.3, -0.9), (-0.25, -0.18), (1.0, -1.0, math.pi)),
+    ],
+)
+def test_a_goal_beside_the_unseen_back_of_a_well_is_moved_off_it(well, offset, start):
+    """Issue 11's drive: the goal (0.02, -1.93) lies 0.19 m from the black well's far side.
+
+    Coming round the well, the camera only ever sees its near face; a goal
+    accepted as given puts the disc within centimetres of the well (in the
+    simulator it touched it). The goal must be moved off, with the reason.
+    """
+    grid = room()
+    truth = with_well(grid, *well)
+    goal = (well[0] + offset[0], well[1] + offset[1], math.pi)
+    assert math.hypot(*offset) - WELL_RADIUS < ROBOT_RADIUS + 0.02
+    statuses, poses = drive(truth, grid, start, [goal])
+    assert statuses[0][0] == SUCCEEDED, statuses
+    assert "too close to an obstacle" in statuses[0][1], statuses
+    gap = np.hypot(poses[:, 0] - well[0], poses[:, 1] - well[1]).min() - WELL_RADIUS - ROBOT_RADIUS
+    assert gap > 0.08, f"the disc came within {gap:.3f} m of the well's surface"
+
+
+def test_cells_right_behind_a_hit_are_marked_and_a_later_beam_beside_them_clears_the_tail():
+    costmap = Costmap(room(), CostmapConfig(obstacle_depth=0.25))
+    costmap.update_from_scan((-1.5, 0.025), np.array([[-0.5, 0.025]]), np.array([True]))
+    assert live_at(costmap, -0.5, 0.025) and live_at(costmap, -0.3, 0.025), "unseen, not free"
+    assert not live_at(costmap, -0.2, 0.025), "only obstacle_depth behind the hit"
+    # a beam from the side passes through the tail and hits the wall: the tail is free
+    costmap.update_from_scan((-0.275, -1.0), np.array([[-0.275, 1.38]]), np.array([True]))
+    assert not live_at(costmap, -0.275, 0.025) and live_at(costmap, -0.5, 0.025)
+    # a beam without a return marks no depth
+    before = costmap.live.sum()
+    costmap.update_from_scan((-1.5, 0.5), np.array([[0.0, 0.5]]), np.array([False]))
+    assert costmap.live.sum() == before

@@ -71,7 +71,7 @@ def test_mistyped_parameters_are_named():
 
 
 def test_recoveries_run_in_order_and_are_bounded():
-    costmap = Costmap(box_room(), CostmapConfig())
+    costmap = Costmap(box_room(), CostmapConfig(obstacle_depth=0.0))  # single-cell marks, counted
     costmap.update_from_scan((0.0, 0.0), np.array([[0.5, 0.0], [0.0, 1.2]]), np.array([True, True]))
     assert costmap.live.sum() == 2
     config = RecoveryConfig(behaviours=("clear_live", "rotate", "back_off"), max_attempts=3)

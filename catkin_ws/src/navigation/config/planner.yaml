@@ -30,6 +30,10 @@ live_static_margin: 0.1      # m, hits this close to map walls are the wall itse
 live_padding: 0.05           # m more room kept from live obstacles than from walls: only the arc the camera
                              # saw is marked, placed with the localiser's error (~5 cm); a gap beside a well
                              # needs 2 x 0.21 + 0.05 m to be planned through
+obstacle_depth: 0.25         # m behind each marked hit, along its beam, also marked: what lies right behind a
+                             # hit is unseen, not free (an obstacle is assumed a well's diameter thick), so a
+                             # goal beside the far side of a well seen only from the front is moved off it;
+                             # beams that later pass through those cells to a hit beyond clear them
 
 # --- global planner ---
 cost_weight: 3.0             # path cost per metre = 1 + cost_weight * cost / 252 (navfn-like)

@@ -18,6 +18,11 @@ cell of its reach) marks its cells from blind_mark_from to its end: a well the
 robot never saw from afar, because it turned to face it from close by, is
 still not driven into, while a well it saw on the way in (the usual case) adds
 no marks in front of it, so the robot can still come close to it.
+What lies right behind a hit is unseen, not free: each marked hit also marks
+the cells obstacle_depth beyond it along its beam (an obstacle is assumed at
+least that thick, a well's diameter), so a goal beside the far side of a well
+the camera only saw from the front is moved off it instead of onto the well.
+Later beams that pass through those cells to a hit beyond clear them as usual.
 Unknown cells of the static map are lethal (the robot never plans into them).
 """
 
@@ -68,6 +73,7 @@ class CostmapConfig:
     clear_beam_width: float = 0.025
     blind_mark_from: float = 0.1
     live_padding: float = 0.05
+    obstacle_depth: float = 0.25
 
     def __post_init__(self) -> None:
         if not 0.0 < self.robot_radius <= self.inflation_radius or self.footprint_padding < 0.0:
@@ -75,6 +81,8 @@ class CostmapConfig:
                 f"need 0 < robot_radius <= inflation_radius and padding >= 0, got {self.robot_radius},"
                 f" {self.inflation_radius}, {self.footprint_padding}"
             )
+        if self.obstacle_depth < 0.0:
+            raise ValueError(f"obstacle_depth must be non-negative, got {self.obstacle_depth}")
 
     @property
     def inscribed_radius(self) -> float:
@@ -140,7 +148,6 @@ class Costmap:
         space (module docstring).
         """
         cfg = self.config
-        grid = self.grid
         endpoints_xy = np.asarray(endpoints_xy, dtype=float).reshape(-1, 2)
         hit = np.asarray(hit, dtype=bool).reshape(-1)
         sensor = np.asarray(sensor_xy, dtype=float)
@@ -149,11 +156,8 @@ class Costmap:
         changed = self._clear_along(sensor, vec[hit], length[hit])
         mark = hit & (length <= cfg.obstacle_range)
         if mark.any():
-            row, col = grid.world_to_cell(endpoints_xy[mark, 0], endpoints_xy[mark, 1])
-            inside = grid.in_bounds(row, col)
-            row, col = row[inside], col[inside]
-            allowed = self._live_allowed[row, col]
-            row, col = row[allowed], col[allowed]
+            unit = vec[mark] / np.maximum(length[mark], 1e-9)[:, None]
+            row, col = self._hit_and_depth_cells(endpoints_xy[mark], unit)
             if len(row) and not self.live[row, col].all():
                 self.live[row, col] = True
                 changed = True
@@ -162,6 +166,25 @@ class Costmap:
             changed |= self._mark_blind(sensor, vec[blind], length[blind])
         if changed:
             self._invalidate()
+
+    def _hit_and_depth_cells(self, ends: np.ndarray, unit: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Cells (rows, cols) from each hit to obstacle_depth beyond it along its beam.
+
+        A beam's depth stops at the first sample that leaves the map or comes
+        near a map wall, so it never reaches through a wall; a hit near a wall
+        (the wall itself) marks nothing.
+        """
+        grid = self.grid
+        step = 0.5 * grid.resolution
+        t = np.arange(int(np.floor(self.config.obstacle_depth / step)) + 1) * step
+        row, col = grid.world_to_cell(
+            ends[:, 0:1] + unit[:, 0:1] * t[None, :], ends[:, 1:2] + unit[:, 1:2] * t[None, :]
+        )
+        inside = grid.in_bounds(row, col)
+        allowed = np.zeros(row.shape, dtype=bool)
+        allowed[inside] = self._live_allowed[row[inside], col[inside]]
+        keep = np.cumprod(allowed, axis=1).astype(bool)
+        return row[keep], col[keep]
 
     def _mark_blind(self, sensor: np.ndarray, vec: np.ndarray, length: np.ndarray) -> bool:
         """Mark blind beams from blind_mark_from to their end, unless a wall or a live obstacle explains them."""
