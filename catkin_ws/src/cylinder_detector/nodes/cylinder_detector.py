@@ -30,6 +30,7 @@ from erazem_colour.classifier import DEFAULT_MODEL_PATH, ColourClassifier
 from erazem_geometry.grid import OccupancyGrid
 from erazem_geometry.messages import pose_from_xyz_yaw
 from erazem_geometry.transforms import matrix_from_transform_msg, transform_points
+from erazem_geometry.views import ViewChangeGate, ViewGateConfig
 from erazem_msgs.msg import ObjectDetection
 
 
@@ -51,6 +52,8 @@ class CylinderDetectorNode:
         self.classifier = ColourClassifier.load(model_path)
         self.grid: OccupancyGrid | None = None
         self.ids = itertools.count()
+        self.view_gate = ViewChangeGate(ViewGateConfig(**rospy.get_param("~view_gate", {})))
+        rospy.on_shutdown(lambda: rospy.loginfo("cylinder_detector: %s", self.view_gate.summary()))
         self.tf_buffer = tf2_ros.Buffer(rospy.Duration(float(rospy.get_param("~tf_cache_s"))))
         self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
         self.publisher = rospy.Publisher(rospy.get_param("~output_topic"), ObjectDetection, queue_size=10)
@@ -81,15 +84,17 @@ class CylinderDetectorNode:
         if self.grid is None:
             rospy.logwarn_throttle(self.warn_period, "cylinder_detector: waiting for the map")
             return
+        transform = self.tf_buffer.lookup_transform(
+            self.map_frame, msg.header.frame_id, msg.header.stamp, self.tf_timeout
+        )
+        cloud_to_map = matrix_from_transform_msg(transform.transform)
+        if not self.view_gate.admit(msg.header.stamp.to_sec(), cloud_to_map):
+            return
         fields = [(f.name, f.offset, f.datatype) for f in msg.fields]
         points, rgb = cloud_arrays(msg.data, fields, msg.point_step, msg.width * msg.height)
         if len(points) == 0:
             rospy.logwarn_throttle(self.warn_period, "cylinder_detector: empty or all-NaN cloud skipped")
             return
-        transform = self.tf_buffer.lookup_transform(
-            self.map_frame, msg.header.frame_id, msg.header.stamp, self.tf_timeout
-        )
-        cloud_to_map = matrix_from_transform_msg(transform.transform)
         viewpoint = cloud_to_map[:3, 3]
         points = transform_points(cloud_to_map, points)
         cylinders = detect_cylinders(points, rgb, viewpoint, self.params, self.grid)

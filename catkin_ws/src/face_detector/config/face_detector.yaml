@@ -46,3 +46,12 @@ torch_threads: 1      # CPU threads for the embedding network
 embed_period: 0.3     # s: at most one embedding per tracked face this often
 track_radius: 0.5     # m: a face this close (in map) to a track is that track's (the robustifier's min_distance)
 track_timeout: 2.0    # s: a track not seen this long is forgotten and its held crop published unlabelled
+
+# --- view gate (erazem_geometry.views): skip frames whose view barely changed since the last one
+# processed (standing still, creeping); all zero processes every frame. Driving at 0.3 m/s about every
+# other frame passes, turning on the spot every frame, standing still one a second. The shutdown log
+# line says how many frames were processed.
+view_gate:
+  min_translation: 0.05  # m the camera moved since the last processed frame
+  min_rotation: 0.05     # rad it turned since then
+  max_period: 1.0        # s after which a frame is processed anyway

@@ -42,6 +42,7 @@ from erazem_geometry.camera import PinholeCamera
 from erazem_geometry.grid import OccupancyGrid
 from erazem_geometry.messages import pose_from_xyz_yaw
 from erazem_geometry.transforms import matrix_from_transform_msg
+from erazem_geometry.views import ViewChangeGate, ViewGateConfig
 from erazem_msgs.msg import ObjectDetection
 from erazem_world.gallery import face_gallery
 from erazem_world.loader import load_world
@@ -127,6 +128,8 @@ class FaceDetectorNode:
         self.grid: OccupancyGrid | None = None
         self.grid_lock = threading.Lock()
         self.count = 0
+        self.view_gate = ViewChangeGate(ViewGateConfig(**rospy.get_param("~view_gate", {})))
+        rospy.on_shutdown(lambda: rospy.loginfo("face_detector: %s", self.view_gate.summary()))
         self.tf_buffer = tf2_ros.Buffer(cache_time=rospy.Duration(30.0))
         self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
         self.pub = rospy.Publisher(str(param("output_topic")), ObjectDetection, queue_size=20)
@@ -222,6 +225,9 @@ class FaceDetectorNode:
         ) as exc:
             rospy.logwarn_throttle(WARN_PERIOD_S, f"face_detector: no camera pose at the image stamp: {exc}")
             return
+        camera_to_map = matrix_from_transform_msg(transform.transform)
+        if not self.view_gate.admit(rgb_msg.header.stamp.to_sec(), camera_to_map):
+            return
         with self.grid_lock:
             grid = self.grid
         if grid is None:
@@ -232,7 +238,7 @@ class FaceDetectorNode:
             rgb,
             depth,
             camera,
-            matrix_from_transform_msg(transform.transform),
+            camera_to_map,
             grid,
             classify=not self.throttled,
         )

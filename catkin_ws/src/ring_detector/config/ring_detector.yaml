@@ -77,3 +77,12 @@ detector:
   max_height_m: 1.05
   # Candidates closer than this (m) are one ring (the one with more pixels is kept).
   merge_distance_m: 0.1
+
+# --- view gate (erazem_geometry.views): skip frames whose view barely changed since the last one
+# processed (standing still, creeping); all zero processes every frame. Driving at 0.3 m/s about every
+# other frame passes, turning on the spot every frame, standing still one a second. The shutdown log
+# line says how many frames were processed.
+view_gate:
+  min_translation: 0.05  # m the camera moved since the last processed frame
+  min_rotation: 0.05     # rad it turned since then
+  max_period: 1.0        # s after which a frame is processed anyway

@@ -33,6 +33,7 @@ from erazem_geometry.camera import PinholeCamera
 from erazem_geometry.grid import OccupancyGrid
 from erazem_geometry.messages import pose_from_xyz_yaw
 from erazem_geometry.transforms import matrix_from_transform_msg
+from erazem_geometry.views import ViewChangeGate, ViewGateConfig
 from erazem_msgs.msg import ObjectDetection
 from ring_detector.approach import facing_yaw, ring_approach
 from ring_detector.detector import RingParams, detect_rings
@@ -56,6 +57,8 @@ class RingDetectorNode:
         self.bridge = CvBridge()
         self.grid: OccupancyGrid | None = None
         self.ids = itertools.count()
+        self.view_gate = ViewChangeGate(ViewGateConfig(**rospy.get_param("~view_gate", {})))
+        rospy.on_shutdown(lambda: rospy.loginfo("ring_detector: %s", self.view_gate.summary()))
         self.tf_buffer = tf2_ros.Buffer(rospy.Duration(float(rospy.get_param("~tf_cache_s"))))
         self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
         self.publisher = rospy.Publisher(rospy.get_param("~output_topic"), ObjectDetection, queue_size=10)
@@ -94,13 +97,15 @@ class RingDetectorNode:
             return
         if depth_msg.encoding != "32FC1":
             raise ValueError(f"depth encoding is {depth_msg.encoding}, expected 32FC1 metres")
-        rgb = self.bridge.imgmsg_to_cv2(rgb_msg, desired_encoding="rgb8")
-        depth = self.bridge.imgmsg_to_cv2(depth_msg, desired_encoding="32FC1")
-        camera = PinholeCamera.from_camera_info(info)
         transform = self.tf_buffer.lookup_transform(
             self.map_frame, depth_msg.header.frame_id, depth_msg.header.stamp, self.tf_timeout
         )
         camera_to_map = matrix_from_transform_msg(transform.transform)
+        if not self.view_gate.admit(depth_msg.header.stamp.to_sec(), camera_to_map):
+            return
+        rgb = self.bridge.imgmsg_to_cv2(rgb_msg, desired_encoding="rgb8")
+        depth = self.bridge.imgmsg_to_cv2(depth_msg, desired_encoding="32FC1")
+        camera = PinholeCamera.from_camera_info(info)
         for ring in detect_rings(np.asarray(rgb), np.asarray(depth), camera, camera_to_map, self.params):
             x, y, z = (float(v) for v in ring.position_map)
             approach = ring_approach(
