@@ -7,7 +7,8 @@ people_voice node speaks them in room noise at 20 dB on /speech/audio) with the 
 re-ask after a failed attempt, then the operator), with the brain's reply time-out in sim time;
 the dialogue must reach Gargamel's true preferences (dark, long) without the operator. The
 simulator runs at real time so that sim and wall time agree, as in a mission; the camera is
-small and slow to keep the 2-core machine free for the recogniser.
+small and slow to keep the 2-core machine free for the recogniser. The greeter writes the
+robot's questions as WAV files into the same speech folder as the people's answers.
 """
 
 # harness-timeout: 240
@@ -61,13 +62,21 @@ def speech(ros_master, ros_node, tmp_path_factory):
         real_time_factor=1.0,
     )
     listener = ros_master.roslaunch(str(REPO_ROOT / "catkin_ws/src/erazem_speech/launch/listener.launch"))
+    greeter = ros_master.roslaunch(
+        str(REPO_ROOT / "catkin_ws/src/brain/launch/greeter.launch"), output_dir=str(speech_dir), sink="wav"
+    )
     assert wait_until(lambda: rospy.get_time() > 1.0, 90.0) and sim.alive(), sim.log_tail()
     say = rospy.Publisher("/greeter/say", String, queue_size=5)
     bad = rospy.Publisher("/speech/audio", Audio, queue_size=5)
     ready = wait_until(
-        lambda: say.get_num_connections() > 0 and "/listener" in _subscribers(ros_master.uri), 60.0
+        lambda: (
+            say.get_num_connections() > 1
+            and "/listener" in _subscribers(ros_master.uri)
+            and "/greeter" in _subscribers(ros_master.uri, "/greeter/say")
+        ),
+        60.0,
     )
-    assert ready, f"bridge or listener not up:\n{sim.log_tail()}\n{listener.log_tail()}"
+    assert ready, f"bridge, listener or greeter not up:\n{sim.log_tail()}\n{listener.log_tail()}"
     yield {
         "rospy": rospy,
         "say": say,
@@ -78,9 +87,11 @@ def speech(ros_master, ros_node, tmp_path_factory):
         "sim": sim,
         "listener": listener,
         "gargamel": gargamel,
+        "greeter": greeter,
     }
     assert sim.alive(), sim.log_tail()
     assert listener.alive(), listener.log_tail()
+    assert greeter.alive(), greeter.log_tail()
 
 
 def _subscribers(uri: str, topic: str = "/speech/audio") -> list[str]:
@@ -128,6 +139,10 @@ def test_a_dialogue_with_gargamel_by_sound_reaches_his_preferences(speech, ros_m
     assert speech["audio"] and all(m.sample_rate == 16000 and len(m.data) > 8000 for m in speech["audio"])
     wavs = sorted((speech["dir"] / "people").glob("*_gargamel_*.wav"))
     assert len(wavs) == len(speech["audio"]), "one WAV per utterance in <speech_dir>/people"
+    # the robot's questions beside them: the greeter's WAV files in <speech_dir>
+    assert wait_until(lambda: len(list(speech["dir"].glob("*_hello_gargamel_*.wav"))) >= 1, 20.0), speech[
+        "greeter"
+    ].log_tail()
 
 
 def test_the_listener_survives_unusable_sound(speech):
