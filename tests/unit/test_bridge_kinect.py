@@ -141,3 +141,38 @@ def test_picture_is_upright_and_not_mirrored(tmp_path):
         assert bottom[1] > 150 and bottom[0] < 80, bottom
     finally:
         sim.close()
+
+
+def test_a_still_scene_reuses_the_render_with_fresh_noise_and_any_motion_renders_again():
+    world = load_world("tests/worlds/bridge_room.yaml")
+    sim = Simulator(world, small_config(), noise=True, seed=1, start=Pose(0.0, 0.5, 0.0))
+    try:
+        first = sim.render()
+        for _ in range(12):
+            sim.step()  # time passes, nothing moves
+        second = sim.render()
+        assert (sim.kinect.renders, sim.kinect.reused) == (1, 1)
+        assert np.array_equal(first.rgb, second.rgb) and np.array_equal(first.raw_depth, second.raw_depth)
+        valid = np.isfinite(first.depth) & np.isfinite(second.depth)
+        assert valid.sum() > 1000 and not np.allclose(first.depth[valid], second.depth[valid]), "fresh noise"
+        sim.command_velocity(0.0, 0.5)
+        for _ in range(12):
+            sim.step()
+        sim.render()
+        assert sim.kinect.renders == 2, "the robot turned: a new render"
+        sim.command_velocity(0.0, 0.0)
+        for _ in range(120):
+            sim.step()
+        sim.render()
+        sim.render()
+        before = sim.kinect.renders
+        assert sim.kinect.reused == 2, "standing still again: reused"
+        sim.command_arm(
+            ["arm_joint_1", "arm_joint_2", "arm_joint_3", "arm_joint_4"], [([0.0, 0.5, 0.0, 0.0], 0.5)]
+        )
+        for _ in range(12):
+            sim.step()
+        sim.render()
+        assert sim.kinect.renders == before + 1, "the arm moved: a new render"
+    finally:
+        sim.close()

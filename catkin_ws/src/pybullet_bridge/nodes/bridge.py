@@ -301,6 +301,10 @@ class BridgeNode:
             if self.camera_schedule.due(self.sim.time):
                 self._publish_camera()
             self.pacer.wait(self.sim.time)
+        kinect = self.sim.kinect
+        rospy.loginfo(
+            f"pybullet_bridge: {kinect.renders} renders, {kinect.reused} frames reused (nothing in view moved)"
+        )
         self.sim.close()
 
 

@@ -127,12 +127,37 @@ class Kinect:
         self._floor_key: tuple | None = None
         self._noise_buffer = self.rng.standard_normal(2 * config.width * config.height, dtype=np.float32)
         self._floor_depth = np.empty((config.height, config.width), dtype=np.float32)
+        self._scene_key: bytes | None = None
+        self._rgb = self._raw = None
+        self.renders = self.reused = 0
         self.renderer = pb.ER_TINY_RENDERER
         if config.renderer == "egl":
             self.renderer = pb.ER_BULLET_HARDWARE_OPENGL
 
-    def render(self, optical_pose: np.ndarray) -> Frame:
-        """Render from `optical_pose` (4 x 4, map frame)."""
+    def render(self, optical_pose: np.ndarray, scene_key: bytes | None = None) -> Frame:
+        """Render from `optical_pose` (4 x 4, map frame), with fresh depth noise.
+
+        `scene_key` describes everything that can move in view (the caller
+        builds it: camera pose, arm, rings); when it equals the last frame's,
+        the last render is reused (PyBullet's render is most of the bridge's
+        CPU, and a robot standing still sees the same scene) and only the
+        noise is drawn again.
+        """
+        cfg = self.config
+        if scene_key is None or scene_key != self._scene_key:
+            self._rgb, self._raw = self._render_clean(optical_pose)
+            self._scene_key = scene_key
+            self.renders += 1
+        else:
+            self.reused += 1
+        depth = self._raw.copy()
+        if self.noise:
+            depth += self._unit_noise() * depth_noise_sigma(depth, cfg)
+        depth[(depth < cfg.min_range_m) | (depth > cfg.max_range_m)] = np.nan
+        return Frame(self._rgb.copy(), depth, self._raw.copy())
+
+    def _render_clean(self, optical_pose: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """PyBullet's render with the floor and the room's lighting: (rgb, noise-free planar depth)."""
         cfg = self.config
         _, _, rgba, zbuffer, _ = pb.getCameraImage(
             cfg.width,
@@ -151,12 +176,7 @@ class Kinect:
         zbuffer = np.asarray(zbuffer, dtype=np.float32).reshape(cfg.height, cfg.width)
         raw = planar_depth(zbuffer, cfg.clip_near_m, cfg.clip_far_m)
         self._add_floor(rgb, raw, optical_pose)
-        rgb = self._lit(rgb, raw, optical_pose)
-        depth = raw.copy()
-        if self.noise:
-            depth += self._unit_noise() * depth_noise_sigma(depth, cfg)
-        depth[(depth < cfg.min_range_m) | (depth > cfg.max_range_m)] = np.nan
-        return Frame(rgb, depth, raw)
+        return self._lit(rgb, raw, optical_pose), raw
 
     def _unit_noise(self) -> np.ndarray:
         """A frame of standard normal noise: a random window into a buffer drawn once (saves a draw per frame)."""
