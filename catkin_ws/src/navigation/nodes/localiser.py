@@ -137,7 +137,7 @@ class LocaliserNode:
                 map_to_odom = self.localiser.map_to_odom(odom)
                 if updated:  # scans that do not move the robot enough are not updates: not metered
                     self.update_cpu.add(time.thread_time() - cpu_start)
-                    (x, y, yaw), cov = self.localiser.pose_estimate()
+                    (x, y, yaw), cov = self.localiser.pose_at_update, self.localiser.cov_at_update
                     particles = self.localiser.filter.particles.copy()
         except (
             tf2_ros.LookupException,

@@ -64,6 +64,7 @@ class Localiser:
         self.field: LikelihoodField | None = None
         self.odom_at_update: Pose2 | None = None
         self.pose_at_update: Pose2 | None = None
+        self.cov_at_update: np.ndarray | None = None  # the estimate's covariance at the last update
         self.updates = 0
         self.pending_pose: tuple[Pose2, np.ndarray] | None = None
 
@@ -83,6 +84,7 @@ class Localiser:
         self.pending_pose = (pose, covariance)
         self.odom_at_update = None
         self.pose_at_update = tuple(float(v) for v in pose)
+        self.cov_at_update = np.asarray(covariance, dtype=float)
 
     def moved_enough(self, odom: Pose2) -> bool:
         if self.odom_at_update is None:
@@ -108,7 +110,7 @@ class Localiser:
             if self.updates % self.update_config.resample_interval == 0:
                 self.filter.resample()
         self.odom_at_update = odom
-        self.pose_at_update = self.pose_estimate()[0]
+        self.pose_at_update, self.cov_at_update = self.pose_estimate()
         self.pending_pose = None
         return True
 
