@@ -8,7 +8,9 @@ people's voices, mixed with room noise at each SNR and recognised by each recogn
 true value from the recognised text, wrong when it gets another value (the dialogue acts on it),
 missed when it gets none (the dialogue asks again); "within2" also counts the second try of a
 missed answer (the re-ask: the next wording of the same kind and value, fresh noise) for the sim
-phrasings. Latency is the decoding
+phrasings. Non-answers (the simulator's mumbles, greetings, "what do you mean?") are
+understood when no parser takes a value from them (wrong: a value the dialogue would act on).
+Latency is the decoding
 wall time per utterance on this machine. Prints a table, writes bench/results/speech.json.
 
     python3 bench/bench_speech.py                          # every mode, 30 / 20 / 10 dB
@@ -53,7 +55,14 @@ def second_tries(recogniser, trials, cases, speech, seed):
 
 
 def main() -> int:
-    from erazem_speech.evaluation import QUESTION_KINDS, run_trials, sim_cases, summarise, unseen_cases
+    from erazem_speech.evaluation import (
+        QUESTION_KINDS,
+        non_answer_cases,
+        run_trials,
+        sim_cases,
+        summarise,
+        unseen_cases,
+    )
     from erazem_speech.recogniser import MODES, Recogniser, RecogniserConfig
 
     parser = argparse.ArgumentParser(
@@ -64,10 +73,12 @@ def main() -> int:
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--keyword-threshold", type=float, default=None)
     parser.add_argument("--no-remove-noise", action="store_true", help="pocketsphinx's noise removal off")
+    parser.add_argument("--min-word-posterior", type=float, default=0.0, help="drop less certain words")
     parser.add_argument("--out", type=Path, default=RESULTS, help=f"results JSON (default {RESULTS})")
     args = parser.parse_args()
 
     cases = sim_cases() + unseen_cases()
+    non_answers = non_answer_cases()
     sims = [c for c in cases if c.wording == "sim"]
     speech: dict = {}
     rows = []
@@ -76,7 +87,9 @@ def main() -> int:
         f"{'missed':>6} {'within2':>7} {'med s':>6} {'max s':>6} {'xRT':>5}"
     )
     for mode in args.modes:
-        config = RecogniserConfig(mode=mode, remove_noise=not args.no_remove_noise)
+        config = RecogniserConfig(
+            mode=mode, remove_noise=not args.no_remove_noise, min_word_posterior=args.min_word_posterior
+        )
         if args.keyword_threshold is not None:
             config = replace(config, keyword_threshold=args.keyword_threshold)
         started = time.perf_counter()
@@ -86,6 +99,25 @@ def main() -> int:
             trials = run_trials(recogniser, cases, [snr], seed=args.seed, speech=speech)
             sim_trials = [t for t in trials if t.case.wording == "sim"]
             within = second_tries(recogniser, sim_trials, sims, speech, args.seed)
+            non = run_trials(recogniser, non_answers, [snr], seed=args.seed, speech=speech)
+            s = summarise(non)
+            rows.append(
+                {
+                    "mode": mode,
+                    "snr_db": snr,
+                    "kind": "non_answer",
+                    "wording": "sim",
+                    "within_two_tries": None,
+                    "load_s": round(load_s, 2),
+                    **asdict(s),
+                }
+            )
+            print(
+                f"{mode:10} {snr:4.0f} {'non-answers':12} {'sim':7} {s.n:3d} {s.understood:7.2f} "
+                f"{s.wrong:6.2f}      -       - {s.latency_median_s:6.2f} {s.latency_max_s:6.2f} "
+                f"{s.real_time_factor:5.2f}",
+                flush=True,
+            )
             for kind in (*QUESTION_KINDS, "all"):
                 for wording in ("sim", "unseen", "all"):
                     group = [
@@ -125,6 +157,7 @@ def main() -> int:
                 "modes": args.modes,
                 "seed": args.seed,
                 "remove_noise": not args.no_remove_noise,
+                "min_word_posterior": args.min_word_posterior,
                 "rows": rows,
             },
             indent=1,

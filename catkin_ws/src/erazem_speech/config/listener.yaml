@@ -14,5 +14,9 @@ keyword_threshold: 1.0e-3
 remove_noise: false
 # domain_lm: absolute discount of the bigram counts
 lm_discount: 0.5
+# drop recognised words whose posterior probability is below this (0: keep every word). Measured
+# at 0.5: non-answers given a value 22 -> 14 of 72, but the sim's answers understood at 20 dB
+# 0.95 -> 0.89 and new wordings 0.92 -> 0.71, so it is off.
+min_word_posterior: 0.0
 # publish "" when nothing was recognised (the brain then asks again at once)
 publish_empty: true

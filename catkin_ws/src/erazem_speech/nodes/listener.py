@@ -61,6 +61,7 @@ def main() -> None:
         keyword_threshold=float(rospy.get_param("~keyword_threshold", 1e-3)),
         remove_noise=bool(rospy.get_param("~remove_noise", False)),
         lm_discount=float(rospy.get_param("~lm_discount", 0.5)),
+        min_word_posterior=float(rospy.get_param("~min_word_posterior", 0.0)),
     )
     try:
         recogniser = Recogniser(config, default_work_dir())

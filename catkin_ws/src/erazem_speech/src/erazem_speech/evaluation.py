@@ -121,6 +121,22 @@ def unseen_cases() -> list[Case]:
     return cases
 
 
+def non_answer_cases() -> list[Case]:
+    """What the simulator says that is no answer (mumbles, greetings, 'what do you mean?'), in four
+    voices: any value a parser takes from it is wrong (the dialogue should ask again)."""
+    texts = people.MUMBLE_TEMPLATES + people.GREETING_TEMPLATES + people.NOT_UNDERSTOOD_TEMPLATES
+    voices = (DEFAULT_VOICES["gargamel"][0], *DEFAULT_VOICES["woman"][:3])
+    return [Case("non_answer", t, None, "sim", v) for t in (*texts, people.NOBODY_TO_JUDGE) for v in voices]
+
+
+def _any_value(text: str) -> object:
+    values = [parse(text) for parse in (parse_preferences, parse_colour, parse_yes_no)]
+    return next((v for v in values if v is not None), None)
+
+
+PARSERS["non_answer"] = _any_value
+
+
 def noisy(samples: np.ndarray, snr: float, rng: np.random.Generator, pad_s: float = 0.3) -> np.ndarray:
     """The utterance in room noise at `snr` dB with `pad_s` of noise before and after, as int16."""
     noise = room_noise(len(samples) + int(2 * pad_s * 16000), rng)
@@ -140,6 +156,8 @@ class Trial:
 
     @property
     def outcome(self) -> str:
+        if self.case.truth is None:  # a non-answer: right when no parser takes a value from it
+            return "understood" if self.value is None else "wrong"
         if self.value is None:
             return "missed"
         return "understood" if self.value == self.case.truth else "wrong"

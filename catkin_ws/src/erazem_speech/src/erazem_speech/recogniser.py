@@ -37,6 +37,7 @@ class RecogniserConfig:
     keyword_threshold: float = 1e-3
     remove_noise: bool = False
     lm_discount: float = 0.5
+    min_word_posterior: float = 0.0  # words the decoder is less sure of are dropped (0: keep all)
 
     def __post_init__(self) -> None:
         if self.mode not in MODES:
@@ -119,10 +120,12 @@ class Recogniser:
         self.decoder.process_raw(pcm.astype("<i2").tobytes(), no_search=False, full_utt=True)
         self.decoder.end_utt()
         hyp = self.decoder.hyp()
+        segments = list(self.decoder.seg() or ()) if hyp is not None else []
         if self.config.mode == "keywords":
             # keyword spotting reports the keywords in the order they were spotted
-            words = [seg.word for seg in (self.decoder.seg() if hyp is not None else None) or ()]
-            text = " ".join(w.split("(")[0] for w in words)
+            text = " ".join(seg.word for seg in segments)
+        elif self.config.min_word_posterior > 0.0:
+            text = " ".join(seg.word for seg in segments if seg.prob >= self.config.min_word_posterior)
         else:
             text = hyp.hypstr if hyp is not None else ""
         text = " ".join(w.split("(")[0] for w in text.split() if not w.startswith(("<", "[")))
