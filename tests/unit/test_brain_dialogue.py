@@ -221,6 +221,10 @@ def test_free_yes_no_wordings(text, expected):
         ("No, she is beautiful but not my type", False),
         ("No, I do not think she is lovely", False),
         ("Hmm, no, she is not my type", False),
+        ("well no she is not my type", False),  # a recogniser's words: no commas
+        ("blue no she is not my type", False),
+        ("so no i do not like her", False),
+        ("yes she has no flaws", True),
     ],
 )
 def test_a_no_inside_a_yes_does_not_flip_it_and_vice_versa(text, expected):

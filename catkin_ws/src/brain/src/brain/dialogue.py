@@ -402,6 +402,11 @@ _YES_NO_NEGATORS = frozenset({"not", "never", "no"})
 _END_OF_CLAUSE_YES = (("i", "do"), ("i", "will"), ("i", "would"), ("she", "is"), ("i", "am"))
 
 
+# Words that start a new sentence after an answering "no" ("no she is not", "no I would not"),
+# where a determiner "no" is followed by a noun ("no doubt", "she has no flaws").
+_ANSWER_FOLLOWERS = frozenset({"i", "she", "he", "it", "that", "this", "we", "not", "never", "sorry"})
+
+
 def _yes_no_signals(clause: list[str]) -> tuple[list[tuple[bool, bool]], bool]:
     """(signals, unsure) of one clause: negators flip the next signal; 'not sure' means unsure."""
     signals: list[tuple[bool, bool]] = []
@@ -432,8 +437,10 @@ def _yes_no_signals(clause: list[str]) -> tuple[list[tuple[bool, bool]], bool]:
                 signals.append((polarity, strong))
             negation = False
             continue
-        if word == "no" and i == first:
-            signals.append((False, True))  # a clause that starts with "no" answers no
+        if word == "no" and (i == first or (i + 1 < len(clause) and clause[i + 1] in _ANSWER_FOLLOWERS)):
+            # a clause that starts with "no" answers no; so does a "no" before a new sentence's subject,
+            # as a recogniser writes it without the comma ("well no she is not my type")
+            signals.append((False, True))
         elif word in _YES_NO_NEGATORS:
             negation = True
         i += 1
