@@ -48,6 +48,7 @@ sim:
     noise_quadratic: 0.0019
     noise_reference_m: 0.4
     renderer: tiny               # tiny (TinyRenderer, CPU, ~50 ms at 640x480) or egl (Mesa, ~12 ms, shadow-map artefacts)
+    reuse_still_frames: true     # a frame whose scene did not move (camera, arm, rings) reuses the last render, fresh noise
   scan:
     band_rows: 10                # rows around the optical centre used for /scan
     range_min_m: 0.45

@@ -37,6 +37,7 @@ class KinectConfig:
     noise_quadratic: float = 1.9e-3
     noise_reference_m: float = 0.4
     renderer: str = "egl"
+    reuse_still_frames: bool = True
 
 
 @dataclass(frozen=True)
@@ -144,6 +145,8 @@ class Kinect:
         noise is drawn again.
         """
         cfg = self.config
+        if not cfg.reuse_still_frames:
+            scene_key = None
         if scene_key is None or scene_key != self._scene_key:
             self._rgb, self._raw = self._render_clean(optical_pose)
             self._scene_key = scene_key
