@@ -113,7 +113,7 @@ def test_node_detects_on_synthetic_frames_and_survives_bad_ones(ros_master, rosl
         good += spoil == ""
         wanted = good
         wait_until(lambda wanted=wanted: len(detections) >= wanted, 15.0)
-        stamp += 0.1
+        stamp += 1.0  # the camera stands still: the view gate processes one frame per max_period (1 s)
     assert node.alive(), node.log_tail()
     assert len(detections) == good, f"{len(detections)} detections of {good} good frames\n{node.log_tail()}"
     log = node.log_tail(400)

@@ -84,17 +84,17 @@ class CylinderDetectorNode:
         if self.grid is None:
             rospy.logwarn_throttle(self.warn_period, "cylinder_detector: waiting for the map")
             return
-        transform = self.tf_buffer.lookup_transform(
-            self.map_frame, msg.header.frame_id, msg.header.stamp, self.tf_timeout
-        )
-        cloud_to_map = matrix_from_transform_msg(transform.transform)
-        if not self.view_gate.admit(msg.header.stamp.to_sec(), cloud_to_map):
-            return
         fields = [(f.name, f.offset, f.datatype) for f in msg.fields]
         points, rgb = cloud_arrays(msg.data, fields, msg.point_step, msg.width * msg.height)
         if len(points) == 0:
             rospy.logwarn_throttle(self.warn_period, "cylinder_detector: empty or all-NaN cloud skipped")
             return
+        transform = self.tf_buffer.lookup_transform(
+            self.map_frame, msg.header.frame_id, msg.header.stamp, self.tf_timeout
+        )
+        cloud_to_map = matrix_from_transform_msg(transform.transform)
+        if not self.view_gate.admit(msg.header.stamp.to_sec(), cloud_to_map):
+            return  # bad input was refused above, whatever the gate says
         viewpoint = cloud_to_map[:3, 3]
         points = transform_points(cloud_to_map, points)
         cylinders = detect_cylinders(points, rgb, viewpoint, self.params, self.grid)

@@ -97,15 +97,15 @@ class RingDetectorNode:
             return
         if depth_msg.encoding != "32FC1":
             raise ValueError(f"depth encoding is {depth_msg.encoding}, expected 32FC1 metres")
+        rgb = self.bridge.imgmsg_to_cv2(rgb_msg, desired_encoding="rgb8")
+        depth = self.bridge.imgmsg_to_cv2(depth_msg, desired_encoding="32FC1")
+        camera = PinholeCamera.from_camera_info(info)
         transform = self.tf_buffer.lookup_transform(
             self.map_frame, depth_msg.header.frame_id, depth_msg.header.stamp, self.tf_timeout
         )
         camera_to_map = matrix_from_transform_msg(transform.transform)
         if not self.view_gate.admit(depth_msg.header.stamp.to_sec(), camera_to_map):
-            return
-        rgb = self.bridge.imgmsg_to_cv2(rgb_msg, desired_encoding="rgb8")
-        depth = self.bridge.imgmsg_to_cv2(depth_msg, desired_encoding="32FC1")
-        camera = PinholeCamera.from_camera_info(info)
+            return  # bad input was refused above, whatever the gate says
         for ring in detect_rings(np.asarray(rgb), np.asarray(depth), camera, camera_to_map, self.params):
             x, y, z = (float(v) for v in ring.position_map)
             approach = ring_approach(
