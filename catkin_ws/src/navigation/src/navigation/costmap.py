@@ -167,6 +167,13 @@ class Costmap:
         if changed:
             self._invalidate()
 
+    def _live_allowed_at(self, row: np.ndarray, col: np.ndarray) -> np.ndarray:
+        """Whether each cell may hold a live obstacle (on the map and not a map wall's own margin)."""
+        inside = self.grid.in_bounds(row, col)
+        allowed = np.zeros(np.shape(row), dtype=bool)
+        allowed[inside] = self._live_allowed[row[inside], col[inside]]
+        return allowed
+
     def _hit_and_depth_cells(self, ends: np.ndarray, unit: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Cells (rows, cols) from each hit to obstacle_depth beyond it along its beam.
 
@@ -180,10 +187,7 @@ class Costmap:
         row, col = grid.world_to_cell(
             ends[:, 0:1] + unit[:, 0:1] * t[None, :], ends[:, 1:2] + unit[:, 1:2] * t[None, :]
         )
-        inside = grid.in_bounds(row, col)
-        allowed = np.zeros(row.shape, dtype=bool)
-        allowed[inside] = self._live_allowed[row[inside], col[inside]]
-        keep = np.cumprod(allowed, axis=1).astype(bool)
+        keep = np.cumprod(self._live_allowed_at(row, col), axis=1).astype(bool)
         return row[keep], col[keep]
 
     def _mark_blind(self, sensor: np.ndarray, vec: np.ndarray, length: np.ndarray) -> bool:
@@ -200,8 +204,7 @@ class Costmap:
         py = sensor[1] + unit[:, 1:2] * t[None, :]
         row, col = grid.world_to_cell(px, py)
         inside = grid.in_bounds(row, col)
-        allowed = np.zeros(px.shape, dtype=bool)
-        allowed[inside] = self._live_allowed[row[inside], col[inside]]
+        allowed = self._live_allowed_at(row, col)
         known = ndimage.binary_dilation(self.live, structure=np.ones((3, 3), dtype=bool))
         seen = np.zeros(px.shape, dtype=bool)
         seen[inside] = known[row[inside], col[inside]]

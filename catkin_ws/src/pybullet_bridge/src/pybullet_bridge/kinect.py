@@ -149,6 +149,8 @@ class Kinect:
             scene_key = None
         if scene_key is None or scene_key != self._scene_key:
             self._rgb, self._raw = self._render_clean(optical_pose)
+            # shared by every frame that reuses this render: nobody may write into it
+            self._rgb.flags.writeable = self._raw.flags.writeable = False
             self._scene_key = scene_key
             self.renders += 1
         else:
@@ -157,7 +159,7 @@ class Kinect:
         if self.noise:
             depth += self._unit_noise() * depth_noise_sigma(depth, cfg)
         depth[(depth < cfg.min_range_m) | (depth > cfg.max_range_m)] = np.nan
-        return Frame(self._rgb.copy(), depth, self._raw.copy())
+        return Frame(self._rgb, depth, self._raw)
 
     def _render_clean(self, optical_pose: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """PyBullet's render with the floor and the room's lighting: (rgb, noise-free planar depth)."""

@@ -268,16 +268,17 @@ class Simulator:
             move_body(
                 self.client, self._robot_body, matrix_from_translation_quaternion((0, 0, -10), (0, 0, 0, 1))
             )
-        frame = self.kinect.render(self.optical_pose(), self._scene_key())
+        optical_pose = self.optical_pose()
+        frame = self.kinect.render(optical_pose, self._scene_key(optical_pose))
         if self._robot_body is not None:
             body = self.base_pose()
             body[2, 3] = (self.config.arm.mount_xyz[2] + self.config.frames.base_link_z_m) / 2.0
             move_body(self.client, self._robot_body, body)
         return frame
 
-    def _scene_key(self) -> bytes:
+    def _scene_key(self, optical_pose: np.ndarray) -> bytes:
         """What can change in the Kinect's view, to 0.1 mm / 0.1 mrad: camera pose, arm joints, rings."""
-        parts = [self.optical_pose(), self.arm.positions, *self._ring_matrices.values()]
+        parts = [optical_pose, self.arm.positions, *self._ring_matrices.values()]
         return np.round(np.concatenate([np.ravel(p) for p in parts]), 4).tobytes()
 
     def _place_arm(self) -> None:
