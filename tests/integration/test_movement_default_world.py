@@ -33,7 +33,7 @@ pytestmark = pytest.mark.integration
 WORLD = os.environ.get("ERAZEM_MOVEMENT_WORLD", "default")  # bench/bench_movement.py sets another world
 RESULT_WAIT_SIM_S = 300.0  # sim seconds for one task's result (an approach may retry 3 times)
 WALL_CAP_S = 400.0  # and never longer than this in wall time, however slow the machine
-GROUND_TRUTH_BOUND_M = 0.09  # fine-approach end pose vs the truth: the localiser's worst case beside wells
+GROUND_TRUTH_BOUND_M = 0.05  # fine-approach end pose vs the truth (the 5 cm; measured max 2.6 cm)
 # figures of this run; bench/bench_movement.py --section fine_approach collects them per world
 RESULTS_JSON = Path(
     os.environ.get(
@@ -304,9 +304,8 @@ def test_fine_approach_and_arm_at_every_well_and_ring(sim, ros_node):
             assert entry.get("reason") or entry.get("fine_reason"), text  # a failure says why
     assert len(reached) >= len(report) - 2, text  # default world: at least 8 of its 10
     # The controller stops within 2 cm / 2 deg of its goal by the localiser's estimate; against
-    # the truth that estimate adds its own error (p95 about 5 cm, worst about 8 cm beside wells,
-    # which are not on the map), so the bound here is the localiser's worst case, and the arm
-    # events below are what must hold at every reached target.
+    # the truth that estimate adds its own error (about 1 cm since /scan takes the median of its
+    # band: the nearest row read ranges short and put the robot up to 5 cm ahead of itself).
     assert all(e["error_m"] < GROUND_TRUTH_BOUND_M and e["error_deg"] < 5.0 for e in reached), text
     assert all(e["arm_ok"] and e["event"] for e in reached), text
     errors = np.array([e["error_m"] for e in reached])

@@ -58,6 +58,23 @@ def test_scan_no_return_is_inf_beyond_range_and_nan_too_close():
     assert np.isnan(ranges[5])
 
 
+def test_scan_of_noisy_depth_is_not_biased_short():
+    """The Kinect's depth noise at 3 m is 1.4 cm: the band's median keeps the range true, where
+    the nearest row (depthimage_to_laserscan) read 2.2 cm short and the localiser followed it."""
+    from pybullet_bridge.kinect import KinectConfig, depth_noise_sigma
+
+    rng = np.random.default_rng(0)
+    sigma = float(depth_noise_sigma(np.array(3.0), KinectConfig()))
+    depth = (3.0 + sigma * rng.standard_normal((480, 640))).astype(np.float32)
+    depth[::7, ::5] = np.nan  # holes: a column's median is of what it has
+    ranges = depth_to_scan(depth, CAMERA, ScanConfig())
+    angles = scan_angles(CAMERA)[0] + scan_angles(CAMERA)[2] * np.arange(640)
+    bias = float(np.mean(ranges * np.cos(angles) - 3.0))
+    assert abs(bias) < 0.002, bias
+    nearest = np.nanmin(depth[230:251], axis=0).mean() - 3.0
+    assert nearest < -1.5 * sigma  # what the median avoids
+
+
 def test_cloud_packs_rgb_like_pcl():
     depth = np.full((480, 640), np.nan, dtype=np.float32)
     depth[240, 320] = 2.0

@@ -108,9 +108,49 @@ def test_likelihood_field_prefers_the_true_pose_and_is_fast():
     assert np.argmax(log_l) == 0
     assert mean_beam[0] > mean_beam[3]
     many = np.tile(np.array(truth), (2000, 1))
-    start = time.perf_counter()
-    field.log_likelihood(many, scan, LASER)
-    assert time.perf_counter() - start < 0.1
+    durations = []
+    for _ in range(3):  # the best of three: a CI neighbour's load is not this code's cost
+        start = time.perf_counter()
+        field.log_likelihood(many, scan, LASER)
+        durations.append(time.perf_counter() - start)
+    assert min(durations) < 0.1, durations
+
+
+def room_with_unmapped_well() -> tuple[OccupancyGrid, OccupancyGrid, tuple[float, float]]:
+    """(map, world, well): the asymmetric room, and the same room with a 0.12 m well 0.33 m off its south wall."""
+    grid = asymmetric_room()
+    well = (1.0, -2.45)
+    rows, cols = np.indices(grid.data.shape)
+    xs, ys = grid.cell_to_world(rows, cols)
+    data = grid.data.copy()
+    data[np.hypot(xs - well[0], ys - well[1]) <= 0.12] = OCCUPIED
+    return grid, OccupancyGrid(data, RES, origin_x=grid.origin_x, origin_y=grid.origin_y), well
+
+
+@pytest.mark.parametrize("skip", [True, False])
+def test_beams_on_an_unmapped_well_beside_a_wall_do_not_pull_the_estimate_to_the_wall(skip):
+    """Facing a well along the wall behind it (a toss-a-coin approach), hits on the well's face
+    look like hits on the wall 0.33 m nearer: scored, they pull the estimate ~5 cm towards the
+    wall. Beam skipping leaves those beams out. Posterior mean of one scan over a 20 cm grid."""
+    grid, world, well = room_with_unmapped_well()
+    rng = np.random.default_rng(7)
+    offsets = np.stack(np.meshgrid(np.linspace(-0.1, 0.1, 41), np.linspace(-0.1, 0.1, 41)), -1).reshape(-1, 2)
+    field = LikelihoodField(grid, LaserModelConfig(beam_skip=skip))
+    towards_wall = []
+    for distance in (0.6, 0.8):
+        truth = (well[0] + distance, well[1], math.pi)  # east of the well, looking west along the wall
+        scan = scan_at(world, truth, rng)
+        poses = np.column_stack(
+            [truth[0] + offsets[:, 0], truth[1] + offsets[:, 1], np.full(len(offsets), math.pi)]
+        )
+        log_l, _, beams = field.log_likelihood(poses, scan, LASER)
+        weights = np.exp(log_l - log_l.max())
+        mean_y = float(np.sum(weights * poses[:, 1]) / weights.sum())
+        towards_wall.append(truth[1] - mean_y)
+    if skip:
+        assert max(abs(b) for b in towards_wall) < 0.015, towards_wall
+    else:  # the bias the skip removes (so this test can tell them apart)
+        assert max(towards_wall) > 0.03, towards_wall
 
 
 def drive(localiser, grid, start, controls, rng, odom_noise=0.02):

@@ -51,6 +51,17 @@ sigma_hit: 0.15              # m, sd of the hit Gaussian (amcl 0.2; 0.1 gave the
 max_beams: 60                # beams used per scan (TurtleBot amcl: 60)
 max_distance: 2.0            # m, cap of the distance field (amcl laser_likelihood_max_dist)
 beam_weight: 1.0             # exponent on the product of beam likelihoods (1 = independent beams)
+# Beam skipping (amcl's do_beamskip, off there by default): a beam that fewer than
+# beam_skip_threshold of the particles put within beam_skip_distance of a wall hit something
+# unmapped (wells are not on the map) and is left out, unless more than
+# beam_skip_error_threshold of all beams would be (then the filter, not the world, is wrong).
+# Without it, facing a well beside a wall pulled the estimate ~5 cm towards the wall.
+# The distance is below the gap a well leaves to a wall (>= 0.3 m here), above the
+# converged particle spread (~3 cm sd); amcl's 0.5 m would keep hits on wells near walls.
+beam_skip: true
+beam_skip_distance: 0.2      # m (amcl 0.5)
+beam_skip_threshold: 0.3     # share of particles (amcl 0.3)
+beam_skip_error_threshold: 0.9  # share of beams (amcl 0.9)
 
 # --- updates ---
 update_min_d: 0.05           # m travelled before a filter update (TurtleBot 0.25; more updates = less lag)

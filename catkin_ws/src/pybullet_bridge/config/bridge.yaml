@@ -50,7 +50,7 @@ sim:
     renderer: tiny               # tiny (TinyRenderer, CPU, ~50 ms at 640x480) or egl (Mesa, ~12 ms, shadow-map artefacts)
     reuse_still_frames: true     # a frame whose scene did not move (camera, arm, rings) reuses the last render, fresh noise
   scan:
-    band_rows: 10                # rows around the optical centre used for /scan
+    band_rows: 10                # rows around the optical centre used for /scan (median per column)
     range_min_m: 0.45
     range_max_m: 8.0
   lighting:

@@ -14,6 +14,13 @@ Plain amcl scores every endpoint inside a wall as a perfect hit, so a pose
 shifted by up to the wall thickness (0.1 m here) scores as well as the truth;
 measured against the surface, the field keeps a gradient there and sub-cell
 precision everywhere.
+
+Beam skipping (amcl's do_beamskip): a beam whose endpoint lies far from every
+wall for most particles hit something the map does not have (a wishing well,
+a person). Scored anyway, it pulls the estimate towards whichever wall makes
+the well's face look like a wall: facing a well beside a wall, by about 5 cm.
+Such beams are left out; if nearly all beams would be, the map and the scan
+disagree as a whole (a lost filter) and every beam counts.
 """
 
 from __future__ import annotations
@@ -37,10 +44,21 @@ class LaserModelConfig:
     max_beams: int = 60
     max_distance: float = 2.0
     beam_weight: float = 1.0
+    beam_skip: bool = True
+    beam_skip_distance: float = 0.2
+    beam_skip_threshold: float = 0.3
+    beam_skip_error_threshold: float = 0.9
 
     def __post_init__(self) -> None:
         if self.sigma_hit <= 0.0 or self.max_beams < 2 or self.max_distance <= 0.0:
             raise ValueError("sigma_hit and max_distance must be positive and max_beams at least 2")
+        if self.beam_skip_distance <= 0.0 or not (
+            0.0 <= self.beam_skip_threshold <= 1.0 and 0.0 <= self.beam_skip_error_threshold <= 1.0
+        ):
+            raise ValueError(
+                "beam_skip_distance must be positive, beam_skip_threshold and "
+                "beam_skip_error_threshold shares in [0, 1]"
+            )
         if self.z_hit < 0.0 or self.z_rand <= 0.0:
             raise ValueError(
                 "z_hit must be >= 0 and z_rand > 0 (z_rand keeps every beam's likelihood positive)"
@@ -118,8 +136,23 @@ class LikelihoodField:
         gauss = np.exp(-0.5 * (d / cfg.sigma_hit) ** 2)
         beam_p = cfg.z_hit * gauss + cfg.z_rand / scan.range_max
         log_p = np.log(beam_p)
+        if cfg.beam_skip:
+            log_p = log_p[:, self.mapped_beams(d)]
         total = log_p.sum(axis=1)
-        return cfg.beam_weight * total, np.exp(total / len(ranges)), len(ranges)
+        used = log_p.shape[1]
+        return cfg.beam_weight * total, np.exp(total / used), used
+
+    def mapped_beams(self, distances: np.ndarray) -> np.ndarray:
+        """Mask of the beams that enough particles put near a wall (particles x beams distances).
+
+        All beams when fewer than 1 - beam_skip_error_threshold of them would stay.
+        """
+        cfg = self.config
+        agreeing = (distances < cfg.beam_skip_distance).mean(axis=0)
+        keep = agreeing >= cfg.beam_skip_threshold
+        if keep.mean() < 1.0 - cfg.beam_skip_error_threshold or not keep.any():
+            return np.ones_like(keep)
+        return keep
 
 
 def signed_surface_distance(grid: OccupancyGrid) -> np.ndarray:

@@ -247,9 +247,14 @@ def scan_angles(camera: PinholeCamera) -> tuple[float, float, float]:
 def depth_to_scan(depth: np.ndarray, camera: PinholeCamera, config: ScanConfig) -> np.ndarray:
     """Laser ranges (angle_min first, equal angle steps) from the rows around the optical centre.
 
-    Per column the nearest valid return in the band wins, its range measured in
-    the camera's x-z plane. A column with no return gets +inf when something lay
-    beyond range_max and NaN otherwise (too close, or nothing at all).
+    Per column the median of the band's valid returns, its range measured in the
+    camera's x-z plane. depthimage_to_laserscan takes the nearest instead; with
+    the Kinect's depth noise the nearest of 11 rows reads about 1.6 sigma short
+    (1 cm at 2 m, 4 cm at 4 m), and the localiser then put the robot that much
+    ahead of itself (tests/unit/test_bridge_kinect.py). The band sees walls and
+    wells, which are vertical, so its rows agree but for the noise. A column with
+    no return gets +inf when something lay beyond range_max and NaN otherwise
+    (too close, or nothing at all).
     """
     centre = int(round(camera.cy))
     half = max(config.band_rows // 2, 0)
@@ -258,13 +263,17 @@ def depth_to_scan(depth: np.ndarray, camera: PinholeCamera, config: ScanConfig) 
     x_over_z = (cols - camera.cx) / camera.fx
     ranges_2d = band * np.sqrt(1.0 + x_over_z**2)[None, :]
     valid = np.isfinite(ranges_2d) & (ranges_2d >= config.range_min_m) & (ranges_2d <= config.range_max_m)
-    nearest = np.where(valid, ranges_2d, np.inf).min(axis=0)
+    count = valid.sum(axis=0)
+    ordered = np.sort(np.where(valid, ranges_2d, np.inf), axis=0)  # valid returns first, per column
+    rows = np.arange(ordered.shape[1])
+    low, high = np.maximum(count - 1, 0) // 2, count // 2
+    median = 0.5 * (ordered[low, rows] + ordered[np.minimum(high, len(ordered) - 1), rows])
     far = (np.isfinite(ranges_2d) & (ranges_2d > config.range_max_m)).any(axis=0)
-    nearest = np.where(np.isfinite(nearest), nearest, np.where(far, np.inf, np.nan))
+    ranges = np.where(count > 0, median, np.where(far, np.inf, np.nan))
     angle_min, _, increment = scan_angles(camera)
     angles = angle_min + increment * np.arange(camera.width)
     columns = np.clip(np.round(camera.cx - camera.fx * np.tan(angles)).astype(int), 0, camera.width - 1)
-    return nearest[columns].astype(np.float32)
+    return ranges[columns].astype(np.float32)
 
 
 CLOUD_DTYPE = np.dtype([("x", "<f4"), ("y", "<f4"), ("z", "<f4"), ("rgb", "<f4")])
