@@ -10,8 +10,9 @@ missed when it gets none (the dialogue asks again); "within2" also counts the se
 missed answer (the re-ask: the next wording of the same kind and value, fresh noise) for the sim
 phrasings. Non-answers (the simulator's mumbles, greetings, "what do you mean?") are
 understood when no parser takes a value from them (wrong: a value the dialogue would act on).
-Latency is the decoding
-wall time per utterance on this machine. Prints a table, writes bench/results/speech.json.
+Each answer is decoded with the
+model of its question's topic, as the listener does (--no-topic-models: one model for all; a
+non-answer gets the topics in turn). Latency is the decoding wall time per utterance on this machine. Prints a table, writes bench/results/speech.json.
 
     python3 bench/bench_speech.py                          # every mode, 30 / 20 / 10 dB
     python3 bench/bench_speech.py --modes domain_lm --snrs 20
@@ -49,7 +50,7 @@ def second_tries(recogniser, trials, cases, speech, seed):
         if key not in speech:
             speech[key] = synthesise(again.text, again.voice)
         rng = np.random.default_rng([seed, 7, i])
-        heard = recogniser.recognise(noisy(speech[key], trial.snr, rng))
+        heard = recogniser.recognise(noisy(speech[key], trial.snr, rng), topic=again.question_topic)
         within.append(PARSERS[again.kind](heard.text) == again.truth)
     return within
 
@@ -74,6 +75,9 @@ def main() -> int:
     parser.add_argument("--keyword-threshold", type=float, default=None)
     parser.add_argument("--no-remove-noise", action="store_true", help="pocketsphinx's noise removal off")
     parser.add_argument("--min-word-posterior", type=float, default=0.0, help="drop less certain words")
+    parser.add_argument(
+        "--no-topic-models", action="store_true", help="domain_lm: one model for every question"
+    )
     parser.add_argument("--out", type=Path, default=RESULTS, help=f"results JSON (default {RESULTS})")
     args = parser.parse_args()
 
@@ -88,7 +92,10 @@ def main() -> int:
     )
     for mode in args.modes:
         config = RecogniserConfig(
-            mode=mode, remove_noise=not args.no_remove_noise, min_word_posterior=args.min_word_posterior
+            mode=mode,
+            remove_noise=not args.no_remove_noise,
+            min_word_posterior=args.min_word_posterior,
+            topic_models=not args.no_topic_models,
         )
         if args.keyword_threshold is not None:
             config = replace(config, keyword_threshold=args.keyword_threshold)
@@ -158,6 +165,7 @@ def main() -> int:
                 "seed": args.seed,
                 "remove_noise": not args.no_remove_noise,
                 "min_word_posterior": args.min_word_posterior,
+                "topic_models": not args.no_topic_models,
                 "rows": rows,
             },
             indent=1,

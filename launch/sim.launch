@@ -27,7 +27,7 @@
   <!-- Seed of the depth noise, drift and people's wording. -->
   <arg name="seed" default="1"/>
   <!-- How people answer: text (clean words on /speech/heard, fast) or audio (espeak-ng voices in
-       room noise on /speech/audio, erazem_speech's people_voice; the robot needs its listener). -->
+       room noise on /speech/audio, pybullet_bridge's people_voice; the robot needs its listener). -->
   <arg name="speech" default="text"/>
   <!-- audio: signal-to-noise ratio of the answers in the room noise, dB. -->
   <arg name="speech_snr_db" default="20.0"/>
@@ -53,9 +53,9 @@
   </node>
 
   <!-- speech:=audio: the people's answers as sound (simulator side). -->
-  <node if="$(eval arg('speech') == 'audio')" pkg="erazem_speech" type="people_voice.py"
+  <node if="$(eval arg('speech') == 'audio')" pkg="pybullet_bridge" type="people_voice.py"
         name="people_voice" output="screen" required="true">
-    <rosparam command="load" file="$(find erazem_speech)/config/people_voice.yaml"/>
+    <rosparam command="load" file="$(find pybullet_bridge)/config/people_voice.yaml"/>
     <param name="world" value="$(arg world)"/>
     <param name="snr_db" value="$(arg speech_snr_db)" type="double"/>
     <param name="seed" value="$(arg seed)"/>

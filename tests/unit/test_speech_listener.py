@@ -50,14 +50,38 @@ def test_understanding_rate_per_question_kind(recogniser, speech, snr):
     assert max(t.seconds for t in trials) < 10.0, "a decode took longer than the brain's reply time-out"
 
 
-def test_silence_and_noise_alone_give_no_answer(recogniser):
-    rng = np.random.default_rng(0)
-    assert recogniser.recognise(np.zeros(SAMPLE_RATE, dtype=np.int16)).text == ""
-    noise = (rng.standard_normal(SAMPLE_RATE) * 30).astype(np.int16)
-    heard = recogniser.recognise(noise).text
-    from brain.dialogue import parse_colour, parse_preferences
+def test_the_questions_topic_model_hears_yellow_in_the_voice_that_the_whole_domain_model_did_not(recogniser):
+    """en-us+f4 saying "yellow" was "yeah nope" (yes/no words) in every wording with one model
+    for all questions; decoded as an answer to the colour question it is yellow."""
+    from brain.dialogue import parse_colour
+    from erazem_speech.evaluation import noisy
+    from erazem_speech.voices import VoiceSpec, synthesise
+    from pybullet_bridge.people import COLOUR_TEMPLATES
 
-    assert parse_preferences(heard) is None and parse_colour(heard) is None
+    voice = VoiceSpec("en-us+f4", 55, 155)
+    rng = np.random.default_rng(3)
+    heard = {"whole": [], "colour": []}
+    for template in COLOUR_TEMPLATES:
+        sound = noisy(synthesise(template.format(colour="yellow", Colour="Yellow"), voice), 20.0, rng)
+        heard["whole"].append(recogniser.recognise(sound).text)
+        heard["colour"].append(recogniser.recognise(sound, topic="colour").text)
+    assert sum(parse_colour(t) == "yellow" for t in heard["colour"]) >= 3, heard
+    assert sum(parse_colour(t) == "yellow" for t in heard["whole"]) <= 1, heard  # what it fixes
+
+
+def test_silence_and_noise_alone_give_no_answer(recogniser):
+    """No value from silence or noise, under any question's model (pocketsphinx may still make a
+    short word of it, e.g. "it", depending on the noise it normalised to before: no answer either)."""
+    from brain.dialogue import parse_colour, parse_preferences, parse_yes_no
+
+    rng = np.random.default_rng(0)
+    noise = (rng.standard_normal(SAMPLE_RATE) * 30).astype(np.int16)
+    for topic in (None, "preferences", "colour", "yes_no"):
+        for sound in (np.zeros(SAMPLE_RATE, dtype=np.int16), noise):
+            heard = recogniser.recognise(sound, topic=topic).text
+            assert len(heard.split()) <= 1, (topic, heard)
+            assert parse_preferences(heard) is None and parse_colour(heard) is None, (topic, heard)
+            assert parse_yes_no(heard) is None, (topic, heard)
 
 
 def test_unusable_sound_is_refused_with_the_reason(recogniser):

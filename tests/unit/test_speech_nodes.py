@@ -13,7 +13,10 @@ from erazem_speech.audio import SAMPLE_RATE
 from erazem_speech.speaker import PeopleVoices, RoomConfig
 from harness import REPO_ROOT
 
-NODES = REPO_ROOT / "catkin_ws/src/erazem_speech/nodes"
+NODES = {
+    "listener": REPO_ROOT / "catkin_ws/src/erazem_speech/nodes",
+    "people_voice": REPO_ROOT / "catkin_ws/src/pybullet_bridge/nodes",  # sim side: it reads /sim/events
+}
 
 
 @pytest.fixture(autouse=True)
@@ -27,7 +30,7 @@ def ros_time():
 
 
 def load(name):
-    spec = importlib.util.spec_from_file_location(f"speech_node_{name}", NODES / f"{name}.py")
+    spec = importlib.util.spec_from_file_location(f"speech_node_{name}", NODES[name] / f"{name}.py")
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module
@@ -44,12 +47,14 @@ class FakePublisher:
 class FakeRecogniser:
     def __init__(self, text):
         self.text = text
+        self.topics_used = []
 
-    def recognise(self, samples, rate):
+    def recognise(self, samples, rate, topic=None):
         from erazem_speech.audio import check_audio
         from erazem_speech.recogniser import Recognition
 
         check_audio(samples, rate)
+        self.topics_used.append(topic)
         return Recognition(self.text, 0.01, len(samples) / rate)
 
 
@@ -80,6 +85,11 @@ def test_listener_publishes_words_and_survives_bad_sound():
     assert publisher.messages == []
     listener.on_audio(Audio(sample_rate=SAMPLE_RATE, data=np.zeros(SAMPLE_RATE, dtype=np.int16).tolist()))
     assert [m.data for m in publisher.messages] == ["long dark hair"]
+    assert listener.recogniser.topics_used[-1] is None  # no question asked yet: the whole domain
+    listener.on_question(String(data="Hello, what is your favourite colour?"))
+    listener.on_question(String(data="I could not understand the answer. I will ask my operator."))
+    listener.on_audio(Audio(sample_rate=SAMPLE_RATE, data=[0] * SAMPLE_RATE))
+    assert listener.recogniser.topics_used[-1] == "colour"  # an announcement keeps the topic
     quiet = node_module.Listener(FakeRecogniser(""), publisher, publish_empty=False)
     quiet.on_audio(Audio(sample_rate=SAMPLE_RATE, data=[0] * SAMPLE_RATE))
-    assert len(publisher.messages) == 1
+    assert len(publisher.messages) == 2

@@ -113,3 +113,29 @@ def test_keyword_list_has_one_threshold_a_line():
 
 def test_preference_values_of_the_corpus_are_right():
     assert parse_preferences("i prefer short blonde hair") == Preferences("bright", "short")
+
+
+def test_each_of_the_robots_questions_has_the_topic_of_its_answers():
+    from brain.dialogue import MANUAL_ANNOUNCEMENT, NOT_HEARD_PREFIX, QUESTION_KINDS
+
+    expected = {"preferences": "preferences", "colour": "colour", "judge": "yes_no", "marry": "yes_no"}
+    for name, kind in QUESTION_KINDS.items():
+        assert vocabulary.question_topic(kind.question) == expected[name], kind.question
+        assert vocabulary.question_topic(kind.reask) == expected[name], kind.reask
+        assert vocabulary.question_topic(f"{NOT_HEARD_PREFIX} {kind.question}") == expected[name]
+    assert vocabulary.question_topic(MANUAL_ANNOUNCEMENT) is None  # asks nothing: keeps the topic
+
+
+def test_a_topic_corpus_has_its_answers_and_the_non_answers_but_no_other_answers():
+    colour = set(vocabulary.corpus("colour"))
+    assert "my favourite colour is yellow" in colour and "pardon" in colour and "hmm" in colour
+    words = {w for s in colour for w in vocabulary.tokens(s)}
+    assert not words & {"yeah", "nope", "long", "brunette", "marry"}
+    whole = vocabulary.corpus()
+    assert sorted(whole) == sorted(
+        [s for t in vocabulary.TOPICS for s in vocabulary.topic_sentences(t)]
+        + list(vocabulary._OTHER_SENTENCES)
+        + list(vocabulary.FILLERS)
+    )
+    with pytest.raises(ValueError, match="topic"):
+        vocabulary.corpus("weather")

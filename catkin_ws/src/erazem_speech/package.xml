@@ -2,7 +2,7 @@
 <package format="2">
   <name>erazem_speech</name>
   <version>0.1.0</version>
-  <description>Speech as sound: the simulated people's voices (espeak-ng, room noise at an SNR, 16 kHz audio on /speech/audio) and the robot's listener (pocketsphinx, /speech/audio to /speech/heard).</description>
+  <description>Speech as sound: the audio, voice and recogniser library and the robot's listener (pocketsphinx, /speech/audio to /speech/heard); the simulator's people_voice node (pybullet_bridge) speaks with its voices.</description>
   <maintainer email="erazem@example.org">Erazem developers</maintainer>
   <license>MIT</license>
   <buildtool_depend>catkin</buildtool_depend>
@@ -12,6 +12,6 @@
   <exec_depend>erazem_world</exec_depend>
   <!-- brain.voice numbers the WAV files; brain.dialogue's parsers score the recogniser (evaluation) -->
   <exec_depend>brain</exec_depend>
-  <!-- evaluation: the simulator's answer templates -->
-  <exec_depend>pybullet_bridge</exec_depend>
+  <!-- evaluation (tests and bench_speech only): the simulator's answer templates -->
+  <test_depend>pybullet_bridge</test_depend>
 </package>

@@ -17,4 +17,7 @@
   <exec_depend>cv_bridge</exec_depend>
   <exec_depend>erazem_geometry</exec_depend>
   <exec_depend>erazem_world</exec_depend>
+  <!-- people_voice: the people's voices and room noise (erazem_speech.speaker), on erazem_msgs/Audio -->
+  <exec_depend>erazem_msgs</exec_depend>
+  <exec_depend>erazem_speech</exec_depend>
 </package>

@@ -4,6 +4,8 @@
 # erazem_msgs/Audio in (16 kHz mono int16, one utterance a message), std_msgs/String out
 audio_topic: /speech/audio
 heard_topic: /speech/heard
+# the robot's own sentences (std_msgs/String): a question sets the topic of the answers that follow
+question_topic: /greeter/say
 # recogniser: generic (pocketsphinx's English model, no grammar), grammar (JSGF sentences of the
 # domain corpus), keywords (keyword spotting), domain_lm (bigram of the domain corpus backing off
 # to every vocabulary word). domain_lm was chosen by bench/bench_speech.py (README: speech).
@@ -18,5 +20,10 @@ lm_discount: 0.5
 # at 0.5: non-answers given a value 22 -> 14 of 72, but the sim's answers understood at 20 dB
 # 0.95 -> 0.89 and new wordings 0.92 -> 0.71, so it is off.
 min_word_posterior: 0.0
+# domain_lm: decode each answer with a bigram of its question's topic (preferences, colour, yes/no;
+# the robot's last question on question_topic), the whole-domain model before the first question.
+# A topic model knows only its own answers and the non-answers: in the whole-domain model one
+# woman's "yellow" was heard as "yeah nope" in every wording (bench/bench_speech.py, README).
+topic_models: true
 # publish "" when nothing was recognised (the brain then asks again at once)
 publish_empty: true

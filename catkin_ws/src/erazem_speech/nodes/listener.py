@@ -3,7 +3,10 @@
 
 Each erazem_msgs/Audio message is one utterance; the recogniser (pocketsphinx,
 erazem_speech.recogniser, mode chosen in config/listener.yaml) decodes it in the
-subscriber's thread and the words go out as std_msgs/String, lower case. An
+subscriber's thread and the words go out as std_msgs/String, lower case. The
+robot's own questions (/greeter/say) set the topic whose language model decodes
+the answers that follow (vocabulary.question_topic; a sentence that asks nothing
+keeps the topic). An
 utterance in which nothing was recognised is published as an empty string when
 ~publish_empty is true, so the brain asks again at once instead of waiting for
 its reply time-out. Sound that cannot be used (empty, another sample rate) is a
@@ -19,6 +22,7 @@ from std_msgs.msg import String
 from erazem_msgs.msg import Audio
 from erazem_speech.audio import AudioError
 from erazem_speech.recogniser import Recogniser, RecogniserConfig, RecogniserError, default_work_dir
+from erazem_speech.vocabulary import question_topic
 
 WARN_PERIOD_S = 2.0
 
@@ -31,11 +35,19 @@ class Listener:
         self.publisher = publisher
         self.publish_empty = publish_empty
         self.heard = 0
+        self.topic: str | None = None
+
+    def on_question(self, msg: String) -> None:
+        """The robot asked something: answers are decoded with that question's model from now on."""
+        topic = question_topic(msg.data)
+        if topic is not None and topic != self.topic:
+            self.topic = topic
+            rospy.logdebug("listener: answers to %r are decoded as %s", msg.data, topic)
 
     def on_audio(self, msg: Audio) -> None:
         samples = np.asarray(msg.data, dtype=np.int16)
         try:
-            result = self.recogniser.recognise(samples, int(msg.sample_rate))
+            result = self.recogniser.recognise(samples, int(msg.sample_rate), topic=self.topic)
         except AudioError as error:
             rospy.logwarn_throttle(WARN_PERIOD_S, f"listener: ignored /speech/audio message: {error}")
             return
@@ -44,8 +56,9 @@ class Listener:
             return
         self.heard += 1
         rospy.loginfo(
-            "listener: heard %r in %.2f s (%.1f s of sound, stamp %.2f)",
+            "listener: heard %r (%s) in %.2f s (%.1f s of sound, stamp %.2f)",
             result.text,
+            self.topic or "any topic",
             result.seconds,
             result.audio_s,
             msg.header.stamp.to_sec(),
@@ -62,6 +75,7 @@ def main() -> None:
         remove_noise=bool(rospy.get_param("~remove_noise", False)),
         lm_discount=float(rospy.get_param("~lm_discount", 0.5)),
         min_word_posterior=float(rospy.get_param("~min_word_posterior", 0.0)),
+        topic_models=bool(rospy.get_param("~topic_models", True)),
     )
     try:
         recogniser = Recogniser(config, default_work_dir())
@@ -72,6 +86,7 @@ def main() -> None:
     listener = Listener(recogniser, publisher, bool(rospy.get_param("~publish_empty", True)))
     topic = str(rospy.get_param("~audio_topic", "/speech/audio"))
     rospy.Subscriber(topic, Audio, listener.on_audio, queue_size=5, buff_size=2**22)
+    rospy.Subscriber(str(rospy.get_param("~question_topic", "/greeter/say")), String, listener.on_question)
     rospy.loginfo("listener: recognising %s with pocketsphinx (%s) to /speech/heard", topic, config.mode)
     rospy.spin()
 

@@ -121,7 +121,7 @@ class BridgeNode:
         self.depth_offset = float(rospy.get_param("~depth_stamp_offset")) if self.noise else 0.0
         self.answer_delay = float(rospy.get_param("~answer_delay_s"))
         # speech: "text" puts answers on /speech/heard; "audio" only in the `answered` event, which
-        # erazem_speech's people_voice node speaks onto /speech/audio (ARCHITECTURE.md section 6)
+        # the people_voice node (this package) speaks onto /speech/audio (ARCHITECTURE.md section 6)
         self.speech = str(rospy.get_param("~speech", "text"))
         if self.speech not in ("text", "audio"):
             raise ValueError(f"~speech must be 'text' or 'audio', not {self.speech!r}")

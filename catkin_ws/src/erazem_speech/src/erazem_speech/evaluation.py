@@ -20,10 +20,11 @@ import numpy as np
 from brain.dialogue import Preferences, parse_colour, parse_preferences, parse_yes_no
 from erazem_speech.audio import mix_at_snr, room_noise, to_int16
 from erazem_speech.recogniser import Recogniser
+from erazem_speech.vocabulary import TOPICS
 from erazem_speech.voices import DEFAULT_VOICES, VoiceSpec, synthesise
 from pybullet_bridge import people
 
-QUESTION_KINDS = ("preferences", "colour", "yes_no")
+QUESTION_KINDS = TOPICS
 PARSERS: dict[str, Callable[[str], object]] = {
     "preferences": parse_preferences,
     "colour": parse_colour,
@@ -41,6 +42,12 @@ class Case:
     truth: object
     wording: str  # "sim" or "unseen"
     voice: VoiceSpec
+    topic: str | None = None  # the question it answers (vocabulary.TOPICS); None: its kind
+
+    @property
+    def question_topic(self) -> str | None:
+        """The topic the listener decodes it under (the question the robot asked)."""
+        return self.topic or (self.kind if self.kind in TOPICS else None)
 
 
 def _fill(template: str, **values: str) -> str:
@@ -126,7 +133,8 @@ def non_answer_cases() -> list[Case]:
     voices: any value a parser takes from it is wrong (the dialogue should ask again)."""
     texts = people.MUMBLE_TEMPLATES + people.GREETING_TEMPLATES + people.NOT_UNDERSTOOD_TEMPLATES
     voices = (DEFAULT_VOICES["gargamel"][0], *DEFAULT_VOICES["woman"][:3])
-    return [Case("non_answer", t, None, "sim", v) for t in (*texts, people.NOBODY_TO_JUDGE) for v in voices]
+    pairs = product((*texts, people.NOBODY_TO_JUDGE), voices)
+    return [Case("non_answer", t, None, "sim", v, TOPICS[i % len(TOPICS)]) for i, (t, v) in enumerate(pairs)]
 
 
 def _any_value(text: str) -> object:
@@ -179,7 +187,7 @@ def run_trials(
             key = f"{case.voice}|{case.text}"
             if key not in speech:
                 speech[key] = synthesise(case.text, case.voice)
-            heard = recogniser.recognise(noisy(speech[key], snr, rng))
+            heard = recogniser.recognise(noisy(speech[key], snr, rng), topic=case.question_topic)
             value = PARSERS[case.kind](heard.text)
             trials.append(Trial(case, snr, heard.text, value, heard.seconds, heard.audio_s))
     return trials

@@ -7,6 +7,12 @@ Pure library (no rospy). Modes, compared in bench/bench_speech.py:
 - `keywords`: keyword spotting of the answer words only (vocabulary.keyword_list);
 - `domain_lm`: a bigram model of the domain corpus that backs off to every vocabulary word
   (vocabulary.arpa_bigram), so words may come in orders the corpus never had.
+
+With `topic_models` (domain_lm only) there is also one bigram per question topic
+(vocabulary.TOPICS: the answers to that question, greetings and fillers; no back-off to
+other topics' words), and `recognise(..., topic=...)` decodes with the model of the
+question that was asked: in the whole-domain model "yellow" in one voice came out as
+"yeah nope", words of another question's answers.
 """
 
 from __future__ import annotations
@@ -38,6 +44,7 @@ class RecogniserConfig:
     remove_noise: bool = False
     lm_discount: float = 0.5
     min_word_posterior: float = 0.0  # words the decoder is less sure of are dropped (0: keep all)
+    topic_models: bool = True  # domain_lm: one model per question topic as well
 
     def __post_init__(self) -> None:
         if self.mode not in MODES:
@@ -97,8 +104,19 @@ class Recogniser:
                 options["lm"] = str(self._write("answers.arpa", arpa))
         try:
             self.decoder = Decoder(**options)
+            self.topics = self._add_topic_models() if mode == "domain_lm" and self.config.topic_models else ()
         except (RuntimeError, ValueError) as error:
             raise RecogniserError(f"pocketsphinx could not start in mode {mode!r}: {error}") from error
+        self.default_search = self.decoder.current_search()
+
+    def _add_topic_models(self) -> tuple[str, ...]:
+        """One search per question topic, named after it (the whole-domain one stays the default)."""
+        for topic in vocabulary.TOPICS:
+            arpa = vocabulary.arpa_bigram(
+                vocabulary.corpus(topic), extra_words=(), discount=self.config.lm_discount
+            )
+            self.decoder.add_lm_file(topic, str(self._write(f"answers_{topic}.arpa", arpa)))
+        return vocabulary.TOPICS
 
     def _write(self, name: str, text: str) -> Path:
         path = self.work_dir / name
@@ -111,11 +129,17 @@ class Recogniser:
             raise RecogniserError(f"no pronunciation in {full_dict.name} for {', '.join(missing)}")
         return self._write("answers.dict", lines)
 
-    def recognise(self, samples: np.ndarray, rate: int = SAMPLE_RATE) -> Recognition:
-        """Decode one utterance (int16 or int16-scale floats); raises AudioError for unusable sound."""
+    def recognise(
+        self, samples: np.ndarray, rate: int = SAMPLE_RATE, topic: str | None = None
+    ) -> Recognition:
+        """Decode one utterance (int16 or int16-scale floats) as an answer to a question of `topic`
+        (None or a topic without its own model: the whole domain); AudioError for unusable sound."""
         check_audio(samples, rate)
         pcm = samples if samples.dtype == np.int16 else to_int16(samples)
         start = time.perf_counter()
+        search = topic if topic in self.topics else self.default_search
+        if self.decoder.current_search() != search:
+            self.decoder.activate_search(search)
         self.decoder.start_utt()
         self.decoder.process_raw(pcm.astype("<i2").tobytes(), no_search=False, full_utt=True)
         self.decoder.end_utt()

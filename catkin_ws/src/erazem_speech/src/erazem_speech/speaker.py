@@ -1,6 +1,6 @@
 """The simulated people speak: a person's answer as 16 kHz int16 sound in room noise.
 
-Pure library (no rospy): nodes/people_voice.py feeds it the simulator's `answered`
+Pure library (no rospy): pybullet_bridge's nodes/people_voice.py feeds it the simulator's `answered`
 events. Each person has a voice (voices.voice_for); the room adds pink noise with
 a mains hum at `snr_db` (audio.mix_at_snr) and `pad_s` of noise before and after,
 the way a microphone hears an answer between silences.
@@ -19,7 +19,7 @@ from erazem_speech.voices import DEFAULT_VOICES, VoiceSpec, synthesise, voice_fo
 
 @dataclass(frozen=True)
 class RoomConfig:
-    """The room's noise (config/people_voice.yaml documents each)."""
+    """The room's noise (pybullet_bridge/config/people_voice.yaml documents each)."""
 
     snr_db: float = 20.0
     pad_s: float = 0.3

@@ -112,15 +112,42 @@ _OTHER_SENTENCES = (
 FILLERS = ("oh", "hmm", "um", "well")
 
 
-def corpus() -> list[str]:
-    """Every sentence of the domain corpus (lower case, no punctuation)."""
-    sentences = [
-        p.format(s=s, c=c) for p, s, c in product(_PREFERENCE_PATTERNS, HAIRSTYLE_WORDS, HAIR_COLOUR_WORDS)
-    ]
-    sentences += [p.format(c=c) for p, c in product(_COLOUR_PATTERNS, COLOUR_WORDS)]
-    sentences += list(_YES_NO_SENTENCES) + list(_OTHER_SENTENCES)
-    sentences += [f"{f} {s}" for f in FILLERS for s in _YES_NO_SENTENCES[:2]] + list(FILLERS)
-    return sentences
+# The topics of the robot's questions: the listener decodes an answer with its question's model.
+TOPICS = ("preferences", "colour", "yes_no")
+
+
+def topic_sentences(topic: str) -> list[str]:
+    """The corpus sentences that answer a question of one topic (lower case, no punctuation)."""
+    if topic == "preferences":
+        return [
+            p.format(s=s, c=c)
+            for p, s, c in product(_PREFERENCE_PATTERNS, HAIRSTYLE_WORDS, HAIR_COLOUR_WORDS)
+        ]
+    if topic == "colour":
+        return [p.format(c=c) for p, c in product(_COLOUR_PATTERNS, COLOUR_WORDS)]
+    if topic == "yes_no":
+        return list(_YES_NO_SENTENCES) + [f"{f} {s}" for f in FILLERS for s in _YES_NO_SENTENCES[:2]]
+    raise ValueError(f"unknown question topic {topic!r}; topics are {TOPICS}")
+
+
+def corpus(topic: str | None = None) -> list[str]:
+    """The domain corpus (lower case, no punctuation): every topic's answers, or one topic's,
+    with the sentences any question may get instead of an answer (greetings, 'what?', fillers)."""
+    sentences = [s for t in (TOPICS if topic is None else (topic,)) for s in topic_sentences(t)]
+    return sentences + list(_OTHER_SENTENCES) + list(FILLERS)
+
+
+def question_topic(question: str) -> str | None:
+    """The topic of a question the robot asked (its own words on /greeter/say), None for a
+    sentence that asks nothing (an announcement). Hair before colour: "which hair colour"."""
+    words = set(tokens(question))
+    if "hair" in words or "hairstyle" in words:
+        return "preferences"
+    if words & {"colour", "color", "favourite", "favorite"}:
+        return "colour"
+    if "?" in question or {"yes", "or", "no"} <= words:
+        return "yes_no"
+    return None
 
 
 def keywords() -> list[str]:

@@ -2,7 +2,7 @@
 
 Pure library (no rospy). A voice is an espeak-ng variant (`en-us+f3`), a pitch
 (0-99) and a speed (words per minute); each person gets one from their role's
-list (config/people_voice.yaml), picked by a stable hash of their id, so a
+list (pybullet_bridge/config/people_voice.yaml), picked by a stable hash of their id, so a
 person always sounds the same and two people of a role usually differ.
 """
 
