@@ -179,10 +179,9 @@ def test_past_every_well_of_a_generated_world(seed):
         assert len(pairs) >= len(world.cylinders) - 1 and pairs, (
             f"gen_{seed}: grazing lines for {len(pairs)} of {len(world.cylinders)} wells"
         )
-        # Known planner weakness (open): beside a padded well the pure-pursuit arc can stay inside the
-        # inscribed zone and a goal gives up 'blocked by an obstacle' (1 of 8 goals of gen_8 in a clean
-        # CI run); the robot never touches anything, so a generated world may abort one goal, with its reason.
-        assert_clean(run_world(str(path), tour((world.robot.x, world.robot.y), pairs)), allowed_aborts=1)
+        # every goal: since the costmap marks what lies behind a hit (obstacle_depth) bench_navigation
+        # --wells reached 57 of 57 on these worlds (1 of 8 of gen_8 gave up 'blocked' before it)
+        assert_clean(run_world(str(path), tour((world.robot.x, world.robot.y), pairs)))
 
 
 def drive_world(world_arg: str, goals: list) -> dict:
