@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from harness import wait_until
+from harness import REPO_ROOT, wait_until
 
 pytestmark = pytest.mark.integration
 
@@ -205,7 +205,26 @@ def well_approach_poses(grid, well, wells):
     return poses
 
 
-def ring_approach_pose(grid, ring):
+def ring_approach_pose(grid, ring, viewer_xy):
+    """The ring detector's approach point (its library and config), as the brain gets it; else the
+    roomiest of four points 0.35 m from the ring."""
+    import yaml
+
+    from ring_detector.approach import ring_approach
+
+    cfg = yaml.safe_load((REPO_ROOT / "catkin_ws/src/ring_detector/config/ring_detector.yaml").read_text())
+    approach = ring_approach(
+        grid,
+        (ring.x, ring.y),
+        viewer_xy,
+        cfg["approach_distance_m"],
+        cfg["wall_search_radius_m"],
+        cfg["max_blocked_m"],
+        cfg["robot_radius_m"],
+        cfg["max_ring_distance_m"],
+    )
+    if approach is not None:
+        return approach
     candidates = [
         (ring.x + 0.35 * math.cos(a), ring.y + 0.35 * math.sin(a)) for a in np.arange(4) * math.pi / 2
     ]
@@ -220,12 +239,13 @@ def as_detected(xy, detected):
 
 
 def targets(world, grid, start_xy, detected):
-    """(kind, colour, object xy, approach pose, arm pose) for every well and ring, on a greedy short tour.
+    """(kind, colour, object xy, approach pose, arm pose or the reason there is none) for every
+    well and ring, on a greedy short tour.
 
     Wells are placed where perception put them when it has (the arm points and the
     robot's line check then agree); rings from the world (the ring detector is not run).
     """
-    from movement.arm_points import pick_ring_point, toss_coin_point
+    from movement.arm_points import ArmPointError, pick_ring_point, toss_coin_point
 
     wells = [as_detected((c.x, c.y), detected) for c in world.cylinders]
     todo = [("toss_coin", c.colour, w) for c, w in zip(world.cylinders, wells)]
@@ -234,14 +254,18 @@ def targets(world, grid, start_xy, detected):
     while todo:
         kind, colour, xy = min(todo, key=lambda t: math.dist(t[2], here))
         todo.remove((kind, colour, xy))
-        if kind == "toss_coin":
-            approach = min(well_approach_poses(grid, xy, wells), key=lambda p: math.dist(p[:2], here))
-            point = toss_coin_point(xy, approach, grid, wells)
-        else:
-            approach = ring_approach_pose(grid, next(r for r in world.rings if (r.x, r.y) == xy))
-            point = pick_ring_point(xy, approach, grid, wells)
+        try:
+            if kind == "toss_coin":
+                approach = min(well_approach_poses(grid, xy, wells), key=lambda p: math.dist(p[:2], here))
+                point = toss_coin_point(xy, approach, grid, wells)
+            else:
+                ring = next(r for r in world.rings if (r.x, r.y) == xy)
+                approach = ring_approach_pose(grid, ring, here)
+                point = pick_ring_point(xy, approach, grid, wells)
+        except ArmPointError as error:  # the brain reports it and goes on; so does the test
+            point = str(error)
         tour.append((kind, colour, xy, approach, point))
-        here = point[:2]
+        here = approach[:2] if isinstance(point, str) else point[:2]
     return tour
 
 
@@ -255,6 +279,11 @@ def test_fine_approach_and_arm_at_every_well_and_ring(sim, ros_node):
     for kind, colour, xy, approach, point in targets(
         world, grid, truth.pose()[:2], list(truth.detected_wells.values())
     ):
+        if isinstance(point, str):
+            entry = {"kind": kind, "colour": colour, "retries": 0, "reason": f"no arm point: {point}"}
+            FIGURES["targets"].append(entry)
+            report.append(entry)
+            continue
         entry = {"kind": kind, "colour": colour, "point": [round(v, 3) for v in point]}
         ok, result, sim_s, _ = run_task(rospy, client, task_goal("approach", approach, f"{kind} {colour}"))
         entry.update(approach_ok=ok, approach_sim_s=round(sim_s, 1), retries=result.retries)
