@@ -94,19 +94,31 @@ def planning_times(grid: OccupancyGrid, planner_params: dict, pairs: int, seed: 
     }
 
 
-def live_drive(goals: int, seed: int) -> tuple[dict, dict]:
+def world_with_walls(world_arg: str, thickness: float, folder: Path) -> str:
+    """A copy of a world (name or YAML path) whose every wall is `thickness` m thick; its path."""
+    from erazem_world.world import resolve_world_path
+
+    data = yaml.safe_load(Path(resolve_world_path(world_arg)).read_text())
+    for wall in data["walls"]:
+        wall["thickness"] = thickness
+    path = folder / f"{Path(world_arg).stem}_walls_{round(thickness * 100)}cm.yaml"
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    return str(path)
+
+
+def live_drive(goals: int, seed: int, world_arg: str = "default") -> tuple[dict, dict]:
     """Drive `goals` random goals in the simulator; results and the recorded scans/odometry."""
     from test_nav_default_world import Recorder, drive_to, move_base_client, random_goals
 
     from erazem_world import load_world
 
-    world = load_world("default")
+    world = load_world(world_arg)
     master = RosMaster(sim_time=True).start()
     os.environ.update(ROS_MASTER_URI=master.uri, ROS_IP="127.0.0.1", ROS_LOG_DIR=str(master.log_dir))
     try:
         master.roslaunch(
             "launch/sim.launch",
-            world="default",
+            world=world_arg,
             noise=True,
             real_time_factor=0,
             camera_width=320,
@@ -296,18 +308,37 @@ def main() -> int:
     parser.add_argument("--seed", type=int, default=11)
     parser.add_argument("--offline-only", action="store_true", help="planning times only (no simulator)")
     parser.add_argument("--wells", action="store_true", help="only the well-grazing drive on 6 worlds")
+    parser.add_argument("--world", default="default", help="live drive: a world name or YAML path")
+    parser.add_argument(
+        "--wall-thickness",
+        type=float,
+        default=None,
+        help="live drive: every wall of the world this thick (m)",
+    )
+    parser.add_argument("--out", type=Path, default=RESULTS, help=f"results JSON (default {RESULTS})")
     args = parser.parse_args()
     if args.wells:
         return wells_drive()
+    world_arg = args.world
+    if args.wall_thickness is not None:
+        import tempfile
+
+        world_arg = world_with_walls(
+            args.world, args.wall_thickness, Path(tempfile.mkdtemp(prefix="bench_nav_"))
+        )
     planner_params = yaml.safe_load((CONFIG / "planner.yaml").read_text())
     localiser_params = yaml.safe_load((CONFIG / "localiser.yaml").read_text())
-    results = {"machine": f"{platform.node()} ({os.cpu_count()} cores), load {os.getloadavg()[0]:.1f}"}
+    results = {
+        "machine": f"{platform.node()} ({os.cpu_count()} cores), load {os.getloadavg()[0]:.1f}",
+        "world": args.world,
+        "wall_thickness_m": args.wall_thickness,
+    }
     results["planning_default_map"] = planning_times(
         load_map_yaml(ROOT / "maps" / "default.yaml"), planner_params, 200, 1
     )
     results["planning_20x20_map"] = planning_times(sixteen_rooms(), planner_params, 50, 2)
     if not args.offline_only:
-        results["drive"], recording = live_drive(args.goals, args.seed)
+        results["drive"], recording = live_drive(args.goals, args.seed, world_arg)
         results["localiser_updates"] = update_times(recording, localiser_params)
     print("\nNavigation benchmark")
     print(f"{'what':44s} {'value':>14s}")
@@ -332,9 +363,9 @@ def main() -> int:
         print(
             f"{'particles mean (min-max)':44s} {u['particles_mean']:.0f} ({u['particles_min']}-{u['particles_max']})"
         )
-    RESULTS.parent.mkdir(parents=True, exist_ok=True)
-    RESULTS.write_text(json.dumps(results, indent=2, default=float) + "\n")
-    print(f"wrote {RESULTS.relative_to(ROOT)}")
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.write_text(json.dumps(results, indent=2, default=float) + "\n")
+    print(f"wrote {args.out}")
     return 0
 
 
