@@ -328,6 +328,18 @@ def test_fine_approach_and_arm_at_every_well_and_ring(sim, ros_node):
         report.append(entry)
     text = "\n".join(json.dumps(e) for e in report) + "\n" + movement.log_tail(30)
     reached = [e for e in report if e.get("fine_ok")]
+    # the figures first: bench_movement.py reads them from a failed run too
+    errors = np.array([e["error_m"] for e in reached] or [math.nan])
+    FIGURES["fine_approach"] = {
+        "reached": len(reached),
+        "tried": len(report),
+        "error_m_mean": round(float(errors.mean()), 4),
+        "error_m_max": round(float(errors.max()), 4),
+        "error_deg_max": max((e["error_deg"] for e in reached), default=None),
+        "sim_s_mean": round(float(np.mean([e["fine_sim_s"] for e in reached] or [math.nan])), 1),
+        "approaches_with_retries": sum(1 for e in report if e["retries"] > 0),
+        "arm_events": sum(1 for e in reached if e["event"]),
+    }
     for entry in report:
         if not entry.get("fine_ok"):
             assert entry.get("reason") or entry.get("fine_reason"), text  # a failure says why
@@ -337,17 +349,6 @@ def test_fine_approach_and_arm_at_every_well_and_ring(sim, ros_node):
     # band: the nearest row read ranges short and put the robot up to 5 cm ahead of itself).
     assert all(e["error_m"] < GROUND_TRUTH_BOUND_M and e["error_deg"] < 5.0 for e in reached), text
     assert all(e["arm_ok"] and e["event"] for e in reached), text
-    errors = np.array([e["error_m"] for e in reached])
-    FIGURES["fine_approach"] = {
-        "reached": len(reached),
-        "tried": len(report),
-        "error_m_mean": round(float(errors.mean()), 4),
-        "error_m_max": round(float(errors.max()), 4),
-        "error_deg_max": max(e["error_deg"] for e in reached),
-        "sim_s_mean": round(float(np.mean([e["fine_sim_s"] for e in reached])), 1),
-        "approaches_with_retries": sum(1 for e in report if e["retries"] > 0),
-        "arm_events": sum(1 for e in reached if e["event"]),
-    }
     assert not truth.named("collision"), truth.named("collision")[:3]
 
 

@@ -72,6 +72,62 @@ def test_rotated_footprint_is_rasterised_exactly():
     assert false_cells.sum() <= 0.05 * mask.sum(), "cells only touching the wall's corners by a sliver"
 
 
+def _face_offsets(mask: np.ndarray, wall: Wall, origin: float, resolution: float) -> np.ndarray:
+    """Signed metres by which the mask's faces stand out of the wall's real faces, sampled along it."""
+    c, s = math.cos(wall.yaw), math.sin(wall.yaw)
+    offsets = []
+    for t in np.linspace(-0.3 * wall.length, 0.3 * wall.length, 40):
+        for side in (1.0, -1.0):
+            steps = np.arange(0.0, 0.2, 0.001)  # walk out of the wall's centre along its normal
+            xs = wall.x + c * t - s * side * steps
+            ys = wall.y + s * t + c * side * steps
+            cols = np.floor((xs - origin) / resolution).astype(int)
+            rows = np.floor((ys - origin) / resolution).astype(int)
+            outside = ~mask[rows, cols]
+            offsets.append(steps[np.argmax(outside)] - wall.thickness / 2)
+    return np.array(offsets)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_centre_rule_faces_are_where_the_walls_are_and_the_overlap_rule_is_fatter(seed):
+    """A map's wall faces against the real ones, for walls at random positions and angles: the
+    centre rule is within half a cell and unbiased; the overlap rule stands out by ~a half cell."""
+    rng = np.random.default_rng(seed)
+    resolution = 0.05
+    centre_offsets, overlap_offsets = [], []
+    for _ in range(8):
+        wall = Wall(
+            x=float(rng.uniform(-0.3, 0.3)),
+            y=float(rng.uniform(-0.3, 0.3)),
+            yaw=float(rng.uniform(0, math.pi)),
+            length=1.0,
+            thickness=float(rng.uniform(0.05, 0.12)),
+            height=0.6,
+        )
+        for rule, out in (("centre", centre_offsets), ("overlap", overlap_offsets)):
+            mask = footprint_mask(wall, -1.0, -1.0, (40, 40), resolution, rule)
+            out.extend(_face_offsets(mask, wall, -1.0, resolution))
+    centre, overlap = np.array(centre_offsets), np.array(overlap_offsets)
+    # a stair-stepped face of a slanted wall lies up to (|cos| + |sin|) / 2 cells off along its normal
+    assert abs(centre.mean()) < 0.15 * resolution and np.abs(centre).max() <= resolution, (
+        centre.mean(),
+        centre.max(),
+    )
+    assert overlap.mean() > 0.4 * resolution  # what the localiser used to see: every wall too thick
+
+
+def test_a_wall_thinner_than_a_cell_has_no_gap_under_the_centre_rule():
+    from scipy import ndimage
+
+    for yaw_deg in (0.0, 17.0, 30.0, 45.0, 71.0, 90.0):
+        wall = Wall(x=0.013, y=-0.021, yaw=math.radians(yaw_deg), length=3.0, thickness=0.02, height=0.6)
+        mask = footprint_mask(wall, -1.0, -1.0, (40, 40), 0.05, "centre")
+        _, regions = ndimage.label(~mask)  # 4-connected: free space on either side stays apart
+        assert regions == 2, f"{yaw_deg} deg: the wall leaks"
+    with pytest.raises(ValueError, match="rule"):
+        footprint_mask(wall, -1.0, -1.0, (40, 40), 0.05, "nearest")
+
+
 def test_map_files_follow_map_server_conventions(default_world, tmp_path):
     path = write_map(default_world, tmp_path)
     spec = yaml.safe_load(path.read_text())

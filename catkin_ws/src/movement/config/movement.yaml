@@ -56,8 +56,9 @@ fine_settle_s: 0.5
 fine_passes: 2
 
 # ---- fine approach (movement.fine_approach.FineApproachConfig) ----
-# m / rad: the goal is reached within these (the contract asks 5 cm / 5 deg)
-position_tolerance_m: 0.02
+# m / rad: the goal is reached within these by the localiser's estimate (the contract asks 5 cm /
+# 5 deg against the truth, which adds the localiser's 1-3 cm: at 2 cm a generated world ended 5.0 cm off)
+position_tolerance_m: 0.01
 yaw_tolerance_rad: 0.035
 # m/s: forward speed limits while driving (slow: it drives close to walls and wells)
 max_linear_mps: 0.15

@@ -1,7 +1,12 @@
 """Static maps from worlds, as SLAM would have mapped the apartment beforehand.
 
-Walls and cubes are occupied (their rotated footprints rasterised exactly: a
-cell is occupied when its square overlaps the footprint), the inside reachable
+Walls and cubes are occupied (their rotated footprints rasterised by the
+centre rule: a cell is occupied when its centre lies in the footprint or the
+wall's centre line crosses it, so faces are within half a cell of the real
+ones and on average where they are, as in a map made from laser hits; the
+overlap rule, every cell the footprint touches, made every wall up to a cell
+fatter on each side and put generated worlds' faces 2.7 cm off on average,
+which the localiser turned into 4-10 cm errors), the inside reachable
 from the robot start (a 4-connected flood fill over non-occupied cells) is
 free, everything else is unknown. Maps are written in map_server's format:
 PGM 0 = occupied, 254 = free, 205 = unknown, with the YAML beside it.
@@ -22,6 +27,9 @@ from erazem_geometry.grid import FREE, OCCUPIED, UNKNOWN, OccupancyGrid
 from erazem_world.world import WORLDS_DIR, Wall, World, WorldError
 
 MAP_RESOLUTION_M = 0.05
+MAP_RASTER_RULE = "centre"
+"""footprint_mask's rule for the maps; it is named in each map's YAML header, so a map of the
+other rule counts as stale and is made again."""
 MAP_MARGIN_M = 0.5
 """Unknown border around everything in the world, so no free cell lies on the image edge."""
 MAPS_DIR = WORLDS_DIR.parent / "maps"
@@ -36,14 +44,27 @@ _OVERLAP_EPS_M = 1e-4
 
 
 def footprint_mask(
-    wall: Wall, origin_x: float, origin_y: float, shape: tuple[int, int], resolution: float
+    wall: Wall,
+    origin_x: float,
+    origin_y: float,
+    shape: tuple[int, int],
+    resolution: float,
+    rule: str = "overlap",
 ) -> np.ndarray:
-    """Cells (rows = y, cols = x from the origin corner) whose squares overlap the wall's footprint.
+    """Cells (rows = y, cols = x from the origin corner) of the wall's footprint.
 
-    Separating-axis test of each cell square against the rotated rectangle on
-    the four candidate axes (the grid's x and y, the wall's length and
-    thickness directions).
+    rule "overlap": every cell whose square overlaps the footprint (separating-axis
+    test of each cell square against the rotated rectangle on the four candidate
+    axes: the grid's x and y, the wall's length and thickness directions). Its
+    walls are up to a cell thicker on each side than the real ones (2.5 cm on
+    average at 5 cm cells, unless a wall's faces lie on cell edges).
+    rule "centre": every cell whose centre lies in the footprint, and every cell
+    the wall's centre line crosses (so a wall thinner than a cell has no gaps):
+    faces within half a cell of the real ones, on average where they are, as a
+    map made from laser hits has them.
     """
+    if rule not in ("overlap", "centre"):
+        raise ValueError(f"rasterisation rule must be 'overlap' or 'centre', not {rule!r}")
     mask = np.zeros(shape, bool)
     corners = wall.corners()
     lo = np.floor((corners.min(axis=0) - [origin_x, origin_y]) / resolution).astype(int) - 1
@@ -61,11 +82,22 @@ def footprint_mask(
     reach_x = half_cell + half_l * abs(ux) + half_t * abs(uy)
     reach_y = half_cell + half_l * abs(uy) + half_t * abs(ux)
     cell_reach = half_cell * (abs(ux) + abs(uy))
+    along, across = px * ux + py * uy, -px * uy + py * ux
+    if rule == "centre":
+        inside = (np.abs(along) <= half_l) & (np.abs(across) <= half_t)
+        on_centre_line = (
+            (np.abs(px) < half_cell + half_l * abs(ux) - _OVERLAP_EPS_M)
+            & (np.abs(py) < half_cell + half_l * abs(uy) - _OVERLAP_EPS_M)
+            & (np.abs(along) < half_l + cell_reach - _OVERLAP_EPS_M)
+            & (np.abs(across) < cell_reach - _OVERLAP_EPS_M)
+        )
+        mask[r0:r1, c0:c1] = inside | on_centre_line
+        return mask
     overlap = (
         (np.abs(px) < reach_x - _OVERLAP_EPS_M)
         & (np.abs(py) < reach_y - _OVERLAP_EPS_M)
-        & (np.abs(px * ux + py * uy) < half_l + cell_reach - _OVERLAP_EPS_M)
-        & (np.abs(-px * uy + py * ux) < half_t + cell_reach - _OVERLAP_EPS_M)
+        & (np.abs(along) < half_l + cell_reach - _OVERLAP_EPS_M)
+        & (np.abs(across) < half_t + cell_reach - _OVERLAP_EPS_M)
     )
     mask[r0:r1, c0:c1] = overlap
     return mask
@@ -81,15 +113,18 @@ def _world_bounds(world: World) -> tuple[np.ndarray, np.ndarray]:
     return everything.min(axis=0), everything.max(axis=0)
 
 
-def world_occupancy(world: World, resolution: float = MAP_RESOLUTION_M) -> OccupancyGrid:
-    """The static map of `world`: walls occupied, the inside reachable from the start free."""
+def world_occupancy(
+    world: World, resolution: float = MAP_RESOLUTION_M, rule: str = MAP_RASTER_RULE
+) -> OccupancyGrid:
+    """The static map of `world`: walls occupied (footprint_mask's `rule`), the inside reachable
+    from the start free."""
     low, high = _world_bounds(world)
     origin = np.floor((low - MAP_MARGIN_M) / resolution) * resolution
     far = np.ceil((high + MAP_MARGIN_M) / resolution) * resolution
     width, height = (np.round((far - origin) / resolution)).astype(int)
     occupied = np.zeros((height, width), bool)
     for wall in world.walls:
-        occupied |= footprint_mask(wall, origin[0], origin[1], (height, width), resolution)
+        occupied |= footprint_mask(wall, origin[0], origin[1], (height, width), resolution, rule)
     start_col = int(math.floor((world.robot.x - origin[0]) / resolution))
     start_row = int(math.floor((world.robot.y - origin[1]) / resolution))
     if occupied[start_row, start_col]:
@@ -121,7 +156,7 @@ def write_pgm(path: Path, image: np.ndarray) -> None:
 def map_yaml_text(image_name: str, grid: OccupancyGrid, source: str) -> str:
     """The map_server YAML describing a PGM written by `write_map`."""
     return (
-        f"# generated by erazem_world.maps from {source}\n"
+        f"{_header(source)}\n"
         f"image: {image_name}\n"
         f"resolution: {grid.resolution}\n"
         f"origin: [{grid.origin_x:.6f}, {grid.origin_y:.6f}, 0.0]\n"
@@ -129,6 +164,11 @@ def map_yaml_text(image_name: str, grid: OccupancyGrid, source: str) -> str:
         f"occupied_thresh: {OCCUPIED_THRESH}\n"
         f"free_thresh: {FREE_THRESH}\n"
     )
+
+
+def _header(source: str) -> str:
+    """The first line of a map's YAML: who made it, by which rule, from which world."""
+    return f"# generated by erazem_world.maps ({MAP_RASTER_RULE} rule) from {source}"
 
 
 def _atomic_write(path: Path, writer) -> None:
@@ -181,7 +221,8 @@ def map_cache_dir(world: World) -> Path:
 
 
 def ensure_map(world: World, maps_dir: Path | None = None) -> Path:
-    """The map YAML of `world`, (re)generated when missing, older than the world file, or of another world.
+    """The map YAML of `world`, (re)generated when missing, older than the world file, of another
+    world or made by another rasterisation rule.
 
     `maps_dir` defaults to `map_cache_dir(world)`.
     """
@@ -190,7 +231,7 @@ def ensure_map(world: World, maps_dir: Path | None = None) -> Path:
     if yaml_path.exists() and pgm_path.exists():
         map_time = min(yaml_path.stat().st_mtime, pgm_path.stat().st_mtime)
         first_line = yaml_path.read_text().split("\n", 1)[0]
-        same_source = first_line.endswith(f" from {_source_label(world)}")
+        same_source = first_line == _header(_source_label(world))
         if same_source and map_time >= Path(world.path).stat().st_mtime:
             return yaml_path
     return write_map(world, yaml_path.parent)
