@@ -119,8 +119,16 @@ def test_centre_rule_faces_are_where_the_walls_are_and_the_overlap_rule_is_fatte
 def test_a_wall_thinner_than_a_cell_has_no_gap_under_the_centre_rule():
     from scipy import ndimage
 
-    for yaw_deg in (0.0, 17.0, 30.0, 45.0, 71.0, 90.0):
-        wall = Wall(x=0.013, y=-0.021, yaw=math.radians(yaw_deg), length=3.0, thickness=0.02, height=0.6)
+    # the last: its centre line lies on a cell edge, so no cell centre is inside it
+    for yaw_deg, y in (
+        (0.0, -0.021),
+        (17.0, -0.021),
+        (30.0, -0.021),
+        (45.0, -0.021),
+        (71.0, -0.021),
+        (0.0, 0.0),
+    ):
+        wall = Wall(x=0.013, y=y, yaw=math.radians(yaw_deg), length=3.0, thickness=0.02, height=0.6)
         mask = footprint_mask(wall, -1.0, -1.0, (40, 40), 0.05, "centre")
         _, regions = ndimage.label(~mask)  # 4-connected: free space on either side stays apart
         assert regions == 2, f"{yaw_deg} deg: the wall leaks"

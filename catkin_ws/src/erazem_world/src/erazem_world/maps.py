@@ -85,11 +85,19 @@ def footprint_mask(
     along, across = px * ux + py * uy, -px * uy + py * ux
     if rule == "centre":
         inside = (np.abs(along) <= half_l) & (np.abs(across) <= half_t)
+        # closed across the line (a centre line on a cell edge marks the cells on both sides of
+        # it), open along it (the wall's ends grow no cell)
         on_centre_line = (
-            (np.abs(px) < half_cell + half_l * abs(ux) - _OVERLAP_EPS_M)
-            & (np.abs(py) < half_cell + half_l * abs(uy) - _OVERLAP_EPS_M)
+            (
+                np.abs(px)
+                <= half_cell + half_l * abs(ux) + (_OVERLAP_EPS_M if abs(ux) < 0.5 else -_OVERLAP_EPS_M)
+            )
+            & (
+                np.abs(py)
+                <= half_cell + half_l * abs(uy) + (_OVERLAP_EPS_M if abs(uy) < 0.5 else -_OVERLAP_EPS_M)
+            )
             & (np.abs(along) < half_l + cell_reach - _OVERLAP_EPS_M)
-            & (np.abs(across) < cell_reach - _OVERLAP_EPS_M)
+            & (np.abs(across) <= cell_reach + _OVERLAP_EPS_M)
         )
         mask[r0:r1, c0:c1] = inside | on_centre_line
         return mask
