@@ -12,6 +12,7 @@
   <exec_depend>erazem_world</exec_depend>
   <!-- brain.voice numbers the WAV files; brain.dialogue's parsers score the recogniser (evaluation) -->
   <exec_depend>brain</exec_depend>
-  <!-- evaluation (tests and bench_speech only): the simulator's answer templates -->
-  <test_depend>pybullet_bridge</test_depend>
+  <!-- evaluation (tests and bench_speech only) also reads the simulator's answer templates
+       (pybullet_bridge.people); no test_depend on pybullet_bridge: it exec-depends on this
+       package (people_voice), and catkin would see a cycle -->
 </package>
