@@ -15,6 +15,7 @@ fine-approach figures go to $ERAZEM_MOVEMENT_RESULTS (bench_movement.py collects
 
 # harness-timeout: 900
 
+import functools
 import json
 import math
 import os
@@ -33,7 +34,7 @@ pytestmark = pytest.mark.integration
 WORLD = os.environ.get("ERAZEM_MOVEMENT_WORLD", "default")  # bench/bench_movement.py sets another world
 RESULT_WAIT_SIM_S = 300.0  # sim seconds for one task's result (an approach may retry 3 times)
 WALL_CAP_S = 400.0  # and never longer than this in wall time, however slow the machine
-GROUND_TRUTH_BOUND_M = 0.05  # fine-approach end pose vs the truth (the issue's 5 cm; measured max 2.6 cm)
+GROUND_TRUTH_BOUND_M = 0.05  # fine-approach end pose vs the truth (the issue's 5 cm; measured max 2.2 cm here, 4.1 on generated worlds)
 # figures of this run; bench/bench_movement.py --section fine_approach collects them per world
 RESULTS_JSON = Path(
     os.environ.get(
@@ -205,14 +206,19 @@ def well_approach_poses(grid, well, wells):
     return poses
 
 
+@functools.cache
+def ring_detector_config() -> dict:
+    import yaml
+
+    return yaml.safe_load((REPO_ROOT / "catkin_ws/src/ring_detector/config/ring_detector.yaml").read_text())
+
+
 def ring_approach_pose(grid, ring, viewer_xy):
     """The ring detector's approach point (its library and config), as the brain gets it; else the
     roomiest of four points 0.35 m from the ring."""
-    import yaml
-
     from ring_detector.approach import ring_approach
 
-    cfg = yaml.safe_load((REPO_ROOT / "catkin_ws/src/ring_detector/config/ring_detector.yaml").read_text())
+    cfg = ring_detector_config()
     approach = ring_approach(
         grid,
         (ring.x, ring.y),
@@ -344,7 +350,7 @@ def test_fine_approach_and_arm_at_every_well_and_ring(sim, ros_node):
         if not entry.get("fine_ok"):
             assert entry.get("reason") or entry.get("fine_reason"), text  # a failure says why
     assert len(reached) >= len(report) - 2, text  # default world: at least 8 of its 10
-    # The controller stops within 2 cm / 2 deg of its goal by the localiser's estimate; against
+    # The controller stops within 1 cm / 2 deg of its goal by the localiser's estimate; against
     # the truth that estimate adds its own error (about 1 cm since /scan takes the median of its
     # band: the nearest row read ranges short and put the robot up to 5 cm ahead of itself).
     assert all(e["error_m"] < GROUND_TRUTH_BOUND_M and e["error_deg"] < 5.0 for e in reached), text

@@ -11,6 +11,7 @@ model the robot's detectors use.
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass
 
 import cv2
@@ -263,13 +264,11 @@ def depth_to_scan(depth: np.ndarray, camera: PinholeCamera, config: ScanConfig) 
     x_over_z = (cols - camera.cx) / camera.fx
     ranges_2d = band * np.sqrt(1.0 + x_over_z**2)[None, :]
     valid = np.isfinite(ranges_2d) & (ranges_2d >= config.range_min_m) & (ranges_2d <= config.range_max_m)
-    count = valid.sum(axis=0)
-    ordered = np.sort(np.where(valid, ranges_2d, np.inf), axis=0)  # valid returns first, per column
-    rows = np.arange(ordered.shape[1])
-    low, high = np.maximum(count - 1, 0) // 2, count // 2
-    median = 0.5 * (ordered[low, rows] + ordered[np.minimum(high, len(ordered) - 1), rows])
+    with warnings.catch_warnings():  # a column without a valid return is handled below
+        warnings.simplefilter("ignore", RuntimeWarning)
+        median = np.nanmedian(np.where(valid, ranges_2d, np.nan), axis=0)
     far = (np.isfinite(ranges_2d) & (ranges_2d > config.range_max_m)).any(axis=0)
-    ranges = np.where(count > 0, median, np.where(far, np.inf, np.nan))
+    ranges = np.where(valid.any(axis=0), median, np.where(far, np.inf, np.nan))
     angle_min, _, increment = scan_angles(camera)
     angles = angle_min + increment * np.arange(camera.width)
     columns = np.clip(np.round(camera.cx - camera.fx * np.tan(angles)).astype(int), 0, camera.width - 1)
