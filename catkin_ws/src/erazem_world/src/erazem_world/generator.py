@@ -2,9 +2,14 @@
 
 An outer box (5-7 x 4-5.5 m) is split into rooms: a dividing wall with two
 doors, a wall with a door across one side, a partial wall on the other side,
-and a diagonal wall across one corner; the whole plan is mirrored at random.
-Faces and ring cubes go on wall spots that face free space, wells and obstacle
-cubes into open floor, the robot into free space. Who matches Gargamel, whom he
+a diagonal wall across one corner and a free-standing wall at a slant in open
+floor; the whole plan is mirrored at random. Like the course's arena, walls
+are thin or thick: the outer walls' thickness is drawn per world (5-12 cm),
+every inner wall's between 5 cm and that. Faces and rings go on wall spots
+that face free space: a ring floats over a cube standing against the wall at
+any yaw, or about 10 cm in front of such a cube, or 10 cm in front of the bare
+wall. Wells and obstacle cubes (any yaw) go into open floor, the robot into
+free space. Who matches Gargamel, whom he
 accepts and who will marry are drawn so the first match nearest to him fails
 (he rejects her or she says no) and another one finishes the task. Every
 candidate is validated by the loader; a rejected candidate is redrawn, so a
@@ -23,7 +28,8 @@ from erazem_world.maps import world_occupancy
 from erazem_world.validation import solvability_problems
 from erazem_world.world import COLOURS, HAIR_COLOURS, HAIRSTYLES, Pose2D, Wall, World, WorldError
 
-WALL_THICKNESS_M = 0.1
+WALL_THICKNESS_M = (0.05, 0.12)
+"""Range of the outer walls' thickness (drawn per world); inner walls are drawn from 0.05 to that."""
 WALL_HEIGHT_M = 0.6
 DOOR_WIDTH_M = (0.9, 1.1)
 DOOR_MARGIN_M = 0.35
@@ -31,7 +37,17 @@ DOOR_MARGIN_M = 0.35
 RING_CUBE_M = 0.2
 OBSTACLE_CUBE_M = 0.3
 RING_Z_M = 0.6 + 0.11 + 0.085
-"""Cube top + 11 cm gap + the ring's outer radius."""
+"""Cube top + 11 cm gap + the ring's outer radius (rings in front of a face float as high)."""
+RING_FLOAT_GAP_M = 0.1
+"""A floating ring's centre lies this far in front of the face (cube or wall) it hangs before."""
+RING_PLACEMENTS = ("on_cube", "before_cube", "before_wall")
+CORNER_CUT_M = (0.7, 1.3)
+"""Each leg of the diagonal corner wall: unequal legs give any slant between about 28 and 62 deg."""
+FREE_WALL_LENGTH_M = (0.8, 1.3)
+FREE_WALL_ROOM_M = 0.7
+"""Free floor the free-standing wall keeps beyond its ends to every other wall (robot passes round)."""
+FREE_WALL_MIN_SLANT_RAD = math.radians(15.0)
+"""The free-standing wall is at least this far off both axes (a diagonal, not another divider)."""
 FACE_Z_M = 0.35
 FACE_OFFSET_M = 0.02
 """Picture in front of the wall surface."""
@@ -46,7 +62,7 @@ FLOOR_CLEARANCE_M = 0.75
 MAX_ATTEMPTS = 200
 
 
-def _wall(x0: float, y0: float, x1: float, y1: float, thickness: float = WALL_THICKNESS_M) -> Wall:
+def _wall(x0: float, y0: float, x1: float, y1: float, thickness: float) -> Wall:
     return Wall(
         x=(x0 + x1) / 2,
         y=(y0 + y1) / 2,
@@ -73,36 +89,57 @@ def _with_doors(rng: np.random.Generator, a: float, b: float, doors: int) -> lis
 def _floor_plan(rng: np.random.Generator) -> tuple[list[Wall], tuple[float, float]]:
     """The walls, and a point surely inside (the corner opposite the diagonal wall)."""
     width, height = rng.uniform(5.0, 7.0), rng.uniform(4.0, 5.5)
-    hw, hh, ext = width / 2, height / 2, WALL_THICKNESS_M / 2
+    outer = rng.uniform(*WALL_THICKNESS_M)
+    hw, hh, ext = width / 2, height / 2, outer / 2
     split_x = rng.uniform(-hw + 2.2, hw - 2.4)
     split_y = rng.uniform(-hh + 1.8, hh - 1.8)
     partial_y = rng.uniform(-hh + 1.8, hh - 1.8)
     partial_len = rng.uniform(1.0, hw - split_x - 1.2)
-    segments = [
+    outer_segments = [
         (-hw - ext, hh, hw + ext, hh),
         (-hw - ext, -hh, hw + ext, -hh),
         (-hw, -hh - ext, -hw, hh + ext),
         (hw, -hh - ext, hw, hh + ext),
-        (hw, partial_y, hw - partial_len, partial_y),
     ]
+    inner_segments = [(hw, partial_y, hw - partial_len, partial_y)]
     lower = _with_doors(rng, -hh - ext, split_y, 1)
     upper = _with_doors(rng, split_y, hh + ext, 1)
-    segments += [(split_x, y0, split_x, y1) for y0, y1 in lower + upper]
-    segments += [(x0, split_y, x1, split_y) for x0, x1 in _with_doors(rng, -hw - ext, split_x, 1)]
-    cut = rng.uniform(0.8, 1.1)
+    inner_segments += [(split_x, y0, split_x, y1) for y0, y1 in lower + upper]
+    inner_segments += [(x0, split_y, x1, split_y) for x0, x1 in _with_doors(rng, -hw - ext, split_x, 1)]
+    cut_x, cut_y = rng.uniform(*CORNER_CUT_M, size=2)
     cx, cy = rng.choice([-1.0, 1.0]), rng.choice([-1.0, 1.0])
     overshoot = 0.03
-    segments.append(
+    inner_segments.append(
         (
-            cx * (hw - cut - overshoot),
+            cx * (hw - cut_x - overshoot),
             cy * (hh + overshoot),
             cx * (hw + overshoot),
-            cy * (hh - cut - overshoot),
+            cy * (hh - cut_y - overshoot),
         )
     )
     mx, my = rng.choice([-1.0, 1.0]), rng.choice([-1.0, 1.0])
     inside = (-cx * mx * (hw - 0.4), -cy * my * (hh - 0.4))
-    return [_wall(mx * x0, my * y0, mx * x1, my * y1) for x0, y0, x1, y1 in segments], inside
+    walls = [_wall(mx * x0, my * y0, mx * x1, my * y1, outer) for x0, y0, x1, y1 in outer_segments]
+    walls += [
+        _wall(mx * x0, my * y0, mx * x1, my * y1, rng.uniform(WALL_THICKNESS_M[0], outer))
+        for x0, y0, x1, y1 in inner_segments
+    ]
+    return walls, inside
+
+
+def _free_standing_wall(rng: np.random.Generator, grid, thickness: float) -> Wall:
+    """A slanted wall in open floor with room for the robot all round it (ValueError if none fits)."""
+    length = rng.uniform(*FREE_WALL_LENGTH_M)
+    rows, cols = np.nonzero(grid.free_mask & (grid.obstacle_distance >= length / 2 + FREE_WALL_ROOM_M))
+    if len(rows) == 0:
+        raise ValueError("no open floor for the free-standing wall")
+    k = int(rng.integers(len(rows)))
+    x, y = (float(v) for v in grid.cell_to_world(rows[k], cols[k]))
+    yaw = (
+        rng.uniform(FREE_WALL_MIN_SLANT_RAD, math.pi / 2 - FREE_WALL_MIN_SLANT_RAD)
+        + rng.integers(2) * math.pi / 2
+    )
+    return Wall(x, y, float(yaw), float(length), float(thickness), WALL_HEIGHT_M)
 
 
 def _wall_spots(walls: list[Wall], grid) -> list[tuple[float, float, float]]:
@@ -154,7 +191,9 @@ def _round(value: float) -> float:
 def _candidate(rng: np.random.Generator, seed: int, name: str) -> dict:
     walls, inside = _floor_plan(rng)
     rough = World(name=name, path=Path("."), robot=Pose2D(*inside), walls=walls)
-    grid = world_occupancy(rough)
+    inner_thickness = rng.uniform(WALL_THICKNESS_M[0], walls[0].thickness)
+    walls.append(_free_standing_wall(rng, world_occupancy(rough), inner_thickness))
+    grid = world_occupancy(World(name=name, path=Path("."), robot=Pose2D(*inside), walls=walls))
     n_women = int(rng.integers(5, 8))
     n_rings = int(rng.integers(4, 7))
     spots = _take_spots(rng, _wall_spots(walls, grid), 1 + n_women + n_rings)
@@ -173,10 +212,11 @@ def _candidate(rng: np.random.Generator, seed: int, name: str) -> dict:
 
     all_walls = list(walls)
     ring_entries = []
-    for (x, y, yaw), colour in zip(ring_spots, ring_colours):
-        cx, cy = x + RING_CUBE_M / 2 * math.cos(yaw), y + RING_CUBE_M / 2 * math.sin(yaw)
-        all_walls.append(Wall(cx, cy, yaw, RING_CUBE_M, RING_CUBE_M, WALL_HEIGHT_M))
-        ring_entries.append({"colour": colour, "x": _round(cx), "y": _round(cy), "z": RING_Z_M})
+    for spot, colour in zip(ring_spots, ring_colours):
+        (rx, ry), cube = _ring_and_cube(rng, spot, str(rng.choice(RING_PLACEMENTS)))
+        if cube is not None:
+            all_walls.append(cube)
+        ring_entries.append({"colour": colour, "x": _round(rx), "y": _round(ry), "z": RING_Z_M})
     for x, y in obstacle_xy:
         all_walls.append(
             Wall(x, y, float(rng.uniform(-math.pi, math.pi)), OBSTACLE_CUBE_M, OBSTACLE_CUBE_M, 0.6)
@@ -214,6 +254,28 @@ def _candidate(rng: np.random.Generator, seed: int, name: str) -> dict:
             for (x, y), c in zip(cylinder_xy, cylinder_colours)
         ],
     }
+
+
+def _ring_and_cube(
+    rng: np.random.Generator, spot: tuple[float, float, float], placement: str
+) -> tuple[tuple[float, float], Wall | None]:
+    """Where a ring floats for a wall spot, and the cube it needs (None for a ring before the bare wall).
+
+    The cube stands against the wall turned by up to 45 deg, touching it with an edge or a
+    corner; the ring floats over its centre or `RING_FLOAT_GAP_M` in front of its farthest point.
+    """
+    x, y, normal = spot
+    nx, ny = math.cos(normal), math.sin(normal)
+    if placement == "before_wall":
+        return (x + RING_FLOAT_GAP_M * nx, y + RING_FLOAT_GAP_M * ny), None
+    turn = rng.uniform(-math.pi / 4, math.pi / 4)
+    reach = RING_CUBE_M / 2 * (abs(math.cos(turn)) + abs(math.sin(turn)))
+    cx, cy = x + reach * nx, y + reach * ny
+    cube = Wall(cx, cy, normal + math.pi / 2 + turn, RING_CUBE_M, RING_CUBE_M, WALL_HEIGHT_M)
+    if placement == "on_cube":
+        return (cx, cy), cube
+    out = 2 * reach + RING_FLOAT_GAP_M
+    return (x + out * nx, y + out * ny), cube
 
 
 def _people(rng: np.random.Generator, seed: int, spots: list, bride_colour: str) -> list[dict]:
