@@ -130,13 +130,27 @@ def live_drive(goals: int, seed: int, world_arg: str = "default") -> tuple[dict,
         )
         import rospy
         from actionlib_msgs.msg import GoalStatus
+        from nav_msgs.msg import Odometry
         from sensor_msgs.msg import LaserScan
 
-        from erazem_geometry.transforms import matrix_from_transform_msg, pose2d_from_matrix
+        from erazem_geometry.transforms import (
+            matrix_from_transform_msg,
+            pose2d_from_matrix,
+            yaw_from_quaternion,
+        )
 
         rospy.init_node("bench_navigation", disable_signals=True)
         recorder = Recorder(rospy)
-        scans = []
+        scans, scan_stamps, truth = [], [], []
+
+        def on_truth(msg):
+            q = msg.pose.pose.orientation
+            position = msg.pose.pose.position
+            truth.append(
+                (msg.header.stamp.to_sec(), position.x, position.y, yaw_from_quaternion(q.x, q.y, q.z, q.w))
+            )
+
+        rospy.Subscriber("/sim/ground_truth", Odometry, on_truth, queue_size=50)
 
         def on_scan(msg):
             try:
@@ -146,6 +160,7 @@ def live_drive(goals: int, seed: int, world_arg: str = "default") -> tuple[dict,
             except Exception:  # noqa: BLE001 - a scan without odometry is just not recorded
                 return
             odom = pose2d_from_matrix(matrix_from_transform_msg(t.transform))
+            scan_stamps.append(msg.header.stamp.to_sec())
             scans.append(
                 (
                     odom,
@@ -190,6 +205,11 @@ def live_drive(goals: int, seed: int, world_arg: str = "default") -> tuple[dict,
             if reached
             else None,
             "collisions": len(recorder.collisions()),
+            "collided_with": sorted({e.get("with", "?") for e in recorder.collisions()}),
+            "first_collisions": [
+                {"time": e["time"], "with": e.get("with"), "truth": truth_near(truth, e["time"])}
+                for e in recorder.collisions()[:5]
+            ],
             "drive_sim_s": sim_total,
             "drive_wall_s": wall_total,
             "localisation_samples": len(errors),
@@ -203,14 +223,40 @@ def live_drive(goals: int, seed: int, world_arg: str = "default") -> tuple[dict,
         }
         laser = recorder.tf_buffer.lookup_transform("base_footprint", "camera_depth_frame", rospy.Time(0))
         laser_pose = pose2d_from_matrix(matrix_from_transform_msg(laser.transform))
-        return summary, {"scans": scans, "start": (start.x, start.y, start.yaw), "laser_pose": laser_pose}
+        kept = min(len(scans), len(scan_stamps))  # scans still arrive while this runs
+        recording = {
+            "scans": scans[:kept],
+            "start": (start.x, start.y, start.yaw),
+            "laser_pose": laser_pose,
+            "truth": truth_at(np.array(truth), np.array(scan_stamps[:kept])),
+        }
+        return summary, recording
     finally:
         master.stop()
 
 
-def update_times(recording: dict, localiser_params: dict) -> dict:
-    """Replay the drive through Localiser: wall ms per filter update and its particle count."""
-    grid = load_map_yaml(ROOT / "maps" / "default.yaml")
+def truth_at(truth: np.ndarray, stamps: np.ndarray) -> np.ndarray:
+    """Ground truth (x, y, yaw) linearly interpolated at `stamps` (truth rows: t, x, y, yaw)."""
+    t = truth[:, 0]
+    yaw = np.unwrap(truth[:, 3])
+    return np.column_stack(
+        [np.interp(stamps, t, truth[:, 1]), np.interp(stamps, t, truth[:, 2]), np.interp(stamps, t, yaw)]
+    )
+
+
+def truth_near(truth: list, time_s: float) -> list[float] | None:
+    """The ground truth sample (x, y, yaw) nearest to a sim time, rounded to the centimetre."""
+    if not truth:
+        return None
+    sample = min(truth, key=lambda row: abs(row[0] - time_s))
+    return [round(v, 3) for v in sample[1:]]
+
+
+def replay(recording: dict, localiser_params: dict, grid: OccupancyGrid) -> dict:
+    """Replay the drive through Localiser on `grid`: wall ms per filter update, its particle count,
+    and the estimate's error against the ground truth at every scan after the first update."""
+    from navigation.localiser import compose, inverse
+
     localiser = Localiser(
         config_from_params(FilterConfig, localiser_params),
         config_from_params(LaserModelConfig, localiser_params),
@@ -220,15 +266,23 @@ def update_times(recording: dict, localiser_params: dict) -> dict:
     localiser.set_map(grid)
     localiser.set_pose(recording["start"], np.diag([0.01, 0.01, 0.003]))
     laser_pose = recording["laser_pose"]
-    times, counts = [], []
-    for odom, ranges, angle_min, increment, range_min, range_max in recording["scans"]:
+    times, counts, errors = [], [], []
+    for (odom, ranges, angle_min, increment, range_min, range_max), true in zip(
+        recording["scans"], recording["truth"], strict=True
+    ):
         scan = Scan(ranges, angle_min, increment, range_min, range_max)
         particles = len(localiser.filter.particles)
         start = time.perf_counter()
         if localiser.process_scan(tuple(odom), scan, laser_pose):
             times.append((time.perf_counter() - start) * 1000.0)
             counts.append(particles)
+        if localiser.odom_at_update is not None:
+            x, y, _ = compose(
+                compose(localiser.pose_at_update, inverse(localiser.odom_at_update)), tuple(odom)
+            )
+            errors.append(math.hypot(x - true[0], y - true[1]))
     return {
+        "map_resolution_m": grid.resolution,
         "scans": len(recording["scans"]),
         "updates": len(times),
         "update_mean_ms": statistics.mean(times),
@@ -237,7 +291,110 @@ def update_times(recording: dict, localiser_params: dict) -> dict:
         "particles_mean": statistics.mean(counts),
         "particles_min": min(counts),
         "particles_max": max(counts),
+        "loc_error_mean_m": float(np.mean(errors)),
+        "loc_error_p95_m": float(np.percentile(errors, 95)),
+        "loc_error_max_m": float(np.max(errors)),
     }
+
+
+def world_seeds(count: int, thin: int, thin_m: float = 0.07) -> list[int]:
+    """The first `thin` seeds from 1 up whose walls are all at most `thin_m` thick, and the first
+    `count - thin` others: a fixed, reproducible mix of thin- and thick-walled generated worlds."""
+    from erazem_world.generator import generate_world_data
+
+    thin_seeds, other_seeds, seed = [], [], 0
+    while len(thin_seeds) < thin or len(other_seeds) < count - thin:
+        seed += 1
+        outer = generate_world_data(seed)["walls"][0]["thickness"]  # the thickest wall of the world
+        chosen = thin_seeds if outer <= thin_m else other_seeds
+        if len(chosen) < (thin if outer <= thin_m else count - thin):
+            chosen.append(seed)
+    return sorted(thin_seeds + other_seeds)
+
+
+def worlds_drive(goals: int, count: int, thin: int, seed: int, out: Path) -> int:
+    """Live drive on the default world and `count` generated ones (`thin` of them thin-walled), each
+    replayed at 0.05 and 0.025 m maps; a table per world and bench/results/navigation_worlds.json.
+    Each world runs in its own process (rospy allows one node per process)."""
+    import subprocess
+    import tempfile
+
+    from test_nav_wells import generated_world
+
+    from erazem_world import load_world
+
+    rows = []
+    with tempfile.TemporaryDirectory() as folder:
+        worlds = ["default"] + [str(generated_world(s, Path(folder))) for s in world_seeds(count, thin)]
+        for n, world_arg in enumerate(worlds, 1):
+            world = load_world(world_arg)
+            structural = [w.thickness for w in world.walls if w.length != w.thickness]
+            print(
+                f"[{n}/{len(worlds)}] {world.name}: walls {min(structural):.3f}-{max(structural):.3f} m",
+                flush=True,
+            )
+            result = Path(folder) / f"{world.name}.json"
+            command = [
+                sys.executable,
+                __file__,
+                "--world",
+                world_arg,
+                "--goals",
+                str(goals),
+                "--seed",
+                str(seed),
+            ]
+            subprocess.run(command + ["--out", str(result)], check=False)
+            if not result.exists():
+                rows.append(
+                    {"world": world.name, "error": "the drive wrote no result (see its output above)"}
+                )
+                continue
+            single = json.loads(result.read_text())
+            rows.append(
+                {
+                    "world": world.name,
+                    "wall_thickness_min_m": min(structural),
+                    "wall_thickness_max_m": max(structural),
+                    "drive": single["drive"],
+                    "replay": {
+                        "0.05": single["localiser_updates"],
+                        "0.025": single["localiser_replay_fine_map"],
+                    },
+                }
+            )
+    print(
+        f"\n{'world':9s} {'walls cm':>9s} {'reached':>8s} {'coll':>4s} {'loc mean/p95/max cm':>20s}"
+        f" {'replay 5 cm map':>16s} {'2.5 cm map':>11s}"
+    )
+    for r in rows:
+        if "error" in r:
+            print(f"{r['world']:9s} {r['error']}")
+            continue
+        d, a, b = r["drive"], r["replay"]["0.05"], r["replay"]["0.025"]
+        print(
+            f"{r['world']:9s} {r['wall_thickness_min_m'] * 100:4.1f}-{r['wall_thickness_max_m'] * 100:4.1f}"
+            f" {d['reached']:3d}/{d['goals']:<3d} {d['collisions']:4d}"
+            f" {d['loc_error_mean_m'] * 100:6.1f} /{d['loc_error_p95_m'] * 100:5.1f} /{d['loc_error_max_m'] * 100:5.1f}"
+            f" {a['loc_error_mean_m'] * 100:7.1f} /{a['loc_error_p95_m'] * 100:5.1f}"
+            f" {b['loc_error_mean_m'] * 100:4.1f} /{b['loc_error_p95_m'] * 100:5.1f}"
+        )
+    out.parent.mkdir(parents=True, exist_ok=True)
+    machine = f"{platform.node()} ({os.cpu_count()} cores), load {os.getloadavg()[0]:.1f}"
+    out.write_text(
+        json.dumps({"machine": machine, "goals_per_world": goals, "worlds": rows}, indent=2, default=float)
+        + "\n"
+    )
+    print(f"wrote {out}")
+    ok = all(
+        "error" not in r
+        and r["drive"]["loc_error_mean_m"] <= 0.05
+        and r["drive"]["loc_error_p95_m"] <= 0.10
+        and r["drive"]["collisions"] == 0
+        and r["drive"]["reached"] == r["drive"]["goals"]
+        for r in rows
+    )
+    return 0 if ok else 1
 
 
 def wells_drive() -> int:
@@ -315,10 +472,22 @@ def main() -> int:
         default=None,
         help="live drive: every wall of the world this thick (m)",
     )
-    parser.add_argument("--out", type=Path, default=RESULTS, help=f"results JSON (default {RESULTS})")
+    parser.add_argument(
+        "--generated",
+        type=int,
+        default=0,
+        help="instead: live drive (--goals each, default 12) on the default world and this many generated"
+        " worlds, a row per world (bench/results/navigation_worlds.json)",
+    )
+    parser.add_argument("--thin", type=int, default=5, help="with --generated: how many with walls <= 7 cm")
+    parser.add_argument("--out", type=Path, default=None, help=f"results JSON (default {RESULTS})")
     args = parser.parse_args()
     if args.wells:
         return wells_drive()
+    if args.generated:
+        out = args.out or RESULTS.with_name("navigation_worlds.json")
+        return worlds_drive(12 if args.goals == 50 else args.goals, args.generated, args.thin, args.seed, out)
+    args.out = args.out or RESULTS
     world_arg = args.world
     if args.wall_thickness is not None:
         import tempfile
@@ -339,7 +508,14 @@ def main() -> int:
     results["planning_20x20_map"] = planning_times(sixteen_rooms(), planner_params, 50, 2)
     if not args.offline_only:
         results["drive"], recording = live_drive(args.goals, args.seed, world_arg)
-        results["localiser_updates"] = update_times(recording, localiser_params)
+        from erazem_world import load_world
+        from erazem_world.maps import world_occupancy
+
+        world = load_world(world_arg)
+        results["localiser_updates"] = replay(recording, localiser_params, world_occupancy(world))
+        results["localiser_replay_fine_map"] = replay(
+            recording, localiser_params, world_occupancy(world, 0.025)
+        )
     print("\nNavigation benchmark")
     print(f"{'what':44s} {'value':>14s}")
     for name in ("planning_default_map", "planning_20x20_map"):

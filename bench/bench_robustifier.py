@@ -14,6 +14,9 @@ points averaged and not checked), for comparison.
 
     python3 bench/bench_robustifier.py            # live drive (a few minutes), then score
     python3 bench/bench_robustifier.py --replay   # score the recording in bench/results/robustifier.json
+    python3 bench/bench_robustifier.py --generated 3   # the same on worlds/gen_3.yaml (written if missing),
+                                                       # touring the robot's own exploration goals;
+                                                       # results in bench/results/robustifier_gen_3.json
 
 The world file is read only to score against the truth; no robot node sees it.
 The integration test tests/integration/test_perception_drive.py drives the
@@ -489,6 +492,34 @@ def drive_tour(tour, wall_budget_s: float, log=print) -> list[str]:
     return report
 
 
+def tour_for(world_name: str) -> list[tuple[float, float]]:
+    """The default world's hand-made tour; elsewhere the exploration goals the robot itself would visit
+    (movement.exploration on the world's map, config/exploration.yaml)."""
+    if world_name == WORLD:
+        return TOUR
+    from movement.exploration import ExplorationConfig, plan_exploration
+    from navigation.params import config_from_params
+
+    params = yaml.safe_load((ROOT / "catkin_ws/src/movement/config/exploration.yaml").read_text())
+    world = load_world(world_name)
+    plan = plan_exploration(
+        world_occupancy(world), (world.robot.x, world.robot.y), config_from_params(ExplorationConfig, params)
+    )
+    return [(round(g.x, 2), round(g.y, 2)) for g in plan.goals]
+
+
+def generated_world(seed: int) -> str:
+    """worlds/gen_SEED.yaml, written by worlds/generate.py when it is not there; the world's name."""
+    path = ROOT / "worlds" / f"gen_{seed}.yaml"
+    if not path.exists():
+        import subprocess
+
+        subprocess.run(
+            [sys.executable, str(ROOT / "worlds" / "generate.py"), "--seed", str(seed)], check=True
+        )
+    return path.stem
+
+
 def live_drive(world: str = WORLD, wall_budget_s: float = 400.0) -> dict:
     """Start a private master and the whole perception system, drive the tour, return the recording."""
     import rospy
@@ -506,12 +537,13 @@ def live_drive(world: str = WORLD, wall_budget_s: float = 400.0) -> dict:
         wait_for_system(180.0)
         recorder = DriveRecorder().start()
         sim0 = rospy.get_time()
-        report = drive_tour(TOUR, wall_budget_s)
+        tour = tour_for(world)
+        report = drive_tour(tour, wall_budget_s)
         time.sleep(3.0)
         recorder.stop()
         return dict(
             world=world,
-            tour=TOUR,
+            tour=tour,
             waypoints=report,
             sim_s=round(rospy.get_time() - sim0, 1),
             wall_s=round(time.monotonic() - wall0, 1),
@@ -551,11 +583,16 @@ def main() -> int:
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
     parser.add_argument("--replay", action="store_true", help="score the committed recording, no simulator")
+    parser.add_argument(
+        "--generated", type=int, help="drive worlds/gen_SEED.yaml instead of the default world"
+    )
     args = parser.parse_args()
+    world_name = generated_world(args.generated) if args.generated is not None else WORLD
+    results = RESULTS if world_name == WORLD else RESULTS.with_name(f"robustifier_{world_name}.json")
     if args.replay:
-        recording = json.loads(RESULTS.read_text())["recording"]
+        recording = json.loads(results.read_text())["recording"]
     else:
-        recording = live_drive()
+        recording = live_drive(world_name)
     world = load_world(recording["world"])
     truth = true_objects(recording["world"])
     grid = world_occupancy(world)
@@ -583,8 +620,8 @@ def main() -> int:
     )
     print_table(f"stress replay ({stress}): robustifier algorithm", noisy_robust)
     print_table(f"stress replay ({stress}): plain running mean", noisy_naive)
-    RESULTS.parent.mkdir(parents=True, exist_ok=True)
-    RESULTS.write_text(
+    results.parent.mkdir(parents=True, exist_ok=True)
+    results.write_text(
         json.dumps(
             {
                 "live": live,
@@ -598,8 +635,15 @@ def main() -> int:
             indent=1,
         )
     )
-    print(f"\nwrote {RESULTS.relative_to(ROOT)}")
-    return 0
+    print(f"\nwrote {results.relative_to(ROOT)}")
+    misses = [
+        f"{kind}: {s['found'] - s['within_target']} of {s['found']} off target, {len(s['false_positives'])} false,"
+        f" {s['duplicates']} duplicates"
+        for kind, s in live.items()
+        if s["within_target"] < s["found"] or s["false_positives"] or s["duplicates"]
+    ]
+    print("live objects: " + ("; ".join(misses) if misses else f"all within target ({ACCURACY} m)"))
+    return 1 if misses else 0
 
 
 if __name__ == "__main__":
