@@ -241,11 +241,19 @@ def test_goal_beside_a_wall_is_reached_at_the_nearest_reachable_pose(nav, ros_no
     from actionlib_msgs.msg import GoalStatus
 
     world, recorder, client = nav
+    import yaml
+
+    from harness import REPO_ROOT
+
     goal = (1.0, -2.35, -math.pi / 2)  # 0.1 m from the bottom wall's surface: the centre cannot get there
+    cfg = yaml.safe_load((REPO_ROOT / "catkin_ws/src/navigation/config/planner.yaml").read_text())
+    # the goal moves to where the centre keeps the inscribed radius and the snap margin from the wall
+    # (a cell of rounding), and is reached within the goal tolerance
+    moved = cfg["robot_radius"] + cfg["footprint_padding"] + cfg["goal_snap_margin"] + 0.05 - 0.1
     state, text, sim_s, (tx, ty) = drive_to(ros_node, client, recorder, goal)
     assert state == GoalStatus.SUCCEEDED, text
     assert "nearest reachable pose" in text
-    assert math.hypot(tx - goal[0], ty - goal[1]) < 0.3
+    assert math.hypot(tx - goal[0], ty - goal[1]) < moved + cfg["xy_goal_tolerance"]
     assert not recorder.collisions()
 
 

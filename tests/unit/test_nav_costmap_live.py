@@ -273,3 +273,23 @@ def test_cells_right_behind_a_hit_are_marked_and_a_later_beam_beside_them_clears
     before = costmap.live.sum()
     costmap.update_from_scan((-1.5, 0.5), np.array([[0.0, 0.5]]), np.array([False]))
     assert costmap.live.sum() == before
+
+
+def test_clearance_is_the_gap_to_the_obstacle_cells_edge_wherever_the_robot_stands_in_its_cell():
+    """A one-cell (thin) wall ending in the room: the clearance the controller checks is within 1.2 cm of
+    the true gap to the wall cells at any point 0.1-0.5 m from it (it was measured centre to centre in the robot's cell,
+    up to 6 cm more than the true gap, and the robot clipped thin wall ends)."""
+    res = 0.05
+    data = np.zeros((60, 60), dtype=np.int8)
+    data[30, 10:35] = OCCUPIED  # a thin wall from x = 0.5 to 1.75 m at y = 1.5-1.55 m
+    costmap = Costmap(OccupancyGrid(data, res), CostmapConfig())
+    rng = np.random.default_rng(3)
+    xs, ys = rng.uniform(0.6, 2.4, 2000), rng.uniform(1.0, 2.0, 2000)
+    rows, cols = np.nonzero(data == OCCUPIED)
+    gap_x = np.maximum(np.abs(xs[:, None] - (cols + 0.5) * res) - res / 2, 0.0)
+    gap_y = np.maximum(np.abs(ys[:, None] - (rows + 0.5) * res) - res / 2, 0.0)
+    truth = np.hypot(gap_x, gap_y).min(axis=1)
+    clearance = costmap.clearance_at(xs, ys)
+    deciding = (truth > 0.1) & (truth < 0.5)  # where the controller's check (0.21 m) decides
+    assert np.abs(clearance - truth)[deciding].max() <= 0.012
+    assert costmap.clearance_at([1.0], [1.525])[0] == 0.0  # in the wall

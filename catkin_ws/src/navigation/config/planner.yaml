@@ -13,7 +13,7 @@ scan_beam_step: 4            # use every n-th scan beam for the live obstacle la
 
 # --- costmap ---
 robot_radius: 0.18           # m, the base is a disc (TurtleBot 2: 0.18)
-footprint_padding: 0.03      # m added to the radius: covers cells (0.05 m) and localisation error
+footprint_padding: 0.05      # m added to the radius: covers the localiser's error (p95 up to 5 cm on thin-walled worlds)
 inflation_radius: 0.5        # m, cost decays to 0 here (TurtleBot: 0.5)
 cost_scaling_factor: 5.0     # 1/m, exponential decay of cost beyond the inscribed radius (TurtleBot: 5)
 obstacle_range: 2.5          # m, scan hits farther than this are not marked (TurtleBot: 2.5)

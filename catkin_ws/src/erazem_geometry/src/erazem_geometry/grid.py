@@ -72,12 +72,21 @@ class OccupancyGrid:
     # ---- coordinates ---------------------------------------------------
     def world_to_cell(self, x, y) -> tuple[np.ndarray, np.ndarray]:
         """(row, col) integer indices of world points (may lie outside the grid)."""
+        gy, gx = self._grid_units(x, y)
+        return np.floor(gy).astype(int), np.floor(gx).astype(int)
+
+    def world_to_cell_fraction(self, x, y) -> tuple[np.ndarray, np.ndarray]:
+        """(row, col) of world points in cell units with cell centres at whole numbers: the coordinates
+        scipy.ndimage.map_coordinates interpolates a per-cell table at."""
+        gy, gx = self._grid_units(x, y)
+        return gy - 0.5, gx - 0.5
+
+    def _grid_units(self, x, y) -> tuple[np.ndarray, np.ndarray]:
+        """World points in cells from the grid's origin corner, along its rows and columns."""
         dx = np.asarray(x, dtype=float) - self.origin_x
         dy = np.asarray(y, dtype=float) - self.origin_y
         c, s = math.cos(self.origin_yaw), math.sin(self.origin_yaw)
-        gx = (c * dx + s * dy) / self.resolution
-        gy = (-s * dx + c * dy) / self.resolution
-        return np.floor(gy).astype(int), np.floor(gx).astype(int)
+        return (-s * dx + c * dy) / self.resolution, (c * dx + s * dy) / self.resolution
 
     def cell_to_world(self, row, col) -> tuple[np.ndarray, np.ndarray]:
         """World (x, y) of cell centres."""

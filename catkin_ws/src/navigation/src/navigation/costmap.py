@@ -2,7 +2,7 @@
 
 Costs follow costmap_2d: 254 lethal (an obstacle cell), 253 inscribed (the
 robot's centre there would touch an obstacle: closer than robot_radius +
-footprint_padding, the padding covering cell discretisation), then an exponential decay
+footprint_padding, the padding covering the localiser's error), then an exponential decay
 252 * exp(-cost_scaling_factor * (d - inscribed)) out to inflation_radius,
 0 beyond. The live layer holds scan endpoints within obstacle_range that are
 not already walls of the map. A live cell stays marked until a valid return
@@ -24,6 +24,12 @@ least that thick, a well's diameter), so a goal beside the far side of a well
 the camera only saw from the front is moved off it instead of onto the well.
 Later beams that pass through those cells to a hit beyond clear them as usual.
 Unknown cells of the static map are lethal (the robot never plans into them).
+Distances are measured to the near edge of an obstacle cell, not its centre
+(a wall's face lies within half a cell of the edge, erazem_world.maps), and the
+controller's clearance at a pose is interpolated between cell centres: with
+centre distances looked up in the robot's cell, the true gap could be 6 cm
+less than the planner believed, and on thin walls (5-6 cm, one cell) the
+robot clipped wall ends and was pinned there.
 """
 
 from __future__ import annotations
@@ -264,7 +270,8 @@ class Costmap:
 
     @property
     def obstacle_distance(self) -> np.ndarray:
-        """Metres from each cell centre to the nearest obstacle; live ones count live_padding nearer.
+        """Metres from each cell centre to the nearest obstacle cell's edge (0 in one); live ones count
+        live_padding nearer.
 
         A live obstacle is known only by the arc the camera saw, placed with the
         localiser's error, so the robot keeps live_padding more room from it
@@ -274,9 +281,11 @@ class Costmap:
             res = self.grid.resolution
             distance = np.full(self.live.shape, np.inf)
             if self.static_lethal.any():
-                distance = ndimage.distance_transform_edt(~self.static_lethal) * res
+                distance = np.maximum(
+                    ndimage.distance_transform_edt(~self.static_lethal) * res - 0.5 * res, 0.0
+                )
             if self.live.any():
-                live = ndimage.distance_transform_edt(~self.live) * res - self.config.live_padding
+                live = ndimage.distance_transform_edt(~self.live) * res - 0.5 * res - self.config.live_padding
                 distance = np.minimum(distance, np.maximum(live, 0.0))
             self._distance = distance
         return self._distance
@@ -318,9 +327,16 @@ class Costmap:
         return self._components
 
     def clearance_at(self, x, y) -> np.ndarray:
-        """Distance to the nearest lethal cell at world points (0 outside the map)."""
+        """Distance to the nearest obstacle at world points, bilinear between cell centres (0 in an
+        obstacle cell or outside the map)."""
+        x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
         row, col = self.grid.world_to_cell(x, y)
         inside = self.grid.in_bounds(row, col)
         out = np.zeros(np.shape(row))
-        out[inside] = self.obstacle_distance[row[inside], col[inside]]
+        lethal = np.zeros(np.shape(row), dtype=bool)
+        lethal[inside] = self.lethal[row[inside], col[inside]]
+        keep = inside & ~lethal
+        if keep.any():
+            rows, cols = self.grid.world_to_cell_fraction(x[keep], y[keep])
+            out[keep] = ndimage.map_coordinates(self.obstacle_distance, [rows, cols], order=1, mode="nearest")
         return out

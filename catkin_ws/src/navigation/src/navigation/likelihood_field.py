@@ -96,16 +96,10 @@ class LikelihoodField:
         self.signed_distance = np.clip(
             signed_surface_distance(grid), -config.max_distance, config.max_distance
         )
-        c, s = math.cos(grid.origin_yaw), math.sin(grid.origin_yaw)
-        self._rotation = (c, s)
 
     def distance_at(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         """Bilinearly interpolated surface distance at world points (max_distance off the map)."""
-        grid = self.grid
-        c, s = self._rotation
-        dx, dy = x - grid.origin_x, y - grid.origin_y
-        col = (c * dx + s * dy) / grid.resolution - 0.5
-        row = (-s * dx + c * dy) / grid.resolution - 0.5
+        row, col = self.grid.world_to_cell_fraction(x, y)
         coords = np.stack([row.ravel(), col.ravel()])
         d = ndimage.map_coordinates(
             self.signed_distance, coords, order=1, mode="constant", cval=self.config.max_distance
