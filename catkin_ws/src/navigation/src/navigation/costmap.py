@@ -334,7 +334,8 @@ class Costmap:
         inside = self.grid.in_bounds(row, col)
         out = np.zeros(np.shape(row))
         lethal = np.zeros(np.shape(row), dtype=bool)
-        lethal[inside] = self.lethal[row[inside], col[inside]]
+        r, c = row[inside], col[inside]
+        lethal[inside] = self.static_lethal[r, c] | self.live[r, c]  # not the whole grid's union per call
         keep = inside & ~lethal
         if keep.any():
             rows, cols = self.grid.world_to_cell_fraction(x[keep], y[keep])
