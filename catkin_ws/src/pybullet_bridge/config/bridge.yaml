@@ -3,8 +3,12 @@
 
 # Seed of every random choice (depth noise, odometry drift, people's wording).
 seed: 1
-# Period of the /clock, pose, odometry, tf and joint_states publishers in sim time:
-# clock every physics step; robot state at this rate (Hz).
+# /clock rate (Hz of sim time), at most one tick per physics step. Every node
+# receives every tick (rospy, use_sim_time), and on two cores a tick per 120 Hz
+# physics step cost more CPU than the localiser (bench/bench_system.py); 40 Hz
+# keeps the nodes' 10 and 20 Hz loops on whole ticks.
+clock_rate_hz: 40.0
+# Odometry, tf and joint_states rate (Hz of sim time).
 state_rate_hz: 30.0
 # /sim/ground_truth rate (Hz); the contract asks for at least 20.
 ground_truth_rate_hz: 30.0
@@ -13,6 +17,16 @@ cloud_stride: 2
 # Seconds added to the depth image's stamp to reproduce unsynchronised images
 # (0 = same stamp as rgb; ignored with noise off).
 depth_stamp_offset: 0.0
+# Kinect render worker processes, each rendering a band of the frame's rows while the
+# bridge steps the physics and publishes (PyBullet holds Python's GIL while it renders,
+# so threads cannot overlap it); 0 = render in the bridge's own process.
+render_processes: 2
+# Sim seconds from a Kinect frame's capture (its stamp) to its publication (a real
+# Kinect's frames arrive about 100 ms late too). With render_processes, the
+# frame renders meanwhile in the render workers while the physics steps and the last
+# frame is published; one camera period lets a 640 x 480 render (45-70 ms of CPU on a
+# loaded 2-core machine) overlap everything else. 0 = publish in the step that captured it.
+camera_latency_s: 0.1
 # Odometry covariance diagonal (x, y, z, roll, pitch, yaw) reported on /odom.
 odom_pose_covariance: [0.001, 0.001, 1000000.0, 1000000.0, 1000000.0, 0.003]
 odom_twist_covariance: [0.001, 0.001, 1000000.0, 1000000.0, 1000000.0, 0.003]

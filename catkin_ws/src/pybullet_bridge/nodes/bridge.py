@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 import queue
+import time
 
 import numpy as np
 import rospy
@@ -102,6 +103,7 @@ class BridgeNode:
             seed=int(rospy.get_param("~seed")),
             start=start,
             gui=bool(rospy.get_param("~gui", False)),
+            render_processes=int(rospy.get_param("~render_processes")),
         )
         rospy.loginfo(
             "pybullet_bridge: world %s (%s), renderer %s, noise %s, %dx%d at %.1f Hz",
@@ -114,9 +116,12 @@ class BridgeNode:
             self.config.kinect.rate_hz,
         )
         self.pacer = RealTimePacer(float(rospy.get_param("~real_time_factor", 0.0)))
+        self.clock_schedule = Schedule(float(rospy.get_param("~clock_rate_hz")))
         self.state_schedule = Schedule(float(rospy.get_param("~state_rate_hz")))
         self.truth_schedule = Schedule(float(rospy.get_param("~ground_truth_rate_hz")))
         self.camera_schedule = Schedule(self.config.kinect.rate_hz)
+        self.camera_latency = float(rospy.get_param("~camera_latency_s"))
+        self.capture_time: float | None = None  # sim time of the frame being rendered, not yet published
         self.cloud_stride = int(rospy.get_param("~cloud_stride"))
         self.depth_offset = float(rospy.get_param("~depth_stamp_offset")) if self.noise else 0.0
         self.answer_delay = float(rospy.get_param("~answer_delay_s"))
@@ -248,10 +253,20 @@ class BridgeNode:
         info.P = camera.P.ravel().tolist()
         return info
 
+    def _capture_camera(self) -> None:
+        """Begin the frame of now; `_publish_camera` sends it `camera_latency` later (it renders meanwhile)."""
+        if self.capture_time is not None:  # the latency is longer than the camera's period
+            self._publish_camera()
+        self.sim.start_render()
+        self.capture_time = self.sim.time
+
     def _publish_camera(self) -> None:
-        frame = self.sim.render()
-        rgb_stamp = rospy.Time.from_sec(self.sim.time)
-        depth_stamp = rospy.Time.from_sec(max(self.sim.time + self.depth_offset, 0.0))
+        frame = self.sim.finish_render()
+        while self.sim.render_errors:
+            rospy.logerr(f"pybullet_bridge: {self.sim.render_errors.pop(0)}")
+        capture_time, self.capture_time = self.capture_time, None
+        rgb_stamp = rospy.Time.from_sec(capture_time)
+        depth_stamp = rospy.Time.from_sec(max(capture_time + self.depth_offset, 0.0))
         rgb_msg = self.bridge.cv2_to_imgmsg(frame.rgb, encoding="rgb8")
         rgb_msg.header.stamp, rgb_msg.header.frame_id = rgb_stamp, "camera_rgb_optical_frame"
         depth_msg = self.bridge.cv2_to_imgmsg(frame.depth, encoding="32FC1")
@@ -287,24 +302,35 @@ class BridgeNode:
     # --- loop --------------------------------------------------------------
     def spin(self) -> None:
         self.pacer.start(self.sim.time)
+        wall0, sim0 = time.monotonic(), self.sim.time
         while not rospy.is_shutdown():
             self._drain_inbox()
             for event in self.sim.step():
                 self.publish_event(event)
             self._deliver_answers()
             stamp = rospy.Time.from_sec(self.sim.time)
-            self.clock_pub.publish(Clock(clock=stamp))
+            if self.clock_schedule.due(self.sim.time):
+                self.clock_pub.publish(Clock(clock=stamp))
             if self.state_schedule.due(self.sim.time):
                 self._publish_state(stamp)
             if self.truth_schedule.due(self.sim.time):
                 self._publish_truth(stamp)
             if self.camera_schedule.due(self.sim.time):
+                self._capture_camera()
+            if (
+                self.capture_time is not None
+                and self.sim.time >= self.capture_time + self.camera_latency - 1e-9
+            ):
                 self._publish_camera()
             self.pacer.wait(self.sim.time)
-        kinect = self.sim.kinect
+        kinect, wall = self.sim.kinect, max(time.monotonic() - wall0, 1e-9)
         rospy.loginfo(
-            f"pybullet_bridge: {kinect.renders} renders, {kinect.reused} frames reused (nothing in view moved)"
+            f"pybullet_bridge: {kinect.renders} renders, {kinect.reused} frames reused (nothing in view moved); "
+            f"{self.sim.time - sim0:.1f} sim s in {wall:.1f} wall s, loop waited "
+            f"{100 * self.sim.render_wait_s / wall:.0f}% for renders, {100 * self.pacer.slept_s / wall:.0f}% for wall time"
         )
+        if self.sim.render_stats():
+            rospy.loginfo(f"pybullet_bridge: {self.sim.render_stats()}")
         self.sim.close()
 
 

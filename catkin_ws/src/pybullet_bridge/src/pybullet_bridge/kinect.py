@@ -11,6 +11,7 @@ model the robot's detectors use.
 from __future__ import annotations
 
 import math
+import pkgutil
 import warnings
 from dataclasses import dataclass
 
@@ -81,6 +82,33 @@ class Frame:
     raw_depth: np.ndarray
 
 
+def load_egl_plugin(client: int) -> bool:
+    """Load PyBullet's EGL renderer into `client`; False when the wheel lacks it or it fails."""
+    loader = pkgutil.get_loader("eglRenderer")
+    if loader is None:
+        return False
+    return pb.loadPlugin(loader.get_filename(), "_eglRendererPlugin", physicsClientId=client) >= 0
+
+
+def band_projection(projection: list, height: int, rows: tuple[int, int]) -> list:
+    """PyBullet projection matrix that renders only image rows [rows[0], rows[1]) of `projection`.
+
+    An off-centre frustum: normalised device y of the band's top and bottom
+    edges is stretched onto [-1, 1], so the band's pixels fall where they fall
+    in the full image (TinyRenderer agrees but for a few levels of colour on
+    the full frame's middle row and a pixel or two on triangle edges; depth to
+    1e-4 m). The matrices are column-major 16-lists.
+    """
+    first, last = rows
+    if not 0 <= first < last <= height:
+        raise ValueError(f"image rows {rows} are not a band of a {height}-row image")
+    matrix = np.asarray(projection, dtype=float).reshape(4, 4).T
+    top, bottom = 1.0 - 2.0 * first / height, 1.0 - 2.0 * last / height
+    band = matrix.copy()
+    band[1] = (2.0 * matrix[1] - (top + bottom) * matrix[3]) / (top - bottom)
+    return band.T.ravel().tolist()
+
+
 def view_matrix(optical_pose: np.ndarray) -> list:
     """PyBullet view matrix of a camera whose optical frame (z fwd, x right, y down) is `optical_pose`."""
     eye = optical_pose[:3, 3]
@@ -131,7 +159,7 @@ class Kinect:
         self._floor_depth = np.empty((config.height, config.width), dtype=np.float32)
         self._scene_key: bytes | None = None
         self._rgb = self._raw = None
-        self.renders = self.reused = 0
+        self.renders = self.frames = 0
         self.renderer = pb.ER_TINY_RENDERER
         if config.renderer == "egl":
             self.renderer = pb.ER_BULLET_HARDWARE_OPENGL
@@ -145,31 +173,61 @@ class Kinect:
         CPU, and a robot standing still sees the same scene) and only the
         noise is drawn again.
         """
+        if self.needs_render(scene_key):
+            self.accept_render(*self.render_clean(optical_pose), scene_key)
+        return self.frame()
+
+    def needs_render(self, scene_key: bytes | None) -> bool:
+        """Whether a frame of `scene_key` needs a new render (False: the last one can be reused)."""
+        if not self.config.reuse_still_frames or scene_key is None or self._rgb is None:
+            return True
+        return scene_key != self._scene_key
+
+    def accept_render(self, rgb: np.ndarray, raw: np.ndarray, scene_key: bytes | None) -> None:
+        """Keep a clean render (from `render_clean`, here or in a render worker) for the next frames."""
+        self._rgb, self._raw = rgb, raw
+        # shared by every frame that reuses this render: nobody may write into it
+        self._rgb.flags.writeable = self._raw.flags.writeable = False
+        self._scene_key = scene_key if self.config.reuse_still_frames else None
+        self.renders += 1
+
+    def frame(self) -> Frame:
+        """A frame of the last accepted render with fresh depth noise and the sensor's range applied."""
+        if self._rgb is None:
+            raise RuntimeError("Kinect.frame() before any render was accepted")
         cfg = self.config
-        if not cfg.reuse_still_frames:
-            scene_key = None
-        if scene_key is None or scene_key != self._scene_key:
-            self._rgb, self._raw = self._render_clean(optical_pose)
-            # shared by every frame that reuses this render: nobody may write into it
-            self._rgb.flags.writeable = self._raw.flags.writeable = False
-            self._scene_key = scene_key
-            self.renders += 1
-        else:
-            self.reused += 1
         depth = self._raw.copy()
         if self.noise:
             depth += self._unit_noise() * depth_noise_sigma(depth, cfg)
         depth[(depth < cfg.min_range_m) | (depth > cfg.max_range_m)] = np.nan
+        self.frames += 1
         return Frame(self._rgb, depth, self._raw)
 
-    def _render_clean(self, optical_pose: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    @property
+    def reused(self) -> int:
+        """Frames served from an earlier render (nothing in view moved)."""
+        return self.frames - self.renders
+
+    def render_clean(self, optical_pose: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """PyBullet's render with the floor and the room's lighting: (rgb, noise-free planar depth)."""
+        return self.shade(*self.render_scene(optical_pose), optical_pose)
+
+    def render_scene(
+        self, optical_pose: np.ndarray, rows: tuple[int, int] | None = None
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """PyBullet's render alone: (rgb, planar depth) of the bodies, without floor or room lighting.
+
+        `rows` = (first, end) renders only that band of image rows (render workers split a frame).
+        """
         cfg = self.config
+        first, end = rows or (0, cfg.height)
+        height = end - first
+        projection = self.projection if rows is None else band_projection(self.projection, cfg.height, rows)
         _, _, rgba, zbuffer, _ = pb.getCameraImage(
             cfg.width,
-            cfg.height,
+            height,
             view_matrix(optical_pose),
-            self.projection,
+            projection,
             renderer=self.renderer,
             flags=pb.ER_NO_SEGMENTATION_MASK,
             lightDirection=list(self.lighting.light_direction),
@@ -178,9 +236,14 @@ class Kinect:
             lightSpecularCoeff=self.lighting.specular_coefficient,
             physicsClientId=self.client,
         )
-        rgb = np.asarray(rgba, dtype=np.uint8).reshape(cfg.height, cfg.width, 4)[:, :, :3].copy()
-        zbuffer = np.asarray(zbuffer, dtype=np.float32).reshape(cfg.height, cfg.width)
-        raw = planar_depth(zbuffer, cfg.clip_near_m, cfg.clip_far_m)
+        rgb = np.asarray(rgba, dtype=np.uint8).reshape(height, cfg.width, 4)[:, :, :3].copy()
+        zbuffer = np.asarray(zbuffer, dtype=np.float32).reshape(height, cfg.width)
+        return rgb, planar_depth(zbuffer, cfg.clip_near_m, cfg.clip_far_m)
+
+    def shade(
+        self, rgb: np.ndarray, raw: np.ndarray, optical_pose: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Add the floor (in place) and the room's lighting to a `render_scene` image: (rgb, planar depth)."""
         self._add_floor(rgb, raw, optical_pose)
         return self._lit(rgb, raw, optical_pose), raw
 

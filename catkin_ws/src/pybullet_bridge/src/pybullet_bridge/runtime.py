@@ -37,6 +37,7 @@ class RealTimePacer:
         self.factor = factor
         self._wall0 = time.monotonic()
         self._sim0 = 0.0
+        self.slept_s = 0.0  # wall seconds spent waiting for wall time to catch up with sim time
 
     def start(self, sim_time: float) -> None:
         self._wall0, self._sim0 = time.monotonic(), sim_time
@@ -47,6 +48,7 @@ class RealTimePacer:
         ahead = self._wall0 + (sim_time - self._sim0) / self.factor - time.monotonic()
         if ahead > 0:
             time.sleep(ahead)
+            self.slept_s += ahead
 
 
 def parse_start_pose(value) -> Pose | None:

@@ -7,7 +7,6 @@ what it returns, and the benchmark and tests can drive it directly.
 from __future__ import annotations
 
 import math
-import pkgutil
 import shutil
 from dataclasses import dataclass, field, fields
 
@@ -26,8 +25,9 @@ from pybullet_bridge.drive import (
     WheelOdometry,
 )
 from pybullet_bridge.events import EventConfig, EventMonitor
-from pybullet_bridge.kinect import Frame, Kinect, KinectConfig, Lamp, Lighting, ScanConfig
+from pybullet_bridge.kinect import Frame, Kinect, KinectConfig, Lamp, Lighting, ScanConfig, load_egl_plugin
 from pybullet_bridge.people import HearingConfig, People
+from pybullet_bridge.render_worker import RenderPool, RenderWorkerError
 from pybullet_bridge.scene import Appearance, build_arm, build_robot_body, build_scene, move_body
 
 OPTICAL_RPY = (-math.pi / 2.0, 0.0, -math.pi / 2.0)
@@ -117,13 +117,6 @@ def static_frames(config: SimConfig) -> list[tuple[str, str, np.ndarray]]:
     ]
 
 
-def _egl_plugin(client: int) -> bool:
-    loader = pkgutil.get_loader("eglRenderer")
-    if loader is None:
-        return False
-    return pb.loadPlugin(loader.get_filename(), "_eglRendererPlugin", physicsClientId=client) >= 0
-
-
 class Simulator:
     """One PyBullet world advanced in fixed physics steps of sim time."""
 
@@ -135,6 +128,7 @@ class Simulator:
         seed: int,
         start: Pose | None = None,
         gui: bool = False,
+        render_processes: int = 0,
     ):
         self.world = world
         self.config = config
@@ -143,7 +137,7 @@ class Simulator:
         self.steps = 0
         self.client = pb.connect(pb.GUI if gui else pb.DIRECT)
         kinect_config = config.kinect
-        if kinect_config.renderer == "egl" and not gui and not _egl_plugin(self.client):
+        if kinect_config.renderer == "egl" and not gui and not load_egl_plugin(self.client):
             kinect_config = _build(KinectConfig, {**kinect_config.__dict__, "renderer": "tiny"})
         self.renderer = kinect_config.renderer
         if gui:  # building with the window drawing every change is very slow
@@ -179,9 +173,22 @@ class Simulator:
         self._statics = {child: matrix for _, child, matrix in static_frames(config)}
         self._held_offset: np.ndarray | None = None
         self._ring_matrices: dict[int, np.ndarray] = {}
+        self._render_key: bytes | None = None
+        self._render_pose = np.eye(4)
+        self.render_errors: list[str] = []  # why the render workers were given up (the bridge logs them)
+        self._worker = None
+        if render_processes > 0:
+            try:
+                self._worker = RenderPool(world, config, render_processes)
+            except Exception:
+                self.close()
+                raise
 
     def close(self) -> None:
-        """Disconnect PyBullet and remove the scene's temporary textures."""
+        """Stop the render worker, disconnect PyBullet and remove the scene's temporary textures."""
+        if getattr(self, "_worker", None) is not None:
+            self._worker.close()
+            self._worker = None
         if pb.isConnected(self.client):
             pb.disconnect(self.client)
         if self.scene.texture_dir is not None:
@@ -261,33 +268,100 @@ class Simulator:
 
     def render(self) -> Frame:
         """Render the Kinect at the current sim time."""
-        for index, matrix in self._ring_matrices.items():
-            move_body(self.client, self.scene.ring_bodies[index], matrix)
-        self._place_arm()
+        self.start_render()
+        return self.finish_render()
+
+    def start_render(self) -> None:
+        """Begin the Kinect's frame of the current sim time.
+
+        With render workers (the constructor's `render_processes`) the scene's moving
+        bodies are sent to them and the frame renders while the caller steps on;
+        without them it renders here.
+        `finish_render` returns the frame either way.
+        """
+        if self._render_key is not None:
+            raise RuntimeError("start_render() twice without finish_render()")
+        optical_pose = self.optical_pose()
+        placements = self._moving_bodies()
+        for (kind, index), matrix in placements.items():  # also keeps a GUI window true
+            body = self.scene.ring_bodies[index] if kind == "ring" else self.scene.arm_bodies[index]
+            move_body(self.client, body, matrix)
+        self._render_key, self._render_pose = self._scene_key(optical_pose), optical_pose
+        if not self.kinect.needs_render(self._render_key):
+            return
+        if self._worker is not None:
+            try:
+                self._worker.request(optical_pose, placements)
+                return
+            except RenderWorkerError as exc:
+                self._stop_workers(exc)
+        self._render_here(optical_pose, self._render_key)
+
+    def _render_here(self, optical_pose: np.ndarray, key: bytes) -> None:
+        """Render in this process's client (the moving bodies are already placed)."""
         if self._robot_body is not None:  # out of the Kinect's way, which sits inside it
             move_body(
                 self.client, self._robot_body, matrix_from_translation_quaternion((0, 0, -10), (0, 0, 0, 1))
             )
-        optical_pose = self.optical_pose()
-        frame = self.kinect.render(optical_pose, self._scene_key(optical_pose))
+        self.kinect.accept_render(*self.kinect.render_clean(optical_pose), key)
         if self._robot_body is not None:
             body = self.base_pose()
             body[2, 3] = (self.config.arm.mount_xyz[2] + self.config.frames.base_link_z_m) / 2.0
             move_body(self.client, self._robot_body, body)
-        return frame
+
+    def finish_render(self) -> Frame:
+        """The frame begun by `start_render`, with fresh depth noise (waits for the render workers)."""
+        if self._render_key is None:
+            raise RuntimeError("finish_render() without start_render()")
+        key, self._render_key = self._render_key, None
+        if self._worker is not None and self._worker.pending:
+            try:
+                rgb, raw = self.kinect.shade(*self._worker.result(), self._render_pose)
+                self.kinect.accept_render(rgb, raw, key)
+            except RenderWorkerError as exc:
+                self._stop_workers(exc)
+                self._render_here(self._render_pose, key)
+        return self.kinect.frame()
+
+    def _stop_workers(self, error: Exception) -> None:
+        """A render worker failed: go on rendering here, and keep the reason for the caller to report."""
+        self.render_errors.append(f"{error}; rendering in the simulator's own process from now on")
+        self._worker.close()
+        self._worker = None
+
+    def render_stats(self) -> str:
+        """What the render worker did, for the log ('' without one)."""
+        worker = self._worker
+        if worker is None or not worker.rendered:
+            return ""
+        return (
+            f"render workers: {worker.rendered} renders, {1e3 * worker.render_wall_s / worker.rendered:.0f} ms wall "
+            f"(slowest band) and {1e3 * worker.render_cpu_s / worker.rendered:.0f} ms CPU (all bands) each, "
+            f"waited for {worker.waited_s:.1f} s"
+        )
+
+    @property
+    def render_wait_s(self) -> float:
+        """Wall seconds `finish_render` waited for the render workers (0 without them)."""
+        return self._worker.waited_s if self._worker is not None else 0.0
 
     def _scene_key(self, optical_pose: np.ndarray) -> bytes:
         """What can change in the Kinect's view, to 0.1 mm / 0.1 mrad: camera pose, arm joints, rings."""
         parts = [optical_pose, self.arm.positions, *self._ring_matrices.values()]
         return np.round(np.concatenate([np.ravel(p) for p in parts]), 4).tobytes()
 
-    def _place_arm(self) -> None:
-        """Put each link capsule between its joint and the next (capsules are centred on their z axis)."""
+    def _moving_bodies(self) -> dict[tuple[str, int], np.ndarray]:
+        """Poses of what moves in the scene: rings that were moved, and each arm link's capsule.
+
+        A capsule is centred on its z axis, so it sits halfway between its joint and the next.
+        """
+        placements = {("ring", index): matrix for index, matrix in self._ring_matrices.items()}
         frame = self.base_link_pose() @ mount_transform(self.config.arm)
         transforms = link_transforms(self.config.arm, self.arm.positions)
         lengths = (self.config.arm.shoulder_height_m, *self.config.arm.link_lengths_m)
-        for body, step, length in zip(self.scene.arm_bodies, transforms, lengths):
+        for index, (step, length) in enumerate(zip(transforms, lengths)):
             frame = frame @ step
             centre = frame.copy()
             centre[:3, 3] += frame[:3, 2] * (length / 2.0)
-            move_body(self.client, body, centre)
+            placements[("arm", index)] = centre
+        return placements
