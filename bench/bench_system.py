@@ -40,6 +40,8 @@ from harness import RosMaster  # noqa: E402
 RESULTS = ROOT / "bench" / "results" / "system.json"
 ROUTE_SEED = 2026  # the navigation test's seed: a fixed route of metre-plus drives
 CLOCK_TICKS = os.sysconf("SC_CLK_TCK")
+DETECTOR_FRAMES_RE = re.compile(r"(\w+_detector): (\d+) of (\d+) frames processed")
+BRIDGE_LOOP_RE = re.compile(r"loop waited (\d+)% for renders, (\d+)% for wall time")
 LOCALISER_CPU_RE = re.compile(r"localiser: (\d+) updates, CPU ([\d.]+) ms mean, ([\d.]+) ms p95")
 
 
@@ -95,6 +97,13 @@ def node_pids(master_uri: str) -> dict[str, int]:
     return pids
 
 
+def machine_cpu_s() -> tuple[float, float]:
+    """(busy, total) CPU seconds of the whole machine since boot, all cores (/proc/stat)."""
+    fields = [int(v) for v in Path("/proc/stat").read_text().split("\n", 1)[0].split()[1:]]
+    idle = fields[3] + fields[4]  # idle + iowait
+    return (sum(fields[:8]) - idle) / CLOCK_TICKS, sum(fields[:8]) / CLOCK_TICKS
+
+
 def cpu_snapshot(pids: dict[str, int]) -> dict[str, float]:
     tree = children_of()
     return {name: tree_cpu_s(pid, tree) for name, pid in pids.items()}
@@ -124,7 +133,7 @@ def run(args) -> dict:
     os.environ.update(ROS_MASTER_URI=master.uri, ROS_IP="127.0.0.1", ROS_LOG_DIR=str(master.log_dir))
     start = world.robot
     try:
-        master.roslaunch(
+        sim = master.roslaunch(
             "launch/sim.launch",
             world="default",
             real_time_factor=args.real_time_factor,
@@ -134,7 +143,7 @@ def run(args) -> dict:
         navigation = master.roslaunch(
             "launch/navigation.launch", initial_x=start.x, initial_y=start.y, initial_yaw=start.yaw, seed=7
         )
-        master.roslaunch("launch/perception.launch", world="default")
+        perception = master.roslaunch("launch/perception.launch", world="default")
         master.roslaunch("launch/movement.launch")
         import rospy
 
@@ -146,11 +155,13 @@ def run(args) -> dict:
         )
         time.sleep(args.settle_s)
         pids = node_pids(master.uri)
+        machine_before = machine_cpu_s()
         cpu_before, sim_before, wall_before = cpu_snapshot(pids), rospy.get_time(), time.monotonic()
         goals = random_goals(world, args.goals, seed=ROUTE_SEED)
         print(f"[bench_system] driving {len(goals)} goals, {len(pids)} nodes measured", flush=True)
         route = drive_route(rospy, client, recorder, goals)
         cpu_after, sim_after, wall_after = cpu_snapshot(pids), rospy.get_time(), time.monotonic()
+        machine_after = machine_cpu_s()
         sim_s, wall_s = sim_after - sim_before, wall_after - wall_before
         nodes = {
             name: {
@@ -165,6 +176,11 @@ def run(args) -> dict:
     finally:
         master.stop()
     localiser = LOCALISER_CPU_RE.search(navigation.log_path.read_text(errors="replace"))
+    loop = BRIDGE_LOOP_RE.search(sim.log_path.read_text(errors="replace"))
+    frames = {
+        name: {"processed": int(done), "received": int(got)}
+        for name, done, got in DETECTOR_FRAMES_RE.findall(perception.log_path.read_text(errors="replace"))
+    }
     return {
         "camera": args.camera,
         "real_time_factor_asked": args.real_time_factor,
@@ -175,12 +191,26 @@ def run(args) -> dict:
             "reached": sum(r["reached"] for r in route),
         },
         "real_time_factor": round(sim_s / wall_s, 3),
+        # everything on the machine (the nodes, rosmaster, this benchmark's own client, anything else)
+        "machine_busy_of_all_cores": round(
+            (machine_after[0] - machine_before[0]) / (machine_after[1] - machine_before[1]), 3
+        ),
         "cpu_total_per_sim_s": round(sum(n["cpu_per_sim_s"] for n in nodes.values()), 3),
         "localiser_update_cpu": (
             {"updates": int(localiser[1]), "mean_ms": float(localiser[2]), "p95_ms": float(localiser[3])}
             if localiser
             else None
         ),
+        # the simulator's main loop over its whole run (its shutdown line): how much of its wall
+        # time it waited for the render worker, and for wall time (real-time pacing); the rest it worked
+        "bridge_loop": (
+            {"waited_for_renders": int(loop[1]) / 100, "waited_for_wall_time": int(loop[2]) / 100}
+            if loop
+            else None
+        ),
+        # each detector's shutdown line, over its whole run: frames it got (of the Kinect's 10 a sim s)
+        # and frames it processed (the others showed the same view as the last processed one)
+        "detector_frames": frames,
         "nodes": dict(sorted(nodes.items(), key=lambda item: -item[1]["cpu_s"])),
     }
 
@@ -207,12 +237,22 @@ def main() -> int:
     print(
         f"\n[bench_system] {drive['sim_s']} sim s in {drive['wall_s']} wall s: real-time factor "
         f"{result['real_time_factor']} (asked {args.real_time_factor}), camera {args.camera}, "
-        f"{drive['reached']}/{drive['goals']} goals"
+        f"{drive['reached']}/{drive['goals']} goals; machine {100 * result['machine_busy_of_all_cores']:.0f}% busy"
     )
     print(f"  {'node':32s} {'CPU s':>7s} {'CPU/sim s':>9s} {'of 2 cores':>10s}")
     for name, node in result["nodes"].items():
         print(
             f"  {name:32s} {node['cpu_s']:7.1f} {node['cpu_per_sim_s']:9.3f} {100 * node['share_of_2_cores']:9.1f}%"
+        )
+    if result["bridge_loop"]:
+        loop = result["bridge_loop"]
+        print(
+            f"  simulator loop: waited {100 * loop['waited_for_renders']:.0f}% of its wall time for renders, "
+            f"{100 * loop['waited_for_wall_time']:.0f}% for wall time"
+        )
+    for name, counts in result["detector_frames"].items():
+        print(
+            f"  {name}: {counts['processed']} of {counts['received']} frames received processed (whole run)"
         )
     if result["localiser_update_cpu"]:
         cpu = result["localiser_update_cpu"]

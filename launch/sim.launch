@@ -16,6 +16,9 @@
   <arg name="camera_width" default="640"/>
   <arg name="camera_height" default="480"/>
   <arg name="camera_rate" default="10.0"/>
+  <!-- Kinect render worker processes, each a band of rows, overlapping the physics (bridge.yaml
+       camera_latency_s); 0 = render in the simulator's own process. -->
+  <arg name="render_processes" default="2"/>
   <!-- PyBullet's own window (needs a display). -->
   <arg name="gui" default="false"/>
   <!-- Tests only: place the robot elsewhere than the world's start, "x y yaw" in map. -->
@@ -44,6 +47,7 @@
     <param name="camera_width" value="$(arg camera_width)"/>
     <param name="camera_height" value="$(arg camera_height)"/>
     <param name="camera_rate" value="$(arg camera_rate)"/>
+    <param name="render_processes" value="$(arg render_processes)"/>
     <param name="gui" value="$(arg gui)"/>
     <param name="start_pose" value="$(arg start_pose)" type="str"/>
     <param name="mumble_probability" value="$(arg mumble_probability)"/>

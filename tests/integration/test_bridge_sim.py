@@ -15,12 +15,14 @@ import time
 import cv2
 import numpy as np
 import pytest
+import yaml
 
 from harness import REPO_ROOT, wait_until
 
 pytestmark = pytest.mark.integration
 
 WORLD = REPO_ROOT / "tests/worlds/bridge_room.yaml"
+BRIDGE_CONFIG = REPO_ROOT / "catkin_ws/src/pybullet_bridge/config/bridge.yaml"
 WIDTH, HEIGHT = 320, 240
 WALL_FACE_X = 1.95  # inner face of the wall ahead of the start pose
 ROBOT_RADIUS = 0.18
@@ -107,7 +109,8 @@ def test_topics_types_frames_and_rates(sim):
         assert collectors[topic].stamp_rate() == pytest.approx(rate, rel=0.1), topic
     clock_times = [m.clock.to_sec() for m in clock.messages]
     # the test's own subscriber may drop some of them; the typical step between two shows the rate
-    assert np.median(np.diff(clock_times)) <= 1.0 / 100.0
+    clock_rate = yaml.safe_load(BRIDGE_CONFIG.read_text())["clock_rate_hz"]
+    assert np.median(np.diff(clock_times)) == pytest.approx(1.0 / clock_rate, rel=0.05)
     rgb, depth = (
         collectors["/camera/rgb/image_raw"].messages[-1],
         collectors["/camera/depth/image_raw"].messages[-1],
