@@ -17,59 +17,29 @@ import numpy as np
 import rospy
 import tf2_ros
 from cv_bridge import CvBridge
-from geometry_msgs.msg import TransformStamped, Twist
+from geometry_msgs.msg import Twist
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
-from sensor_msgs.msg import CameraInfo, Image, JointState, LaserScan, PointCloud2, PointField
+from sensor_msgs.msg import CameraInfo, Image, JointState, LaserScan, PointCloud2
 from std_msgs.msg import String
 from trajectory_msgs.msg import JointTrajectory
 
-from erazem_geometry.transforms import matrix_from_pose2d, quaternion_from_matrix, quaternion_from_yaw
 from erazem_world.loader import load_world
 from erazem_world.world import WorldError
-from pybullet_bridge.arm import JOINT_NAMES, LINK_NAMES, link_transforms
-from pybullet_bridge.drive import Pose
-from pybullet_bridge.kinect import CLOUD_DTYPE, cloud_array, depth_to_scan, scan_angles
+from pybullet_bridge.ros_messages import (
+    camera_info_msg,
+    cloud_msg,
+    diagonal_covariance,
+    joint_state_msg,
+    odometry_msg,
+    robot_state_transforms,
+    scan_msg,
+    transform_msg,
+)
 from pybullet_bridge.runtime import RealTimePacer, Schedule, parse_start_pose
 from pybullet_bridge.simulator import SimConfig, Simulator, static_frames
 
 WARN_PERIOD_S = 2.0  # at most one warning per this many seconds about bad input
-
-CLOUD_FIELDS = [
-    PointField(name=name, offset=CLOUD_DTYPE.fields[name][1], datatype=PointField.FLOAT32, count=1)
-    for name in ("x", "y", "z", "rgb")
-]
-
-
-def transform_msg(parent: str, child: str, matrix: np.ndarray, stamp: rospy.Time) -> TransformStamped:
-    msg = TransformStamped()
-    msg.header.stamp = stamp
-    msg.header.frame_id = parent
-    msg.child_frame_id = child
-    t = msg.transform.translation
-    t.x, t.y, t.z = (float(v) for v in matrix[:3, 3])
-    r = msg.transform.rotation
-    r.x, r.y, r.z, r.w = quaternion_from_matrix(matrix)
-    return msg
-
-
-def odometry_msg(frame: str, pose: Pose, linear: float, angular: float, stamp: rospy.Time) -> Odometry:
-    msg = Odometry()
-    msg.header.stamp = stamp
-    msg.header.frame_id = frame
-    msg.child_frame_id = "base_footprint"
-    msg.pose.pose.position.x, msg.pose.pose.position.y = pose.x, pose.y
-    q = msg.pose.pose.orientation
-    q.x, q.y, q.z, q.w = quaternion_from_yaw(pose.yaw)
-    msg.twist.twist.linear.x = linear
-    msg.twist.twist.angular.z = angular
-    return msg
-
-
-def _diagonal_covariance(values: list[float]) -> list[float]:
-    if len(values) != 6:
-        raise ValueError(f"covariance diagonal needs 6 values, got {values}")
-    return np.diag([float(v) for v in values]).ravel().tolist()
 
 
 class BridgeNode:
@@ -130,8 +100,8 @@ class BridgeNode:
         self.speech = str(rospy.get_param("~speech", "text"))
         if self.speech not in ("text", "audio"):
             raise ValueError(f"~speech must be 'text' or 'audio', not {self.speech!r}")
-        self.pose_covariance = _diagonal_covariance(rospy.get_param("~odom_pose_covariance"))
-        self.twist_covariance = _diagonal_covariance(rospy.get_param("~odom_twist_covariance"))
+        self.pose_covariance = diagonal_covariance(rospy.get_param("~odom_pose_covariance"))
+        self.twist_covariance = diagonal_covariance(rospy.get_param("~odom_twist_covariance"))
         self.bridge = CvBridge()
         self.inbox: queue.Queue = queue.Queue()
         self.pending_answers: list[tuple[float, str, str]] = []
@@ -221,38 +191,17 @@ class BridgeNode:
         msg.pose.covariance = self.pose_covariance
         msg.twist.covariance = self.twist_covariance
         self.odom_pub.publish(msg)
-        transforms = [
-            transform_msg(
-                "odom", "base_footprint", matrix_from_pose2d(odom.pose.x, odom.pose.y, odom.pose.yaw), stamp
-            )
-        ]
-        parents = ("arm_base_link",) + LINK_NAMES[:-1]
-        for parent, child, matrix in zip(
-            parents, LINK_NAMES, link_transforms(self.config.arm, self.sim.arm.positions)
-        ):
-            transforms.append(transform_msg(parent, child, matrix, stamp))
-        self.tf_broadcaster.sendTransform(transforms)
-        joints = JointState(name=list(JOINT_NAMES))
-        joints.header.stamp = stamp
-        joints.position = self.sim.arm.positions.tolist()
-        joints.velocity = self.sim.arm.velocities.tolist()
-        self.joint_pub.publish(joints)
+        arm = self.sim.arm
+        self.tf_broadcaster.sendTransform(
+            robot_state_transforms(odom.pose, self.config.arm, arm.positions, stamp)
+        )
+        self.joint_pub.publish(joint_state_msg(arm.positions, arm.velocities, stamp))
 
     def _publish_truth(self, stamp: rospy.Time) -> None:
         base = self.sim.base
         self.truth_pub.publish(odometry_msg("map", base.pose, base.linear, base.angular, stamp))
 
     # --- camera ------------------------------------------------------------
-    def _camera_info(self, frame: str, stamp: rospy.Time) -> CameraInfo:
-        camera = self.sim.kinect.camera
-        info = CameraInfo(width=camera.width, height=camera.height, distortion_model="plumb_bob")
-        info.header.stamp, info.header.frame_id = stamp, frame
-        info.D = [0.0] * 5
-        info.K = camera.K.ravel().tolist()
-        info.R = np.eye(3).ravel().tolist()
-        info.P = camera.P.ravel().tolist()
-        return info
-
     def _capture_camera(self) -> None:
         """Begin the frame of now; `_publish_camera` sends it `camera_latency` later (it renders meanwhile)."""
         if self.capture_time is not None:  # the latency is longer than the camera's period
@@ -272,32 +221,15 @@ class BridgeNode:
         depth_msg = self.bridge.cv2_to_imgmsg(frame.depth, encoding="32FC1")
         depth_msg.header.stamp, depth_msg.header.frame_id = depth_stamp, "camera_depth_optical_frame"
         self.rgb_pub.publish(rgb_msg)
-        self.rgb_info_pub.publish(self._camera_info("camera_rgb_optical_frame", rgb_stamp))
+        camera = self.sim.kinect.camera
+        self.rgb_info_pub.publish(camera_info_msg(camera, "camera_rgb_optical_frame", rgb_stamp))
         self.depth_pub.publish(depth_msg)
-        self.depth_info_pub.publish(self._camera_info("camera_depth_optical_frame", depth_stamp))
-        self._publish_scan(frame.depth, depth_stamp)
+        self.depth_info_pub.publish(camera_info_msg(camera, "camera_depth_optical_frame", depth_stamp))
+        self.scan_pub.publish(
+            scan_msg(frame.depth, camera, self.config.scan, self.config.kinect.rate_hz, depth_stamp)
+        )
         if self.cloud_pub.get_num_connections() > 0:
-            self._publish_cloud(frame, depth_stamp)
-
-    def _publish_scan(self, depth: np.ndarray, stamp: rospy.Time) -> None:
-        camera, scan_config = self.sim.kinect.camera, self.config.scan
-        angle_min, angle_max, increment = scan_angles(camera)
-        scan = LaserScan(angle_min=angle_min, angle_max=angle_max, angle_increment=increment)
-        scan.header.stamp, scan.header.frame_id = stamp, "camera_depth_frame"
-        scan.scan_time = 1.0 / self.config.kinect.rate_hz
-        scan.range_min, scan.range_max = scan_config.range_min_m, scan_config.range_max_m
-        scan.ranges = depth_to_scan(depth, camera, scan_config).tolist()
-        self.scan_pub.publish(scan)
-
-    def _publish_cloud(self, frame, stamp: rospy.Time) -> None:
-        cloud = cloud_array(frame.depth, frame.rgb, self.sim.kinect.camera, self.cloud_stride)
-        msg = PointCloud2(height=1, width=len(cloud), fields=CLOUD_FIELDS, is_bigendian=False)
-        msg.header.stamp, msg.header.frame_id = stamp, "camera_depth_optical_frame"
-        msg.point_step = CLOUD_DTYPE.itemsize
-        msg.row_step = msg.point_step * len(cloud)
-        msg.is_dense = True
-        msg.data = cloud.tobytes()
-        self.cloud_pub.publish(msg)
+            self.cloud_pub.publish(cloud_msg(frame.depth, frame.rgb, camera, self.cloud_stride, depth_stamp))
 
     # --- loop --------------------------------------------------------------
     def spin(self) -> None:
