@@ -18,6 +18,7 @@ import time
 
 import numpy as np
 import pytest
+import yaml
 
 from erazem_geometry.transforms import (
     matrix_from_pose2d,
@@ -27,7 +28,7 @@ from erazem_geometry.transforms import (
 )
 from erazem_world.loader import load_world
 from erazem_world.maps import world_occupancy
-from harness import wait_until
+from harness import REPO_ROOT, wait_until
 
 pytestmark = pytest.mark.integration
 
@@ -37,6 +38,9 @@ ROBOT_RADIUS_M = 0.18
 RING_TOLERANCE_M, CYLINDER_TOLERANCE_M = 0.10, 0.05
 MATCH_DISTANCE_M = 0.35
 DWELL_S = 2.0  # sim seconds spent facing each target
+TRANSFORM_TOLERANCE_S = yaml.safe_load(
+    (REPO_ROOT / "catkin_ws/src/navigation/config/localiser.yaml").read_text()
+)["transform_tolerance"]
 CAMERA_RATE_HZ = 5.0  # half the Kinect rate: the sim renders half as much on the shared CPU
 # (waypoint, targets to face there); targets are ("ring" | "cylinder", index in the world file).
 STATIONS = [
@@ -129,7 +133,9 @@ class Driver:
     def on_state(self, odom, truth) -> None:
         map_to_odom = self._matrix(truth) @ np.linalg.inv(self._matrix(odom))
         transform = self.TransformStamped()
-        transform.header.stamp = truth.header.stamp
+        # future-dated as the localiser does (its transform_tolerance): this process may lag the sim,
+        # which runs as fast as it can, and the detectors look the camera up at each frame's stamp
+        transform.header.stamp = truth.header.stamp + self.rospy.Duration(TRANSFORM_TOLERANCE_S)
         transform.header.frame_id = "map"
         transform.child_frame_id = "odom"
         transform.transform.translation.x, transform.transform.translation.y = map_to_odom[:2, 3]
