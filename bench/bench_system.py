@@ -4,19 +4,25 @@
 Starts what `make run` starts for perceiving and driving (sim.launch with the
 Kinect at 640 x 480, navigation.launch, perception.launch: all three detectors
 and their robustifiers, movement.launch) on the default world, then drives a
-fixed route (seeded goals through /move_base, the same goals every run). It
-measures:
+fixed route (seeded goals through /move_base, the same goals every run); with
+--mission it starts final_task.launch instead (the brain included) and runs the
+whole match-maker mission to DONE or FAILED. It measures:
 
-- the real-time factor: sim seconds per wall second over the drive;
+- the real-time factor: sim seconds per wall second over the drive, and how
+  busy the whole machine was;
 - CPU per node: utime + stime from /proc (the node's process and every process
   it started, e.g. the face detector's dlib worker), per second of sim time and
   as a share of the 2 cores, so the next bottleneck is visible;
-- the localiser's CPU per filter update, from its shutdown log line.
+- from the nodes' shutdown lines: the localiser's CPU per filter update, how
+  long the simulator's loop waited for renders and for wall time, and the
+  frames each detector received and processed.
 
-Writes bench/results/system.json and prints the per-node table.
+Writes bench/results/system.json (system_mission.json with --mission) and
+prints the per-node table.
 
     python3 bench/bench_system.py                         # 640 x 480, real time asked, 6 goals
     python3 bench/bench_system.py --camera 320x240 --real-time-factor 0 --goals 4
+    python3 bench/bench_system.py --mission               # the mission, real time asked
 """
 
 from __future__ import annotations
@@ -122,34 +128,80 @@ def drive_route(rospy, client, recorder, goals) -> list[dict]:
     return results
 
 
+def launch_robot(master: RosMaster, args, world) -> list:
+    """roslaunch what is measured: final_task.launch (brain included) or the robot without the brain."""
+    width, height = args.camera.split("x")
+    start = world.robot
+    if args.mission:
+        return [
+            master.roslaunch(
+                "launch/final_task.launch",
+                world="default",
+                initial_x=start.x,
+                initial_y=start.y,
+                initial_yaw=start.yaw,
+                real_time_factor=args.real_time_factor,
+                camera_width=width,
+                camera_height=height,
+                memory_file=str(master.log_dir / "brain.json"),  # a fresh memory, not a resumed one
+                speech_dir=str(master.log_dir / "speech"),
+                time_limit_s=args.time_limit,
+            )
+        ]
+    return [
+        master.roslaunch(
+            "launch/sim.launch",
+            world="default",
+            real_time_factor=args.real_time_factor,
+            camera_width=width,
+            camera_height=height,
+        ),
+        master.roslaunch(
+            "launch/navigation.launch", initial_x=start.x, initial_y=start.y, initial_yaw=start.yaw, seed=7
+        ),
+        master.roslaunch("launch/perception.launch", world="default"),
+        master.roslaunch("launch/movement.launch"),
+    ]
+
+
+def wait_for_mission(rospy, time_limit_s: float) -> str:
+    """The brain's final state (DONE or FAILED), or 'time-out' past the mission's time limit."""
+    from std_msgs.msg import String
+
+    states: list[str] = []
+    sub = rospy.Subscriber("/brain/state", String, lambda msg: states.append(msg.data), queue_size=50)
+    wall_deadline = time.monotonic() + 4.0 * time_limit_s + 120.0
+    last = None
+    try:
+        while time.monotonic() < wall_deadline and rospy.get_time() < time_limit_s + 30.0:
+            if states and states[-1] != last:
+                last = states[-1]
+                print(f"  {rospy.get_time():6.1f} sim s  brain: {last}", flush=True)
+                if last in ("DONE", "FAILED"):
+                    return last
+            time.sleep(0.2)
+    finally:
+        sub.unregister()
+    return "time-out"
+
+
 def run(args) -> dict:
     from test_nav_default_world import Recorder, move_base_client, random_goals
 
     from erazem_world import load_world
 
     world = load_world("default")
-    width, height = args.camera.split("x")
     master = RosMaster(sim_time=True).start()
     os.environ.update(ROS_MASTER_URI=master.uri, ROS_IP="127.0.0.1", ROS_LOG_DIR=str(master.log_dir))
-    start = world.robot
     try:
-        sim = master.roslaunch(
-            "launch/sim.launch",
-            world="default",
-            real_time_factor=args.real_time_factor,
-            camera_width=width,
-            camera_height=height,
-        )
-        navigation = master.roslaunch(
-            "launch/navigation.launch", initial_x=start.x, initial_y=start.y, initial_yaw=start.yaw, seed=7
-        )
-        perception = master.roslaunch("launch/perception.launch", world="default")
-        master.roslaunch("launch/movement.launch")
+        launched = launch_robot(master, args, world)
         import rospy
 
         rospy.init_node("bench_system", disable_signals=True)
-        recorder = Recorder(rospy)
-        client = move_base_client(rospy, recorder, 90.0)
+        recorder = None
+        if not args.mission:
+            recorder = Recorder(rospy)
+            client = move_base_client(rospy, recorder, 90.0)
         print(
             f"[bench_system] settling {args.settle_s:.0f} wall s (models load, detectors start)", flush=True
         )
@@ -157,9 +209,14 @@ def run(args) -> dict:
         pids = node_pids(master.uri)
         machine_before = machine_cpu_s()
         cpu_before, sim_before, wall_before = cpu_snapshot(pids), rospy.get_time(), time.monotonic()
-        goals = random_goals(world, args.goals, seed=ROUTE_SEED)
-        print(f"[bench_system] driving {len(goals)} goals, {len(pids)} nodes measured", flush=True)
-        route = drive_route(rospy, client, recorder, goals)
+        if args.mission:
+            print(f"[bench_system] the mission, {len(pids)} nodes measured", flush=True)
+            outcome = {"result": wait_for_mission(rospy, args.time_limit)}
+        else:
+            goals = random_goals(world, args.goals, seed=ROUTE_SEED)
+            print(f"[bench_system] driving {len(goals)} goals, {len(pids)} nodes measured", flush=True)
+            route = drive_route(rospy, client, recorder, goals)
+            outcome = {"goals": len(route), "reached": sum(r["reached"] for r in route)}
         cpu_after, sim_after, wall_after = cpu_snapshot(pids), rospy.get_time(), time.monotonic()
         machine_after = machine_cpu_s()
         sim_s, wall_s = sim_after - sim_before, wall_after - wall_before
@@ -171,25 +228,23 @@ def run(args) -> dict:
             }
             for name in pids
         }
-        recorder.running = False
+        if recorder is not None:
+            recorder.running = False
         rospy.signal_shutdown("bench done")
     finally:
         master.stop()
-    localiser = LOCALISER_CPU_RE.search(navigation.log_path.read_text(errors="replace"))
-    loop = BRIDGE_LOOP_RE.search(sim.log_path.read_text(errors="replace"))
+    logs = "\n".join(proc.log_path.read_text(errors="replace") for proc in launched)
+    localiser = LOCALISER_CPU_RE.search(logs)
+    loop = BRIDGE_LOOP_RE.search(logs)
     frames = {
         name: {"processed": int(done), "received": int(got)}
-        for name, done, got in DETECTOR_FRAMES_RE.findall(perception.log_path.read_text(errors="replace"))
+        for name, done, got in DETECTOR_FRAMES_RE.findall(logs)
     }
     return {
         "camera": args.camera,
         "real_time_factor_asked": args.real_time_factor,
-        "drive": {
-            "sim_s": round(sim_s, 1),
-            "wall_s": round(wall_s, 1),
-            "goals": len(route),
-            "reached": sum(r["reached"] for r in route),
-        },
+        "what": "mission (final_task.launch)" if args.mission else "fixed route, no brain",
+        "drive": {"sim_s": round(sim_s, 1), "wall_s": round(wall_s, 1), **outcome},
         "real_time_factor": round(sim_s / wall_s, 3),
         # everything on the machine (the nodes, rosmaster, this benchmark's own client, anything else)
         "machine_busy_of_all_cores": round(
@@ -225,19 +280,26 @@ def main() -> int:
     )
     parser.add_argument("--goals", type=int, default=6, help="goals on the fixed route (default 6)")
     parser.add_argument("--settle-s", type=float, default=20.0, help="wall s before measuring (default 20)")
-    parser.add_argument("--out", type=Path, default=RESULTS)
+    parser.add_argument(
+        "--mission", action="store_true", help="the whole mission (final_task.launch, brain included) instead"
+    )
+    parser.add_argument("--time-limit", type=float, default=900.0, help="--mission: sim s before it gives up")
+    parser.add_argument("--out", type=Path, default=None, help="results JSON (default system[_mission].json)")
     args = parser.parse_args()
     if not re.fullmatch(r"\d+x\d+", args.camera):
         parser.error(f"--camera must be WxH, got {args.camera!r}")
+    if args.out is None:
+        args.out = RESULTS.with_name("system_mission.json") if args.mission else RESULTS
     result = run(args)
     result["machine"] = {"cores": os.cpu_count(), "python": platform.python_version()}
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(result, indent=2) + "\n")
     drive = result["drive"]
+    outcome = drive["result"] if args.mission else f"{drive['reached']}/{drive['goals']} goals"
     print(
         f"\n[bench_system] {drive['sim_s']} sim s in {drive['wall_s']} wall s: real-time factor "
         f"{result['real_time_factor']} (asked {args.real_time_factor}), camera {args.camera}, "
-        f"{drive['reached']}/{drive['goals']} goals; machine {100 * result['machine_busy_of_all_cores']:.0f}% busy"
+        f"{outcome}; machine {100 * result['machine_busy_of_all_cores']:.0f}% busy"
     )
     print(f"  {'node':32s} {'CPU s':>7s} {'CPU/sim s':>9s} {'of 2 cores':>10s}")
     for name, node in result["nodes"].items():

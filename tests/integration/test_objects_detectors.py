@@ -1,6 +1,6 @@
 """Ring and cylinder detector nodes on the default world with noise on.
 
-The simulator runs as fast as it can; this test publishes the static map and
+The simulator runs at up to twice real time; this test publishes the static map and
 a perfect map -> odom (from /sim/ground_truth, so localisation errors stay out
 of it) and drives the robot with /cmd_vel through viewing stations chosen on
 the map, turning to face each ring and well there. Every raw detection is
@@ -18,7 +18,6 @@ import time
 
 import numpy as np
 import pytest
-import yaml
 
 from erazem_geometry.transforms import (
     matrix_from_pose2d,
@@ -28,7 +27,7 @@ from erazem_geometry.transforms import (
 )
 from erazem_world.loader import load_world
 from erazem_world.maps import world_occupancy
-from harness import REPO_ROOT, wait_until
+from harness import wait_until
 
 pytestmark = pytest.mark.integration
 
@@ -38,9 +37,13 @@ ROBOT_RADIUS_M = 0.18
 RING_TOLERANCE_M, CYLINDER_TOLERANCE_M = 0.10, 0.05
 MATCH_DISTANCE_M = 0.35
 DWELL_S = 2.0  # sim seconds spent facing each target
-TRANSFORM_TOLERANCE_S = yaml.safe_load(
-    (REPO_ROOT / "catkin_ws/src/navigation/config/localiser.yaml").read_text()
-)["transform_tolerance"]
+# The driver stands in for the localiser and future-dates map -> odom as it does, by more: this
+# process handles the ground truth, the odometry and every detection, and lags the sim (which runs
+# up to SIM_RTF times real time here) by more than the localiser does. map -> odom from ground
+# truth only follows the odometry's slow drift, so a stamp ahead of it is harmless (amcl on the
+# TurtleBot future-dates by 1 s).
+TRANSFORM_TOLERANCE_S = 0.5
+SIM_RTF = 2.0
 CAMERA_RATE_HZ = 5.0  # half the Kinect rate: the sim renders half as much on the shared CPU
 # (waypoint, targets to face there); targets are ("ring" | "cylinder", index in the world file).
 STATIONS = [
@@ -133,8 +136,7 @@ class Driver:
     def on_state(self, odom, truth) -> None:
         map_to_odom = self._matrix(truth) @ np.linalg.inv(self._matrix(odom))
         transform = self.TransformStamped()
-        # future-dated as the localiser does (its transform_tolerance): this process may lag the sim,
-        # which runs as fast as it can, and the detectors look the camera up at each frame's stamp
+        # future-dated (TRANSFORM_TOLERANCE_S): the detectors look the camera up at each frame's stamp
         transform.header.stamp = truth.header.stamp + self.rospy.Duration(TRANSFORM_TOLERANCE_S)
         transform.header.frame_id = "map"
         transform.child_frame_id = "odom"
@@ -211,7 +213,7 @@ def drive_results(ros_node, roslaunch):
     map_pub = rospy.Publisher("/map", GridMsg, queue_size=1, latch=True)
     map_pub.publish(map_message())
     sim = roslaunch(
-        "launch/sim.launch", world="default", noise=True, real_time_factor=0, camera_rate=CAMERA_RATE_HZ
+        "launch/sim.launch", world="default", noise=True, real_time_factor=SIM_RTF, camera_rate=CAMERA_RATE_HZ
     )
     driver = Driver(rospy)
     assert wait_until(lambda: driver.state()[0] is not None, 60.0), f"no ground truth:\n{sim.log_tail()}"
