@@ -21,6 +21,23 @@ def small_config():
     return SimConfig.from_dict(values)
 
 
+def local_and_pooled(noise: bool) -> tuple[Simulator, Simulator]:
+    """Two simulators of the same room and seed: one renders itself, one in two workers."""
+    world, start = load_world("tests/worlds/bridge_room.yaml"), Pose(0.0, 0.5, 0.0)
+    local = Simulator(world, small_config(), noise=noise, seed=1, start=start)
+    return local, Simulator(world, small_config(), noise=noise, seed=1, start=start, render_processes=2)
+
+
+def drive_both(sims, linear: float, angular: float, arm_goal: list | None = None) -> None:
+    """The same command to each simulator, then 0.1 s of sim time."""
+    for sim in sims:
+        sim.command_velocity(linear, angular)
+        if arm_goal is not None:
+            sim.command_arm(ARM_JOINTS, [(arm_goal, 0.3)])
+        for _ in range(12):
+            sim.step()
+
+
 def test_row_bands_cover_the_image_once():
     assert row_bands(480, 2) == [(0, 240), (240, 480)]
     bands = row_bands(481, 3)
@@ -51,19 +68,11 @@ def test_band_projection_renders_the_rows_of_the_full_frame():
 
 
 def test_frames_from_two_workers_match_the_simulators_own_renders_while_driving_and_moving_the_arm():
-    world = load_world("tests/worlds/bridge_room.yaml")
-    start = Pose(0.0, 0.5, 0.0)
-    local = Simulator(world, small_config(), noise=True, seed=1, start=start)
-    pooled = Simulator(world, small_config(), noise=True, seed=1, start=start, render_processes=2)
+    local, pooled = local_and_pooled(noise=True)
     try:
         middle = 119
         for step in range(8):
-            for sim in (local, pooled):
-                sim.command_velocity(0.2, 0.6)
-                if step == 3:
-                    sim.command_arm(ARM_JOINTS, [([0.3, 0.6, -0.4, 0.2], 0.3)])
-                for _ in range(12):
-                    sim.step()
+            drive_both((local, pooled), 0.2, 0.6, [0.3, 0.6, -0.4, 0.2] if step == 3 else None)
             a = local.render()
             pooled.start_render()
             b = pooled.finish_render()
@@ -96,10 +105,7 @@ def test_a_dead_worker_is_a_clear_error_not_a_hang():
 
 
 def test_the_simulator_renders_itself_when_a_worker_dies_and_says_why():
-    world = load_world("tests/worlds/bridge_room.yaml")
-    start = Pose(0.0, 0.5, 0.0)
-    local = Simulator(world, small_config(), noise=False, seed=1, start=start)
-    pooled = Simulator(world, small_config(), noise=False, seed=1, start=start, render_processes=2)
+    local, pooled = local_and_pooled(noise=False)
     try:
         pooled._worker._workers[1].process.kill()
         pooled._worker._workers[1].process.wait()
@@ -107,10 +113,7 @@ def test_the_simulator_renders_itself_when_a_worker_dies_and_says_why():
         assert len(pooled.render_errors) == 1 and "died" in pooled.render_errors[0]
         assert "rows (120, 240)" in pooled.render_errors[0]
         assert np.array_equal(frame.rgb, local.render().rgb), "rendered in its own client instead"
-        for sim in (local, pooled):
-            sim.command_velocity(0.2, 0.5)
-            for _ in range(12):
-                sim.step()
+        drive_both((local, pooled), 0.2, 0.5)
         assert np.array_equal(pooled.render().rgb, local.render().rgb)
         assert len(pooled.render_errors) == 1
     finally:

@@ -261,8 +261,9 @@ class BridgeNode:
             f"{self.sim.time - sim0:.1f} sim s in {wall:.1f} wall s, loop waited "
             f"{100 * self.sim.render_wait_s / wall:.0f}% for renders, {100 * self.pacer.slept_s / wall:.0f}% for wall time"
         )
-        if self.sim.render_stats():
-            rospy.loginfo(f"pybullet_bridge: {self.sim.render_stats()}")
+        stats = self.sim.render_stats()
+        if stats:
+            rospy.loginfo(f"pybullet_bridge: {stats}")
         self.sim.close()
 
 

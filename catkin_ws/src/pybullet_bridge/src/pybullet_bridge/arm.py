@@ -28,6 +28,11 @@ class ArmConfig:
     upper_limits_rad: tuple = (3.1, 2.0, 2.6, 2.6)
     max_joint_speed_rps: float = 1.5
 
+    @property
+    def capsule_lengths_m(self) -> tuple:
+        """Length of each link's capsule in the scene: the shoulder post, then the links."""
+        return (self.shoulder_height_m, *self.link_lengths_m)
+
 
 def _translation(x: float, y: float, z: float) -> np.ndarray:
     m = np.eye(4)

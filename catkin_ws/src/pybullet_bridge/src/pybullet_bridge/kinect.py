@@ -10,6 +10,7 @@ model the robot's detectors use.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import pkgutil
 import warnings
@@ -82,12 +83,17 @@ class Frame:
     raw_depth: np.ndarray
 
 
-def load_egl_plugin(client: int) -> bool:
-    """Load PyBullet's EGL renderer into `client`; False when the wheel lacks it or it fails."""
+def with_usable_renderer(client: int, config: KinectConfig) -> KinectConfig:
+    """`config`, or a copy with TinyRenderer when it asks for EGL and `client` cannot load PyBullet's plugin."""
+    if config.renderer != "egl":
+        return config
     loader = pkgutil.get_loader("eglRenderer")
-    if loader is None:
-        return False
-    return pb.loadPlugin(loader.get_filename(), "_eglRendererPlugin", physicsClientId=client) >= 0
+    if (
+        loader is not None
+        and pb.loadPlugin(loader.get_filename(), "_eglRendererPlugin", physicsClientId=client) >= 0
+    ):
+        return config
+    return dataclasses.replace(config, renderer="tiny")
 
 
 def band_projection(projection: list, height: int, rows: tuple[int, int]) -> list:

@@ -22,7 +22,6 @@ a pixel or two on triangle edges (depth agrees to 1e-4 m everywhere).
 
 from __future__ import annotations
 
-import shutil
 import signal
 import socket
 import subprocess
@@ -35,7 +34,7 @@ import numpy as np
 import pybullet as pb
 
 from erazem_world.world import World
-from pybullet_bridge.kinect import Kinect, load_egl_plugin
+from pybullet_bridge.kinect import Kinect, with_usable_renderer
 from pybullet_bridge.scene import build_arm, build_scene, move_body
 
 START_TIMEOUT_S = 60.0  # building the scene (face textures) takes a few seconds on a loaded machine
@@ -51,13 +50,9 @@ def _serve(conn: Connection) -> None:
     try:
         world, config, rows = conn.recv()
         client = pb.connect(pb.DIRECT)
-        kinect_config = config.kinect
-        if kinect_config.renderer == "egl" and not load_egl_plugin(client):
-            kinect_config = type(kinect_config)(**{**kinect_config.__dict__, "renderer": "tiny"})
+        kinect_config = with_usable_renderer(client, config.kinect)
         scene = build_scene(client, world, config.appearance, with_floor=False)
-        bodies = {("ring", i): body for i, body in enumerate(scene.ring_bodies)}
-        arm = build_arm(client, config.appearance, (config.arm.shoulder_height_m, *config.arm.link_lengths_m))
-        bodies.update({("arm", i): body for i, body in enumerate(arm)})
+        scene.arm_bodies = build_arm(client, config.appearance, config.arm.capsule_lengths_m)
         kinect = Kinect(client, kinect_config, config.lighting, config.appearance.floor_rgba, False, 0)
         conn.send(("ready", kinect_config.renderer))
     except Exception:  # noqa: BLE001 - any failure is reported to the simulator, which names it
@@ -74,8 +69,8 @@ def _serve(conn: Connection) -> None:
             _, optical_pose, placements = message
             wall, cpu = time.monotonic(), time.process_time()
             try:
-                for name, matrix in placements.items():
-                    move_body(client, bodies[name], matrix)
+                for part, matrix in placements.items():
+                    move_body(client, scene.body(*part), matrix)
                 rgb, raw = kinect.render_scene(optical_pose, rows)
             except Exception:  # noqa: BLE001 - reported, the worker stays up for the next request
                 conn.send(("error", traceback.format_exc()))
@@ -85,8 +80,7 @@ def _serve(conn: Connection) -> None:
             conn.send_bytes(memoryview(np.ascontiguousarray(raw)).cast("B"))
     finally:
         pb.disconnect(client)
-        if scene.texture_dir is not None:
-            shutil.rmtree(scene.texture_dir, ignore_errors=True)
+        scene.remove_textures()
 
 
 class _Worker:

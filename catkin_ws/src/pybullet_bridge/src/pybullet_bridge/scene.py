@@ -8,6 +8,7 @@ cylinders, so the rendered world and the collision world cannot disagree.
 from __future__ import annotations
 
 import math
+import shutil
 import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -49,6 +50,15 @@ class Scene:
     cylinder_bodies: list = field(default_factory=list)
     floor_body: int = -1
     texture_dir: Path | None = None
+
+    def body(self, kind: str, index: int) -> int:
+        """The body of a part that moves: ("ring", i) or ("arm", i) (the i-th link capsule)."""
+        return (self.ring_bodies if kind == "ring" else self.arm_bodies)[index]
+
+    def remove_textures(self) -> None:
+        """Delete the temporary folder of face textures and meshes."""
+        if self.texture_dir is not None:
+            shutil.rmtree(self.texture_dir, ignore_errors=True)
 
 
 def _static_body(client: int, visual: int, position, yaw: float = 0.0) -> int:

@@ -7,7 +7,6 @@ what it returns, and the benchmark and tests can drive it directly.
 from __future__ import annotations
 
 import math
-import shutil
 from dataclasses import dataclass, field, fields
 
 import numpy as np
@@ -25,7 +24,15 @@ from pybullet_bridge.drive import (
     WheelOdometry,
 )
 from pybullet_bridge.events import EventConfig, EventMonitor
-from pybullet_bridge.kinect import Frame, Kinect, KinectConfig, Lamp, Lighting, ScanConfig, load_egl_plugin
+from pybullet_bridge.kinect import (
+    Frame,
+    Kinect,
+    KinectConfig,
+    Lamp,
+    Lighting,
+    ScanConfig,
+    with_usable_renderer,
+)
 from pybullet_bridge.people import HearingConfig, People
 from pybullet_bridge.render_worker import RenderPool, RenderWorkerError
 from pybullet_bridge.scene import Appearance, build_arm, build_robot_body, build_scene, move_body
@@ -136,16 +143,12 @@ class Simulator:
         self.time = 0.0
         self.steps = 0
         self.client = pb.connect(pb.GUI if gui else pb.DIRECT)
-        kinect_config = config.kinect
-        if kinect_config.renderer == "egl" and not gui and not load_egl_plugin(self.client):
-            kinect_config = _build(KinectConfig, {**kinect_config.__dict__, "renderer": "tiny"})
+        kinect_config = config.kinect if gui else with_usable_renderer(self.client, config.kinect)
         self.renderer = kinect_config.renderer
         if gui:  # building with the window drawing every change is very slow
             pb.configureDebugVisualizer(pb.COV_ENABLE_RENDERING, 0, physicsClientId=self.client)
         self.scene = build_scene(self.client, world, config.appearance, with_floor=gui)
-        self.scene.arm_bodies = build_arm(
-            self.client, config.appearance, (config.arm.shoulder_height_m, *config.arm.link_lengths_m)
-        )
+        self.scene.arm_bodies = build_arm(self.client, config.appearance, config.arm.capsule_lengths_m)
         body_height = config.arm.mount_xyz[2] + config.frames.base_link_z_m
         self._robot_body = (
             build_robot_body(self.client, config.appearance, config.drive.radius_m, body_height)
@@ -191,8 +194,7 @@ class Simulator:
             self._worker = None
         if pb.isConnected(self.client):
             pb.disconnect(self.client)
-        if self.scene.texture_dir is not None:
-            shutil.rmtree(self.scene.texture_dir, ignore_errors=True)
+        self.scene.remove_textures()
 
     # --- poses -------------------------------------------------------------
     def base_pose(self) -> np.ndarray:
@@ -283,9 +285,8 @@ class Simulator:
             raise RuntimeError("start_render() twice without finish_render()")
         optical_pose = self.optical_pose()
         placements = self._moving_bodies()
-        for (kind, index), matrix in placements.items():  # also keeps a GUI window true
-            body = self.scene.ring_bodies[index] if kind == "ring" else self.scene.arm_bodies[index]
-            move_body(self.client, body, matrix)
+        for part, matrix in placements.items():  # also keeps a GUI window true
+            move_body(self.client, self.scene.body(*part), matrix)
         self._render_key, self._render_pose = self._scene_key(optical_pose), optical_pose
         if not self.kinect.needs_render(self._render_key):
             return
@@ -358,8 +359,7 @@ class Simulator:
         placements = {("ring", index): matrix for index, matrix in self._ring_matrices.items()}
         frame = self.base_link_pose() @ mount_transform(self.config.arm)
         transforms = link_transforms(self.config.arm, self.arm.positions)
-        lengths = (self.config.arm.shoulder_height_m, *self.config.arm.link_lengths_m)
-        for index, (step, length) in enumerate(zip(transforms, lengths)):
+        for index, (step, length) in enumerate(zip(transforms, self.config.arm.capsule_lengths_m)):
             frame = frame @ step
             centre = frame.copy()
             centre[:3, 3] += frame[:3, 2] * (length / 2.0)
