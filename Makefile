@@ -13,7 +13,7 @@ READY := .venv/bin/python catkin_ws/devel/setup.bash
 help:
 	@echo "make setup         install Debian packages, the venv and build catkin_ws (idempotent)"
 	@echo "make run           the final task on WORLD=$(WORLD) (GUI=1 for the PyBullet window)"
-	@echo "make test          every test: unit and integration (pytest + ROS harness)"
+	@echo "make test          every test: unit (pytest), then every rostest file (integration)"
 	@echo "make bench         every benchmark: tables on stdout, JSON under bench/results/"
 	@echo "make lint          ruff + catkin_lint"
 	@echo "make maps          regenerate maps/<world>.pgm/.yaml from worlds/*.yaml"

@@ -355,27 +355,34 @@ def print_exploration_table(results: dict) -> None:
 
 
 FINE_RESULTS = ROOT / "bench" / "results" / "movement_fine_approach.json"
-FINE_TEST = ROOT / "tests" / "integration" / "test_movement_default_world.py"
+FINE_TEST = (
+    "movement_default_world.test"  # rostest erazem_tests: tests/integration/test_movement_default_world.py
+)
 FINE_TIMEOUT_S = 900
 
 
 def fine_approach_run(world: str) -> dict:
     """One simulator run of the integration test's procedure on `world` (a name or a YAML path).
 
-    The test acts as the brain (approach, fine approach, arm at every well and
-    ring, ground truth to score) and leaves its figures in a JSON file.
+    The rostest file starts the nodes on that world; the test acts as the brain (approach,
+    fine approach, arm at every well and ring, ground truth to score) and leaves its
+    figures in a JSON file.
     """
+    from erazem_world import load_world
+
+    start = load_world(world).robot
     with tempfile.TemporaryDirectory() as folder:
         out = Path(folder) / "figures.json"
-        env = {**os.environ, "ERAZEM_MOVEMENT_WORLD": world, "ERAZEM_MOVEMENT_RESULTS": str(out)}
-        argv = [sys.executable, "-m", "pytest", str(FINE_TEST), "-q", "-p", "no:cacheprovider"]
-        start = time.monotonic()
+        env = {**os.environ, "ERAZEM_MOVEMENT_RESULTS": str(out), "ROS_LOG_DIR": str(Path(folder) / "log")}
+        argv = ["rostest", "erazem_tests", FINE_TEST, f"world:={world}"]
+        argv += [f"initial_x:={start.x}", f"initial_y:={start.y}", f"initial_yaw:={start.yaw}"]
+        start_s = time.monotonic()
         try:
             rc = subprocess.run(argv, cwd=ROOT, env=env, timeout=FINE_TIMEOUT_S).returncode
         except subprocess.TimeoutExpired:
             rc = -1
         figures = json.loads(out.read_text()) if out.exists() else {}
-    figures.update(test_rc=rc, wall_s=round(time.monotonic() - start, 1))
+    figures.update(test_rc=rc, wall_s=round(time.monotonic() - start_s, 1))
     return figures
 
 

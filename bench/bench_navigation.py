@@ -36,8 +36,9 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
 sys.path.insert(0, str(ROOT / "tests" / "integration"))
 
+from launcher import RosMaster  # noqa: E402
+
 from erazem_geometry.grid import OCCUPIED, OccupancyGrid  # noqa: E402
-from harness import RosMaster  # noqa: E402
 from navigation.costmap import Costmap, CostmapConfig  # noqa: E402
 from navigation.global_planner import GlobalPlanner, PlannerConfig  # noqa: E402
 from navigation.likelihood_field import LaserModelConfig, Scan  # noqa: E402
@@ -92,6 +93,15 @@ def planning_times(grid: OccupancyGrid, planner_params: dict, pairs: int, seed: 
         "max_ms": max(times),
         "mean_path_m": statistics.mean(lengths),
     }
+
+
+def generated_world(seed: int, folder: Path) -> Path:
+    """The generator's world for `seed`, written to `folder` (erazem_world.generator)."""
+    from erazem_world.generator import generate_world_data
+
+    path = folder / f"gen_{seed}.yaml"
+    path.write_text(yaml.safe_dump(generate_world_data(seed, path), sort_keys=False))
+    return path
 
 
 def world_with_walls(world_arg: str, thickness: float, folder: Path) -> str:
@@ -319,8 +329,6 @@ def worlds_drive(goals: int, count: int, thin: int, seed: int, out: Path) -> int
     import subprocess
     import tempfile
 
-    from test_nav_wells import generated_world
-
     from erazem_world import load_world
 
     rows = []
@@ -398,51 +406,69 @@ def worlds_drive(goals: int, count: int, thin: int, seed: int, out: Path) -> int
 
 
 def wells_drive() -> int:
-    """Every well of the default world and of GENERATED_WORLD_SEEDS generated worlds, grazed; a table."""
+    """Every well of the default world and of GENERATED_WORLD_SEEDS generated worlds, grazed; a table.
+
+    Each world is one run of the integration test (rostest erazem_tests nav_wells.test
+    world:=NAME x:=.. y:=.. yaw:=.., tests/worlds/gen_N.yaml), which leaves its report in
+    $ERAZEM_NAV_WELLS_RESULTS.
+    """
+    import subprocess
     import tempfile
 
-    from test_nav_wells import (
-        GENERATED_WORLD_SEEDS,
-        ISSUE_DRIVE,
-        generated_world,
-        grazing_goals,
-        run_world,
-        tour,
-    )
+    from test_nav_wells import GENERATED_WORLD_SEEDS
 
     from erazem_world import load_world
 
     rows = []
-    with tempfile.TemporaryDirectory() as folder:
-        worlds = ["default"] + [str(generated_world(seed, Path(folder))) for seed in GENERATED_WORLD_SEEDS]
-        for world_arg in worlds:
-            world = load_world(world_arg)
-            pairs = grazing_goals(world)
-            start = (world.robot.x, world.robot.y)
-            goals = (
-                ISSUE_DRIVE + tour(ISSUE_DRIVE[-1][:2], pairs)
-                if world_arg == "default"
-                else tour(start, pairs)
-            )
-            report = run_world(world_arg, goals)
-            reached = sum(r["state"] == 3 for r in report["results"])  # actionlib GoalStatus.SUCCEEDED
-            rows.append(
-                {
-                    "world": world.name,
-                    "wells": len(world.cylinders),
-                    "wells_grazed": len(pairs),
-                    "goals": len(goals),
-                    "reached": reached,
-                    "collisions": report["collisions"],
-                    "first_collisions": report["first_collisions"],
-                    "sim_s": report["sim_s"],
-                    "wall_s": report["wall_s"],
-                    "failures": [
-                        (g, r) for g, r in zip(goals, report["results"], strict=True) if r["state"] != 3
-                    ],
-                }
-            )
-            print(f"  {rows[-1]}", flush=True)
+    for world_arg in ["default"] + [f"gen_{seed}" for seed in GENERATED_WORLD_SEEDS]:
+        with tempfile.TemporaryDirectory() as folder:
+            out = Path(folder) / "report.json"
+            env = {
+                **os.environ,
+                "ERAZEM_NAV_WELLS_RESULTS": str(out),
+                "ROS_LOG_DIR": str(Path(folder) / "log"),
+            }
+            path = "default" if world_arg == "default" else ROOT / "tests" / "worlds" / f"{world_arg}.yaml"
+            robot = load_world(path).robot
+            argv = ["rostest", "erazem_tests", "nav_wells.test", f"world:={world_arg}"]
+            argv += [f"x:={robot.x}", f"y:={robot.y}", f"yaw:={robot.yaw}"]
+            subprocess.run(argv, cwd=ROOT, env=env, timeout=900, stdout=subprocess.DEVNULL)
+            if not out.exists():
+                print(f"  {world_arg}: the rostest run left no report", flush=True)
+                rows.append(
+                    {
+                        "world": world_arg,
+                        "wells": 0,
+                        "wells_grazed": 0,
+                        "goals": 0,
+                        "reached": 0,
+                        "collisions": 0,
+                        "sim_s": 0.0,
+                        "wall_s": 0.0,
+                        "failures": ["no report"],
+                    }
+                )
+                continue
+            report = json.loads(out.read_text())
+        goals = report["goals"]
+        reached = sum(r["state"] == 3 for r in report["results"])  # actionlib GoalStatus.SUCCEEDED
+        rows.append(
+            {
+                "world": report["world"],
+                "wells": report["wells"],
+                "wells_grazed": report["wells_grazed"],
+                "goals": len(goals),
+                "reached": reached,
+                "collisions": report["collisions"],
+                "first_collisions": report["first_collisions"],
+                "sim_s": report["sim_s"],
+                "wall_s": report["wall_s"],
+                "failures": [
+                    (g, r) for g, r in zip(goals, report["results"], strict=True) if r["state"] != 3
+                ],
+            }
+        )
+        print(f"  {rows[-1]}", flush=True)
     print(
         f"\n{'world':10s} {'wells':>5s} {'grazed':>6s} {'reached':>9s} {'collisions':>10s} {'sim s':>7s} {'wall s':>7s}"
     )

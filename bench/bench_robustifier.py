@@ -523,8 +523,7 @@ def generated_world(seed: int) -> str:
 def live_drive(world: str = WORLD, wall_budget_s: float = 400.0) -> dict:
     """Start a private master and the whole perception system, drive the tour, return the recording."""
     import rospy
-
-    from harness import RosMaster
+    from launcher import RosMaster
 
     master = RosMaster(sim_time=True).start()
     os.environ["ROS_MASTER_URI"] = master.uri

@@ -30,7 +30,9 @@ import yaml
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
 
-from harness import RosMaster, wait_until  # noqa: E402
+from launcher import RosMaster  # noqa: E402
+
+from support import wait_until  # noqa: E402
 
 WORLD = "default"
 RESOLUTIONS = ((640, 480), (320, 240))

@@ -41,7 +41,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
 sys.path.insert(0, str(ROOT / "tests" / "integration"))
 
-from harness import RosMaster  # noqa: E402
+from launcher import RosMaster  # noqa: E402
 
 RESULTS = ROOT / "bench" / "results" / "system.json"
 ROUTE_SEED = 2026  # the navigation test's seed: a fixed route of metre-plus drives

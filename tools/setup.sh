@@ -57,7 +57,9 @@ fi
 # Rebuild when any package.xml, CMakeLists.txt, setup.py, msg/srv/action file changed.
 # The venv's python3 (Debian's /usr/bin/python3 in a --system-site-packages venv) goes into the
 # devel wrappers' shebangs, so `rosrun` and roslaunch find pip's packages (scipy, cv2, torch) too.
-CATKIN_ARGS=(-DPYTHON_EXECUTABLE="$ROOT/.venv/bin/python3" -DCATKIN_ENABLE_TESTING=OFF)
+# CATKIN_ENABLE_TESTING: add_rostest registers the integration tests (catkin_ws/src/erazem_tests) for
+# `catkin_make run_tests`.
+CATKIN_ARGS=(-DPYTHON_EXECUTABLE="$ROOT/.venv/bin/python3" -DCATKIN_ENABLE_TESTING=ON)
 ws_hash=$( (echo "${CATKIN_ARGS[*]}"; find catkin_ws/src \( -name package.xml -o -name CMakeLists.txt -o -name setup.py \
   -o -name '*.msg' -o -name '*.srv' -o -name '*.action' \) -print0 | sort -z | xargs -0 sha256sum) | sha256sum | cut -d' ' -f1)
 if [ ! -f catkin_ws/devel/setup.bash ] || [ "$(cat "$STAMP_DIR/catkin" 2>/dev/null)" != "$ws_hash" ]; then

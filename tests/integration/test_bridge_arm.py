@@ -2,12 +2,11 @@
 in front and a ring on the right, /sim/events reports both, tf follows the joints,
 and a bad trajectory does not kill the bridge. Runs with noise on and a depth
 stamp offset, which must show in the stamps of the depth images.
+rostest erazem_tests bridge_arm.test starts sim.launch for it.
 
 The robot starts at (1.0, -1.55, 0) in tests/worlds/bridge_room.yaml: the green
 well stands 0.35 m ahead, the green ring hangs 0.35 m to the right at 0.78 m.
 """
-
-# harness-timeout: 120
 
 import json
 
@@ -15,7 +14,7 @@ import numpy as np
 import pytest
 import yaml
 
-from harness import REPO_ROOT, wait_until
+from support import REPO_ROOT, Nodes, wait_until
 
 pytestmark = pytest.mark.integration
 
@@ -28,16 +27,8 @@ DEPTH_OFFSET = 0.05
 
 
 @pytest.fixture(scope="module")
-def arm(ros_master, ros_node):
-    launch = ros_master.roslaunch(
-        "launch/sim.launch",
-        world=str(WORLD),
-        noise=True,
-        depth_stamp_offset=DEPTH_OFFSET,
-        camera_width=160,
-        camera_height=120,
-        start_pose="1.0 -1.55 0.0",
-    )
+def arm(ros_node):
+    launch = Nodes("/pybullet_bridge")
     rospy = ros_node
     import tf2_ros
     from sensor_msgs.msg import JointState

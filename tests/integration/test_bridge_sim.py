@@ -2,11 +2,9 @@
 the tf tree, metric depth, a detectable face, driving, people and collisions.
 
 One sim.launch (noise off, Kinect at 320 x 240 to keep CI fast on 2 cores) on
-tests/worlds/bridge_room.yaml; the tests run in file order and the later ones
-move the robot.
+tests/worlds/bridge_room.yaml (rostest erazem_tests bridge_sim.test); the tests
+run in file order and the later ones move the robot.
 """
-
-# harness-timeout: 150
 
 import json
 import math
@@ -17,7 +15,7 @@ import numpy as np
 import pytest
 import yaml
 
-from harness import REPO_ROOT, wait_until
+from support import REPO_ROOT, Nodes, wait_until
 
 pytestmark = pytest.mark.integration
 
@@ -46,10 +44,8 @@ class Collector:
 
 
 @pytest.fixture(scope="module")
-def sim(ros_master, ros_node):
-    launch = ros_master.roslaunch(
-        "launch/sim.launch", world=str(WORLD), noise=False, camera_width=WIDTH, camera_height=HEIGHT
-    )
+def sim(ros_node):
+    launch = Nodes("/pybullet_bridge", "/map_server")
     rospy = ros_node
     import tf2_ros
     from nav_msgs.msg import Odometry

@@ -5,10 +5,9 @@ within 15 cm, its approach point on the face's side of the wall and 0.6 m
 (+-10 cm) out, and the faces recognised.
 
 map -> odom comes from the ground truth here (a perfect localiser), so the
-numbers measure the face detector, not the localiser.
+numbers measure the face detector, not the localiser. rostest erazem_tests
+face_detector_drive.test starts sim.launch at START and face_detector.launch.
 """
-
-# harness-timeout: 600
 
 from __future__ import annotations
 
@@ -20,7 +19,7 @@ from collections import Counter, deque
 import numpy as np
 import pytest
 
-from harness import wait_until
+from support import Nodes, wait_until
 
 pytestmark = pytest.mark.integration
 
@@ -148,7 +147,7 @@ def drive(rospy, localiser: GroundTruthLocaliser, route, on_tick) -> None:
     command(0.0, 0.0)
 
 
-def test_faces_detected_localised_and_approached_while_driving(ros_master, roslaunch, ros_node):
+def test_faces_detected_localised_and_approached_while_driving(ros_node):
     from erazem_geometry.walls import sight_line_hit
     from erazem_msgs.msg import ObjectDetection
     from erazem_world.loader import load_world
@@ -157,19 +156,16 @@ def test_faces_detected_localised_and_approached_while_driving(ros_master, rosla
     rospy = ros_node
     world = load_world("default")
     faces = {p.id: p for p in world.people}
-    sim = roslaunch(
-        "launch/sim.launch",
-        world="default",
-        noise=True,
-        real_time_factor=0,
-        start_pose=" ".join(str(v) for v in START),
-    )
-    detector = roslaunch("catkin_ws/src/face_detector/launch/face_detector.launch", world="default")
+    sim, detector = Nodes("/pybullet_bridge"), Nodes("/face_detector")
     localiser = GroundTruthLocaliser(rospy)
     detections = []
     sub = rospy.Subscriber("/face_detections_raw", ObjectDetection, detections.append, queue_size=100)
     assert wait_until(lambda: localiser.truth is not None, 90.0), f"no ground truth:\n{sim.log_tail()}"
-    ready = wait_until(lambda: "SVM for world" in detector.log_tail(200), 240.0)
+    at = localiser.truth
+    assert np.hypot(at[0] - START[0], at[1] - START[1]) < 0.05, (
+        f"the .test file's start_pose is not {START}: {at}"
+    )
+    ready = wait_until(lambda: "SVM for world" in detector.log_text(), 240.0)
     assert ready, f"face detector did not start:\n{detector.log_tail()}"
     assert detector.alive(), detector.log_tail()
 

@@ -1,8 +1,8 @@
 """The face detector node on hand-made messages (no simulator): approximate
 synchronisation, tf to map, the latched map, and bad messages in between that
-must be skipped with a warning while the node keeps detecting."""
-
-# harness-timeout: 240
+must be skipped with a warning while the node keeps detecting. rostest erazem_tests
+face_node_synthetic.test starts face_detector.launch (approximate sync) in sim time;
+this test is the clock, the camera, tf and the map."""
 
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ import math
 import pytest
 from unit.test_faces_detector_pipeline import KINECT, OPTICAL_IN_MAP, synthetic_frame, wall_grid
 
-from harness import wait_until
+from support import Nodes, wait_until
 
 pytestmark = pytest.mark.integration
 
@@ -54,7 +54,7 @@ def map_msg(rospy):
     return msg
 
 
-def test_node_detects_on_synthetic_frames_and_survives_bad_ones(ros_master, roslaunch, ros_node):
+def test_node_detects_on_synthetic_frames_and_survives_bad_ones(ros_node):
     import tf2_ros
     from geometry_msgs.msg import TransformStamped
     from nav_msgs.msg import OccupancyGrid
@@ -87,10 +87,8 @@ def test_node_detects_on_synthetic_frames_and_survives_bad_ones(ros_master, rosl
     detections = []
     rospy.Subscriber("/face_detections_raw", ObjectDetection, detections.append, queue_size=50)
 
-    node = roslaunch(
-        "catkin_ws/src/face_detector/launch/face_detector.launch", world="default", sync="approximate"
-    )
-    assert wait_until(lambda: "SVM for world" in node.log_tail(200), 200.0), node.log_tail()
+    node = Nodes("/face_detector")
+    assert wait_until(lambda: "SVM for world" in node.log_text(), 200.0), node.log_tail()
     assert wait_until(lambda: rgb_pub.get_num_connections() and info_pub.get_num_connections(), 30.0)
 
     def send(stamp: float, spoil: str = "") -> None:
@@ -116,7 +114,7 @@ def test_node_detects_on_synthetic_frames_and_survives_bad_ones(ros_master, rosl
         stamp += 1.0  # the camera stands still: the view gate processes one frame per max_period (1 s)
     assert node.alive(), node.log_tail()
     assert len(detections) == good, f"{len(detections)} detections of {good} good frames\n{node.log_tail()}"
-    log = node.log_tail(400)
+    log = node.log_text()
     assert "invalid K matrix" in log and "skipped" in log, log
     for msg in detections:
         p = msg.object_pose.position

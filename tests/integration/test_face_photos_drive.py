@@ -5,9 +5,9 @@ robustifier running; every face must become one robustified face that carries it
 label, and no single detection may name someone else for long.
 
 map -> odom comes from the ground truth (a perfect localiser), as in test_face_detector_drive.
+rostest erazem_tests face_photos_drive.test starts sim.launch, face_detector.launch and
+robustifiers.launch.
 """
-
-# harness-timeout: 480
 
 from __future__ import annotations
 
@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 from test_face_detector_drive import ROUTE, GroundTruthLocaliser, drive
 
-from harness import wait_until
+from support import Nodes, wait_until
 
 pytestmark = pytest.mark.integration
 
@@ -27,22 +27,15 @@ PHOTO_ROUTE = [stop for i, stop in enumerate(ROUTE) if i != 1]  # stop 1 looks a
 MATCH_RADIUS_M = 0.5
 
 
-def test_every_photographed_face_is_robustified_with_its_label(ros_master, roslaunch, ros_node):
+def test_every_photographed_face_is_robustified_with_its_label(ros_node):
     from erazem_msgs.msg import ObjectDetection
     from erazem_world.loader import load_world
 
     rospy = ros_node
     world = load_world("photos")
     faces = {p.id: p for p in world.people}
-    sim = roslaunch(
-        "launch/sim.launch",
-        world="photos",
-        noise=True,
-        real_time_factor=0,
-        start_pose=" ".join(str(v) for v in START),
-    )
-    detector = roslaunch("catkin_ws/src/face_detector/launch/face_detector.launch", world="photos")
-    robustifiers = roslaunch("catkin_ws/src/robustifier/launch/robustifiers.launch")
+    sim, detector = Nodes("/pybullet_bridge"), Nodes("/face_detector")
+    robustifiers = Nodes("/robustifier_faces", "/robustifier_rings", "/robustifier_cylinders")
     localiser = GroundTruthLocaliser(rospy)
     raw, robust = [], {}
     subs = [
@@ -52,7 +45,11 @@ def test_every_photographed_face_is_robustified_with_its_label(ros_master, rosla
         ),
     ]
     assert wait_until(lambda: localiser.truth is not None, 90.0), f"no ground truth:\n{sim.log_tail()}"
-    ready = wait_until(lambda: "recogniser (" in detector.log_tail(200), 300.0)
+    at = localiser.truth
+    assert np.hypot(at[0] - START[0], at[1] - START[1]) < 0.05, (
+        f"the .test file's start_pose is not {START}: {at}"
+    )
+    ready = wait_until(lambda: "recogniser (" in detector.log_text(), 300.0)
     assert ready, f"face detector did not start:\n{detector.log_tail()}"
     assert detector.alive(), detector.log_tail()
 

@@ -5,18 +5,19 @@ nearest match (woman_1), woman_2 he likes but she will not marry him (after
 her red ring was brought), woman_3 (green) says yes. So both "no" loops run.
 The camera runs at 320 x 240 and the simulator as fast as the CPU allows, so
 the file fits a loaded 2-core CI machine; the mission gets 10 simulated minutes.
+rostest erazem_tests mission_default_world.test starts final_task.launch so.
 """
-
-# harness-timeout: 1700
 
 import json
 import threading
 import time
+from pathlib import Path
 
 import pytest
 
 from brain.dialogue import parse_yes_no
 from erazem_world.loader import load_world
+from support import Nodes, wait_until
 
 pytestmark = pytest.mark.integration
 
@@ -26,11 +27,11 @@ WALL_LIMIT_S = 1500.0
 
 
 @pytest.fixture(scope="module")
-def mission(roslaunch, ros_node, tmp_path_factory):
+def mission(ros_node):
     from std_msgs.msg import String
 
     rospy = ros_node
-    out = tmp_path_factory.mktemp("mission")
+    memory = Path(rospy.get_param("/brain/memory_file"))
     states, events, lock = [], [], threading.Lock()
 
     def on_state(msg):
@@ -43,27 +44,20 @@ def mission(roslaunch, ros_node, tmp_path_factory):
 
     rospy.Subscriber("/brain/state", String, on_state, queue_size=20)
     rospy.Subscriber("/sim/events", String, on_event, queue_size=100)
-    launch = roslaunch(
-        "launch/final_task.launch",
-        world="default",
-        initial_x=WORLD.robot.x,
-        initial_y=WORLD.robot.y,
-        initial_yaw=WORLD.robot.yaw,
-        real_time_factor=0,
-        camera_width=320,
-        camera_height=240,
-        memory_file=str(out / "brain.json"),
-        speech_dir=str(out / "speech"),
-        time_limit_s=SIM_LIMIT_S,
-    )
+    assert rospy.get_param("/brain/time_limit_s") == SIM_LIMIT_S
+    initial = [rospy.get_param(f"/localiser/initial_pose_{k}") for k in "xya"]
+    assert initial == pytest.approx([WORLD.robot.x, WORLD.robot.y, WORLD.robot.yaw], abs=1e-3)
+    launch = Nodes("/brain", "/movement", "/planner", "/localiser", "/face_detector", "/pybullet_bridge")
+    assert wait_until(launch.alive, 120.0), f"final_task.launch did not come up:\n{launch.log_tail(10)}"
     started = time.monotonic()
     while time.monotonic() - started < WALL_LIMIT_S:
         with lock:
             if states and states[-1][1] in ("DONE", "FAILED"):
                 break
-        assert launch.alive(), "final_task.launch died (see the ROS logs)"
+        assert launch.alive(), f"a node of final_task.launch died:\n{launch.log_tail(10)}"
         time.sleep(1.0)
-    brain = json.loads((out / "brain.json").read_text()) if (out / "brain.json").exists() else {}
+    fresh = memory.exists() and memory.stat().st_mtime > time.time() - (time.monotonic() - started) - 60
+    brain = json.loads(memory.read_text()) if fresh else {}
     with lock:
         return {
             "states": list(states),

@@ -11,9 +11,10 @@ checks the true pose, the simulator's coin_tossed / ring_picked events (drop_rin
 frees the arm after each ring), that a wander visits its first goals and a cancel
 stops it within 1 s, and that nothing collided. The
 fine-approach figures go to $ERAZEM_MOVEMENT_RESULTS (bench_movement.py collects them).
-"""
 
-# harness-timeout: 900
+rostest erazem_tests movement_default_world.test starts the nodes; bench_movement.py
+runs the same file on other worlds (world:=PATH initial_x:=... initial_y:=... initial_yaw:=...).
+"""
 
 import functools
 import json
@@ -27,11 +28,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from harness import REPO_ROOT, wait_until
+from support import REPO_ROOT, Nodes, wait_until
 
 pytestmark = pytest.mark.integration
 
-WORLD = os.environ.get("ERAZEM_MOVEMENT_WORLD", "default")  # bench/bench_movement.py sets another world
 RESULT_WAIT_SIM_S = 300.0  # sim seconds for one task's result (an approach may retry 3 times)
 WALL_CAP_S = 400.0  # and never longer than this in wall time, however slow the machine
 GROUND_TRUTH_BOUND_M = 0.05  # fine-approach end pose vs the truth (the issue's 5 cm; measured max 2.2 cm here, 4.1 on generated worlds)
@@ -119,19 +119,19 @@ class Truth:
 
 
 @pytest.fixture(scope="module")
-def sim(ros_node, roslaunch):
+def sim(ros_node):
     import actionlib
 
     from erazem_msgs.msg import MovementTaskAction
     from erazem_world import load_world
 
-    world = load_world(WORLD)
+    world = load_world(ros_node.get_param("/pybullet_bridge/world"))  # the .test file's world:= arg
     start = world.robot
-    roslaunch("launch/sim.launch", world=WORLD, real_time_factor=0, camera_width=320, camera_height=240)
-    roslaunch("launch/navigation.launch", initial_x=start.x, initial_y=start.y, initial_yaw=start.yaw, seed=3)
-    roslaunch("catkin_ws/src/cylinder_detector/launch/cylinder_detector.launch")
-    roslaunch("catkin_ws/src/robustifier/launch/robustifiers.launch")
-    movement = roslaunch("launch/movement.launch")
+    initial = [ros_node.get_param(f"/localiser/initial_pose_{k}") for k in "xya"]
+    assert initial == pytest.approx([start.x, start.y, start.yaw], abs=1e-3), (
+        "initial_* args != the world's robot"
+    )
+    movement = Nodes("/movement")
     truth = Truth(ros_node)
     client = actionlib.SimpleActionClient("/movement", MovementTaskAction)
     assert client.wait_for_server(ros_node.Duration(90)), "no /movement action server"

@@ -6,10 +6,9 @@ through the planner while the localiser's tf estimate is compared with
 restart of the filter from a pose 1 m off. The tests run in file order on the
 one simulator (module fixture), so the later ones start where the drive ended.
 The camera runs at 320 x 240 (same 60 deg field of view) so the simulator keeps
-up with real time on a loaded 2-core machine.
+up with real time on a loaded 2-core machine. rostest erazem_tests
+nav_default_world.test starts sim.launch and navigation.launch.
 """
-
-# harness-timeout: 420
 
 import json
 import math
@@ -19,7 +18,7 @@ import time
 import numpy as np
 import pytest
 
-from harness import wait_until
+from support import REPO_ROOT, Rosout, wait_until
 
 pytestmark = pytest.mark.integration
 
@@ -106,7 +105,7 @@ class Recorder:
 
 
 @pytest.fixture(scope="module")
-def nav(ros_node, roslaunch):
+def nav(ros_node):
     import actionlib
     from move_base_msgs.msg import MoveBaseAction
 
@@ -114,14 +113,12 @@ def nav(ros_node, roslaunch):
 
     world = load_world(WORLD)
     start = world.robot
-    roslaunch(
-        "launch/sim.launch", world=WORLD, noise=True, real_time_factor=0, camera_width=320, camera_height=240
-    )
-    navigation = roslaunch(
-        "launch/navigation.launch", initial_x=start.x, initial_y=start.y, initial_yaw=start.yaw, seed=7
+    initial = [ros_node.get_param(f"/localiser/initial_pose_{k}") for k in "xya"]
+    assert initial == pytest.approx([start.x, start.y, start.yaw], abs=1e-3), (
+        "initial_* args != the world's robot"
     )
     recorder = Recorder(ros_node)
-    recorder.navigation = navigation
+    recorder.rosout = Rosout(ros_node)
     client = actionlib.SimpleActionClient("/move_base", MoveBaseAction)
     assert client.wait_for_server(ros_node.Duration(60)), "no /move_base action server"
     assert wait_until(lambda: len(recorder.errors) > 5, 60.0), (
@@ -243,8 +240,6 @@ def test_goal_beside_a_wall_is_reached_at_the_nearest_reachable_pose(nav, ros_no
     world, recorder, client = nav
     import yaml
 
-    from harness import REPO_ROOT
-
     goal = (1.0, -2.35, -math.pi / 2)  # 0.1 m from the bottom wall's surface: the centre cannot get there
     cfg = yaml.safe_load((REPO_ROOT / "catkin_ws/src/navigation/config/planner.yaml").read_text())
     # the goal moves to where the centre keeps the inscribed radius and the snap margin from the wall
@@ -342,11 +337,10 @@ def test_localiser_converges_from_a_pose_one_metre_off(nav, ros_node):
     rospy.sleep(0.5)  # let the localiser connect to the latched publisher
     publisher.publish(wrong)
     said = f"re-initialised at ({wrong.pose.pose.position.x:.2f}, {wrong.pose.pose.position.y:.2f}"
-    assert wait_until(lambda: said in recorder.navigation.log_tail(400), 20.0), (
+    assert wait_until(lambda: recorder.rosout.said("/localiser", said), 20.0), (
         "the filter was not re-initialised"
     )
-    line = next(line for line in recorder.navigation.log_tail(400).splitlines() if said in line)
-    restart = float(line.split("]")[1].split(",")[1])  # rospy log lines: [LEVEL] [wall, sim]: text
+    restart = recorder.rosout.said("/localiser", said)[0][0]  # the sim time it said so
     # drive on (the planner follows the estimate, so this also shows it is usable at once)
     for goal in sorted(random_goals(world, 6, seed=9), key=lambda g: math.dist(g[:2], (tx, ty)))[:3]:
         remaining = restart + 30.0 - rospy.Time.now().to_sec()

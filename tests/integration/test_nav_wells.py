@@ -1,38 +1,35 @@
 """The planner never touches a well: wells are not on the static map and the
 Kinect returns nothing closer than 0.45 m, so only the live layer knows them.
 
-1. The drive that once pinned the robot against the black well at (0.3, -1.8)
-   of the default world ((1.00, -1.33) then (0.02, -1.93)) and a few more goals
-   between and beside wells.
-2. Past every well with the straight line between two goals grazing it (0.2 m
-   beside its surface), on the default world and on generated worlds.
+On the default world: the drive that once pinned the robot against the black well
+at (0.3, -1.8) ((1.00, -1.33) then (0.02, -1.93)) and a few more goals between and
+beside wells, then past every well with the straight line between two goals grazing
+it (0.2 m beside its surface). On a generated world (tests/worlds/gen_N.yaml): past
+every well so. Every goal must be reached with 0 collision events.
 
-Every goal must be reached with 0 collision events. Each world runs in a child
-process of its own (`python3 tests/integration/test_nav_wells.py WORLD GOALS`:
-own roscore, sim.launch at 320 x 240 and real_time_factor 0, navigation.launch),
-so sim time starts at 0 for each; bench/bench_navigation.py --wells runs the
-same drive and writes a table.
+rostest erazem_tests nav_wells.test [world:=gen_N x:=X y:=Y yaw:=YAW] starts
+sim.launch (320 x 240, real_time_factor 0) and navigation.launch for one world, the
+world's robot pose as the localiser's start estimate; CMakeLists.txt registers it for
+the default world and GENERATED_WORLD_SEEDS. With
+$ERAZEM_NAV_WELLS_RESULTS set the drive's report goes there as JSON
+(bench/bench_navigation.py --wells collects them).
 """
-
-# harness-timeout: 1500
 
 from __future__ import annotations
 
 import json
 import math
 import os
-import subprocess
 import sys
-import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
 import pytest
+from test_nav_default_world import Recorder, drive_to, move_base_client
 
 pytestmark = pytest.mark.integration
 
-ROOT = Path(__file__).resolve().parents[2]
 ISSUE_DRIVE = [  # the failing drive of issue 11, then between and beside wells
     (1.00, -1.33, math.pi),
     (0.02, -1.93, math.pi),
@@ -45,7 +42,6 @@ SPLITS = ((0.7, 0.7), (0.9, 0.5), (0.5, 0.9))  # m from the grazing point back t
 GOAL_CLEARANCE = 0.35  # m from map walls
 WELL_CLEARANCE = 0.35  # m from a well's surface to a goal
 OTHER_WELL_MARGIN = GRAZE_MARGIN  # the line passes other wells no closer than the one it grazes
-WORLD_TIMEOUT_S = 600  # wall seconds for one world's child process
 GENERATED_WORLD_SEEDS = (3, 8, 13, 21, 34)  # the issue's 5 generated worlds (the bench drives the same)
 
 
@@ -107,28 +103,6 @@ def tour(start, pairs):
     return goals
 
 
-def generated_world(seed: int, folder: Path) -> Path:
-    import yaml
-
-    from erazem_world.generator import generate_world_data
-
-    path = folder / f"gen_{seed}.yaml"
-    path.write_text(yaml.safe_dump(generate_world_data(seed, path), sort_keys=False))
-    return path
-
-
-def run_world(world: str, goals: list, timeout_s: float = WORLD_TIMEOUT_S) -> dict:
-    """Drive `goals` on `world` in a child process (own roscore and simulator); its JSON report."""
-    argv = [sys.executable, str(Path(__file__).resolve()), str(world), json.dumps(goals)]
-    started = time.monotonic()
-    done = subprocess.run(argv, cwd=ROOT, capture_output=True, text=True, timeout=timeout_s)
-    lines = [line for line in done.stdout.splitlines() if line.startswith("{")]
-    assert done.returncode == 0 and lines, f"world {world}: rc {done.returncode}\n{done.stderr[-3000:]}"
-    report = json.loads(lines[-1])
-    report["wall_s"] = time.monotonic() - started
-    return report
-
-
 def summary(report: dict) -> str:
     rows = [
         f"  ({g[0]:5.2f}, {g[1]:5.2f}) state {r['state']} {r['sim_s']:5.1f} s off {r['error_m']:.2f} m '{r['text']}'"
@@ -155,90 +129,66 @@ def assert_clean(report: dict, allowed_aborts: int = 0) -> None:
     assert report["collisions"] == 0, f"{report['first_collisions']}\n{text}"
 
 
-def test_the_drive_that_pinned_the_robot_and_every_well_of_the_default_world():
-    from erazem_world import load_world
-
-    world = load_world("default")
+def goals_for(world) -> tuple[list, list]:
+    """The grazing pairs and the tour of goals: the issue's drive first on the default world."""
     pairs = grazing_goals(world)
-    assert len(pairs) == len(world.cylinders), f"a grazing line for every well: {pairs}"
-    for (a, b), well in zip(pairs, world.cylinders, strict=True):
-        distance = segment_distance((well.x, well.y), a[:2], b[:2]) - well.radius
-        assert distance == pytest.approx(GRAZE_MARGIN, abs=1e-6)
-    goals = ISSUE_DRIVE + tour(ISSUE_DRIVE[-1][:2], pairs)
-    assert_clean(run_world("default", goals))
+    if world.name == "default":
+        return pairs, ISSUE_DRIVE + tour(ISSUE_DRIVE[-1][:2], pairs)
+    return pairs, tour((world.robot.x, world.robot.y), pairs)
 
 
-@pytest.mark.parametrize("seed", GENERATED_WORLD_SEEDS)
-def test_past_every_well_of_a_generated_world(seed):
+def drive(rospy, world, goals: list) -> dict:
+    """The goals one after the other; a report of states, errors and collisions."""
+    recorder = Recorder(rospy)
+    client = move_base_client(rospy, recorder, 60.0)
+    sim_start = rospy.Time.now().to_sec()
+    results = []
+    for goal in goals:
+        state, text, sim_s, (tx, ty) = drive_to(rospy, client, recorder, goal)
+        results.append(
+            {
+                "state": int(state),
+                "text": text,
+                "sim_s": sim_s,
+                "error_m": math.hypot(tx - goal[0], ty - goal[1]),
+            }
+        )
+        print(f"goal {goal[:2]} state {state} {sim_s:.1f} s {text}", file=sys.stderr, flush=True)
+    recorder.running = False
+    return {
+        "world": world.name,
+        "goals": goals,
+        "results": results,
+        "sim_s": rospy.Time.now().to_sec() - sim_start,
+        "collisions": len(recorder.collisions()),
+        "first_collisions": recorder.collisions()[:3],
+    }
+
+
+def test_past_every_well_of_the_launched_world(ros_node):
     from erazem_world import load_world
 
-    with tempfile.TemporaryDirectory() as folder:
-        path = generated_world(seed, Path(folder))
-        world = load_world(path)
-        pairs = grazing_goals(world)
+    world = load_world(ros_node.get_param("/pybullet_bridge/world"))  # the .test file's world:= arg
+    initial = [ros_node.get_param(f"/localiser/initial_pose_{k}") for k in "xya"]
+    assert initial == pytest.approx([world.robot.x, world.robot.y, world.robot.yaw], abs=1e-3), (
+        f"x, y, yaw args of nav_wells.test are not {world.name}'s robot pose"
+    )
+    pairs, goals = goals_for(world)
+    if world.name == "default":
+        assert len(pairs) == len(world.cylinders), f"a grazing line for every well: {pairs}"
+        for (a, b), well in zip(pairs, world.cylinders, strict=True):
+            distance = segment_distance((well.x, well.y), a[:2], b[:2]) - well.radius
+            assert distance == pytest.approx(GRAZE_MARGIN, abs=1e-6)
+    else:
         assert len(pairs) >= len(world.cylinders) - 1 and pairs, (
-            f"gen_{seed}: grazing lines for {len(pairs)} of {len(world.cylinders)} wells"
+            f"{world.name}: grazing lines for {len(pairs)} of {len(world.cylinders)} wells"
         )
-        # every goal: since the costmap marks what lies behind a hit (obstacle_depth) bench_navigation
-        # --wells reached 57 of 57 on these worlds (1 of 8 of gen_8 gave up 'blocked' before it)
-        assert_clean(run_world(str(path), tour((world.robot.x, world.robot.y), pairs)))
-
-
-def drive_world(world_arg: str, goals: list) -> dict:
-    """Child process: roscore + sim + navigation on one world, then the goals; the report."""
-    sys.path.insert(0, str(ROOT / "tests"))
-    sys.path.insert(0, str(ROOT / "tests" / "integration"))
-    from test_nav_default_world import Recorder, drive_to, move_base_client
-
-    from erazem_world import load_world
-    from harness import RosMaster
-
-    world = load_world(world_arg)
-    master = RosMaster(sim_time=True).start()
-    os.environ.update(ROS_MASTER_URI=master.uri, ROS_IP="127.0.0.1", ROS_LOG_DIR=str(master.log_dir))
-    try:
-        master.roslaunch(
-            "launch/sim.launch",
-            world=world_arg,
-            noise=True,
-            real_time_factor=0,
-            camera_width=320,
-            camera_height=240,
-        )
-        start = world.robot
-        master.roslaunch(
-            "launch/navigation.launch", initial_x=start.x, initial_y=start.y, initial_yaw=start.yaw, seed=7
-        )
-        import rospy
-
-        rospy.init_node("test_nav_wells", disable_signals=True)
-        recorder = Recorder(rospy)
-        client = move_base_client(rospy, recorder, 60.0)
-        sim_start = rospy.Time.now().to_sec()
-        results = []
-        for goal in goals:
-            state, text, sim_s, (tx, ty) = drive_to(rospy, client, recorder, goal)
-            results.append(
-                {
-                    "state": int(state),
-                    "text": text,
-                    "sim_s": sim_s,
-                    "error_m": math.hypot(tx - goal[0], ty - goal[1]),
-                }
-            )
-            print(f"goal {goal[:2]} state {state} {sim_s:.1f} s {text}", file=sys.stderr, flush=True)
-        recorder.running = False
-        return {
-            "world": world.name,
-            "goals": goals,
-            "results": results,
-            "sim_s": rospy.Time.now().to_sec() - sim_start,
-            "collisions": len(recorder.collisions()),
-            "first_collisions": recorder.collisions()[:3],
-        }
-    finally:
-        master.stop()
-
-
-if __name__ == "__main__":
-    print(json.dumps(drive_world(sys.argv[1], json.loads(sys.argv[2]))), flush=True)
+    started = time.monotonic()
+    report = drive(ros_node, world, goals)
+    report["wall_s"] = time.monotonic() - started
+    report["wells"], report["wells_grazed"] = len(world.cylinders), len(pairs)
+    if os.environ.get("ERAZEM_NAV_WELLS_RESULTS"):
+        Path(os.environ["ERAZEM_NAV_WELLS_RESULTS"]).write_text(json.dumps(report, default=float) + "\n")
+    # every goal: since the costmap marks what lies behind a hit (obstacle_depth) bench_navigation
+    # --wells reached 57 of 57 on the generated worlds (1 of 8 of gen_8 gave up 'blocked' before it)
+    assert_clean(report)

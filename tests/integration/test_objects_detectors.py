@@ -5,10 +5,9 @@ a perfect map -> odom (from /sim/ground_truth, so localisation errors stay out
 of it) and drives the robot with /cmd_vel through viewing stations chosen on
 the map, turning to face each ring and well there. Every raw detection is
 compared with the world file: position, colour, approach point (free, with
-room for the robot, on the side the object faces).
+room for the robot, on the side the object faces). rostest erazem_tests
+objects_detectors.test starts sim.launch and both detectors.
 """
-
-# harness-timeout: 420
 
 from __future__ import annotations
 
@@ -27,7 +26,7 @@ from erazem_geometry.transforms import (
 )
 from erazem_world.loader import load_world
 from erazem_world.maps import world_occupancy
-from harness import wait_until
+from support import Nodes, wait_until
 
 pytestmark = pytest.mark.integration
 
@@ -198,8 +197,8 @@ class Driver:
 
 
 @pytest.fixture(scope="module")
-def drive_results(ros_node, roslaunch):
-    """Launch sim + detectors, drive the route, return (detections by type, dwell windows)."""
+def drive_results(ros_node):
+    """Drive the route past the launched sim and detectors; (detections by type, dwell windows, nodes)."""
     rospy = ros_node
     from nav_msgs.msg import OccupancyGrid as GridMsg
 
@@ -212,13 +211,12 @@ def drive_results(ros_node, roslaunch):
     ]
     map_pub = rospy.Publisher("/map", GridMsg, queue_size=1, latch=True)
     map_pub.publish(map_message())
-    sim = roslaunch(
-        "launch/sim.launch", world="default", noise=True, real_time_factor=SIM_RTF, camera_rate=CAMERA_RATE_HZ
-    )
+    assert rospy.get_param("/pybullet_bridge/real_time_factor") == SIM_RTF
+    assert rospy.get_param("/pybullet_bridge/camera_rate") == CAMERA_RATE_HZ
+    sim = Nodes("/pybullet_bridge")
     driver = Driver(rospy)
     assert wait_until(lambda: driver.state()[0] is not None, 60.0), f"no ground truth:\n{sim.log_tail()}"
-    rings = roslaunch("catkin_ws/src/ring_detector/launch/ring_detector.launch")
-    cylinders = roslaunch("catkin_ws/src/cylinder_detector/launch/cylinder_detector.launch")
+    rings, cylinders = Nodes("/ring_detector"), Nodes("/cylinder_detector")
     time.sleep(4.0)  # nodes load the colour model and the map
     for proc in (sim, rings, cylinders):
         assert proc.alive(), proc.log_tail()
@@ -365,6 +363,6 @@ def test_bad_images_and_clouds_do_not_stop_the_detectors(drive_results, ros_node
     assert wait_until(lambda: len(after) >= 2, 30.0), "no cylinder detections after the bad clouds"
     assert rings.alive(), rings.log_tail()
     assert cylinders.alive(), cylinders.log_tail()
-    assert "depth encoding is 16UC1" in rings.log_tail(400), rings.log_tail(40)
-    log = cylinders.log_tail(400)
+    assert "depth encoding is 16UC1" in rings.log_text(), rings.log_tail(40)
+    log = cylinders.log_text()
     assert "empty or all-NaN cloud skipped" in log or "has no 'z' field" in log, cylinders.log_tail(40)

@@ -3,9 +3,8 @@ detectors and the three robustifiers; the robot tours the default world and
 turns a full circle in every room. Every face, ring and cylinder it saw must
 come out as exactly one trusted object: no duplicates, no false positives,
 within 10 cm of the truth (5 cm for cylinders), with the right colour or face
-label and an approach point the robot can reach."""
-
-# harness-timeout: 420
+label and an approach point the robot can reach. rostest erazem_tests
+perception_drive.test starts what bench_robustifier.launch_system starts."""
 
 import sys
 import time
@@ -14,7 +13,7 @@ import pytest
 
 from erazem_world.loader import load_world
 from erazem_world.maps import world_occupancy
-from harness import REPO_ROOT
+from support import REPO_ROOT
 
 sys.path.insert(0, str(REPO_ROOT / "bench"))
 
@@ -27,9 +26,10 @@ MIN_SEEN = {"face": 3, "ring": 2, "cylinder": 2}  # the tour passes more than th
 
 
 @pytest.fixture(scope="module")
-def drive(ros_node, roslaunch):
+def drive(ros_node):
     world = load_world(bench.WORLD)
-    bench.launch_system(roslaunch, bench.WORLD, world.robot)
+    initial = [ros_node.get_param(f"/localiser/initial_pose_{k}") for k in "xya"]
+    assert initial == pytest.approx([world.robot.x, world.robot.y, world.robot.yaw], abs=1e-3)
     bench.wait_for_system(120.0)
     recorder = bench.DriveRecorder().start()
     waypoints = bench.drive_tour(bench.TOUR, WALL_BUDGET_S)

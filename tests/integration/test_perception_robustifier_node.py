@@ -1,8 +1,7 @@
 """Node test of the three robustifiers (not the perception test): synthetic raw
-detections go in through a private master, and the true positives, their ids,
-counts, positions, approach points and markers come out."""
-
-# harness-timeout: 150
+detections go in, and the true positives, their ids, counts, positions, approach
+points and markers come out. rostest erazem_tests perception_robustifier_node.test
+starts robustifiers.launch; this test is the map and the detectors."""
 
 import math
 import time
@@ -11,11 +10,10 @@ import numpy as np
 import pytest
 
 from erazem_geometry.grid import OCCUPIED, OccupancyGrid
-from harness import wait_until
+from support import wait_until
 
 pytestmark = pytest.mark.integration
 
-LAUNCH = "catkin_ws/src/robustifier/launch/robustifiers.launch"
 CLEARANCE = 0.22  # config/robustifier_*.yaml approach_clearance
 
 
@@ -49,7 +47,7 @@ def detection(kind, det_id, xyz, approach_xy, color="", label="", frame="map"):
     return msg
 
 
-def test_robustifiers_turn_raw_detections_into_stable_true_positives(ros_node, roslaunch):
+def test_robustifiers_turn_raw_detections_into_stable_true_positives(ros_node):
     import rospy
     from nav_msgs.msg import OccupancyGrid as GridMsg
     from rosgraph_msgs.msg import Clock
@@ -78,7 +76,6 @@ def test_robustifiers_turn_raw_detections_into_stable_true_positives(ros_node, r
         for kind in out
     ]
     raw = {kind: rospy.Publisher(f"/{kind}_detections_raw", ObjectDetection, queue_size=200) for kind in out}
-    roslaunch(LAUNCH)
     assert wait_until(lambda: all(p.get_num_connections() > 0 for p in raw.values()), 60.0), (
         "robustifier nodes did not subscribe to the raw topics"
     )

@@ -9,19 +9,18 @@ the dialogue must reach Gargamel's true preferences (dark, long) without the ope
 simulator runs at real time so that sim and wall time agree, as in a mission; the camera is
 small and slow to keep the 2-core machine free for the recogniser. The greeter writes the
 robot's questions as WAV files into the same speech folder as the people's answers.
+rostest erazem_tests speech_audio_dialogue.test starts the nodes so.
 """
-
-# harness-timeout: 240
 
 import math
 import time
-import xmlrpc.client
+from pathlib import Path
 
 import numpy as np
 import pytest
 import yaml
 
-from harness import REPO_ROOT, wait_until
+from support import REPO_ROOT, Nodes, wait_until
 
 pytestmark = pytest.mark.integration
 
@@ -33,7 +32,7 @@ WALL_LIMIT_S = 150.0
 
 
 @pytest.fixture(scope="module")
-def speech(ros_master, ros_node, tmp_path_factory):
+def speech(ros_node):
     from std_msgs.msg import String
 
     from erazem_msgs.msg import Audio
@@ -43,36 +42,26 @@ def speech(ros_master, ros_node, tmp_path_factory):
     gargamel = next(p for p in load_world("default").people if p.id == "gargamel")
     x = gargamel.x + DISTANCE_M * math.cos(gargamel.yaw)
     y = gargamel.y + DISTANCE_M * math.sin(gargamel.yaw)
-    speech_dir = tmp_path_factory.mktemp("speech")
+    speech_dir = Path(rospy.get_param("/greeter/output_dir"))
+    assert Path(rospy.get_param("/people_voice/output_dir")) == speech_dir / "people"
+    start = [float(v) for v in rospy.get_param("/pybullet_bridge/start_pose").split()]
+    assert start == pytest.approx([x, y, gargamel.yaw + math.pi], abs=2e-3), (
+        "start_pose: 0.7 m before Gargamel"
+    )
     heard, audio = [], []
     rospy.Subscriber(
         "/speech/heard", String, lambda m: heard.append((rospy.get_time(), m.data)), queue_size=20
     )
     rospy.Subscriber("/speech/audio", Audio, audio.append, queue_size=20, buff_size=2**22)
-    sim = ros_master.roslaunch(
-        "launch/sim.launch",
-        world="default",
-        noise=False,
-        speech="audio",
-        speech_dir=str(speech_dir),
-        start_pose=f"{x:.3f} {y:.3f} {gargamel.yaw + math.pi:.4f}",
-        camera_width=160,
-        camera_height=120,
-        camera_rate=2.0,
-        real_time_factor=1.0,
-    )
-    listener = ros_master.roslaunch(str(REPO_ROOT / "catkin_ws/src/erazem_speech/launch/listener.launch"))
-    greeter = ros_master.roslaunch(
-        str(REPO_ROOT / "catkin_ws/src/brain/launch/greeter.launch"), output_dir=str(speech_dir), sink="wav"
-    )
+    sim, listener, greeter = Nodes("/pybullet_bridge", "/people_voice"), Nodes("/listener"), Nodes("/greeter")
     assert wait_until(lambda: rospy.get_time() > 1.0, 90.0) and sim.alive(), sim.log_tail()
     say = rospy.Publisher("/greeter/say", String, queue_size=5)
     bad = rospy.Publisher("/speech/audio", Audio, queue_size=5)
     ready = wait_until(
         lambda: (
             say.get_num_connections() > 1
-            and "/listener" in _subscribers(ros_master.uri)
-            and "/greeter" in _subscribers(ros_master.uri, "/greeter/say")
+            and "/listener" in _subscribers()
+            and "/greeter" in _subscribers("/greeter/say")
         ),
         60.0,
     )
@@ -94,17 +83,21 @@ def speech(ros_master, ros_node, tmp_path_factory):
     assert greeter.alive(), greeter.log_tail()
 
 
-def _subscribers(uri: str, topic: str = "/speech/audio") -> list[str]:
-    _, _, (_, subscribers, _) = xmlrpc.client.ServerProxy(uri).getSystemState("/test")
+def _subscribers(topic: str = "/speech/audio") -> list[str]:
+    import rosgraph
+
+    _, subscribers, _ = rosgraph.Master("/test").getSystemState()
     return next((nodes for name, nodes in subscribers if name == topic), [])
 
 
-def _publishers(uri: str, topic: str) -> list[str]:
-    _, _, (publishers, _, _) = xmlrpc.client.ServerProxy(uri).getSystemState("/test")
+def _publishers(topic: str) -> list[str]:
+    import rosgraph
+
+    publishers, _, _ = rosgraph.Master("/test").getSystemState()
     return next((nodes for name, nodes in publishers if name == topic), [])
 
 
-def test_a_dialogue_with_gargamel_by_sound_reaches_his_preferences(speech, ros_master):
+def test_a_dialogue_with_gargamel_by_sound_reaches_his_preferences(speech):
     from std_msgs.msg import String
 
     from brain.dialogue import Conversation, Preferences
@@ -135,7 +128,7 @@ def test_a_dialogue_with_gargamel_by_sound_reaches_his_preferences(speech, ros_m
     prefs = speech["gargamel"].preferences
     assert outcome.value == Preferences(prefs["hair_colour"], prefs["hairstyle"]), log
     # nothing but audio reached the robot: the listener is the only one saying what was heard
-    assert _publishers(ros_master.uri, "/speech/heard") == ["/listener"]
+    assert _publishers("/speech/heard") == ["/listener"]
     assert speech["audio"] and all(m.sample_rate == 16000 and len(m.data) > 8000 for m in speech["audio"])
     wavs = sorted((speech["dir"] / "people").glob("*_gargamel_*.wav"))
     assert len(wavs) == len(speech["audio"]), "one WAV per utterance in <speech_dir>/people"
@@ -156,4 +149,4 @@ def test_the_listener_survives_unusable_sound(speech):
     time.sleep(3.0)
     assert speech["listener"].alive(), speech["listener"].log_tail()
     assert all(text == "" for _, text in heard[count:]), "silence is heard as nothing"
-    assert "8000 Hz" in speech["listener"].log_tail(80)
+    assert "8000 Hz" in speech["listener"].log_text()

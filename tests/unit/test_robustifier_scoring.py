@@ -6,7 +6,7 @@ import sys
 
 from erazem_world.loader import load_world
 from erazem_world.maps import world_occupancy
-from harness import REPO_ROOT
+from support import REPO_ROOT
 
 sys.path.insert(0, str(REPO_ROOT / "bench"))
 

@@ -11,7 +11,7 @@ from std_msgs.msg import String
 from erazem_msgs.msg import Audio
 from erazem_speech.audio import SAMPLE_RATE
 from erazem_speech.speaker import PeopleVoices, RoomConfig
-from harness import REPO_ROOT
+from support import REPO_ROOT
 
 NODES = {
     "listener": REPO_ROOT / "catkin_ws/src/erazem_speech/nodes",

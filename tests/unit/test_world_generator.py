@@ -14,6 +14,7 @@ from erazem_world.generator import generate_world_data
 from erazem_world.maps import world_occupancy
 from erazem_world.validation import brides, matches_preferences, robot_reachable_mask
 from erazem_world.world import COLOURS, WORLDS_DIR
+from support import REPO_ROOT
 
 N_WORLDS = 100
 
@@ -151,3 +152,12 @@ def test_generated_worlds_have_thin_and_thick_walls_at_any_slant(generated):
         if w.length == w.thickness
     ]
     assert np.histogram(cube_yaws, bins=6, range=(0, 90))[0].min() > 0, "cubes do not stand at any yaw"
+
+
+@pytest.mark.parametrize("path", sorted((REPO_ROOT / "tests/worlds").glob("gen_*.yaml")))
+def test_committed_generated_worlds_are_what_the_generator_makes(path):
+    """Tests and benchmarks drive these files (nav_wells.test); regenerate them when the generator changes."""
+    seed = int(path.stem.split("_")[1])
+    assert yaml.safe_load(path.read_text()) == generate_world_data(seed, path), (
+        f"{path} is stale: worlds/generate.py --seed {seed} --out {path}"
+    )

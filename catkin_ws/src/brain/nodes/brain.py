@@ -18,6 +18,7 @@ import os
 import queue
 import sys
 import time
+from pathlib import Path
 
 # This script is named like its package: keep nodes/ (or catkin's relay folder) from shadowing it.
 sys.path = [p for p in sys.path if not os.path.isfile(os.path.join(p or os.curdir, "brain.py"))]
@@ -233,6 +234,8 @@ def main() -> None:
     state_pub = rospy.Publisher("/brain/state", String, queue_size=10, latch=True)
     body = RosBody(memory)
     memory_file = str(rospy.get_param("~memory_file", ""))
+    if memory_file:
+        Path(memory_file).parent.mkdir(parents=True, exist_ok=True)
 
     def on_state(state: State, reason: str) -> None:
         rospy.loginfo(f"brain: {state.value}: {reason}")

@@ -1,13 +1,17 @@
-"""Integration-test harness: a private ROS master per test module, launch files
-run headless, and everything killed afterwards, even when a test fails.
+"""The benchmarks' launcher: a ROS master on a free port, launch files run headless,
+and everything they started stopped afterwards.
 
-Each integration test file runs in its own pytest process (tools/run_tests.py),
-because rospy can initialise one node per process. Fixtures (see conftest.py):
+Tests do not use this: they are rostest files (catkin_ws/src/erazem_tests), where
+rostest starts the master and the nodes. A benchmark is not a pass/fail test: it
+runs several worlds or configurations one after the other from one process
+(bench_navigation's worlds, bench_sim's image sizes) and reads the node processes'
+CPU times from /proc by pid (bench_system), which needs the processes it started;
+roslaunch's own API gives neither a per-run master on a free port nor those pids.
 
-- ``ros_master``: roscore on a free port, ``ROS_MASTER_URI`` set, ``/use_sim_time``
-  true, logs in a temporary folder.
-- ``roslaunch``: factory ``roslaunch("launch/sim.launch", world="default")``.
-- ``ros_node``: ``rospy.init_node`` for the test itself (sim time).
+    master = RosMaster(sim_time=True).start()
+    sim = master.roslaunch("launch/sim.launch", world="default")
+    ...
+    master.stop()
 """
 
 from __future__ import annotations
@@ -20,7 +24,6 @@ import subprocess
 import tempfile
 import time
 import xmlrpc.client
-from collections.abc import Callable
 from pathlib import Path
 
 REPO_ROOT = Path(__file__).resolve().parents[1]
@@ -159,17 +162,17 @@ class RosMaster:
 
     def responds(self) -> bool:
         try:
-            code, _, _ = xmlrpc.client.ServerProxy(self.uri).getPid("/harness")
+            code, _, _ = xmlrpc.client.ServerProxy(self.uri).getPid("/bench_launcher")
             return code == 1
         except OSError:
             return False
 
     def master_pid(self) -> int:
-        _, _, pid = xmlrpc.client.ServerProxy(self.uri).getPid("/harness")
+        _, _, pid = xmlrpc.client.ServerProxy(self.uri).getPid("/bench_launcher")
         return int(pid)
 
     def set_param(self, name: str, value) -> None:
-        xmlrpc.client.ServerProxy(self.uri).setParam("/harness", name, value)
+        xmlrpc.client.ServerProxy(self.uri).setParam("/bench_launcher", name, value)
 
     def roslaunch(self, launch_file: str, **args) -> ManagedProcess:
         """Start ``roslaunch <file> key:=value ...`` against this master."""
@@ -203,13 +206,3 @@ def _launch_value(value) -> str:
     if isinstance(value, bool):
         return "true" if value else "false"
     return str(value)
-
-
-def wait_until(predicate: Callable[[], bool], timeout_s: float, period_s: float = 0.05) -> bool:
-    """Poll ``predicate`` (wall clock) until it is true or ``timeout_s`` passes."""
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        if predicate():
-            return True
-        time.sleep(period_s)
-    return predicate()

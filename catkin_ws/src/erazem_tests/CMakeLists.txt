@@ -1,0 +1,32 @@
+cmake_minimum_required(VERSION 3.0.2)
+project(erazem_tests)
+find_package(catkin REQUIRED)
+catkin_package()
+
+# Every integration test, one rostest file each: `catkin_make run_tests` runs them all, and
+# `make test` runs each through rostest with a summary line (tools/run_tests.py reads this list).
+# The cheap ones first, so that a broken basic shows before the long drives.
+if(CATKIN_ENABLE_TESTING)
+  find_package(rostest REQUIRED)
+  add_rostest(test/map_server.test)
+  add_rostest(test/perception_robustifier_node.test)
+  add_rostest(test/face_node_synthetic.test)
+  add_rostest(test/bridge_sim.test)
+  add_rostest(test/bridge_arm.test)
+  add_rostest(test/speech_audio_dialogue.test)
+  add_rostest(test/objects_detectors.test)
+  add_rostest(test/face_detector_drive.test)
+  add_rostest(test/face_photos_drive.test)
+  add_rostest(test/perception_drive.test)
+  add_rostest(test/nav_default_world.test)
+  add_rostest(test/nav_wells.test)
+  # nav_wells on the generated worlds of test_nav_wells.GENERATED_WORLD_SEEDS, each with its
+  # tests/worlds/gen_N.yaml robot pose as the localiser's start estimate (the test checks they agree)
+  add_rostest(test/nav_wells.test ARGS world:=gen_3 x:=0.775 y:=1.275 yaw:=-1.3415)
+  add_rostest(test/nav_wells.test ARGS world:=gen_8 x:=-1.325 y:=-1.125 yaw:=-1.981)
+  add_rostest(test/nav_wells.test ARGS world:=gen_13 x:=0.525 y:=-1.425 yaw:=-1.783)
+  add_rostest(test/nav_wells.test ARGS world:=gen_21 x:=-1.525 y:=-1.075 yaw:=0.9368)
+  add_rostest(test/nav_wells.test ARGS world:=gen_34 x:=0.875 y:=1.025 yaw:=0.5131)
+  add_rostest(test/movement_default_world.test)
+  add_rostest(test/mission_default_world.test)
+endif()
