@@ -119,7 +119,8 @@ class Rosout:
     """What the nodes say on /rosout from now on, with their (sim-time) stamps.
 
     For what a test provokes itself; what a node said before the test subscribed is
-    in its log file (NodeLog).
+    in its log file (NodeLog). rostest starts no rosout node, so there is no
+    /rosout_agg: this listens to every node's /rosout.
     """
 
     def __init__(self, rospy):

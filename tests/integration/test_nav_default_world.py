@@ -341,8 +341,16 @@ def test_localiser_converges_from_a_pose_one_metre_off(nav, ros_node):
         "the filter was not re-initialised"
     )
     restart = recorder.rosout.said("/localiser", said)[0][0]  # the sim time it said so
-    # drive on (the planner follows the estimate, so this also shows it is usable at once)
-    for goal in sorted(random_goals(world, 6, seed=9), key=lambda g: math.dist(g[:2], (tx, ty)))[:3]:
+    # drive on (the planner follows the estimate, so this also shows it is usable at once): legs of
+    # at least a metre, nearest first, so the filter gets motion to update on (a tour of nearest
+    # goals once ended after 0.5 m with the filter still 1.6 m off and never updated again)
+    legs, here, left = [], (tx, ty), random_goals(world, 12, seed=9)
+    while len(legs) < 3 and left:
+        far = [g for g in left if math.dist(g[:2], here) >= 1.0] or left
+        legs.append(min(far, key=lambda g: math.dist(g[:2], here)))
+        left.remove(legs[-1])
+        here = legs[-1][:2]
+    for goal in legs:
         remaining = restart + 30.0 - rospy.Time.now().to_sec()
         if remaining <= 0.0:
             break
