@@ -378,7 +378,12 @@ def fine_approach_run(world: str) -> dict:
         argv += [f"initial_x:={start.x}", f"initial_y:={start.y}", f"initial_yaw:={start.yaw}"]
         start_s = time.monotonic()
         try:
-            rc = subprocess.run(argv, cwd=ROOT, env=env, timeout=FINE_TIMEOUT_S).returncode
+            done = subprocess.run(
+                argv, cwd=ROOT, env=env, timeout=FINE_TIMEOUT_S, capture_output=True, text=True
+            )
+            rc = done.returncode
+            if rc:
+                print(f"{world}: rostest exit {rc}:\n{done.stdout[-3000:]}", flush=True)
         except subprocess.TimeoutExpired:
             rc = -1
         figures = json.loads(out.read_text()) if out.exists() else {}

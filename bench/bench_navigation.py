@@ -432,9 +432,9 @@ def wells_drive() -> int:
             robot = load_world(path).robot
             argv = ["rostest", "erazem_tests", "nav_wells.test", f"world:={world_arg}"]
             argv += [f"x:={robot.x}", f"y:={robot.y}", f"yaw:={robot.yaw}"]
-            subprocess.run(argv, cwd=ROOT, env=env, timeout=900, stdout=subprocess.DEVNULL)
+            done = subprocess.run(argv, cwd=ROOT, env=env, timeout=900, capture_output=True, text=True)
             if not out.exists():
-                print(f"  {world_arg}: the rostest run left no report", flush=True)
+                print(f"  {world_arg}: the rostest run left no report:\n{done.stdout[-3000:]}", flush=True)
                 rows.append(
                     {
                         "world": world_arg,
