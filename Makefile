@@ -56,6 +56,7 @@ models: models-faces models-colours
 
 models-faces: $(READY)
 	@$(ENV) python3 -m face_detector.train --world "$(WORLD)"
+	@$(ENV) python3 -m face_detector.train --world "$(WORLD)" --add-member --identities 1200 --steps 3000 --refresh --seed 0
 
 models-colours: $(READY)
 	@$(ENV) python3 -m erazem_colour.train

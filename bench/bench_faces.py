@@ -375,9 +375,56 @@ def masked_world(tmp: Path):
     return load_world(str(path))
 
 
-def render_boxes(world, views: int, seed: int) -> tuple[list, list, np.ndarray]:
-    """Held-out renders (simulator, noise on) of every person from 0.7-2.4 m and -40..40 deg;
-    the Haar crop nearest the image centre at 48 px (CNN) and 150 px (dlib, hybrid)."""
+OCCLUDED_BELOW = 0.9  # a face with less of its picture in view than this is `occluded`
+
+
+def picture_visible_fraction(person, depth: np.ndarray, optical: np.ndarray, camera, grid: int = 7) -> float:
+    """Share of a face picture's grid points that are inside the image and not behind something.
+
+    Each point of a grid x grid lattice on the picture is projected into the camera; it is seen when
+    the rendered depth there is within 5 cm of its own depth (NaN depth counts as seen).
+    """
+    from erazem_world.faces import FACE_PICTURE_SIZE_M
+
+    offsets = (np.arange(grid) / (grid - 1) - 0.5) * FACE_PICTURE_SIZE_M
+    along = np.array([-math.sin(person.yaw), math.cos(person.yaw), 0.0])
+    points = np.array(
+        [[person.x, person.y, person.z] + a * along + [0.0, 0.0, b] for a in offsets for b in offsets]
+    )
+    inverse = np.linalg.inv(optical)
+    local = points @ inverse[:3, :3].T + inverse[:3, 3]
+    u, v = camera.project(local)
+    h, w = depth.shape
+    seen = 0
+    for ui, vi, z in zip(u, v, local[:, 2]):
+        if not (np.isfinite(ui) and 0 <= ui <= w - 1 and 0 <= vi <= h - 1):
+            continue
+        d = depth[int(round(vi)), int(round(ui))]
+        seen += bool(not np.isfinite(d) or abs(d - z) < 0.05)
+    return seen / len(points)
+
+
+def detected_person(world, box, depth: np.ndarray, optical: np.ndarray, camera):
+    """The true face a Haar box shows: the median depth of its centre, back-projected into the map and
+    matched to the nearest face within MATCH_RADIUS_M (None when no face is there: a false detection)."""
+    cx, cy, half = box.x + box.w // 2, box.y + box.h // 2, max(1, box.w // 4)
+    patch = depth[cy - half : cy + half, cx - half : cx + half]
+    patch = patch[np.isfinite(patch)]
+    if patch.size == 0:
+        return None
+    point = optical[:3, :3] @ camera.pixel_to_point(cx, cy, float(np.median(patch)))[0] + optical[:3, 3]
+    person, _ = match(world, point)
+    return person
+
+
+def render_boxes(world, views: int, seed: int) -> tuple[list, list, np.ndarray, np.ndarray]:
+    """Held-out renders (simulator, noise on) aimed at every person from 0.7-2.4 m and -40..40 deg.
+
+    Of each render the Haar box nearest the image centre is kept at 48 px (CNN) and 150 px (dlib,
+    hybrid), labelled with the face it shows by position (another face can be in the way of the one
+    aimed at), and flagged occluded when less than OCCLUDED_BELOW of that face's picture is in view
+    (a wishing well or a wall edge in front of it). Boxes on no face are dropped.
+    """
     from face_detector.augment import crop_square
     from face_detector.detection import HaarFaceDetector, HaarParams
     from pybullet_bridge.simulator import SimConfig, Simulator
@@ -385,8 +432,8 @@ def render_boxes(world, views: int, seed: int) -> tuple[list, list, np.ndarray]:
     values = yaml.safe_load((ROOT / "catkin_ws/src/pybullet_bridge/config/bridge.yaml").read_text())["sim"]
     sim = Simulator(world, SimConfig.from_dict(values), noise=True, seed=7)
     detector, rng = HaarFaceDetector(HaarParams()), np.random.default_rng(seed)
-    forward = sim.config.frames.camera_xyz[0]
-    small, large, labels = [], [], []
+    forward, camera = sim.config.frames.camera_xyz[0], sim.kinect.camera
+    small, large, labels, occluded = [], [], [], []
     try:
         for p in world.people:
             for _ in range(views):
@@ -396,12 +443,17 @@ def render_boxes(world, views: int, seed: int) -> tuple[list, list, np.ndarray]:
                 if not boxes:
                     continue
                 b = min(boxes, key=lambda b: math.hypot(b.centre[0] - 319.5, b.centre[1] - 239.5))
+                shown = detected_person(world, b, frame["depth"], frame["optical"], camera)
+                if shown is None:
+                    continue
                 small.append(crop_square(frame["rgb"], b.x, b.y, b.w, 48))
                 large.append(crop_square(frame["rgb"], b.x, b.y, b.w, 150))
-                labels.append(p.id)
+                labels.append(shown.id)
+                visible = picture_visible_fraction(shown, frame["depth"], frame["optical"], camera)
+                occluded.append(visible < OCCLUDED_BELOW)
     finally:
         sim.close()
-    return small, large, np.array(labels)
+    return small, large, np.array(labels), np.array(occluded, dtype=bool)
 
 
 def timed_embed(embedder, crops) -> tuple[np.ndarray, float]:
@@ -412,10 +464,12 @@ def timed_embed(embedder, crops) -> tuple[np.ndarray, float]:
 
 
 def candidates_on(world, views: int, cnn, hybrid) -> tuple[dict, dict]:
-    """Per candidate: accuracy per detection, per face (majority of named verdicts), stranger
-    rejection (each person left out of the gallery in turn, their renders must be `unknown`), ms."""
+    """Per candidate: accuracy per detection (crops of faces in full view), wrong names (all crops,
+    occluded ones too), per face (majority of named verdicts), stranger rejection (each person left
+    out of the gallery in turn, their renders must be `unknown`) and ms a crop."""
     from erazem_world.gallery import face_gallery
     from face_detector.augment import ViewRanges
+    from face_detector.embed_server import choose_recogniser
     from face_detector.recognition import (
         NearestViewRecogniser,
         NearestViewSettings,
@@ -423,106 +477,103 @@ def candidates_on(world, views: int, cnn, hybrid) -> tuple[dict, dict]:
         fit_recogniser,
         load_or_train,
         stranger_pictures,
+        train_recogniser,
     )
     from face_detector.recognition import views as gallery_views
 
     gallery = face_gallery(world, size_px=128)
     ids = [g.id for g in gallery]
-    small, large, y = render_boxes(world, views, seed=3)
-    x_cnn_small, ms_cnn = timed_embed(cnn, small)
+    small, large, y, occluded = render_boxes(world, views, seed=11)  # tolerances were chosen on seed 3
+    x_cnn, ms_cnn = timed_embed(cnn, small)
     x_hyb, ms_hyb = timed_embed(hybrid, large)
-    hybrid_rec, _ = load_or_train(gallery, hybrid)
     nv = NearestViewSettings()
-    gv, gl = hybrid_rec.views, hybrid_rec.view_labels
+    cnn_views, _ = load_or_train(gallery, cnn)
+    hyb_views, _ = load_or_train(gallery, hybrid)
+    gv, gl = hyb_views.views, hyb_views.view_labels
     per = nv.views_per_face
     first = np.concatenate([np.arange(i * per, i * per + 2 * per // 3) for i in range(len(ids))])
     rest = np.setdiff1d(np.arange(len(gl)), first)
     strangers = hybrid.embed(
         gallery_views(stranger_pictures(24, 128), 1, np.random.default_rng(9), ViewRanges(), hybrid.input_px)
     )
-    svm_settings = RecogniserSettings()
+    dlib = slice(hybrid.cnn_dim, None)
 
-    def nearest(tol_cnn: float, tol_dlib: float):
-        def make(keep: np.ndarray):
-            return NearestViewRecogniser(gv[keep], gl[keep], ids, tol_cnn, tol_dlib, "bench")
+    def cnn_svm(kept: list[str], x):
+        rec = train_recogniser([g for g in gallery if g.id in kept], cnn)
+        return [label for label, _ in rec.classify(x[0])]
 
-        return make
+    def cnn_nearest(kept: list[str], x):
+        keep = np.isin(cnn_views.view_labels, kept)
+        rec = NearestViewRecogniser(
+            cnn_views.views[keep],
+            cnn_views.view_labels[keep],
+            kept,
+            nv.cnn_tolerance,
+            np.inf,
+            "",
+            {},
+            cnn.dim,
+        )
+        return [label for label, _ in rec.classify(x[0])]
 
-    def part(x, which):
-        return x[:, :128] if which == "cnn" else x[:, 128:]
+    def dlib_svm(kept: list[str], x):
+        tr, he = (np.intersect1d(part, np.flatnonzero(np.isin(gl, kept))) for part in (first, rest))
+        rec = fit_recogniser(
+            gv[tr, dlib], gl[tr], gv[he, dlib], gl[he], strangers[:, dlib], RecogniserSettings()
+        )
+        return [label for label, _ in rec.classify(x[1][:, dlib])]
 
-    def svm_on(which: str):
-        def make(keep: np.ndarray):
-            kept = np.flatnonzero(keep)
-            tr, he = np.intersect1d(first, kept), np.intersect1d(rest, kept)
-            return fit_recogniser(
-                part(gv[tr], which), gl[tr], part(gv[he], which), gl[he], part(strangers, which), svm_settings
+    def hybrid_nearest(cnn_tolerance: float):
+        def run(kept: list[str], x):
+            keep = np.isin(gl, kept)
+            rec = NearestViewRecogniser(
+                gv[keep], gl[keep], kept, cnn_tolerance, nv.dlib_tolerance, "", {}, hybrid.cnn_dim
             )
+            return [label for label, _ in rec.classify(x[1])]
 
-        return make
+        return run
 
-    inf = float("inf")
-
-    def classify(make, which, keep, x):
-        rec = make(keep)
-        if isinstance(rec, NearestViewRecogniser):
-            if which == "cnn":  # nearest view in the CNN part only: swap halves so `dlib` is the CNN
-                rec = NearestViewRecogniser(
-                    np.hstack([rec.views[:, 128:], rec.views[:, :128]]),
-                    rec.view_labels,
-                    ids,
-                    inf,
-                    rec.dlib_tolerance,  # nearest(inf, cnn tolerance) put the CNN tolerance here
-                    "",
-                )
-                x = np.hstack([x[:, 128:], x[:, :128]])
-            elif which == "dlib":
-                rec.cnn_tolerance = inf
-            return np.array([label for label, _ in rec.classify(x)])
-        return np.array([label for label, _ in rec.classify(part(x, which))])
-
+    kind = choose_recogniser("auto", world.people)
     cands = {
-        "cnn + svm (before)": None,
-        "cnn, nearest view": (nearest(inf, nv.cnn_tolerance), "cnn", ms_cnn),
-        "dlib + svm": (svm_on("dlib"), "dlib", ms_hyb),
-        "dlib, nearest view": (nearest(inf, nv.dlib_tolerance), "dlib", ms_hyb),
-        "cnn + dlib, nearest view (chosen)": (
-            nearest(nv.cnn_tolerance, nv.dlib_tolerance),
-            "both",
+        "cnn + svm (before)": (cnn_svm, ms_cnn),
+        "cnn, nearest view" + (" (chosen)" if kind == "cnn" else ""): (cnn_nearest, ms_cnn),
+        "dlib + svm": (dlib_svm, ms_hyb),
+        "dlib, nearest view": (hybrid_nearest(np.inf), ms_hyb),
+        "cnn + dlib, nearest view" + (" (chosen)" if kind == "hybrid" else ""): (
+            hybrid_nearest(nv.cnn_tolerance),
             ms_hyb,
         ),
     }
     rows = {}
-    everyone = np.ones(len(gl), bool)
-    for name, spec in cands.items():
-        if spec is None:  # today's node: the CNN's own 48 px gallery views and SVM
-            from face_detector.recognition import train_recogniser
-
-            labels = np.array([label for label, _ in train_recogniser(gallery, cnn).classify(x_cnn_small)])
-            rejected = []
-            for k in ids:
-                rec = train_recogniser([g for g in gallery if g.id != k], cnn)
-                rejected += [label == "unknown" for label, _ in rec.classify(x_cnn_small[y == k])]
-            ms = ms_cnn
-        else:
-            make, which, ms = spec
-            labels = classify(make, which, everyone, x_hyb)
-            rejected = []
-            for k in ids:
-                rejected += list(classify(make, which, gl != k, x_hyb[y == k]) == "unknown")
+    clear = ~occluded
+    for name, (classify, ms) in cands.items():
+        labels = np.array(classify(ids, (x_cnn, x_hyb)))
+        rejected = []
+        for k in ids:
+            mine = (y == k) & clear
+            if mine.any():
+                others = [i for i in ids if i != k]
+                rejected += [label == "unknown" for label in classify(others, (x_cnn[mine], x_hyb[mine]))]
         per_face = {}
         for k in ids:
             named = Counter(label for label in labels[y == k] if label != "unknown")
             per_face[k] = named.most_common(1)[0][0] if named else "unknown"
+        wrong = (labels != y) & (labels != "unknown")
         rows[name] = {
-            "per_detection": float(np.mean(labels == y)),
-            "wrong_name": float(np.mean((labels != y) & (labels != "unknown"))),
+            "per_detection": float(np.mean((labels == y)[clear])),
+            "wrong_name": float(np.mean(wrong)),
+            "wrong_names_occluded": int(np.sum(wrong & occluded)),
             "robustified_right": int(sum(per_face[k] == k for k in ids)),
             "faces": len(ids),
             "stranger_rejection": float(np.mean(rejected)),
             "ms_per_crop": ms,
         }
-    return rows, {"crops": int(len(y)), "people": len(ids)}
+    return rows, {
+        "crops": int(len(y)),
+        "occluded": int(occluded.sum()),
+        "people": len(ids),
+        "recogniser": kind,
+    }
 
 
 def masked_report(tmp: Path, views: int, hybrid) -> dict:
@@ -532,7 +583,7 @@ def masked_report(tmp: Path, views: int, hybrid) -> dict:
     from face_detector.recognition import load_or_train
 
     rec, _ = load_or_train(face_gallery(load_world("photos"), size_px=128), hybrid)
-    _, large, y = render_boxes(masked_world(tmp), views, seed=4)
+    _, large, y, _ = render_boxes(masked_world(tmp), views, seed=4)
     labels = [label for label, _ in rec.classify(hybrid.embed(large))]
     out = {}
     for masked, truth in MASKED.items():
@@ -610,13 +661,17 @@ def recognition_main(views: int, out: Path) -> int:
             world = load_bench_world(name, Path(tmp))
             rows, info = candidates_on(world, views, cnn, hybrid)
             results["worlds"][world.name] = {**info, "candidates": rows}
-            print(f"\n{world.name}: {info['crops']} held-out render crops of {info['people']} people")
             print(
-                f"{'candidate':36s} {'per det':>8s} {'wrong':>6s} {'faces':>6s} {'strangers':>10s} {'ms/crop':>8s}"
+                f"\n{world.name}: {info['crops']} held-out render crops of {info['people']} people "
+                f"({info['occluded']} partly hidden); the node would use {info['recogniser']}"
+            )
+            print(
+                f"{'candidate':36s} {'per det':>8s} {'wrong':>6s} {'hidden wrong':>12s} {'faces':>6s} "
+                f"{'strangers':>10s} {'ms/crop':>8s}"
             )
             for cand, r in rows.items():
                 print(
-                    f"{cand:36s} {r['per_detection']:8.3f} {r['wrong_name']:6.3f} "
+                    f"{cand:36s} {r['per_detection']:8.3f} {r['wrong_name']:6.3f} {r['wrong_names_occluded']:12d} "
                     f"{r['robustified_right']:>3d}/{r['faces']:<2d} {r['stranger_rejection']:10.3f} {r['ms_per_crop']:8.1f}"
                 )
         results["masked"] = masked_report(Path(tmp), views, hybrid)

@@ -165,7 +165,7 @@ def test_faces_detected_localised_and_approached_while_driving(ros_node):
     assert np.hypot(at[0] - START[0], at[1] - START[1]) < 0.05, (
         f"the .test file's start_pose is not {START}: {at}"
     )
-    ready = wait_until(lambda: "SVM for world" in detector.log_text(), 240.0)
+    ready = wait_until(lambda: "recogniser (the gallery views of world" in detector.log_text(), 240.0)
     assert ready, f"face detector did not start:\n{detector.log_tail()}"
     assert detector.alive(), detector.log_tail()
 
@@ -281,7 +281,7 @@ def test_faces_detected_localised_and_approached_while_driving(ros_node):
             assert 0.5 <= out <= 0.7, f"{pid} approach point {out:.2f} m out along the normal\n{report}"
             assert abs(float(np.cross(normal, ap))) <= 0.2, f"{pid} approach point off to the side\n{report}"
             assert m.type == "face" and m.detection_count == 1 and m.image.encoding == "rgb8"
-        # single detections may say "unknown" (a low SVM margin); they must not name someone else
+        # single detections may say "unknown" (far from every gallery view); they must not name someone else
         named = [m.face_label for m in msgs if m.face_label != "unknown"]
         assert named.count(pid) >= 0.5 * len(msgs), f"{pid} recognised too rarely: {named}\n{report}"
         assert named.count(pid) >= 0.95 * len(named), f"{pid} taken for someone else: {named}\n{report}"

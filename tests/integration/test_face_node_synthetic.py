@@ -88,7 +88,9 @@ def test_node_detects_on_synthetic_frames_and_survives_bad_ones(ros_node):
     rospy.Subscriber("/face_detections_raw", ObjectDetection, detections.append, queue_size=50)
 
     node = Nodes("/face_detector")
-    assert wait_until(lambda: "SVM for world" in node.log_text(), 200.0), node.log_tail()
+    assert wait_until(lambda: "recogniser (the gallery views of world" in node.log_text(), 200.0), (
+        node.log_tail()
+    )
     assert wait_until(lambda: rgb_pub.get_num_connections() and info_pub.get_num_connections(), 30.0)
 
     def send(stamp: float, spoil: str = "") -> None:

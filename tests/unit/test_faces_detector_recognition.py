@@ -1,6 +1,7 @@
 """Face recognition on small data: the committed CNN embeds camera views of
-procedural people, a per-world SVM separates them, strangers fall below the
-unknown threshold, the SVM cache works, and bad model files fail clearly."""
+procedural people, the nearest gallery view names them (and the SVM, kept for
+comparison), strangers come out `unknown`, the recogniser cache works, and bad
+model files fail clearly."""
 
 from dataclasses import dataclass
 
@@ -11,7 +12,14 @@ import torch
 from erazem_world.faces import generate_face
 from face_detector.augment import camera_view
 from face_detector.embedding import DEFAULT_MODEL_PATH, INPUT_PX, FaceEmbedder, ModelFileError, load_network
-from face_detector.recognition import UNKNOWN_LABEL, RecogniserSettings, load_or_train, train_recogniser
+from face_detector.recognition import (
+    UNKNOWN_LABEL,
+    NearestViewRecogniser,
+    NearestViewSettings,
+    RecogniserSettings,
+    load_or_train,
+    train_recogniser,
+)
 from face_detector.train import batch_hard_triplet_loss
 
 SMALL = RecogniserSettings(views_per_face=24, calibration_views=12, strangers=8)
@@ -51,7 +59,8 @@ def test_embeddings_are_unit_vectors_and_group_by_person(embedder, gallery):
     rng = np.random.default_rng(1)
     crops = [camera_view(entry.image, rng, INPUT_PX) for entry in gallery for _ in range(8)]
     emb = embedder.embed(crops)
-    assert emb.shape == (24, 128)
+    assert embedder.dim == 256, "the committed model is an ensemble of two 128-d networks"
+    assert emb.shape == (24, embedder.dim)
     np.testing.assert_allclose(np.linalg.norm(emb, axis=1), 1.0, atol=1e-5)
     person = np.repeat(np.arange(3), 8)
     d = np.linalg.norm(emb[:, None] - emb[None], axis=2)
@@ -74,6 +83,22 @@ def test_svm_recognises_held_out_views_and_rejects_strangers(embedder, gallery):
     assert stranger_labels.count(UNKNOWN_LABEL) >= 0.5 * len(stranger_labels), stranger_labels
 
 
+def test_nearest_view_names_held_out_views_and_rejects_strangers(embedder, gallery, tmp_path):
+    recogniser, _ = load_or_train(gallery, embedder, tmp_path, NearestViewSettings(views_per_face=20))
+    assert isinstance(recogniser, NearestViewRecogniser) and not recogniser.hybrid
+    assert recogniser.threshold == NearestViewSettings().cnn_tolerance
+    rng = np.random.default_rng(98)
+    crops = [camera_view(entry.image, rng, INPUT_PX) for entry in gallery for _ in range(15)]
+    truth = np.repeat([entry.id for entry in gallery], 15)
+    labels = np.array([label for label, _ in recogniser.classify(embedder.embed(crops))])
+    assert np.mean(labels == truth) >= 0.95, f"held-out accuracy {np.mean(labels == truth):.3f}"
+    assert not np.any((labels != truth) & (labels != UNKNOWN_LABEL)), "a held-out view got another name"
+    strangers = [generate_face(400 + i, size_px=128) for i in range(6)]
+    stranger_crops = [camera_view(picture, rng, INPUT_PX) for picture in strangers for _ in range(5)]
+    stranger_labels = [label for label, _ in recogniser.classify(embedder.embed(stranger_crops))]
+    assert stranger_labels.count(UNKNOWN_LABEL) >= 0.8 * len(stranger_labels), stranger_labels
+
+
 def test_svm_cache_is_reused_and_keyed_by_the_gallery(embedder, gallery, tmp_path):
     first, cached = load_or_train(gallery, embedder, tmp_path, SMALL)
     assert not cached and len(list(tmp_path.glob("face_svm_*.pkl"))) == 1
@@ -84,6 +109,21 @@ def test_svm_cache_is_reused_and_keyed_by_the_gallery(embedder, gallery, tmp_pat
     (tmp_path / f"face_svm_{first.key}.pkl").write_bytes(b"not a pickle")
     _, cached = load_or_train(gallery, embedder, tmp_path, SMALL)
     assert not cached, "a broken cache entry is retrained"
+
+
+def test_a_model_file_of_one_network_loads_as_a_one_member_ensemble(tmp_path):
+    from face_detector.embedding import load_members
+
+    (net, width), *_ = load_members(DEFAULT_MODEL_PATH)
+    single = tmp_path / "single.pt"
+    state = {k: v.detach().clone() for k, v in net.state_dict().items()}
+    torch.save({"width": torch.tensor(width), "state_dict": state}, single)
+    one = FaceEmbedder(single)
+    crops = list(np.random.default_rng(2).integers(0, 256, (3, 48, 48, 3), dtype=np.uint8))
+    assert one.dim == 128
+    np.testing.assert_allclose(
+        one.embed(crops), FaceEmbedder(DEFAULT_MODEL_PATH).embed(crops)[:, :128] * np.sqrt(2), atol=1e-5
+    )
 
 
 def test_missing_or_corrupt_model_gives_a_clear_error(tmp_path):

@@ -50,7 +50,7 @@ def test_worker_process_embeds_like_the_in_process_cnn():
     remote = RemoteEmbedder("cnn", "", local.input_px, local.digest)
     try:
         np.testing.assert_allclose(remote.embed(crops), local.embed(crops), atol=1e-5)
-        assert remote.embed([]).shape == (0, 128)
+        assert remote.embed([]).shape == (0, local.dim)
     finally:
         remote.close()
     assert remote.process.returncode == 0

@@ -36,8 +36,8 @@ image_padding: 0.25         # the published face image extends the Haar box by t
 
 # --- recognition
 # world: set by the launch file (name under worlds/ or a path); its face gallery trains the SVM.
-recogniser: auto      # auto: hybrid when a gallery face is a photograph, else cnn; hybrid: CNN + dlib's descriptor, nearest gallery view (README, faces); cnn: the CNN + SVM alone
-model_path: ""        # CNN weights; "" = the package's models/face_embedding.pt
+recogniser: auto      # auto: hybrid when a gallery face is a photograph, else cnn; hybrid: CNN + dlib's descriptor; cnn: the CNN alone (both: nearest gallery view, README faces)
+model_path: ""        # CNN weights (an ensemble of two networks); "" = the package's models/face_embedding.pt
 svm_cache_dir: ""     # where face_svm_<gallery key>.pkl (SVM or gallery views) lives; "" = $ERAZEM_ROOT/.ros, else $ROS_HOME, else ~/.ros
 torch_threads: 1      # CPU threads for the embedding network
 

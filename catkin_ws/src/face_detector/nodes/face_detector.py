@@ -101,7 +101,7 @@ class FaceDetectorNode:
             Path(str(param("svm_cache_dir"))) if str(param("svm_cache_dir")) else None,
         )
         rospy.loginfo(
-            "face_detector: %s recogniser (an SVM for world %r when cnn, its gallery views when hybrid; "
+            "face_detector: %s recogniser (the gallery views of world %r, nearest view names a face; "
             "%d people) %s in %.1f s; unknown threshold %.3f",
             kind,
             world.name,

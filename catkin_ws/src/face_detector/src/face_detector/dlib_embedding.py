@@ -18,9 +18,10 @@ from pathlib import Path
 
 import numpy as np
 
-from face_detector.embedding import EMBEDDING_DIM, ModelFileError
+from face_detector.embedding import ModelFileError
 
 DLIB_INPUT_PX = 150  # the crop edge handed to dlib (its aligned chip is 150 x 150 too)
+DLIB_DIM = 128  # dlib's face descriptor
 
 
 def _model_paths() -> tuple[Path, Path]:
@@ -40,6 +41,7 @@ class DlibEmbedder:
 
     input_px = DLIB_INPUT_PX
     name = "dlib"
+    dim = DLIB_DIM
 
     def __init__(self, num_jitters: int = 0, padding: float = 0.25):
         try:
@@ -62,7 +64,7 @@ class DlibEmbedder:
 
     def embed(self, crops: list[np.ndarray] | np.ndarray, batch_size: int = 0) -> np.ndarray:
         """N x 128 float32 descriptors; each crop is taken as one face box filling it."""
-        out = np.zeros((len(crops), EMBEDDING_DIM), np.float32)
+        out = np.zeros((len(crops), DLIB_DIM), np.float32)
         for index, crop in enumerate(crops):
             image = np.ascontiguousarray(crop, dtype=np.uint8)
             h, w = image.shape[:2]
@@ -74,7 +76,7 @@ class DlibEmbedder:
 
 
 class HybridEmbedder:
-    """[CNN | dlib] per crop (256-d): dlib names the person, each part can veto a stranger.
+    """[CNN | dlib] per crop (the CNN's dim + 128): dlib names the person, each part can veto a stranger.
 
     On the held-out renders dlib's nearest view named every face of both kinds
     right, but procedural strangers lie as close to the gallery as its own
@@ -90,9 +92,11 @@ class HybridEmbedder:
         self.cnn = cnn
         self.dlib = dlib_embedder or DlibEmbedder()
         self.digest = hashlib.sha256(f"{cnn.digest}|{self.dlib.digest}".encode()).hexdigest()[:16]
+        self.cnn_dim = cnn.dim
+        self.dim = cnn.dim + DLIB_DIM
 
     def embed(self, crops: list[np.ndarray] | np.ndarray, batch_size: int = 256) -> np.ndarray:
-        """N x 256: the CNN's 128-d (on the crop resized to its 48 px) then dlib's 128-d."""
+        """N x dim: the CNN's embedding (of the crop resized to its 48 px) then dlib's 128-d."""
         if len(crops) == 0:
-            return np.zeros((0, 2 * EMBEDDING_DIM), np.float32)
+            return np.zeros((0, self.dim), np.float32)
         return np.hstack([self.cnn.embed(crops, batch_size), self.dlib.embed(crops)])

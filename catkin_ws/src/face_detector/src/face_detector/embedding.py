@@ -1,15 +1,22 @@
-"""A small CNN that maps a face crop to a 128-d L2-normalised embedding.
+"""Small CNNs that map a face crop to an L2-normalised embedding (128-d each).
 
 Trained with a triplet loss on many procedural identities (see train.py), so
 that crops of one person lie close together and of different people far
 apart; a per-world linear SVM then separates that world's people. Crops are
 standardised per image (mean and spread over all channels), which removes the
 room's brightness and contrast but keeps colour ratios such as hair colour.
+
+A model file holds one or more such networks (members, trained separately:
+train.py --add-member); the embedding is their unit embeddings side by side,
+divided by sqrt(members), so it is a unit vector whose squared distances are
+the members' mean squared distance. Two members name held-out renders better
+than either alone (README, faces).
 """
 
 from __future__ import annotations
 
 import hashlib
+import math
 from pathlib import Path
 
 import cv2
@@ -54,6 +61,23 @@ class FaceEmbeddingNet(nn.Module):
         return nn.functional.normalize(self.head(self.features(x).flatten(1)), dim=1)
 
 
+class FaceEmbeddingEnsemble(nn.Module):
+    """Members' unit embeddings side by side / sqrt(members): members x 128-d, unit length."""
+
+    def __init__(self, members: list[FaceEmbeddingNet]):
+        super().__init__()
+        if not members:
+            raise ValueError("an embedding ensemble needs at least one network")
+        self.members = nn.ModuleList(members)
+
+    @property
+    def dim(self) -> int:
+        return EMBEDDING_DIM * len(self.members)
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        return torch.cat([member(x) for member in self.members], dim=1) / math.sqrt(len(self.members))
+
+
 def to_tensor(crops: list[np.ndarray] | np.ndarray) -> torch.Tensor:
     """RGB uint8 crops (any square size) -> standardised N x 3 x 48 x 48 float tensor."""
     batch = np.stack(
@@ -89,12 +113,13 @@ class FaceEmbedder:
         if threads:
             torch.set_num_threads(threads)
         self.net = load_network(self.model_path)
+        self.dim = self.net.dim
         self.digest = file_digest(self.model_path)
 
     def embed(self, crops: list[np.ndarray] | np.ndarray, batch_size: int = 256) -> np.ndarray:
-        """N x 128 float32 embeddings of RGB uint8 crops."""
+        """N x dim float32 embeddings of RGB uint8 crops."""
         if len(crops) == 0:
-            return np.zeros((0, EMBEDDING_DIM), np.float32)
+            return np.zeros((0, self.dim), np.float32)
         out = []
         with torch.inference_mode():
             for start in range(0, len(crops), batch_size):
@@ -102,17 +127,34 @@ class FaceEmbedder:
         return np.concatenate(out).astype(np.float32)
 
 
-def save_network(net: FaceEmbeddingNet, path: Path, width: int) -> None:
-    """Weights and the width they need, as plain tensors (loadable with weights_only=True)."""
+def save_network(nets: list[FaceEmbeddingNet], path: Path, widths: list[int]) -> None:
+    """The members' weights and the widths they need, as plain tensors (loadable with weights_only=True)."""
     path.parent.mkdir(parents=True, exist_ok=True)
-    state = {k: v.detach().cpu() for k, v in net.state_dict().items()}
+    members = [
+        {
+            "width": torch.tensor(width),
+            "state_dict": {k: v.detach().cpu() for k, v in net.state_dict().items()},
+        }
+        for net, width in zip(nets, widths)
+    ]
     tmp = path.with_suffix(".tmp")
-    torch.save({"width": torch.tensor(width), "state_dict": state}, tmp)
+    torch.save({"members": members}, tmp)
     tmp.replace(path)
 
 
-def load_network(path: Path) -> FaceEmbeddingNet:
-    """The trained network in eval mode; ModelFileError naming the file when it cannot be used."""
+def load_members(path: Path) -> list[tuple[FaceEmbeddingNet, int]]:
+    """(network, width) of every member in a model file (a file of one network, the first format, too)."""
+    blob = torch.load(path, map_location="cpu", weights_only=True)
+    out = []
+    for member in blob["members"] if "members" in blob else [blob]:
+        net = FaceEmbeddingNet(int(member["width"]))
+        net.load_state_dict(member["state_dict"])
+        out.append((net.eval(), int(member["width"])))
+    return out
+
+
+def load_network(path: Path) -> FaceEmbeddingEnsemble:
+    """The trained members in eval mode; ModelFileError naming the file when it cannot be used."""
     path = Path(path)
     if not path.is_file():
         raise ModelFileError(
@@ -120,11 +162,9 @@ def load_network(path: Path) -> FaceEmbeddingNet:
             "(python3 -m face_detector.train)"
         )
     try:
-        blob = torch.load(path, map_location="cpu", weights_only=True)
-        net = FaceEmbeddingNet(int(blob["width"]))
-        net.load_state_dict(blob["state_dict"])
+        members = load_members(path)
     except Exception as exc:  # torch raises many types for a corrupt or foreign file
         raise ModelFileError(
             f"face embedding model {path} is corrupt or not a FaceEmbeddingNet: {exc}"
         ) from exc
-    return net.eval()
+    return FaceEmbeddingEnsemble([net for net, _ in members]).eval()

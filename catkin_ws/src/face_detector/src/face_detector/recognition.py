@@ -1,15 +1,19 @@
-"""Per-world face recognition: a linear SVM on CNN embeddings of the world's gallery.
+"""Per-world face recognition from the world's gallery: nearest gallery view, or an SVM.
 
 The gallery (erazem_world.gallery: id, role, picture, hair attributes) is all
 the robot knows about people beforehand. Each picture is seen through
-`augment.camera_view` many times, embedded, and a linear SVM (C = 0.05, the
-student team's choice) separates the people. A face whose best one-vs-rest
-margin is below a threshold is `unknown`; the threshold is calibrated on
-held-out views of the gallery and of strangers (procedural identities not in
-the world). The trained SVM is cached under a key made of the gallery's ids
-and pictures, the CNN weights and the training settings (by default in
-$ERAZEM_ROOT/.ros/face_svm_<key>.pkl), so launching a world whose gallery the
-cache does not cover trains it (seconds, no simulator).
+`augment.camera_view` many times and embedded. The robot's recogniser
+(NearestViewRecogniser) names a face after the gallery view nearest to its
+embedding and calls it `unknown` when that view is farther than a tolerance:
+with a metric embedding (the triplet-trained CNN, dlib's descriptor) a
+stranger lies far from every view, and a person left out of the gallery comes
+out `unknown` far more often than with the SVM (bench/bench_faces.py, README).
+The student team's classifier, a linear SVM (C = 0.05) on the embeddings with
+a margin threshold calibrated on held-out views and strangers
+(FaceRecogniser), is kept for comparison. Either is cached under a key made of
+the gallery's ids and pictures, the embedder's weights and the settings (by
+default in $ERAZEM_ROOT/.ros/face_svm_<key>.pkl), so launching a world whose
+gallery the cache does not cover builds it (seconds, no simulator).
 
 Hair colour and style are not classified from the image: they come from the
 gallery by the recognised id (GalleryEntry.hair_colour / hairstyle).
@@ -29,11 +33,11 @@ from sklearn.svm import LinearSVC
 
 from erazem_world.faces import generate_face
 from face_detector.augment import ViewRanges, camera_view
-from face_detector.embedding import INPUT_PX, FaceEmbedder
+from face_detector.embedding import EMBEDDING_DIM, FaceEmbedder
 
 UNKNOWN_LABEL = "unknown"
 STRANGER_SEED_BASE = 200_000  # seeds of the calibration strangers (CNN training uses 100_000+)
-CACHE_VERSION = 1
+CACHE_VERSION = 2
 
 
 @dataclass(frozen=True)
@@ -195,11 +199,11 @@ def load_or_train(
 ):
     """The cached recogniser for this gallery, or a newly trained (and cached) one; (recogniser, was_cached).
 
-    A HybridEmbedder gets a NearestViewRecogniser, the CNN alone a FaceRecogniser (SVM). The cache
-    file is <cache_dir>/face_svm_<key>.pkl; `retrain` ignores an existing one.
+    Both embedders get a NearestViewRecogniser unless RecogniserSettings ask for the SVM (the student
+    team's classifier, kept for comparison: bench_faces.py). The cache file is
+    <cache_dir>/face_svm_<key>.pkl; `retrain` ignores an existing one.
     """
-    hybrid = embedder.input_px != INPUT_PX
-    settings = settings or (NearestViewSettings() if hybrid else RecogniserSettings())
+    settings = settings or NearestViewSettings()
     cache_dir = Path(cache_dir or default_cache_dir())
     key = gallery_key(gallery, embedder, settings)
     path = cache_dir / f"face_svm_{key}.pkl"
@@ -241,38 +245,56 @@ class NearestViewSettings:
 
 @dataclass
 class NearestViewRecogniser:
-    """Gallery views embedded by HybridEmbedder; label = the nearest view in dlib's part."""
+    """Gallery views embedded by the node's embedder; a face is the person of its nearest view.
 
-    views: np.ndarray  # N x 256
+    With HybridEmbedder views ([CNN | dlib]) dlib's part names the nearest view and each part
+    can veto: the face is `unknown` when it is farther than `dlib_tolerance` from that view (dlib) or
+    farther than `cnn_tolerance` from that person's nearest view (CNN). With the CNN alone (128-d) the
+    CNN names the view and `cnn_tolerance` alone decides `unknown`. `cnn_dim` says where the CNN's part
+    ends (128 per network of the embedding ensemble).
+    """
+
+    views: np.ndarray  # N x cnn_dim (CNN) or N x (cnn_dim + 128) (CNN | dlib)
     view_labels: np.ndarray  # N ids
     labels: list[str]
     cnn_tolerance: float
     dlib_tolerance: float
     key: str
     stats: dict = field(default_factory=dict)
+    cnn_dim: int = EMBEDDING_DIM  # the CNN part's width: 128 per member of the embedding ensemble
+
+    @property
+    def hybrid(self) -> bool:
+        """True when the views carry dlib's part after the CNN's."""
+        return self.views.shape[1] > self.cnn_dim
 
     @property
     def threshold(self) -> float:
-        """The dlib tolerance (the node logs it as the unknown threshold)."""
-        return self.dlib_tolerance
+        """The tolerance of the part that names the face (the node logs it as the unknown threshold)."""
+        return self.dlib_tolerance if self.hybrid else self.cnn_tolerance
 
     def distances(self, embeddings: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(label of the nearest dlib view, its dlib distance, the CNN distance to that person's nearest view)."""
+        """(label of the nearest view, its distance in the naming part, the CNN distance to that
+        person's nearest view)."""
         embeddings = np.atleast_2d(embeddings)
-        half = embeddings.shape[1] // 2
-        d_dlib = np.linalg.norm(embeddings[:, None, half:] - self.views[None, :, half:], axis=2)
-        d_cnn = np.linalg.norm(embeddings[:, None, :half] - self.views[None, :, :half], axis=2)
-        nearest = d_dlib.argmin(axis=1)
-        labels = self.view_labels[nearest]
+        cnn = self.cnn_dim
+        d_cnn = np.linalg.norm(embeddings[:, None, :cnn] - self.views[None, :, :cnn], axis=2)
+        d_name = (
+            np.linalg.norm(embeddings[:, None, cnn:] - self.views[None, :, cnn:], axis=2)
+            if self.hybrid
+            else d_cnn
+        )
+        labels = self.view_labels[d_name.argmin(axis=1)]
         same = self.view_labels[None, :] == labels[:, None]
-        return labels, d_dlib.min(axis=1), np.where(same, d_cnn, np.inf).min(axis=1)
+        return labels, d_name.min(axis=1), np.where(same, d_cnn, np.inf).min(axis=1)
 
     def classify(self, embeddings: np.ndarray) -> list[tuple[str, float]]:
-        """(label or 'unknown', dlib distance) per embedding."""
-        labels, d_dlib, d_cnn = self.distances(embeddings)
+        """(label or 'unknown', distance in the naming part) per embedding."""
+        labels, d_name, d_cnn = self.distances(embeddings)
+        name_tolerance = self.dlib_tolerance if self.hybrid else np.inf
         return [
-            (str(label) if dd < self.dlib_tolerance and dc < self.cnn_tolerance else UNKNOWN_LABEL, float(dd))
-            for label, dd, dc in zip(labels, d_dlib, d_cnn)
+            (str(label) if dn < name_tolerance and dc < self.cnn_tolerance else UNKNOWN_LABEL, float(dn))
+            for label, dn, dc in zip(labels, d_name, d_cnn)
         ]
 
 
@@ -297,4 +319,5 @@ def train_nearest_view(
         settings.dlib_tolerance,
         key,
         {"train_views": int(len(x))},
+        getattr(embedder, "cnn_dim", embedder.dim),
     )

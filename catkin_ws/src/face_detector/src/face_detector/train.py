@@ -5,9 +5,12 @@ seeds 100000 and up, none of them in a world) seen through
 augment.camera_view: perspective, distance, light, blur and noise as the
 Kinect sees pictures on walls. Batches hold P identities x K views; the loss
 is the batch-hard triplet loss (margin 0.2) on unit embeddings. The weights
-go to models/face_embedding.pt; then the world's recogniser (hybrid: gallery
-views embedded by CNN + dlib; cnn: the SVM) is built and cached
-(recognition.load_or_train). `--skip-cnn` rebuilds only the recogniser.
+go to models/face_embedding.pt (`--add-member` appends the new network to the
+members already in the file: the committed model is the defaults, then a
+member with `--add-member --identities 1200 --steps 3000 --refresh`, as
+`make models-faces` runs); then the world's recogniser (its gallery views,
+embedded) is built and cached (recognition.load_or_train). `--skip-cnn`
+rebuilds only the recogniser.
 """
 
 from __future__ import annotations
@@ -29,6 +32,7 @@ from face_detector.embedding import (
     DEFAULT_MODEL_PATH,
     INPUT_PX,
     FaceEmbeddingNet,
+    load_members,
     save_network,
     to_tensor,
 )
@@ -99,7 +103,9 @@ def train_cnn(args: argparse.Namespace) -> None:
                 f"triplets satisfied {satisfied:.2f} ({time.monotonic() - started:.0f} s)",
                 flush=True,
             )
-    save_network(net.eval(), args.model, args.width)
+    members = load_members(args.model) if args.add_member else []
+    nets, widths = [m for m, _ in members] + [net.eval()], [w for _, w in members] + [args.width]
+    save_network(nets, args.model, widths)
     print(f"[train] wrote {args.model} ({args.model.stat().st_size / 1e6:.2f} MB)", flush=True)
 
 
@@ -110,7 +116,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--world", default="default", help="world name or path whose SVM to train")
     parser.add_argument("--model", type=Path, default=DEFAULT_MODEL_PATH, help="CNN weights file")
     parser.add_argument("--cache-dir", type=Path, default=None, help="SVM cache folder (default $ROS_HOME)")
-    parser.add_argument("--skip-cnn", action="store_true", help="keep the CNN weights, train the SVM only")
+    parser.add_argument(
+        "--skip-cnn", action="store_true", help="keep the CNN weights, build the recogniser only"
+    )
+    parser.add_argument(
+        "--add-member", action="store_true", help="append the new network to the members already in --model"
+    )
     parser.add_argument(
         "--recogniser",
         choices=["hybrid", "cnn"],
