@@ -18,6 +18,12 @@
   <arg name="real_time_factor" default="1.0"/>
   <!-- Chance that a person's answer is unintelligible (exercises asking again). -->
   <arg name="mumble_probability" default="0.0"/>
+  <!-- Faults (launch/sim.launch): heavier depth noise, lost Kinect frames, rgb/depth stamp offset (s),
+       odometry drift; the defaults change nothing. -->
+  <arg name="depth_noise_scale" default="1.0"/>
+  <arg name="frame_drop_probability" default="0.0"/>
+  <arg name="depth_stamp_offset" default="0.0"/>
+  <arg name="odometry_drift_scale" default="1.0"/>
   <!-- Kinect resolution (the detectors are measured at 640 x 480). -->
   <arg name="camera_width" default="640"/>
   <arg name="camera_height" default="480"/>
@@ -38,6 +44,10 @@
     <arg name="gui" value="$(arg gui)"/>
     <arg name="real_time_factor" value="$(arg real_time_factor)"/>
     <arg name="mumble_probability" value="$(arg mumble_probability)"/>
+    <arg name="depth_noise_scale" value="$(arg depth_noise_scale)"/>
+    <arg name="frame_drop_probability" value="$(arg frame_drop_probability)"/>
+    <arg name="depth_stamp_offset" value="$(arg depth_stamp_offset)"/>
+    <arg name="odometry_drift_scale" value="$(arg odometry_drift_scale)"/>
     <arg name="camera_width" value="$(arg camera_width)"/>
     <arg name="camera_height" value="$(arg camera_height)"/>
     <arg name="seed" value="$(arg seed)"/>

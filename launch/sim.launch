@@ -27,6 +27,11 @@
   <arg name="mumble_probability" default="0.0"/>
   <!-- Seconds added to the depth images' stamps (unsynchronised rgb/depth; only with noise on). -->
   <arg name="depth_stamp_offset" default="0.0"/>
+  <!-- Faults (pybullet_bridge/faults.py): depth sigma x this, the share of Kinect frames lost (images,
+       scan and cloud alike), wheel scale errors and slip x this. The defaults change nothing. -->
+  <arg name="depth_noise_scale" default="1.0"/>
+  <arg name="frame_drop_probability" default="0.0"/>
+  <arg name="odometry_drift_scale" default="1.0"/>
   <!-- Seed of the depth noise, drift and people's wording. -->
   <arg name="seed" default="1"/>
   <!-- How people answer: text (clean words on /speech/heard, fast) or audio (espeak-ng voices in
@@ -53,6 +58,9 @@
     <param name="mumble_probability" value="$(arg mumble_probability)"/>
     <param name="seed" value="$(arg seed)"/>
     <param name="depth_stamp_offset" value="$(arg depth_stamp_offset)" type="double"/>
+    <param name="depth_noise_scale" value="$(arg depth_noise_scale)" type="double"/>
+    <param name="frame_drop_probability" value="$(arg frame_drop_probability)" type="double"/>
+    <param name="odometry_drift_scale" value="$(arg odometry_drift_scale)" type="double"/>
     <param name="speech" value="$(arg speech)"/>
   </node>
 

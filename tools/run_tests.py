@@ -175,6 +175,20 @@ def report_failure(test: Rostest, log_dir: Path, rostest_log: Path) -> None:
     print(f"[tests] {test.name}: rostest output: {rostest_log}; node logs: {log_dir}", flush=True)
 
 
+def stop_group(proc: subprocess.Popen) -> None:
+    """SIGINT to rostest's process group (its nodes shut down), SIGKILL after 30 s."""
+    os.killpg(proc.pid, signal.SIGINT)
+    try:
+        proc.wait(30)
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+
+
+def _terminated(signum: int, frame) -> None:
+    raise KeyboardInterrupt(f"signal {signum}")
+
+
 def run_rostest(test: Rostest, attempt: str) -> tuple[dict, float]:
     """``rostest <package> <file> ARGS`` under a hard wall-clock limit; counts and wall time."""
     log_dir = RESULTS / "ros-log" / f"{test.name}{attempt}"
@@ -198,12 +212,10 @@ def run_rostest(test: Rostest, attempt: str) -> tuple[dict, float]:
         except subprocess.TimeoutExpired:
             timed_out, rc = True, -1
             print(f"[tests] HARD TIME-OUT after {limit_s:.0f} s: {test.name}", flush=True)
-            os.killpg(proc.pid, signal.SIGINT)
-            try:
-                proc.wait(30)
-            except subprocess.TimeoutExpired:
-                os.killpg(proc.pid, signal.SIGKILL)
-                proc.wait()
+            stop_group(proc)
+        except BaseException:  # Ctrl-C, or SIGTERM (main makes it a KeyboardInterrupt): rostest goes too
+            stop_group(proc)
+            raise
     wall = time.monotonic() - start
     counts = junit_counts(junits)
     if (rc != 0 or timed_out) and counts["failed"] + counts["errors"] == 0:
@@ -223,6 +235,7 @@ def main() -> int:
     parser.add_argument("--only", choices=["unit", "integration", "all"], default="all")
     parser.add_argument("--rostest", default="", help="run only the rostest files whose name contains this")
     args, extra = parser.parse_known_args()
+    signal.signal(signal.SIGTERM, _terminated)
     RESULTS.mkdir(exist_ok=True)
     total = {"passed": 0, "failed": 0, "skipped": 0, "errors": 0}
     table, flaky = [], []
@@ -269,4 +282,11 @@ def main() -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    try:
+        sys.exit(main())
+    except KeyboardInterrupt as exc:
+        print(
+            f"[tests] interrupted ({exc or 'Ctrl-C'}): the running rostest and its nodes were stopped",
+            flush=True,
+        )
+        sys.exit(130)

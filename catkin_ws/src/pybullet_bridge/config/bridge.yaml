@@ -27,6 +27,12 @@ render_processes: 2
 # frame is published; one camera period lets a 640 x 480 render (45-70 ms of CPU on a
 # loaded 2-core machine) overlap everything else. 0 = publish in the step that captured it.
 camera_latency_s: 0.1
+# Sensor faults (pybullet_bridge/faults.py; sim.launch args of the same names): the depth sigma
+# times this, the chance that a whole Kinect frame (images, camera_info, scan, cloud) is lost, the
+# wheel scale errors and slip times this. 1, 0, 1 change nothing; depth noise and drift need noise on.
+depth_noise_scale: 1.0
+frame_drop_probability: 0.0
+odometry_drift_scale: 1.0
 # Odometry covariance diagonal (x, y, z, roll, pitch, yaw) reported on /odom.
 odom_pose_covariance: [0.001, 0.001, 1000000.0, 1000000.0, 1000000.0, 0.003]
 odom_twist_covariance: [0.001, 0.001, 1000000.0, 1000000.0, 1000000.0, 0.003]

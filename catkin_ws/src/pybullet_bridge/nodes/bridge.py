@@ -26,6 +26,7 @@ from trajectory_msgs.msg import JointTrajectory
 
 from erazem_world.loader import load_world
 from erazem_world.world import WorldError
+from pybullet_bridge.faults import FaultConfig, FrameDropper
 from pybullet_bridge.ros_messages import (
     camera_info_msg,
     cloud_msg,
@@ -63,7 +64,15 @@ class BridgeNode:
                 **sim_params.get("hearing", {}),
                 "mumble_probability": float(rospy.get_param("~mumble_probability")),
             }
-        self.config = SimConfig.from_dict(sim_params)
+        faults = FaultConfig(
+            depth_noise_scale=float(rospy.get_param("~depth_noise_scale", 1.0)),
+            frame_drop_probability=float(rospy.get_param("~frame_drop_probability", 0.0)),
+            odometry_drift_scale=float(rospy.get_param("~odometry_drift_scale", 1.0)),
+        )
+        self.config = faults.applied_to(SimConfig.from_dict(sim_params))
+        self.frame_dropper = FrameDropper(faults.frame_drop_probability, int(rospy.get_param("~seed")) + 11)
+        rospy.loginfo("pybullet_bridge: %s", faults.describe())
+        rospy.on_shutdown(lambda: rospy.loginfo("pybullet_bridge: %s", self.frame_dropper.summary()))
         self.noise = bool(rospy.get_param("~noise", True))
         start = parse_start_pose(rospy.get_param("~start_pose", ""))
         self.sim = Simulator(
@@ -214,6 +223,8 @@ class BridgeNode:
         while self.sim.render_errors:
             rospy.logerr(f"pybullet_bridge: {self.sim.render_errors.pop(0)}")
         capture_time, self.capture_time = self.capture_time, None
+        if self.frame_dropper.drop():
+            return
         rgb_stamp = rospy.Time.from_sec(capture_time)
         depth_stamp = rospy.Time.from_sec(max(capture_time + self.depth_offset, 0.0))
         rgb_msg = self.bridge.cv2_to_imgmsg(frame.rgb, encoding="rgb8")
