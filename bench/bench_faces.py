@@ -233,7 +233,7 @@ def classification(world, sim, embedder, views: int, seed: int) -> dict:
     from erazem_world.gallery import face_gallery
     from face_detector.augment import ViewRanges
     from face_detector.detection import HaarFaceDetector, HaarParams
-    from face_detector.recognition import RecogniserSettings, train_recogniser
+    from face_detector.recognition import RecogniserSettings, load_or_train
     from face_detector.recognition import views as gallery_views
 
     settings = RecogniserSettings()
@@ -265,7 +265,7 @@ def classification(world, sim, embedder, views: int, seed: int) -> dict:
     render_crops, render_labels, _ = render_crops_of(sim, world, detector, max(4, views // 2), rng)
     on_renders = LinearSVC(C=0.05, max_iter=20_000).fit(embedder.embed(render_crops), render_labels)
     accuracy["svm c=0.05 trained on pybullet renders"] = float(np.mean(on_renders.predict(x_test) == y_test))
-    recogniser = train_recogniser(gallery, embedder, settings)
+    recogniser, _ = load_or_train(gallery, embedder)  # what the node runs: the nearest gallery view
     node_labels = [label for label, _ in recogniser.classify(x_test)]
     return {
         "people": len(gallery),
@@ -787,7 +787,7 @@ def main() -> int:
     for name, acc in classes["accuracy"].items():
         print(f"{name:28s} {acc:.3f}")
     print(
-        f"node recogniser (SVM + unknown threshold): {classes['node_recogniser_accuracy']:.3f} correct, "
+        f"node recogniser (nearest gallery view): {classes['node_recogniser_accuracy']:.3f} correct, "
         f"{classes['node_recogniser_unknown']:.3f} unknown; {classes['hidden_by_a_well']} crops partly hidden by a "
         f"wishing well (labelled {classes['node_recogniser_on_hidden']}), "
         f"{classes['node_recogniser_accuracy_unhidden']:.3f} correct on the others"
