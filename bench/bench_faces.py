@@ -405,15 +405,18 @@ def picture_visible_fraction(person, depth: np.ndarray, optical: np.ndarray, cam
 
 
 def detected_person(world, box, depth: np.ndarray, optical: np.ndarray, camera):
-    """The true face a Haar box shows: the median depth of its centre, back-projected into the map and
-    matched to the nearest face within MATCH_RADIUS_M (None when no face is there: a false detection)."""
-    cx, cy, half = box.x + box.w // 2, box.y + box.h // 2, max(1, box.w // 4)
-    patch = depth[cy - half : cy + half, cx - half : cx + half]
-    patch = patch[np.isfinite(patch)]
-    if patch.size == 0:
+    """The true face a Haar box shows: the box localised in the map as the node does (the median depth
+    of its centre, the pinhole ray) and matched to the nearest face within MATCH_RADIUS_M (None when
+    no face is there: a false detection, or no depth)."""
+    from erazem_geometry.transforms import transform_points
+    from face_detector.detection import face_depth, localise
+    from face_detector.pipeline import PipelineParams
+
+    params = PipelineParams()
+    z = face_depth(depth, box, params.depth_centre_fraction, params.min_valid_depth_fraction)
+    if z is None:
         return None
-    point = optical[:3, :3] @ camera.pixel_to_point(cx, cy, float(np.median(patch)))[0] + optical[:3, 3]
-    person, _ = match(world, point)
+    person, _ = match(world, transform_points(optical, localise(box, z, camera)[None, :])[0])
     return person
 
 

@@ -66,16 +66,16 @@ def test_lost_frames_thin_the_camera_to_its_kept_share_on_the_camera_grid(record
 def test_depth_noise_is_scaled(recording):
     from cv_bridge import CvBridge
 
-    from pybullet_bridge.kinect import KinectConfig, depth_noise_sigma
+    from pybullet_bridge.kinect import depth_noise_sigma
+    from pybullet_bridge.simulator import SimConfig
 
     depths = [CvBridge().imgmsg_to_cv2(m, "32FC1") for m in recording[2]]
     h, w = depths[0].shape
     patch = np.stack([d[h // 2 - 3 : h // 2 + 3, w // 2 - 3 : w // 2 + 3] for d in depths])
     assert np.isfinite(patch).all(), "the wall ahead must give depth at the image centre"
     measured = float(np.median(patch.std(axis=0)))
-    kinect = yaml.safe_load(BRIDGE_CONFIG.read_text())["sim"]["kinect"]
-    config = KinectConfig(**{k: v for k, v in kinect.items() if k in KinectConfig.__dataclass_fields__})
-    calibrated = float(depth_noise_sigma(np.array(float(np.median(patch))), config))
+    calibrated_kinect = SimConfig.from_dict(yaml.safe_load(BRIDGE_CONFIG.read_text())["sim"]).kinect
+    calibrated = float(depth_noise_sigma(np.array(float(np.median(patch))), calibrated_kinect))
     ratio = measured / calibrated
     assert 0.75 * NOISE_SCALE < ratio < 1.25 * NOISE_SCALE, (
         f"spread {measured * 1000:.1f} mm is {ratio:.2f} x the calibrated sigma"

@@ -12,6 +12,7 @@ from __future__ import annotations
 import json
 import queue
 import time
+from dataclasses import fields
 
 import numpy as np
 import rospy
@@ -64,11 +65,7 @@ class BridgeNode:
                 **sim_params.get("hearing", {}),
                 "mumble_probability": float(rospy.get_param("~mumble_probability")),
             }
-        faults = FaultConfig(
-            depth_noise_scale=float(rospy.get_param("~depth_noise_scale", 1.0)),
-            frame_drop_probability=float(rospy.get_param("~frame_drop_probability", 0.0)),
-            odometry_drift_scale=float(rospy.get_param("~odometry_drift_scale", 1.0)),
-        )
+        faults = FaultConfig(**{f.name: float(rospy.get_param(f"~{f.name}")) for f in fields(FaultConfig)})
         self.config = faults.applied_to(SimConfig.from_dict(sim_params))
         self.frame_dropper = FrameDropper(faults.frame_drop_probability, int(rospy.get_param("~seed")) + 11)
         rospy.loginfo("pybullet_bridge: %s", faults.describe())
