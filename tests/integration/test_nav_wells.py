@@ -20,6 +20,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import re
 import sys
 import time
 from pathlib import Path
@@ -114,8 +115,28 @@ def summary(report: dict) -> str:
     )
 
 
+SNAPPED = re.compile(r"nearest reachable pose \((-?[\d.]+), (-?[\d.]+)\), ([\d.]+) m away")
+GOAL_SNAP_RADIUS = 0.5  # m, config/planner.yaml: the farthest the planner may move a goal
+
+
+def target_of(goal, text: str) -> tuple[float, float]:
+    """Where the planner said it drove: the goal, or the reachable pose it announced instead.
+
+    A goal beside a well may lie in the live layer's shadow behind it (obstacle_depth),
+    so the planner moves it; how far depends on where the Kinect saw the well from.
+    """
+    snapped = SNAPPED.search(text)
+    if snapped is None:
+        return goal[0], goal[1]
+    assert float(snapped.group(3)) <= GOAL_SNAP_RADIUS + 0.01, text
+    return float(snapped.group(1)), float(snapped.group(2))
+
+
 def assert_clean(report: dict, allowed_aborts: int = 0) -> None:
-    """Every goal reached within 0.25 m (up to `allowed_aborts` aborted with a reason), 0 collisions."""
+    """Every goal (or the pose the planner announced instead) reached within 0.25 m, 0 collisions.
+
+    Up to `allowed_aborts` goals may be aborted with a reason.
+    """
     from actionlib_msgs.msg import GoalStatus
 
     text = summary(report)
@@ -150,7 +171,8 @@ def drive(rospy, world, goals: list) -> dict:
                 "state": int(state),
                 "text": text,
                 "sim_s": sim_s,
-                "error_m": math.hypot(tx - goal[0], ty - goal[1]),
+                "error_m": math.hypot(tx - target_of(goal, text)[0], ty - target_of(goal, text)[1]),
+                "goal_error_m": math.hypot(tx - goal[0], ty - goal[1]),
             }
         )
         print(f"goal {goal[:2]} state {state} {sim_s:.1f} s {text}", file=sys.stderr, flush=True)
@@ -173,6 +195,7 @@ def test_past_every_well_of_the_launched_world(ros_node):
     assert initial == pytest.approx([world.robot.x, world.robot.y, world.robot.yaw], abs=1e-3), (
         f"x, y, yaw args of nav_wells.test are not {world.name}'s robot pose"
     )
+    assert ros_node.get_param("/planner/goal_snap_radius") == pytest.approx(GOAL_SNAP_RADIUS)
     pairs, goals = goals_for(world)
     if world.name == "default":
         assert len(pairs) == len(world.cylinders), f"a grazing line for every well: {pairs}"

@@ -111,12 +111,16 @@ class Navigator:
         self._last_plan_time = now
         plan = self.planner.plan(self.costmap, (pose[0], pose[1]), (self.goal[0], self.goal[1]))
         if plan.snapped_by > 0.0 and (self.plan is None or self.plan.snapped_by == 0.0):
-            self.notes.append(
-                f"goal ({self.goal[0]:.2f}, {self.goal[1]:.2f}) is too close to an obstacle; going to the"
-                f" nearest reachable pose ({plan.goal_xy[0]:.2f}, {plan.goal_xy[1]:.2f}),"
-                f" {plan.snapped_by:.2f} m away"
-            )
+            self.notes.append(self._snap_note(plan))
         self.plan = plan
+
+    def _snap_note(self, plan: Plan) -> str:
+        """Why the robot drives to plan.goal_xy instead of the asked goal."""
+        return (
+            f"goal ({self.goal[0]:.2f}, {self.goal[1]:.2f}) is too close to an obstacle; going to the"
+            f" nearest reachable pose ({plan.goal_xy[0]:.2f}, {plan.goal_xy[1]:.2f}),"
+            f" {plan.snapped_by:.2f} m away"
+        )
 
     def _start_recovery(self, pose) -> Step | None:
         name = self.recoveries.begin(pose)
@@ -153,8 +157,8 @@ class Navigator:
                 return aborted or Step(0.0, 0.0, ACTIVE, self.notes[-1])
         command = self.controller.compute(pose, self.plan.path, self.goal[2], self.costmap)
         if command.state == "arrived":
+            message = self._snap_note(self.plan) if self.plan.snapped_by > 0.0 else "goal reached"
             self.goal = None
-            message = self.notes[0] if self.notes and self.plan.snapped_by > 0.0 else "goal reached"
             return Step(0.0, 0.0, SUCCEEDED, message)
         distance = math.hypot(self.plan.goal_xy[0] - pose[0], self.plan.goal_xy[1] - pose[1])
         if (
