@@ -1,7 +1,9 @@
 """Sensor faults through ROS (rostest erazem_tests bridge_faults.test): with 30 % of Kinect frames
 lost the images arrive at about 7 of 10 Hz, on the camera's own 0.1 s grid, and scan and cloud miss
 the same frames; with depth noise x3 a still pixel's spread over frames is three times the
-calibrated sigma at its depth. The bridge says in its log what is switched on."""
+calibrated sigma at its depth. The bridge says in its log what is switched on. The world changes
+that tests and benchmarks ask for (/sim/teleport_robot, /sim/place_object) happen and are refused
+with their reason."""
 
 import numpy as np
 import pytest
@@ -80,3 +82,50 @@ def test_depth_noise_is_scaled(recording):
     assert 0.75 * NOISE_SCALE < ratio < 1.25 * NOISE_SCALE, (
         f"spread {measured * 1000:.1f} mm is {ratio:.2f} x the calibrated sigma"
     )
+
+
+def test_world_changes_on_request_kidnap_the_robot_and_drop_a_cube_in_its_view(recording):
+    """/sim/teleport_robot moves the true pose and not odometry; /sim/place_object drops a cube
+    the scan sees; a refused change says why; each change is an event on /sim/events."""
+    import json
+
+    import rospy
+    from nav_msgs.msg import Odometry
+    from sensor_msgs.msg import LaserScan
+    from std_msgs.msg import String
+
+    from erazem_msgs.srv import SimPlaceObject, SimTeleport
+
+    bridge = recording[0]
+    events: list[dict] = []
+    events_sub = rospy.Subscriber("/sim/events", String, lambda m: events.append(json.loads(m.data)))
+    rospy.wait_for_service("/sim/teleport_robot", 10.0)
+    teleport = rospy.ServiceProxy("/sim/teleport_robot", SimTeleport)
+    place = rospy.ServiceProxy("/sim/place_object", SimPlaceObject)
+    odom_before = rospy.wait_for_message("/odom", Odometry, 10.0).pose.pose.position
+
+    refused = teleport(1.9, 0.0, 0.0)
+    assert not refused.success and "overlap wall:0" in refused.message, refused
+    reply = teleport(-1.0, 0.5, 0.0)
+    assert reply.success, reply.message
+    start = rospy.get_time()
+    assert wait_until(lambda: rospy.get_time() > start + 1.0, 30.0)
+    truth = rospy.wait_for_message("/sim/ground_truth", Odometry, 10.0).pose.pose.position
+    assert (truth.x, truth.y) == pytest.approx((-1.0, 0.5), abs=0.01)
+    odom = rospy.wait_for_message("/odom", Odometry, 10.0).pose.pose.position
+    assert (odom.x, odom.y) == pytest.approx((odom_before.x, odom_before.y), abs=0.01), "odometry noticed"
+
+    refused = place("cylinder:red", 0.0, 0.5)
+    assert not refused.success and "no 'red' cylinder" in refused.message, refused
+    assert place("cube", 0.0, 0.5).success
+    start = rospy.get_time()
+    assert wait_until(lambda: rospy.get_time() > start + 0.5, 30.0)
+    scan = rospy.wait_for_message("/scan", LaserScan, 10.0)
+    ahead = np.array(scan.ranges)[len(scan.ranges) // 2 - 3 : len(scan.ranges) // 2 + 4]
+    # the cube's face is 0.85 m ahead of the base centre; the Kinect sits a few cm forward
+    assert 0.65 < float(np.median(ahead)) < 0.9, ahead
+    assert wait_until(lambda: len(events) >= 2, 10.0)
+    events_sub.unregister()
+    assert [e["event"] for e in events if e["event"] != "collision"][:2] == ["teleported", "object_placed"]
+    assert "refused /sim/teleport_robot: the robot at (1.90, 0.00) would overlap wall:0" in bridge.log_text()
+    assert bridge.alive()

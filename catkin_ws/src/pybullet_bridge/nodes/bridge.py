@@ -25,6 +25,7 @@ from sensor_msgs.msg import CameraInfo, Image, JointState, LaserScan, PointCloud
 from std_msgs.msg import String
 from trajectory_msgs.msg import JointTrajectory
 
+from erazem_msgs.srv import SimPlaceObject, SimTeleport
 from erazem_world.loader import load_world
 from erazem_world.world import WorldError
 from pybullet_bridge.faults import FaultConfig, FrameDropper
@@ -42,6 +43,7 @@ from pybullet_bridge.runtime import RealTimePacer, Schedule, parse_start_pose
 from pybullet_bridge.simulator import SimConfig, Simulator, static_frames
 
 WARN_PERIOD_S = 2.0  # at most one warning per this many seconds about bad input
+CHANGE_TIMEOUT_S = 10.0  # wall seconds a /sim service call waits for the simulator loop
 
 
 class BridgeNode:
@@ -121,6 +123,30 @@ class BridgeNode:
         rospy.Subscriber(
             "/brain/shown_image", Image, lambda m: self.inbox.put(("shown", m)), queue_size=1, buff_size=2**24
         )
+        # faults on request (tests and benchmarks only; no robot node calls /sim/*)
+        rospy.Service(
+            "/sim/teleport_robot",
+            SimTeleport,
+            lambda req: self._change_world(
+                "/sim/teleport_robot", "teleported", self.sim.teleport_robot, req.x, req.y, req.yaw
+            ),
+        )
+        rospy.Service(
+            "/sim/place_object",
+            SimPlaceObject,
+            lambda req: self._change_world(
+                "/sim/place_object", "object_placed", self.sim.place_object, req.object, req.x, req.y
+            ),
+        )
+
+    def _change_world(self, service: str, event: str, change, *args) -> tuple[bool, str]:
+        """Run a world change in the main loop (the simulator is single-threaded); (success, message)."""
+        reply: queue.Queue = queue.Queue()
+        self.inbox.put(("change", (service, event, change, args, reply)))
+        try:
+            return reply.get(timeout=CHANGE_TIMEOUT_S)
+        except queue.Empty:
+            return False, f"the simulator loop did not take the change within {CHANGE_TIMEOUT_S:.0f} s"
 
     def _make_publishers(self) -> None:
         self.clock_pub = rospy.Publisher("/clock", Clock, queue_size=10)
@@ -166,6 +192,17 @@ class BridgeNode:
                 self.pending_answers.append((self.sim.time + self.answer_delay, *answer))
         elif kind == "shown":
             self.sim.image_shown()
+        elif kind == "change":
+            service, event, change, args, reply = msg
+            try:
+                text = change(*args)
+            except ValueError as exc:
+                rospy.logwarn(f"pybullet_bridge: refused {service}: {exc}")
+                reply.put((False, str(exc)))
+                return
+            rospy.loginfo(f"pybullet_bridge: {text}")
+            self.publish_event({"event": event, "text": text})
+            reply.put((True, text))
 
     def _drain_inbox(self) -> None:
         while True:

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from erazem_geometry.transforms import normalize_angle
-from erazem_world.world import World
+from erazem_world.world import Wall, World
 
 
 @dataclass(frozen=True)
@@ -54,21 +54,29 @@ class CollisionWorld:
     def __init__(self, world: World):
         self.walls = list(world.walls)
         self.cylinders = list(world.cylinders)
+        self.cubes: list[Wall] = []  # dropped mid-run by a fault test (world_changes.py)
 
     def obstacle_hit(self, x: float, y: float, radius: float) -> str | None:
-        """Name of the first obstacle the disc overlaps ('wall:3', 'cylinder:red'), else None."""
+        """Name of the first obstacle the disc overlaps ('wall:3', 'cylinder:red', 'cube:1'), else None."""
         for i, wall in enumerate(self.walls):
             if wall.distance_to(x, y) < radius:
                 return f"wall:{i}"
+        for i, cube in enumerate(self.cubes):
+            if cube.distance_to(x, y) < radius:
+                return f"cube:{i + 1}"
         for cylinder in self.cylinders:
             if math.hypot(x - cylinder.x, y - cylinder.y) < radius + cylinder.radius:
                 return f"cylinder:{cylinder.colour}"
         return None
 
-    def clearance(self, x: float, y: float) -> float:
-        """Distance from a point to the nearest obstacle surface."""
-        walls = [wall.distance_to(x, y) for wall in self.walls]
-        cylinders = [math.hypot(x - c.x, y - c.y) - c.radius for c in self.cylinders]
+    def clearance(self, x: float, y: float, except_cylinder: int | None = None) -> float:
+        """Distance from a point to the nearest obstacle surface (leaving one cylinder out if asked)."""
+        walls = [wall.distance_to(x, y) for wall in self.walls + self.cubes]
+        cylinders = [
+            math.hypot(x - c.x, y - c.y) - c.radius
+            for i, c in enumerate(self.cylinders)
+            if i != except_cylinder
+        ]
         return min(walls + cylinders) if walls or cylinders else math.inf
 
 
@@ -88,6 +96,12 @@ class DiffDriveBase:
         self._cmd = (0.0, 0.0)
         self._cmd_time = -math.inf
         self.touching: str | None = None
+
+    def teleport(self, pose: Pose) -> None:
+        """Put the base at `pose`, standing still; the wheels (odometry) do not notice."""
+        self.pose = Pose(pose.x, pose.y, pose.yaw)
+        self.linear = self.angular = 0.0
+        self._cmd = (0.0, 0.0)
 
     def command(self, linear: float, angular: float, now: float) -> None:
         """A /cmd_vel: clipped to the limits; it holds for cmd_timeout_s."""

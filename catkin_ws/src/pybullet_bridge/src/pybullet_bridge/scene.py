@@ -21,6 +21,7 @@ from erazem_geometry.transforms import quaternion_from_matrix
 from erazem_world.faces import FACE_PICTURE_SIZE_M, face_image
 from erazem_world.world import World
 from pybullet_bridge.meshes import picture_quad, torus, write_obj
+from pybullet_bridge.world_changes import DROPPED_CUBE_HEIGHT_M, DROPPED_CUBE_SIZE_M, MAX_DROPPED_CUBES
 
 
 @dataclass(frozen=True)
@@ -48,12 +49,19 @@ class Scene:
     ring_bodies: list = field(default_factory=list)
     arm_bodies: list = field(default_factory=list)
     cylinder_bodies: list = field(default_factory=list)
+    cube_bodies: list = field(default_factory=list)  # hidden until a fault test drops a cube
     floor_body: int = -1
     texture_dir: Path | None = None
 
     def body(self, kind: str, index: int) -> int:
-        """The body of a part that moves: ("ring", i) or ("arm", i) (the i-th link capsule)."""
-        return (self.ring_bodies if kind == "ring" else self.arm_bodies)[index]
+        """The body of a part that moves: ("ring" | "arm" | "cylinder" | "cube", i)."""
+        bodies = {
+            "ring": self.ring_bodies,
+            "arm": self.arm_bodies,
+            "cylinder": self.cylinder_bodies,
+            "cube": self.cube_bodies,
+        }
+        return bodies[kind][index]
 
     def remove_textures(self) -> None:
         """Delete the temporary folder of face textures and meshes."""
@@ -146,6 +154,15 @@ def build_scene(client: int, world: World, appearance: Appearance, with_floor: b
         scene.cylinder_bodies.append(
             _static_body(client, visual, (cylinder.x, cylinder.y, cylinder.height / 2.0))
         )
+    cube_half = (DROPPED_CUBE_SIZE_M / 2.0, DROPPED_CUBE_SIZE_M / 2.0, DROPPED_CUBE_HEIGHT_M / 2.0)
+    for _ in range(MAX_DROPPED_CUBES):
+        visual = pb.createVisualShape(
+            pb.GEOM_BOX,
+            halfExtents=list(cube_half),
+            rgbaColor=list(appearance.wall_rgba),
+            physicsClientId=client,
+        )
+        scene.cube_bodies.append(_static_body(client, visual, (0.0, 0.0, -10.0)))
     return scene
 
 

@@ -7,7 +7,7 @@ what it returns, and the benchmark and tests can drive it directly.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field, fields, replace
 
 import numpy as np
 import pybullet as pb
@@ -36,6 +36,7 @@ from pybullet_bridge.kinect import (
 from pybullet_bridge.people import HearingConfig, People
 from pybullet_bridge.render_worker import RenderPool, RenderWorkerError
 from pybullet_bridge.scene import Appearance, build_arm, build_robot_body, build_scene, move_body
+from pybullet_bridge.world_changes import WorldChanges
 
 OPTICAL_RPY = (-math.pi / 2.0, 0.0, -math.pi / 2.0)
 
@@ -137,7 +138,7 @@ class Simulator:
         gui: bool = False,
         render_processes: int = 0,
     ):
-        self.world = world
+        self.world = replace(world, cylinders=list(world.cylinders))  # fault tests move its wells
         self.config = config
         self.noise = noise
         self.time = 0.0
@@ -172,7 +173,8 @@ class Simulator:
         )
         self.arm = ArmController(config.arm)
         self.people = People(world, config.hearing, seed + 3)
-        self.events = EventMonitor(world, config.events)
+        self.events = EventMonitor(self.world, config.events)
+        self.changes = WorldChanges(self.world, self.collisions, config.drive.radius_m)
         self._statics = {child: matrix for _, child, matrix in static_frames(config)}
         self._held_offset: np.ndarray | None = None
         self._ring_matrices: dict[int, np.ndarray] = {}
@@ -232,6 +234,30 @@ class Simulator:
 
     def image_shown(self) -> None:
         self.people.image_shown(self.time)
+
+    # --- faults (the bridge's /sim services; tests and benchmarks only) -----
+    def teleport_robot(self, x: float, y: float, yaw: float) -> str:
+        """Kidnap the robot to (x, y, yaw); odometry does not see it. A ValueError says why not."""
+        if not all(math.isfinite(v) for v in (x, y, yaw)):
+            raise ValueError(f"pose ({x}, {y}, {yaw}) is not finite")
+        blocked = self.collisions.obstacle_hit(x, y, self.config.drive.radius_m)
+        if blocked is not None:
+            raise ValueError(f"the robot at ({x:.2f}, {y:.2f}) would overlap {blocked}")
+        old = self.base.pose
+        self.base.teleport(Pose(x, y, yaw))
+        return f"robot teleported {math.hypot(x - old.x, y - old.y):.2f} m to ({x:.2f}, {y:.2f}, {yaw:.2f})"
+
+    def place_object(self, name: str, x: float, y: float) -> str:
+        """'cylinder:<colour>' moves that well to (x, y), 'cube' drops an obstacle cube there.
+
+        A ValueError says why it cannot.
+        """
+        if name == "cube":
+            return self.changes.drop_cube(x, y, self.base.pose)
+        kind, _, colour = name.partition(":")
+        if kind != "cylinder" or not colour:
+            raise ValueError(f"object {name!r} is neither 'cube' nor 'cylinder:<colour>'")
+        return self.changes.move_cylinder(colour, x, y, self.base.pose)
 
     # --- time --------------------------------------------------------------
     def step(self) -> list[dict]:
@@ -347,16 +373,23 @@ class Simulator:
         return self._worker.waited_s if self._worker is not None else 0.0
 
     def _scene_key(self, optical_pose: np.ndarray) -> bytes:
-        """What can change in the Kinect's view, to 0.1 mm / 0.1 mrad: camera pose, arm joints, rings."""
-        parts = [optical_pose, self.arm.positions, *self._ring_matrices.values()]
+        """What can change in the Kinect's view, to 0.1 mm / 0.1 mrad: camera pose, arm joints, rings, changes."""
+        parts = [
+            optical_pose,
+            self.arm.positions,
+            *self._ring_matrices.values(),
+            *self.changes.placements().values(),
+        ]
         return np.round(np.concatenate([np.ravel(p) for p in parts]), 4).tobytes()
 
     def _moving_bodies(self) -> dict[tuple[str, int], np.ndarray]:
-        """Poses of what moves in the scene: rings that were moved, and each arm link's capsule.
+        """Poses of what moves in the scene: rings that were moved, each arm link's capsule, and
+        the wells and cubes a fault test changed.
 
         A capsule is centred on its z axis, so it sits halfway between its joint and the next.
         """
         placements = {("ring", index): matrix for index, matrix in self._ring_matrices.items()}
+        placements |= self.changes.placements()
         frame = self.base_link_pose() @ mount_transform(self.config.arm)
         transforms = link_transforms(self.config.arm, self.arm.positions)
         for index, (step, length) in enumerate(zip(transforms, self.config.arm.capsule_lengths_m)):
