@@ -10,6 +10,7 @@ import math
 from pathlib import Path
 from typing import Any
 
+import cv2
 import yaml
 
 from erazem_world.world import (
@@ -44,7 +45,8 @@ class _Reader:
 
     def mapping(self, value: Any, key: str, allowed: set[str], required: set[str]) -> dict:
         if not isinstance(value, dict):
-            raise self.error(key, f"must be a mapping, got {type(value).__name__}")
+            # the whole file (key "") is named as such: plain text or a list parses as YAML too
+            raise self.error(key or "<file>", f"must be a mapping, got {type(value).__name__}")
         unknown = sorted(set(value) - allowed)
         if unknown:
             raise self.error(
@@ -96,8 +98,14 @@ def load_world(name_or_path: str | Path) -> World:
     source = str(path)
     if not path.exists():
         raise WorldError(source, "<file>", "world file not found")
+    if not path.is_file():
+        raise WorldError(source, "<file>", "is not a file (a folder?)")
     try:
-        data = yaml.safe_load(path.read_text())
+        data = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except UnicodeDecodeError as exc:
+        raise WorldError(source, "<file>", f"not UTF-8 text (a binary or torn file?): {exc}") from exc
+    except OSError as exc:
+        raise WorldError(source, "<file>", f"cannot read the file: {exc}") from exc
     except yaml.YAMLError as exc:
         raise WorldError(source, "<file>", f"not valid YAML: {exc}") from exc
     return parse_world(data, path)
@@ -205,9 +213,13 @@ def _parse_person(r: _Reader, item: Any, key: str, directory: Path) -> Person:
     if ("image" in face) == ("generate" in face):
         raise r.error(f"{key}.face", "needs exactly one of image or generate")
     if "image" in face:
-        image_path = (directory / str(face["image"])).resolve()
-        if not image_path.exists():
+        if not isinstance(face["image"], str) or not face["image"]:
+            raise r.error(f"{key}.face.image", f"must be a file name, got {face['image']!r}")
+        image_path = (directory / face["image"]).resolve()
+        if not image_path.is_file():
             raise r.error(f"{key}.face.image", f"image file not found: {image_path}")
+        if cv2.imread(str(image_path), cv2.IMREAD_UNCHANGED) is None:
+            raise r.error(f"{key}.face.image", f"cannot read image {image_path} (not an image, or torn)")
         spec = FaceSpec(image=image_path)
     else:
         gen = r.mapping(
