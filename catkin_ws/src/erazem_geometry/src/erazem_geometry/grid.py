@@ -41,6 +41,9 @@ class OccupancyGrid:
             raise ValueError(f"occupancy data must be 2-D, got shape {self.data.shape}")
         if not (self.resolution > 0 and math.isfinite(self.resolution)):
             raise ValueError(f"map resolution must be positive, got {self.resolution}")
+        origin = (self.origin_x, self.origin_y, self.origin_yaw)
+        if not all(math.isfinite(v) for v in origin):
+            raise ValueError(f"map origin (x, y, yaw) must be finite, got {origin}")
 
     @classmethod
     def from_msg(cls, msg) -> OccupancyGrid:

@@ -39,7 +39,11 @@ def read_map_yaml(path: str | Path) -> dict:
     if not path.is_file():
         raise MapFileError(f"{path}: map file not found")
     try:
-        spec = yaml.safe_load(path.read_text())
+        spec = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except UnicodeDecodeError as exc:
+        raise MapFileError(f"{path}: not UTF-8 text (a binary or torn file?): {exc}") from exc
+    except OSError as exc:
+        raise MapFileError(f"{path}: cannot read the file: {exc}") from exc
     except yaml.YAMLError as exc:
         raise MapFileError(f"{path}: not valid YAML: {exc}") from exc
     if not isinstance(spec, dict):
@@ -63,7 +67,9 @@ def read_map_yaml(path: str | Path) -> dict:
     mode = spec.get("mode", "trinary")
     if mode not in MODES:
         raise MapFileError(f"{path}: unknown mode {mode!r} (expected one of: {', '.join(MODES)})")
-    image = Path(str(spec["image"]))
+    if not isinstance(spec["image"], str) or not spec["image"]:
+        raise MapFileError(f"{path}: image must be a file name, got {spec['image']!r}")
+    image = Path(spec["image"])
     return {
         "image": image if image.is_absolute() else path.parent / image,
         "resolution": resolution,
@@ -112,8 +118,8 @@ def load_map_yaml(path: str | Path, frame_id: str = "map") -> OccupancyGrid:
     if not image_path.is_file():
         raise MapFileError(f"{path}: image file not found: {image_path}")
     image = cv2.imread(str(image_path), cv2.IMREAD_UNCHANGED)
-    if image is None:
-        raise MapFileError(f"{path}: cannot read image {image_path}")
+    if image is None or image.size == 0:
+        raise MapFileError(f"{path}: cannot read image {image_path} (not an image, or torn)")
     if image.dtype != np.uint8:
         raise MapFileError(f"{path}: image {image_path} must have 8-bit pixels, got {image.dtype}")
     if image.ndim == 3 and image.shape[2] >= 3:
