@@ -34,12 +34,13 @@ import message_filters
 import numpy as np
 import rospy
 import tf2_ros
-from cv_bridge import CvBridge, CvBridgeError
+from cv_bridge import CvBridge
 from nav_msgs.msg import OccupancyGrid as OccupancyGridMsg
 from sensor_msgs.msg import CameraInfo, Image
 
 from erazem_geometry.camera import PinholeCamera
 from erazem_geometry.grid import OccupancyGrid
+from erazem_geometry.images import ImageMessageError, depth_from_msg, rgb_from_msg
 from erazem_geometry.messages import pose_from_xyz_yaw
 from erazem_geometry.transforms import matrix_from_transform_msg
 from erazem_geometry.views import ViewChangeGate, ViewGateConfig
@@ -202,9 +203,8 @@ class FaceDetectorNode:
 
     def process(self, rgb_msg: Image, depth_msg: Image, info: CameraInfo) -> None:
         try:
-            rgb = self.bridge.imgmsg_to_cv2(rgb_msg, desired_encoding="rgb8")
-            depth = self.bridge.imgmsg_to_cv2(depth_msg, desired_encoding="32FC1")
-        except CvBridgeError as exc:
+            rgb, depth = rgb_from_msg(rgb_msg), depth_from_msg(depth_msg)
+        except ImageMessageError as exc:
             rospy.logwarn_throttle(WARN_PERIOD_S, f"face_detector: cannot convert images: {exc}")
             return
         camera = PinholeCamera.from_camera_info(info)

@@ -31,6 +31,7 @@ from sensor_msgs.msg import CameraInfo, Image
 from erazem_colour.classifier import DEFAULT_MODEL_PATH, ColourClassifier
 from erazem_geometry.camera import PinholeCamera
 from erazem_geometry.grid import OccupancyGrid
+from erazem_geometry.images import depth_from_msg, rgb_from_msg
 from erazem_geometry.messages import pose_from_xyz_yaw
 from erazem_geometry.transforms import matrix_from_transform_msg
 from erazem_geometry.views import ViewChangeGate, ViewGateConfig
@@ -95,10 +96,8 @@ class RingDetectorNode:
         if self.grid is None:
             rospy.logwarn_throttle(self.warn_period, "ring_detector: waiting for the map")
             return
-        if depth_msg.encoding != "32FC1":
-            raise ValueError(f"depth encoding is {depth_msg.encoding}, expected 32FC1 metres")
-        rgb = self.bridge.imgmsg_to_cv2(rgb_msg, desired_encoding="rgb8")
-        depth = self.bridge.imgmsg_to_cv2(depth_msg, desired_encoding="32FC1")
+        rgb = rgb_from_msg(rgb_msg)  # ImageMessageError names a wrong encoding or size
+        depth = depth_from_msg(depth_msg)
         camera = PinholeCamera.from_camera_info(info)
         transform = self.tf_buffer.lookup_transform(
             self.map_frame, depth_msg.header.frame_id, depth_msg.header.stamp, self.tf_timeout
@@ -106,7 +105,7 @@ class RingDetectorNode:
         camera_to_map = matrix_from_transform_msg(transform.transform)
         if not self.view_gate.admit(depth_msg.header.stamp.to_sec(), camera_to_map):
             return  # bad input was refused above, whatever the gate says
-        for ring in detect_rings(np.asarray(rgb), np.asarray(depth), camera, camera_to_map, self.params):
+        for ring in detect_rings(rgb, depth, camera, camera_to_map, self.params):
             x, y, z = (float(v) for v in ring.position_map)
             approach = ring_approach(
                 self.grid,
