@@ -247,9 +247,15 @@ def detect_rings(
     camera_to_map: np.ndarray,
     params: RingParams,
 ) -> list[RingCandidate]:
-    """All rings in one frame; `camera_to_map` is the 4 x 4 pose of the depth optical frame in map."""
+    """All rings in one frame; `camera_to_map` is the 4 x 4 pose of the depth optical frame in map.
+
+    Depth that is not a positive finite number (NaN, +-inf, 0, negative) is no return.
+    """
     validate_frame(rgb, depth, camera)
+    if not np.all(np.isfinite(camera_to_map)):
+        raise ValueError(f"camera pose in map is not finite: {camera_to_map.tolist()}")
     depth = depth.astype(np.float32, copy=False)
+    depth = np.where(np.isfinite(depth) & (depth > 0.0), depth, np.float32(np.nan))
     white = _white_mask(rgb, params)
     found: list[RingCandidate] = []
     for hole in _dedupe_holes(find_holes(depth, params, camera.fx)):
