@@ -118,10 +118,9 @@ def test_bad_clouds_are_rejected_or_empty():
     assert detect_cylinders(np.zeros((0, 3)), np.zeros((0, 3)), viewpoint, params) == []
     nan = np.full((1000, 3), np.nan)
     assert detect_cylinders(nan, np.zeros((1000, 3)), viewpoint, params) == []
-    with pytest.raises(ValueError, match="max_points"):
-        detect_cylinders(
-            np.zeros((params.max_points + 1, 3)), np.zeros((params.max_points + 1, 3)), viewpoint, params
-        )
+    # more than max_points is thinned, not refused (test_bad_input.py finds a well in a huge cloud)
+    huge = np.zeros((params.max_points + 1, 3))
+    assert detect_cylinders(huge, huge, viewpoint, params) == []
     with pytest.raises(ValueError, match="N x 3"):
         detect_cylinders(np.zeros((10, 2)), np.zeros((10, 3)), viewpoint, params)
 

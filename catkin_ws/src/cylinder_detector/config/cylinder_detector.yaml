@@ -40,7 +40,8 @@ detector:
   # (wells are 0.45 m tall).
   min_height_m: 0.03
   max_height_m: 0.55
-  # A cloud with more points than this is refused (the Kinect gives at most 307200).
+  # A cloud with more points than this left after the crop is thinned evenly to this many
+  # (the Kinect gives at most 307200), so a huge cloud costs little more than the Kinect's.
   max_points: 400000
   # Voxel grid leaf (m) for downsampling (pcl VoxelGrid).
   voxel_leaf_m: 0.02

@@ -91,8 +91,13 @@ def cloud_arrays(data: bytes, fields_info, point_step: int, n_points: int) -> tu
             raise ValueError(f"point cloud has no '{axis}' field (fields: {sorted(by_name)})")
         if by_name[axis][1] != POINTFIELD_FLOAT32:
             raise ValueError(f"point cloud field '{axis}' is not FLOAT32")
-    if point_step <= 0 or len(data) < point_step * n_points:
+    if point_step <= 0 or n_points < 0 or len(data) < point_step * n_points:
         raise ValueError(f"point cloud holds {len(data)} bytes, expected {n_points} x {point_step}")
+    for name, (offset, _) in by_name.items():
+        if name in ("x", "y", "z", "rgb") and not 0 <= offset <= point_step - 4:
+            raise ValueError(
+                f"point cloud field '{name}' at offset {offset} does not fit a {point_step}-byte point"
+            )
     names = ["x", "y", "z"] + (["rgb"] if "rgb" in by_name else [])
     dtype = np.dtype(
         {
@@ -212,19 +217,24 @@ def detect_cylinders(
     With a static map `grid`, points within wall_margin_m of its walls are
     dropped first. After each accepted cylinder its points are removed and
     the next one is sought (the student system fitted one per cloud and
-    missed a well standing behind another). Raises ValueError for a cloud
-    that is malformed or larger than max_points.
+    missed a well standing behind another). Non-finite points are dropped; a
+    cloud with more than max_points points left in the crop is thinned evenly
+    to max_points, so a huge cloud costs little more than the Kinect's. Raises
+    ValueError for a cloud that is malformed or a viewpoint that is not finite.
     """
     points = np.asarray(points, dtype=np.float32)
     if points.ndim != 2 or points.shape[1] != 3:
         raise ValueError(f"points must be N x 3, got shape {points.shape}")
     if len(rgb) != len(points):
         raise ValueError(f"{len(points)} points but {len(rgb)} colours")
-    if len(points) > params.max_points:
-        raise ValueError(f"point cloud has {len(points)} points, more than max_points={params.max_points}")
     viewpoint = np.asarray(viewpoint, dtype=float)
+    if viewpoint.shape != (3,) or not np.all(np.isfinite(viewpoint)):
+        raise ValueError(f"viewpoint must be 3 finite numbers, got {viewpoint.tolist()}")
     finite = np.all(np.isfinite(points), axis=1)
     points, rgb = crop(points[finite], np.asarray(rgb)[finite], viewpoint, params)
+    if len(points) > params.max_points:
+        stride = -(-len(points) // params.max_points)  # ceil: every stride-th point is kept
+        points, rgb = points[::stride], rgb[::stride]
     if grid is not None and params.wall_margin_m > 0:
         keep = off_walls(points, grid, params.wall_margin_m)
         points, rgb = points[keep], rgb[keep]
