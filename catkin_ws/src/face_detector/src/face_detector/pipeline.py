@@ -70,6 +70,22 @@ def classifier_crop(rgb: np.ndarray, box: FaceBox, out_px: int = INPUT_PX) -> np
     return crop_square(rgb, box.x, box.y, box.w, out_px)
 
 
+def validate_frame(rgb: np.ndarray, depth: np.ndarray, map_from_camera: np.ndarray) -> None:
+    """Raise ValueError naming what is wrong with a frame: the image types and shapes, the camera pose.
+
+    The depth image may be of another size than the colour image (boxes are scaled to it);
+    NaN, infinite and non-positive depths are no return (face_depth skips them).
+    """
+    if rgb.dtype != np.uint8 or rgb.size == 0 or not (rgb.ndim == 2 or (rgb.ndim == 3 and rgb.shape[2] == 3)):
+        raise ValueError(f"rgb image must be H x W x 3 (or grey) uint8, got {rgb.shape} {rgb.dtype}")
+    if depth.ndim != 2 or depth.size == 0 or not np.issubdtype(depth.dtype, np.floating):
+        raise ValueError(f"depth image must be H x W float metres, got {depth.shape} {depth.dtype}")
+    if np.shape(map_from_camera) != (4, 4) or not np.all(np.isfinite(map_from_camera)):
+        raise ValueError(
+            f"camera pose in map must be a finite 4 x 4 matrix, got {np.asarray(map_from_camera).tolist()}"
+        )
+
+
 class FacePipeline:
     """Detector, localiser, wall anchoring and recogniser for one camera."""
 
@@ -101,6 +117,7 @@ class FacePipeline:
         With `classify` False every face is `unknown` and keeps its classifier crop, for a
         throttled embedder elsewhere (face_detector.throttle).
         """
+        validate_frame(rgb, depth, map_from_camera)
         p = self.params
         result = FrameResult()
         boxes = self.detector.detect(rgb)
