@@ -107,7 +107,8 @@ def test_svm_cache_is_reused_and_keyed_by_the_gallery(embedder, gallery, tmp_pat
     _, cached = load_or_train(gallery[:2], embedder, tmp_path, SMALL)
     assert not cached, "a different gallery must not reuse the cached SVM"
     (tmp_path / f"face_svm_{first.key}.pkl").write_bytes(b"not a pickle")
-    _, cached = load_or_train(gallery, embedder, tmp_path, SMALL)
+    with pytest.warns(RuntimeWarning, match="is unreadable"):
+        _, cached = load_or_train(gallery, embedder, tmp_path, SMALL)
     assert not cached, "a broken cache entry is retrained"
 
 

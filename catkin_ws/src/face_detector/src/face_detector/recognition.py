@@ -24,6 +24,7 @@ from __future__ import annotations
 import hashlib
 import os
 import pickle
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -201,7 +202,8 @@ def load_or_train(
 
     Both embedders get a NearestViewRecogniser unless RecogniserSettings ask for the SVM (the student
     team's classifier, kept for comparison: bench_faces.py). The cache file is
-    <cache_dir>/face_svm_<key>.pkl; `retrain` ignores an existing one.
+    <cache_dir>/face_svm_<key>.pkl; `retrain` ignores an existing one. A cache file that cannot be
+    read (torn by a crash, foreign) is retrained and overwritten, with a RuntimeWarning naming it.
     """
     settings = settings or NearestViewSettings()
     cache_dir = Path(cache_dir or default_cache_dir())
@@ -213,8 +215,12 @@ def load_or_train(
                 cached = pickle.load(handle)
             if isinstance(cached, (FaceRecogniser, NearestViewRecogniser)) and cached.key == key:
                 return cached, True
-        except (OSError, pickle.UnpicklingError, EOFError, AttributeError, ImportError):
-            pass  # a broken cache entry is retrained and overwritten below
+        except Exception as exc:  # unpickling garbage raises almost any type
+            warnings.warn(
+                f"face recogniser cache {path} is unreadable ({type(exc).__name__}: {exc}); retraining",
+                RuntimeWarning,
+                stacklevel=2,
+            )
     if isinstance(settings, NearestViewSettings):
         recogniser = train_nearest_view(gallery, embedder, settings)
     else:
