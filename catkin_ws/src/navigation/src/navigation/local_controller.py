@@ -7,6 +7,7 @@ command is simulated forward over collision_horizon seconds on the costmap's
 obstacle distances; a command that would bring the disc closer to an obstacle
 than it may come is cut to half, a quarter, then to turning in place, and the
 step is reported as blocked. Once at the goal position (latched) it turns to the goal yaw.
+A pose or goal yaw that is not finite (a broken transform) stops the robot: state `invalid`.
 """
 
 from __future__ import annotations
@@ -46,7 +47,7 @@ class ControllerConfig:
 class Command:
     linear: float
     angular: float
-    state: str  # following | turning | rotating_to_goal | arrived | blocked
+    state: str  # following | turning | rotating_to_goal | arrived | blocked | invalid
 
 
 class LocalController:
@@ -65,6 +66,8 @@ class LocalController:
     ) -> Command:
         cfg = self.config
         x, y, yaw = pose
+        if not all(math.isfinite(v) for v in pose) or (goal_yaw is not None and not math.isfinite(goal_yaw)):
+            return Command(0.0, 0.0, "invalid")  # never a NaN /cmd_vel; the navigator's timeouts decide
         goal = path[-1]
         dist_goal = math.hypot(goal[0] - x, goal[1] - y)
         if dist_goal <= cfg.xy_goal_tolerance or self.position_reached:
