@@ -722,8 +722,8 @@ def test_local_controller_stops_on_a_nan_pose_and_the_navigator_aborts_with_the_
 @pytest.mark.xfail(
     strict=True,
     raises=AssertionError,
-    reason="movement/src/movement/fine_approach.py:174-187 FineApproach.step: a NaN pose gives angular NaN "
-    "while driving and 'reached: nan m' (success) while turning to the goal orientation",
+    reason="movement/src/movement/fine_approach.py FineApproach.step: a NaN pose gives angular NaN (line 182) "
+    "while driving and 'reached: nan m' (success, line 165) while turning to the goal orientation",
 )
 @pytest.mark.parametrize("phase", [DRIVE, TURN_TO_ORIENTATION])
 def test_fine_approach_never_drives_or_succeeds_on_a_nan_pose(phase):
