@@ -344,13 +344,7 @@ def test_localiser_converges_from_a_pose_one_metre_off(nav, ros_node):
     # drive on (the planner follows the estimate, so this also shows it is usable at once): legs of
     # at least a metre, nearest first, so the filter gets motion to update on (a tour of nearest
     # goals once ended after 0.5 m with the filter still 1.6 m off and never updated again)
-    legs, here, left = [], (tx, ty), random_goals(world, 12, seed=9)
-    while len(legs) < 3 and left:
-        far = [g for g in left if math.dist(g[:2], here) >= 1.0] or left
-        legs.append(min(far, key=lambda g: math.dist(g[:2], here)))
-        left.remove(legs[-1])
-        here = legs[-1][:2]
-    for goal in legs:
+    for goal in legs_from(world, (tx, ty), 3, seed=9):
         remaining = restart + 30.0 - rospy.Time.now().to_sec()
         if remaining <= 0.0:
             break
@@ -364,3 +358,72 @@ def test_localiser_converges_from_a_pose_one_metre_off(nav, ros_node):
     assert len(settled) >= 20, f"not converged for good: last errors {window[-3:]}"
     converged_after = settled[0, 0] - restart
     assert converged_after < 30.0, f"converged only after {converged_after:.1f} s"
+
+
+def legs_from(world, here, count: int, seed: int) -> list[tuple[float, float, float]]:
+    """Goals at least a metre apart, nearest first: motion for the filter to update on."""
+    legs, left = [], random_goals(world, 12, seed=seed)
+    while len(legs) < count and left:
+        far = [g for g in left if math.dist(g[:2], here) >= 1.0] or left
+        legs.append(min(far, key=lambda g: math.dist(g[:2], here)))
+        left.remove(legs[-1])
+        here = legs[-1][:2]
+    return legs
+
+
+def kidnap_target(world, tx: float, ty: float) -> tuple[float, float]:
+    """A free place 1 m from the robot, with room, away from the wells."""
+    from erazem_world.maps import world_occupancy
+
+    grid = world_occupancy(world)
+    for angle in np.arange(16) * math.pi / 8:
+        x, y = tx + math.cos(angle), ty + math.sin(angle)
+        wells_clear = all(math.hypot(x - c.x, y - c.y) - c.radius > 0.35 for c in world.cylinders)
+        if grid.clearance(x, y) >= 0.35 and wells_clear:
+            return x, y
+    raise AssertionError(f"no free place 1 m from ({tx:.2f}, {ty:.2f})")
+
+
+def test_localiser_finds_a_kidnapped_robot_again(nav, ros_node):
+    """Carried 1 m mid-drive (/sim/teleport_robot; odometry does not notice), the localiser sees
+    its scan reach through mapped walls, says it is lost, re-spreads its particles and is back
+    within 10 cm and 5 deg while the robot drives on; the next goal is reached where it should be."""
+    from erazem_msgs.srv import SimTeleport
+
+    world, recorder, client = nav
+    rospy = ros_node
+    assert wait_until(lambda: recorder.errors and recorder.errors[-1][1] < 0.1, 30.0), "not localised"
+    legs = legs_from(world, recorder.truth_xy(), 5, seed=13)
+    client.send_goal(goal_msg(*legs[0]))
+    start = rospy.Time.now().to_sec()
+    assert wait_until(lambda: rospy.Time.now().to_sec() > start + 2.0, 30.0)
+    tx, ty = recorder.truth_xy()
+    with recorder.lock:
+        true_yaw = recorder.truth[3]
+    x, y = kidnap_target(world, tx, ty)
+    reply = rospy.ServiceProxy("/sim/teleport_robot", SimTeleport)(x, y, true_yaw)
+    assert reply.success, reply.message
+    kidnapped = rospy.Time.now().to_sec()
+    deadline = kidnapped + 90.0
+    for goal in legs:
+        client.send_goal(goal_msg(*goal))
+        if not client.wait_for_result(rospy.Duration(max(deadline - rospy.Time.now().to_sec(), 0.1))):
+            client.cancel_goal()
+        settled = [e for e in recorder.errors if e[0] > kidnapped + 1.0]
+        if len(settled) > 40 and all(e[1] < 0.1 and e[2] < math.radians(5) for e in settled[-30:]):
+            break
+    lost = recorder.rosout.said("/localiser", "lost:")
+    assert lost and lost[0][0] >= kidnapped - 0.5, "the localiser never said it was lost"
+    window = np.array([e for e in recorder.errors if e[0] > kidnapped])
+    assert window[: max(len(window) // 10, 1), 1].max() > 0.5, "the kidnap did not put the estimate off"
+    bad = np.nonzero((window[:, 1] >= 0.1) | (window[:, 2] >= math.radians(5)))[0]
+    settled = window[bad[-1] + 1 :] if len(bad) else window
+    assert len(settled) >= 20, f"not found again within 90 s: last errors {window[-3:]}; {lost}"
+    rospy.loginfo(
+        f"test: kidnapped 1 m: lost said {lost[0][0] - kidnapped:.1f} s after, back within 10 cm after "
+        f"{settled[0, 0] - kidnapped:.1f} s, {len(lost)} spread(s), {len(recorder.collisions())} collisions"
+    )
+    goal = legs_from(world, recorder.truth_xy(), 1, seed=14)[0]
+    client.send_goal(goal_msg(*goal))
+    assert client.wait_for_result(rospy.Duration(GOAL_TIMEOUT_SIM_S))
+    assert math.dist(goal[:2], recorder.truth_xy()) < 0.25, "the recovered estimate does not steer true"

@@ -13,6 +13,7 @@ from navigation.global_planner import PlannerConfig
 from navigation.likelihood_field import LaserModelConfig
 from navigation.local_controller import ControllerConfig
 from navigation.localiser import LocaliserNodeConfig, UpdateConfig
+from navigation.lost_detector import LostConfig
 from navigation.navigator import NavigatorConfig, PlannerNodeConfig
 from navigation.params import config_from_params, unknown_keys
 from navigation.particle_filter import FilterConfig
@@ -32,7 +33,7 @@ def box_room() -> OccupancyGrid:
 @pytest.mark.parametrize(
     "name, classes",
     [
-        ("localiser.yaml", (FilterConfig, LaserModelConfig, UpdateConfig, LocaliserNodeConfig)),
+        ("localiser.yaml", (FilterConfig, LaserModelConfig, UpdateConfig, LostConfig, LocaliserNodeConfig)),
         (
             "planner.yaml",
             (

@@ -44,6 +44,20 @@ alpha4: 0.005                # translation noise from rotation
 recovery_alpha_slow: 0.0     # slow average rate (amcl suggests 0.001 to turn it on)
 recovery_alpha_fast: 0.0     # fast average rate (amcl suggests 0.1 to turn it on)
 
+# Kidnap detection (lost_detector.py): beams that reach past the mapped wall at the
+# estimate cannot be explained by anything unmapped (wells and cubes only shorten beams).
+# When more than the share of a scan's beams do so for lost_updates updates in a row, the
+# particles are spread around the estimate again, as wide as a 1 m wrong start needs.
+lost_see_through_distance: 0.3  # m past the mapped wall that contradicts the estimate
+lost_see_through_share: 0.3     # share of the scan's beams that must contradict it
+lost_updates: 5                 # consecutive contradicting updates before re-spreading (0 = off)
+lost_min_beams: 10              # scans with fewer usable beams are not judged
+lost_spread_xy: 0.7             # m, sd of the re-spread cloud in x and y
+lost_spread_yaw: 0.35           # rad, sd of the re-spread cloud in yaw (20 deg)
+lost_spread_growth: 2.0         # each spread while still lost is this many times wider
+lost_clean_updates: 10          # clean updates in a row after which the next spread is narrow again
+lost_confident_sd: 0.15         # m, only a filter this sure of its position is judged (a wide one is converging)
+
 # --- laser likelihood field ---
 z_hit: 0.5                   # weight of the Gaussian hit component (TurtleBot: 0.5; amcl default 0.95)
 z_rand: 0.5                  # weight of random readings (TurtleBot: 0.5): cylinders are not in the map

@@ -31,6 +31,7 @@ from erazem_geometry.transforms import (
 from navigation.cpu_meter import CpuMeter
 from navigation.likelihood_field import LaserModelConfig, Scan
 from navigation.localiser import Localiser, LocaliserNodeConfig, UpdateConfig
+from navigation.lost_detector import LostConfig
 from navigation.params import config_from_params, unknown_keys
 from navigation.particle_filter import FilterConfig
 
@@ -51,7 +52,7 @@ def covariance_6x6(cov: np.ndarray) -> list[float]:
 class LocaliserNode:
     def __init__(self) -> None:
         params = rospy.get_param("~", {})
-        classes = (FilterConfig, LaserModelConfig, UpdateConfig, LocaliserNodeConfig)
+        classes = (FilterConfig, LaserModelConfig, UpdateConfig, LostConfig, LocaliserNodeConfig)
         for key in unknown_keys(params, *classes):
             rospy.logwarn("localiser: unknown parameter ~%s ignored", key)
         self.config = config_from_params(LocaliserNodeConfig, params)
@@ -61,6 +62,7 @@ class LocaliserNode:
             config_from_params(LaserModelConfig, params),
             config_from_params(UpdateConfig, params),
             np.random.default_rng(seed),
+            config_from_params(LostConfig, params),
         )
         self.lock = threading.Lock()
         self.update_cpu = CpuMeter()  # CPU per filter update, logged at shutdown (issue 17: vs amcl)
@@ -139,6 +141,7 @@ class LocaliserNode:
                     self.update_cpu.add(time.thread_time() - cpu_start)
                     (x, y, yaw), cov = self.localiser.pose_at_update, self.localiser.cov_at_update
                     particles = self.localiser.filter.particles.copy()
+                lost, self.localiser.lost_reports = self.localiser.lost_reports, []
         except (
             tf2_ros.LookupException,
             tf2_ros.ConnectivityException,
@@ -149,6 +152,8 @@ class LocaliserNode:
         except ValueError as error:
             rospy.logwarn_throttle(5.0, f"localiser: scan ignored: {error}")
             return
+        for report in lost:
+            rospy.logwarn(f"localiser: {report}")
         if map_to_odom is None:
             return
         self.publish_transform(map_to_odom, msg.header.stamp)

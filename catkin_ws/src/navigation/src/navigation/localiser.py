@@ -8,6 +8,8 @@ repeated, correlated scans), and resamples every resample_interval updates.
 A particle standing in a wall or in unknown space is implausible whatever it
 sees: its log-likelihood gets off_map_log_penalty.
 Between updates the estimate follows odometry through the map -> odom transform.
+A kidnapped robot's scan sees through the walls of the map at the estimate;
+then the particles are spread wide around it again (lost_detector.py).
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ import numpy as np
 from erazem_geometry.grid import OccupancyGrid
 from erazem_geometry.transforms import matrix_from_pose2d, normalize_angle, pose2d_from_matrix
 from navigation.likelihood_field import LaserModelConfig, LikelihoodField, Scan, free_space_sampler
+from navigation.lost_detector import LostConfig, LostDetector, see_through_share
 from navigation.particle_filter import FilterConfig, ParticleFilter
 
 Pose2 = tuple[float, float, float]
@@ -55,6 +58,7 @@ class Localiser:
         laser_config: LaserModelConfig,
         update_config: UpdateConfig,
         rng: np.random.Generator | None = None,
+        lost_config: LostConfig | None = None,
     ):
         self.rng = rng if rng is not None else np.random.default_rng()
         self.filter_config = filter_config
@@ -67,6 +71,8 @@ class Localiser:
         self.cov_at_update: np.ndarray | None = None  # the estimate's covariance at the last update
         self.updates = 0
         self.pending_pose: tuple[Pose2, np.ndarray] | None = None
+        self.lost = LostDetector(lost_config or LostConfig())
+        self.lost_reports: list[str] = []  # why the filter was re-spread; the node logs and clears them
 
     @property
     def ready(self) -> bool:
@@ -112,7 +118,23 @@ class Localiser:
         self.odom_at_update = odom
         self.pose_at_update, self.cov_at_update = self.pose_estimate()
         self.pending_pose = None
+        if beams > 0 and not first:
+            self._respread_if_lost(scan, laser_pose)
         return True
+
+    def _respread_if_lost(self, scan: Scan, laser_pose: Pose2) -> None:
+        """Kidnapped (lost_detector.py): spread the particles wide around the estimate again."""
+        share = see_through_share(
+            self.field.grid,
+            self.pose_at_update,
+            scan,
+            laser_pose,
+            self.laser_config.max_beams,
+            self.lost.config,
+        )
+        if self.lost.judge(share):
+            self.lost_reports.append(self.lost.describe(self.pose_at_update))
+            self.filter.initialise_gaussian(*self.pose_at_update, self.lost.spread_covariance())
 
     def pose_estimate(self) -> tuple[Pose2, np.ndarray]:
         mean, cov = self.filter.estimate(self.update_config.cluster_radius)

@@ -1,0 +1,135 @@
+"""Kidnap detection: the scan sees through walls the estimate says are there.
+
+A converged particle filter does not notice that the robot was carried away:
+every particle is equally wrong, so their weights stay even. What does notice
+is the scan at the estimate. Beams that end short of the mapped wall are no
+evidence (wells, cubes and people stand in front of walls and are not on the
+map), but a beam that reaches well past the wall the map puts on its way
+cannot be explained by anything unmapped. Only a confident filter is judged
+(position sd below `lost_confident_sd`): a wide one, just (re)initialised, is
+still converging and its mean may well see through walls. When more than
+`lost_see_through_share` of a scan's beams do so for `lost_updates` filter
+updates in a row, the estimate is wrong and the filter is re-spread around it
+(`lost_spread_xy`, `lost_spread_yaw`): the same wide cloud that lets a 1 m wrong
+start converge. If the filter settles on a wrong place and is lost again, each
+further spread is `lost_spread_growth` times wider, until `lost_clean_updates`
+clean updates in a row show it found the robot. amcl's augmented MCL (random
+particles over the whole map) does this blindly; it once kidnapped a
+well-localised filter here (localiser.yaml).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from erazem_geometry.grid import OccupancyGrid
+from erazem_geometry.transforms import matrix_from_pose2d, pose2d_from_matrix
+from navigation.likelihood_field import Scan
+from navigation.raycast import cast_ranges
+
+Pose2 = tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class LostConfig:
+    """When the estimate counts as lost (config/localiser.yaml documents each)."""
+
+    lost_see_through_distance: float = 0.3
+    lost_see_through_share: float = 0.3
+    lost_updates: int = 5
+    lost_min_beams: int = 10
+    lost_spread_xy: float = 0.7
+    lost_spread_yaw: float = 0.35
+    lost_spread_growth: float = 2.0
+    lost_clean_updates: int = 10
+    lost_confident_sd: float = 0.15
+
+    def __post_init__(self) -> None:
+        if self.lost_see_through_distance <= 0.0 or not 0.0 < self.lost_see_through_share <= 1.0:
+            raise ValueError(
+                "lost_see_through_distance must be positive and lost_see_through_share in (0, 1]"
+            )
+        if self.lost_updates < 0 or self.lost_min_beams < 1:
+            raise ValueError("lost_updates must be >= 0 (0: off) and lost_min_beams >= 1")
+        if self.lost_spread_xy <= 0.0 or self.lost_spread_yaw <= 0.0 or self.lost_spread_growth < 1.0:
+            raise ValueError("lost_spread_xy and lost_spread_yaw must be positive, lost_spread_growth >= 1")
+        if self.lost_clean_updates < 1 or self.lost_confident_sd <= 0.0:
+            raise ValueError("lost_clean_updates must be >= 1 and lost_confident_sd positive")
+
+
+def see_through_share(
+    grid: OccupancyGrid,
+    estimate: Pose2,
+    scan: Scan,
+    laser_pose: Pose2,
+    max_beams: int,
+    config: LostConfig,
+) -> float | None:
+    """Share of the scan's beams that reach past the mapped wall on their way; None with too few beams."""
+    ranges, angles = scan.valid_beams(max_beams)
+    if len(ranges) < config.lost_min_beams:
+        return None
+    sensor = pose2d_from_matrix(matrix_from_pose2d(*estimate) @ matrix_from_pose2d(*laser_pose))
+    expected = cast_ranges(grid, sensor, angles, scan.range_max)
+    return float(np.mean(ranges > expected + config.lost_see_through_distance))
+
+
+class LostDetector:
+    """Counts consecutive updates whose scan contradicts the estimate."""
+
+    def __init__(self, config: LostConfig):
+        self.config = config
+        self.streak = 0  # consecutive contradicting updates
+        self.clean = 0  # consecutive clean updates
+        self.losses_in_a_row = 0  # spreads since the filter last held on for lost_clean_updates
+        self.last_share: float | None = None
+        self.times_lost = 0
+
+    def judge(self, share: float | None) -> bool:
+        """True once `lost_updates` updates in a row saw through walls (the streak then starts over).
+
+        A scan too thin to judge (None) neither ends nor extends a streak.
+        """
+        self.last_share = share
+        cfg = self.config
+        if cfg.lost_updates == 0 or share is None:
+            return False
+        if share <= cfg.lost_see_through_share:
+            self.streak = 0
+            self.clean += 1
+            if self.clean >= cfg.lost_clean_updates:
+                self.losses_in_a_row = 0
+            return False
+        self.clean = 0
+        self.streak += 1
+        if self.streak < cfg.lost_updates:
+            return False
+        self.streak = 0
+        self.times_lost += 1
+        self.losses_in_a_row += 1
+        return True
+
+    @property
+    def spread_sd(self) -> tuple[float, float]:
+        """(xy m, yaw rad) sd of the next spread: wider each time the filter stays lost (yaw at most pi)."""
+        cfg = self.config
+        growth = cfg.lost_spread_growth ** max(self.losses_in_a_row - 1, 0)
+        return cfg.lost_spread_xy * growth, min(cfg.lost_spread_yaw * growth, math.pi)
+
+    def spread_covariance(self) -> np.ndarray:
+        xy, yaw = self.spread_sd
+        return np.diag([xy**2, xy**2, yaw**2])
+
+    def describe(self, estimate: Pose2) -> str:
+        """Why the filter was re-spread, for the node's log."""
+        cfg = self.config
+        xy, yaw = self.spread_sd
+        return (
+            f"lost: {100 * (self.last_share or 0.0):.0f} % of the scan reaches more than "
+            f"{cfg.lost_see_through_distance:.2f} m past the mapped walls at ({estimate[0]:.2f}, "
+            f"{estimate[1]:.2f}, {estimate[2]:.2f}) for {cfg.lost_updates} updates; particles re-spread "
+            f"around it (sd {xy:.2f} m, {math.degrees(yaw):.0f} deg; lost {self.losses_in_a_row} time(s) in a row)"
+        )
