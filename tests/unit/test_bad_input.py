@@ -13,7 +13,6 @@ import importlib.util
 import math
 import pickle
 import time
-import zipfile
 from dataclasses import dataclass
 
 import cv2
@@ -482,12 +481,6 @@ def test_a_torn_recogniser_cache_is_retrained_with_a_warning_naming_it(tmp_path)
         assert pickle.loads(path.read_bytes()).key == first.key  # rewritten whole
 
 
-@pytest.mark.xfail(
-    strict=True,
-    raises=zipfile.BadZipFile,
-    reason="erazem_colour/src/erazem_colour/classifier.py:96 ColourClassifier.load lets numpy's "
-    "BadZipFile ('File is not a zip file') through without the file's name",
-)
 def test_a_torn_colour_model_raises_naming_the_file(tmp_path):
     from erazem_colour.classifier import ColourClassifier
 
@@ -683,12 +676,6 @@ def test_bridge_refuses_a_nan_cmd_vel_with_a_throttled_warning(warnings_logged):
     assert "non-finite values (nan, 0.0)" in warnings_logged[0]
 
 
-@pytest.mark.xfail(
-    strict=True,
-    raises=pytest.fail.Exception,
-    reason="brain/nodes/brain.py:45 detection_to_object stores a detection with a NaN position (and any "
-    "frame) in the brain's memory; robustifiers never send one, but nothing checks",
-)
 def test_brain_refuses_a_detection_with_nan_or_in_an_unknown_frame():
     module = load_node("brain", "brain")
     with pytest.raises(ValueError):
@@ -719,12 +706,6 @@ def test_local_controller_stops_on_a_nan_pose_and_the_navigator_aborts_with_the_
     assert aborted and "is not finite" in aborted[0].message
 
 
-@pytest.mark.xfail(
-    strict=True,
-    raises=AssertionError,
-    reason="movement/src/movement/fine_approach.py FineApproach.step: a NaN pose gives angular NaN (line 182) "
-    "while driving and 'reached: nan m' (success, line 165) while turning to the goal orientation",
-)
 @pytest.mark.parametrize("phase", [DRIVE, TURN_TO_ORIENTATION])
 def test_fine_approach_never_drives_or_succeeds_on_a_nan_pose(phase):
     approach = FineApproach((1.0, 0.0, 0.0), FineApproachConfig(), 0.0)

@@ -14,6 +14,7 @@ and the memory to ~memory_file. Parameters: config/brain.yaml.
 from __future__ import annotations
 
 import json
+import math
 import os
 import queue
 import sys
@@ -42,8 +43,15 @@ from erazem_world.gallery import gallery_attributes
 from movement.arm_points import ArmPointError, pick_ring_point, toss_coin_point
 
 
-def detection_to_object(msg: ObjectDetection) -> TrustedObject:
-    p = msg.object_pose.position
+def detection_to_object(msg: ObjectDetection, frame: str = "map") -> TrustedObject:
+    """A robustified detection as memory keeps it; a ValueError for a non-finite one or another frame."""
+    if msg.header.frame_id not in ("", frame):
+        raise ValueError(f"{msg.type} {msg.id} in frame {msg.header.frame_id!r}, not {frame!r}")
+    p, a = msg.object_pose.position, msg.approaching_point_pose.position
+    if not all(math.isfinite(v) for v in (p.x, p.y, p.z, a.x, a.y)):
+        raise ValueError(
+            f"{msg.type} {msg.id} at ({p.x}, {p.y}, {p.z}), approach ({a.x}, {a.y}) is not finite"
+        )
     return TrustedObject(
         id=msg.id,
         type=msg.type,
@@ -95,7 +103,10 @@ class RosBody:
             )
 
     def on_map(self, msg: OccupancyGridMsg) -> None:
-        self.grid = OccupancyGrid.from_msg(msg)
+        try:
+            self.grid = OccupancyGrid.from_msg(msg)
+        except ValueError as exc:
+            rospy.logwarn_throttle(5.0, f"brain: unusable /map ignored: {exc}")
 
     # ---- Body --------------------------------------------------------------------
     def now(self) -> float:

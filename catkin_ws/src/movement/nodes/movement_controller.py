@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import functools
 import json
+import math
 import threading
 
 import actionlib
@@ -81,7 +82,11 @@ class RosRobot:
         if msg.header.frame_id not in ("", self.config.global_frame):
             rospy.logwarn_throttle(10.0, "movement: cylinder in frame %s ignored", msg.header.frame_id)
             return
-        self._wells[msg.id] = (msg.object_pose.position.x, msg.object_pose.position.y)
+        xy = (msg.object_pose.position.x, msg.object_pose.position.y)
+        if not all(math.isfinite(v) for v in xy):
+            rospy.logwarn_throttle(10.0, "movement: cylinder %s at non-finite %s ignored", msg.id, xy)
+            return
+        self._wells[msg.id] = xy
 
     def now(self) -> float:
         return rospy.get_time()

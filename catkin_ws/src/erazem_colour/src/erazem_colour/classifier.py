@@ -8,6 +8,7 @@ keeps the file independent of scikit-learn's pickle format.
 
 from __future__ import annotations
 
+import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -93,7 +94,16 @@ class ColourClassifier:
         path = Path(path)
         if not path.is_file():
             raise FileNotFoundError(f"colour model {path} not found; run `make models-colours`")
-        with np.load(path, allow_pickle=False) as data:
-            return cls(
-                str(data["method"]), str(data["space"]), int(data["k"]), data["samples_rgb"], data["labels"]
-            )
+        try:
+            with np.load(path, allow_pickle=False) as data:
+                return cls(
+                    str(data["method"]),
+                    str(data["space"]),
+                    int(data["k"]),
+                    data["samples_rgb"],
+                    data["labels"],
+                )
+        except (zipfile.BadZipFile, KeyError, EOFError, OSError) as exc:
+            raise ValueError(
+                f"colour model {path} is unreadable ({exc}); rebuild it with `make models-colours`"
+            ) from exc

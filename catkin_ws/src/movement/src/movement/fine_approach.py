@@ -155,6 +155,8 @@ class FineApproach:
         distance = math.hypot(gx - x, gy - y)
         if now - self.started > c.timeout_s:
             return self._end(False, f"timed out after {c.timeout_s:.0f} s, {distance:.3f} m from the goal")
+        if not math.isfinite(distance + yaw):  # a bad pose: stand still until a good one (or the time-out)
+            return Command(0.0, 0.0)
         if self.phase in (TURN_TO_GOAL, DRIVE) and distance <= c.position_tolerance_m:
             self._set_phase(TURN_TO_ORIENTATION, now)
         if self.phase == TURN_TO_ORIENTATION and distance > 2.5 * c.position_tolerance_m:
