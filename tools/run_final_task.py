@@ -24,9 +24,9 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "tests"))
+sys.path.insert(0, str(ROOT / "bench"))
 
-from harness import RosMaster  # noqa: E402
+from launcher import RosMaster  # noqa: E402  (bench/launcher.py: a private roscore and roslaunch)
 
 BAG_TOPICS = [
     "/brain/state",

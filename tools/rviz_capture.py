@@ -17,9 +17,11 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "tests"))
+sys.path[:0] = [str(ROOT / "bench"), str(ROOT / "tests")]
 
-from harness import RosMaster, wait_until  # noqa: E402
+from launcher import RosMaster  # noqa: E402  (bench/launcher.py: a private roscore and roslaunch)
+
+from support import wait_until  # noqa: E402
 
 SCREEN = "1280x800x24"
 
