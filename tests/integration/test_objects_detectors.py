@@ -349,7 +349,8 @@ def test_bad_images_and_clouds_do_not_stop_the_detectors(drive_results, ros_node
         # between two Kinect frames, so that the synchroniser pairs exactly these three
         stamp = frames[-1] + rospy.Duration(0.5 / CAMERA_RATE_HZ)
         rgb = Image(encoding="rgb8", height=480, width=640, step=1920, data=bytes(480 * 1920))
-        depth = Image(encoding="16UC1", height=480, width=640, step=1280, data=bytes(480 * 1280))
+        # mono16 is no depth encoding (16UC1 millimetres and 32FC1 metres are, REP 118)
+        depth = Image(encoding="mono16", height=480, width=640, step=1280, data=bytes(480 * 1280))
         info = CameraInfo(width=640, height=480, K=[554.26, 0, 319.5, 0, 554.26, 239.5, 0, 0, 1])
         for name, msg in (("rgb", rgb), ("depth", depth), ("info", info)):
             msg.header.stamp, msg.header.frame_id = stamp, "camera_depth_optical_frame"
@@ -363,6 +364,6 @@ def test_bad_images_and_clouds_do_not_stop_the_detectors(drive_results, ros_node
     assert wait_until(lambda: len(after) >= 2, 30.0), "no cylinder detections after the bad clouds"
     assert rings.alive(), rings.log_tail()
     assert cylinders.alive(), cylinders.log_tail()
-    assert "depth encoding is 16UC1" in rings.log_text(), rings.log_tail(40)
+    assert "depth image has encoding 'mono16'" in rings.log_text(), rings.log_tail(40)
     log = cylinders.log_text()
     assert "empty or all-NaN cloud skipped" in log or "has no 'z' field" in log, cylinders.log_tail(40)
