@@ -244,3 +244,32 @@ def test_augmented_mcl_injects_random_particles_when_likelihood_drops():
     off.weigh(np.zeros(len(off.particles)), np.full(len(off.particles), 0.5))
     off.weigh(np.zeros(len(off.particles)), np.full(len(off.particles), 0.01))
     assert off.random_fraction() == 0.0, "off by default, as in the TurtleBot configuration"
+
+
+def test_a_respawned_localiser_resumes_only_its_own_launchs_saved_map_to_odom():
+    from navigation.localiser import saved_map_to_odom, saved_pose_record
+
+    record = saved_pose_record((1.0, -2.0, 0.5), np.diag([1e-4, 4e-4, 1e-4]), "run-7")
+    anchor, cov = saved_map_to_odom(record, "run-7")
+    assert anchor == (1.0, -2.0, 0.5)
+    np.testing.assert_allclose(np.diag(cov), [0.0009, 0.0009, 0.0009])  # at least 3 cm / 0.03 rad
+    assert saved_map_to_odom(record, "run-8") is None, "a master that outlived its launch"
+    assert saved_map_to_odom(None, "run-7") is None
+    assert saved_map_to_odom({**record, "map_to_odom": [1.0, "nan", 0.0]}, "run-7") is None
+    assert saved_map_to_odom({**record, "cov": [1.0]}, "run-7") is None
+    assert saved_map_to_odom({"run_id": "run-7"}, "run-7") is None
+
+
+def test_a_resumed_filter_puts_the_robot_where_odometry_took_it_since_the_save():
+    """Killed at the start, respawned after the robot drove 1 m on: the saved map -> odom and
+    the odometry of the first scan give the new pose."""
+    grid = asymmetric_room()
+    rng = np.random.default_rng(8)
+    localiser = Localiser(FilterConfig(), LaserModelConfig(), UpdateConfig(), rng)
+    localiser.set_map(grid)
+    localiser.resume((-3.0, -2.0, 0.0), np.diag([0.0009, 0.0009, 0.0009]))  # odom began at (-3, -2, 0)
+    truth, odom = (-2.0, -2.0, 0.0), (1.0, 0.0, 0.0)
+    localiser.process_scan(odom, scan_at(grid, truth, rng), LASER)
+    estimate = compose(localiser.map_to_odom(odom), odom)
+    assert math.hypot(estimate[0] - truth[0], estimate[1] - truth[1]) < 0.02
+    assert localiser.ready and localiser.resume_anchor is None

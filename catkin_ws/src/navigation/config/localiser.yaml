@@ -21,6 +21,10 @@ initial_pose_a: 0.0          # rad
 initial_cov_xx: 0.01         # m^2 (0.1 m sd; amcl default 0.25)
 initial_cov_yy: 0.01         # m^2
 initial_cov_aa: 0.0076       # rad^2 (5 deg sd; amcl default (pi/12)^2)
+# map -> odom is kept on the parameter server as ~last_pose (amcl's save_pose_rate idea, without
+# overwriting initial_pose_*): a localiser respawned by roslaunch (same /run_id) starts from it and
+# the odometry of its first scan, so the robot's driving while it was down is not lost.
+save_pose_period: 1.0        # s between saves
 
 # --- particle filter ---
 min_particles: 500           # TurtleBot amcl: 500

@@ -30,7 +30,13 @@ from erazem_geometry.transforms import (
 )
 from navigation.cpu_meter import CpuMeter
 from navigation.likelihood_field import LaserModelConfig, Scan
-from navigation.localiser import Localiser, LocaliserNodeConfig, UpdateConfig
+from navigation.localiser import (
+    Localiser,
+    LocaliserNodeConfig,
+    UpdateConfig,
+    saved_map_to_odom,
+    saved_pose_record,
+)
 from navigation.lost_detector import LostConfig
 from navigation.params import config_from_params, unknown_keys
 from navigation.particle_filter import FilterConfig
@@ -53,7 +59,7 @@ class LocaliserNode:
     def __init__(self) -> None:
         params = rospy.get_param("~", {})
         classes = (FilterConfig, LaserModelConfig, UpdateConfig, LostConfig, LocaliserNodeConfig)
-        for key in unknown_keys(params, *classes):
+        for key in unknown_keys(params, *classes, extra=("last_pose",)):
             rospy.logwarn("localiser: unknown parameter ~%s ignored", key)
         self.config = config_from_params(LocaliserNodeConfig, params)
         seed = self.config.seed if self.config.seed >= 0 else None
@@ -74,9 +80,18 @@ class LocaliserNode:
         self.pose_pub = rospy.Publisher("amcl_pose", PoseWithCovarianceStamped, queue_size=2, latch=True)
         self.cloud_pub = rospy.Publisher("particlecloud", PoseArray, queue_size=2)
         cfg = self.config
-        self.localiser.set_pose(
-            (cfg.initial_pose_x, cfg.initial_pose_y, cfg.initial_pose_a), cfg.initial_covariance()
-        )
+        self.run_id = str(rospy.get_param("/run_id", ""))
+        resumed = saved_map_to_odom(rospy.get_param("~last_pose", None), self.run_id)
+        if resumed is not None:  # respawned by roslaunch: go on from the map -> odom the killed node saved
+            rospy.logwarn(
+                "localiser: restarted; resuming from the saved map -> odom (%.2f, %.2f, %.2f)", *resumed[0]
+            )
+            self.localiser.resume(*resumed)
+        else:
+            self.localiser.set_pose(
+                (cfg.initial_pose_x, cfg.initial_pose_y, cfg.initial_pose_a), cfg.initial_covariance()
+            )
+        rospy.Timer(rospy.Duration(cfg.save_pose_period), self.save_pose)
         rospy.Subscriber("map", OccupancyGridMsg, self.on_map, queue_size=1)
         rospy.Subscriber("initialpose", PoseWithCovarianceStamped, self.on_initial_pose, queue_size=1)
         rospy.Subscriber("scan", LaserScan, self.on_scan, queue_size=1, buff_size=2**20)
@@ -112,6 +127,15 @@ class LocaliserNode:
             rospy.loginfo("localiser: re-initialised at (%.2f, %.2f, %.2f)", *pose)
         except ValueError as error:
             rospy.logwarn("localiser: /initialpose ignored: %s", error)
+
+    def save_pose(self, _event) -> None:
+        """Keep map -> odom on the parameter server (~last_pose), for a respawned localiser."""
+        with self.lock:
+            map_to_odom = self.localiser.map_to_odom()
+            if map_to_odom is None or self.localiser.cov_at_update is None:
+                return
+            record = saved_pose_record(map_to_odom, self.localiser.cov_at_update, self.run_id)
+        rospy.set_param("~last_pose", record)
 
     def lookup_pose2d(self, target: str, source: str, stamp) -> tuple[float, float, float]:
         transform = self.tf_buffer.lookup_transform(

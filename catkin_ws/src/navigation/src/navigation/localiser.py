@@ -71,6 +71,7 @@ class Localiser:
         self.cov_at_update: np.ndarray | None = None  # the estimate's covariance at the last update
         self.updates = 0
         self.pending_pose: tuple[Pose2, np.ndarray] | None = None
+        self.resume_anchor: tuple[Pose2, np.ndarray] | None = None  # a respawned node's saved map -> odom
         self.lost = LostDetector(lost_config or LostConfig())
         self.lost_reports: list[str] = []  # why the filter was re-spread; the node logs and clears them
 
@@ -92,6 +93,10 @@ class Localiser:
         self.pose_at_update = tuple(float(v) for v in pose)
         self.cov_at_update = np.asarray(covariance, dtype=float)
 
+    def resume(self, map_to_odom: Pose2, covariance: np.ndarray) -> None:
+        """Start from a saved map -> odom (a respawned node): the pose follows from the next odometry."""
+        self.resume_anchor = (map_to_odom, np.asarray(covariance, dtype=float))
+
     def moved_enough(self, odom: Pose2) -> bool:
         if self.odom_at_update is None:
             return True
@@ -102,6 +107,10 @@ class Localiser:
 
     def process_scan(self, odom: Pose2, scan: Scan, laser_pose: Pose2) -> bool:
         """One scan with its odometry pose; True when the filter was updated."""
+        if self.resume_anchor is not None and self.field is not None:
+            anchor, covariance = self.resume_anchor
+            self.resume_anchor = None
+            self.set_pose(compose(anchor, odom), covariance)
         if not self.ready or not self.moved_enough(odom):
             return False
         first = self.odom_at_update is None
@@ -153,6 +162,42 @@ class Localiser:
         return compose(self.pose_at_update, inverse(anchor))
 
 
+SAVED_POSE_MIN_SD = (0.03, 0.03, 0.03)  # m, m, rad: a respawned filter's least spread
+
+
+def saved_pose_record(map_to_odom: Pose2, covariance: np.ndarray, run_id: str) -> dict:
+    """The estimate as the node keeps it on the parameter server (amcl's save_pose idea).
+
+    map -> odom, not the pose: the robot drives on while a killed localiser is respawned,
+    and odometry carries map -> odom over that gap, where a saved pose would be left behind.
+    """
+    return {
+        "map_to_odom": [float(v) for v in map_to_odom],
+        "cov": np.diag(covariance).tolist(),
+        "run_id": run_id,
+    }
+
+
+def saved_map_to_odom(record: dict | None, run_id: str) -> tuple[Pose2, np.ndarray] | None:
+    """(map -> odom, covariance) saved by this launch (a respawned localiser starts there), else None.
+
+    A record from another launch (a master that outlived it) is ignored, and so is a torn one.
+    """
+    if not isinstance(record, dict) or record.get("run_id") != run_id:
+        return None
+    try:
+        anchor = np.asarray(record["map_to_odom"], dtype=float)
+        variances = np.asarray(record["cov"], dtype=float)
+    except (KeyError, TypeError, ValueError):
+        return None
+    if anchor.shape != (3,) or variances.shape != (3,):
+        return None
+    if not np.all(np.isfinite(anchor)) or not np.all(np.isfinite(variances)):
+        return None
+    variances = np.maximum(variances, np.square(SAVED_POSE_MIN_SD))
+    return (float(anchor[0]), float(anchor[1]), float(anchor[2])), np.diag(variances)
+
+
 @dataclass(frozen=True)
 class LocaliserNodeConfig:
     """Frames, timing and the initial estimate of the node (config/localiser.yaml documents each)."""
@@ -168,6 +213,7 @@ class LocaliserNodeConfig:
     initial_cov_xx: float = 0.25
     initial_cov_yy: float = 0.25
     initial_cov_aa: float = 0.068
+    save_pose_period: float = 1.0
     seed: int = -1
 
     def initial_covariance(self) -> np.ndarray:
