@@ -173,3 +173,13 @@ def test_bad_detection_is_rejected_with_a_clear_error():
         Detection((float("nan"), 0.0, 0.0), (0.0, 0.0, 0.0))
     with pytest.raises(ValueError, match="threshold"):
         ClusterParams(min_distance=0.5, threshold=0, inlier_distance=0.1, merge_distance=0.2)
+
+
+def test_a_respawned_robustifier_numbers_its_objects_apart_from_its_first_start():
+    from robustifier.clustering import session_id_prefix
+
+    prefix, record = session_id_prefix("ring", None, "run-1")
+    assert (prefix, record) == ("ring", {"run_id": "run-1", "starts": 1})
+    prefix, record = session_id_prefix("ring", record, "run-1")
+    assert (prefix, record["starts"]) == ("ring-r2", 2)
+    assert session_id_prefix("ring", record, "run-2")[0] == "ring", "a new launch starts over"

@@ -32,8 +32,9 @@ from erazem_geometry.grid import OccupancyGrid
 from erazem_geometry.messages import pose_from_xyz_yaw
 from erazem_geometry.transforms import yaw_from_quaternion
 from erazem_msgs.msg import ObjectDetection
+from erazem_msgs.srv import ForgetObject
 from robustifier.approach import reachable_approach
-from robustifier.clustering import ClusterParams, Detection, ObjectClusterer, TrackedObject
+from robustifier.clustering import ClusterParams, Detection, ObjectClusterer, TrackedObject, session_id_prefix
 from robustifier.markers import (
     APPROACH_RGBA,
     OUTLIER_RGBA,
@@ -70,6 +71,10 @@ class RobustifierNode:
         if self.object_type not in OBJECT_TYPES:
             raise ValueError(f"robustifier: ~type must be one of {OBJECT_TYPES}, got {self.object_type!r}")
         self.frame_id = str(param("frame_id"))
+        prefix, starts = session_id_prefix(
+            self.object_type, rospy.get_param("~starts", None), rospy.get_param("/run_id", "")
+        )
+        rospy.set_param("~starts", starts)
         self.clusterer = ObjectClusterer(
             ClusterParams(
                 min_distance=float(param("min_distance")),
@@ -81,7 +86,7 @@ class RobustifierNode:
                 max_members=int(param("max_members")),
                 ignored_labels=tuple(str(v) for v in param("ignored_labels")),
             ),
-            id_prefix=self.object_type,
+            id_prefix=prefix,
         )
         self.approach_clearance = float(param("approach_clearance"))
         self.approach_max_shift = float(param("approach_max_shift"))
@@ -106,6 +111,7 @@ class RobustifierNode:
         self.marker_pub = rospy.Publisher(str(param("marker_topic")), MarkerArray, queue_size=5, latch=True)
         rospy.Subscriber(str(param("map_topic")), OccupancyGridMsg, self.on_map, queue_size=1)
         rospy.Subscriber(str(param("input_topic")), ObjectDetection, self.on_detection, queue_size=100)
+        rospy.Service("~forget", ForgetObject, self.on_forget)
         period = float(param("republish_period"))
         if period > 0.0:
             rospy.Timer(rospy.Duration(period), self.on_timer)
@@ -152,6 +158,18 @@ class RobustifierNode:
                 self.publish_markers()
         except Exception as exc:  # one bad message must not kill the node
             rospy.logwarn_throttle(WARN_PERIOD_S, f"robustifier[{self.object_type}]: update failed: {exc!r}")
+
+    def on_forget(self, request) -> tuple[bool, str]:
+        """~forget: the brain found the object gone; drop it, trust only fresh detections."""
+        with self.lock:
+            forgotten = self.clusterer.forget(request.id)
+            self.sent_approach.pop(request.id, None)
+            self.unreachable.discard(request.id)
+            self.publish_markers()
+        if not forgotten:
+            return False, f"no trusted {self.object_type} {request.id!r}"
+        rospy.logwarn(f"robustifier[{self.object_type}]: {request.id} forgotten (not where it was trusted)")
+        return True, f"{request.id} forgotten"
 
     def on_timer(self, _event) -> None:
         """Re-send every true positive, for subscribers that joined late."""

@@ -175,6 +175,18 @@ class Update:
     merged_ids: list[str] = field(default_factory=list)  # true-positive ids absorbed into obj
 
 
+def session_id_prefix(object_type: str, previous: dict | None, run_id: str) -> tuple[str, dict]:
+    """(id prefix for this start of the node, the record to keep for the next start).
+
+    'face' at a launch's first start, 'face-r2' after one respawn, and so on: a respawned
+    robustifier counts from 1 again, and must not reuse an id the brain holds for another object.
+    """
+    same_launch = isinstance(previous, dict) and previous.get("run_id") == run_id
+    starts = int(previous.get("starts", 0)) + 1 if same_launch else 1
+    prefix = object_type if starts == 1 else f"{object_type}-r{starts}"
+    return prefix, {"run_id": run_id, "starts": starts}
+
+
 class ObjectClusterer:
     """All objects of one type, fed one detection at a time."""
 
@@ -188,6 +200,13 @@ class ObjectClusterer:
     @property
     def true_positives(self) -> list[TrackedObject]:
         return [o for o in self.objects if o.is_true_positive]
+
+    def forget(self, object_id: str) -> bool:
+        """Drop the true positive `object_id` and its detections (it is not there any more)."""
+        found = [o for o in self.objects if o.object_id == object_id]
+        for obj in found:
+            self.objects.remove(obj)
+        return bool(found)
 
     def add(self, detection: Detection) -> Update:
         """Assign a detection, re-estimate, merge overlapping objects, promote if due."""
