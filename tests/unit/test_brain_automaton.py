@@ -45,6 +45,7 @@ class FakeBody:
     time: float = 0.0
     calls: list[tuple] = field(default_factory=list)
     pose: tuple = (0.0, 0.0, 0.0)
+    gone: set[str] = field(default_factory=set)  # ids of objects that are not where they were trusted
 
     def _task(self, name: str, *args) -> TaskResult:
         self.calls.append((name, *args))
@@ -70,6 +71,13 @@ class FakeBody:
 
     def fine_approach(self, pose, label):
         return self._task("fine_approach", label)
+
+    def confirm(self, obj, since):
+        self.calls.append(("confirm", obj.id))
+        return TaskResult(obj.id not in self.gone, "not seen from its approach point")
+
+    def forget(self, obj):
+        self.calls.append(("forget", obj.id))
 
     def wander_until(self, found, label):
         self.calls.append(("wander", label))
@@ -318,10 +326,47 @@ def test_approaching_cylinder_tosses_or_fails_with_a_reason(failing):
         assert mission.state == State.FINDING_RING and body.memory.coin_tossed_for == "red"
         assert body.calls == [
             ("approach", "red well"),
+            ("confirm", "cylinder_red"),
             ("fine_approach", "red well (toss point)"),
             ("toss_coin", "red"),
             ("fine_approach", "back from the red well"),
         ]
+
+
+def test_a_well_found_gone_is_forgotten_and_searched_for_again_where_it_now_stands():
+    body = story_body()
+    body.memory.favourite_colours["woman_2"] = "red"
+    body.memory.update(thing("cylinder", "red", 0.3, -1.8))
+    body.gone = {"cylinder_red"}
+    mission = run_states(body, State.APPROACHING_CYLINDER, woman="woman_2")
+    assert mission.state == State.FINDING_CYLINDER and "not where it was trusted" in mission.reason
+    assert ("forget", "cylinder_red") in body.calls and body.memory.of_colour("cylinder", "red") is None
+    assert not [c for c in body.calls if c[0] in ("fine_approach", "toss_coin")], "no toss at the old place"
+    moved = thing("cylinder", "red", 1.5, -1.0)
+    body.gone, body.reveal = set(), [[moved]]
+    mission.step()  # FINDING_CYLINDER: the wander finds it at its new place
+    assert mission.state == State.APPROACHING_CYLINDER
+    mission.step()
+    assert mission.state == State.FINDING_RING and body.memory.coin_tossed_for == "red"
+
+
+def test_a_well_never_confirmed_is_tossed_at_anyway_after_max_moved_looks():
+    body = story_body()
+    body.memory.favourite_colours["woman_2"] = "red"
+    body.gone = {"cylinder_red"}
+    mission = Mission(
+        body, MissionConfig(time_limit_s=10_000.0, max_moved=2), state=State.APPROACHING_CYLINDER
+    )
+    mission.woman, mission.deadline = "woman_2", 10_000.0
+    for _ in range(2):
+        body.memory.update(thing("cylinder", "red", 0.3, -1.8))
+        mission.state = State.APPROACHING_CYLINDER
+        mission.step()
+        assert mission.state == State.FINDING_CYLINDER
+    body.memory.update(thing("cylinder", "red", 0.3, -1.8))
+    mission.state = State.APPROACHING_CYLINDER
+    mission.step()
+    assert mission.state == State.FINDING_RING, "a detector that never confirms must not loop for ever"
 
 
 def test_finding_ring_drops_a_wrong_ring_then_finds():

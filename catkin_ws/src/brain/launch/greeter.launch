@@ -7,7 +7,7 @@
   <!-- auto: the sound device when there is one, else WAV files; device; wav. -->
   <arg name="sink" default="auto"/>
 
-  <node pkg="brain" type="greeter.py" name="greeter" output="screen">
+  <node pkg="brain" type="greeter.py" name="greeter" output="screen" respawn="true" respawn_delay="2">
     <rosparam command="load" file="$(find brain)/config/greeter.yaml"/>
     <param name="output_dir" value="$(arg output_dir)"/>
     <param name="sink" value="$(arg sink)"/>

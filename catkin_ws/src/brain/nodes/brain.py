@@ -6,19 +6,20 @@ the movement controller (/movement, erazem_msgs/MovementTask); questions go
 out on /greeter/say and answers come in on /speech/heard, with /speech/manual
 (prompts on /brain/manual_prompt) as the operator's fallback; the woman's
 picture goes to /brain/shown_image; each state goes to /brain/state (latched)
-and the memory to ~memory_file. Parameters: config/brain.yaml.
+and state and memory to ~memory_file, from which a brain respawned by roslaunch
+resumes (brain.progress). Parameters: config/brain.yaml.
 """
 
 # ruff: noqa: E402 - the package imports must follow the sys.path fix below
 
 from __future__ import annotations
 
-import json
 import math
 import os
 import queue
 import sys
 import time
+from collections import deque
 from pathlib import Path
 
 # This script is named like its package: keep nodes/ (or catkin's relay folder) from shadowing it.
@@ -34,11 +35,14 @@ from std_msgs.msg import String
 
 from brain.automaton import Mission, MissionConfig, State, TaskResult
 from brain.memory import GalleryPerson, Memory, TrustedObject
+from brain.progress import load_progress, progress_data, resume, save_progress
+from brain.sightings import Sighting, confirmation
 from brain.talk import TalkStats, converse
 from erazem_geometry.grid import OccupancyGrid
 from erazem_geometry.messages import pose2d_from_pose, pose_from_xyz_yaw
 from erazem_geometry.transforms import yaw_from_quaternion
 from erazem_msgs.msg import MovementTaskAction, MovementTaskGoal, ObjectDetection
+from erazem_msgs.srv import ForgetObject
 from erazem_world.gallery import gallery_attributes
 from movement.arm_points import ArmPointError, pick_ring_point, toss_coin_point
 
@@ -86,6 +90,9 @@ class RosBody:
         rospy.Subscriber("/speech/heard", String, lambda m: self.replies.put(m.data), queue_size=10)
         rospy.Subscriber("/speech/manual", String, lambda m: self.typed.put(m.data), queue_size=10)
         rospy.Subscriber("/map", OccupancyGridMsg, self.on_map, queue_size=1)
+        self.sightings: deque[Sighting] = deque(maxlen=500)  # raw detections, to confirm objects
+        for topic in self.cfg["confirm_topics"]:
+            rospy.Subscriber(topic, ObjectDetection, self.on_raw_detection, queue_size=50)
         self.movement = actionlib.SimpleActionClient("/movement", MovementTaskAction)
         if not self.movement.wait_for_server(rospy.Duration(self.cfg["server_timeout_s"])):
             raise RuntimeError("brain: the movement controller (/movement) did not come up")
@@ -101,6 +108,11 @@ class RosBody:
             rospy.loginfo(
                 f"brain: new trusted {obj.type} {obj.label or obj.colour} at ({obj.x:.2f}, {obj.y:.2f})"
             )
+
+    def on_raw_detection(self, msg: ObjectDetection) -> None:
+        p = msg.object_pose.position
+        if msg.header.frame_id in ("", "map") and math.isfinite(p.x) and math.isfinite(p.y):
+            self.sightings.append(Sighting(msg.header.stamp.to_sec(), msg.type, msg.color, p.x, p.y))
 
     def on_map(self, msg: OccupancyGridMsg) -> None:
         try:
@@ -132,6 +144,12 @@ class RosBody:
         self.movement.send_goal(goal)
         limit = rospy.get_time() + float(self.cfg["task_timeout_s"].get(goal.kind, 300.0))
         while not rospy.is_shutdown():
+            if self.movement.action_client.status_sub.get_num_connections() == 0:
+                if not self._movement_back(goal):
+                    return TaskResult(
+                        False, f"the movement controller went away during {goal.kind} '{goal.label}'"
+                    )
+                continue
             if self.movement.wait_for_result(rospy.Duration(0.5)):
                 result = self.movement.get_result()
                 if result is None:
@@ -146,6 +164,18 @@ class RosBody:
                 return TaskResult(False, f"{goal.kind} '{goal.label}' took longer than its time-out")
         return TaskResult(False, "shutting down")
 
+    def _movement_back(self, goal: MovementTaskGoal) -> bool:
+        """The controller died mid-task (roslaunch respawns it): wait for it, then send the task again."""
+        wait = float(self.cfg["server_timeout_s"])
+        rospy.logwarn(
+            f"brain: the movement controller went away during {goal.kind}; waiting up to {wait:.0f} s"
+        )
+        if not self.movement.wait_for_server(rospy.Duration(wait)):
+            return False
+        rospy.logwarn(f"brain: the movement controller is back; sending {goal.kind} '{goal.label}' again")
+        self.movement.send_goal(goal)
+        return True
+
     def localise(self) -> TaskResult:
         return self._task(self._goal("localise", "start"))
 
@@ -154,6 +184,27 @@ class RosBody:
 
     def fine_approach(self, pose, label: str) -> TaskResult:
         return self._task(self._goal("fine_approach", label, pose))
+
+    def confirm(self, obj: TrustedObject, since: float) -> TaskResult:
+        """Seen where it was trusted since `since`? Standing at it, wait up to confirm_timeout_s."""
+        end = rospy.get_time() + float(self.cfg["confirm_timeout_s"])
+        distance = float(self.cfg["confirm_distance_m"])
+        while True:
+            seen, why = confirmation(list(self.sightings), obj, since, distance)
+            if seen or rospy.get_time() >= end or rospy.is_shutdown():
+                rospy.loginfo(f"brain: {obj.type} {obj.colour} {obj.id}: {why}")
+                return TaskResult(seen, why)
+            rospy.sleep(0.1)
+
+    def forget(self, obj: TrustedObject) -> None:
+        """Tell the object's robustifier to drop it (else it would re-send it)."""
+        service = f"/robustifier_{obj.type}s/forget"
+        try:
+            rospy.wait_for_service(service, 2.0)
+            reply = rospy.ServiceProxy(service, ForgetObject)(obj.id)
+            rospy.logwarn(f"brain: {obj.id} is not where it was trusted: {reply.message}")
+        except (rospy.ROSException, rospy.ServiceException) as exc:
+            rospy.logwarn(f"brain: could not make {service} forget {obj.id}: {exc}")
 
     def wander_until(self, found, label: str) -> TaskResult:
         return self._task(self._goal("wander", label), found=found)
@@ -245,32 +296,35 @@ def main() -> None:
     state_pub = rospy.Publisher("/brain/state", String, queue_size=10, latch=True)
     body = RosBody(memory)
     memory_file = str(rospy.get_param("~memory_file", ""))
-    if memory_file:
-        Path(memory_file).parent.mkdir(parents=True, exist_ok=True)
+    run_id = str(rospy.get_param("/run_id", ""))
+    config = MissionConfig(
+        time_limit_s=float(rospy.get_param("~time_limit_s")),
+        nudge_distance_m=float(rospy.get_param("~nudge_distance_m")),
+        wander_passes=int(rospy.get_param("~wander_passes")),
+        max_moved=int(rospy.get_param("~max_moved")),
+    )
 
     def on_state(state: State, reason: str) -> None:
         rospy.loginfo(f"brain: {state.value}: {reason}")
         state_pub.publish(String(state.value))
         if memory_file:
-            data = {"state": state.value, "reason": reason, "memory": memory.to_dict()}
-            data["questions"] = {
-                "asked": body.stats.asked,
-                "reasked": body.stats.reasked,
-                "manual": body.stats.manual,
-            }
-            with open(memory_file, "w") as handle:
-                json.dump(data, handle, indent=1)
+            stats = body.stats
+            questions = {"asked": stats.asked, "reasked": stats.reasked, "manual": stats.manual}
+            save_progress(Path(memory_file), progress_data(mission, memory, run_id, questions))
 
-    config = MissionConfig(
-        time_limit_s=float(rospy.get_param("~time_limit_s")),
-        nudge_distance_m=float(rospy.get_param("~nudge_distance_m")),
-        wander_passes=int(rospy.get_param("~wander_passes")),
-    )
+    mission = Mission(body, config, on_state=on_state)
+    progress, why = load_progress(Path(memory_file), run_id) if memory_file else (None, "no ~memory_file")
+    if progress is not None:  # respawned by roslaunch: go on where the killed brain was
+        resume(mission, memory, progress)
+        for name, count in progress.questions.items():
+            setattr(body.stats, name, int(count))
+        rospy.logwarn(f"brain: {why} ({progress.reason}), deadline at sim {progress.deadline:.0f} s")
+    else:
+        rospy.loginfo(f"brain: a new mission ({why})")
     wait_for_perception(
         list(rospy.get_param("~perception_topics")), float(rospy.get_param("~perception_timeout_s"))
     )
     rospy.sleep(float(rospy.get_param("~start_delay_s")))
-    mission = Mission(body, config, on_state=on_state)
     final = mission.run()
     rospy.loginfo(f"brain: mission ended in {final.value}: {mission.reason}")
     rospy.spin()

@@ -55,7 +55,11 @@ TRANSITIONS: dict[State, dict[str, State]] = {
         "already_tossed": State.FINDING_RING,
         "missing": State.FAILED,
     },
-    State.APPROACHING_CYLINDER: {"tossed": State.FINDING_RING, "failed": State.FAILED},
+    State.APPROACHING_CYLINDER: {
+        "tossed": State.FINDING_RING,
+        "moved": State.FINDING_CYLINDER,
+        "failed": State.FAILED,
+    },
     State.FINDING_RING: {"found": State.APPROACHING_RING, "missing": State.FAILED},
     State.APPROACHING_RING: {"picked": State.APPROACHING_WOMAN_2, "failed": State.FAILED},
     State.APPROACHING_WOMAN_2: {"yes": State.DONE, "no": State.FINDING_WOMAN, "failed": State.FAILED},
@@ -81,6 +85,8 @@ class Body(Protocol):
     def localise(self) -> TaskResult: ...
     def approach(self, pose: Pose2D, label: str) -> TaskResult: ...
     def fine_approach(self, pose: Pose2D, label: str) -> TaskResult: ...
+    def confirm(self, obj: TrustedObject, since: float) -> TaskResult: ...
+    def forget(self, obj: TrustedObject) -> None: ...
     def wander_until(self, found: Callable[[], bool], label: str) -> TaskResult: ...
     def toss_coin_point(self, well: TrustedObject) -> TaskResult: ...
     def pick_ring_point(self, ring: TrustedObject) -> TaskResult: ...
@@ -99,6 +105,7 @@ class MissionConfig:
     time_limit_s: float = 900.0
     nudge_distance_m: float = 0.25  # a person who does not answer: step this much closer and ask again
     wander_passes: int = 2  # full exploration tours before a missing object is given up
+    max_moved: int = 2  # times an object may be found gone before it is trusted without looking
 
 
 @dataclass
@@ -113,6 +120,9 @@ class Mission:
     woman: str | None = None  # the woman the mission is working for
     history: list[tuple[float, State, str]] = field(default_factory=list)
     localised: bool = False
+    moved: dict[str, int] = field(default_factory=dict)  # colour -> times its well was found gone
+    deadline: float = math.inf  # sim time the mission is given up at (set by `run`)
+    resume_deadline: float | None = None  # a restarted brain's saved deadline (progress.resume)
 
     @property
     def memory(self) -> Memory:
@@ -120,8 +130,12 @@ class Mission:
 
     def run(self) -> State:
         """Step until a final state; returns it (`reason` says why)."""
-        self.deadline = self.body.now() + self.config.time_limit_s
-        self._enter(self.state, "mission started")
+        if self.resume_deadline is not None:  # a restarted brain: the saved state, the old deadline
+            self.deadline = self.resume_deadline
+            self._enter(self.state, "resumed after a restart of the brain")
+        else:
+            self.deadline = self.body.now() + self.config.time_limit_s
+            self._enter(self.state, "mission started")
         while self.state not in FINAL_STATES:
             self.step()
         return self.state
@@ -187,20 +201,36 @@ class Mission:
         label: str,
         point_name: str,
         arm_task: Callable[[TrustedObject], TaskResult],
+        look: bool = False,
     ) -> TaskResult:
-        """Approach `target`, fine-approach its arm point, run the arm task, step back out.
+        """Approach `target`, (with `look`, see that it is still there,) fine-approach its arm
+        point, run the arm task, step back out.
 
-        The first step that fails ends it and its result is returned (the caller says why)."""
-        for step in (
-            lambda: self.body.approach(target.approach, label),
+        The first step that fails ends it and its result is returned (the caller says why);
+        a target found gone fails with value "moved"."""
+        since = self.body.now()
+        steps = [lambda: self.body.approach(target.approach, label)]
+        if look:
+            steps.append(lambda: self._still_there(target, since))
+        steps += [
             lambda: self.body.fine_approach(arm_point, f"{label} ({point_name})"),
             lambda: arm_task(target),
-        ):
+        ]
+        for step in steps:
             result = step()
             if not result.success:
                 return result
         self._step_back(target.approach, label)
         return result
+
+    def _still_there(self, target: TrustedObject, since: float) -> TaskResult:
+        """Whether the camera saw `target` where it was trusted on the way to it (or standing there)."""
+        seen = self.body.confirm(target, since)
+        if seen.success:
+            return seen
+        self.memory.forget(target.id)
+        self.body.forget(target)
+        return TaskResult(False, seen.reason, value="moved")
 
     def _step_back(self, approach: Pose2D, label: str) -> None:
         """Back straight out to the approach point: the arm points stand closer to the object than
@@ -284,9 +314,16 @@ class Mission:
         point = self.body.toss_coin_point(well)
         if not point.success:
             return "failed", f"no safe place to toss a coin into the {well.colour} well: {point.reason}"
+        look = self.moved.get(well.colour, 0) < self.config.max_moved
         result = self._arm_task_at(
-            well, point.value, f"{well.colour} well", "toss point", self.body.toss_coin
+            well, point.value, f"{well.colour} well", "toss point", self.body.toss_coin, look=look
         )
+        if result.value == "moved":
+            self.moved[well.colour] = self.moved.get(well.colour, 0) + 1
+            return (
+                "moved",
+                f"the {well.colour} well is not where it was trusted ({result.reason}); searching again",
+            )
         if not result.success:
             return "failed", f"coin toss into the {well.colour} well failed: {result.reason}"
         self.memory.coin_tossed_for = well.colour

@@ -70,6 +70,11 @@ class Memory:
             self._objects[obj.id] = obj
             return new
 
+    def forget(self, object_id: str) -> None:
+        """Drop an object that is not where it was trusted (a fresh detection brings it back)."""
+        with self._lock:
+            self._objects.pop(object_id, None)
+
     def objects(self, object_type: str | None = None) -> list[TrustedObject]:
         with self._lock:
             return [o for o in self._objects.values() if object_type is None or o.type == object_type]

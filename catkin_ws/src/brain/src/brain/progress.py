@@ -1,0 +1,107 @@
+"""The brain's progress on disk, so a restarted brain resumes instead of starting over.
+
+After every state change the node writes one JSON file (`~memory_file`): the
+state it entered and why, what the mission works on (the chosen woman, whether
+it localised, its deadline in sim time), the memory, and the question counts.
+The file is replaced atomically (written beside it, then renamed), so a brain
+killed mid-write leaves the previous version, never a torn one.
+
+roslaunch respawns a killed brain (`respawn="true"`) with the same `/run_id`;
+the file records that id, so the new process resumes only a mission of its own
+launch and a new `make run` that finds an old file starts afresh.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+from brain.automaton import FINAL_STATES, Mission, State
+from brain.memory import Memory
+
+
+@dataclass(frozen=True)
+class Progress:
+    """What a restarted brain takes back from the file."""
+
+    state: State
+    reason: str
+    woman: str | None
+    localised: bool
+    moved: dict
+    deadline: float
+    memory: dict
+    questions: dict
+
+
+def progress_data(mission: Mission, memory: Memory, run_id: str, questions: dict) -> dict:
+    """The JSON-ready record of where the mission is now."""
+    return {
+        "run_id": run_id,
+        "state": mission.state.value,
+        "reason": mission.reason,
+        "mission": {
+            "woman": mission.woman,
+            "localised": mission.localised,
+            "moved": dict(mission.moved),
+            "deadline": mission.deadline if mission.deadline != float("inf") else None,
+        },
+        "memory": memory.to_dict(),
+        "questions": dict(questions),
+    }
+
+
+def save_progress(path: Path, data: dict) -> None:
+    """Replace `path` with `data` atomically (a kill mid-write keeps the previous file)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    partial = path.with_name(path.name + ".partial")
+    with open(partial, "w") as handle:
+        json.dump(data, handle, indent=1)
+        handle.flush()
+        os.fsync(handle.fileno())
+    os.replace(partial, path)
+
+
+def load_progress(path: Path, run_id: str) -> tuple[Progress | None, str]:
+    """(progress to resume, why) or (None, why the mission starts afresh)."""
+    path = Path(path)
+    if not path.exists():
+        return None, f"no progress file {path}"
+    try:
+        data = json.loads(path.read_text())
+        if data.get("run_id") != run_id:
+            return None, f"{path} is from another launch (run {data.get('run_id')}, this is {run_id})"
+        state = State(data["state"])
+        if state in FINAL_STATES:
+            return None, f"{path}: the mission already ended in {state.value}"
+        mission = data["mission"]
+        if mission.get("deadline") is None:
+            return None, f"{path} has no deadline: the mission had not started"
+        return (
+            Progress(
+                state=state,
+                reason=str(data.get("reason", "")),
+                woman=mission.get("woman"),
+                localised=bool(mission.get("localised")),
+                moved={str(k): int(v) for k, v in mission.get("moved", {}).items()},
+                deadline=float(mission["deadline"]),
+                memory=dict(data.get("memory", {})),
+                questions=dict(data.get("questions", {})),
+            ),
+            f"resuming {state.value} from {path}",
+        )
+    except (OSError, ValueError, KeyError, TypeError, AttributeError) as exc:
+        return None, f"{path} is unreadable ({type(exc).__name__}: {exc}); starting afresh"
+
+
+def resume(mission: Mission, memory: Memory, progress: Progress) -> None:
+    """Put a new mission and memory where the saved ones were."""
+    memory.restore(progress.memory)
+    mission.state = progress.state
+    mission.woman = progress.woman
+    mission.localised = progress.localised
+    mission.moved = dict(progress.moved)
+    mission.resume_deadline = progress.deadline

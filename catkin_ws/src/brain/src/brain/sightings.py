@@ -1,0 +1,44 @@
+"""Is a trusted object still where it was trusted? Raw detections seen on the way answer it.
+
+The robustifiers trust an object once and re-send it for ever; a well that was
+moved afterwards would stay trusted at its old place, and the coin would fall on
+the floor. So before an arm task the brain checks the raw detections the camera
+made since it set off towards the object: one of the same type and colour near
+the trusted position confirms it; none (or only far from it) says it is gone.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable
+from dataclasses import dataclass
+
+from brain.memory import TrustedObject
+
+
+@dataclass(frozen=True)
+class Sighting:
+    """One raw detection (map frame), as the brain keeps it for confirmation."""
+
+    stamp: float
+    type: str
+    colour: str
+    x: float
+    y: float
+
+
+def confirmation(
+    sightings: Iterable[Sighting], obj: TrustedObject, since: float, max_distance_m: float
+) -> tuple[bool, str]:
+    """(confirmed, what was seen) from the sightings at or after `since`."""
+    same = [s for s in sightings if s.stamp >= since and s.type == obj.type and s.colour == obj.colour]
+    distances = [math.hypot(s.x - obj.x, s.y - obj.y) for s in same]
+    near = [d for d in distances if d <= max_distance_m]
+    if near:
+        return True, f"seen {len(near)} times within {max_distance_m:.2f} m of ({obj.x:.2f}, {obj.y:.2f})"
+    if same:
+        nearest = same[distances.index(min(distances))]
+        return False, (
+            f"seen only {min(distances):.2f} m from ({obj.x:.2f}, {obj.y:.2f}), at ({nearest.x:.2f}, {nearest.y:.2f})"
+        )
+    return False, f"not seen near ({obj.x:.2f}, {obj.y:.2f}) on the way to it"

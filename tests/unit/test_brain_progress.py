@@ -1,0 +1,83 @@
+"""A killed brain's progress survives on disk, and a respawned one resumes from it, not from scratch."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+from test_brain_automaton import GALLERY, story_body
+
+from brain.automaton import Mission, MissionConfig, State
+from brain.memory import Memory
+from brain.progress import load_progress, progress_data, resume, save_progress
+
+RUN = "run-1"
+
+
+class KilledError(Exception):
+    """The brain process dies right after saving this state."""
+
+
+def mission_killed_in(body, path, state: State) -> Mission:
+    mission = Mission(body, MissionConfig(time_limit_s=10_000.0))
+
+    def on_state(entered: State, reason: str) -> None:
+        save_progress(path, progress_data(mission, body.memory, RUN, {"asked": 3}))
+        if entered == state:
+            raise KilledError(state.value)
+
+    mission.on_state = on_state
+    with pytest.raises(KilledError):
+        mission.run()
+    return mission
+
+
+@pytest.mark.parametrize(
+    "killed_in", [State.APPROACHING_GARGAMEL_2, State.APPROACHING_CYLINDER, State.FINDING_RING]
+)
+def test_a_respawned_brain_goes_on_from_the_state_it_died_in_and_still_ends_done(tmp_path, killed_in):
+    path = tmp_path / "brain.json"
+    body = story_body()
+    first = mission_killed_in(body, path, killed_in)
+    before = list(body.calls)
+    body.calls.clear()
+    body.memory = Memory(GALLERY)  # a new process: nothing in memory but what the file gives back
+    progress, why = load_progress(path, RUN)
+    assert progress is not None, why
+    assert why.startswith(f"resuming {killed_in.value}") and progress.questions == {"asked": 3}
+    assert progress.woman == first.woman and progress.localised
+    second = Mission(body, MissionConfig(time_limit_s=10_000.0))
+    states = []
+    second.on_state = lambda s, r: states.append((s, r))
+    resume(second, body.memory, progress)
+    assert second.run() == State.DONE, second.reason
+    assert states[0] == (killed_in, "resumed after a restart of the brain")
+    assert second.deadline == first.deadline, "the time limit counts from the first start"
+    assert ("localise",) not in body.calls, "it does not find its bearings again"
+    assert ("ask", "preferences", "gargamel") not in body.calls, "Gargamel is not asked again"
+    assert ("ask", "preferences", "gargamel") in before
+    assert body.memory.excluded_women.get("woman_1") == "Gargamel does not like her"
+
+
+def test_another_launch_a_finished_mission_or_a_torn_file_start_afresh(tmp_path):
+    path = tmp_path / "brain.json"
+    mission_killed_in(story_body(), path, State.FINDING_WOMAN)
+    assert load_progress(path, RUN)[0] is not None
+    progress, why = load_progress(path, "run-2")
+    assert progress is None and "from another launch (run run-1, this is run-2)" in why
+    data = json.loads(path.read_text())
+    data["state"] = "DONE"
+    path.write_text(json.dumps(data))
+    assert load_progress(path, RUN) == (None, f"{path}: the mission already ended in DONE")
+    path.write_text(json.dumps(data)[:40])
+    progress, why = load_progress(path, RUN)
+    assert progress is None and "unreadable (JSONDecodeError" in why
+    assert load_progress(tmp_path / "none.json", RUN) == (None, f"no progress file {tmp_path / 'none.json'}")
+
+
+def test_saving_replaces_the_file_whole_and_leaves_nothing_beside_it(tmp_path):
+    path = tmp_path / "run" / "brain.json"
+    save_progress(path, {"state": "FINDING_WOMAN"})
+    save_progress(path, {"state": "APPROACHING_WOMAN"})
+    assert json.loads(path.read_text()) == {"state": "APPROACHING_WOMAN"}
+    assert sorted(p.name for p in path.parent.iterdir()) == ["brain.json"]

@@ -1,0 +1,24 @@
+"""A trusted well is confirmed by raw detections near it, made since the robot set off towards it."""
+
+from brain.memory import TrustedObject
+from brain.sightings import Sighting, confirmation
+
+WELL = TrustedObject("cylinder-1", "cylinder", 1.0, -1.5, 0.2, (0.4, -1.5, 0.0), colour="green")
+
+
+def test_a_fresh_detection_near_the_trusted_place_confirms_it():
+    seen, why = confirmation([Sighting(10.0, "cylinder", "green", 1.1, -1.45)], WELL, 9.0, 0.3)
+    assert seen and why == "seen 1 times within 0.30 m of (1.00, -1.50)"
+
+
+def test_old_far_or_other_objects_do_not_confirm_and_the_reason_says_where_it_was_seen():
+    sightings = [
+        Sighting(5.0, "cylinder", "green", 1.0, -1.5),  # before setting off: the old place, stale
+        Sighting(10.0, "cylinder", "red", 1.0, -1.5),  # another well there
+        Sighting(10.0, "ring", "green", 1.0, -1.5),  # a ring of her colour
+        Sighting(11.0, "cylinder", "green", -1.0, -1.5),  # the well, moved 2 m
+    ]
+    seen, why = confirmation(sightings, WELL, 9.0, 0.3)
+    assert not seen and why == "seen only 2.00 m from (1.00, -1.50), at (-1.00, -1.50)"
+    seen, why = confirmation(sightings[:3], WELL, 9.0, 0.3)
+    assert not seen and why == "not seen near (1.00, -1.50) on the way to it"
