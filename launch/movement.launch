@@ -5,7 +5,7 @@
      /odom, /move_base, /joint_states; perception.launch for the known wells (/cylinder_detections).
      Every parameter is documented in catkin_ws/src/movement/config/*.yaml. -->
 <launch>
-  <node pkg="movement" type="movement_controller.py" name="movement" output="screen">
+  <node pkg="movement" type="movement_controller.py" name="movement" output="screen" respawn="true" respawn_delay="2">
     <rosparam command="load" file="$(find movement)/config/movement.yaml"/>
     <rosparam command="load" file="$(find movement)/config/arm.yaml" ns="arm"/>
     <rosparam command="load" file="$(find movement)/config/exploration.yaml" ns="exploration"/>

@@ -13,7 +13,7 @@
   <!-- Seed of the particle filter; -1 = from the OS. -->
   <arg name="seed" default="-1"/>
 
-  <node pkg="navigation" type="localiser.py" name="localiser" output="screen">
+  <node pkg="navigation" type="localiser.py" name="localiser" output="screen" respawn="true" respawn_delay="2">
     <rosparam command="load" file="$(find navigation)/config/localiser.yaml"/>
     <param name="initial_pose_x" value="$(arg initial_x)" type="double"/>
     <param name="initial_pose_y" value="$(arg initial_y)" type="double"/>
@@ -21,7 +21,7 @@
     <param name="seed" value="$(arg seed)" type="int"/>
   </node>
 
-  <node pkg="navigation" type="planner.py" name="planner" output="screen">
+  <node pkg="navigation" type="planner.py" name="planner" output="screen" respawn="true" respawn_delay="2">
     <rosparam command="load" file="$(find navigation)/config/planner.yaml"/>
   </node>
 </launch>

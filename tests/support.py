@@ -75,28 +75,38 @@ def exit_code(node: str) -> int | None:
     The launcher is the test node's parent (rostest, or roslaunch); its log is
     ``<ROS log dir>/<launcher>-<host>-<its pid>.log``.
     """
+    codes = exit_codes(node)
+    return codes[-1] if codes else None
+
+
+def exit_codes(node: str) -> list[int]:
+    """Every exit status roslaunch logged for ``node`` of this run (a respawned node dies more than once)."""
     import rospkg
 
     pattern = re.compile(
         rf"\[{re.escape(_log_stem(node))}-\d+\] process has died \[pid \d+, exit code (-?\d+)"
     )
+    codes: list[int] = []
     for path in Path(rospkg.get_log_dir()).glob(f"*-{os.getppid()}.log"):
-        found = pattern.findall(path.read_text(errors="replace"))
-        if found:
-            return int(found[-1])
-    return None
+        codes += [int(code) for code in pattern.findall(path.read_text(errors="replace"))]
+    return codes
 
 
-def node_alive(node: str) -> bool:
-    """Whether ``node`` is registered with the master and answers on its own XML-RPC server."""
+def node_pid(node: str) -> int | None:
+    """The process id ``node`` reports over XML-RPC, None when it does not answer."""
     import rosgraph
 
     try:
         uri = rosgraph.Master(CALLER_ID).lookupNode(node)
-        code, _, _ = xmlrpc.client.ServerProxy(uri).getPid(CALLER_ID)
-        return code == 1
+        code, _, pid = xmlrpc.client.ServerProxy(uri).getPid(CALLER_ID)
+        return int(pid) if code == 1 else None
     except (rosgraph.MasterError, OSError):
-        return False
+        return None
+
+
+def node_alive(node: str) -> bool:
+    """Whether ``node`` is registered with the master and answers on its own XML-RPC server."""
+    return node_pid(node) is not None
 
 
 class Nodes:

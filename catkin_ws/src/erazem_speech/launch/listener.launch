@@ -4,7 +4,7 @@
 <launch>
   <!-- Recogniser mode: domain_lm (chosen), generic, grammar or keywords. -->
   <arg name="mode" default="domain_lm"/>
-  <node pkg="erazem_speech" type="listener.py" name="listener" output="screen">
+  <node pkg="erazem_speech" type="listener.py" name="listener" output="screen" respawn="true" respawn_delay="2">
     <rosparam command="load" file="$(find erazem_speech)/config/listener.yaml"/>
     <param name="mode" value="$(arg mode)"/>
   </node>

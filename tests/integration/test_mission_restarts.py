@@ -1,0 +1,109 @@
+"""The mission survives its nodes being killed (rostest erazem_tests mission_restarts.test).
+
+In the small mission room (tests/worlds/mission_room.yaml) (Gargamel, one matching woman, her ring and well) the
+test SIGKILLs one node at each of four moments and roslaunch respawns it:
+- the brain once it is looking for the woman: the new brain resumes in the state
+  the old one saved (FINDING_GARGAMEL is not entered again, Gargamel not asked again);
+- the face robustifier right after: the brain keeps the faces it trusted;
+- the movement controller during the well's task: the brain waits for it and sends
+  the task again;
+- the localiser on the way to the ring: it starts from the estimate it saved.
+The mission must still end DONE, with the coin, the ring and the yes for her.
+"""
+
+import json
+import os
+import signal
+import threading
+import time
+
+import pytest
+
+from erazem_world.loader import load_world
+from support import REPO_ROOT, NodeLog, Nodes, exit_codes, node_pid, wait_until
+
+pytestmark = pytest.mark.integration
+
+WORLD = load_world(REPO_ROOT / "tests/worlds/mission_room.yaml")
+WALL_LIMIT_S = 1000.0
+KILLS = [  # (state whose entry triggers it, node, what its log must then say)
+    ("FINDING_WOMAN", "/brain", "brain: resuming "),
+    ("APPROACHING_WOMAN", "/robustifier_faces", ""),
+    ("APPROACHING_CYLINDER", "/movement", ""),
+    ("FINDING_RING", "/localiser", "localiser: restarted; resuming from the saved map -> odom"),
+]
+ROBOT_NODES = ("/brain", "/movement", "/planner", "/localiser", "/face_detector", "/robustifier_faces")
+
+
+@pytest.fixture(scope="module")
+def mission(ros_node):
+    from std_msgs.msg import String
+
+    rospy = ros_node
+    states, events, kills, lock = [], [], [], threading.Lock()
+    rospy.Subscriber("/brain/state", String, lambda m: states.append(m.data), queue_size=20)
+    rospy.Subscriber("/sim/events", String, lambda m: events.append(json.loads(m.data)), queue_size=100)
+    launch = Nodes(*ROBOT_NODES, "/pybullet_bridge")
+    assert wait_until(launch.alive, 120.0), f"final_task.launch did not come up:\n{launch.log_tail(10)}"
+    started = time.monotonic()
+    pending = list(KILLS)
+    while time.monotonic() - started < WALL_LIMIT_S:
+        with lock:
+            seen = list(states)
+        if seen and seen[-1] in ("DONE", "FAILED"):
+            break
+        if pending and pending[0][0] in seen:
+            state, node, _ = pending.pop(0)
+            pid = node_pid(node)
+            assert pid is not None, f"{node} is not running when {state} began"
+            os.kill(pid, signal.SIGKILL)
+            kills.append((state, node, pid))
+            assert wait_until(lambda n=node, p=pid: node_pid(n) not in (None, p), 60.0), (
+                f"{node} was not respawned"
+            )
+        time.sleep(0.2)
+    return {
+        "states": list(states),
+        "events": list(events),
+        "kills": kills,
+        "wall_s": time.monotonic() - started,
+    }
+
+
+def named(events, kind):
+    return [e for e in events if e.get("event") == kind]
+
+
+def test_every_kill_happened_and_each_node_came_back(mission):
+    assert [k[1] for k in mission["kills"]] == [k[1] for k in KILLS], mission["states"]
+    for _, node, _ in mission["kills"]:
+        assert exit_codes(node) == [-9], f"{node}: roslaunch saw {exit_codes(node)}"
+        assert node_pid(node) is not None, f"{node} is not running at the end"
+    for node in ROBOT_NODES:
+        if node not in {k[1] for k in KILLS}:
+            assert exit_codes(node) == [], f"{node} died without being killed:\n{NodeLog(node).tail(20)}"
+
+
+def test_the_mission_still_ends_done_for_the_woman(mission):
+    states = mission["states"]
+    assert states and states[-1] == "DONE", f"states {states}"
+    bride = WORLD.women[0]
+    events = mission["events"]
+    assert bride.favourite_colour in [e["colour"] for e in named(events, "coin_tossed")]
+    assert {"colour": bride.favourite_colour, "woman": bride.id} in [
+        {"colour": e["colour"], "woman": e["woman"]} for e in named(events, "ring_delivered")
+    ]
+
+
+def test_the_respawned_brain_resumed_instead_of_starting_over(mission):
+    states = mission["states"]
+    assert states.count("FINDING_GARGAMEL") == 1, f"started over: {states}"
+    gargamel = [e for e in named(mission["events"], "answered") if e["who"] == "gargamel"]
+    assert len(gargamel) == 2, (
+        f"Gargamel answered {len(gargamel)} times, not once for his taste, once for her"
+    )
+    for state, node, _ in mission["kills"]:
+        said = next(k[2] for k in KILLS if k[1] == node)
+        if said:
+            assert said in NodeLog(node).text(), f"{node} killed in {state} did not say '{said}'"
+    assert "the movement controller is back; sending" in NodeLog("/brain").text()
