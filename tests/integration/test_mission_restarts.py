@@ -11,13 +11,10 @@ test SIGKILLs one node at each of four moments and roslaunch respawns it:
 The mission must still end DONE, with the coin, the ring and the yes for her.
 """
 
-import json
-import os
-import signal
-import threading
 import time
 
 import pytest
+from fault_drivers import KillNode, Watch
 
 from erazem_world.loader import load_world
 from support import REPO_ROOT, NodeLog, Nodes, exit_codes, node_pid, wait_until
@@ -37,37 +34,25 @@ ROBOT_NODES = ("/brain", "/movement", "/planner", "/localiser", "/face_detector"
 
 @pytest.fixture(scope="module")
 def mission(ros_node):
-    from std_msgs.msg import String
-
     rospy = ros_node
-    states, events, kills, lock = [], [], [], threading.Lock()
-    rospy.Subscriber("/brain/state", String, lambda m: states.append(m.data), queue_size=20)
-    rospy.Subscriber("/sim/events", String, lambda m: events.append(json.loads(m.data)), queue_size=100)
+    watch = Watch(rospy)
     launch = Nodes(*ROBOT_NODES, "/pybullet_bridge")
     assert wait_until(launch.alive, 120.0), f"final_task.launch did not come up:\n{launch.log_tail(10)}"
+    drivers = [KillNode(node, (state,)) for state, node, _ in KILLS]
     started = time.monotonic()
-    pending = list(KILLS)
-    while time.monotonic() - started < WALL_LIMIT_S:
-        with lock:
-            seen = list(states)
-        if seen and seen[-1] in ("DONE", "FAILED"):
-            break
-        if pending and pending[0][0] in seen:
-            state, node, _ = pending.pop(0)
-            pid = node_pid(node)
-            assert pid is not None, f"{node} is not running when {state} began"
-            os.kill(pid, signal.SIGKILL)
-            kills.append((state, node, pid))
-            assert wait_until(lambda n=node, p=pid: node_pid(n) not in (None, p), 60.0), (
-                f"{node} was not respawned"
-            )
+    while time.monotonic() - started < WALL_LIMIT_S and watch.state not in ("DONE", "FAILED"):
+        pending = next((d for d in drivers if not d.done), None)  # one at a time, in order
+        if pending is not None:
+            pending.poll(watch)
+            if pending.done:
+                node, pid = pending.node, pending.done["pid"]
+                assert wait_until(lambda n=node, p=pid: node_pid(n) not in (None, p), 60.0), (
+                    f"{node} was not respawned"
+                )
         time.sleep(0.2)
-    return {
-        "states": list(states),
-        "events": list(events),
-        "kills": kills,
-        "wall_s": time.monotonic() - started,
-    }
+    watch.stop()
+    kills = [(d.done["in"], d.node, d.done["pid"]) for d in drivers if d.done]
+    return {"states": list(watch.states), "events": list(watch.events), "kills": kills}
 
 
 def named(events, kind):

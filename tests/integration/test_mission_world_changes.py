@@ -10,12 +10,10 @@ In the small mission room (tests/worlds/mission_room.yaml) the test, through the
 The mission must end DONE, with no collision.
 """
 
-import json
-import math
-import threading
 import time
 
 import pytest
+from fault_drivers import DropCubeAhead, MoveWell, Watch
 
 from erazem_world.loader import load_world
 from support import REPO_ROOT, NodeLog, Nodes, exit_codes, wait_until
@@ -39,46 +37,20 @@ ROBOT_NODES = (
 
 @pytest.fixture(scope="module")
 def mission(ros_node):
-    from nav_msgs.msg import Odometry
-    from std_msgs.msg import String
-
-    from erazem_msgs.msg import ObjectDetection
-    from erazem_msgs.srv import SimPlaceObject
-
     rospy = ros_node
-    states, events, trusted, truth, lock = [], [], [], [], threading.Lock()
-    rospy.Subscriber("/brain/state", String, lambda m: states.append(m.data), queue_size=20)
-    rospy.Subscriber("/sim/events", String, lambda m: events.append(json.loads(m.data)), queue_size=100)
-    rospy.Subscriber("/cylinder_detections", ObjectDetection, lambda m: trusted.append(m), queue_size=50)
-    rospy.Subscriber("/sim/ground_truth", Odometry, lambda m: truth.append(m), queue_size=5)
+    watch = Watch(rospy)
     launch = Nodes(*ROBOT_NODES, "/pybullet_bridge")
     assert wait_until(launch.alive, 120.0), f"final_task.launch did not come up:\n{launch.log_tail(10)}"
     rospy.wait_for_service("/sim/place_object", 30.0)
-    place = rospy.ServiceProxy("/sim/place_object", SimPlaceObject)
-    started, changes = time.monotonic(), {}
-    while time.monotonic() - started < WALL_LIMIT_S:
-        with lock:
-            state = states[-1] if states else ""
-        if state in ("DONE", "FAILED"):
-            break
-        green_trusted = any(m.color == "green" for m in list(trusted))
-        if "well" not in changes and state in MOVE_IN and green_trusted:
-            reply = place("cylinder:green", *WELL_NEW_PLACE)
-            assert reply.success, reply.message
-            changes["well"] = (state, reply.message)
-        if "cube" not in changes and state in DROP_IN and truth:
-            odom = truth[-1].twist.twist.linear.x
-            pose = truth[-1].pose.pose
-            yaw = 2.0 * math.atan2(pose.orientation.z, pose.orientation.w)
-            if odom > 0.1:
-                for ahead in (0.7, 0.9):
-                    x, y = pose.position.x + ahead * math.cos(yaw), pose.position.y + ahead * math.sin(yaw)
-                    reply = place("cube", x, y)
-                    if reply.success:
-                        changes["cube"] = (state, reply.message)
-                        break
+    drivers = {"well": MoveWell("green", WELL_NEW_PLACE, MOVE_IN), "cube": DropCubeAhead(DROP_IN)}
+    started = time.monotonic()
+    while time.monotonic() - started < WALL_LIMIT_S and watch.state not in ("DONE", "FAILED"):
+        for driver in drivers.values():
+            driver.poll(watch)
         time.sleep(0.2)
-    return {"states": list(states), "events": list(events), "changes": changes}
+    watch.stop()
+    changes = {name: (d.done["in"], next(iter(d.done.values()))) for name, d in drivers.items() if d.done}
+    return {"states": list(watch.states), "events": list(watch.events), "changes": changes}
 
 
 def named(events, kind):

@@ -17,6 +17,7 @@ import time
 
 import numpy as np
 import pytest
+from fault_drivers import free_place_near
 
 from support import REPO_ROOT, Rosout, wait_until
 
@@ -371,19 +372,6 @@ def legs_from(world, here, count: int, seed: int) -> list[tuple[float, float, fl
     return legs
 
 
-def kidnap_target(world, tx: float, ty: float) -> tuple[float, float]:
-    """A free place 1 m from the robot, with room, away from the wells."""
-    from erazem_world.maps import world_occupancy
-
-    grid = world_occupancy(world)
-    for angle in np.arange(16) * math.pi / 8:
-        x, y = tx + math.cos(angle), ty + math.sin(angle)
-        wells_clear = all(math.hypot(x - c.x, y - c.y) - c.radius > 0.35 for c in world.cylinders)
-        if grid.clearance(x, y) >= 0.35 and wells_clear:
-            return x, y
-    raise AssertionError(f"no free place 1 m from ({tx:.2f}, {ty:.2f})")
-
-
 def test_localiser_finds_a_kidnapped_robot_again(nav, ros_node):
     """Carried 1 m mid-drive (/sim/teleport_robot; odometry does not notice), the localiser sees
     its scan reach through mapped walls, says it is lost, re-spreads its particles and is back
@@ -400,7 +388,9 @@ def test_localiser_finds_a_kidnapped_robot_again(nav, ros_node):
     tx, ty = recorder.truth_xy()
     with recorder.lock:
         true_yaw = recorder.truth[3]
-    x, y = kidnap_target(world, tx, ty)
+    place = free_place_near(world, tx, ty, 1.0)
+    assert place is not None, f"no free place 1 m from ({tx:.2f}, {ty:.2f})"
+    x, y = place
     reply = rospy.ServiceProxy("/sim/teleport_robot", SimTeleport)(x, y, true_yaw)
     assert reply.success, reply.message
     kidnapped = rospy.Time.now().to_sec()

@@ -1,0 +1,170 @@
+"""Faults injected into a running mission, each when the brain enters a given state.
+
+The integration tests (mission_restarts, mission_world_changes, nav_default_world's
+kidnap) and bench/bench_faults.py share these. A `Watch` follows what the mission
+does (brain states, /sim/events, the true pose, trusted wells); each driver's
+`poll` looks at it and, once its moment has come, acts through the simulator's
+/sim services or by SIGKILLing a node, and records what it did in `done`.
+Only tests and benchmarks use this: it reads /sim/* and the world file.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import signal
+import threading
+
+from support import node_pid
+
+
+class Watch:
+    """Brain states, simulator events, the latest true pose and trusted wells of a running mission."""
+
+    def __init__(self, rospy):
+        from nav_msgs.msg import Odometry
+        from std_msgs.msg import String
+
+        from erazem_msgs.msg import ObjectDetection
+
+        self.rospy = rospy
+        self.lock = threading.Lock()
+        self.states: list[str] = []
+        self.events: list[dict] = []
+        self.truth = None  # nav_msgs/Odometry
+        self.trusted_wells: list = []
+        self._subs = [
+            rospy.Subscriber("/brain/state", String, self._on_state, queue_size=20),
+            rospy.Subscriber("/sim/events", String, self._on_event, queue_size=100),
+            rospy.Subscriber("/sim/ground_truth", Odometry, self._on_truth, queue_size=5),
+            rospy.Subscriber("/cylinder_detections", ObjectDetection, self._on_well, queue_size=50),
+        ]
+
+    def _on_state(self, msg) -> None:
+        with self.lock:
+            self.states.append(msg.data)
+
+    def _on_event(self, msg) -> None:
+        with self.lock:
+            self.events.append(json.loads(msg.data))
+
+    def _on_truth(self, msg) -> None:
+        self.truth = msg
+
+    def _on_well(self, msg) -> None:
+        with self.lock:
+            self.trusted_wells.append(msg)
+
+    @property
+    def state(self) -> str:
+        with self.lock:
+            return self.states[-1] if self.states else ""
+
+    def seen(self, states: tuple[str, ...]) -> bool:
+        """Whether the brain has entered any of `states` so far."""
+        with self.lock:
+            return any(s in states for s in self.states)
+
+    def true_pose(self) -> tuple[float, float, float] | None:
+        truth = self.truth
+        if truth is None:
+            return None
+        p, q = truth.pose.pose.position, truth.pose.pose.orientation
+        return p.x, p.y, 2.0 * math.atan2(q.z, q.w)
+
+    def stop(self) -> None:
+        for sub in self._subs:
+            sub.unregister()
+
+
+def free_place_near(world, x: float, y: float, distance: float = 1.0, room: float = 0.35):
+    """A place `distance` from (x, y) with `room` to the walls and the wells, or None."""
+    from erazem_world.maps import world_occupancy
+
+    grid = world_occupancy(world)
+    for k in range(16):
+        angle = k * math.pi / 8
+        px, py = x + distance * math.cos(angle), y + distance * math.sin(angle)
+        wells_clear = all(math.hypot(px - c.x, py - c.y) - c.radius > room for c in world.cylinders)
+        if grid.clearance(px, py) >= room and wells_clear:
+            return px, py
+    return None
+
+
+class KillNode:
+    """SIGKILL `node` once the brain has entered `when` (roslaunch respawns it)."""
+
+    def __init__(self, node: str, when: tuple[str, ...]):
+        self.node, self.when, self.done = node, when, {}
+
+    def poll(self, watch: Watch) -> None:
+        if self.done or not watch.seen(self.when):
+            return
+        pid = node_pid(self.node)
+        if pid is None:
+            return  # not up (yet, or being respawned): try again next poll
+        os.kill(pid, signal.SIGKILL)
+        self.done = {"killed": self.node, "pid": pid, "in": watch.state, "sim_s": watch.rospy.get_time()}
+
+
+class MoveWell:
+    """Move the well of `colour` to `to` once it is trusted and the brain has entered `when`."""
+
+    def __init__(self, colour: str, to: tuple[float, float], when: tuple[str, ...]):
+        self.colour, self.to, self.when, self.done = colour, to, when, {}
+
+    def poll(self, watch: Watch) -> None:
+        if self.done or not watch.seen(self.when):
+            return
+        with watch.lock:
+            trusted = any(m.color == self.colour for m in watch.trusted_wells)
+        if not trusted:
+            return
+        reply = _place(watch.rospy, f"cylinder:{self.colour}", *self.to)
+        if reply.success:
+            self.done = {"moved": reply.message, "in": watch.state, "sim_s": watch.rospy.get_time()}
+
+
+class DropCubeAhead:
+    """Drop a cube `ahead` m in front of the driving robot once the brain has entered `when`."""
+
+    def __init__(self, when: tuple[str, ...], ahead: tuple[float, ...] = (0.7, 0.9)):
+        self.when, self.ahead, self.done = when, ahead, {}
+
+    def poll(self, watch: Watch) -> None:
+        pose, truth = watch.true_pose(), watch.truth
+        if self.done or pose is None or not watch.seen(self.when) or truth.twist.twist.linear.x <= 0.1:
+            return
+        for ahead in self.ahead:
+            x, y = pose[0] + ahead * math.cos(pose[2]), pose[1] + ahead * math.sin(pose[2])
+            reply = _place(watch.rospy, "cube", x, y)
+            if reply.success:
+                self.done = {"dropped": reply.message, "in": watch.state, "sim_s": watch.rospy.get_time()}
+                return
+
+
+class Kidnap:
+    """Teleport the robot `distance` m to a free place once the brain has entered `when`."""
+
+    def __init__(self, world, when: tuple[str, ...], distance: float = 1.0):
+        self.world, self.when, self.distance, self.done = world, when, distance, {}
+
+    def poll(self, watch: Watch) -> None:
+        pose = watch.true_pose()
+        if self.done or pose is None or not watch.seen(self.when):
+            return
+        place = free_place_near(self.world, pose[0], pose[1], self.distance)
+        if place is None:
+            return
+        from erazem_msgs.srv import SimTeleport
+
+        reply = watch.rospy.ServiceProxy("/sim/teleport_robot", SimTeleport)(*place, pose[2])
+        if reply.success:
+            self.done = {"teleported": reply.message, "in": watch.state, "sim_s": watch.rospy.get_time()}
+
+
+def _place(rospy, name: str, x: float, y: float):
+    from erazem_msgs.srv import SimPlaceObject
+
+    return rospy.ServiceProxy("/sim/place_object", SimPlaceObject)(name, x, y)
