@@ -206,3 +206,17 @@ def _launch_value(value) -> str:
     if isinstance(value, bool):
         return "true" if value else "false"
     return str(value)
+
+
+def final_task_args(world, out: Path, **overrides) -> dict:
+    """final_task.launch arguments for `world` with run folder `out`: the world's robot pose as the
+    localiser's start estimate (as an operator gives amcl one), brain.json and speech/ in `out`."""
+    return {
+        "world": str(world.path),
+        "initial_x": world.robot.x,
+        "initial_y": world.robot.y,
+        "initial_yaw": world.robot.yaw,
+        "memory_file": str(Path(out) / "brain.json"),
+        "speech_dir": str(Path(out) / "speech"),
+        **overrides,
+    }

@@ -26,7 +26,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "bench"))
 
-from launcher import RosMaster  # noqa: E402  (bench/launcher.py: a private roscore and roslaunch)
+from launcher import RosMaster, final_task_args  # noqa: E402  (bench/launcher.py: a private roscore and roslaunch)
 
 BAG_TOPICS = [
     "/brain/state",
@@ -274,21 +274,19 @@ def main() -> int:
     signal.signal(signal.SIGTERM, on_sigint)
     launch = master.roslaunch(
         "launch/final_task.launch",
-        world=str(world.path),
-        initial_x=world.robot.x,
-        initial_y=world.robot.y,
-        initial_yaw=world.robot.yaw,
-        gui=args.gui,
-        real_time_factor=args.real_time_factor,
-        mumble_probability=args.mumble,
-        seed=args.seed,
-        camera_width=args.camera_width,
-        camera_height=args.camera_height,
-        memory_file=str(out / "brain.json"),
-        speech_dir=str(out / "speech"),
-        time_limit_s=args.time_limit,
-        speech=args.speech,
-        speech_snr_db=args.speech_snr,
+        **final_task_args(
+            world,
+            out,
+            gui=args.gui,
+            real_time_factor=args.real_time_factor,
+            mumble_probability=args.mumble,
+            seed=args.seed,
+            camera_width=args.camera_width,
+            camera_height=args.camera_height,
+            time_limit_s=args.time_limit,
+            speech=args.speech,
+            speech_snr_db=args.speech_snr,
+        ),
     )
     bag = master.run_node(["rosbag", "record", "-O", str(out / "run.bag"), *BAG_TOPICS], "rosbag")
     import rospy

@@ -1,0 +1,256 @@
+#!/usr/bin/env python3
+"""Fault benchmark: whole missions under one fault each, against fault-free ones.
+
+For every fault, N missions (final_task.launch, brain included, as fast as the
+CPU allows, 320 x 240) per world; each mission runs in its own process with a
+private roscore and run folder (`--one`). Sensor faults are launch arguments of
+the simulator; event faults are injected when the brain enters a state
+(tests/fault_drivers.py, the same drivers the integration tests use): a 1 m
+kidnap, the woman's well moved after it was trusted, a cube dropped ahead of
+the driving robot, SIGKILLed nodes that roslaunch respawns. Per fault: success
+rate, mean sim time against the fault-free runs, node crashes (deaths roslaunch
+logged that the benchmark did not cause), time-outs the brain or the
+controller reported, and the state and reason of every failure. Writes
+bench/results/faults.json and prints a table; the README's fault table comes
+from it.
+
+    python3 bench/bench_faults.py                                  # every fault, N = 5, both worlds
+    python3 bench/bench_faults.py --faults none kidnap --runs 2 --worlds tests/worlds/mission_room.yaml
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import re
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path[:0] = [str(ROOT / "bench"), str(ROOT / "tests")]
+
+RESULTS = ROOT / "bench" / "results" / "faults.json"
+WORLDS = ["tests/worlds/mission_room.yaml", "default"]
+TIME_LIMIT_S = 900.0  # sim s the brain gets per mission
+WALL_LIMIT_S = 1800.0  # wall s one mission may take before the benchmark stops it
+DIED_RE = re.compile(r"\[([\w-]+?)-\d+\] process has died \[pid (\d+), exit code (-?\d+)")
+TIMEOUT_RE = re.compile(r"took longer than its time-out|timed out after")
+SEARCH_STATES = ("FINDING_WOMAN",)
+
+
+@dataclass(frozen=True)
+class Fault:
+    """One fault: launch arguments of final_task.launch and/or drivers made per mission."""
+
+    name: str
+    launch: dict = field(default_factory=dict)
+    drivers: str = ""  # a key of make_drivers
+
+
+FAULTS = [
+    Fault("none"),
+    Fault("depth_noise_x3", {"depth_noise_scale": 3.0}),
+    Fault("frames_lost_10", {"frame_drop_probability": 0.1}),
+    Fault("frames_lost_30", {"frame_drop_probability": 0.3}),
+    Fault("depth_offset_100ms", {"depth_stamp_offset": 0.1}),
+    Fault("odometry_drift_x3", {"odometry_drift_scale": 3.0}),
+    Fault("mumbling_50", {"mumble_probability": 0.5}),
+    Fault("kidnap", drivers="kidnap"),
+    Fault("well_moved", drivers="well_moved"),
+    Fault("cube_on_path", drivers="cube_on_path"),
+    Fault("nodes_killed", drivers="nodes_killed"),
+]
+
+
+def make_drivers(kind: str, world) -> list:
+    """The drivers of one event fault for `world` (tests/fault_drivers.py)."""
+    from fault_drivers import DropCubeAhead, Kidnap, KillNode, MoveWell, free_place_near
+
+    if kind == "kidnap":
+        return [Kidnap(world, SEARCH_STATES)]
+    if kind == "well_moved":
+        bride = next(p for p in world.women if p.will_marry and p.id in world.gargamel.likes)
+        well = next(c for c in world.cylinders if c.colour == bride.favourite_colour)
+        place = free_place_near(world, well.x, well.y, 2.0) or free_place_near(world, well.x, well.y, 1.0)
+        return [
+            MoveWell(
+                well.colour, place, ("APPROACHING_GARGAMEL_2", "FINDING_CYLINDER", "APPROACHING_CYLINDER")
+            )
+        ]
+    if kind == "cube_on_path":
+        return [DropCubeAhead(("FINDING_RING", "APPROACHING_RING"))]
+    if kind == "nodes_killed":
+        return [
+            KillNode("/brain", ("FINDING_WOMAN",)),
+            KillNode("/movement", ("APPROACHING_CYLINDER",)),
+            KillNode("/localiser", ("FINDING_RING",)),
+        ]
+    return []
+
+
+def run_one(fault: Fault, world_name: str, seed: int, out: Path) -> dict:
+    """One mission under `fault` (this process: its own roscore); the result as a dict."""
+    from launcher import RosMaster, final_task_args
+
+    from erazem_world import load_world
+
+    world = load_world(world_name)
+    master = RosMaster(sim_time=True, log_dir=out / "ros_logs").start()
+    os.environ.update(ROS_MASTER_URI=master.uri, ROS_IP="127.0.0.1", ROS_LOG_DIR=str(master.log_dir))
+    started, result = time.monotonic(), {"fault": fault.name, "world": world.name, "seed": seed}
+    try:
+        launch = master.roslaunch(
+            "launch/final_task.launch",
+            **final_task_args(
+                world,
+                out,
+                real_time_factor=0.0,
+                camera_width=320,
+                camera_height=240,
+                seed=seed,
+                time_limit_s=TIME_LIMIT_S,
+                **fault.launch,
+            ),
+        )
+        import rospy
+        from fault_drivers import Watch
+
+        rospy.init_node("bench_faults", disable_signals=True)
+        watch, drivers = Watch(rospy), make_drivers(fault.drivers, world)
+        while time.monotonic() - started < WALL_LIMIT_S and launch.alive():
+            if watch.state in ("DONE", "FAILED"):
+                break
+            for driver in drivers:
+                driver.poll(watch)
+            time.sleep(0.2)
+        result.update(
+            state=watch.state or "none",
+            sim_s=round(rospy.get_time(), 1),
+            wall_s=round(time.monotonic() - started, 1),
+            injected=[d.done for d in drivers],
+            not_injected=[type(d).__name__ for d in drivers if not d.done],
+            collisions=sum(e.get("event") == "collision" for e in watch.events),
+        )
+        rospy.signal_shutdown("mission over")
+    finally:
+        master.stop()
+    logs = "\n".join(p.read_text(errors="replace") for p in (out / "ros_logs").rglob("*.log"))
+    killed = {d["pid"] for d in result.get("injected", []) if "pid" in d}
+    deaths = {(name, int(pid), int(code)) for name, pid, code in DIED_RE.findall(logs)}
+    result["crashes"] = sorted(f"{name} (exit {code})" for name, pid, code in deaths if pid not in killed)
+    result["timeouts"] = len(TIMEOUT_RE.findall(logs))
+    try:
+        result["reason"] = json.loads((out / "brain.json").read_text()).get("reason", "")
+    except (OSError, ValueError):
+        result["reason"] = "no brain.json"
+    return result
+
+
+def summarise(runs: list[dict]) -> list[dict]:
+    """One row per fault: success, sim time against the fault-free runs, crashes, time-outs, failures."""
+    base = [r["sim_s"] for r in runs if r["fault"] == "none" and r.get("state") == "DONE"]
+    base_s = statistics.mean(base) if base else None
+    rows = []
+    for fault in dict.fromkeys(r["fault"] for r in runs):
+        mine = [r for r in runs if r["fault"] == fault]
+        done = [r for r in mine if r.get("state") == "DONE"]
+        mean_s = statistics.mean(r["sim_s"] for r in done) if done else None
+        rows.append(
+            {
+                "fault": fault,
+                "runs": len(mine),
+                "done": len(done),
+                "success": round(len(done) / len(mine), 3),
+                "mean_sim_s": round(mean_s, 1) if mean_s else None,
+                "vs_fault_free": round(mean_s / base_s, 2) if mean_s and base_s else None,
+                "crashes": sum(len(r.get("crashes", [])) for r in mine),
+                "timeouts": sum(r.get("timeouts", 0) for r in mine),
+                "collisions": sum(r.get("collisions", 0) for r in mine),
+                "failures": [
+                    f"{r['world']}/{r['seed']}: {r.get('state')}: {r.get('reason', '')}"
+                    for r in mine
+                    if r not in done
+                ],
+            }
+        )
+    return rows
+
+
+def print_table(rows: list[dict]) -> None:
+    print(
+        f"\n{'fault':20s} {'done':>7s} {'sim s':>7s} {'x clean':>8s} {'crashes':>8s} {'time-outs':>9s} {'collisions':>10s}"
+    )
+    for row in rows:
+        sim = f"{row['mean_sim_s']:.0f}" if row["mean_sim_s"] else "-"
+        ratio = f"{row['vs_fault_free']:.2f}" if row["vs_fault_free"] else "-"
+        print(
+            f"{row['fault']:20s} {row['done']:>3d}/{row['runs']:<3d} {sim:>7s} {ratio:>8s} {row['crashes']:>8d}"
+            f" {row['timeouts']:>9d} {row['collisions']:>10d}"
+        )
+        for failure in row["failures"]:
+            print(f"    {failure}")
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    parser.add_argument(
+        "--faults", nargs="+", default=[f.name for f in FAULTS], help="fault names (default all)"
+    )
+    parser.add_argument("--worlds", nargs="+", default=WORLDS, help="world names or paths")
+    parser.add_argument("--runs", type=int, default=5, help="missions per fault and world (seeds 1..N)")
+    parser.add_argument("--out", type=Path, default=RESULTS, help="results JSON")
+    parser.add_argument("--one", nargs=3, metavar=("FAULT", "WORLD", "SEED"), help=argparse.SUPPRESS)
+    parser.add_argument("--folder", type=Path, help=argparse.SUPPRESS)
+    args = parser.parse_args()
+    by_name = {f.name: f for f in FAULTS}
+    unknown = [name for name in args.faults if name not in by_name]
+    if unknown:
+        parser.error(f"unknown fault(s) {unknown}; known: {sorted(by_name)}")
+    if args.one:  # a child: one mission, its result as JSON on the last line
+        fault, world, seed = args.one
+        print(json.dumps(run_one(by_name[fault], world, int(seed), args.folder)))
+        return 0
+    runs, total = [], len(args.faults) * len(args.worlds) * args.runs
+    for fault in args.faults:
+        for world in args.worlds:
+            for seed in range(1, args.runs + 1):
+                folder = Path(tempfile.mkdtemp(prefix=f"erazem-fault-{fault}-"))
+                argv = [sys.executable, __file__, "--one", fault, world, str(seed), "--folder", str(folder)]
+                try:
+                    done = subprocess.run(
+                        argv, cwd=ROOT, capture_output=True, text=True, timeout=WALL_LIMIT_S + 120
+                    )
+                    run = json.loads(done.stdout.strip().splitlines()[-1])
+                except (subprocess.TimeoutExpired, IndexError, ValueError) as exc:
+                    run = {
+                        "fault": fault,
+                        "world": world,
+                        "seed": seed,
+                        "state": "none",
+                        "reason": f"bench: {exc}",
+                    }
+                run["folder"] = str(folder)
+                runs.append(run)
+                print(
+                    f"[bench_faults] {len(runs)}/{total} {fault} {Path(world).stem} seed {seed}: {run.get('state')}"
+                    f" at {run.get('sim_s', '-')} sim s ({run.get('wall_s', '-')} wall s) {run.get('reason', '')}",
+                    flush=True,
+                )
+    rows = summarise(runs)
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.write_text(json.dumps({"rows": rows, "runs": runs, "cores": os.cpu_count()}, indent=2) + "\n")
+    print_table(rows)
+    print(f"\nwrote {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
