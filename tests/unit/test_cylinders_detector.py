@@ -199,6 +199,20 @@ def test_points_on_map_walls_are_dropped_and_approach_points_have_room():
     assert math.hypot(x - 0.65, y) >= 0.12 + 0.22 and math.hypot(x, y) == pytest.approx(0.6)
 
 
+def test_a_well_seen_before_keeps_the_approach_point_off_it_though_it_is_not_in_this_cloud():
+    from cylinder_detector.detector import WellsSeen
+
+    grid = room_grid()
+    seen = WellsSeen()
+    for centre in [(0.0, 0.0), (0.02, 0.0), (0.65, 0.0), (0.66, 0.01), (1.5, 1.5)]:
+        seen.add(centre)
+    others = seen.others((0.0, 0.0))
+    np.testing.assert_allclose(others, [[0.655, 0.005]])  # the odd fit at (1.5, 1.5) was seen once
+    x, y = approach_point(grid, (0.0, 0.0), (2.0, 0.0), 0.6, 0.22, 0.5, other_wells=others, well_radius=0.12)
+    assert math.hypot(x - 0.655, y - 0.005) >= 0.12 + 0.22 and math.hypot(x, y) == pytest.approx(0.6)
+    assert approach_point(grid, (0.0, 0.0), (2.0, 0.0), 0.6, 0.22, 0.5) == pytest.approx((0.6, 0.0))
+
+
 def test_defaults_are_the_shipped_config():
     from pathlib import Path
 

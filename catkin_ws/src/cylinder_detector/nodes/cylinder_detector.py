@@ -25,7 +25,14 @@ import tf2_ros
 from nav_msgs.msg import OccupancyGrid as OccupancyGridMsg
 from sensor_msgs.msg import PointCloud2
 
-from cylinder_detector.detector import CylinderParams, approach_point, cloud_arrays, crop, detect_cylinders
+from cylinder_detector.detector import (
+    CylinderParams,
+    WellsSeen,
+    approach_point,
+    cloud_arrays,
+    crop,
+    detect_cylinders,
+)
 from erazem_colour.classifier import DEFAULT_MODEL_PATH, ColourClassifier
 from erazem_geometry.grid import OccupancyGrid
 from erazem_geometry.messages import pose_from_xyz_yaw
@@ -52,6 +59,7 @@ class CylinderDetectorNode:
         self.classifier = ColourClassifier.load(model_path)
         self.grid: OccupancyGrid | None = None
         self.ids = itertools.count()
+        self.wells_seen = WellsSeen()
         self.view_gate = ViewChangeGate(ViewGateConfig(**rospy.get_param("~view_gate", {})))
         rospy.on_shutdown(lambda: rospy.loginfo("cylinder_detector: %s", self.view_gate.summary()))
         self.tf_buffer = tf2_ros.Buffer(rospy.Duration(float(rospy.get_param("~tf_cache_s"))))
@@ -105,6 +113,7 @@ class CylinderDetectorNode:
 
     def publish(self, found, viewpoint, stamp, obstacles) -> None:
         cx, cy, cz = (float(v) for v in found.centre)
+        self.wells_seen.add((cx, cy))
         goal = approach_point(
             self.grid,
             (cx, cy),
@@ -116,6 +125,8 @@ class CylinderDetectorNode:
             self.min_obstacle_points,
             self.turn_step_deg,
             self.max_turn_deg,
+            self.wells_seen.others((cx, cy)),
+            float(found.radius_m),
         )
         if goal is None:
             rospy.logwarn_throttle(

@@ -326,6 +326,8 @@ def approach_point(
     min_obstacle_points: int = 5,
     turn_step_deg: float = 30.0,
     max_turn_deg: float = 90.0,
+    other_wells: np.ndarray | None = None,
+    well_radius: float = 0.12,
 ) -> tuple[float, float] | None:
     """`distance` metres from the centre towards the viewer, pushed off walls until `clearance` is free.
 
@@ -336,13 +338,15 @@ def approach_point(
     When the point on the line to the viewer cannot be used, the line is
     turned about the centre in steps of `turn_step_deg`, alternately to
     either side, up to `max_turn_deg`. None when nothing works (or the
-    viewer stands on the centre).
+    viewer stands on the centre). `other_wells` (M x 2 centres of wells seen
+    before, perhaps outside this cloud) must keep `clearance` + `well_radius`.
     """
     centre = np.asarray(centre_xy, dtype=float)
     towards = np.asarray(viewer_xy, dtype=float)[:2] - centre
     if float(np.linalg.norm(towards)) < 1e-6:
         return None
     obstacles = np.zeros((0, 2)) if obstacle_xy is None else np.asarray(obstacle_xy, dtype=float)[:, :2]
+    wells = np.zeros((0, 2)) if other_wells is None else np.asarray(other_wells, dtype=float).reshape(-1, 2)
     base = math.atan2(towards[1], towards[0])
     steps = int(max_turn_deg // turn_step_deg)
     for turn in [0.0] + [sign * k * turn_step_deg for k in range(1, steps + 1) for sign in (1, -1)]:
@@ -354,6 +358,46 @@ def approach_point(
         near = np.count_nonzero(
             np.hypot(obstacles[:, 0] - pushed[0], obstacles[:, 1] - pushed[1]) < clearance
         )
-        if near < min_obstacle_points:
+        on_a_well = np.any(
+            np.hypot(wells[:, 0] - pushed[0], wells[:, 1] - pushed[1]) < clearance + well_radius
+        )
+        if near < min_obstacle_points and not on_a_well:
             return pushed
     return None
+
+
+class WellsSeen:
+    """Wells this detector found before (map frame): the static map does not hold them, and a
+    well outside the current cloud must still keep an approach point off it.
+
+    A centre joins the nearest remembered well within `merge_distance` (running mean) or
+    starts a new one; only wells seen `min_sightings` times count (one odd fit is no well).
+    """
+
+    def __init__(self, merge_distance: float = 0.3, min_sightings: int = 2):
+        self.merge_distance = merge_distance
+        self.min_sightings = min_sightings
+        self.centres: list[np.ndarray] = []
+        self.counts: list[int] = []
+
+    def add(self, xy) -> None:
+        xy = np.asarray(xy, dtype=float)[:2]
+        if self.centres:
+            distances = [float(np.linalg.norm(c - xy)) for c in self.centres]
+            i = int(np.argmin(distances))
+            if distances[i] <= self.merge_distance:
+                self.counts[i] += 1
+                self.centres[i] = self.centres[i] + (xy - self.centres[i]) / self.counts[i]
+                return
+        self.centres.append(xy)
+        self.counts.append(1)
+
+    def others(self, xy) -> np.ndarray:
+        """Centres (N x 2) of the confirmed wells other than the one at `xy`."""
+        xy = np.asarray(xy, dtype=float)[:2]
+        keep = [
+            c
+            for c, n in zip(self.centres, self.counts, strict=True)
+            if n >= self.min_sightings and np.linalg.norm(c - xy) > self.merge_distance
+        ]
+        return np.array(keep).reshape(-1, 2)
