@@ -110,9 +110,11 @@ class RosBody:
             )
 
     def on_raw_detection(self, msg: ObjectDetection) -> None:
-        p = msg.object_pose.position
-        if msg.header.frame_id in ("", "map") and math.isfinite(p.x) and math.isfinite(p.y):
-            self.sightings.append(Sighting(msg.header.stamp.to_sec(), msg.type, msg.color, p.x, p.y))
+        try:
+            obj = detection_to_object(msg)
+        except (AttributeError, ValueError):
+            return  # a detection the brain would not trust confirms nothing either
+        self.sightings.append(Sighting(msg.header.stamp.to_sec(), obj.type, obj.colour, obj.x, obj.y))
 
     def on_map(self, msg: OccupancyGridMsg) -> None:
         try:

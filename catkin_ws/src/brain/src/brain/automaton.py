@@ -121,8 +121,7 @@ class Mission:
     history: list[tuple[float, State, str]] = field(default_factory=list)
     localised: bool = False
     moved: dict[str, int] = field(default_factory=dict)  # colour -> times its well was found gone
-    deadline: float = math.inf  # sim time the mission is given up at (set by `run`)
-    resume_deadline: float | None = None  # a restarted brain's saved deadline (progress.resume)
+    deadline: float = math.inf  # sim time the mission is given up at: set by `run`, or by progress.resume
 
     @property
     def memory(self) -> Memory:
@@ -130,8 +129,7 @@ class Mission:
 
     def run(self) -> State:
         """Step until a final state; returns it (`reason` says why)."""
-        if self.resume_deadline is not None:  # a restarted brain: the saved state, the old deadline
-            self.deadline = self.resume_deadline
+        if math.isfinite(self.deadline):  # a restarted brain: the saved state, the old deadline
             self._enter(self.state, "resumed after a restart of the brain")
         else:
             self.deadline = self.body.now() + self.config.time_limit_s

@@ -14,6 +14,7 @@ launch and a new `make run` that finds an old file starts afresh.
 from __future__ import annotations
 
 import json
+import math
 import os
 from dataclasses import dataclass
 from pathlib import Path
@@ -46,7 +47,7 @@ def progress_data(mission: Mission, memory: Memory, run_id: str, questions: dict
             "woman": mission.woman,
             "localised": mission.localised,
             "moved": dict(mission.moved),
-            "deadline": mission.deadline if mission.deadline != float("inf") else None,
+            "deadline": mission.deadline if math.isfinite(mission.deadline) else None,
         },
         "memory": memory.to_dict(),
         "questions": dict(questions),
@@ -104,4 +105,4 @@ def resume(mission: Mission, memory: Memory, progress: Progress) -> None:
     mission.woman = progress.woman
     mission.localised = progress.localised
     mission.moved = dict(progress.moved)
-    mission.resume_deadline = progress.deadline
+    mission.deadline = progress.deadline
