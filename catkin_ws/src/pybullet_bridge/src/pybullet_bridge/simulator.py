@@ -36,7 +36,7 @@ from pybullet_bridge.kinect import (
 from pybullet_bridge.people import HearingConfig, People
 from pybullet_bridge.render_worker import RenderPool, RenderWorkerError
 from pybullet_bridge.scene import Appearance, build_arm, build_robot_body, build_scene, move_body
-from pybullet_bridge.world_changes import WorldChanges
+from pybullet_bridge.world_changes import WorldChanges, check_finite
 
 OPTICAL_RPY = (-math.pi / 2.0, 0.0, -math.pi / 2.0)
 
@@ -238,8 +238,7 @@ class Simulator:
     # --- faults (the bridge's /sim services; tests and benchmarks only) -----
     def teleport_robot(self, x: float, y: float, yaw: float) -> str:
         """Kidnap the robot to (x, y, yaw); odometry does not see it. A ValueError says why not."""
-        if not all(math.isfinite(v) for v in (x, y, yaw)):
-            raise ValueError(f"pose ({x}, {y}, {yaw}) is not finite")
+        check_finite(x, y, yaw)
         blocked = self.collisions.obstacle_hit(x, y, self.config.drive.radius_m)
         if blocked is not None:
             raise ValueError(f"the robot at ({x:.2f}, {y:.2f}) would overlap {blocked}")

@@ -37,7 +37,7 @@ class WorldChanges:
 
     def move_cylinder(self, colour: str, x: float, y: float, robot: Pose) -> str:
         """Put the well of `colour` at (x, y); a ValueError says why it cannot go there."""
-        _check_finite(x, y)
+        check_finite(x, y)
         index = next((i for i, c in enumerate(self.world.cylinders) if c.colour == colour), None)
         if index is None:
             colours = sorted(c.colour for c in self.world.cylinders)
@@ -59,7 +59,7 @@ class WorldChanges:
 
     def drop_cube(self, x: float, y: float, robot: Pose) -> str:
         """Drop a cube (DROPPED_CUBE_SIZE_M) at (x, y), axis-aligned; a ValueError says why it cannot."""
-        _check_finite(x, y)
+        check_finite(x, y)
         if len(self.cubes) >= MAX_DROPPED_CUBES:
             raise ValueError(f"already {MAX_DROPPED_CUBES} cubes dropped (the most the scene holds)")
         cube = Wall(float(x), float(y), 0.0, DROPPED_CUBE_SIZE_M, DROPPED_CUBE_SIZE_M, DROPPED_CUBE_HEIGHT_M)
@@ -80,6 +80,7 @@ def _upright(x: float, y: float, z: float) -> np.ndarray:
     return matrix_from_translation_quaternion((x, y, z), (0.0, 0.0, 0.0, 1.0))
 
 
-def _check_finite(*values: float) -> None:
+def check_finite(*values: float) -> None:
+    """A ValueError when a requested position or pose is not finite."""
     if not all(math.isfinite(v) for v in values):
         raise ValueError(f"position {values} is not finite")
