@@ -119,16 +119,11 @@ def run_one(fault: Fault, world_name: str, seed: int, out: Path) -> dict:
             ),
         )
         import rospy
-        from fault_drivers import Watch
+        from fault_drivers import Watch, run_until_final
 
         rospy.init_node("bench_faults", disable_signals=True)
         watch, drivers = Watch(rospy), make_drivers(fault.drivers, world)
-        while time.monotonic() - started < WALL_LIMIT_S and launch.alive():
-            if watch.state in ("DONE", "FAILED"):
-                break
-            for driver in drivers:
-                driver.poll(watch)
-            time.sleep(0.2)
+        run_until_final(watch, lambda: [driver.poll(watch) for driver in drivers], WALL_LIMIT_S, launch.alive)
         result.update(
             state=watch.state or "none",
             sim_s=round(rospy.get_time(), 1),

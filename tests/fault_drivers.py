@@ -15,6 +15,8 @@ import math
 import os
 import signal
 import threading
+import time
+from collections.abc import Callable
 
 from support import node_pid
 
@@ -76,6 +78,21 @@ class Watch:
     def stop(self) -> None:
         for sub in self._subs:
             sub.unregister()
+
+
+FINAL_STATES = ("DONE", "FAILED")
+
+
+def run_until_final(
+    watch: Watch, step: Callable[[], None], wall_limit_s: float, running: Callable[[], bool] = lambda: True
+) -> float:
+    """Call `step` every 0.2 s until the brain ends (DONE or FAILED), `running()` turns false or
+    `wall_limit_s` passes; the wall seconds it took."""
+    started = time.monotonic()
+    while time.monotonic() - started < wall_limit_s and running() and watch.state not in FINAL_STATES:
+        step()
+        time.sleep(0.2)
+    return time.monotonic() - started
 
 
 def free_place_near(world, x: float, y: float, distance: float = 1.0, room: float = 0.35):

@@ -11,10 +11,8 @@ test SIGKILLs one node at each of four moments and roslaunch respawns it:
 The mission must still end DONE, with the coin, the ring and the yes for her.
 """
 
-import time
-
 import pytest
-from fault_drivers import KillNode, Watch
+from fault_drivers import KillNode, Watch, run_until_final
 
 from erazem_world.loader import load_world
 from support import REPO_ROOT, NodeLog, Nodes, exit_codes, node_pid, wait_until
@@ -39,17 +37,17 @@ def mission(ros_node):
     launch = Nodes(*ROBOT_NODES, "/pybullet_bridge")
     assert wait_until(launch.alive, 120.0), f"final_task.launch did not come up:\n{launch.log_tail(10)}"
     drivers = [KillNode(node, (state,)) for state, node, _ in KILLS]
-    started = time.monotonic()
-    while time.monotonic() - started < WALL_LIMIT_S and watch.state not in ("DONE", "FAILED"):
-        pending = next((d for d in drivers if not d.done), None)  # one at a time, in order
-        if pending is not None:
-            pending.poll(watch)
-            if pending.done:
-                node, pid = pending.node, pending.done["pid"]
-                assert wait_until(lambda n=node, p=pid: node_pid(n) not in (None, p), 60.0), (
-                    f"{node} was not respawned"
-                )
-        time.sleep(0.2)
+
+    def kill_the_next() -> None:  # one at a time, in order, each respawned before the next
+        pending = next((d for d in drivers if not d.done), None)
+        if pending is None:
+            return
+        pending.poll(watch)
+        if pending.done:
+            node, pid = pending.node, pending.done["pid"]
+            assert wait_until(lambda: node_pid(node) not in (None, pid), 60.0), f"{node} was not respawned"
+
+    run_until_final(watch, kill_the_next, WALL_LIMIT_S)
     watch.stop()
     kills = [(d.done["in"], d.node, d.done["pid"]) for d in drivers if d.done]
     return {"states": list(watch.states), "events": list(watch.events), "kills": kills}

@@ -10,10 +10,8 @@ In the small mission room (tests/worlds/mission_room.yaml) the test, through the
 The mission must end DONE, with no collision.
 """
 
-import time
-
 import pytest
-from fault_drivers import DropCubeAhead, MoveWell, Watch
+from fault_drivers import DropCubeAhead, MoveWell, Watch, run_until_final
 
 from erazem_world.loader import load_world
 from support import REPO_ROOT, NodeLog, Nodes, exit_codes, wait_until
@@ -43,11 +41,7 @@ def mission(ros_node):
     assert wait_until(launch.alive, 120.0), f"final_task.launch did not come up:\n{launch.log_tail(10)}"
     rospy.wait_for_service("/sim/place_object", 30.0)
     drivers = {"well": MoveWell("green", WELL_NEW_PLACE, MOVE_IN), "cube": DropCubeAhead(DROP_IN)}
-    started = time.monotonic()
-    while time.monotonic() - started < WALL_LIMIT_S and watch.state not in ("DONE", "FAILED"):
-        for driver in drivers.values():
-            driver.poll(watch)
-        time.sleep(0.2)
+    run_until_final(watch, lambda: [driver.poll(watch) for driver in drivers.values()], WALL_LIMIT_S)
     watch.stop()
     changes = {name: (d.done["in"], next(iter(d.done.values()))) for name, d in drivers.items() if d.done}
     return {"states": list(watch.states), "events": list(watch.events), "changes": changes}
