@@ -529,6 +529,9 @@ def _ring_node(module):
         tf_buffer=tf_buffer_with("map", "camera_depth_optical_frame", rings.camera_pose()),
         view_gate=ViewChangeGate(ViewGateConfig(0.0, 0.0, 0.0)),
         params=RingParams(),
+        colour_skew=rospy.Duration(0.1),
+        registered=0,
+        unregistered=0,
     )
 
 

@@ -183,3 +183,36 @@ def test_hollow_showing_a_wall_close_behind_is_found_by_a_nearer_depth_slice():
     rings = detect_rings(rgb, depth, CAMERA, pose, RingParams())
     assert len(rings) == 1
     assert np.linalg.norm(rings[0].position_map - centre) < 0.05
+
+
+def skewed_scene(turn_rad: float):
+    """A red ring before a white wall; the RGB image taken after the camera turned `turn_rad` more
+    than for the depth image (RGB out of step with depth while turning)."""
+    centre, objects, boxes = ring_scene(1.5)
+    wall = ((np.array([2.3, -3.0, 0.0]), np.array([2.4, 3.0, 2.0])), (235, 235, 235))
+    depth_pose = camera_pose()
+    rgb, _ = render(objects, camera_pose(yaw=turn_rad), [*boxes, wall])
+    _, depth = render(objects, depth_pose, [*boxes, wall], noise_m=0.002)
+    return centre, rgb, depth, depth_pose
+
+
+def test_colour_out_of_step_with_depth_is_read_where_rgb_shows_the_ring():
+    centre, rgb, depth, pose = skewed_scene(0.05)  # 0.5 rad/s for 0.1 s: the ring 26 px off in RGB
+    (unregistered,) = detect_rings(rgb, depth, CAMERA, pose, RingParams())
+    assert unregistered.mean_rgb.min() > 180, "without registration the wall's white is read"
+    earlier = camera_pose(yaw=-0.05)  # the camera's pose the skew (0.1 s) before
+    (ring,) = detect_rings(rgb, depth, CAMERA, pose, RingParams(), earlier)
+    assert np.linalg.norm(ring.position_map - centre) < 0.05, "position comes from depth alone"
+    assert ring.colour_known and ring.mean_rgb[0] > 150 and ring.mean_rgb[1] < 80
+    assert 20 <= abs(ring.colour_shift_px[0]) <= 32 and abs(ring.colour_shift_px[1]) <= 2
+
+
+def test_a_still_camera_reads_the_colour_in_place_and_a_fast_one_leaves_it_unknown():
+    centre, objects, boxes = ring_scene(1.5)
+    pose = camera_pose()
+    rgb, depth = render(objects, pose, boxes)
+    (still,) = detect_rings(rgb, depth, CAMERA, pose, RingParams(), camera_pose())
+    assert still.colour_known and still.colour_shift_px == (0, 0) and still.mean_rgb[0] > 150
+    _, rgb, depth, pose = skewed_scene(0.1)
+    (fast,) = detect_rings(rgb, depth, CAMERA, pose, RingParams(), camera_pose(yaw=-0.1))  # 55 px > 40
+    assert not fast.colour_known

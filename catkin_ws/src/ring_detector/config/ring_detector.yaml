@@ -31,6 +31,12 @@ max_ring_distance_m: 0.75
 robot_radius_m: 0.18
 # Colour model file; empty = erazem_colour/models/colours.npz (make models-colours).
 colour_model: ""
+# Colour is read from the RGB image at the ring's depth pixels, so it is only as good as
+# RGB and depth are in step. A Kinect's two cameras are not hardware-synchronised (and
+# stamps can be off): the detector looks up the camera's pose colour_skew_s before the
+# frame, and reads the colour where RGB shows the tube within how far that motion moved
+# the ring (detector.registration_slack_px / max_registration_px below).
+colour_skew_s: 0.1
 # Seconds between repeated warnings about bad input.
 warn_throttle_s: 5.0
 
@@ -77,6 +83,13 @@ detector:
   max_height_m: 1.05
   # Candidates closer than this (m) are one ring (the one with more pixels is kept).
   merge_distance_m: 0.1
+  # RGB out of step with depth: the tube's depth mask is slid up to (the ring's motion across
+  # the image over colour_skew_s + this many px) to where RGB shows the most non-white pixels
+  # under it, and the colour is read there (ring_detector.registration) ...
+  registration_slack_px: 2
+  # ... unless that motion needs more than this (px): then the colour is "unknown", and the
+  # robustifier votes with the colours of steadier frames.
+  max_registration_px: 40
 
 # --- view gate (erazem_geometry.views): skip frames whose view barely changed since the last one
 # processed (standing still, creeping); all zero processes every frame. Driving at 0.3 m/s about every

@@ -53,13 +53,16 @@ class RingDetectorNode:
         self.max_ring_distance = float(rospy.get_param("~max_ring_distance_m"))
         self.tf_timeout = rospy.Duration(float(rospy.get_param("~tf_timeout_s")))
         self.warn_period = float(rospy.get_param("~warn_throttle_s"))
+        self.colour_skew = rospy.Duration(float(rospy.get_param("~colour_skew_s")))
+        self.unregistered = 0  # colours not known: the camera moved too much to find the tube in RGB
+        self.registered = 0  # colours read off the depth pixels, where RGB showed the tube
         model_path = rospy.get_param("~colour_model", "") or str(DEFAULT_MODEL_PATH)
         self.classifier = ColourClassifier.load(model_path)
         self.bridge = CvBridge()
         self.grid: OccupancyGrid | None = None
         self.ids = itertools.count()
         self.view_gate = ViewChangeGate(ViewGateConfig(**rospy.get_param("~view_gate", {})))
-        rospy.on_shutdown(lambda: rospy.loginfo("ring_detector: %s", self.view_gate.summary()))
+        rospy.on_shutdown(self.log_summary)
         self.tf_buffer = tf2_ros.Buffer(rospy.Duration(float(rospy.get_param("~tf_cache_s"))))
         self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
         self.publisher = rospy.Publisher(rospy.get_param("~output_topic"), ObjectDetection, queue_size=10)
@@ -79,6 +82,33 @@ class RingDetectorNode:
             self.classifier.method,
             self.classifier.space,
         )
+
+    def log_summary(self) -> None:
+        rospy.loginfo("ring_detector: %s", self.view_gate.summary())
+        rospy.loginfo(
+            "ring_detector: %d colours read where RGB showed the ring off its depth pixels, %d unknown "
+            "(camera moving too fast)",
+            self.registered,
+            self.unregistered,
+        )
+
+    def earlier_camera_pose(self, frame_id: str, stamp: rospy.Time) -> np.ndarray | None:
+        """The camera's pose `colour_skew_s` before the frame; None while tf has no such history."""
+        if stamp.to_sec() <= self.colour_skew.to_sec():
+            return None
+        try:
+            transform = self.tf_buffer.lookup_transform(self.map_frame, frame_id, stamp - self.colour_skew)
+        except tf2_ros.TransformException:
+            return None
+        return matrix_from_transform_msg(transform.transform)
+
+    def colour_of(self, ring) -> str:
+        """The ring's colour label; "unknown" when the camera moved too much to find it in RGB."""
+        if not ring.colour_known:
+            self.unregistered += 1
+            return "unknown"
+        self.registered += ring.colour_shift_px != (0, 0)
+        return self.classifier.predict_one(ring.mean_rgb)
 
     def on_map(self, msg: OccupancyGridMsg) -> None:
         try:
@@ -105,7 +135,9 @@ class RingDetectorNode:
         camera_to_map = matrix_from_transform_msg(transform.transform)
         if not self.view_gate.admit(depth_msg.header.stamp.to_sec(), camera_to_map):
             return  # bad input was refused above, whatever the gate says
-        for ring in detect_rings(rgb, depth, camera, camera_to_map, self.params):
+        earlier_pose = self.earlier_camera_pose(depth_msg.header.frame_id, depth_msg.header.stamp)
+        rings = detect_rings(rgb, depth, camera, camera_to_map, self.params, earlier_pose)
+        for ring in rings:
             x, y, z = (float(v) for v in ring.position_map)
             approach = ring_approach(
                 self.grid,
@@ -134,7 +166,7 @@ class RingDetectorNode:
             )
             detection.object_pose = pose_from_xyz_yaw(x, y, z, facing_yaw(ayaw))
             detection.approaching_point_pose = pose_from_xyz_yaw(ax, ay, 0.0, ayaw)
-            detection.color = self.classifier.predict_one(ring.mean_rgb)
+            detection.color = self.colour_of(ring)
             detection.type = "ring"
             detection.detection_count = 1
             self.publisher.publish(detection)

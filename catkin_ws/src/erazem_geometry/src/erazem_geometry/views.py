@@ -9,6 +9,10 @@ passed (so a person walking into a still view, or a detector that missed a
 frame, is still seen within that time). Driving at 0.3 m/s with the defaults
 (5 cm, 0.05 rad, 1 s) about every other frame passes; turning on the spot
 every frame passes; standing still one frame a second.
+
+`image_shift_m` measures how much the camera's motion moves a point across the
+image, for detectors that must not trust colour sampled while RGB and depth may
+be out of step.
 """
 
 from __future__ import annotations
@@ -17,6 +21,8 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+
+from erazem_geometry.camera import PinholeCamera
 
 
 @dataclass(frozen=True)
@@ -70,3 +76,28 @@ class ViewChangeGate:
         total = self.admitted + self.skipped
         share = 100.0 * self.admitted / total if total else 0.0
         return f"{self.admitted} of {total} frames processed ({share:.0f}%), the others showed the same view"
+
+
+def image_shift_m(
+    camera: PinholeCamera, point_map: np.ndarray, camera_pose: np.ndarray, earlier_pose: np.ndarray
+) -> float:
+    """How far (m, across the view at the point's distance) a map point moved in the image.
+
+    The point is projected from `camera_pose` and from `earlier_pose` (4 x 4 poses
+    of the optical frame in map). Over an interval as long as the worst timing error
+    between an RGB image and the depth image it is paired with, this is how far the
+    colour sampled at the point's depth pixels can lie off the object. Infinite when
+    the point is behind either pose.
+    """
+    point = np.append(np.asarray(point_map, dtype=float)[:3], 1.0)
+    pixels = []
+    depth = math.inf
+    for pose in (camera_pose, earlier_pose):
+        in_camera = (np.linalg.inv(pose) @ point)[:3]
+        u, v = camera.project(in_camera)
+        if not (math.isfinite(u[0]) and math.isfinite(v[0])):
+            return math.inf
+        pixels.append((float(u[0]), float(v[0])))
+        depth = min(depth, float(in_camera[2]))
+    shift_px = math.hypot(pixels[0][0] - pixels[1][0], pixels[0][1] - pixels[1][1])
+    return shift_px * depth / camera.fx

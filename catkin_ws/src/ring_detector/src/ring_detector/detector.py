@@ -9,7 +9,9 @@ nearer pixels surrounds it, its size in metres matches a ring, and it floats
 at ring height. White pixels (walls, cubes) are masked out with the RGB image,
 a depth histogram keeps the dominant distance, and the masked mean depth along
 the pinhole ray through the hole's centre gives the position; the masked mean
-colour is what the colour classifier labels. No ROS here.
+colour is what the colour classifier labels. Given the camera's pose a moment
+earlier, the colour is read where the RGB image shows the tube even when it is
+out of step with depth (ring_detector.registration). No ROS here.
 """
 
 from __future__ import annotations
@@ -22,6 +24,8 @@ import numpy as np
 
 from erazem_geometry.camera import PinholeCamera
 from erazem_geometry.transforms import transform_points
+from erazem_geometry.views import image_shift_m
+from ring_detector.registration import best_colour_shift, shifted_pixels
 
 
 @dataclass(frozen=True)
@@ -50,6 +54,8 @@ class RingParams:
     min_height_m: float = 0.6
     max_height_m: float = 1.05
     merge_distance_m: float = 0.1
+    registration_slack_px: int = 2
+    max_registration_px: int = 40
 
     @classmethod
     def from_dict(cls, values: dict) -> RingParams:
@@ -76,6 +82,9 @@ class RingCandidate:
     mean_rgb: np.ndarray  # masked mean colour (0..255)
     pixel_count: int  # ring pixels behind the mean
     bounding_box: tuple[int, int, int, int]  # (x0, y0, x1, y1) of the annulus window
+    tube_mask: np.ndarray  # the ring's depth pixels at its dominant depth, in the window
+    colour_known: bool = True  # False: the camera moved too much to find the tube in RGB
+    colour_shift_px: tuple[int, int] = (0, 0)  # where the RGB image showed the tube, off its depth pixels
 
 
 def validate_frame(rgb: np.ndarray, depth: np.ndarray, camera: PinholeCamera) -> None:
@@ -211,7 +220,8 @@ def examine_hole(
     counts, edges = np.histogram(depths, bins=params.histogram_bins)
     best = int(np.argmax(counts))
     dominant = 0.5 * (edges[best] + edges[best + 1])
-    in_bin = (np.abs(window_depth - dominant) <= params.ring_depth_window_m) & use
+    at_ring_depth = np.abs(window_depth - dominant) <= params.ring_depth_window_m
+    in_bin = at_ring_depth & use
     if np.count_nonzero(in_bin) < params.min_ring_pixels:
         return None
     surface_depth = float(np.mean(window_depth[in_bin]))
@@ -237,7 +247,36 @@ def examine_hole(
         mean_rgb=mean_rgb,
         pixel_count=int(np.count_nonzero(in_bin)),
         bounding_box=(x0, y0, x1, y1),
+        tube_mask=at_ring_depth & ring,
     )
+
+
+def register_colour(
+    candidate: RingCandidate,
+    rgb: np.ndarray,
+    white: np.ndarray,
+    camera: PinholeCamera,
+    camera_to_map: np.ndarray,
+    earlier_camera_to_map: np.ndarray,
+    params: RingParams,
+) -> None:
+    """Re-read the candidate's colour where RGB shows its tube, within how far the camera's motion
+    since `earlier_camera_to_map` moved it; beyond `max_registration_px` its colour is unknown."""
+    shift_m = image_shift_m(camera, candidate.position_map, camera_to_map, earlier_camera_to_map)
+    radius = shift_m * camera.fx / candidate.depth_m + params.registration_slack_px
+    if not radius <= params.max_registration_px:
+        candidate.colour_known = False
+        return
+    origin = candidate.bounding_box[:2]
+    shift = best_colour_shift(candidate.tube_mask, ~white, origin, math.ceil(radius))
+    if shift == (0, 0):
+        return
+    pixels = shifted_pixels(rgb, candidate.tube_mask, origin, shift)
+    coloured = pixels[~shifted_pixels(white, candidate.tube_mask, origin, shift)]
+    use = coloured if len(coloured) >= params.min_colour_fraction * len(pixels) else pixels
+    if len(use):
+        candidate.mean_rgb = use.reshape(-1, 3).mean(axis=0)
+        candidate.colour_shift_px = shift
 
 
 def detect_rings(
@@ -246,10 +285,13 @@ def detect_rings(
     camera: PinholeCamera,
     camera_to_map: np.ndarray,
     params: RingParams,
+    earlier_camera_to_map: np.ndarray | None = None,
 ) -> list[RingCandidate]:
     """All rings in one frame; `camera_to_map` is the 4 x 4 pose of the depth optical frame in map.
 
     Depth that is not a positive finite number (NaN, +-inf, 0, negative) is no return.
+    `earlier_camera_to_map`, the pose as long before as RGB and depth may be out of
+    step, lets colours be read where RGB shows each ring (`register_colour`).
     """
     validate_frame(rgb, depth, camera)
     if not np.all(np.isfinite(camera_to_map)):
@@ -272,4 +314,7 @@ def detect_rings(
                 continue
             found.remove(duplicate[0])
         found.append(candidate)
+    if earlier_camera_to_map is not None:
+        for candidate in found:
+            register_colour(candidate, rgb, white, camera, camera_to_map, earlier_camera_to_map, params)
     return found
