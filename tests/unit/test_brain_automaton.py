@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 
@@ -46,6 +47,7 @@ class FakeBody:
     calls: list[tuple] = field(default_factory=list)
     pose: tuple = (0.0, 0.0, 0.0)
     gone: set[str] = field(default_factory=set)  # ids of objects that are not where they were trusted
+    colour_when_still: dict[str, str] = field(default_factory=dict)  # id -> colour a still camera sees
 
     def _task(self, name: str, *args) -> TaskResult:
         self.calls.append((name, *args))
@@ -78,6 +80,19 @@ class FakeBody:
 
     def forget(self, obj):
         self.calls.append(("forget", obj.id))
+
+    def view_point(self, obj):
+        self.calls.append(("view_point", obj.id))
+        return TaskResult("view_point" not in self.failing, "no room", (obj.x - 1.4, obj.y, 0.0))
+
+    def watch(self, found, label):
+        self.calls.append(("watch", label))
+        self.time += 3.0
+        for obj in self.memory.objects():
+            colour = self.colour_when_still.get(obj.id)
+            if colour and math.hypot(self.pose[0] - obj.x, self.pose[1] - obj.y) < 2.0:
+                self.memory.update(dataclasses.replace(obj, colour=colour))
+        return TaskResult(found(), "")
 
     def wander_until(self, found, label):
         self.calls.append(("wander", label))
@@ -379,6 +394,39 @@ def test_finding_ring_drops_a_wrong_ring_then_finds():
     body = story_body(reveal=[])
     body.memory.favourite_colours["woman_3"] = "green"
     assert run_states(body, State.FINDING_RING, woman="woman_3").state == State.FAILED
+
+
+@pytest.mark.parametrize("failing", [set(), {"view_point"}])
+def test_a_ring_of_unknown_colour_is_watched_from_afar_before_any_tour(failing):
+    body = story_body(reveal=[], failing=failing)
+    body.memory.favourite_colours["woman_3"] = "green"
+    body.memory.update(thing("ring", "unknown", 1.0, 2.3))  # seen only while the camera moved
+    body.memory.update(thing("cylinder", "unknown", -2.0, 0.5))  # not what FINDING_RING wants
+    body.colour_when_still = {"ring_unknown": "green"}
+    mission = run_states(body, State.FINDING_RING, woman="woman_3")
+    assert mission.state == State.APPROACHING_RING, mission.reason
+    assert not [c for c in body.calls if c[0] == "wander"], "the ring was known: no tour"
+    assert ("view_point", "ring_unknown") in body.calls and (
+        "view_point",
+        "cylinder_unknown",
+    ) not in body.calls
+    expected = (-0.4, 2.3, 0.0) if not failing else (0.4, 2.3, 0.0)  # the view point, else its approach point
+    assert body.pose == pytest.approx(expected)
+
+
+def test_an_unknown_colour_that_turns_out_wrong_is_watched_once_then_the_tour_goes_on():
+    body = story_body(reveal=[[thing("ring", "green", 1.0, 2.3)]])
+    body.memory.favourite_colours["woman_3"] = "green"
+    body.memory.update(thing("ring", "unknown", 2.3, -2.3))
+    body.colour_when_still = {"ring_unknown": "red"}
+    mission = run_states(body, State.FINDING_RING, woman="woman_3")
+    assert mission.state == State.APPROACHING_RING
+    assert [c[0] for c in body.calls if c[0] in ("view_point", "watch", "wander")] == [
+        "view_point",
+        "watch",
+        "wander",
+    ]
+    assert body.memory.of_colour("ring", "red") is not None
 
 
 @pytest.mark.parametrize("failing", [set(), {"pick_ring_point"}, {"approach"}, {"pick_ring"}])

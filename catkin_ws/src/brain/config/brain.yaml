@@ -18,6 +18,12 @@ confirm_distance_m: 0.3      # m from the trusted position a raw detection must 
 confirm_timeout_s: 4.0       # sim s to keep looking, standing at the approach point, before it counts as gone
 max_moved: 2                 # times a well may be found gone; then it is trusted without looking (a blind detector must not loop)
 
+# --- objects of unknown colour ---
+# The ring detector leaves a ring's colour unknown when the camera moved too much for its
+# RGB and depth to be in step; before an exploration tour for a ring or well, the brain
+# goes to each trusted one of unknown colour and watches it standing still.
+watch_timeout_s: 3.0         # sim s to watch from its approach point for its colour to be known
+
 # --- dialogue ---
 reply_timeout_s: 6.0         # sim s to wait for /speech/heard after each question
 manual_timeout_s: 60.0       # sim s to wait for the operator (/speech/manual or the terminal) after two failures

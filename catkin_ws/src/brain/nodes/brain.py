@@ -30,7 +30,7 @@ import rospy
 import tf2_ros
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import OccupancyGrid as OccupancyGridMsg
-from sensor_msgs.msg import Image
+from sensor_msgs.msg import CameraInfo, Image
 from std_msgs.msg import String
 
 from brain.automaton import Mission, MissionConfig, State, TaskResult
@@ -38,6 +38,7 @@ from brain.memory import GalleryPerson, Memory, TrustedObject
 from brain.progress import load_progress, progress_data, resume, save_progress
 from brain.sightings import Sighting, confirmation
 from brain.talk import TalkStats, converse
+from erazem_geometry.camera import PinholeCamera
 from erazem_geometry.grid import OccupancyGrid
 from erazem_geometry.messages import pose2d_from_pose, pose_from_xyz_yaw
 from erazem_geometry.transforms import yaw_from_quaternion
@@ -45,6 +46,7 @@ from erazem_msgs.msg import MovementTaskAction, MovementTaskGoal, ObjectDetectio
 from erazem_msgs.srv import ForgetObject
 from erazem_world.gallery import gallery_attributes
 from movement.arm_points import ArmPointError, pick_ring_point, toss_coin_point
+from movement.view_points import ViewConfig, viewing_point
 
 
 def detection_to_object(msg: ObjectDetection, frame: str = "map") -> TrustedObject:
@@ -78,6 +80,7 @@ class RosBody:
         self.cfg = rospy.get_param("~")
         self.stats = TalkStats()
         self.grid: OccupancyGrid | None = None
+        self.view_config: ViewConfig | None = None
         self.replies: queue.Queue[str] = queue.Queue()
         self.typed: queue.Queue[str] = queue.Queue()
         self.tf = tf2_ros.Buffer()
@@ -198,6 +201,15 @@ class RosBody:
                 return TaskResult(seen, why)
             rospy.sleep(0.1)
 
+    def watch(self, found, label: str) -> TaskResult:
+        """Stand still until `found()`, at most watch_timeout_s (sim s)."""
+        end = rospy.get_time() + float(self.cfg["watch_timeout_s"])
+        while not found() and rospy.get_time() < end and not rospy.is_shutdown():
+            rospy.sleep(0.1)
+        seen = found()
+        rospy.loginfo(f"brain: watched {label}: {'found' if seen else 'not what is searched for'}")
+        return TaskResult(seen, "" if seen else f"{label}: not what is searched for")
+
     def forget(self, obj: TrustedObject) -> None:
         """Tell the object's robustifier to drop it (else it would re-send it)."""
         service = f"/robustifier_{obj.type}s/forget"
@@ -219,6 +231,31 @@ class RosBody:
             return TaskResult(True, value=function(obj.xy, obj.approach, self.grid, wells))
         except ArmPointError as exc:
             return TaskResult(False, str(exc))
+
+    def _view_config(self) -> ViewConfig:
+        """The camera's mount (tf) and vertical view (camera_info), read once; defaults if unseen."""
+        if self.view_config is None:
+            try:
+                mount = self.tf.lookup_transform(
+                    "base_footprint", "camera_depth_optical_frame", rospy.Time(0), rospy.Duration(1.0)
+                ).transform.translation
+                info = rospy.wait_for_message("/camera/depth/camera_info", CameraInfo, timeout=2.0)
+                half_fov = 0.5 * PinholeCamera.from_camera_info(info).vertical_fov
+                self.view_config = ViewConfig(mount.z, mount.x, half_fov)
+            except (tf2_ros.TransformException, rospy.ROSException) as exc:
+                rospy.logwarn(f"brain: camera mount or view unknown ({exc}); assuming the Kinect's")
+                return ViewConfig()
+        return self.view_config
+
+    def view_point(self, obj: TrustedObject) -> TaskResult:
+        if self.grid is None:
+            return TaskResult(False, "no map yet")
+        wells = [o.xy for o in self.memory.objects("cylinder") if o.id != obj.id]
+        try:
+            pose = viewing_point((obj.x, obj.y, obj.z), obj.approach, self.grid, wells, self._view_config())
+        except ArmPointError as exc:
+            return TaskResult(False, str(exc))
+        return TaskResult(True, value=pose)
 
     def toss_coin_point(self, well: TrustedObject) -> TaskResult:
         return self._arm_point(toss_coin_point, well)

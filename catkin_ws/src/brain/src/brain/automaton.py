@@ -86,6 +86,8 @@ class Body(Protocol):
     def approach(self, pose: Pose2D, label: str) -> TaskResult: ...
     def fine_approach(self, pose: Pose2D, label: str) -> TaskResult: ...
     def confirm(self, obj: TrustedObject, since: float) -> TaskResult: ...
+    def view_point(self, obj: TrustedObject) -> TaskResult: ...
+    def watch(self, found: Callable[[], bool], label: str) -> TaskResult: ...
     def forget(self, obj: TrustedObject) -> None: ...
     def wander_until(self, found: Callable[[], bool], label: str) -> TaskResult: ...
     def toss_coin_point(self, well: TrustedObject) -> TaskResult: ...
@@ -106,6 +108,7 @@ class MissionConfig:
     nudge_distance_m: float = 0.25  # a person who does not answer: step this much closer and ask again
     wander_passes: int = 2  # full exploration tours before a missing object is given up
     max_moved: int = 2  # times an object may be found gone before it is trusted without looking
+    unknown_colours: tuple[str, ...] = ("", "unknown")  # colour labels that say nothing yet
 
 
 @dataclass
@@ -121,6 +124,7 @@ class Mission:
     history: list[tuple[float, State, str]] = field(default_factory=list)
     localised: bool = False
     moved: dict[str, int] = field(default_factory=dict)  # colour -> times its well was found gone
+    inspected: set[str] = field(default_factory=set)  # ids of objects of unknown colour looked at closely
     deadline: float = math.inf  # sim time the mission is given up at: set by `run`, or by progress.resume
 
     @property
@@ -157,17 +161,45 @@ class Mission:
         self.on_state(state, reason)
 
     # ---- helpers -------------------------------------------------------------
-    def _wander_for(self, found: Callable[[], bool], what: str) -> tuple[bool, str]:
-        """Explore until `found()` (True at once if already known); (found, why not)."""
+    def _wander_for(
+        self, found: Callable[[], bool], what: str, inspect: str | None = None
+    ) -> tuple[bool, str]:
+        """Explore until `found()` (True at once if already known); (found, why not).
+
+        With `inspect` (an object type), trusted objects of that type whose colour is
+        still unknown are looked at from their approach points before each tour."""
         last = ""
         for _ in range(self.config.wander_passes):
             if found():
+                return True, ""
+            if inspect is not None and self._inspect_uncoloured(inspect, found):
                 return True, ""
             result = self.body.wander_until(found, what)
             if found():
                 return True, ""
             last = result.reason
         return False, f"{what} not found after {self.config.wander_passes} exploration tours ({last})"
+
+    def _inspect_uncoloured(self, object_type: str, found: Callable[[], bool]) -> bool:
+        """Stand at each trusted `object_type` of unknown colour until `found()` or a look's time-out.
+
+        Detectors leave a colour unknown when they saw the object only while the camera
+        moved (RGB out of step with depth would colour it with the wall behind); from a
+        still camera the colour comes, and the object may be the one searched for."""
+        unknown = [
+            obj
+            for obj in self.memory.objects(object_type)
+            if obj.colour in self.config.unknown_colours and obj.id not in self.inspected
+        ]
+        for obj in unknown:
+            self.inspected.add(obj.id)
+            label = f"the {object_type} {obj.id} of unknown colour"
+            point = self.body.view_point(obj)
+            if self.body.approach(point.value if point.success else obj.approach, label).success:
+                self.body.watch(found, label)
+            if found():
+                return True
+        return False
 
     def _talk_to(
         self, face: TrustedObject, kind: str, label: str, before_asking: Callable[[], None] = lambda: None
@@ -303,7 +335,7 @@ class Mission:
         if self.memory.coin_tossed_for == colour:
             return "already_tossed", f"a coin is already in the {colour} well"
         ok, why = self._wander_for(
-            lambda: self.memory.of_colour("cylinder", colour) is not None, f"the {colour} well"
+            lambda: self.memory.of_colour("cylinder", colour) is not None, f"the {colour} well", "cylinder"
         )
         return ("found", f"the {colour} well is trusted") if ok else ("missing", why)
 
@@ -335,7 +367,7 @@ class Mission:
                 return "missing", f"cannot let go of the {self.memory.held_ring} ring: {result.reason}"
             self.memory.held_ring = None
         ok, why = self._wander_for(
-            lambda: self.memory.of_colour("ring", colour) is not None, f"the {colour} ring"
+            lambda: self.memory.of_colour("ring", colour) is not None, f"the {colour} ring", "ring"
         )
         return ("found", f"the {colour} ring is trusted") if ok else ("missing", why)
 

@@ -40,9 +40,10 @@ class ArmPointConfig:
     ring_max_reach_m: float = 0.43  # farthest ring to the right the reach poses get within 3 cm of
 
 
-def _is_safe(
+def is_safe(
     x: float, y: float, grid: OccupancyGrid, wells: Iterable[tuple[float, float]], config: ArmPointConfig
 ) -> bool:
+    """Whether the robot's disc at (x, y) keeps `margin_m` from the static map and every well."""
     clearance = config.robot_radius_m + config.margin_m
     # cell-centre distances can overstate the true gap by up to a cell: allow for a whole one
     if not (grid.is_free(x, y) and grid.clearance(x, y) - grid.resolution >= clearance):
@@ -71,7 +72,7 @@ def safe_point_on_line(
     farthest = min(length, max_reach_m)
     while distance <= farthest + 1e-9:
         x, y = ox + ux * distance, oy + uy * distance
-        if _is_safe(x, y, grid, wells, config):
+        if is_safe(x, y, grid, wells, config):
             return x, y
         distance += config.search_step_m
     raise ArmPointError(

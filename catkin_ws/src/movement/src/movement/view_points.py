@@ -1,0 +1,69 @@
+"""Where the robot stands to see an object whole: far enough that it fits the camera's view.
+
+The approach point of a ring (0.45 m out from its wall) is too close for the
+camera to see it: the optical centre is 0.35 m up, the ring 0.8 m, and the
+Kinect sees only 23 deg above its axis. The viewing point lies on the same
+line as the approach point (object -> approach, extended outwards), at the
+nearest distance where the object's height is inside the vertical view with a
+margin, and where the robot's disc keeps its margin from walls and wells
+(movement.arm_points' test). A low object (a well) is seen from its approach
+point itself.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable
+from dataclasses import dataclass
+
+from erazem_geometry.grid import OccupancyGrid
+from movement.arm_points import ArmPointConfig, ArmPointError, is_safe
+
+
+@dataclass(frozen=True)
+class ViewConfig:
+    """The camera as mounted, and how much of the view the object may use."""
+
+    camera_height_m: float = 0.35  # optical centre above the floor
+    camera_forward_m: float = 0.10  # optical centre ahead of the base's centre
+    half_vertical_fov_rad: float = math.radians(23.4)
+    fov_margin: float = 0.8  # the object's centre within this fraction of the half view
+    max_extra_m: float = 1.5  # search this far past the needed distance for a safe point
+
+
+def viewing_distance(object_z: float, config: ViewConfig) -> float:
+    """Distance (base centre to object, m) at which an object at height `object_z` is in view."""
+    rise = abs(object_z - config.camera_height_m)
+    return rise / math.tan(config.fov_margin * config.half_vertical_fov_rad) + config.camera_forward_m
+
+
+def viewing_point(
+    object_xyz: tuple[float, float, float],
+    approach_pose: tuple[float, float, float],
+    grid: OccupancyGrid,
+    wells: Iterable[tuple[float, float]],
+    config: ViewConfig = ViewConfig(),
+    body: ArmPointConfig | None = None,
+) -> tuple[float, float, float]:
+    """(x, y, yaw) facing the object from where the camera sees it; ArmPointError when none is free.
+
+    `body` gives the robot's radius and margin (movement.arm_points' defaults if None)."""
+    body = body or ArmPointConfig()
+    wells = list(wells)
+    ox, oy, oz = object_xyz
+    ax, ay = approach_pose[:2]
+    length = math.hypot(ax - ox, ay - oy)
+    if length < 1e-6:
+        raise ArmPointError(f"approach point ({ax:.2f}, {ay:.2f}) lies on the object itself")
+    ux, uy = (ax - ox) / length, (ay - oy) / length
+    needed = max(length, viewing_distance(oz, config))
+    distance = needed
+    while distance <= needed + config.max_extra_m + 1e-9:
+        x, y = ox + ux * distance, oy + uy * distance
+        if is_safe(x, y, grid, wells, body):
+            return x, y, math.atan2(oy - y, ox - x)
+        distance += 2.0 * grid.resolution
+    raise ArmPointError(
+        f"no free point {needed:.2f} to {needed + config.max_extra_m:.2f} m out from the object at "
+        f"({ox:.2f}, {oy:.2f}, {oz:.2f}) along its approach direction, from which the camera sees it"
+    )
