@@ -131,6 +131,11 @@ def run_one(fault: Fault, world_name: str, seed: int, out: Path) -> dict:
             injected=[d.done for d in drivers],
             not_injected=[type(d).__name__ for d in drivers if not d.done],
             collisions=sum(e.get("event") == "collision" for e in watch.events),
+            touched=[
+                f"{e.get('with')} at {float(e.get('time', 0.0)):.1f} s"
+                for e in watch.events
+                if e.get("event") == "collision"
+            ],
         )
         rospy.signal_shutdown("mission over")
     finally:

@@ -69,15 +69,19 @@ class Watch:
             return any(s in states for s in self.states)
 
     def true_pose(self) -> tuple[float, float, float] | None:
-        truth = self.truth
-        if truth is None:
-            return None
-        p, q = truth.pose.pose.position, truth.pose.pose.orientation
-        return p.x, p.y, 2.0 * math.atan2(q.z, q.w)
+        return pose_of(self.truth)
 
     def stop(self) -> None:
         for sub in self._subs:
             sub.unregister()
+
+
+def pose_of(odometry) -> tuple[float, float, float] | None:
+    """(x, y, yaw) of a nav_msgs/Odometry of the planar robot; None for None."""
+    if odometry is None:
+        return None
+    p, q = odometry.pose.pose.position, odometry.pose.pose.orientation
+    return p.x, p.y, 2.0 * math.atan2(q.z, q.w)
 
 
 FINAL_STATES = ("DONE", "FAILED")
@@ -185,3 +189,47 @@ def _place(rospy, name: str, x: float, y: float):
     from erazem_msgs.srv import SimPlaceObject
 
     return rospy.ServiceProxy("/sim/place_object", SimPlaceObject)(name, x, y)
+
+
+class LocalisationErrors:
+    """The localiser's error against ground truth, sampled at 10 Hz wall in a thread: (sim s, m, rad)."""
+
+    def __init__(self, rospy, watch: Watch):
+        import tf2_ros
+
+        self.rospy, self.watch = rospy, watch
+        self.buffer = tf2_ros.Buffer()
+        self.listener = tf2_ros.TransformListener(self.buffer)
+        self.errors: list[tuple[float, float, float]] = []
+        self.running = True
+        self.thread = threading.Thread(target=self._sample, daemon=True)
+        self.thread.start()
+
+    def _sample(self) -> None:
+        import tf2_ros
+
+        from erazem_geometry.transforms import yaw_from_quaternion
+
+        while self.running and not self.rospy.is_shutdown():
+            truth = self.watch.truth
+            pose = pose_of(truth)
+            if pose is not None:
+                try:
+                    stamp = truth.header.stamp
+                    t = self.buffer.lookup_transform("map", "base_footprint", stamp, self.rospy.Duration(0.3))
+                    q, p = t.transform.rotation, t.transform.translation
+                    yaw = yaw_from_quaternion(q.x, q.y, q.z, q.w)
+                    self.errors.append(
+                        (
+                            stamp.to_sec(),
+                            math.hypot(p.x - pose[0], p.y - pose[1]),
+                            abs(math.remainder(yaw - pose[2], math.tau)),
+                        )
+                    )
+                except tf2_ros.TransformException:
+                    pass
+            time.sleep(0.1)
+
+    def stop(self) -> None:
+        self.running = False
+        self.thread.join(timeout=2.0)
