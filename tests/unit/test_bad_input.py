@@ -679,6 +679,30 @@ def test_bridge_refuses_a_nan_cmd_vel_with_a_throttled_warning(warnings_logged):
     assert "non-finite values (nan, 0.0)" in warnings_logged[0]
 
 
+def test_planner_refuses_a_goal_in_an_unknown_frame_or_with_a_bad_orientation_by_name():
+    from move_base_msgs.msg import MoveBaseGoal
+
+    from navigation.navigator import PlannerNodeConfig
+
+    module = load_node("navigation", "planner")
+    node = bare(
+        module.PlannerNode,
+        config=PlannerNodeConfig(tf_timeout=0.0, pose_timeout=0.0),
+        tf_buffer=tf_buffer_with("map", "odom", np.eye(4)),
+        navigator=object(),  # a map has arrived; the goal is refused before it is used
+    )
+    goal = MoveBaseGoal()
+    goal.target_pose.header.frame_id = "elsewhere"
+    goal.target_pose.pose.orientation.w = 1.0
+    reason = node.start_goal(goal)
+    assert reason.startswith("no robot pose or goal frame transform") and '"elsewhere"' in reason
+    goal.target_pose.header.frame_id = "map"
+    goal.target_pose.pose.orientation.w = float("nan")
+    assert node.start_goal(goal) == "goal orientation is not a valid quaternion"
+    goal.target_pose.pose.orientation.w = 0.0
+    assert node.start_goal(goal) == "goal orientation is not a valid quaternion"
+
+
 def test_brain_refuses_a_detection_with_nan_or_in_an_unknown_frame():
     module = load_node("brain", "brain")
     with pytest.raises(ValueError):
