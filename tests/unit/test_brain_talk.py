@@ -8,16 +8,13 @@ def talk(kind, replies, typed=(), first_try=False):
     said, prompts = [], []
     replies, typed = list(replies), list(typed)
 
-    def ask_operator(prompt, timeout):
-        prompts.append(prompt)
-        return typed.pop(0) if typed else None
-
     stats = TalkStats()
     result = converse(
         kind,
         said.append,
         lambda timeout: replies.pop(0) if replies else None,
-        ask_operator,
+        prompts.append,
+        lambda timeout: typed.pop(0) if typed else None,
         reply_timeout_s=5.0,
         manual_timeout_s=30.0,
         first_try=first_try,
@@ -55,3 +52,20 @@ def test_nobody_answers_and_nobody_types_fails_with_a_reason():
 def test_a_reply_after_silence_is_still_understood():
     result, _, _, stats = talk("marry", [None, "No way"])
     assert result.success and result.value is False and stats.reasked == 1
+
+
+def test_while_the_operator_is_asked_the_person_is_asked_again_and_their_answer_counts():
+    # two mumbles send it to the operator, who does not type; the person is re-asked between waits
+    result, said, prompts, stats = talk("judge", ["mmhm... hrm", "hrrm", None, "Yes, I like her"])
+    assert result.success and result.value is True
+    assert said[2] == MANUAL_ANNOUNCEMENT and len(said) == 5, (
+        said
+    )  # question, re-ask, announcement, 2 re-asks
+    assert len(prompts) == 1 and stats.manual == 1
+
+
+def test_the_operator_time_out_bounds_the_re_asking():
+    result, said, prompts, stats = talk("judge", ["mmhm... hrm"] * 50)
+    assert not result.success and "manual time-out" in result.reason
+    # 30 s of operator time in 5 s waits: 5 re-asks between the 6 waits, then the time-out
+    assert len(said) == 3 + 5 and len(prompts) == 1

@@ -290,10 +290,9 @@ class RosBody:
                 continue
         return None
 
-    def _ask_operator(self, prompt: str, timeout_s: float) -> str | None:
+    def _show_prompt(self, prompt: str) -> None:
         rospy.logwarn(f"brain: operator, please answer on /speech/manual: {prompt}")
         self.prompt_pub.publish(String(prompt))
-        return self._wait(self.typed, timeout_s)
 
     def ask(self, kind: str, person_id: str, first_try: bool) -> TaskResult:
         while not self.replies.empty():
@@ -302,7 +301,8 @@ class RosBody:
             kind,
             self.say,
             lambda timeout: self._wait(self.replies, timeout),
-            self._ask_operator,
+            self._show_prompt,
+            lambda timeout: self._wait(self.typed, timeout),
             float(self.cfg["reply_timeout_s"]),
             float(self.cfg["manual_timeout_s"]),
             first_try,

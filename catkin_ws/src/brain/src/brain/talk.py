@@ -31,13 +31,21 @@ def converse(
     kind: str,
     say: Callable[[str], None],
     wait_for_reply: Callable[[float], str | None],
-    ask_operator: Callable[[str, float], str | None],
+    show_prompt: Callable[[str], None],
+    wait_for_typed: Callable[[float], str | None],
     reply_timeout_s: float,
     manual_timeout_s: float,
     first_try: bool,
     stats: TalkStats,
 ) -> TaskResult:
-    """Ask one question of `kind` until answered or failed; the value is the parsed answer."""
+    """Ask one question of `kind` until answered or failed; the value is the parsed answer.
+
+    After two failed spoken attempts the operator is asked (`show_prompt`, then typed
+    answers through `wait_for_typed`) for `manual_timeout_s`; meanwhile the person is
+    asked again aloud every other `reply_timeout_s`, and an answer they give counts
+    too: a person who mumbles half the time is then understood before the operator
+    time-out, instead of failing the mission whenever two replies in a row were mumbled.
+    """
     conversation = Conversation(kind)
     sentence = conversation.next_utterance()
     stats.asked += 1
@@ -59,12 +67,58 @@ def converse(
         break
     if outcome.say:
         say(outcome.say)
-    while True:  # the operator's turn
-        stats.manual += 1
-        typed = ask_operator(outcome.prompt, manual_timeout_s)
-        outcome = conversation.on_timeout() if typed is None else conversation.on_manual(typed)
-        stats.log.append(f"{kind} (operator): {typed!r} -> {outcome.status} ({outcome.reason})")
-        if outcome.status == "answered":
-            return TaskResult(True, outcome.reason, outcome.value)
-        if outcome.status == "failed":
+    return _operators_turn(
+        conversation,
+        outcome.prompt,
+        say,
+        wait_for_reply,
+        show_prompt,
+        wait_for_typed,
+        reply_timeout_s,
+        manual_timeout_s,
+        stats,
+    )
+
+
+def _operators_turn(
+    conversation: Conversation,
+    prompt: str,
+    say: Callable[[str], None],
+    wait_for_reply: Callable[[float], str | None],
+    show_prompt: Callable[[str], None],
+    wait_for_typed: Callable[[float], str | None],
+    reply_timeout_s: float,
+    manual_timeout_s: float,
+    stats: TalkStats,
+) -> TaskResult:
+    """Wait for the operator's typed answer, re-asking the person between waits."""
+    kind = conversation.kind.name
+    stats.manual += 1
+    show_prompt(prompt)
+    waited = 0.0
+    while True:
+        typed = wait_for_typed(reply_timeout_s)
+        if typed is not None:
+            outcome = conversation.on_manual(typed)
+            stats.log.append(f"{kind} (operator): {typed!r} -> {outcome.status} ({outcome.reason})")
+            if outcome.status == "answered":
+                return TaskResult(True, outcome.reason, outcome.value)
+            if outcome.status == "failed":
+                return TaskResult(False, outcome.reason)
+            stats.manual += 1
+            show_prompt(outcome.prompt)
+            waited = 0.0
+            continue
+        waited += reply_timeout_s
+        if waited >= manual_timeout_s:
+            outcome = conversation.on_timeout()
+            stats.log.append(f"{kind} (operator): None -> {outcome.status} ({outcome.reason})")
             return TaskResult(False, outcome.reason)
+        stats.reasked += 1
+        say(conversation.kind.reask)
+        reply = wait_for_reply(reply_timeout_s)
+        if reply is not None:
+            outcome = conversation.on_heard(reply)
+            stats.log.append(f"{kind} (while the operator is asked): {reply!r} -> {outcome.status}")
+            if outcome.status == "answered":
+                return TaskResult(True, outcome.reason, outcome.value)
