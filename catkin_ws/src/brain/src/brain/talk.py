@@ -67,34 +67,8 @@ def converse(
         break
     if outcome.say:
         say(outcome.say)
-    return _operators_turn(
-        conversation,
-        outcome.prompt,
-        say,
-        wait_for_reply,
-        show_prompt,
-        wait_for_typed,
-        reply_timeout_s,
-        manual_timeout_s,
-        stats,
-    )
-
-
-def _operators_turn(
-    conversation: Conversation,
-    prompt: str,
-    say: Callable[[str], None],
-    wait_for_reply: Callable[[float], str | None],
-    show_prompt: Callable[[str], None],
-    wait_for_typed: Callable[[float], str | None],
-    reply_timeout_s: float,
-    manual_timeout_s: float,
-    stats: TalkStats,
-) -> TaskResult:
-    """Wait for the operator's typed answer, re-asking the person between waits."""
-    kind = conversation.kind.name
-    stats.manual += 1
-    show_prompt(prompt)
+    stats.manual += 1  # the operator's turn; the person is asked again between waits
+    show_prompt(outcome.prompt)
     waited = 0.0
     while True:
         typed = wait_for_typed(reply_timeout_s)
