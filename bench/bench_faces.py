@@ -243,8 +243,8 @@ def classification(world, sim, embedder, views: int, seed: int) -> dict:
     x_train = embedder.embed(train_crops)
     y_train = np.repeat([g.id for g in gallery], settings.views_per_face)
     detector = HaarFaceDetector(HaarParams())
-    crops, labels, hidden = render_crops_of(sim, world, detector, views, rng)
-    x_test, y_test = embedder.embed(crops), np.array(labels)
+    crop_sets, labels, hidden = render_crops_of(sim, world, detector, views, rng)
+    x_test, y_test = embedder.embed([crops[0] for crops in crop_sets]), np.array(labels)
     classifiers = {
         "knn, k = 1": KNeighborsClassifier(1),
         "knn, k = 3": KNeighborsClassifier(3),
@@ -262,11 +262,14 @@ def classification(world, sim, embedder, views: int, seed: int) -> dict:
         name: float(np.mean(clf.fit(x_train, y_train).predict(x_test) == y_test))
         for name, clf in classifiers.items()
     }
-    render_crops, render_labels, _ = render_crops_of(sim, world, detector, max(4, views // 2), rng)
-    on_renders = LinearSVC(C=0.05, max_iter=20_000).fit(embedder.embed(render_crops), render_labels)
+    render_sets, render_labels, _ = render_crops_of(sim, world, detector, max(4, views // 2), rng)
+    on_renders = LinearSVC(C=0.05, max_iter=20_000).fit(
+        embedder.embed([crops[0] for crops in render_sets]), render_labels
+    )
     accuracy["svm c=0.05 trained on pybullet renders"] = float(np.mean(on_renders.predict(x_test) == y_test))
     recogniser, _ = load_or_train(gallery, embedder)  # what the node runs: the nearest gallery view
-    node_labels = [label for label, _ in recogniser.classify(x_test)]
+    x_node = embedder.embed([crop for crops in crop_sets for crop in crops])  # as the node: every scale
+    node_labels = [label for label, _ in recogniser.classify(x_node, len(recogniser.crop_scales))]
     return {
         "people": len(gallery),
         "test_crops": len(y_test),
@@ -296,10 +299,13 @@ def render_crops_of(
 ) -> tuple[list, np.ndarray, np.ndarray]:
     """Haar crops (as the node cuts them) of renders of every person from random distances and angles.
 
-    Returns crops, labels and whether a wishing well hid part of the face.
+    Returns the crops of each face (the Haar box first, then the other NearestViewSettings.crop_scales),
+    labels and whether a wishing well hid part of the face.
     """
-    from face_detector.pipeline import classifier_crop
+    from face_detector.pipeline import classifier_crops
+    from face_detector.recognition import NearestViewSettings
 
+    scales = sorted(NearestViewSettings().crop_scales, key=lambda scale: scale != 1.0)
     forward = sim.config.frames.camera_xyz[0]
     crops, labels, hidden = [], [], []
     for p in world.people:
@@ -310,7 +316,7 @@ def render_crops_of(
             if not boxes:
                 continue
             box = min(boxes, key=lambda b: math.hypot(b.centre[0] - 319.5, b.centre[1] - 239.5))
-            crops.append(classifier_crop(frame["rgb"], box))
+            crops.append(classifier_crops(frame["rgb"], box, scales=scales))
             labels.append(p.id)
             hidden.append(hidden_by_a_well(world, frame["optical"][:2, 3], p))
     return crops, np.array(labels), np.array(hidden, dtype=bool)
@@ -382,7 +388,9 @@ def picture_visible_fraction(person, depth: np.ndarray, optical: np.ndarray, cam
     """Share of a face picture's grid points that are inside the image and not behind something.
 
     Each point of a grid x grid lattice on the picture is projected into the camera; it is seen when
-    the rendered depth there is within 5 cm of its own depth (NaN depth counts as seen).
+    the rendered depth there is within 5 cm of its own depth. No depth (NaN) counts as hidden: the
+    pictures are 0.7-2.4 m away, well inside the Kinect's range, so no return on one means something
+    nearer than its 0.45 m minimum is in front (a wall edge right by the camera).
     """
     from erazem_world.faces import FACE_PICTURE_SIZE_M
 
@@ -400,7 +408,7 @@ def picture_visible_fraction(person, depth: np.ndarray, optical: np.ndarray, cam
         if not (np.isfinite(ui) and 0 <= ui <= w - 1 and 0 <= vi <= h - 1):
             continue
         d = depth[int(round(vi)), int(round(ui))]
-        seen += bool(not np.isfinite(d) or abs(d - z) < 0.05)
+        seen += bool(np.isfinite(d) and abs(d - z) < 0.05)
     return seen / len(points)
 
 
@@ -423,15 +431,18 @@ def detected_person(world, box, depth: np.ndarray, optical: np.ndarray, camera):
 def render_boxes(world, views: int, seed: int) -> tuple[list, list, np.ndarray, np.ndarray]:
     """Held-out renders (simulator, noise on) aimed at every person from 0.7-2.4 m and -40..40 deg.
 
-    Of each render the Haar box nearest the image centre is kept at 48 px (CNN) and 150 px (dlib,
-    hybrid), labelled with the face it shows by position (another face can be in the way of the one
+    Of each render the Haar box nearest the image centre is kept at 48 px (CNN: the box itself first,
+    then the other NearestViewSettings.crop_scales, as the node cuts them) and 150 px (dlib, hybrid), labelled with the face it shows by position (another face can be in the way of the one
     aimed at), and flagged occluded when less than OCCLUDED_BELOW of that face's picture is in view
     (a wishing well or a wall edge in front of it). Boxes on no face are dropped.
     """
     from face_detector.augment import crop_square
     from face_detector.detection import HaarFaceDetector, HaarParams
+    from face_detector.pipeline import classifier_crops
+    from face_detector.recognition import NearestViewSettings
     from pybullet_bridge.simulator import SimConfig, Simulator
 
+    scales = sorted(NearestViewSettings().crop_scales, key=lambda scale: scale != 1.0)
     values = yaml.safe_load((ROOT / "catkin_ws/src/pybullet_bridge/config/bridge.yaml").read_text())["sim"]
     sim = Simulator(world, SimConfig.from_dict(values), noise=True, seed=7)
     detector, rng = HaarFaceDetector(HaarParams()), np.random.default_rng(seed)
@@ -449,7 +460,7 @@ def render_boxes(world, views: int, seed: int) -> tuple[list, list, np.ndarray, 
                 shown = detected_person(world, b, frame["depth"], frame["optical"], camera)
                 if shown is None:
                     continue
-                small.append(crop_square(frame["rgb"], b.x, b.y, b.w, 48))
+                small.append(classifier_crops(frame["rgb"], b, 48, scales))
                 large.append(crop_square(frame["rgb"], b.x, b.y, b.w, 150))
                 labels.append(shown.id)
                 visible = picture_visible_fraction(shown, frame["depth"], frame["optical"], camera)
@@ -487,7 +498,9 @@ def candidates_on(world, views: int, cnn, hybrid) -> tuple[dict, dict]:
     gallery = face_gallery(world, size_px=128)
     ids = [g.id for g in gallery]
     small, large, y, occluded = render_boxes(world, views, seed=11)  # tolerances were chosen on seed 3
-    x_cnn, ms_cnn = timed_embed(cnn, small)
+    x_flat, ms_cnn = timed_embed(cnn, [crop for crops in small for crop in crops])
+    scales = len(small[0]) if small else 1  # crops a face (the Haar box first)
+    x_cnn = x_flat.reshape(len(small), scales, -1)
     x_hyb, ms_hyb = timed_embed(hybrid, large)
     nv = NearestViewSettings()
     cnn_views, _ = load_or_train(gallery, cnn)
@@ -503,21 +516,17 @@ def candidates_on(world, views: int, cnn, hybrid) -> tuple[dict, dict]:
 
     def cnn_svm(kept: list[str], x):
         rec = train_recogniser([g for g in gallery if g.id in kept], cnn)
-        return [label for label, _ in rec.classify(x[0])]
+        return [label for label, _ in rec.classify(x[0][:, 0])]
 
-    def cnn_nearest(kept: list[str], x):
-        keep = np.isin(cnn_views.view_labels, kept)
-        rec = NearestViewRecogniser(
-            cnn_views.views[keep],
-            cnn_views.view_labels[keep],
-            kept,
-            nv.cnn_tolerance,
-            np.inf,
-            "",
-            {},
-            cnn.dim,
-        )
-        return [label for label, _ in rec.classify(x[0])]
+    def cnn_nearest(crops: int, tolerance: float):
+        def run(kept: list[str], x):
+            keep = np.isin(cnn_views.view_labels, kept)
+            rec = NearestViewRecogniser(
+                cnn_views.views[keep], cnn_views.view_labels[keep], kept, tolerance, np.inf, "", {}, cnn.dim
+            )
+            return [label for label, _ in rec.classify(x[0][:, :crops].reshape(-1, cnn.dim), crops)]
+
+        return run
 
     def dlib_svm(kept: list[str], x):
         tr, he = (np.intersect1d(part, np.flatnonzero(np.isin(gl, kept))) for part in (first, rest))
@@ -539,7 +548,11 @@ def candidates_on(world, views: int, cnn, hybrid) -> tuple[dict, dict]:
     kind = choose_recogniser("auto", world.people)
     cands = {
         "cnn + svm (before)": (cnn_svm, ms_cnn),
-        "cnn, nearest view" + (" (chosen)" if kind == "cnn" else ""): (cnn_nearest, ms_cnn),
+        "cnn, nearest view, Haar box alone (tolerance 0.5, before)": (cnn_nearest(1, 0.5), ms_cnn),
+        f"cnn, nearest view, {scales} crops" + (" (chosen)" if kind == "cnn" else ""): (
+            cnn_nearest(scales, nv.cnn_tolerance),
+            ms_cnn * scales,
+        ),
         "dlib + svm": (dlib_svm, ms_hyb),
         "dlib, nearest view": (hybrid_nearest(np.inf), ms_hyb),
         "cnn + dlib, nearest view" + (" (chosen)" if kind == "hybrid" else ""): (
@@ -569,7 +582,7 @@ def candidates_on(world, views: int, cnn, hybrid) -> tuple[dict, dict]:
             "robustified_right": int(sum(per_face[k] == k for k in ids)),
             "faces": len(ids),
             "stranger_rejection": float(np.mean(rejected)),
-            "ms_per_crop": ms,
+            "ms_per_face": ms,
         }
     return rows, {
         "crops": int(len(y)),
@@ -629,7 +642,7 @@ def throttled_frames(hybrid_period_s: float = 0.3) -> dict:
         )
         now = index / CAMERA_RATE_HZ
         for face in result.faces:
-            tracks.offer(face.position[:2], face.classifier_crop, face, now, face.box.w)
+            tracks.offer(face.position[:2], face.classifier_crops, face, now, face.box.w)
         times.append(time.perf_counter() - start)
         due, _ = tracks.take_due(now)
         embedded += len(due)
@@ -669,13 +682,13 @@ def recognition_main(views: int, out: Path) -> int:
                 f"({info['occluded']} partly hidden); the node would use {info['recogniser']}"
             )
             print(
-                f"{'candidate':36s} {'per det':>8s} {'wrong':>6s} {'hidden wrong':>12s} {'faces':>6s} "
-                f"{'strangers':>10s} {'ms/crop':>8s}"
+                f"{'candidate':58s} {'per det':>8s} {'wrong':>6s} {'hidden wrong':>12s} {'faces':>6s} "
+                f"{'strangers':>10s} {'ms/face':>8s}"
             )
             for cand, r in rows.items():
                 print(
-                    f"{cand:36s} {r['per_detection']:8.3f} {r['wrong_name']:6.3f} {r['wrong_names_occluded']:12d} "
-                    f"{r['robustified_right']:>3d}/{r['faces']:<2d} {r['stranger_rejection']:10.3f} {r['ms_per_crop']:8.1f}"
+                    f"{cand:58s} {r['per_detection']:8.3f} {r['wrong_name']:6.3f} {r['wrong_names_occluded']:12d} "
+                    f"{r['robustified_right']:>3d}/{r['faces']:<2d} {r['stranger_rejection']:10.3f} {r['ms_per_face']:8.1f}"
                 )
         results["masked"] = masked_report(Path(tmp), views, hybrid)
     print("\nMasked photographs, named by the photo world's recogniser")

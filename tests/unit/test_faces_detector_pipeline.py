@@ -14,7 +14,7 @@ from erazem_geometry.transforms import matrix_from_translation_quaternion, norma
 from erazem_world.faces import FACE_PICTURE_SIZE_M, generate_face
 from face_detector.augment import picture_corners_px
 from face_detector.detection import FaceBox, HaarFaceDetector, HaarParams, face_depth, localise
-from face_detector.pipeline import FacePipeline, PipelineParams
+from face_detector.pipeline import FacePipeline, PipelineParams, classifier_crops
 
 KINECT = PinholeCamera.from_fov(640, 480, math.radians(60.0))
 # optical frame (z forward, x right, y down) of a camera at (0, 0, 0.35) looking along +x in map
@@ -117,3 +117,14 @@ def test_haar_parameters_are_checked_and_downscale_keeps_full_resolution_boxes()
     assert half[0].w == pytest.approx(full[0].w, rel=0.2)
     edge_px = KINECT.fx * FACE_PICTURE_SIZE_M / 1.0
     assert 0.4 * edge_px < full[0].w < 1.0 * edge_px
+
+
+def test_classifier_crops_scale_the_haar_box_about_its_centre():
+    rgb = np.zeros((100, 100, 3), np.uint8)
+    rgb[40:60, 40:60] = 255  # a white 20 px square in a 40 px box centred on it
+    shrunk, box, grown = classifier_crops(rgb, FaceBox(30, 30, 40, 40), 40, (0.5, 1.0, 1.5))
+    assert shrunk.shape == box.shape == grown.shape == (40, 40, 3)
+    assert np.all(shrunk == 255), "half the box edge is the white square itself"
+    assert np.count_nonzero(box[..., 0]) == 400 and np.all(box[10:30, 10:30] == 255)
+    white = np.count_nonzero(grown[..., 0] > 127)
+    assert 150 <= white <= 210, f"1.5 x the box: the square is (20 / 60)^2 of it, {white} px white"

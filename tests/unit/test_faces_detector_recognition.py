@@ -18,6 +18,7 @@ from face_detector.recognition import (
     NearestViewSettings,
     RecogniserSettings,
     load_or_train,
+    train_nearest_view,
     train_recogniser,
 )
 from face_detector.train import batch_hard_triplet_loss
@@ -97,6 +98,33 @@ def test_nearest_view_names_held_out_views_and_rejects_strangers(embedder, galle
     stranger_crops = [camera_view(picture, rng, INPUT_PX) for picture in strangers for _ in range(5)]
     stranger_labels = [label for label, _ in recogniser.classify(embedder.embed(stranger_crops))]
     assert stranger_labels.count(UNKNOWN_LABEL) >= 0.8 * len(stranger_labels), stranger_labels
+
+
+def test_the_crop_nearest_the_gallery_speaks_for_its_face():
+    views = np.array([[1.0, 0.0], [0.0, 1.0]])
+    recogniser = NearestViewRecogniser(views, np.array(["anna", "bea"]), ["anna", "bea"], 0.45, np.inf, "", {}, 2)
+    # two faces of three crops: the first has one crop near anna among two far ones, the second none near
+    crops = np.array([[0.7, 0.7], [0.95, 0.1], [-1.0, 0.0], [0.7, 0.7], [-0.7, 0.7], [0.0, -1.0]])
+    (first, d_first), (second, _) = recogniser.classify(crops, crops_per_face=3)
+    assert first == "anna" and d_first == pytest.approx(np.hypot(0.05, 0.1))
+    assert second == UNKNOWN_LABEL, "no crop of the second face is within the tolerance of a view"
+    assert [label for label, _ in recogniser.classify(crops)] == [UNKNOWN_LABEL, "anna"] + [UNKNOWN_LABEL] * 4
+    with pytest.raises(ValueError, match="not groups of 4"):
+        recogniser.classify(crops, crops_per_face=4)
+
+
+def test_the_cnn_embeds_three_crops_a_face_and_dlib_one(embedder, gallery):
+    class TwoPart:  # an embedder shaped like HybridEmbedder: the CNN's part, then another's
+        def __init__(self, cnn):
+            self.cnn, self.cnn_dim, self.dim = cnn, cnn.dim, cnn.dim + 2
+            self.input_px, self.digest = cnn.input_px, "two-part"
+
+        def embed(self, crops):
+            return np.hstack([self.cnn.embed(crops), np.zeros((len(crops), 2), np.float32)])
+
+    small = NearestViewSettings(views_per_face=4)
+    assert train_nearest_view(gallery, embedder, small).crop_scales == small.crop_scales == (0.9, 1.0, 1.1)
+    assert train_nearest_view(gallery, TwoPart(embedder), small).crop_scales == (1.0,)
 
 
 def test_svm_cache_is_reused_and_keyed_by_the_gallery(embedder, gallery, tmp_path):

@@ -120,7 +120,9 @@ class FaceDetectorNode:
         if self.throttled:
             self.remote = RemoteEmbedder(kind, str(model_path), embedder.input_px, embedder.digest)
             del embedder  # the worker process has its own copy
-            self.pipeline = FacePipeline(detector, params, None, None, crop_px=self.remote.input_px)
+            self.pipeline = FacePipeline(
+                detector, params, None, None, self.remote.input_px, recogniser.crop_scales
+            )
         else:
             self.pipeline = FacePipeline(detector, params, embedder, recogniser)
         self.target_frame = str(param("target_frame"))
@@ -165,8 +167,8 @@ class FaceDetectorNode:
                 )  # wall time, like the tracks: sim time may stand still between frames
                 continue
             try:
-                embeddings = self.remote.embed([crop for crop, _, _ in due])
-                labels = self.recogniser.classify(embeddings)
+                embeddings = self.remote.embed([crop for crops, _, _ in due for crop in crops])
+                labels = self.recogniser.classify(embeddings, len(self.pipeline.crop_scales))
             except (
                 Exception
             ) as exc:  # a failed embedding must not end the thread; the crops go out unlabelled
@@ -250,7 +252,7 @@ class FaceDetectorNode:
                 continue
             with self.tracks_lock:
                 released = self.tracks.offer(
-                    face.position[:2], face.classifier_crop, (rgb_msg, face), time.monotonic(), face.box.w
+                    face.position[:2], face.classifier_crops, (rgb_msg, face), time.monotonic(), face.box.w
                 )
             self.publish_released(released)
 

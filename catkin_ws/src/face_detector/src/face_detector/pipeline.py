@@ -49,7 +49,7 @@ class FaceObservation:
     approach: tuple[float, float, float]  # x, y, yaw (facing the face) in map
     crop: np.ndarray  # RGB uint8, the padded box
     label: str = UNKNOWN_LABEL
-    classifier_crop: np.ndarray | None = None  # the Haar box at the embedder's input size
+    classifier_crops: list[np.ndarray] = field(default_factory=list)  # the embedder's crops of it
     margin: float = float("nan")
 
 
@@ -65,9 +65,20 @@ class FrameResult:
         self.rejected[reason] = self.rejected.get(reason, 0) + 1
 
 
-def classifier_crop(rgb: np.ndarray, box: FaceBox, out_px: int = INPUT_PX) -> np.ndarray:
-    """The Haar box itself at the embedder's input size: what it was trained on (augment.camera_view)."""
-    return crop_square(rgb, box.x, box.y, box.w, out_px)
+def classifier_crops(
+    rgb: np.ndarray, box: FaceBox, out_px: int = INPUT_PX, scales: tuple = (1.0,)
+) -> list[np.ndarray]:
+    """The Haar box, scaled about its centre by each of `scales`, at the embedder's input size.
+
+    Scale 1 is what the embedder was trained on (augment.camera_view); the others cover the
+    frame-to-frame jitter of Haar's box edge (recognition.NearestViewRecogniser).
+    """
+    cx, cy = box.x + box.w / 2.0, box.y + box.h / 2.0
+    crops = []
+    for scale in scales:
+        edge = int(round(box.w * scale))
+        crops.append(crop_square(rgb, int(round(cx - edge / 2.0)), int(round(cy - edge / 2.0)), edge, out_px))
+    return crops
 
 
 def validate_frame(rgb: np.ndarray, depth: np.ndarray, map_from_camera: np.ndarray) -> None:
@@ -96,12 +107,14 @@ class FacePipeline:
         embedder: FaceEmbedder | None = None,
         recogniser: FaceRecogniser | None = None,
         crop_px: int | None = None,
+        crop_scales: tuple | None = None,
     ):
         self.detector = detector
         self.params = params
         self.embedder = embedder
         self.recogniser = recogniser
         self.crop_px = crop_px or (embedder.input_px if embedder is not None else INPUT_PX)
+        self.crop_scales = crop_scales or (recogniser.crop_scales if recogniser is not None else (1.0,))
 
     def process(
         self,
@@ -114,7 +127,7 @@ class FacePipeline:
     ) -> FrameResult:
         """Faces in one frame; `map_from_camera` is the 4 x 4 pose of the optical frame in map.
 
-        With `classify` False every face is `unknown` and keeps its classifier crop, for a
+        With `classify` False every face is `unknown` and keeps its classifier crops, for a
         throttled embedder elsewhere (face_detector.throttle).
         """
         validate_frame(rgb, depth, map_from_camera)
@@ -154,9 +167,9 @@ class FacePipeline:
             kept.append((box, z, position, anchor))
         if not kept:
             return result
-        crops = [classifier_crop(rgb, box, self.crop_px) for box, *_ in kept]
+        crops = [classifier_crops(rgb, box, self.crop_px, self.crop_scales) for box, *_ in kept]
         labels = self._classify(crops) if classify else [(UNKNOWN_LABEL, float("nan"))] * len(crops)
-        for (box, z, position, anchor), (label, margin), crop in zip(kept, labels, crops):
+        for (box, z, position, anchor), (label, margin), face_crops in zip(kept, labels, crops):
             nx, ny = anchor.normal
             approach = (
                 anchor.surface_x + p.approach_distance_m * nx,
@@ -173,7 +186,7 @@ class FacePipeline:
                     crop=self._message_crop(rgb, box),
                     label=label,
                     margin=margin,
-                    classifier_crop=crop,
+                    classifier_crops=face_crops,
                 )
             )
         return result
@@ -184,7 +197,9 @@ class FacePipeline:
         x1, y1 = min(rgb.shape[1], box.x + box.w + pad), min(rgb.shape[0], box.y + box.h + pad)
         return np.ascontiguousarray(rgb[y0:y1, x0:x1])
 
-    def _classify(self, crops: list[np.ndarray]) -> list[tuple[str, float]]:
+    def _classify(self, crops: list[list[np.ndarray]]) -> list[tuple[str, float]]:
+        """(label, margin) per face from its crops."""
         if self.embedder is None or self.recogniser is None:
             return [(UNKNOWN_LABEL, float("nan"))] * len(crops)
-        return self.recogniser.classify(self.embedder.embed(crops))
+        flat = [crop for face_crops in crops for crop in face_crops]
+        return self.recogniser.classify(self.embedder.embed(flat), len(self.crop_scales))

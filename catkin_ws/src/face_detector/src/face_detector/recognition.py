@@ -64,6 +64,7 @@ class FaceRecogniser:
     threshold: float
     key: str
     stats: dict = field(default_factory=dict)
+    crop_scales: tuple = (1.0,)  # the crops embedded per face, as multiples of the Haar box edge
 
     def margins(self, embeddings: np.ndarray) -> np.ndarray:
         """N x classes one-vs-rest decision values."""
@@ -72,9 +73,11 @@ class FaceRecogniser:
             scores = np.stack([-scores, scores], axis=1)
         return scores
 
-    def classify(self, embeddings: np.ndarray) -> list[tuple[str, float]]:
-        """(label or 'unknown', best margin) per embedding."""
+    def classify(self, embeddings: np.ndarray, crops_per_face: int = 1) -> list[tuple[str, float]]:
+        """(label or 'unknown', best margin) per face of `crops_per_face` rows (each class its best crop)."""
         scores = self.margins(embeddings)
+        if crops_per_face > 1:
+            scores = scores.reshape(-1, crops_per_face, scores.shape[1]).max(axis=1)
         best = scores.argmax(axis=1)
         out = []
         for row, index in enumerate(best):
@@ -242,11 +245,13 @@ class NearestViewSettings:
     picture_px: int = 128
     seed: int = 5
     cnn_tolerance: float = (
-        0.5  # a face farther than this from its person's nearest view (CNN part) is unknown
+        0.45  # a face farther than this from its person's nearest view (CNN part) is unknown
     )
     dlib_tolerance: float = (
         0.45  # ... (dlib part; dlib's own same-person rule is 0.6, too loose for 6 people)
     )
+    crop_scales: tuple = (0.9, 1.0, 1.1)  # Haar box edges embedded per face (CNN); the nearest names it
+    hybrid_crop_scales: tuple = (1.0,)  # with dlib (140-180 ms a crop) one crop, the Haar box itself
 
 
 @dataclass
@@ -258,6 +263,10 @@ class NearestViewRecogniser:
     farther than `cnn_tolerance` from that person's nearest view (CNN). With the CNN alone (128-d) the
     CNN names the view and `cnn_tolerance` alone decides `unknown`. `cnn_dim` says where the CNN's part
     ends (128 per network of the embedding ensemble).
+
+    A face may be embedded from several crops (`crop_scales`: the Haar box shrunk and grown about
+    its centre, because Haar's box edge varies from frame to frame): the crop nearest the gallery
+    names it. On held-out renders this took the CNN from 0.984-0.992 to 0.992-1.0 per detection.
     """
 
     views: np.ndarray  # N x cnn_dim (CNN) or N x (cnn_dim + 128) (CNN | dlib)
@@ -268,6 +277,7 @@ class NearestViewRecogniser:
     key: str
     stats: dict = field(default_factory=dict)
     cnn_dim: int = EMBEDDING_DIM  # the CNN part's width: 128 per member of the embedding ensemble
+    crop_scales: tuple = (1.0,)  # the crops embedded per face, as multiples of the Haar box edge
 
     @property
     def hybrid(self) -> bool:
@@ -294,9 +304,16 @@ class NearestViewRecogniser:
         same = self.view_labels[None, :] == labels[:, None]
         return labels, d_name.min(axis=1), np.where(same, d_cnn, np.inf).min(axis=1)
 
-    def classify(self, embeddings: np.ndarray) -> list[tuple[str, float]]:
-        """(label or 'unknown', distance in the naming part) per embedding."""
+    def classify(self, embeddings: np.ndarray, crops_per_face: int = 1) -> list[tuple[str, float]]:
+        """(label or 'unknown', distance in the naming part) per face: rows come in groups of
+        `crops_per_face` crops of one face, and the crop nearest a gallery view speaks for it."""
         labels, d_name, d_cnn = self.distances(embeddings)
+        if crops_per_face > 1:
+            if len(labels) % crops_per_face:
+                raise ValueError(f"{len(labels)} embeddings are not groups of {crops_per_face} crops")
+            rows = np.arange(0, len(labels), crops_per_face)
+            rows = rows + d_name.reshape(-1, crops_per_face).argmin(axis=1)
+            labels, d_name, d_cnn = labels[rows], d_name[rows], d_cnn[rows]
         name_tolerance = self.dlib_tolerance if self.hybrid else np.inf
         return [
             (str(label) if dn < name_tolerance and dc < self.cnn_tolerance else UNKNOWN_LABEL, float(dn))
@@ -317,6 +334,7 @@ def train_nearest_view(
         views(pictures, settings.views_per_face, rng, ranges or ViewRanges(), embedder.input_px)
     )
     key = gallery_key(gallery, embedder, settings)
+    cnn_dim = getattr(embedder, "cnn_dim", embedder.dim)
     return NearestViewRecogniser(
         x,
         np.repeat(ids, settings.views_per_face),
@@ -325,5 +343,6 @@ def train_nearest_view(
         settings.dlib_tolerance,
         key,
         {"train_views": int(len(x))},
-        getattr(embedder, "cnn_dim", embedder.dim),
+        cnn_dim,
+        settings.hybrid_crop_scales if embedder.dim > cnn_dim else settings.crop_scales,
     )

@@ -44,7 +44,7 @@ class _Track:
     xy: np.ndarray
     last_seen: float
     last_embedded: float = -np.inf
-    best: tuple[float, np.ndarray, Any] | None = None  # (sharpness, crop, item)
+    best: tuple[float, Any, Any] | None = None  # (score, crops, item)
     votes: Counter = field(default_factory=Counter)  # embedded verdicts other than `unknown`
 
     @property
@@ -63,10 +63,16 @@ class FaceTracks:
     tracks: list[_Track] = field(default_factory=list)
 
     def offer(
-        self, xy: tuple[float, float], crop: np.ndarray, item: Any, now: float, score: float | None = None
+        self,
+        xy: tuple[float, float],
+        crop: np.ndarray | list[np.ndarray],
+        item: Any,
+        now: float,
+        score: float | None = None,
     ) -> list[tuple[Any, str]]:
-        """Add a face (`score`: higher is better, default its sharpness); returns (item, track label)
-        of the items that will not be embedded (publish them now)."""
+        """Add a face with its crop (or crops, pipeline.classifier_crops); `score`: higher is better,
+        default the sharpness of its (first) crop. Returns (item, track label) of the items that will
+        not be embedded (publish them now)."""
         released = self._expire(now)
         xy = np.asarray(xy, float)
         track = min(self.tracks, key=lambda t: float(np.linalg.norm(t.xy - xy)), default=None)
@@ -74,7 +80,8 @@ class FaceTracks:
             track = _Track(xy, now)
             self.tracks.append(track)
         track.xy, track.last_seen = 0.7 * track.xy + 0.3 * xy, now
-        score = sharpness(crop) if score is None else score
+        if score is None:
+            score = sharpness(crop if isinstance(crop, np.ndarray) else crop[0])
         if track.best is None or score > track.best[0]:
             if track.best is not None:
                 released.append((track.best[2], track.label))
@@ -83,8 +90,8 @@ class FaceTracks:
             released.append((item, track.label))
         return released
 
-    def take_due(self, now: float) -> tuple[list[tuple[np.ndarray, Any, _Track]], list[tuple[Any, str]]]:
-        """(crop, item, track) of every track whose turn has come, and (item, label) of expired tracks."""
+    def take_due(self, now: float) -> tuple[list[tuple[Any, Any, _Track]], list[tuple[Any, str]]]:
+        """(crop or crops, item, track) of every track whose turn has come, and (item, label) of expired tracks."""
         released = self._expire(now)
         due = []
         for track in self.tracks:
