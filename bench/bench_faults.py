@@ -244,12 +244,17 @@ def main() -> int:
                     f" at {run.get('sim_s', '-')} sim s ({run.get('wall_s', '-')} wall s) {run.get('reason', '')}",
                     flush=True,
                 )
-    rows = summarise(runs)
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text(json.dumps({"rows": rows, "runs": runs, "cores": os.cpu_count()}, indent=2) + "\n")
-    print_table(rows)
+                write_results(args.out, runs, complete=len(runs) == total)
+    print_table(summarise(runs))
     print(f"\nwrote {args.out}")
     return 0
+
+
+def write_results(out: Path, runs: list[dict], complete: bool) -> None:
+    """The table so far and every run (after each mission, so a run stopped early keeps its figures)."""
+    out.parent.mkdir(parents=True, exist_ok=True)
+    results = {"rows": summarise(runs), "runs": runs, "cores": os.cpu_count(), "complete": complete}
+    out.write_text(json.dumps(results, indent=2) + "\n")
 
 
 if __name__ == "__main__":
