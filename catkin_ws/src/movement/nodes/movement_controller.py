@@ -187,6 +187,9 @@ class MovementNode:
         fine = config_from_params(FineApproachConfig, params)
         self.runner = TaskRunner(self.robot, config_from_params(TaskConfig, params), fine, arm, self.wander)
         self.handles: dict[int, actionlib.ServerGoalHandle] = {}
+        # on_goal queues a task and files its handle under this lock; work() may start the task at
+        # once, and looks its handle up under the lock, so it never finds the task without it
+        self.handles_lock = threading.RLock()
         self.queue_pub = rospy.Publisher("movement/queue", String, queue_size=1, latch=True)
         self.marker_pub = rospy.Publisher("markers/exploration", MarkerArray, queue_size=1, latch=True)
         self.queue = TaskQueue(self.on_done, self.publish_queue)
@@ -253,18 +256,21 @@ class MovementNode:
             reason = f"{goal.kind} needs a target in {self.config.global_frame}"
             handle.set_rejected(MovementTaskResult(False, reason, 0), reason)
             return
-        task = self.queue.add(goal.kind, payload, goal.label, placement)
-        self.handles[task.task_id] = handle
+        with self.handles_lock:
+            task = self.queue.add(goal.kind, payload, goal.label, placement)
+            self.handles[task.task_id] = handle
         rospy.loginfo("movement: queued %s #%d '%s' (%s)", goal.kind, task.task_id, goal.label, placement)
 
     def on_cancel(self, handle) -> None:
         goal_id = handle.get_goal_id().id
-        for task_id, known in list(self.handles.items()):
-            if known.get_goal_id().id == goal_id:
-                self.queue.cancel(task_id)
+        with self.handles_lock:
+            ids = [task_id for task_id, known in self.handles.items() if known.get_goal_id().id == goal_id]
+        for task_id in ids:
+            self.queue.cancel(task_id)
 
     def on_done(self, task: Task, outcome: Outcome) -> None:
-        handle = self.handles.pop(task.task_id, None)
+        with self.handles_lock:
+            handle = self.handles.pop(task.task_id, None)
         rospy.loginfo(
             "movement: %s #%d ended: %s %s", task.kind, task.task_id, outcome.success, outcome.reason
         )
@@ -280,7 +286,8 @@ class MovementNode:
 
     def report(self, task: Task, status: str, retries: int) -> None:
         """Feedback on the task's goal (its retries, its current goal)."""
-        handle = self.handles.get(task.task_id)
+        with self.handles_lock:
+            handle = self.handles.get(task.task_id)
         if handle is not None:
             handle.publish_feedback(MovementTaskFeedback(status, retries))
 
@@ -290,7 +297,8 @@ class MovementNode:
             task = self.queue.start_next(wait_s=0.2)
             if task is None:
                 continue
-            handle = self.handles.get(task.task_id)
+            with self.handles_lock:
+                handle = self.handles.get(task.task_id)
             if handle is not None and handle.get_goal_status().status == GoalStatus.PENDING:
                 handle.set_accepted(f"running {task.kind}")
             try:
