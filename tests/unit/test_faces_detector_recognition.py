@@ -102,7 +102,9 @@ def test_nearest_view_names_held_out_views_and_rejects_strangers(embedder, galle
 
 def test_the_crop_nearest_the_gallery_speaks_for_its_face():
     views = np.array([[1.0, 0.0], [0.0, 1.0]])
-    recogniser = NearestViewRecogniser(views, np.array(["anna", "bea"]), ["anna", "bea"], 0.45, np.inf, "", {}, 2)
+    recogniser = NearestViewRecogniser(
+        views, np.array(["anna", "bea"]), ["anna", "bea"], 0.45, np.inf, "", {}, 2
+    )
     # two faces of three crops: the first has one crop near anna among two far ones, the second none near
     crops = np.array([[0.7, 0.7], [0.95, 0.1], [-1.0, 0.0], [0.7, 0.7], [-0.7, 0.7], [0.0, -1.0]])
     (first, d_first), (second, _) = recogniser.classify(crops, crops_per_face=3)
