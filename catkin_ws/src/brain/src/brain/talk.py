@@ -27,6 +27,15 @@ class TalkStats:
     log: list[str] = field(default_factory=list)
 
 
+def _result_if_ended(outcome) -> TaskResult | None:
+    """The talk's result when `outcome` ends it (answered or failed), else None."""
+    if outcome.status == "answered":
+        return TaskResult(True, outcome.reason, outcome.value)
+    if outcome.status == "failed":
+        return TaskResult(False, outcome.reason)
+    return None
+
+
 def converse(
     kind: str,
     say: Callable[[str], None],
@@ -56,10 +65,8 @@ def converse(
             return TaskResult(False, f"nobody answered within {reply_timeout_s:.0f} s")
         outcome = conversation.on_timeout() if reply is None else conversation.on_heard(reply)
         stats.log.append(f"{kind}: {reply!r} -> {outcome.status} ({outcome.reason})")
-        if outcome.status == "answered":
-            return TaskResult(True, outcome.reason, outcome.value)
-        if outcome.status == "failed":
-            return TaskResult(False, outcome.reason)
+        if (result := _result_if_ended(outcome)) is not None:
+            return result
         if outcome.status == "ask_again":
             stats.reasked += 1
             sentence = outcome.say
@@ -75,10 +82,8 @@ def converse(
         if typed is not None:
             outcome = conversation.on_manual(typed)
             stats.log.append(f"{kind} (operator): {typed!r} -> {outcome.status} ({outcome.reason})")
-            if outcome.status == "answered":
-                return TaskResult(True, outcome.reason, outcome.value)
-            if outcome.status == "failed":
-                return TaskResult(False, outcome.reason)
+            if (result := _result_if_ended(outcome)) is not None:
+                return result
             stats.manual += 1
             show_prompt(outcome.prompt)
             waited = 0.0
@@ -94,5 +99,5 @@ def converse(
         if reply is not None:
             outcome = conversation.on_heard(reply)
             stats.log.append(f"{kind} (while the operator is asked): {reply!r} -> {outcome.status}")
-            if outcome.status == "answered":
-                return TaskResult(True, outcome.reason, outcome.value)
+            if outcome.status == "answered":  # a failed spoken try leaves the operator's turn running
+                return _result_if_ended(outcome)
