@@ -294,6 +294,14 @@ def hidden_by_a_well(world, camera_xy, face) -> bool:
     return False
 
 
+def haar_box_first_scales() -> list[float]:
+    """The CNN's crop scales as the node cuts them (NearestViewSettings.crop_scales), the Haar box
+    itself (scale 1) first, so that crops[0] is what a one-crop recogniser gets."""
+    from face_detector.recognition import NearestViewSettings
+
+    return sorted(NearestViewSettings().crop_scales, key=lambda scale: scale != 1.0)
+
+
 def render_crops_of(
     sim, world, detector, views: int, rng: np.random.Generator
 ) -> tuple[list, np.ndarray, np.ndarray]:
@@ -303,9 +311,8 @@ def render_crops_of(
     labels and whether a wishing well hid part of the face.
     """
     from face_detector.pipeline import classifier_crops
-    from face_detector.recognition import NearestViewSettings
 
-    scales = sorted(NearestViewSettings().crop_scales, key=lambda scale: scale != 1.0)
+    scales = haar_box_first_scales()
     forward = sim.config.frames.camera_xyz[0]
     crops, labels, hidden = [], [], []
     for p in world.people:
@@ -439,10 +446,9 @@ def render_boxes(world, views: int, seed: int) -> tuple[list, list, np.ndarray, 
     from face_detector.augment import crop_square
     from face_detector.detection import HaarFaceDetector, HaarParams
     from face_detector.pipeline import classifier_crops
-    from face_detector.recognition import NearestViewSettings
     from pybullet_bridge.simulator import SimConfig, Simulator
 
-    scales = sorted(NearestViewSettings().crop_scales, key=lambda scale: scale != 1.0)
+    scales = haar_box_first_scales()
     values = yaml.safe_load((ROOT / "catkin_ws/src/pybullet_bridge/config/bridge.yaml").read_text())["sim"]
     sim = Simulator(world, SimConfig.from_dict(values), noise=True, seed=7)
     detector, rng = HaarFaceDetector(HaarParams()), np.random.default_rng(seed)
