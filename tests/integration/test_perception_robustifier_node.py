@@ -71,6 +71,8 @@ def test_robustifiers_turn_raw_detections_into_stable_true_positives(ros_node):
         rospy.Subscriber(f"/{kind}_detections", ObjectDetection, out[kind].append, queue_size=200)
         for kind in out
     ]
+    candidates = []
+    subs.append(rospy.Subscriber("/face_candidates", ObjectDetection, candidates.append, queue_size=200))
     subs += [
         rospy.Subscriber(f"/markers/{kind}s", MarkerArray, lambda m, k=kind: markers.__setitem__(k, m))
         for kind in out
@@ -119,7 +121,12 @@ def test_robustifiers_turn_raw_detections_into_stable_true_positives(ros_node):
     # a false positive seen twice (threshold is 4) must never come out
     for _ in range(2):
         send("cylinder", detection("cylinder", f"raw-{n}", (-1.0, 1.0, 0.2), (-0.4, 1.0), color="green"))
-    for _ in range(10):
+    # a face glimpsed twice is no true positive, but a candidate the brain may look at
+    glimpsed = np.array([-1.0, 1.88, 0.35])
+    since = len(candidates)  # earlier candidates may include woman_2's face before it was trusted
+    for _ in range(2):
+        send("face", detection("face", f"raw-{n}", glimpsed, (-1.0, 1.28), label="woman_3"))
+    for _ in range(30):  # 3 sim s: the 2 s re-send timer sends the candidates
         tick()
         time.sleep(0.05)  # wall time: sim time only moves when tick() publishes /clock
 
@@ -140,6 +147,20 @@ def test_robustifiers_turn_raw_detections_into_stable_true_positives(ros_node):
         )
         assert last.type == kind and last.header.frame_id == "map"
     assert out["face"][-1].face_label == "woman_2"
+    assert wait_until(lambda: candidates[since:], 10.0), "no /face_candidates"
+    candidates = candidates[since:]
+
+    def near(m, xyz):
+        return math.hypot(m.object_pose.position.x - xyz[0], m.object_pose.position.y - xyz[1]) < 0.1
+
+    assert not [m for m in candidates if near(m, face_truth)], "a true positive is no candidate"
+    glimpses = {m.id: m for m in candidates if near(m, glimpsed)}
+    assert len(glimpses) == 1, f"the glimpsed face is one candidate, got {sorted(glimpses)}"
+    (glimpse,) = glimpses.values()
+    assert glimpse.id.startswith("face-candidate-") and glimpse.detection_count == 2
+    assert glimpse.face_label == "woman_3" and glimpse.type == "face"
+    assert (glimpse.object_pose.position.x, glimpse.object_pose.position.y) == pytest.approx((-1.0, 1.88))
+    assert glimpse.approaching_point_pose.position.y == pytest.approx(1.28, abs=0.03)
     face_ap = out["face"][-1].approaching_point_pose.position
     assert face_ap.x == pytest.approx(0.5, abs=0.03) and face_ap.y == pytest.approx(1.28, abs=0.03)
     assert out["ring"][-1].color == "blue"

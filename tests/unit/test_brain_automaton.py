@@ -48,6 +48,12 @@ class FakeBody:
     pose: tuple = (0.0, 0.0, 0.0)
     gone: set[str] = field(default_factory=set)  # ids of objects that are not where they were trusted
     colour_when_still: dict[str, str] = field(default_factory=dict)  # id -> colour a still camera sees
+    face_when_still: dict[str, TrustedObject] = field(
+        default_factory=dict
+    )  # glimpse id -> face trusted there
+    live_glimpses: dict[str, TrustedObject] = field(
+        default_factory=dict
+    )  # candidates the robustifier re-sends
 
     def _task(self, name: str, *args) -> TaskResult:
         self.calls.append((name, *args))
@@ -57,6 +63,8 @@ class FakeBody:
         return TaskResult(True)
 
     def now(self) -> float:
+        for obj in self.live_glimpses.values():
+            self.memory.glimpse(obj, self.time)
         return self.time
 
     def robot_pose(self):
@@ -85,9 +93,13 @@ class FakeBody:
         self.calls.append(("view_point", obj.id))
         return TaskResult("view_point" not in self.failing, "no room", (obj.x - 1.4, obj.y, 0.0))
 
-    def watch(self, found, label):
+    def watch(self, found, label, timeout_s=None):
         self.calls.append(("watch", label))
-        self.time += 3.0
+        self.time += 3.0 if timeout_s is None else timeout_s
+        for glimpse_id, trusted in list(self.face_when_still.items()):
+            if self.pose == self.live_glimpses[glimpse_id].approach:
+                self.memory.update(trusted)
+                del self.live_glimpses[glimpse_id], self.face_when_still[glimpse_id]
         for obj in self.memory.objects():
             colour = self.colour_when_still.get(obj.id)
             if colour and math.hypot(self.pose[0] - obj.x, self.pose[1] - obj.y) < 2.0:
@@ -427,6 +439,82 @@ def test_an_unknown_colour_that_turns_out_wrong_is_watched_once_then_the_tour_go
         "wander",
     ]
     assert body.memory.of_colour("ring", "red") is not None
+
+
+def glimpse(body: FakeBody, label: str, x: float, y: float, becomes=None) -> str:
+    """A face candidate the robustifier keeps re-sending; watched from its approach point it
+    becomes the trusted face `becomes`."""
+    obj = TrustedObject(f"face-candidate-{x}-{y}", "face", x, y, 0.35, (x, y - 0.6, math.pi / 2), label=label)
+    body.live_glimpses[obj.id] = obj
+    if becomes is not None:
+        body.face_when_still[obj.id] = becomes
+    return obj.id
+
+
+def women_search(**overrides) -> FakeBody:
+    """FINDING_WOMAN after the first loops: woman_1 and woman_2 excluded, woman_3 not yet trusted."""
+    body = story_body(**overrides)
+    body.memory.preferences = ("dark", "long")
+    body.memory.exclude("woman_1", "Gargamel does not like her")
+    body.memory.exclude("woman_2", "she will not marry Gargamel")
+    body.memory.update(face("gargamel", 3.0, -1.2))
+    return body
+
+
+@pytest.mark.parametrize("label", ["unknown", "woman_3"])
+def test_a_glimpsed_face_that_may_be_her_is_looked_at_before_any_tour(label):
+    body = women_search(reveal=[])
+    glimpse(body, label, -1.8, 2.4, becomes=face("woman_3", -1.8, 2.43))
+    mission = run_states(body, State.FINDING_WOMAN)
+    assert mission.state == State.APPROACHING_WOMAN and mission.woman == "woman_3", mission.reason
+    assert not [c for c in body.calls if c[0] == "wander"], "she was looked at: no tour"
+    assert body.pose == pytest.approx((-1.8, 1.8, math.pi / 2))
+
+
+def test_glimpses_of_others_and_stale_glimpses_are_not_visited():
+    body = women_search(reveal=[[face("woman_3", -1.8, 2.43)]], time=100.0)
+    glimpse(body, "woman_4", 0.0, 0.0)  # her hair does not match
+    glimpse(body, "woman_1", 1.0, -2.4)  # excluded
+    stale = face("unknown", -2.0, 1.0)
+    body.memory.glimpse(stale, heard_at=90.0)  # not re-sent for 10 s: trusted or dropped since
+    mission = run_states(body, State.FINDING_WOMAN)
+    assert mission.state == State.APPROACHING_WOMAN
+    assert [c[0] for c in body.calls] == ["wander"]
+
+
+def test_glimpses_that_are_nobody_wanted_are_looked_at_once_each_then_the_tours_go_on():
+    body = women_search(reveal=[])
+    body.memory.update(face("woman_2", 2.4, 1.9))
+    near = glimpse(body, "unknown", 0.5, 0.0, becomes=face("woman_4", 0.5, 0.0))
+    far = glimpse(body, "unknown", 2.5, 0.0)
+    mission = run_states(body, State.FINDING_WOMAN)
+    assert mission.state == State.FAILED, mission.reason
+    looked = [c for c in body.calls if c[0] in ("approach", "watch", "wander")]
+    assert looked == [
+        ("approach", "the face glimpsed at (0.50, 0.00)"),
+        ("watch", "the face glimpsed at (0.50, 0.00)"),
+        ("approach", "the face glimpsed at (2.50, 0.00)"),
+        ("watch", "the face glimpsed at (2.50, 0.00)"),
+        ("wander", "a woman who matches"),
+        ("wander", "a woman who matches"),
+    ], "nearest first, each once"
+    assert {near, far} <= mission.inspected
+
+
+def test_gargamel_glimpsed_is_looked_at():
+    body = story_body(reveal=[])
+    glimpse(body, "gargamel", 3.0, -1.2, becomes=face("gargamel", 2.93, -1.2))
+    mission = run_states(body, State.FINDING_GARGAMEL)
+    assert mission.state == State.APPROACHING_GARGAMEL, mission.reason
+
+
+def test_memory_glimpses_by_type_and_age():
+    memory = Memory(GALLERY)
+    memory.glimpse(face("unknown", 1.0, 1.0), heard_at=10.0)
+    memory.glimpse(thing("ring", "red", 0.0, 0.0), heard_at=10.0)
+    assert [g.id for g in memory.glimpses("face", now=15.0, max_age_s=6.0)] == ["face_unknown"]
+    assert memory.glimpses("face", now=17.0, max_age_s=6.0) == []
+    assert memory.objects() == [] and "glimpse" not in str(memory.to_dict())
 
 
 @pytest.mark.parametrize("failing", [set(), {"pick_ring_point"}, {"approach"}, {"pick_ring"}])

@@ -85,6 +85,23 @@ def test_cluster_forms_and_threshold_respected():
     assert not again.promoted and again.obj.object_id == "face-1" and again.obj.inlier_count == 4
 
 
+def test_objects_seen_too_few_times_are_candidates_with_stable_ids_until_trusted():
+    clusterer = ObjectClusterer(PARAMS, "face")
+    clusterer.add(wall_face(1.0, 2.0, label="woman_3", stamp=0))
+    clusterer.add(wall_face(-1.0, 0.0, stamp=1))
+    clusterer.add(wall_face(-1.01, 0.0, stamp=2))
+    assert [(cid, o.inlier_count) for cid, o in clusterer.candidates(1)] == [
+        ("face-candidate-0", 1),
+        ("face-candidate-1", 2),
+    ]
+    assert [cid for cid, _ in clusterer.candidates(2)] == ["face-candidate-1"]
+    candidate = dict(clusterer.candidates(1))["face-candidate-0"]
+    assert candidate.face_label == "woman_3" and candidate.position[:2] == pytest.approx([1.0, 2.0])
+    clusterer.add(wall_face(-1.0, 0.01, stamp=3))  # the third detection: trusted, no longer a candidate
+    assert [o.object_id for o in clusterer.true_positives] == ["face-1"]
+    assert [cid for cid, _ in clusterer.candidates(1)] == ["face-candidate-0"]
+
+
 def test_separate_objects_stay_separate():
     clusterer = ObjectClusterer(PARAMS, "ring")
     for i in range(4):

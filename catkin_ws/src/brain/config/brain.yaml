@@ -24,6 +24,15 @@ max_moved: 2                 # times a well may be found gone; then it is truste
 # goes to each trusted one of unknown colour and watches it standing still.
 watch_timeout_s: 3.0         # sim s to watch from its approach point for its colour to be known
 
+# --- faces glimpsed but never trusted ---
+# A face the camera passed while turning or driving may give fewer detections than the face
+# robustifier needs to trust it. Before each exploration tour for Gargamel or a woman, the
+# brain goes to each such candidate that may be the one searched for (its label is unknown,
+# or is a wanted person not trusted elsewhere) and watches it standing still.
+glimpse_topics: [/face_candidates]   # candidates from the robustifiers (~candidate_topic)
+glimpse_max_age_s: 6.0       # sim s: a candidate not re-sent for this long was trusted or dropped (3 x republish_period)
+glimpse_watch_s: 6.0         # sim s to watch a glimpsed face from its approach point
+
 # --- dialogue ---
 reply_timeout_s: 6.0         # sim s to wait for /speech/heard after each question
 manual_timeout_s: 60.0       # sim s to wait for the operator (/speech/manual or the terminal) after two failures

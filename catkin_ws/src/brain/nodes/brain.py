@@ -90,6 +90,8 @@ class RosBody:
         self.prompt_pub = rospy.Publisher("/brain/manual_prompt", String, queue_size=1, latch=True)
         for topic in ("/face_detections", "/ring_detections", "/cylinder_detections"):
             rospy.Subscriber(topic, ObjectDetection, self.on_detection, queue_size=50)
+        for topic in self.cfg["glimpse_topics"]:
+            rospy.Subscriber(topic, ObjectDetection, self.on_glimpse, queue_size=50)
         rospy.Subscriber("/speech/heard", String, lambda m: self.replies.put(m.data), queue_size=10)
         rospy.Subscriber("/speech/manual", String, lambda m: self.typed.put(m.data), queue_size=10)
         rospy.Subscriber("/map", OccupancyGridMsg, self.on_map, queue_size=1)
@@ -111,6 +113,12 @@ class RosBody:
             rospy.loginfo(
                 f"brain: new trusted {obj.type} {obj.label or obj.colour} at ({obj.x:.2f}, {obj.y:.2f})"
             )
+
+    def on_glimpse(self, msg: ObjectDetection) -> None:
+        try:
+            self.memory.glimpse(detection_to_object(msg), rospy.get_time())
+        except (AttributeError, ValueError) as exc:
+            rospy.logwarn_throttle(5.0, f"brain: bad candidate ignored: {exc}")
 
     def on_raw_detection(self, msg: ObjectDetection) -> None:
         try:
@@ -201,9 +209,9 @@ class RosBody:
                 return TaskResult(seen, why)
             rospy.sleep(0.1)
 
-    def watch(self, found, label: str) -> TaskResult:
-        """Stand still until `found()`, at most watch_timeout_s (sim s)."""
-        end = rospy.get_time() + float(self.cfg["watch_timeout_s"])
+    def watch(self, found, label: str, timeout_s: float | None = None) -> TaskResult:
+        """Stand still until `found()`, at most `timeout_s` (default watch_timeout_s, sim s)."""
+        end = rospy.get_time() + float(self.cfg["watch_timeout_s"] if timeout_s is None else timeout_s)
         while not found() and rospy.get_time() < end and not rospy.is_shutdown():
             rospy.sleep(0.1)
         seen = found()
@@ -341,6 +349,8 @@ def main() -> None:
         nudge_distance_m=float(rospy.get_param("~nudge_distance_m")),
         wander_passes=int(rospy.get_param("~wander_passes")),
         max_moved=int(rospy.get_param("~max_moved")),
+        glimpse_max_age_s=float(rospy.get_param("~glimpse_max_age_s")),
+        glimpse_watch_s=float(rospy.get_param("~glimpse_watch_s")),
     )
 
     def on_state(state: State, reason: str) -> None:

@@ -41,6 +41,11 @@ approach_max_shift: 0.5
 
 # s: every true positive is re-sent this often for late subscribers (0: only on updates)
 republish_period: 2.0
+# objects seen but not yet trusted (fewer than `threshold` detections) are sent here on the same
+# timer, with ids <type>-candidate-<n> ("": not published)
+candidate_topic: ""
+# detections a candidate needs before it is sent
+candidate_min_detections: 1
 
 # --- markers ---
 # shape of the object marker: sphere or cylinder

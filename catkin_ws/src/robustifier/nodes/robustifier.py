@@ -4,7 +4,8 @@
 Subscribes to ~input_topic (erazem_msgs/ObjectDetection, poses in map) and the
 static map; groups detections with robustifier.clustering; every update of a
 true positive is re-sent on ~output_topic with its stable id once its
-approach pose has been re-checked against the map; markers go to
+approach pose has been re-checked against the map; objects seen but not yet
+trusted go to ~candidate_topic on the re-send timer; markers go to
 ~marker_topic. All thresholds come from config/robustifier_<type>.yaml.
 """
 
@@ -108,6 +109,11 @@ class RobustifierNode:
         self.unreachable: set[str] = set()
         self.sent_approach: dict[str, tuple[float, float, float]] = {}  # checked pose per object id
         self.pub = rospy.Publisher(str(param("output_topic")), ObjectDetection, queue_size=50)
+        candidate_topic = str(param("candidate_topic"))
+        self.candidate_min_detections = int(param("candidate_min_detections"))
+        self.candidate_pub = (
+            rospy.Publisher(candidate_topic, ObjectDetection, queue_size=50) if candidate_topic else None
+        )
         self.marker_pub = rospy.Publisher(str(param("marker_topic")), MarkerArray, queue_size=5, latch=True)
         rospy.Subscriber(str(param("map_topic")), OccupancyGridMsg, self.on_map, queue_size=1)
         rospy.Subscriber(str(param("input_topic")), ObjectDetection, self.on_detection, queue_size=100)
@@ -172,10 +178,15 @@ class RobustifierNode:
         return True, f"{request.id} forgotten"
 
     def on_timer(self, _event) -> None:
-        """Re-send every true positive, for subscribers that joined late."""
+        """Re-send every true positive, for subscribers that joined late; send the candidates."""
         with self.lock:
             for obj in self.clusterer.true_positives:
                 self.send(obj)
+            if self.candidate_pub is not None:
+                for candidate_id, obj in self.clusterer.candidates(self.candidate_min_detections):
+                    approach = self.reachable(obj)
+                    if approach is not None:
+                        self.candidate_pub.publish(self.to_message(obj, candidate_id, approach))
 
     # ---- conversions -------------------------------------------------------
     def to_detection(self, msg: ObjectDetection) -> Detection:
@@ -198,6 +209,20 @@ class RobustifierNode:
             image=msg.image if msg.image.data else None,
         )
 
+    def reachable(self, obj: TrackedObject) -> tuple[float, float, float] | None:
+        """The object's approach pose pushed into room on the map, or None (no map, no room)."""
+        if self.grid is None:
+            return None
+        found = reachable_approach(
+            self.grid,
+            (float(obj.position[0]), float(obj.position[1])),
+            obj.approach,
+            obj.approach_candidates(),
+            self.approach_clearance,
+            self.approach_max_shift,
+        )
+        return None if found is None else found[0]
+
     def send(self, obj: TrackedObject) -> None:
         """Publish a true positive once its approach pose has room on the map."""
         if self.grid is None:
@@ -205,16 +230,8 @@ class RobustifierNode:
                 WARN_PERIOD_S, f"robustifier[{self.object_type}]: no map yet, holding {obj.object_id}"
             )
             return
-        x, y = float(obj.position[0]), float(obj.position[1])
-        found = reachable_approach(
-            self.grid,
-            (x, y),
-            obj.approach,
-            obj.approach_candidates(),
-            self.approach_clearance,
-            self.approach_max_shift,
-        )
-        if found is None:
+        approach = self.reachable(obj)
+        if approach is None:
             if obj.object_id not in self.unreachable:
                 rospy.logwarn(
                     f"robustifier[{self.object_type}]: {obj.object_id} has no reachable approach point yet"
@@ -222,20 +239,26 @@ class RobustifierNode:
                 self.unreachable.add(obj.object_id)
             return
         self.unreachable.discard(obj.object_id)
-        (ax, ay, ayaw), _how = found
-        self.sent_approach[obj.object_id] = (ax, ay, ayaw)
+        self.sent_approach[obj.object_id] = approach
+        self.pub.publish(self.to_message(obj, obj.object_id, approach))
+
+    def to_message(
+        self, obj: TrackedObject, object_id: str, approach: tuple[float, float, float]
+    ) -> ObjectDetection:
+        """The object's estimate as an ObjectDetection (map frame)."""
         msg = ObjectDetection()
         msg.header.frame_id = self.frame_id
         msg.header.stamp = rospy.Time.from_sec(obj.members[-1].stamp)
-        msg.id = obj.object_id
+        msg.id = object_id
         msg.image = obj.latest_image or Image()
-        msg.object_pose = pose_from_xyz_yaw(x, y, float(obj.position[2]), obj.side_angle)
-        msg.approaching_point_pose = pose_from_xyz_yaw(ax, ay, 0.0, ayaw)
+        x, y, z = (float(v) for v in obj.position)
+        msg.object_pose = pose_from_xyz_yaw(x, y, z, obj.side_angle)
+        msg.approaching_point_pose = pose_from_xyz_yaw(approach[0], approach[1], 0.0, approach[2])
         msg.color = obj.color
         msg.face_label = obj.face_label
         msg.type = self.object_type
         msg.detection_count = obj.inlier_count
-        self.pub.publish(msg)
+        return msg
 
     # ---- markers -----------------------------------------------------------
     def marker(self, ns: str, number: int, kind: int) -> Marker:

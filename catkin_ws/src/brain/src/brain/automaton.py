@@ -87,7 +87,7 @@ class Body(Protocol):
     def fine_approach(self, pose: Pose2D, label: str) -> TaskResult: ...
     def confirm(self, obj: TrustedObject, since: float) -> TaskResult: ...
     def view_point(self, obj: TrustedObject) -> TaskResult: ...
-    def watch(self, found: Callable[[], bool], label: str) -> TaskResult: ...
+    def watch(self, found: Callable[[], bool], label: str, timeout_s: float | None = None) -> TaskResult: ...
     def forget(self, obj: TrustedObject) -> None: ...
     def wander_until(self, found: Callable[[], bool], label: str) -> TaskResult: ...
     def toss_coin_point(self, well: TrustedObject) -> TaskResult: ...
@@ -109,6 +109,9 @@ class MissionConfig:
     wander_passes: int = 2  # full exploration tours before a missing object is given up
     max_moved: int = 2  # times an object may be found gone before it is trusted without looking
     unknown_colours: tuple[str, ...] = ("", "unknown")  # colour labels that say nothing yet
+    unknown_faces: tuple[str, ...] = ("", "unknown")  # face labels that say nothing yet
+    glimpse_max_age_s: float = 6.0  # a face candidate not re-sent for this long was trusted or dropped
+    glimpse_watch_s: float = 6.0  # sim s to watch a glimpsed face from its approach point
 
 
 @dataclass
@@ -124,7 +127,7 @@ class Mission:
     history: list[tuple[float, State, str]] = field(default_factory=list)
     localised: bool = False
     moved: dict[str, int] = field(default_factory=dict)  # colour -> times its well was found gone
-    inspected: set[str] = field(default_factory=set)  # ids of objects of unknown colour looked at closely
+    inspected: set[str] = field(default_factory=set)  # ids of uncoloured objects and glimpses looked at
     deadline: float = math.inf  # sim time the mission is given up at: set by `run`, or by progress.resume
 
     @property
@@ -162,17 +165,25 @@ class Mission:
 
     # ---- helpers -------------------------------------------------------------
     def _wander_for(
-        self, found: Callable[[], bool], what: str, inspect: str | None = None
+        self,
+        found: Callable[[], bool],
+        what: str,
+        inspect: str | None = None,
+        may_be: Callable[[str], bool] | None = None,
     ) -> tuple[bool, str]:
         """Explore until `found()` (True at once if already known); (found, why not).
 
-        With `inspect` (an object type), trusted objects of that type whose colour is
-        still unknown are looked at from their approach points before each tour."""
+        Before each tour: with `inspect` (an object type), trusted objects of that type
+        whose colour is still unknown are looked at from their approach points; with
+        `may_be` (which face labels may be the one searched for), so are faces glimpsed
+        but not yet trusted."""
         last = ""
         for _ in range(self.config.wander_passes):
             if found():
                 return True, ""
             if inspect is not None and self._inspect_uncoloured(inspect, found):
+                return True, ""
+            if may_be is not None and self._look_at_glimpses(may_be, found):
                 return True, ""
             result = self.body.wander_until(found, what)
             if found():
@@ -197,6 +208,32 @@ class Mission:
             point = self.body.view_point(obj)
             if self.body.approach(point.value if point.success else obj.approach, label).success:
                 self.body.watch(found, label)
+            if found():
+                return True
+        return False
+
+    def _next_glimpse(self, may_be: Callable[[str], bool]) -> TrustedObject | None:
+        """The nearest face candidate not yet looked at whose label may be the one searched for
+        (a label that says nothing yet may be anyone)."""
+        unknown = self.config.unknown_faces
+        glimpses = [
+            g
+            for g in self.memory.glimpses("face", self.body.now(), self.config.glimpse_max_age_s)
+            if g.id not in self.inspected and (g.label in unknown or may_be(g.label))
+        ]
+        x, y, _ = self.body.robot_pose()
+        return min(glimpses, key=lambda g: math.hypot(g.approach[0] - x, g.approach[1] - y), default=None)
+
+    def _look_at_glimpses(self, may_be: Callable[[str], bool], found: Callable[[], bool]) -> bool:
+        """Stand in front of each face glimpsed but never trusted until `found()`.
+
+        A face passed while the robot turned or drove may give too few detections to be
+        trusted; from its approach point, still, the camera sees it long enough."""
+        while (glimpse := self._next_glimpse(may_be)) is not None:
+            self.inspected.add(glimpse.id)
+            label = f"the face glimpsed at ({glimpse.x:.2f}, {glimpse.y:.2f})"
+            if self.body.approach(glimpse.approach, label).success:
+                self.body.watch(found, label, self.config.glimpse_watch_s)
             if found():
                 return True
         return False
@@ -279,7 +316,10 @@ class Mission:
             result = self.body.localise()
             if not result.success:
                 self.body.say("I could not turn around to find my bearings; I go on anyway.")
-        ok, why = self._wander_for(lambda: self.memory.gargamel() is not None, "Gargamel")
+        gargamel = self.memory.gargamel_id()
+        ok, why = self._wander_for(
+            lambda: self.memory.gargamel() is not None, "Gargamel", may_be=lambda label: label == gargamel
+        )
         return ("found", "Gargamel's face is trusted") if ok else ("missing", why)
 
     def approaching_gargamel(self) -> tuple[str, str]:
@@ -300,7 +340,9 @@ class Mission:
         def known() -> bool:
             return self.memory.nearest_known_candidate(self.body.robot_pose()[:2]) is not None
 
-        ok, why = self._wander_for(known, "a woman who matches")
+        ok, why = self._wander_for(
+            known, "a woman who matches", may_be=lambda label: label in self.memory.candidate_women()
+        )
         if not ok:
             return "missing", why
         self.woman = self.memory.nearest_known_candidate(self.body.robot_pose()[:2]).label

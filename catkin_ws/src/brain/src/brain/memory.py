@@ -2,7 +2,8 @@
 
 Objects come from the robustifiers (`/face_detections`, `/ring_detections`,
 `/cylinder_detections`): each trusted object is re-sent on every update, so
-the newest message of an id replaces the older one. The gallery is the world's
+the newest message of an id replaces the older one. Faces seen but not yet
+trusted (`/face_candidates`) are kept apart as glimpses. The gallery is the world's
 face gallery (each person's id, role and hair), which the course gave its
 students beforehand; everything else (where people are, favourite colours,
 who likes or marries whom) the robot learns on the way. Memory is plain data
@@ -55,6 +56,7 @@ class Memory:
     def __init__(self, gallery: list[GalleryPerson]):
         self.gallery = {person.id: person for person in gallery}
         self._objects: dict[str, TrustedObject] = {}
+        self._glimpses: dict[str, tuple[float, TrustedObject]] = {}  # id -> (heard at, candidate)
         self._lock = threading.Lock()
         self.preferences: tuple[str, str] | None = None  # (hair_colour, hairstyle) Gargamel likes
         self.favourite_colours: dict[str, str] = {}
@@ -78,6 +80,21 @@ class Memory:
     def objects(self, object_type: str | None = None) -> list[TrustedObject]:
         with self._lock:
             return [o for o in self._objects.values() if object_type is None or o.type == object_type]
+
+    def glimpse(self, obj: TrustedObject, heard_at: float) -> None:
+        """Store an object a robustifier has seen but not yet trusted (re-sent while it stays so)."""
+        with self._lock:
+            self._glimpses[obj.id] = (heard_at, obj)
+
+    def glimpses(self, object_type: str, now: float, max_age_s: float) -> list[TrustedObject]:
+        """Untrusted objects of a type heard of within `max_age_s`: older ones were trusted,
+        merged or dropped since. Not saved: the robustifier re-sends them to a restarted brain."""
+        with self._lock:
+            return [
+                obj
+                for heard_at, obj in self._glimpses.values()
+                if obj.type == object_type and now - heard_at <= max_age_s
+            ]
 
     def person(self, person_id: str) -> TrustedObject | None:
         """The trusted face of a person (the best-supported one if several carry the label)."""

@@ -201,6 +201,18 @@ class ObjectClusterer:
     def true_positives(self) -> list[TrackedObject]:
         return [o for o in self.objects if o.is_true_positive]
 
+    def candidates(self, min_detections: int) -> list[tuple[str, TrackedObject]]:
+        """(id, object) of each object seen at least `min_detections` times but not yet trusted.
+
+        A face glimpsed while the robot turned past it may never collect `threshold`
+        detections; the brain can go and look at such a candidate from close by. The id
+        is stable while the candidate lives (it follows the object's creation order)."""
+        return [
+            (f"{self.id_prefix}-candidate-{o.seq}", o)
+            for o in self.objects
+            if not o.is_true_positive and o.inlier_count >= min_detections
+        ]
+
     def forget(self, object_id: str) -> bool:
         """Drop the true positive `object_id` and its detections (it is not there any more)."""
         found = [o for o in self.objects if o.object_id == object_id]
