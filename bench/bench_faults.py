@@ -219,32 +219,34 @@ def main() -> int:
         print(json.dumps(run_one(by_name[fault], world, int(seed), args.folder)))
         return 0
     runs, total = [], len(args.faults) * len(args.worlds) * args.runs
-    for fault in args.faults:
-        for world in args.worlds:
-            for seed in range(1, args.runs + 1):
-                folder = Path(tempfile.mkdtemp(prefix=f"erazem-fault-{fault}-"))
-                argv = [sys.executable, __file__, "--one", fault, world, str(seed), "--folder", str(folder)]
-                try:
-                    done = subprocess.run(
-                        argv, cwd=ROOT, capture_output=True, text=True, timeout=WALL_LIMIT_S + 120
-                    )
-                    run = json.loads(done.stdout.strip().splitlines()[-1])
-                except (subprocess.TimeoutExpired, IndexError, ValueError) as exc:
-                    run = {
-                        "fault": fault,
-                        "world": world,
-                        "seed": seed,
-                        "state": "none",
-                        "reason": f"bench: {exc}",
-                    }
-                run["folder"] = str(folder)
-                runs.append(run)
-                print(
-                    f"[bench_faults] {len(runs)}/{total} {fault} {Path(world).stem} seed {seed}: {run.get('state')}"
-                    f" at {run.get('sim_s', '-')} sim s ({run.get('wall_s', '-')} wall s) {run.get('reason', '')}",
-                    flush=True,
-                )
-                write_results(args.out, runs, complete=len(runs) == total)
+    rounds = [
+        (seed, world, fault)
+        for seed in range(1, args.runs + 1)
+        for world in args.worlds
+        for fault in args.faults
+    ]
+    for seed, world, fault in rounds:  # round by round: a run stopped early has every fault about as often
+        folder = Path(tempfile.mkdtemp(prefix=f"erazem-fault-{fault}-"))
+        argv = [sys.executable, __file__, "--one", fault, world, str(seed), "--folder", str(folder)]
+        try:
+            done = subprocess.run(argv, cwd=ROOT, capture_output=True, text=True, timeout=WALL_LIMIT_S + 120)
+            run = json.loads(done.stdout.strip().splitlines()[-1])
+        except (subprocess.TimeoutExpired, IndexError, ValueError) as exc:
+            run = {
+                "fault": fault,
+                "world": world,
+                "seed": seed,
+                "state": "none",
+                "reason": f"bench: {exc}",
+            }
+        run["folder"] = str(folder)
+        runs.append(run)
+        print(
+            f"[bench_faults] {len(runs)}/{total} {fault} {Path(world).stem} seed {seed}: {run.get('state')}"
+            f" at {run.get('sim_s', '-')} sim s ({run.get('wall_s', '-')} wall s) {run.get('reason', '')}",
+            flush=True,
+        )
+        write_results(args.out, runs, complete=len(runs) == total)
     print_table(summarise(runs))
     print(f"\nwrote {args.out}")
     return 0
