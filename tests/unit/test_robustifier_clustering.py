@@ -200,3 +200,27 @@ def test_a_respawned_robustifier_numbers_its_objects_apart_from_its_first_start(
     prefix, record = session_id_prefix("ring", record, "run-1")
     assert (prefix, record["starts"]) == ("ring-r2", 2)
     assert session_id_prefix("ring", record, "run-2")[0] == "ring", "a new launch starts over"
+
+
+@pytest.mark.parametrize("kind", ["faces", "rings", "cylinders"])
+def test_the_config_files_give_complete_settings(kind):
+    from pathlib import Path
+
+    import yaml
+
+    from robustifier.settings import RobustifierSettings
+
+    config = Path(__file__).parents[2] / "catkin_ws/src/robustifier/config" / f"robustifier_{kind}.yaml"
+    params = yaml.safe_load(config.read_text())
+    settings = RobustifierSettings.from_params(params)
+    assert settings.object_type == kind[:-1] and settings.cluster.threshold == 4
+    assert settings.cluster.max_side_angle == pytest.approx(math.radians(params["max_side_angle_deg"]))
+    assert bool(settings.candidate_topic) is (kind == "faces")
+    for key, error in (("threshold", KeyError), ("marker_shape", ValueError), ("marker_size", ValueError)):
+        broken = dict(params)
+        if error is KeyError:
+            del broken[key]
+        else:
+            broken[key] = "cube" if key == "marker_shape" else [0.1, 0.2]
+        with pytest.raises(error, match=key):
+            RobustifierSettings.from_params(broken)

@@ -13,7 +13,6 @@ trusted go to ~candidate_topic on the re-send timer; markers go to
 
 from __future__ import annotations
 
-import math
 import os
 import sys
 import threading
@@ -23,11 +22,9 @@ import threading
 sys.path = [p for p in sys.path if not os.path.isfile(os.path.join(p or os.curdir, "robustifier.py"))]
 
 import rospy
-from geometry_msgs.msg import Point
 from nav_msgs.msg import OccupancyGrid as OccupancyGridMsg
 from sensor_msgs.msg import Image
-from std_msgs.msg import ColorRGBA
-from visualization_msgs.msg import Marker, MarkerArray
+from visualization_msgs.msg import MarkerArray
 
 from erazem_geometry.grid import OccupancyGrid
 from erazem_geometry.messages import pose_from_xyz_yaw
@@ -35,92 +32,45 @@ from erazem_geometry.transforms import yaw_from_quaternion
 from erazem_msgs.msg import ObjectDetection
 from erazem_msgs.srv import ForgetObject
 from robustifier.approach import reachable_approach
-from robustifier.clustering import ClusterParams, Detection, ObjectClusterer, TrackedObject, session_id_prefix
-from robustifier.markers import (
-    APPROACH_RGBA,
-    OUTLIER_RGBA,
-    TEXT_RGBA,
-    marker_number,
-    object_rgba,
-    object_text,
-)
+from robustifier.clustering import Detection, ObjectClusterer, TrackedObject, session_id_prefix
+from robustifier.markers import object_markers
+from robustifier.settings import RobustifierSettings
 
-MARKER_SHAPES = {"sphere": Marker.SPHERE, "cylinder": Marker.CYLINDER}
-OBJECT_TYPES = ("face", "ring", "cylinder")
 WARN_PERIOD_S = 5.0  # throttle period of repeated warnings
-
-
-def param(name: str):
-    """A private parameter that the config file must provide."""
-    key = f"~{name}"
-    if not rospy.has_param(key):
-        raise KeyError(
-            f"robustifier: parameter {rospy.resolve_name(key)} is not set (see config/robustifier_*.yaml)"
-        )
-    return rospy.get_param(key)
-
-
-def rgba(values) -> ColorRGBA:
-    return ColorRGBA(*[float(v) for v in values])
 
 
 class RobustifierNode:
     """Wires topics and parameters to an ObjectClusterer."""
 
     def __init__(self) -> None:
-        self.object_type = str(param("type"))
-        if self.object_type not in OBJECT_TYPES:
-            raise ValueError(f"robustifier: ~type must be one of {OBJECT_TYPES}, got {self.object_type!r}")
-        self.frame_id = str(param("frame_id"))
+        settings = RobustifierSettings.from_params(rospy.get_param("~"))
+        self.object_type, self.frame_id = settings.object_type, settings.frame_id
         prefix, starts = session_id_prefix(
             self.object_type, rospy.get_param("~starts", None), rospy.get_param("/run_id", "")
         )
         rospy.set_param("~starts", starts)
-        self.clusterer = ObjectClusterer(
-            ClusterParams(
-                min_distance=float(param("min_distance")),
-                threshold=int(param("threshold")),
-                inlier_distance=float(param("inlier_distance")),
-                merge_distance=float(param("merge_distance")),
-                max_side_angle=math.radians(float(param("max_side_angle_deg"))),
-                approach_inlier_angle=math.radians(float(param("approach_inlier_angle_deg"))),
-                max_members=int(param("max_members")),
-                ignored_labels=tuple(str(v) for v in param("ignored_labels")),
-            ),
-            id_prefix=prefix,
-        )
-        self.approach_clearance = float(param("approach_clearance"))
-        self.approach_max_shift = float(param("approach_max_shift"))
-        shape = str(param("marker_shape"))
-        if shape not in MARKER_SHAPES:
-            raise ValueError(
-                f"robustifier: ~marker_shape must be one of {sorted(MARKER_SHAPES)}, got {shape!r}"
-            )
-        self.marker_shape = MARKER_SHAPES[shape]
-        self.marker_size = [float(v) for v in param("marker_size")]
-        self.marker_default_rgba = tuple(float(v) for v in param("marker_default_rgba"))
-        self.raw_marker_size = float(param("raw_marker_size"))
-        self.show_raw = bool(param("show_raw"))
-        self.arrow_size = [float(v) for v in param("arrow_size")]
-        self.text_height = float(param("text_height"))
+        self.clusterer = ObjectClusterer(settings.cluster, id_prefix=prefix)
+        self.approach_clearance = settings.approach_clearance
+        self.approach_max_shift = settings.approach_max_shift
+        self.style = settings.markers
+        self.candidate_min_detections = settings.candidate_min_detections
 
         self.lock = threading.Lock()
         self.grid: OccupancyGrid | None = None
         self.unreachable: set[str] = set()
         self.sent_approach: dict[str, tuple[float, float, float]] = {}  # checked pose per object id
-        self.pub = rospy.Publisher(str(param("output_topic")), ObjectDetection, queue_size=50)
-        candidate_topic = str(param("candidate_topic"))
-        self.candidate_min_detections = int(param("candidate_min_detections"))
+        self.pub = rospy.Publisher(settings.output_topic, ObjectDetection, queue_size=50)
         self.candidate_pub = (
-            rospy.Publisher(candidate_topic, ObjectDetection, queue_size=50) if candidate_topic else None
+            rospy.Publisher(settings.candidate_topic, ObjectDetection, queue_size=50)
+            if settings.candidate_topic
+            else None
         )
-        self.marker_pub = rospy.Publisher(str(param("marker_topic")), MarkerArray, queue_size=5, latch=True)
-        rospy.Subscriber(str(param("map_topic")), OccupancyGridMsg, self.on_map, queue_size=1)
-        rospy.Subscriber(str(param("input_topic")), ObjectDetection, self.on_detection, queue_size=100)
+        self.marker_pub = rospy.Publisher(settings.marker_topic, MarkerArray, queue_size=5, latch=True)
+        rospy.Subscriber(settings.map_topic, OccupancyGridMsg, self.on_map, queue_size=1)
+        rospy.Subscriber(settings.input_topic, ObjectDetection, self.on_detection, queue_size=100)
         rospy.Service("~forget", ForgetObject, self.on_forget)
-        period = float(param("republish_period"))
-        if period > 0.0:
-            rospy.Timer(rospy.Duration(period), self.on_timer)
+        if settings.republish_period > 0.0:
+            rospy.Timer(rospy.Duration(settings.republish_period), self.on_timer)
 
     # ---- callbacks ---------------------------------------------------------
     def on_map(self, msg: OccupancyGridMsg) -> None:
@@ -260,48 +210,18 @@ class RobustifierNode:
         msg.detection_count = obj.inlier_count
         return msg
 
-    # ---- markers -----------------------------------------------------------
-    def marker(self, ns: str, number: int, kind: int) -> Marker:
-        m = Marker()
-        m.header.frame_id = self.frame_id
-        m.header.stamp = rospy.Time.now()
-        m.ns, m.id, m.type, m.action = ns, number, kind, Marker.ADD
-        m.pose.orientation.w = 1.0
-        return m
-
     def publish_markers(self) -> None:
-        clear = Marker()
-        clear.action = Marker.DELETEALL
-        markers = [clear]
-        for obj in self.clusterer.true_positives:
-            number = marker_number(obj.object_id)
-            x, y, z = (float(v) for v in obj.position)
-            body = self.marker(f"{self.object_type}s", number, self.marker_shape)
-            body.pose.position = Point(x, y, z)
-            body.scale.x, body.scale.y, body.scale.z = self.marker_size
-            body.color = rgba(object_rgba(obj, self.marker_default_rgba))
-            arrow = self.marker(f"{self.object_type}_approach", number, Marker.ARROW)
-            ax, ay, ayaw = self.sent_approach.get(obj.object_id, obj.approach)
-            arrow.pose = pose_from_xyz_yaw(ax, ay, 0.0, ayaw)
-            arrow.scale.x, arrow.scale.y, arrow.scale.z = self.arrow_size
-            arrow.color = rgba(APPROACH_RGBA)
-            text = self.marker(f"{self.object_type}_labels", number, Marker.TEXT_VIEW_FACING)
-            text.pose.position = Point(x, y, z + self.marker_size[2])
-            text.scale.z = self.text_height
-            text.color = rgba(TEXT_RGBA)
-            text.text = object_text(obj)
-            markers += [body, arrow, text]
-        if self.show_raw:
-            raw = self.marker(f"{self.object_type}_raw", 0, Marker.SPHERE_LIST)
-            raw.scale.x = raw.scale.y = raw.scale.z = self.raw_marker_size
-            for obj in self.clusterer.objects:
-                colour = rgba(object_rgba(obj, self.marker_default_rgba))
-                for detection, inlier in zip(obj.members, obj.inliers):
-                    raw.points.append(Point(*detection.position))
-                    raw.colors.append(colour if inlier else rgba(OUTLIER_RGBA))
-            if raw.points:
-                markers.append(raw)
-        self.marker_pub.publish(MarkerArray(markers=markers))
+        markers = object_markers(
+            self.object_type,
+            self.frame_id,
+            self.style,
+            self.clusterer,
+            lambda obj: self.sent_approach.get(obj.object_id, obj.approach),
+        )
+        now = rospy.Time.now()
+        for marker in markers.markers:
+            marker.header.stamp = now
+        self.marker_pub.publish(markers)
 
 
 def main() -> None:
