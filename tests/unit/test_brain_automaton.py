@@ -556,3 +556,20 @@ def test_memory_round_trip_keeps_what_was_learnt():
     fresh.restore(saved)
     assert fresh.to_dict() == saved
     assert fresh.person("woman_3").approach == body.memory.person("woman_3").approach
+
+
+def test_brain_yaml_sets_every_mission_number():
+    from pathlib import Path
+
+    import yaml
+
+    from navigation.params import config_from_params
+
+    params = yaml.safe_load((Path(__file__).parents[2] / "catkin_ws/src/brain/config/brain.yaml").read_text())
+    config = config_from_params(MissionConfig, params)
+    numbers = [
+        f.name for f in dataclasses.fields(MissionConfig) if not isinstance(getattr(config, f.name), tuple)
+    ]
+    assert {name: getattr(config, name) for name in numbers} == {name: params[name] for name in numbers}
+    with pytest.raises(ValueError, match="wander_passes"):
+        config_from_params(MissionConfig, {**params, "wander_passes": "two"})

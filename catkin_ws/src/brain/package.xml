@@ -17,4 +17,5 @@
   <exec_depend>erazem_geometry</exec_depend>
   <exec_depend>erazem_world</exec_depend>
   <exec_depend>movement</exec_depend>
+  <exec_depend>navigation</exec_depend>
 </package>

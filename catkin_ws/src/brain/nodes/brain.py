@@ -47,6 +47,7 @@ from erazem_msgs.srv import ForgetObject
 from erazem_world.gallery import gallery_attributes
 from movement.arm_points import ArmPointError, pick_ring_point, toss_coin_point
 from movement.view_points import ViewConfig, viewing_point
+from navigation.params import config_from_params
 
 
 def detection_to_object(msg: ObjectDetection, frame: str = "map") -> TrustedObject:
@@ -344,14 +345,7 @@ def main() -> None:
     body = RosBody(memory)
     memory_file = str(rospy.get_param("~memory_file", ""))
     run_id = str(rospy.get_param("/run_id", ""))
-    config = MissionConfig(
-        time_limit_s=float(rospy.get_param("~time_limit_s")),
-        nudge_distance_m=float(rospy.get_param("~nudge_distance_m")),
-        wander_passes=int(rospy.get_param("~wander_passes")),
-        max_moved=int(rospy.get_param("~max_moved")),
-        glimpse_max_age_s=float(rospy.get_param("~glimpse_max_age_s")),
-        glimpse_watch_s=float(rospy.get_param("~glimpse_watch_s")),
-    )
+    config = config_from_params(MissionConfig, rospy.get_param("~"))  # config/brain.yaml
 
     def on_state(state: State, reason: str) -> None:
         rospy.loginfo(f"brain: {state.value}: {reason}")
