@@ -93,3 +93,18 @@ def test_no_safe_point_is_a_clear_error():
         toss_coin_point(well, (well[0] + 0.6, well[1], math.pi), GRID, [(well[0] + 0.4, well[1])])
     with pytest.raises(ArmPointError, match="would miss"):
         choose_arm_pose(0.55, TOSS, 0.0, 0.07)
+
+
+@pytest.mark.parametrize("out", [0.35, 0.29])
+def test_a_ring_in_front_of_a_bare_wall_is_picked_from_the_arm_s_reach_not_from_halfway(out):
+    """12 cm in front of the default world's west wall, approach point `out` m away: halfway
+    would be safe for the body but nearer than the arm's nearest reach pose (0.30 m); an approach
+    point nearer than that is passed."""
+    ring, approach = (-2.83, -0.6), (-2.83 + out, -0.6, math.pi)
+    x, y, yaw = pick_ring_point(ring, approach, GRID, WELLS)
+    ahead, left = object_in_robot_frame((x, y, yaw), ring)
+    assert -left == pytest.approx(CONFIG.ring_min_reach_m, abs=0.006) and ahead == pytest.approx(
+        0.0, abs=1e-6
+    )
+    assert choose_arm_pose(-left, REACH, ahead, 0.05)[0] == "reach_ring_right_near"
+    assert_safe(x, y)

@@ -4,9 +4,12 @@ Toss-a-coin point: halfway between the well's approach point and its centre,
 facing the well (the arm's toss pose reaches straight ahead). Pick-up-the-ring
 point: halfway between the ring's approach point and the ring, turned 90 deg
 to the left so that the robot's right side (where the arm reaches) faces the
-ring. The halfway point is often too close (a well of radius 0.12 m 0.30 m
-away touches the 0.18 m robot; a ring hangs over a cube against a wall), so
-the nearest point on the same line, towards the approach point, where the
+ring. The halfway point is often too close: nearer than the arm's nearest
+pose reaches (a ring hanging 12 cm in front of a bare wall), or where the
+robot would touch something (a well of radius 0.12 m 0.30 m away touches the
+0.18 m robot; a ring hangs over a cube against a wall). So the nearest point on
+the same line (towards the approach point, or past it when that is nearer
+than the arm reaches) that is within reach and where the
 robot's disc keeps a margin from the static map and from every known well is
 used. Beyond the arm's reach there is no point: a clear `ArmPointError`.
 
@@ -36,7 +39,11 @@ class ArmPointConfig:
     well_radius_m: float = 0.12
     margin_m: float = 0.03
     search_step_m: float = 0.005
+    coin_min_reach_m: float = (
+        0.30  # nearest well centre ahead a toss pose reaches (config/arm.yaml toss_reach_m)
+    )
     coin_max_reach_m: float = 0.45  # farthest well centre ahead the toss poses reach (far pose 0.40 + 0.05)
+    ring_min_reach_m: float = 0.30  # nearest ring to the right a reach pose reaches (arm.yaml ring_reach_m)
     ring_max_reach_m: float = 0.43  # farthest ring to the right the reach poses get within 3 cm of
 
 
@@ -57,10 +64,11 @@ def safe_point_on_line(
     approach_xy: tuple[float, float],
     grid: OccupancyGrid,
     wells: Iterable[tuple[float, float]],
-    max_reach_m: float,
+    reach_m: tuple[float, float],
     config: ArmPointConfig,
 ) -> tuple[float, float]:
-    """The halfway point object -> approach, or the nearest safe one towards the approach point."""
+    """The halfway point object -> approach, or the nearest one towards the approach point that is
+    within the arm's `reach_m` (nearest, farthest) and safe."""
     wells = list(wells)
     ox, oy = object_xy
     ax, ay = approach_xy
@@ -68,16 +76,17 @@ def safe_point_on_line(
     if length < 1e-6:
         raise ArmPointError(f"approach point ({ax:.2f}, {ay:.2f}) lies on the object itself")
     ux, uy = (ax - ox) / length, (ay - oy) / length
-    distance = 0.5 * length
-    farthest = min(length, max_reach_m)
+    distance = max(0.5 * length, reach_m[0])
+    farthest = reach_m[1]  # beyond the approach point too, when that is nearer than the arm reaches
     while distance <= farthest + 1e-9:
         x, y = ox + ux * distance, oy + uy * distance
         if is_safe(x, y, grid, wells, config):
             return x, y
         distance += config.search_step_m
     raise ArmPointError(
-        f"no point between {0.5 * length:.2f} and {farthest:.2f} m from the object at ({ox:.2f}, {oy:.2f}) "
-        f"towards its approach point ({ax:.2f}, {ay:.2f}) keeps {config.margin_m:.2f} m from walls and wells"
+        f"no point between {max(0.5 * length, reach_m[0]):.2f} and {farthest:.2f} m from the object at "
+        f"({ox:.2f}, {oy:.2f}) on the line to its approach point ({ax:.2f}, {ay:.2f}) keeps "
+        f"{config.margin_m:.2f} m from walls and wells"
     )
 
 
@@ -90,7 +99,8 @@ def toss_coin_point(
 ) -> tuple[float, float, float]:
     """(x, y, yaw) facing the well from where the toss pose puts the tip over its opening."""
     wells = [*wells, well_xy]  # the well itself, whether or not the caller listed it
-    x, y = safe_point_on_line(well_xy, approach_pose[:2], grid, wells, config.coin_max_reach_m, config)
+    reach = (config.coin_min_reach_m, config.coin_max_reach_m)
+    x, y = safe_point_on_line(well_xy, approach_pose[:2], grid, wells, reach, config)
     return x, y, math.atan2(well_xy[1] - y, well_xy[0] - x)
 
 
@@ -102,7 +112,8 @@ def pick_ring_point(
     config: ArmPointConfig = ArmPointConfig(),
 ) -> tuple[float, float, float]:
     """(x, y, yaw) with the ring straight off the robot's right side, where the arm reaches."""
-    x, y = safe_point_on_line(ring_xy, approach_pose[:2], grid, wells, config.ring_max_reach_m, config)
+    reach = (config.ring_min_reach_m, config.ring_max_reach_m)
+    x, y = safe_point_on_line(ring_xy, approach_pose[:2], grid, wells, reach, config)
     facing = math.atan2(ring_xy[1] - y, ring_xy[0] - x)
     return x, y, math.remainder(facing + math.pi / 2, math.tau)
 
