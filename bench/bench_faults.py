@@ -6,7 +6,7 @@ CPU allows, 320 x 240) per world; each mission runs in its own process with a
 private roscore and run folder (`--one`). Sensor faults are launch arguments of
 the simulator; event faults are injected when the brain enters a state
 (tests/fault_drivers.py, the same drivers the integration tests use): a 1 m
-kidnap, the woman's well moved after it was trusted, a cube dropped ahead of
+kidnap, the woman's well or ring moved after it was trusted, a cube dropped ahead of
 the driving robot, SIGKILLed nodes that roslaunch respawns. Per fault: success
 rate, mean sim time against the fault-free runs, node crashes (deaths roslaunch
 logged that the benchmark did not cause), time-outs the brain or the
@@ -63,6 +63,7 @@ FAULTS = [
     Fault("mumbling_50", {"mumble_probability": 0.5}),
     Fault("kidnap", drivers="kidnap"),
     Fault("well_moved", drivers="well_moved"),
+    Fault("ring_moved", drivers="ring_moved"),
     Fault("cube_on_path", drivers="cube_on_path"),
     Fault("nodes_killed", drivers="nodes_killed"),
 ]
@@ -70,7 +71,7 @@ FAULTS = [
 
 def make_drivers(kind: str, world) -> list:
     """The drivers of one event fault for `world` (tests/fault_drivers.py)."""
-    from fault_drivers import DropCubeAhead, Kidnap, KillNode, MoveWell, free_place_near
+    from fault_drivers import DropCubeAhead, Kidnap, KillNode, MoveTrusted, free_place_near, wall_place_near
 
     if kind == "kidnap":
         return [Kidnap(world, SEARCH_STATES)]
@@ -79,10 +80,18 @@ def make_drivers(kind: str, world) -> list:
         well = next(c for c in world.cylinders if c.colour == bride.favourite_colour)
         place = free_place_near(world, well.x, well.y, 2.0) or free_place_near(world, well.x, well.y, 1.0)
         return [
-            MoveWell(
-                well.colour, place, ("APPROACHING_GARGAMEL_2", "FINDING_CYLINDER", "APPROACHING_CYLINDER")
+            MoveTrusted(
+                "cylinder",
+                well.colour,
+                place,
+                ("APPROACHING_GARGAMEL_2", "FINDING_CYLINDER", "APPROACHING_CYLINDER"),
             )
         ]
+    if kind == "ring_moved":
+        bride = next(p for p in world.women if p.will_marry and p.id in world.gargamel.likes)
+        ring = next(r for r in world.rings if r.colour == bride.favourite_colour)
+        place = wall_place_near(world, ring.x, ring.y, 1.5) or wall_place_near(world, ring.x, ring.y, 0.8)
+        return [MoveTrusted("ring", ring.colour, place, ("FINDING_RING", "APPROACHING_RING"))]
     if kind == "cube_on_path":
         return [DropCubeAhead(("FINDING_RING", "APPROACHING_RING"))]
     if kind == "nodes_killed":

@@ -2,7 +2,7 @@
 
 The integration tests (mission_restarts, mission_world_changes, nav_default_world's
 kidnap) and bench/bench_faults.py share these. A `Watch` follows what the mission
-does (brain states, /sim/events, the true pose, trusted wells); each driver's
+does (brain states, /sim/events, the true pose, trusted wells and rings); each driver's
 `poll` looks at it and, once its moment has come, acts through the simulator's
 /sim services or by SIGKILLing a node, and records what it did in `done`.
 Only tests and benchmarks use this: it reads /sim/* and the world file.
@@ -22,7 +22,7 @@ from support import node_pid
 
 
 class Watch:
-    """Brain states, simulator events, the latest true pose and trusted wells of a running mission."""
+    """Brain states, simulator events, the latest true pose and trusted wells and rings of a mission."""
 
     def __init__(self, rospy):
         from nav_msgs.msg import Odometry
@@ -35,12 +35,13 @@ class Watch:
         self.states: list[str] = []
         self.events: list[dict] = []
         self.truth = None  # nav_msgs/Odometry
-        self.trusted_wells: list = []
+        self.trusted: dict[str, list] = {"cylinder": [], "ring": []}  # type -> robustifier messages
         self._subs = [
             rospy.Subscriber("/brain/state", String, self._on_state, queue_size=20),
             rospy.Subscriber("/sim/events", String, self._on_event, queue_size=100),
             rospy.Subscriber("/sim/ground_truth", Odometry, self._on_truth, queue_size=5),
-            rospy.Subscriber("/cylinder_detections", ObjectDetection, self._on_well, queue_size=50),
+            rospy.Subscriber("/cylinder_detections", ObjectDetection, self._on_trusted, queue_size=50),
+            rospy.Subscriber("/ring_detections", ObjectDetection, self._on_trusted, queue_size=50),
         ]
 
     def _on_state(self, msg) -> None:
@@ -54,9 +55,9 @@ class Watch:
     def _on_truth(self, msg) -> None:
         self.truth = msg
 
-    def _on_well(self, msg) -> None:
+    def _on_trusted(self, msg) -> None:
         with self.lock:
-            self.trusted_wells.append(msg)
+            self.trusted.setdefault(msg.type, []).append(msg)
 
     @property
     def state(self) -> str:
@@ -129,20 +130,43 @@ class KillNode:
         self.done = {"killed": self.node, "pid": pid, "in": watch.state, "sim_s": watch.rospy.get_time()}
 
 
-class MoveWell:
-    """Move the well of `colour` to `to` once it is trusted and the brain has entered `when`."""
+def wall_place_near(world, x: float, y: float, distance: float = 1.5, room: float = 0.35):
+    """A place about `distance` (up to 1 m more) from (x, y) where a ring can hang: 8-16 cm in
+    front of a wall, `room` for the robot 0.6 m out from it, 0.6 m from every ring, face and
+    well. None when the world has no such place."""
+    from erazem_world.maps import world_occupancy
 
-    def __init__(self, colour: str, to: tuple[float, float], when: tuple[str, ...]):
-        self.colour, self.to, self.when, self.done = colour, to, when, {}
+    grid = world_occupancy(world)
+    hung = [(r.x, r.y) for r in world.rings] + [(p.x, p.y) for p in world.people]
+    hung += [(c.x, c.y) for c in world.cylinders]
+    outward = [(math.cos(k * math.pi / 8), math.sin(k * math.pi / 8)) for k in range(16)]
+    for radius in [distance + 0.05 * i for i in range(21)]:
+        for k in range(64):
+            px, py = x + radius * math.cos(k * math.pi / 32), y + radius * math.sin(k * math.pi / 32)
+            if not 0.08 <= grid.clearance(px, py) <= 0.16:  # the map is 5 cm cells
+                continue
+            if any(math.hypot(px - hx, py - hy) < 0.6 for hx, hy in hung):
+                continue
+            if any(grid.clearance(px + 0.6 * dx, py + 0.6 * dy) >= room for dx, dy in outward):
+                return px, py
+    return None
+
+
+class MoveTrusted:
+    """Move the well or ring (`kind` cylinder | ring) of `colour` to `to` once it is trusted
+    and the brain has entered `when`."""
+
+    def __init__(self, kind: str, colour: str, to: tuple[float, float], when: tuple[str, ...]):
+        self.kind, self.colour, self.to, self.when, self.done = kind, colour, to, when, {}
 
     def poll(self, watch: Watch) -> None:
         if self.done or not watch.seen(self.when):
             return
         with watch.lock:
-            trusted = any(m.color == self.colour for m in watch.trusted_wells)
+            trusted = any(m.color == self.colour for m in watch.trusted.get(self.kind, []))
         if not trusted:
             return
-        reply = _place(watch.rospy, f"cylinder:{self.colour}", *self.to)
+        reply = _place(watch.rospy, f"{self.kind}:{self.colour}", *self.to)
         if reply.success:
             self.done = {"moved": reply.message, "in": watch.state, "sim_s": watch.rospy.get_time()}
 

@@ -47,6 +47,7 @@ class FakeBody:
     calls: list[tuple] = field(default_factory=list)
     pose: tuple = (0.0, 0.0, 0.0)
     gone: set[str] = field(default_factory=set)  # ids of objects that are not where they were trusted
+    seen_only_from_afar: set[str] = field(default_factory=set)  # ids the camera sees from the view point only
     colour_when_still: dict[str, str] = field(default_factory=dict)  # id -> colour a still camera sees
     face_when_still: dict[str, TrustedObject] = field(
         default_factory=dict
@@ -84,7 +85,9 @@ class FakeBody:
 
     def confirm(self, obj, since):
         self.calls.append(("confirm", obj.id))
-        return TaskResult(obj.id not in self.gone, "not seen from its approach point")
+        from_afar = self.pose == (obj.x - 1.4, obj.y, 0.0)  # the view point
+        seen = obj.id not in self.gone and (obj.id not in self.seen_only_from_afar or from_afar)
+        return TaskResult(seen, "not seen from its approach point")
 
     def forget(self, obj):
         self.calls.append(("forget", obj.id))
@@ -515,6 +518,42 @@ def test_memory_glimpses_by_type_and_age():
     assert [g.id for g in memory.glimpses("face", now=15.0, max_age_s=6.0)] == ["face_unknown"]
     assert memory.glimpses("face", now=17.0, max_age_s=6.0) == []
     assert memory.objects() == [] and "glimpse" not in str(memory.to_dict())
+
+
+def test_a_ring_found_gone_is_forgotten_and_searched_for_again_where_it_now_hangs():
+    body = story_body()
+    body.memory.favourite_colours["woman_3"] = "green"
+    body.memory.update(thing("ring", "green", 1.0, 2.3))
+    body.gone = {"ring_green"}
+    mission = run_states(body, State.APPROACHING_RING, woman="woman_3")
+    assert mission.state == State.FINDING_RING and "not where it was trusted" in mission.reason
+    assert [c for c in body.calls if c[0] in ("approach", "confirm", "view_point")] == [
+        ("approach", "green ring"),
+        ("confirm", "ring_green"),
+        ("view_point", "ring_green"),
+        ("approach", "a view of the green ring ring_green"),
+        ("confirm", "ring_green"),
+    ], "a second look from the view point before it counts as gone"
+    assert ("forget", "ring_green") in body.calls and body.memory.of_colour("ring", "green") is None
+    assert not [c for c in body.calls if c[0] in ("fine_approach", "pick_ring")], "no pick at the old place"
+    assert mission.moved == {"ring:green": 1}
+    body.gone, body.reveal = set(), [[thing("ring", "green", -1.0, -1.9)]]
+    mission.step()  # FINDING_RING: the wander finds it at its new place
+    assert mission.state == State.APPROACHING_RING
+    mission.step()
+    assert mission.state == State.APPROACHING_WOMAN_2 and body.memory.held_ring == "green"
+
+
+def test_a_ring_seen_only_from_its_view_point_is_picked_without_a_search():
+    body = story_body()
+    body.memory.favourite_colours["woman_3"] = "green"
+    body.memory.update(thing("ring", "green", 1.0, 2.3))
+    body.seen_only_from_afar = {"ring_green"}  # too high for the camera at its approach point
+    mission = run_states(body, State.APPROACHING_RING, woman="woman_3")
+    assert mission.state == State.APPROACHING_WOMAN_2, mission.reason
+    approaches = [c[1] for c in body.calls if c[0] == "approach"]
+    assert approaches == ["green ring", "a view of the green ring ring_green", "the green ring ring_green"]
+    assert ("forget", "ring_green") not in body.calls and ("pick_ring", "green") in body.calls
 
 
 @pytest.mark.parametrize("failing", [set(), {"pick_ring_point"}, {"approach"}, {"pick_ring"}])

@@ -21,4 +21,14 @@ def test_old_far_or_other_objects_do_not_confirm_and_the_reason_says_where_it_wa
     seen, why = confirmation(sightings, WELL, 9.0, 0.3)
     assert not seen and why == "seen only 2.00 m from (1.00, -1.50), at (-1.00, -1.50)"
     seen, why = confirmation(sightings[:3], WELL, 9.0, 0.3)
-    assert not seen and why == "not seen near (1.00, -1.50) on the way to it"
+    assert (
+        not seen and why == "not seen near (1.00, -1.50) on the way to it (1 cylinders of other colours seen)"
+    )
+
+
+def test_a_detection_whose_colour_was_not_read_confirms_where_the_object_was_trusted():
+    for colour in ("unknown", ""):
+        seen, why = confirmation([Sighting(10.0, "cylinder", colour, 1.05, -1.5)], WELL, 9.0, 0.3)
+        assert seen and why == "seen 1 times within 0.30 m of (1.00, -1.50)"
+    seen, _ = confirmation([Sighting(10.0, "cylinder", "unknown", 1.6, -1.5)], WELL, 9.0, 0.3)
+    assert not seen

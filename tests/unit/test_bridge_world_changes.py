@@ -135,8 +135,53 @@ def test_a_dropped_cube_blocks_the_path_and_the_kinect_sees_it(render_processes)
 def test_an_unknown_object_is_refused_by_name():
     sim = small_sim()
     try:
-        with pytest.raises(ValueError, match="'ring:green' is neither 'cube' nor 'cylinder:<colour>'"):
-            sim.place_object("ring:green", 1.0, 0.0)
+        with pytest.raises(ValueError, match="'face:woman_a' is none of 'cube', 'cylinder:<colour>'"):
+            sim.place_object("face:woman_a", 1.0, 0.0)
+    finally:
+        sim.close()
+
+
+def upper_depth(sim: Simulator) -> np.ndarray:
+    """Depth (m, NaN as far) of a fresh frame's upper half, where no floor is."""
+    depth = sim.render().raw_depth
+    return np.nan_to_num(depth[: depth.shape[0] // 2], nan=9.0)
+
+
+@pytest.mark.parametrize("render_processes", [0, 2])
+def test_a_moved_ring_is_seen_and_picked_at_its_new_place(render_processes):
+    sim = small_sim(render_processes)
+    try:
+        sim.teleport_robot(-1.0, -0.45, -math.pi / 2)  # 1.5 m from the south wall, looking at it
+        bare_wall = upper_depth(sim)
+        text = sim.place_object("ring:green", -1.0, -1.9)
+        assert text == "ring:green moved from (1.00, -1.90) to (-1.00, -1.90)"
+        nearer = bare_wall - upper_depth(sim)
+        assert np.sum(nearer > 0.04) > 20, "the Kinect sees the ring where it now hangs"
+        assert (sim.world.rings[0].x, sim.world.rings[0].y, sim.world.rings[0].z) == (-1.0, -1.9, 0.78)
+        assert sim.events.ring_positions[0] == pytest.approx([-1.0, -1.9, 0.78])
+        sim.events.update(1.0, (-1.0, -1.5, -math.pi / 2), np.array([1.0, -1.9, 0.78]))
+        assert sim.events.held_ring is None, "nothing to pick where it hung"
+        events = sim.events.update(2.0, (-1.0, -1.5, -math.pi / 2), np.array([-1.0, -1.88, 0.78]))
+        assert [e["event"] for e in events] == ["ring_picked"]
+        with pytest.raises(ValueError, match="in the arm or on the floor"):
+            sim.place_object("ring:green", 0.0, -1.9)
+    finally:
+        sim.close()
+
+
+@pytest.mark.parametrize(
+    ("name", "xy", "reason"),
+    [
+        ("ring:red", (0.0, -1.9), "no 'red' ring in world bridge_room"),
+        ("ring:green", (0.0, math.nan), "not finite"),
+    ],
+)
+def test_a_ring_cannot_be_moved_to_nowhere(name, xy, reason):
+    sim = small_sim()
+    try:
+        with pytest.raises(ValueError, match=reason):
+            sim.place_object(name, *xy)
+        assert (sim.world.rings[0].x, sim.world.rings[0].y) == (1.0, -1.9)
     finally:
         sim.close()
 

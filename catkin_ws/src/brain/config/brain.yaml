@@ -9,14 +9,15 @@ server_timeout_s: 60.0       # wall s to wait for the movement controller (/move
 nudge_distance_m: 0.25       # a person who did not hear the question: step this much closer, ask again
 wander_passes: 2             # full exploration tours before a missing object is reported and the mission fails
 
-# --- is a trusted well still there? (brain.sightings) ---
-# Before tossing the coin the brain looks for raw detections of the well, made since it set off
-# towards it, near where the well was trusted; without one the well has moved: it is forgotten
-# (here and by its robustifier, ~forget) and searched for again.
-confirm_topics: [/cylinder_detections_raw]
+# --- is a trusted well or ring still there? (brain.sightings) ---
+# Before tossing the coin (picking the ring) the brain looks for raw detections of the well
+# (ring), made since it set off towards it, near where it was trusted; without one it looks
+# again from the object's viewing point, and without one then the object has moved: it is
+# forgotten (here and by its robustifier, ~forget) and searched for again.
+confirm_topics: [/cylinder_detections_raw, /ring_detections_raw]
 confirm_distance_m: 0.3      # m from the trusted position a raw detection must be to confirm it
 confirm_timeout_s: 4.0       # sim s to keep looking, standing at the approach point, before it counts as gone
-max_moved: 2                 # times a well may be found gone; then it is trusted without looking (a blind detector must not loop)
+max_moved: 2                 # times a well or ring may be found gone; then it is trusted without looking (a blind detector must not loop)
 
 # --- objects of unknown colour ---
 # The ring detector leaves a ring's colour unknown when the camera moved too much for its

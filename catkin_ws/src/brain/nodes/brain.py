@@ -96,7 +96,7 @@ class RosBody:
         rospy.Subscriber("/speech/heard", String, lambda m: self.replies.put(m.data), queue_size=10)
         rospy.Subscriber("/speech/manual", String, lambda m: self.typed.put(m.data), queue_size=10)
         rospy.Subscriber("/map", OccupancyGridMsg, self.on_map, queue_size=1)
-        self.sightings: deque[Sighting] = deque(maxlen=500)  # raw detections, to confirm objects
+        self.sightings: deque[Sighting] = deque(maxlen=3000)  # raw wells and rings, to confirm them
         for topic in self.cfg["confirm_topics"]:
             rospy.Subscriber(topic, ObjectDetection, self.on_raw_detection, queue_size=50)
         self.movement = actionlib.SimpleActionClient("/movement", MovementTaskAction)

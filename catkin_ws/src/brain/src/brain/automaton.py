@@ -6,7 +6,9 @@ tasks, speech, the picture display) and returns an outcome word; the
 transition table `TRANSITIONS` alone says where each outcome leads. The two
 "no" loops (Gargamel rejects her; she will not marry him) lead back to
 FINDING_WOMAN with that woman excluded for good. Objects already trusted are
-used at once: a FINDING_* state only wanders while what it needs is unknown.
+used at once: a FINDING_* state only wanders while what it needs is unknown;
+a well or ring found gone from where it was trusted is forgotten, and its
+FINDING_* state searches for it again.
 
 The ROS node (nodes/brain.py) implements `Body`; the unit tests drive the
 automaton with a scripted fake body.
@@ -61,7 +63,11 @@ TRANSITIONS: dict[State, dict[str, State]] = {
         "failed": State.FAILED,
     },
     State.FINDING_RING: {"found": State.APPROACHING_RING, "missing": State.FAILED},
-    State.APPROACHING_RING: {"picked": State.APPROACHING_WOMAN_2, "failed": State.FAILED},
+    State.APPROACHING_RING: {
+        "picked": State.APPROACHING_WOMAN_2,
+        "moved": State.FINDING_RING,
+        "failed": State.FAILED,
+    },
     State.APPROACHING_WOMAN_2: {"yes": State.DONE, "no": State.FINDING_WOMAN, "failed": State.FAILED},
 }
 
@@ -126,7 +132,7 @@ class Mission:
     woman: str | None = None  # the woman the mission is working for
     history: list[tuple[float, State, str]] = field(default_factory=list)
     localised: bool = False
-    moved: dict[str, int] = field(default_factory=dict)  # colour -> times its well was found gone
+    moved: dict[str, int] = field(default_factory=dict)  # "type:colour" -> times it was found gone
     inspected: set[str] = field(default_factory=set)  # ids of uncoloured objects and glimpses looked at
     deadline: float = math.inf  # sim time the mission is given up at: set by `run`, or by progress.resume
 
@@ -291,10 +297,24 @@ class Mission:
         return result
 
     def _still_there(self, target: TrustedObject, since: float) -> TaskResult:
-        """Whether the camera saw `target` where it was trusted on the way to it (or standing there)."""
+        """Whether the camera saw `target` where it was trusted on the way to it (or standing there).
+
+        If not, it looks once more from the viewing point (a ring 0.8 m up is above the view from
+        its approach point) and comes back; only then is the object forgotten as moved."""
         seen = self.body.confirm(target, since)
         if seen.success:
             return seen
+        view = self.body.view_point(target)
+        label = f"the {target.colour} {target.type} {target.id}"
+        if view.success and self.body.approach(view.value, f"a view of {label}").success:
+            seen = self.body.confirm(target, since)
+            if seen.success:
+                back = self.body.approach(target.approach, label)
+                return (
+                    seen
+                    if back.success
+                    else TaskResult(False, f"could not get back to {label}: {back.reason}")
+                )
         self.memory.forget(target.id)
         self.body.forget(target)
         return TaskResult(False, seen.reason, value="moved")
@@ -386,12 +406,13 @@ class Mission:
         point = self.body.toss_coin_point(well)
         if not point.success:
             return "failed", f"no safe place to toss a coin into the {well.colour} well: {point.reason}"
-        look = self.moved.get(well.colour, 0) < self.config.max_moved
+        key = f"cylinder:{well.colour}"
+        look = self.moved.get(key, 0) < self.config.max_moved
         result = self._arm_task_at(
             well, point.value, f"{well.colour} well", "toss point", self.body.toss_coin, look=look
         )
         if result.value == "moved":
-            self.moved[well.colour] = self.moved.get(well.colour, 0) + 1
+            self.moved[key] = self.moved.get(key, 0) + 1
             return (
                 "moved",
                 f"the {well.colour} well is not where it was trusted ({result.reason}); searching again",
@@ -421,7 +442,17 @@ class Mission:
         point = self.body.pick_ring_point(ring)
         if not point.success:
             return "failed", f"no safe place to pick up the {colour} ring: {point.reason}"
-        result = self._arm_task_at(ring, point.value, f"{colour} ring", "pick-up point", self.body.pick_ring)
+        key = f"ring:{colour}"
+        look = self.moved.get(key, 0) < self.config.max_moved
+        result = self._arm_task_at(
+            ring, point.value, f"{colour} ring", "pick-up point", self.body.pick_ring, look=look
+        )
+        if result.value == "moved":
+            self.moved[key] = self.moved.get(key, 0) + 1
+            return (
+                "moved",
+                f"the {colour} ring is not where it was trusted ({result.reason}); searching again",
+            )
         if not result.success:
             return "failed", f"picking up the {colour} ring failed: {result.reason}"
         self.memory.held_ring = colour

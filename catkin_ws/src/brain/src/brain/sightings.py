@@ -3,8 +3,9 @@
 The robustifiers trust an object once and re-send it for ever; a well that was
 moved afterwards would stay trusted at its old place, and the coin would fall on
 the floor. So before an arm task the brain checks the raw detections the camera
-made since it set off towards the object: one of the same type and colour near
-the trusted position confirms it; none (or only far from it) says it is gone.
+made since it set off towards the object: one of the same type and colour (or of
+a colour not read) near the trusted position confirms it; none (or only far from
+it) says it is gone.
 """
 
 from __future__ import annotations
@@ -28,10 +29,19 @@ class Sighting:
 
 
 def confirmation(
-    sightings: Iterable[Sighting], obj: TrustedObject, since: float, max_distance_m: float
+    sightings: Iterable[Sighting],
+    obj: TrustedObject,
+    since: float,
+    max_distance_m: float,
+    unknown_colours: tuple[str, ...] = ("", "unknown"),
 ) -> tuple[bool, str]:
-    """(confirmed, what was seen) from the sightings at or after `since`."""
-    same = [s for s in sightings if s.stamp >= since and s.type == obj.type and s.colour == obj.colour]
+    """(confirmed, what was seen) from the sightings at or after `since`.
+
+    A sighting of the same type whose colour is unknown (the ring detector's, when the camera
+    turned too fast to read it) confirms too: the object is there, only its colour was not
+    read this time. One of another known colour does not."""
+    fresh = [s for s in sightings if s.stamp >= since and s.type == obj.type]
+    same = [s for s in fresh if s.colour == obj.colour or s.colour in unknown_colours]
     distances = [math.hypot(s.x - obj.x, s.y - obj.y) for s in same]
     near = [d for d in distances if d <= max_distance_m]
     if near:
@@ -41,4 +51,7 @@ def confirmation(
         return False, (
             f"seen only {min(distances):.2f} m from ({obj.x:.2f}, {obj.y:.2f}), at ({nearest.x:.2f}, {nearest.y:.2f})"
         )
-    return False, f"not seen near ({obj.x:.2f}, {obj.y:.2f}) on the way to it"
+    return (
+        False,
+        f"not seen near ({obj.x:.2f}, {obj.y:.2f}) on the way to it ({len(fresh)} {obj.type}s of other colours seen)",
+    )

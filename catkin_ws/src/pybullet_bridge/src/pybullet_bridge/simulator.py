@@ -247,16 +247,37 @@ class Simulator:
         return f"robot teleported {math.hypot(x - old.x, y - old.y):.2f} m to ({x:.2f}, {y:.2f}, {yaw:.2f})"
 
     def place_object(self, name: str, x: float, y: float) -> str:
-        """'cylinder:<colour>' moves that well to (x, y), 'cube' drops an obstacle cube there.
+        """'cylinder:<colour>' moves that well to (x, y), 'ring:<colour>' that ring (at its height),
+        'cube' drops an obstacle cube there.
 
         A ValueError says why it cannot.
         """
         if name == "cube":
             return self.changes.drop_cube(x, y, self.base.pose)
         kind, _, colour = name.partition(":")
-        if kind != "cylinder" or not colour:
-            raise ValueError(f"object {name!r} is neither 'cube' nor 'cylinder:<colour>'")
-        return self.changes.move_cylinder(colour, x, y, self.base.pose)
+        if kind == "cylinder" and colour:
+            return self.changes.move_cylinder(colour, x, y, self.base.pose)
+        if kind == "ring" and colour:
+            return self._move_ring(colour, x, y)
+        raise ValueError(f"object {name!r} is none of 'cube', 'cylinder:<colour>', 'ring:<colour>'")
+
+    def _move_ring(self, colour: str, x: float, y: float) -> str:
+        """Hang the ring of `colour` at (x, y), at its height and turned as it was: the renderer
+        draws it there and a pick-up counts there. A ring in the arm or on the floor stays."""
+        check_finite(x, y)
+        index = next((i for i, r in enumerate(self.world.rings) if r.colour == colour), None)
+        if index is None:
+            colours = sorted(r.colour for r in self.world.rings)
+            raise ValueError(f"no {colour!r} ring in world {self.world.name} (it has {colours})")
+        if index == self.events.held_ring or index in self.events.dropped_rings:
+            raise ValueError(f"ring:{colour} is in the arm or on the floor, not where it hung")
+        old = self.world.rings[index]
+        matrix = self._ring_matrix(index).copy()
+        matrix[:2, 3] = (x, y)
+        self._ring_matrices[index] = matrix
+        self.events.ring_positions[index] = matrix[:3, 3].copy()
+        self.world.rings[index] = replace(old, x=float(x), y=float(y))
+        return f"ring:{colour} moved from ({old.x:.2f}, {old.y:.2f}) to ({x:.2f}, {y:.2f})"
 
     # --- time --------------------------------------------------------------
     def step(self) -> list[dict]:
