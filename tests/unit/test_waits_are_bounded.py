@@ -19,6 +19,7 @@ from support import REPO_ROOT
 PACKAGES = ("brain", "movement")
 NEEDS_TIMEOUT_ARG = {  # call name -> positional arguments that include the time-out
     "wait_for_result": 1,
+    "wait_for_goal": 2,  # erazem_geometry.actions
     "wait_for_server": 1,
     "wait_for_service": 2,
     "wait_for_message": 3,

@@ -38,6 +38,7 @@ from brain.memory import GalleryPerson, Memory, TrustedObject
 from brain.progress import load_progress, progress_data, resume, save_progress
 from brain.sightings import Sighting, confirmation
 from brain.talk import TalkStats, converse
+from erazem_geometry.actions import wait_for_goal
 from erazem_geometry.camera import PinholeCamera
 from erazem_geometry.grid import OccupancyGrid
 from erazem_geometry.messages import pose2d_from_pose, pose_from_xyz_yaw
@@ -164,14 +165,14 @@ class RosBody:
                         False, f"the movement controller went away during {goal.kind} '{goal.label}'"
                     )
                 continue
-            if self.movement.wait_for_result(rospy.Duration(0.5)):
+            if wait_for_goal(self.movement, rospy.Duration(0.5)):
                 result = self.movement.get_result()
                 if result is None:
                     return TaskResult(False, f"{goal.kind} ended without a result")
                 return TaskResult(result.success, result.reason)
             if found is not None and found():
                 self.movement.cancel_goal()
-                self.movement.wait_for_result(rospy.Duration(5.0))
+                wait_for_goal(self.movement, rospy.Duration(5.0))
                 return TaskResult(True, f"{goal.label} found while wandering")
             if rospy.get_time() > limit:
                 self.movement.cancel_goal()

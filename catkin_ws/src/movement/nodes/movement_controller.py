@@ -28,6 +28,7 @@ from std_msgs.msg import String
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 from visualization_msgs.msg import MarkerArray
 
+from erazem_geometry.actions import wait_for_goal
 from erazem_geometry.grid import OccupancyGrid
 from erazem_geometry.messages import pose2d_from_pose, pose_from_xyz_yaw
 from erazem_geometry.transforms import matrix_from_transform_msg, pose2d_from_matrix, yaw_from_quaternion
@@ -130,7 +131,7 @@ class RosRobot:
         msg.target_pose.pose = pose_from_xyz_yaw(goal[0], goal[1], 0.0, goal[2])
         self.move_base.send_goal(msg)
         deadline = self.now() + timeout_s
-        while not self.move_base.wait_for_result(rospy.Duration(0.05)):
+        while not wait_for_goal(self.move_base, rospy.Duration(0.05)):
             if should_stop() is not None or self.now() > deadline or rospy.is_shutdown():
                 self.move_base.cancel_goal()
                 self.stop()

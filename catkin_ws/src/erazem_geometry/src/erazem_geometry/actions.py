@@ -1,0 +1,26 @@
+"""actionlib help for the nodes that are action clients (brain -> /movement, movement -> /move_base).
+
+`SimpleActionClient.send_goal` forgets the old goal handle, publishes the goal
+and only then stores the new handle. A server that finishes within a few
+milliseconds (an approach to where the robot already stands) delivers its
+transitions in between: the client logs "Got a transition callback on a goal
+handle that we're not tracking", drops them, and `wait_for_result` never
+returns, so the caller waits out its whole time-out. The handle's own state
+machine did follow the server to DONE, so asking it directly is reliable.
+"""
+
+from __future__ import annotations
+
+from actionlib import CommState
+
+
+def goal_done(client) -> bool:
+    """Whether the current goal of a `SimpleActionClient` has its result, missed transitions or not."""
+    handle = client.gh
+    return handle is not None and handle.get_comm_state() == CommState.DONE
+
+
+def wait_for_goal(client, timeout) -> bool:
+    """`client.wait_for_result(timeout)` that also returns True for a goal finished too fast to be
+    tracked (module docstring); `timeout` is a rospy.Duration."""
+    return client.wait_for_result(timeout) or goal_done(client)
