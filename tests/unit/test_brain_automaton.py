@@ -504,6 +504,22 @@ def test_glimpses_that_are_nobody_wanted_are_looked_at_once_each_then_the_tours_
     assert {near, far} <= mission.inspected
 
 
+def test_a_face_glimpsed_on_the_last_tour_is_looked_at_before_the_search_gives_up():
+    body = story_body(reveal=[])
+    tours = []
+
+    def wander_until(found, label):
+        tours.append(label)
+        if len(tours) == 2:  # the last tour passes Gargamel too fast to trust him
+            glimpse(body, "unknown", 3.0, -1.2, becomes=face("gargamel", 2.93, -1.2))
+        return TaskResult(False, "every goal visited")
+
+    body.wander_until = wander_until
+    mission = run_states(body, State.FINDING_GARGAMEL)
+    assert mission.state == State.APPROACHING_GARGAMEL, mission.reason
+    assert len(tours) == 2 and ("approach", "the face glimpsed at (3.00, -1.20)") in body.calls
+
+
 def test_gargamel_glimpsed_is_looked_at():
     body = story_body(reveal=[])
     glimpse(body, "gargamel", 3.0, -1.2, becomes=face("gargamel", 2.93, -1.2))

@@ -243,6 +243,21 @@ def test_a_cancelled_wander_resumes_with_the_goals_left():
     assert list(run.wander.remaining()) == [(0, (1.5, 1.5, 0.0)), (1, (0.6, 0.6, 1.0))]
 
 
+def test_wander_looks_around_at_each_goal_from_the_second_pass_on():
+    robot = FakeRobot()
+    tasks = runner(robot)
+    turn_s = 2 * math.pi / TaskConfig().look_around_angular_rps
+    began = robot.t
+    assert tasks.run(Task("wander"), never, lambda *a: None).success
+    first = robot.t - began
+    assert first < 2 * 1.5, "the first pass only drives to the goals (1 s each here)"
+    began = robot.t
+    assert tasks.run(Task("wander"), never, lambda *a: None).success
+    second = robot.t - began
+    assert 2 * (1.0 + turn_s) <= second < 2 * (1.5 + turn_s), "a full slow turn at each goal"
+    assert robot.cmd == (0.0, 0.0), "it stands still after turning"
+
+
 def test_a_run_that_ends_for_a_stop_is_reported_as_such():
     outcome = runner(FakeRobot()).run(Task("localise"), lambda: "preempted", lambda *a: None)
     assert outcome == Outcome(False, "preempted", preempted=True)

@@ -40,6 +40,11 @@ approach_retries: 3
 approach_timeout_s: 60.0
 # s: one exploration goal of a wander is skipped after this long
 wander_goal_timeout_s: 90.0
+# from this wander pass on (0 = the first pass, -1 = never) the robot turns a full circle at each
+# exploration goal: a search that one tour did not end missed something the goal headings do not face
+look_around_from_pass: 0
+# rad/s: turning speed of that look-around (slower than the localisation turn, for the detectors)
+look_around_angular_rps: 0.6
 # s: an arm pose must be reached (joint_states) within this
 arm_timeout_s: 10.0
 # s: the toss / reach pose is held this long before the next pose

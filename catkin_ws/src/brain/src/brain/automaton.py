@@ -179,10 +179,10 @@ class Mission:
     ) -> tuple[bool, str]:
         """Explore until `found()` (True at once if already known); (found, why not).
 
-        Before each tour: with `inspect` (an object type), trusted objects of that type
-        whose colour is still unknown are looked at from their approach points; with
-        `may_be` (which face labels may be the one searched for), so are faces glimpsed
-        but not yet trusted."""
+        Before each tour and after the last: with `inspect` (an object type), trusted
+        objects of that type whose colour is still unknown are looked at from their
+        approach points; with `may_be` (which face labels may be the one searched for),
+        so are faces glimpsed but not yet trusted."""
         last = ""
         for _ in range(self.config.wander_passes):
             if found():
@@ -195,6 +195,10 @@ class Mission:
             if found():
                 return True, ""
             last = result.reason
+        if inspect is not None and self._inspect_uncoloured(inspect, found):
+            return True, ""  # seen on the last tour, not yet looked at
+        if may_be is not None and self._look_at_glimpses(may_be, found):
+            return True, ""
         return False, f"{what} not found after {self.config.wander_passes} exploration tours ({last})"
 
     def _inspect_uncoloured(self, object_type: str, found: Callable[[], bool]) -> bool:

@@ -63,6 +63,8 @@ class TaskConfig:
     approach_retries: int = 3
     approach_timeout_s: float = 60.0
     wander_goal_timeout_s: float = 90.0
+    look_around_from_pass: int = 1  # from this wander pass on (0 = the first), a full turn at each goal
+    look_around_angular_rps: float = 0.5  # turning speed of that look-around
     arm_timeout_s: float = 10.0
     arm_hold_s: float = 1.0  # the toss pose is held this long before going home
     coin_tolerance_m: float = 0.07  # the tip must land this close over the well's centre
@@ -175,22 +177,25 @@ class TaskRunner:
                     "is navigation.launch running and /map published?",
                 )
             self.robot.sleep(self._period())
+        return self._full_turn(c.localise_angular_rps, c.localise_timeout_s, should_stop)
+
+    def _full_turn(self, rate_rps: float, timeout_s: float, should_stop: StopCheck) -> Outcome:
+        """Turn on the spot until odometry has integrated one full turn (or a stop / time-out)."""
         started = self.robot.now()
         last = self.robot.odom_yaw()
         turned = 0.0
         while turned < math.tau:
             if should_stop() is not None:
                 return Outcome(False, f"stopped after {math.degrees(turned):.0f} deg of the turn")
-            if self.robot.now() - started > c.localise_timeout_s:
-                return Outcome(
-                    False, f"timed out after {c.localise_timeout_s:.0f} s at {math.degrees(turned):.0f} deg"
-                )
-            self.robot.drive(0.0, c.localise_angular_rps)
+            if self.robot.now() - started > timeout_s:
+                return Outcome(False, f"timed out after {timeout_s:.0f} s at {math.degrees(turned):.0f} deg")
+            self.robot.drive(0.0, rate_rps)
             self.robot.sleep(self._period())
             yaw = self.robot.odom_yaw()
             if yaw is not None and last is not None:
                 turned += math.remainder(yaw - last, math.tau)
             last = yaw if yaw is not None else last
+        self.robot.stop()
         return Outcome(True, f"turned {math.degrees(turned):.0f} deg in {self.robot.now() - started:.1f} s")
 
     def approach(self, task: Task, should_stop: StopCheck, report: Report) -> Outcome:
@@ -268,7 +273,12 @@ class TaskRunner:
         return Outcome(False, "stopped during the fine approach")
 
     def wander_goals(self, task: Task, should_stop: StopCheck, report: Report) -> Outcome:
-        """Visit the exploration goals left in this pass, in tour order."""
+        """Visit the exploration goals left in this pass, in tour order.
+
+        From pass `look_around_from_pass` on, the robot also turns a full circle at each goal:
+        a search that one tour did not end has missed something the goal headings do not
+        face (a face on a wall the tour only saw from afar or askew), and a slow turn shows
+        every wall in range long enough to detect what hangs there."""
         if not self.wander.goals:
             return Outcome(False, "no exploration goals (no static map yet?)")
         skipped: list[str] = []
@@ -280,6 +290,14 @@ class TaskRunner:
             ok, reason = self.robot.navigate(goal, self.config.wander_goal_timeout_s, should_stop)
             if should_stop() is not None:
                 return Outcome(False, f"stopped on the way to goal {index + 1}: {reason}")
+            if ok and 0 <= self.config.look_around_from_pass <= self.wander.passes:
+                report(f"goal {index + 1}/{len(self.wander.goals)}: looking around", 0)
+                c = self.config
+                self._full_turn(
+                    c.look_around_angular_rps, 2.0 * math.tau / c.look_around_angular_rps, should_stop
+                )
+                if should_stop() is not None:
+                    return Outcome(False, f"stopped looking around at goal {index + 1}")
             self.wander.mark_done(index)
             if ok:
                 visited += 1
