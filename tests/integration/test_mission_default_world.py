@@ -2,7 +2,9 @@
 
 The default world's story: Gargamel likes long dark hair; he rejects the
 nearest match (woman_1), woman_2 he likes but she will not marry him (after
-her red ring was brought), woman_3 (green) says yes. So both "no" loops run.
+her red ring was brought), woman_3 (green) says yes. Gargamel's "no" loop
+always runs; woman_2's refusal only when she is found before woman_3 (the
+robot goes to the nearest woman who matches that it knows of).
 The camera runs at 320 x 240 and the simulator as fast as the CPU allows, so
 the file fits a loaded 2-core CI machine; the mission gets 10 simulated minutes.
 rostest erazem_tests mission_default_world.test starts final_task.launch so.
@@ -94,15 +96,14 @@ def test_coin_ring_and_yes_are_for_the_accepted_woman(mission):
     assert answers and parse_yes_no(answers[-1]) is True
 
 
-def test_both_no_loops_ran(mission):
-    events = mission["events"]
-    gargamel = [e["text"] for e in named(events, "answered") if e["who"] == "gargamel"]
-    assert False in [parse_yes_no(t) for t in gargamel], "Gargamel rejected a woman"
-    refusals = [
-        e for e in named(events, "answered") if e["who"] != "gargamel" and parse_yes_no(e["text"]) is False
-    ]
-    assert refusals, "a woman refused to marry him"
-    assert [s for _, s in mission["states"]].count("FINDING_WOMAN") >= 3
+def test_every_no_led_back_to_finding_a_woman(mission):
+    answered = named(mission["events"], "answered")
+    gargamel_no = [e for e in answered if e["who"] == "gargamel" and parse_yes_no(e["text"]) is False]
+    refusals = [e for e in answered if e["who"] != "gargamel" and parse_yes_no(e["text"]) is False]
+    assert gargamel_no, "Gargamel rejected a woman (woman_1, the nearest match)"
+    assert [e["who"] for e in refusals] in ([], ["woman_2"]), refusals
+    states = [s for _, s in mission["states"]]
+    assert states.count("FINDING_WOMAN") == 1 + len(gargamel_no) + len(refusals), states
 
 
 def test_gargamel_judged_only_after_the_picture(mission):
