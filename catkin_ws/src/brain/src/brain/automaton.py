@@ -278,16 +278,17 @@ class Mission:
         label: str,
         point_name: str,
         arm_task: Callable[[TrustedObject], TaskResult],
-        look: bool = False,
     ) -> TaskResult:
-        """Approach `target`, (with `look`, see that it is still there,) fine-approach its arm
-        point, run the arm task, step back out.
+        """Approach `target`, see that it is still there, fine-approach its arm point, run the
+        arm task, step back out.
 
         The first step that fails ends it and its result is returned (the caller says why);
-        a target found gone fails with value "moved"."""
+        a target found gone fails with value "moved" and is counted in `moved`: after
+        `max_moved` such finds its kind and colour is trusted without looking."""
         since = self.body.now()
+        key = f"{target.type}:{target.colour}"
         steps = [lambda: self.body.approach(target.approach, label)]
-        if look:
+        if self.moved.get(key, 0) < self.config.max_moved:
             steps.append(lambda: self._still_there(target, since))
         steps += [
             lambda: self.body.fine_approach(arm_point, f"{label} ({point_name})"),
@@ -295,6 +296,8 @@ class Mission:
         ]
         for step in steps:
             result = step()
+            if result.value == "moved":
+                self.moved[key] = self.moved.get(key, 0) + 1
             if not result.success:
                 return result
         self._step_back(target.approach, label)
@@ -410,13 +413,10 @@ class Mission:
         point = self.body.toss_coin_point(well)
         if not point.success:
             return "failed", f"no safe place to toss a coin into the {well.colour} well: {point.reason}"
-        key = f"cylinder:{well.colour}"
-        look = self.moved.get(key, 0) < self.config.max_moved
         result = self._arm_task_at(
-            well, point.value, f"{well.colour} well", "toss point", self.body.toss_coin, look=look
+            well, point.value, f"{well.colour} well", "toss point", self.body.toss_coin
         )
         if result.value == "moved":
-            self.moved[key] = self.moved.get(key, 0) + 1
             return (
                 "moved",
                 f"the {well.colour} well is not where it was trusted ({result.reason}); searching again",
@@ -446,13 +446,8 @@ class Mission:
         point = self.body.pick_ring_point(ring)
         if not point.success:
             return "failed", f"no safe place to pick up the {colour} ring: {point.reason}"
-        key = f"ring:{colour}"
-        look = self.moved.get(key, 0) < self.config.max_moved
-        result = self._arm_task_at(
-            ring, point.value, f"{colour} ring", "pick-up point", self.body.pick_ring, look=look
-        )
+        result = self._arm_task_at(ring, point.value, f"{colour} ring", "pick-up point", self.body.pick_ring)
         if result.value == "moved":
-            self.moved[key] = self.moved.get(key, 0) + 1
             return (
                 "moved",
                 f"the {colour} ring is not where it was trusted ({result.reason}); searching again",
