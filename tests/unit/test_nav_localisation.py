@@ -153,9 +153,10 @@ def test_beams_on_an_unmapped_well_beside_a_wall_do_not_pull_the_estimate_to_the
         assert max(towards_wall) > 0.03, towards_wall
 
 
-def drive(localiser, grid, start, controls, rng, odom_noise=0.02):
-    """Integrate (v, w, dt) controls; feed noisy odometry and ray-cast scans; return pose errors."""
-    truth, odom = start, (0.0, 0.0, 0.0)
+def drive(localiser, grid, start, controls, rng, odom_noise=0.02, odom=(0.0, 0.0, 0.0), with_odom=False):
+    """Integrate (v, w, dt) controls; feed noisy odometry and ray-cast scans; return pose errors
+    (and, `with_odom`, the odometry pose at the end, to go on from)."""
+    truth = start
     errors = []
     for v, w, dt in controls:
         step = (v * dt, 0.0, w * dt)
@@ -174,7 +175,7 @@ def drive(localiser, grid, start, controls, rng, odom_noise=0.02):
                 abs(normalize_angle(estimate[2] - truth[2])),
             )
         )
-    return np.array(errors)
+    return (np.array(errors), odom) if with_odom else np.array(errors)
 
 
 def square_loop(repeats=2):

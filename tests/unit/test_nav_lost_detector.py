@@ -1,5 +1,6 @@
-"""Kidnap detection: the localiser notices it was carried away and converges again;
-it never fires on a well-localised drive, nor when an unmapped well fills the view."""
+"""Kidnap detection: the localiser notices it was carried away, driving or standing, towards a
+wall or away from it, and converges again; it never fires on a well-localised drive, nor when an
+unmapped well fills much of the view."""
 
 import math
 
@@ -9,7 +10,7 @@ from test_nav_localisation import LASER, asymmetric_room, drive, room_with_unmap
 
 from navigation.likelihood_field import LaserModelConfig
 from navigation.localiser import Localiser, UpdateConfig, compose
-from navigation.lost_detector import LostConfig, LostDetector, see_through_share
+from navigation.lost_detector import Contradiction, LostConfig, LostDetector, scan_contradiction
 from navigation.particle_filter import FilterConfig
 
 
@@ -48,33 +49,93 @@ def test_a_well_localised_drive_is_never_called_lost():
     assert localiser.lost_reports == [] and localiser.lost.times_lost == 0
 
 
-def test_an_unmapped_well_in_view_only_shortens_beams_and_contradicts_nothing():
+def test_an_unmapped_well_in_view_shortens_beams_but_contradicts_too_little_of_the_scan():
     grid, world, well = room_with_unmapped_well()
     truth = (well[0] + 0.6, well[1], math.pi)  # facing the well, the wall behind it
-    share = see_through_share(
+    seen = scan_contradiction(
         grid, truth, scan_at(world, truth, np.random.default_rng(3)), LASER, 60, LostConfig()
     )
-    assert share == 0.0
+    assert seen.through == 0.0
+    assert 0.2 < seen.short < 0.7, "the well fills a good part of the view, not most of it"
+    assert not LostDetector(LostConfig()).contradicts(seen)
     wrong = (truth[0] - 1.0, truth[1], truth[2])  # 1 m nearer the dividing wall than the robot is
-    share = see_through_share(
+    seen = scan_contradiction(
         grid, wrong, scan_at(world, truth, np.random.default_rng(3)), LASER, 60, LostConfig()
     )
-    assert share > 0.3
+    assert seen.through > 0.3
+
+
+def test_a_robot_carried_towards_the_wall_it_faces_ends_every_beam_short():
+    """Nothing reaches through a wall then: before lost_short_share, this kidnap went unnoticed."""
+    grid = asymmetric_room()
+    truth = (-2.0, -1.0, math.pi)  # 1.9 m from the west wall, facing it, nothing else in view
+    wrong = (-1.0, -1.0, math.pi)  # the estimate, 1 m further from it
+    seen = scan_contradiction(
+        grid, wrong, scan_at(grid, truth, np.random.default_rng(4)), LASER, 60, LostConfig()
+    )
+    assert seen.through == 0.0 and seen.short > 0.9
+    assert LostDetector(LostConfig()).contradicts(seen)
+
+
+def test_a_robot_kidnapped_while_it_stands_is_called_lost_before_it_drives_and_found_again():
+    grid = asymmetric_room()
+    rng = np.random.default_rng(21)
+    start = (-3.0, -2.0, 0.0)
+    localiser = localiser_at(grid, start, 21)
+    loop = square_loop(repeats=3)
+    _, odom = drive(localiser, grid, start, loop[:40], rng, with_odom=True)
+    truth = start
+    for v, w, dt in loop[:40]:
+        truth = compose(truth, (v * dt, 0.0, w * dt))
+    updates = localiser.updates
+    kidnapped = (truth[0] + 0.8, truth[1] - 0.6, truth[2])  # 1 m
+    standing = drive(localiser, grid, kidnapped, [(0.0, 0.0, 0.1)] * 10, rng, odom=odom)
+    assert localiser.updates == updates, "a standing robot does not update the filter"
+    assert len(localiser.lost_reports) == 1 and "short of the mapped walls" in localiser.lost_reports[0]
+    assert standing[-1, 0] > 0.5
+    after = drive(localiser, grid, kidnapped, loop[40:], rng, odom=odom)
+    assert after[-60:, 0].max() < 0.1, f"not found again: last errors {after[-5:, 0]}"
+
+
+def test_a_well_localised_robot_standing_before_an_unmapped_well_is_never_called_lost():
+    grid, world, well = room_with_unmapped_well()
+    truth = (well[0] + 0.6, well[1], math.pi)
+    localiser = localiser_at(grid, truth, 8)
+    rng = np.random.default_rng(8)
+    approach = [(0.1, 0.0, 0.1)] * 5 + [(0.0, 0.0, 0.1)] * 50  # 5 cm nearer, then a long stand
+    errors = drive(localiser, world, truth, approach, rng)
+    assert errors[:, 0].max() < 0.1
+    assert localiser.lost.times_lost == 0
+
+
+def test_a_filter_still_spread_wide_is_not_judged():
+    grid = asymmetric_room()
+    truth = (-2.0, 1.0, math.pi)
+    localiser = localiser_at(grid, (-1.0, 1.0, math.pi), 9)
+    localiser.set_pose((-1.0, 1.0, math.pi), np.diag([0.25, 0.25, 0.01]))  # 0.5 m sd: converging
+    rng = np.random.default_rng(9)
+    localiser.process_scan((0.0, 0.0, 0.0), scan_at(grid, truth, rng), LASER)
+    for _ in range(10):  # standing: every scan contradicts the mean, none is judged
+        localiser.process_scan((0.0, 0.0, 0.0), scan_at(grid, truth, rng), LASER)
+    assert localiser.lost.times_lost == 0 and localiser.lost.last is None
 
 
 def test_the_detector_needs_a_streak_and_can_be_switched_off():
     detector = LostDetector(LostConfig(lost_updates=3))
+    far, near, clean = Contradiction(0.9, 0.0), Contradiction(0.0, 0.9), Contradiction(0.1, 0.5)
     # a clean scan ends the streak; a scan too thin to judge (None) neither ends nor extends it
-    assert [detector.judge(s) for s in (0.9, 0.9, 0.0, 0.9, None, 0.9)] == [False] * 6
-    assert detector.judge(0.9) is True and detector.times_lost == 1
+    assert [detector.judge(s) for s in (far, near, clean, far, None, near)] == [False] * 6
+    assert detector.judge(far) is True and detector.times_lost == 1
     assert detector.spread_sd == pytest.approx((0.7, 0.35))
     for _ in range(3):  # lost again before holding on: twice as wide
-        detector.judge(0.9)
+        detector.judge(near)
     assert detector.losses_in_a_row == 2 and detector.spread_sd == pytest.approx((1.4, 0.7))
-    for _ in range(10):  # lost_clean_updates clean updates: found, the next spread is narrow again
-        detector.judge(0.0)
+    for _ in range(10):  # lost_clean_updates clean scans: found, the next spread is narrow again
+        detector.judge(clean)
     assert detector.losses_in_a_row == 0
     off = LostDetector(LostConfig(lost_updates=0))
-    assert not any(off.judge(1.0) for _ in range(10))
+    assert not any(off.judge(far) for _ in range(10))
     with pytest.raises(ValueError, match="lost_see_through_share"):
         LostConfig(lost_see_through_share=0.0)
+    with pytest.raises(ValueError, match="lost_short_share"):
+        LostConfig(lost_short_share=1.5)

@@ -48,18 +48,20 @@ alpha4: 0.005                # translation noise from rotation
 recovery_alpha_slow: 0.0     # slow average rate (amcl suggests 0.001 to turn it on)
 recovery_alpha_fast: 0.0     # fast average rate (amcl suggests 0.1 to turn it on)
 
-# Kidnap detection (lost_detector.py): beams that reach past the mapped wall at the
-# estimate cannot be explained by anything unmapped (wells and cubes only shorten beams).
-# When more than the share of a scan's beams do so for lost_updates updates in a row, the
-# particles are spread around the estimate again, as wide as a 1 m wrong start needs.
+# Kidnap detection (lost_detector.py), on every scan, standing or driving: beams that reach
+# past the mapped wall at the estimate cannot be explained by anything unmapped; beams that end
+# short of it can (wells and cubes), but not most of a scan. When either share is exceeded for
+# lost_updates scans in a row, the particles are spread around the estimate again, as wide as a
+# 1 m wrong start needs.
 lost_see_through_distance: 0.3  # m past the mapped wall that contradicts the estimate
-lost_see_through_share: 0.3     # share of the scan's beams that must contradict it
-lost_updates: 5                 # consecutive contradicting updates before re-spreading (0 = off)
+lost_see_through_share: 0.3     # share of the scan's beams that must reach past the walls
+lost_short_share: 0.7           # share that must end short of them (a well 0.5 m away fills ~40 %)
+lost_updates: 5                 # consecutive contradicting scans before re-spreading (0 = off)
 lost_min_beams: 10              # scans with fewer usable beams are not judged
 lost_spread_xy: 0.7             # m, sd of the re-spread cloud in x and y
 lost_spread_yaw: 0.35           # rad, sd of the re-spread cloud in yaw (20 deg)
 lost_spread_growth: 2.0         # each spread while still lost is this many times wider
-lost_clean_updates: 10          # clean updates in a row after which the next spread is narrow again
+lost_clean_updates: 10          # clean scans in a row after which the next spread is narrow again
 lost_confident_sd: 0.15         # m, only a filter this sure of its position is judged (a wide one is converging)
 
 # --- laser likelihood field ---

@@ -163,9 +163,10 @@ class LocaliserNode:
                 map_to_odom = self.localiser.map_to_odom(odom)
                 if updated:  # scans that do not move the robot enough are not updates: not metered
                     self.update_cpu.add(time.thread_time() - cpu_start)
+                lost, self.localiser.lost_reports = self.localiser.lost_reports, []
+                if updated or lost:  # a filter re-spread while the robot stands is published at once
                     (x, y, yaw), cov = self.localiser.pose_at_update, self.localiser.cov_at_update
                     particles = self.localiser.filter.particles.copy()
-                lost, self.localiser.lost_reports = self.localiser.lost_reports, []
         except (
             tf2_ros.LookupException,
             tf2_ros.ConnectivityException,
@@ -181,7 +182,7 @@ class LocaliserNode:
         if map_to_odom is None:
             return
         self.publish_transform(map_to_odom, msg.header.stamp)
-        if updated:
+        if updated or lost:
             self.publish_estimate(x, y, yaw, cov, particles, msg.header.stamp)
 
     def publish_transform(self, map_to_odom, stamp) -> None:

@@ -8,8 +8,10 @@ repeated, correlated scans), and resamples every resample_interval updates.
 A particle standing in a wall or in unknown space is implausible whatever it
 sees: its log-likelihood gets off_map_log_penalty.
 Between updates the estimate follows odometry through the map -> odom transform.
-A kidnapped robot's scan sees through the walls of the map at the estimate;
-then the particles are spread wide around it again (lost_detector.py).
+A kidnapped robot's scan contradicts the map at the estimate; then the
+particles are spread wide around it again (lost_detector.py). That check runs
+on every scan, also while the robot stands: a robot carried away while it
+talks to someone must not drive off from where it was.
 """
 
 from __future__ import annotations
@@ -22,7 +24,7 @@ import numpy as np
 from erazem_geometry.grid import OccupancyGrid
 from erazem_geometry.transforms import matrix_from_pose2d, normalize_angle, pose2d_from_matrix
 from navigation.likelihood_field import LaserModelConfig, LikelihoodField, Scan, free_space_sampler
-from navigation.lost_detector import LostConfig, LostDetector, see_through_share
+from navigation.lost_detector import LostConfig, LostDetector, scan_contradiction
 from navigation.particle_filter import FilterConfig, ParticleFilter
 
 Pose2 = tuple[float, float, float]
@@ -111,7 +113,11 @@ class Localiser:
             anchor, covariance = self.resume_anchor
             self.resume_anchor = None
             self.set_pose(compose(anchor, odom), covariance)
-        if not self.ready or not self.moved_enough(odom):
+        if not self.ready:
+            return False
+        if not self.moved_enough(odom):
+            if self.odom_at_update is not None:
+                self._respread_if_lost(scan, laser_pose, odom)
             return False
         first = self.odom_at_update is None
         if not first:
@@ -128,22 +134,26 @@ class Localiser:
         self.pose_at_update, self.cov_at_update = self.pose_estimate()
         self.pending_pose = None
         if beams > 0 and not first:
-            self._respread_if_lost(scan, laser_pose)
+            self._respread_if_lost(scan, laser_pose, odom)
         return True
 
-    def _respread_if_lost(self, scan: Scan, laser_pose: Pose2) -> None:
-        """Kidnapped (lost_detector.py): spread the particles wide around the estimate again."""
-        share = see_through_share(
-            self.field.grid,
-            self.pose_at_update,
-            scan,
-            laser_pose,
-            self.laser_config.max_beams,
-            self.lost.config,
+    def _respread_if_lost(self, scan: Scan, laser_pose: Pose2, odom: Pose2) -> None:
+        """Kidnapped (lost_detector.py): spread the particles wide around the estimate at `odom` again.
+
+        A filter still spread wide (position sd over lost_confident_sd) is converging and not judged.
+        """
+        sd = math.sqrt(max(self.cov_at_update[0, 0], self.cov_at_update[1, 1]))
+        if sd > self.lost.config.lost_confident_sd:
+            return
+        estimate = compose(self.map_to_odom(), odom)
+        seen = scan_contradiction(
+            self.field.grid, estimate, scan, laser_pose, self.laser_config.max_beams, self.lost.config
         )
-        if self.lost.judge(share):
-            self.lost_reports.append(self.lost.describe(self.pose_at_update))
-            self.filter.initialise_gaussian(*self.pose_at_update, self.lost.spread_covariance())
+        if self.lost.judge(seen):
+            self.lost_reports.append(self.lost.describe(estimate))
+            self.filter.initialise_gaussian(*estimate, self.lost.spread_covariance())
+            self.odom_at_update = odom
+            self.pose_at_update, self.cov_at_update = self.pose_estimate()
 
     def pose_estimate(self) -> tuple[Pose2, np.ndarray]:
         mean, cov = self.filter.estimate(self.update_config.cluster_radius)

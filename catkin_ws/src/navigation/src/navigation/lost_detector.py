@@ -1,21 +1,27 @@
-"""Kidnap detection: the scan sees through walls the estimate says are there.
+"""Kidnap detection: the scan contradicts the map at the estimate.
 
 A converged particle filter does not notice that the robot was carried away:
 every particle is equally wrong, so their weights stay even. What does notice
-is the scan at the estimate. Beams that end short of the mapped wall are no
-evidence (wells, cubes and people stand in front of walls and are not on the
-map), but a beam that reaches well past the wall the map puts on its way
-cannot be explained by anything unmapped. Only a confident filter is judged
-(position sd below `lost_confident_sd`): a wide one, just (re)initialised, is
-still converging and its mean may well see through walls. When more than
-`lost_see_through_share` of a scan's beams do so for `lost_updates` filter
-updates in a row, the estimate is wrong and the filter is re-spread around it
-(`lost_spread_xy`, `lost_spread_yaw`): the same wide cloud that lets a 1 m wrong
-start converge. If the filter settles on a wrong place and is lost again, each
-further spread is `lost_spread_growth` times wider, until `lost_clean_updates`
-clean updates in a row show it found the robot. amcl's augmented MCL (random
-particles over the whole map) does this blindly; it once kidnapped a
-well-localised filter here (localiser.yaml).
+is the scan at the estimate. Two kinds of beam contradict it:
+- a beam that reaches well past the wall the map puts on its way
+  (`lost_see_through_distance`): nothing unmapped explains it, so a share of
+  `lost_see_through_share` of the scan is enough;
+- a beam that ends well short of the mapped wall. Wells, cubes and people stand
+  in front of walls and are not on the map, so one such beam is no evidence;
+  but a well or a cube fills well under half of the Kinect's 58 deg view from
+  where the robot stands, so `lost_short_share` of the scan is. Without it a
+  robot carried 1 m towards the wall it faced (or along a featureless wall)
+  stayed lost: every beam ended short, none reached through.
+Only a confident filter is judged (position sd below `lost_confident_sd`): a
+wide one, just (re)initialised, is still converging and its mean may well
+contradict the scan. When `lost_updates` judged scans in a row contradict the
+estimate, it is wrong and the filter is re-spread around it (`lost_spread_xy`,
+`lost_spread_yaw`): the same wide cloud that lets a 1 m wrong start converge.
+If the filter settles on a wrong place and is lost again, each further spread
+is `lost_spread_growth` times wider, until `lost_clean_updates` clean scans in
+a row show it found the robot. amcl's augmented MCL (random particles over the
+whole map) does this blindly; it once kidnapped a well-localised filter here
+(localiser.yaml).
 """
 
 from __future__ import annotations
@@ -39,6 +45,7 @@ class LostConfig:
 
     lost_see_through_distance: float = 0.3
     lost_see_through_share: float = 0.3
+    lost_short_share: float = 0.7
     lost_updates: int = 5
     lost_min_beams: int = 10
     lost_spread_xy: float = 0.7
@@ -52,6 +59,8 @@ class LostConfig:
             raise ValueError(
                 "lost_see_through_distance must be positive and lost_see_through_share in (0, 1]"
             )
+        if not 0.0 < self.lost_short_share <= 1.0:
+            raise ValueError("lost_short_share must be in (0, 1]")
         if self.lost_updates < 0 or self.lost_min_beams < 1:
             raise ValueError("lost_updates must be >= 0 (0: off) and lost_min_beams >= 1")
         if self.lost_spread_xy <= 0.0 or self.lost_spread_yaw <= 0.0 or self.lost_spread_growth < 1.0:
@@ -60,21 +69,33 @@ class LostConfig:
             raise ValueError("lost_clean_updates must be >= 1 and lost_confident_sd positive")
 
 
-def see_through_share(
+@dataclass(frozen=True)
+class Contradiction:
+    """Shares of a scan's beams that end past (`through`) and short of (`short`) the mapped walls."""
+
+    through: float
+    short: float
+
+
+def scan_contradiction(
     grid: OccupancyGrid,
     estimate: Pose2,
     scan: Scan,
     laser_pose: Pose2,
     max_beams: int,
     config: LostConfig,
-) -> float | None:
-    """Share of the scan's beams that reach past the mapped wall on their way; None with too few beams."""
+) -> Contradiction | None:
+    """How much of the scan the map at `estimate` contradicts; None with too few beams."""
     ranges, angles = scan.valid_beams(max_beams)
     if len(ranges) < config.lost_min_beams:
         return None
     sensor = pose2d_from_matrix(matrix_from_pose2d(*estimate) @ matrix_from_pose2d(*laser_pose))
     expected = cast_ranges(grid, sensor, angles, scan.range_max)
-    return float(np.mean(ranges > expected + config.lost_see_through_distance))
+    margin = config.lost_see_through_distance
+    return Contradiction(
+        through=float(np.mean(ranges > expected + margin)),
+        short=float(np.mean(ranges < expected - margin)),
+    )
 
 
 class LostDetector:
@@ -85,19 +106,23 @@ class LostDetector:
         self.streak = 0  # consecutive contradicting updates
         self.clean = 0  # consecutive clean updates
         self.losses_in_a_row = 0  # spreads since the filter last held on for lost_clean_updates
-        self.last_share: float | None = None
+        self.last: Contradiction | None = None
         self.times_lost = 0
 
-    def judge(self, share: float | None) -> bool:
-        """True once `lost_updates` updates in a row saw through walls (the streak then starts over).
+    def contradicts(self, seen: Contradiction) -> bool:
+        cfg = self.config
+        return seen.through > cfg.lost_see_through_share or seen.short > cfg.lost_short_share
+
+    def judge(self, seen: Contradiction | None) -> bool:
+        """True once `lost_updates` judged scans in a row contradicted the map (the streak then starts over).
 
         A scan too thin to judge (None) neither ends nor extends a streak.
         """
-        self.last_share = share
+        self.last = seen
         cfg = self.config
-        if cfg.lost_updates == 0 or share is None:
+        if cfg.lost_updates == 0 or seen is None:
             return False
-        if share <= cfg.lost_see_through_share:
+        if not self.contradicts(seen):
             self.streak = 0
             self.clean += 1
             if self.clean >= cfg.lost_clean_updates:
@@ -127,9 +152,10 @@ class LostDetector:
         """Why the filter was re-spread, for the node's log."""
         cfg = self.config
         xy, yaw = self.spread_sd
+        seen = self.last or Contradiction(0.0, 0.0)
         return (
-            f"lost: {100 * (self.last_share or 0.0):.0f} % of the scan reaches more than "
-            f"{cfg.lost_see_through_distance:.2f} m past the mapped walls at ({estimate[0]:.2f}, "
-            f"{estimate[1]:.2f}, {estimate[2]:.2f}) for {cfg.lost_updates} updates; particles re-spread "
+            f"lost: {100 * seen.through:.0f} % of the scan ends more than {cfg.lost_see_through_distance:.2f} m "
+            f"past and {100 * seen.short:.0f} % short of the mapped walls at ({estimate[0]:.2f}, "
+            f"{estimate[1]:.2f}, {estimate[2]:.2f}) for {cfg.lost_updates} scans; particles re-spread "
             f"around it (sd {xy:.2f} m, {math.degrees(yaw):.0f} deg; lost {self.losses_in_a_row} time(s) in a row)"
         )
