@@ -261,7 +261,20 @@ def test_approaching_gargamel_told_nudged_or_failed():
     body.memory.update(face("gargamel", 3.0, -1.2))
     body.answers[("preferences", "gargamel")] = []
     mission = run_states(body, State.APPROACHING_GARGAMEL)
-    assert mission.state == State.FAILED and "also from closer" in mission.reason
+    assert mission.state == State.FAILED and "from closer: nobody answered" in mission.reason
+    assert "after a fresh approach: nobody answered" in mission.reason
+    assert [c for c in body.calls if c[0] == "ask"] == [("ask", "preferences", "gargamel")] * 3
+
+    # the nudge fails (a kidnapped robot nudges from the wrong place): a fresh approach, then he answers
+    body = story_body(failing={"fine_approach"})
+    body.memory.update(face("gargamel", 3.0, -1.2))
+    body.answers[("preferences", "gargamel")] = [
+        TaskResult(False, "nobody answered"),
+        yes(Prefs("dark", "long")),
+    ]
+    mission = run_states(body, State.APPROACHING_GARGAMEL)
+    assert mission.state == State.FINDING_WOMAN
+    assert ("approach", "Gargamel (again)") in body.calls
 
     body = story_body(failing={"approach"})
     body.memory.update(face("gargamel", 3.0, -1.2))
@@ -304,10 +317,21 @@ def test_approaching_woman_told_known_or_excluded():
     mission = run_states(body, State.APPROACHING_WOMAN, woman="woman_2")
     assert mission.state == State.APPROACHING_GARGAMEL_2 and len(body.calls) == calls, "asked only once"
 
-    body = story_body()
+    # a woman who does not answer is given another conversation before she is given up
+    body = story_body(reveal=[])
+    body.memory.preferences = ("dark", "long")
     body.memory.update(face("woman_1", 1.0, -2.4))
     body.answers[("colour", "woman_1")] = []
-    mission = run_states(body, State.APPROACHING_WOMAN, woman="woman_1")
+    mission = Mission(
+        body, MissionConfig(time_limit_s=10_000.0), state=State.APPROACHING_WOMAN, woman="woman_1"
+    )
+    mission.deadline = body.now() + 10_000.0
+    mission.step()
+    assert mission.state == State.FINDING_WOMAN and "woman_1" not in body.memory.excluded_women
+    assert mission.unanswered == {"woman_1": 1}
+    mission.step()
+    assert mission.state == State.APPROACHING_WOMAN and mission.woman == "woman_1", "she is asked again"
+    mission.step()
     assert mission.state == State.FINDING_WOMAN and "woman_1" in body.memory.excluded_women
 
 

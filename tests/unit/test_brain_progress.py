@@ -81,3 +81,15 @@ def test_saving_replaces_the_file_whole_and_leaves_nothing_beside_it(tmp_path):
     save_progress(path, {"state": "APPROACHING_WOMAN"})
     assert json.loads(path.read_text()) == {"state": "APPROACHING_WOMAN"}
     assert sorted(p.name for p in path.parent.iterdir()) == ["brain.json"]
+
+
+def test_the_counts_of_moved_objects_and_unanswered_women_survive_a_restart(tmp_path):
+    path = tmp_path / "brain.json"
+    body = story_body()
+    mission = Mission(body, MissionConfig(time_limit_s=10_000.0), state=State.FINDING_WOMAN, deadline=500.0)
+    mission.moved, mission.unanswered = {"ring:green": 1}, {"woman_2": 1}
+    save_progress(path, progress_data(mission, body.memory, RUN, {}))
+    progress, why = load_progress(path, RUN)
+    again = Mission(body, MissionConfig(time_limit_s=10_000.0))
+    resume(again, Memory(GALLERY), progress)
+    assert (again.moved, again.unanswered) == ({"ring:green": 1}, {"woman_2": 1}), why

@@ -114,6 +114,7 @@ class MissionConfig:
     nudge_distance_m: float = 0.25  # a person who does not answer: step this much closer and ask again
     wander_passes: int = 2  # full exploration tours before a missing object is given up
     max_moved: int = 2  # times an object may be found gone before it is trusted without looking
+    max_unanswered: int = 2  # conversations a woman may leave unanswered before she is never asked again
     unknown_colours: tuple[str, ...] = ("", "unknown")  # colour labels that say nothing yet
     unknown_faces: tuple[str, ...] = ("", "unknown")  # face labels that say nothing yet
     glimpse_max_age_s: float = 6.0  # a face candidate not re-sent for this long was trusted or dropped
@@ -133,6 +134,7 @@ class Mission:
     history: list[tuple[float, State, str]] = field(default_factory=list)
     localised: bool = False
     moved: dict[str, int] = field(default_factory=dict)  # "type:colour" -> times it was found gone
+    unanswered: dict[str, int] = field(default_factory=dict)  # woman id -> conversations she did not answer
     inspected: set[str] = field(default_factory=set)  # ids of uncoloured objects and glimpses looked at
     deadline: float = math.inf  # sim time the mission is given up at: set by `run`, or by progress.resume
 
@@ -251,7 +253,12 @@ class Mission:
     def _talk_to(
         self, face: TrustedObject, kind: str, label: str, before_asking: Callable[[], None] = lambda: None
     ) -> TaskResult:
-        """Approach a person, ask; if nobody answers, nudge closer and ask once more."""
+        """Approach a person and ask. If nobody answers, ask again from a step closer, then once
+        more after walking to the approach point afresh.
+
+        The fresh walk is for a robot whose estimate was wrong at the first approach (kidnapped,
+        or drifted): the localiser has found it again since, and a nudge from a wrong place
+        stays wrong."""
         moved = self.body.approach(face.approach, label)
         if not moved.success:
             return TaskResult(False, f"could not reach {label}: {moved.reason}")
@@ -262,14 +269,21 @@ class Mission:
         x, y, yaw = face.approach
         d = self.config.nudge_distance_m
         nudged = (x + d * math.cos(yaw), y + d * math.sin(yaw), yaw)
-        if self.body.fine_approach(nudged, f"{label} (closer)").success:
-            second = self.body.ask(kind, face.label, first_try=False)
-            if second.success:
-                return second
-            return TaskResult(False, f"{label} did not answer, also from closer: {second.reason}")
-        return TaskResult(
-            False, f"{label} did not answer ({answer.reason}) and the robot could not get closer"
+        retries = (
+            ("from closer", lambda: self.body.fine_approach(nudged, f"{label} (closer)")),
+            ("after a fresh approach", lambda: self.body.approach(face.approach, f"{label} (again)")),
         )
+        heard = [f"at first: {answer.reason}"]
+        for where, move in retries:
+            moved = move()
+            if not moved.success:
+                heard.append(f"{where}: could not get there ({moved.reason})")
+                continue
+            answer = self.body.ask(kind, face.label, first_try=False)
+            if answer.success:
+                return answer
+            heard.append(f"{where}: {answer.reason}")
+        return TaskResult(False, f"{label} did not answer ({'; '.join(heard)})")
 
     def _arm_task_at(
         self,
@@ -381,7 +395,9 @@ class Mission:
             return "told", f"{self.woman}'s favourite colour is already known"
         answer = self._talk_to(face, "colour", self.woman)
         if not answer.success:
-            self.memory.exclude(self.woman, answer.reason)
+            self.unanswered[self.woman] = self.unanswered.get(self.woman, 0) + 1
+            if self.unanswered[self.woman] >= self.config.max_unanswered:
+                self.memory.exclude(self.woman, answer.reason)
             return "failed", answer.reason
         self.memory.favourite_colours[self.woman] = answer.value
         return "told", f"{self.woman}'s favourite colour is {answer.value}"

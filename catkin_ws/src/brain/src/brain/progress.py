@@ -32,6 +32,7 @@ class Progress:
     woman: str | None
     localised: bool
     moved: dict
+    unanswered: dict
     deadline: float
     memory: dict
     questions: dict
@@ -47,6 +48,7 @@ def progress_data(mission: Mission, memory: Memory, run_id: str, questions: dict
             "woman": mission.woman,
             "localised": mission.localised,
             "moved": dict(mission.moved),
+            "unanswered": dict(mission.unanswered),
             "deadline": mission.deadline if math.isfinite(mission.deadline) else None,
         },
         "memory": memory.to_dict(),
@@ -88,6 +90,7 @@ def load_progress(path: Path, run_id: str) -> tuple[Progress | None, str]:
                 woman=mission.get("woman"),
                 localised=bool(mission.get("localised")),
                 moved={str(k): int(v) for k, v in mission.get("moved", {}).items()},
+                unanswered={str(k): int(v) for k, v in mission.get("unanswered", {}).items()},
                 deadline=float(mission["deadline"]),
                 memory=dict(data.get("memory", {})),
                 questions=dict(data.get("questions", {})),
@@ -105,4 +108,5 @@ def resume(mission: Mission, memory: Memory, progress: Progress) -> None:
     mission.woman = progress.woman
     mission.localised = progress.localised
     mission.moved = dict(progress.moved)
+    mission.unanswered = dict(progress.unanswered)
     mission.deadline = progress.deadline
