@@ -121,8 +121,12 @@ def test_the_line_check_refuses_walls_and_wells_and_passes_a_clear_line():
 class FakeRobot:
     """The task runner's Robot on the unicycle; navigate fails a given number of times."""
 
-    def __init__(self, nav_failures=0, localiser_from_s=0.0):
+    def __init__(self, nav_failures=0, localiser_from_s=0.0, sd=0.03, sure_after_turning=math.inf):
         self.localiser_from_s = localiser_from_s  # no localiser pose before this time
+        self.sd = sd  # the localiser's position sd ...
+        self.sure_after_turning = sure_after_turning  # ... until the robot has turned this much (rad)
+        self.turned = 0.0
+        self.unsure_on_the_way = 0  # navigate calls during which the localiser becomes unsure
         self.base = Unicycle(1.0, 1.0, 0.3)
         self.t = 0.0
         self.cmd = (0.0, 0.0)
@@ -136,12 +140,18 @@ class FakeRobot:
         for _ in range(max(1, round(seconds / PHYSICS_DT))):
             self.base.step(*self.cmd, PHYSICS_DT)
             self.t += PHYSICS_DT
+            self.turned += abs(self.cmd[1]) * PHYSICS_DT
+        if self.turned >= self.sure_after_turning:
+            self.sd = 0.03
 
     def pose(self):
         return self.base.pose if self.t >= self.localiser_from_s else None
 
     def odom_yaw(self):
         return self.base.yaw
+
+    def pose_sd(self):
+        return self.sd
 
     def drive(self, linear, angular):
         self.cmd = (linear, angular)
@@ -151,7 +161,12 @@ class FakeRobot:
 
     def navigate(self, goal, timeout_s, should_stop):
         self.nav_calls += 1
+        if self.unsure_on_the_way > 0:  # kidnapped on the way: the localiser re-spreads
+            self.unsure_on_the_way -= 1
+            self.sd, self.turned = 0.4, 0.0
         self.sleep(1.0)
+        if should_stop() is not None:
+            return False, f"move_base goal cancelled: {should_stop()}"
         if self.nav_calls <= self.nav_failures:
             return False, "no progress towards the goal"
         self.base.x, self.base.y, self.base.yaw = goal
@@ -261,3 +276,32 @@ def test_wander_looks_around_at_each_goal_from_the_second_pass_on():
 def test_a_run_that_ends_for_a_stop_is_reported_as_such():
     outcome = runner(FakeRobot()).run(Task("localise"), lambda: "preempted", lambda *a: None)
     assert outcome == Outcome(False, "preempted", preempted=True)
+
+
+def test_an_unsure_localiser_gets_a_turn_on_the_spot_before_the_drive():
+    robot = FakeRobot(sd=0.4, sure_after_turning=math.pi)
+    reports = []
+    outcome = runner(robot).run(Task("approach", (1.5, 1.5, 0.0)), never, lambda s, r: reports.append(s))
+    assert outcome.success, outcome.reason
+    assert robot.nav_calls == 1 and math.pi <= robot.turned < math.pi + 0.1, "turned until sure, then drove"
+    assert reports == ["localiser unsure (position sd 0.40 m): turning on the spot (1/2)"]
+
+
+def test_a_drive_on_which_the_localiser_becomes_unsure_is_stopped_turned_and_sent_again():
+    robot = FakeRobot(sure_after_turning=1.0)
+    robot.unsure_on_the_way = 1
+    reports = []
+    outcome = runner(robot).run(Task("wander"), never, lambda s, r: reports.append(s))
+    assert outcome.success and outcome.reason == "visited 2 goals"
+    assert robot.nav_calls == 3, "the first goal was sent again after the turn"
+    assert any(s.startswith("localiser unsure (position sd 0.40 m)") for s in reports)
+
+
+def test_a_localiser_that_stays_unsure_gets_two_turns_then_the_robot_drives_on():
+    robot = FakeRobot(sd=0.4)
+    outcome = runner(robot).run(Task("approach", (1.5, 1.5, 0.0)), never, lambda *a: None)
+    assert outcome.success and robot.nav_calls == 1
+    assert robot.turned == pytest.approx(2 * 2 * math.pi, abs=0.1), "two full turns, no more"
+    off = TaskRunner(FakeRobot(sd=0.4), TaskConfig(relocalise_sd_m=0.0), CONFIG, ARM, WanderPlan([]))
+    assert off.run(Task("approach", (1.5, 1.5, 0.0)), never, lambda *a: None).success
+    assert off.robot.turned == 0.0

@@ -59,6 +59,14 @@ fine_settle_s: 0.5
 # passes of a fine approach: another one runs when the settled pose is off the goal by more
 # than twice the tolerances
 fine_passes: 2
+# m: before and during an approach or exploration drive, a localiser this unsure of the position
+# (sd from /amcl_pose; ~0.03 m when localised, ~0.4 m just after it re-spread for a kidnap) stops the
+# drive and the robot turns on the spot until the sd is under half of this (0 = off)
+relocalise_sd_m: 0.25
+# rad/s: turning speed of that turn (at most one full turn)
+relocalise_angular_rps: 0.6
+# such turns per goal at most; then the robot drives on whatever the estimate
+relocalise_max: 2
 
 # ---- fine approach (movement.fine_approach.FineApproachConfig) ----
 # m / rad: the goal is reached within these by the localiser's estimate (the contract asks 5 cm /

@@ -19,7 +19,7 @@ import actionlib
 import rospy
 import tf2_ros
 from actionlib_msgs.msg import GoalStatus
-from geometry_msgs.msg import Twist
+from geometry_msgs.msg import PoseWithCovarianceStamped, Twist
 from move_base_msgs.msg import MoveBaseAction, MoveBaseGoal
 from nav_msgs.msg import OccupancyGrid as OccupancyGridMsg
 from nav_msgs.msg import Odometry
@@ -66,15 +66,21 @@ class RosRobot:
         self.cmd_pub = rospy.Publisher("cmd_vel", Twist, queue_size=1)
         self.arm_pub = rospy.Publisher("arm_controller/command", JointTrajectory, queue_size=1)
         self.move_base = actionlib.SimpleActionClient("move_base", MoveBaseAction)
-        self._odom_yaw = self._joints = self._grid = None
+        self._odom_yaw = self._joints = self._grid = self._pose_sd = None
         self._wells: dict[str, tuple[float, float]] = {}
         rospy.Subscriber("odom", Odometry, self.on_odom, queue_size=5)
+        rospy.Subscriber("amcl_pose", PoseWithCovarianceStamped, self.on_estimate, queue_size=5)
         rospy.Subscriber("joint_states", JointState, self.on_joints, queue_size=5)
         rospy.Subscriber("cylinder_detections", ObjectDetection, self.on_cylinder, queue_size=20)
 
     def on_odom(self, msg: Odometry) -> None:
         q = msg.pose.pose.orientation
         self._odom_yaw = yaw_from_quaternion(q.x, q.y, q.z, q.w)
+
+    def on_estimate(self, msg: PoseWithCovarianceStamped) -> None:
+        variance = max(msg.pose.covariance[0], msg.pose.covariance[7])
+        if math.isfinite(variance) and variance >= 0.0:
+            self._pose_sd = math.sqrt(variance)
 
     def on_joints(self, msg: JointState) -> None:
         self._joints = dict(zip(msg.name, msg.position))
@@ -111,6 +117,9 @@ class RosRobot:
 
     def odom_yaw(self):
         return self._odom_yaw
+
+    def pose_sd(self):
+        return self._pose_sd
 
     def drive(self, linear: float, angular: float) -> None:
         twist = Twist()
@@ -286,7 +295,8 @@ class MovementNode:
             handle.set_aborted(result, outcome.reason)
 
     def report(self, task: Task, status: str, retries: int) -> None:
-        """Feedback on the task's goal (its retries, its current goal)."""
+        """Feedback on the task's goal (its retries, its current goal), and the log."""
+        rospy.loginfo("movement: %s #%d: %s", task.kind, task.task_id, status)
         with self.handles_lock:
             handle = self.handles.get(task.task_id)
         if handle is not None:

@@ -41,6 +41,7 @@ class Robot(Protocol):
     def sleep(self, seconds: float) -> None: ...
     def pose(self) -> Pose2D | None: ...  # localiser: map -> base_footprint
     def odom_yaw(self) -> float | None: ...  # wheel odometry's yaw
+    def pose_sd(self) -> float | None: ...  # localiser: position sd (m) of its latest estimate
     def drive(self, linear: float, angular: float) -> None: ...
     def stop(self) -> None: ...
     def navigate(self, goal: Pose2D, timeout_s: float, should_stop: StopCheck) -> tuple[bool, str]: ...
@@ -71,6 +72,11 @@ class TaskConfig:
     ring_tolerance_m: float = 0.05  # ... and this close to the ring's centre
     fine_settle_s: float = 0.5  # after a fine approach the localiser's last update may still move the pose
     fine_passes: int = 2  # passes of the fine approach when the settled pose is off the goal again
+    relocalise_sd_m: float = (
+        0.25  # a localiser this unsure (position sd) gets a turn before driving (0 = off)
+    )
+    relocalise_angular_rps: float = 0.6  # turning speed of that turn
+    relocalise_max: int = 2  # such turns per goal at most
 
 
 @dataclass(frozen=True)
@@ -157,6 +163,61 @@ class TaskRunner:
             self.robot.sleep(self._period())
         return None
 
+    def _unsure(self) -> float | None:
+        """The localiser's position sd when it is over relocalise_sd_m (None: sure, or off)."""
+        limit = self.config.relocalise_sd_m
+        sd = self.robot.pose_sd()
+        return sd if limit > 0.0 and sd is not None and sd > limit else None
+
+    def _navigate(
+        self, goal: Pose2D, timeout_s: float, should_stop: StopCheck, say: Callable[[str], None]
+    ) -> tuple[bool, str]:
+        """move_base to `goal`, but not on a pose the localiser is unsure of.
+
+        A localiser just re-spread (a kidnap, lost_detector.py) puts the robot where it was,
+        not where it is: a drive planned from there runs into walls. So the robot first turns
+        on the spot until the localiser is sure again (position sd under half of
+        relocalise_sd_m, or one full turn), and a drive during which it becomes unsure is
+        stopped for that turn and sent again; at most relocalise_max turns per goal, then it
+        drives on whatever the estimate."""
+        c = self.config
+        deadline = self.robot.now() + timeout_s
+        turns = 0
+        while True:
+            while (sd := self._unsure()) is not None and turns < c.relocalise_max:
+                turns += 1
+                say(
+                    f"localiser unsure (position sd {sd:.2f} m): turning on the spot ({turns}/{c.relocalise_max})"
+                )
+                self._relocalise(should_stop)
+                if should_stop() is not None:
+                    return False, f"stopped while turning to relocalise: {should_stop()}"
+            may_turn = turns < c.relocalise_max
+
+            def stop_or_unsure(may_turn: bool = may_turn) -> str | None:
+                why = should_stop()
+                if why is None and may_turn and self._unsure() is not None:
+                    return "the localiser became unsure of the pose"
+                return why
+
+            remaining = max(deadline - self.robot.now(), 1.0)
+            ok, reason = self.robot.navigate(goal, remaining, stop_or_unsure)
+            if ok or should_stop() is not None or not may_turn or self._unsure() is None:
+                return ok, reason
+
+    def _relocalise(self, should_stop: StopCheck) -> None:
+        """Turn on the spot until the localiser is sure again (sd under half of relocalise_sd_m), a full turn at most."""
+        c = self.config
+
+        def found_or_stop() -> str | None:
+            sd = self.robot.pose_sd()
+            if sd is not None and sd < c.relocalise_sd_m / 2.0:
+                return "found"
+            return should_stop()
+
+        self._full_turn(c.relocalise_angular_rps, 2.0 * math.tau / c.relocalise_angular_rps, found_or_stop)
+        self.robot.stop()
+
     # ---- kinds -----------------------------------------------------------------
     def localise(self, task: Task, should_stop: StopCheck, report: Report) -> Outcome:
         """One full turn measured on odometry (integrated yaw, not time).
@@ -205,7 +266,12 @@ class TaskRunner:
             if attempt:
                 retries += 1
                 report(f"retry {attempt}/{self.config.approach_retries}: {reason}", task.retries + retries)
-            ok, reason = self.robot.navigate(task.payload, self.config.approach_timeout_s, should_stop)
+            ok, reason = self._navigate(
+                task.payload,
+                self.config.approach_timeout_s,
+                should_stop,
+                lambda status, r=retries: report(status, task.retries + r),
+            )
             if ok:
                 return Outcome(True, reason or "reached", retries=retries)
             if should_stop() is not None:
@@ -287,7 +353,9 @@ class TaskRunner:
             if should_stop() is not None:
                 return Outcome(False, f"stopped after {visited} goals")
             report(f"goal {index + 1}/{len(self.wander.goals)}", 0)
-            ok, reason = self.robot.navigate(goal, self.config.wander_goal_timeout_s, should_stop)
+            ok, reason = self._navigate(
+                goal, self.config.wander_goal_timeout_s, should_stop, lambda status: report(status, 0)
+            )
             if should_stop() is not None:
                 return Outcome(False, f"stopped on the way to goal {index + 1}: {reason}")
             if ok and 0 <= self.config.look_around_from_pass <= self.wander.passes:
