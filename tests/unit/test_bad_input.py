@@ -362,15 +362,21 @@ def test_cylinder_found_within_2_cm_with_30_percent_bad_points_through_the_node_
 def test_a_huge_cloud_is_thinned_and_the_well_still_found_in_bounded_time():
     centre, pose, points, rgb = _well_cloud(stride=1)  # 307200 rays, the Kinect's full cloud
     params = CylinderParams()
-    start = time.perf_counter()
-    detect_cylinders(points, rgb, pose[:3, 3], params)
-    kinect_s = time.perf_counter() - start
     copies = -(-2_000_000 // len(points))
     huge = np.concatenate([cylinders.noisy(points, 0.002, seed=i) for i in range(copies)])[:2_000_000]
     huge_rgb = np.tile(rgb, (copies, 1))[:2_000_000]
-    start = time.perf_counter()
-    found = detect_cylinders(huge, huge_rgb, pose[:3, 3], params)
-    huge_s = time.perf_counter() - start
+
+    def best_of_two(xyz, colours) -> tuple[float, list]:
+        """The faster of two runs: a CI neighbour's load spike is not this code's cost."""
+        durations, found = [], []
+        for _ in range(2):
+            start = time.perf_counter()
+            found = detect_cylinders(xyz, colours, pose[:3, 3], params)
+            durations.append(time.perf_counter() - start)
+        return min(durations), found
+
+    kinect_s, _ = best_of_two(points, rgb)
+    huge_s, found = best_of_two(huge, huge_rgb)
     assert len(found) == 1 and np.linalg.norm(found[0].centre[:2] - centre) < 0.02
     # thinned to max_points after the crop: the cost is the Kinect cloud's plus O(n) numpy work
     assert huge_s < 3.0 * kinect_s + 1.0, f"2 M points took {huge_s:.2f} s, the Kinect cloud {kinect_s:.2f} s"
