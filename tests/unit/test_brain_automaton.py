@@ -214,7 +214,8 @@ def test_whole_story_exercises_both_loops_and_ends_done():
     assert [c[1] for c in body.calls if c[0] == "pick_ring"] == ["red", "green"]
     drop = body.calls.index(("drop_ring",))
     refusal = body.calls.index(("ask", "marry", "woman_2"))
-    assert drop == refusal + 1, "the refused red ring is let go right after her no"
+    green_toss = body.calls.index(("toss_coin", "green"))
+    assert refusal < drop < green_toss, "the refused red ring is carried until a green toss needs the arm"
     assert body.memory.held_ring == "green"
     assert body.calls[0] == ("localise",)
 
@@ -614,10 +615,39 @@ def test_approaching_ring_picks_or_fails(failing):
 def test_approaching_woman_2_yes_no_or_no_answer(script, expected):
     body = story_body()
     body.memory.update(face("woman_3", -1.8, 2.4))
+    body.memory.held_ring = "green"
     body.answers[("marry", "woman_3")] = script
     mission = run_states(body, State.APPROACHING_WOMAN_2, woman="woman_3")
     assert mission.state == expected
     assert ("woman_3" in body.memory.excluded_women) is (expected == State.FINDING_WOMAN)
+    assert body.memory.held_ring == "green" and ("drop_ring",) not in body.calls, "her no keeps the ring"
+
+
+def test_a_refused_ring_goes_to_the_next_woman_who_likes_its_colour_without_a_new_pick():
+    """gen_1: woman_5 and woman_1 both like black. The ring woman_5 refused is not dropped
+    (a dropped ring cannot be picked again); the coin is already in the black well."""
+    body = story_body(reveal=[])
+    body.memory.preferences = ("dark", "long")
+    for obj in (face("gargamel", 3.0, -1.2), face("woman_1", 1.0, -2.4), thing("ring", "black", 2.3, -2.3)):
+        body.memory.update(obj)
+    body.memory.favourite_colours["woman_1"] = "black"
+    body.memory.coin_tossed_for, body.memory.held_ring = "black", "black"
+    body.answers[("judge", "gargamel")] = [yes(True)]
+    body.answers[("marry", "woman_1")] = [yes(True)]
+    mission = Mission(
+        body, MissionConfig(time_limit_s=10_000.0), state=State.APPROACHING_GARGAMEL_2, woman="woman_1"
+    )
+    assert mission.run() == State.DONE, mission.reason
+    assert not [c for c in body.calls if c[0] in ("drop_ring", "pick_ring", "toss_coin", "wander")]
+
+
+def test_a_held_ring_of_another_colour_is_let_go_before_the_toss():
+    body = story_body()
+    body.memory.favourite_colours["woman_3"] = "green"
+    body.memory.held_ring = "red"
+    mission = run_states(body, State.FINDING_CYLINDER, woman="woman_3")
+    assert ("drop_ring",) in body.calls and body.memory.held_ring is None
+    assert mission.state == State.APPROACHING_CYLINDER, mission.reason
 
 
 def test_time_limit_ends_in_failed_with_the_state_named():

@@ -415,8 +415,21 @@ class Mission:
         self.memory.exclude(self.woman, "Gargamel does not like her")
         return "dislikes", f"Gargamel does not like {self.woman}"
 
+    def _let_go_of_a_ring_not(self, colour: str) -> str | None:
+        """Drop a held ring of another colour than `colour` (before a toss, or another pick);
+        None when the arm is free or holds the right one, else why it could not let go."""
+        if self.memory.held_ring is None or self.memory.held_ring == colour:
+            return None
+        result = self.body.drop_ring()
+        if not result.success:
+            return f"cannot let go of the {self.memory.held_ring} ring: {result.reason}"
+        self.memory.held_ring = None
+        return None
+
     def finding_cylinder(self) -> tuple[str, str]:
         colour = self._colour()
+        if (stuck := self._let_go_of_a_ring_not(colour)) is not None:
+            return "missing", stuck
         if self.memory.coin_tossed_for == colour:
             return "already_tossed", f"a coin is already in the {colour} well"
         ok, why = self._wander_for(
@@ -444,11 +457,8 @@ class Mission:
 
     def finding_ring(self) -> tuple[str, str]:
         colour = self._colour()
-        if self.memory.held_ring is not None and self.memory.held_ring != colour:
-            result = self.body.drop_ring()
-            if not result.success:
-                return "missing", f"cannot let go of the {self.memory.held_ring} ring: {result.reason}"
-            self.memory.held_ring = None
+        if (stuck := self._let_go_of_a_ring_not(colour)) is not None:
+            return "missing", stuck
         ok, why = self._wander_for(
             lambda: self.memory.of_colour("ring", colour) is not None, f"the {colour} ring", "ring"
         )
@@ -481,8 +491,9 @@ class Mission:
         if answer.value:
             return "yes", f"{self.woman} will marry Gargamel"
         self.memory.exclude(self.woman, "she will not marry Gargamel")
-        if self.body.drop_ring().success:  # her ring is let go at once, not carried to the next woman
-            self.memory.held_ring = None
+        # Her ring stays in the arm: the next woman may like the same colour, and a dropped ring
+        # lies on the floor where it cannot be picked again (gen_1: two women like black). It is
+        # let go before a toss or a pick for a woman who likes another colour.
         return "no", f"{self.woman} will not marry Gargamel"
 
 
