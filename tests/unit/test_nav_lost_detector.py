@@ -58,7 +58,7 @@ def test_an_unmapped_well_in_view_shortens_beams_but_contradicts_too_little_of_t
     assert seen.through == 0.0
     assert 0.2 < seen.short < 0.7, "the well fills a good part of the view, not most of it"
     assert not LostDetector(LostConfig()).contradicts(seen)
-    wrong = (truth[0] - 1.0, truth[1], truth[2])  # 1 m nearer the dividing wall than the robot is
+    wrong = (truth[0] - 0.8, truth[1], truth[2])  # 0.8 m nearer the dividing wall than the robot is
     seen = scan_contradiction(
         grid, wrong, scan_at(world, truth, np.random.default_rng(3)), LASER, 60, LostConfig()
     )
@@ -139,3 +139,18 @@ def test_the_detector_needs_a_streak_and_can_be_switched_off():
         LostConfig(lost_see_through_share=0.0)
     with pytest.raises(ValueError, match="lost_short_share"):
         LostConfig(lost_short_share=1.5)
+
+
+def test_beams_the_map_ends_near_the_robot_are_not_judged():
+    """Facing a wall's end 0.25 m away, 3 cm and 2 deg of pose error swing its edge across a
+    third of the view: judged, those beams called a well-localised robot lost."""
+    grid = asymmetric_room()
+    estimate = (0.05, 0.75, -math.pi / 2)  # the dividing wall ends at y = 0.5, x 0 to 0.1
+    truth = (0.08, 0.72, -math.pi / 2 + 0.03)
+    scan = scan_at(grid, truth, np.random.default_rng(6))
+    every_beam = scan_contradiction(grid, estimate, scan, LASER, 60, LostConfig(lost_near_range=0.0))
+    assert every_beam.through > 0.3, "the false alarm this guards against"
+    far_beams = scan_contradiction(grid, estimate, scan, LASER, 60, LostConfig())
+    assert far_beams.through == 0.0 and not LostDetector(LostConfig()).contradicts(far_beams)
+    with pytest.raises(ValueError, match="lost_near_range"):
+        LostConfig(lost_near_range=-1.0)

@@ -58,6 +58,8 @@ lost_see_through_share: 0.3     # share of the scan's beams that must reach past
 lost_short_share: 0.7           # share that must end short of them (a well 0.5 m away fills ~40 %)
 lost_updates: 5                 # consecutive contradicting scans before re-spreading (0 = off)
 lost_min_beams: 10              # scans with fewer usable beams are not judged
+lost_near_range: 0.6            # m: beams the map ends nearer than this are not judged (a wall end
+                                # 0.25 m away swings across 40 % of the scan with 5 cm of pose error)
 lost_spread_xy: 0.7             # m, sd of the re-spread cloud in x and y
 lost_spread_yaw: 0.35           # rad, sd of the re-spread cloud in yaw (20 deg)
 lost_spread_growth: 2.0         # each spread while still lost is this many times wider

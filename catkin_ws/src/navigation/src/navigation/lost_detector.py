@@ -12,6 +12,10 @@ is the scan at the estimate. Two kinds of beam contradict it:
   where the robot stands, so `lost_short_share` of the scan is. Without it a
   robot carried 1 m towards the wall it faced (or along a featureless wall)
   stayed lost: every beam ended short, none reached through.
+Beams the map ends nearer than `lost_near_range` are not judged: next to a
+wall's end, a few centimetres of pose error swing its edge across many beams
+(gen_1, backing away from a well beside a wall end: 40 % of a well-localised
+scan "reached past" a wall 0.25 m away).
 Only a confident filter is judged (position sd below `lost_confident_sd`): a
 wide one, just (re)initialised, is still converging and its mean may well
 contradict the scan. When `lost_updates` judged scans in a row contradict the
@@ -46,6 +50,7 @@ class LostConfig:
     lost_see_through_distance: float = 0.3
     lost_see_through_share: float = 0.3
     lost_short_share: float = 0.7
+    lost_near_range: float = 0.6
     lost_updates: int = 5
     lost_min_beams: int = 10
     lost_spread_xy: float = 0.7
@@ -61,6 +66,8 @@ class LostConfig:
             )
         if not 0.0 < self.lost_short_share <= 1.0:
             raise ValueError("lost_short_share must be in (0, 1]")
+        if self.lost_near_range < 0.0:
+            raise ValueError("lost_near_range must be >= 0")
         if self.lost_updates < 0 or self.lost_min_beams < 1:
             raise ValueError("lost_updates must be >= 0 (0: off) and lost_min_beams >= 1")
         if self.lost_spread_xy <= 0.0 or self.lost_spread_yaw <= 0.0 or self.lost_spread_growth < 1.0:
@@ -87,10 +94,12 @@ def scan_contradiction(
 ) -> Contradiction | None:
     """How much of the scan the map at `estimate` contradicts; None with too few beams."""
     ranges, angles = scan.valid_beams(max_beams)
-    if len(ranges) < config.lost_min_beams:
-        return None
     sensor = pose2d_from_matrix(matrix_from_pose2d(*estimate) @ matrix_from_pose2d(*laser_pose))
     expected = cast_ranges(grid, sensor, angles, scan.range_max)
+    far = expected >= config.lost_near_range
+    ranges, expected = ranges[far], expected[far]
+    if len(ranges) < config.lost_min_beams:
+        return None
     margin = config.lost_see_through_distance
     return Contradiction(
         through=float(np.mean(ranges > expected + margin)),
