@@ -108,12 +108,12 @@ def scan_contradiction(
 
 
 class LostDetector:
-    """Counts consecutive updates whose scan contradicts the estimate."""
+    """Counts consecutive judged scans that contradict the estimate."""
 
     def __init__(self, config: LostConfig):
         self.config = config
-        self.streak = 0  # consecutive contradicting updates
-        self.clean = 0  # consecutive clean updates
+        self.streak = 0  # consecutive contradicting scans
+        self.clean = 0  # consecutive clean scans
         self.losses_in_a_row = 0  # spreads since the filter last held on for lost_clean_updates
         self.last: Contradiction | None = None
         self.times_lost = 0
