@@ -8,7 +8,15 @@ from dataclasses import dataclass, field
 
 import pytest
 
-from brain.automaton import STATE_FUNCTIONS, TRANSITIONS, Mission, MissionConfig, State, TaskResult
+from brain.automaton import (
+    STATE_FUNCTIONS,
+    TRANSITIONS,
+    Mission,
+    MissionConfig,
+    State,
+    TaskResult,
+    task_time_limit,
+)
 from brain.memory import GalleryPerson, Memory, TrustedObject
 
 
@@ -40,6 +48,7 @@ class FakeBody:
     """A world in which each wander reveals the next batch of objects, and people answer from a script."""
 
     memory: Memory
+    deadline: float = math.inf
     reveal: list[list[TrustedObject]] = field(default_factory=list)
     answers: dict[tuple[str, str], list[TaskResult]] = field(default_factory=dict)
     failing: set[str] = field(default_factory=set)  # body methods that fail
@@ -655,6 +664,13 @@ def test_time_limit_ends_in_failed_with_the_state_named():
     mission = Mission(body, MissionConfig(time_limit_s=50.0))
     assert mission.run() == State.FAILED
     assert "time limit of 50 s" in mission.reason
+    assert body.deadline == mission.deadline == 50.0, "the body's tasks end at the mission's deadline"
+
+
+def test_a_task_ends_at_its_own_time_out_or_at_the_missions_deadline_whichever_comes_first():
+    assert task_time_limit(100.0, 300.0, 900.0) == (400.0, False)
+    assert task_time_limit(800.0, 300.0, 900.0) == (900.0, True)
+    assert task_time_limit(0.0, 300.0, math.inf) == (300.0, False)
 
 
 def test_memory_round_trip_keeps_what_was_learnt():

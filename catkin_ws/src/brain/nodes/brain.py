@@ -33,7 +33,7 @@ from nav_msgs.msg import OccupancyGrid as OccupancyGridMsg
 from sensor_msgs.msg import CameraInfo, Image
 from std_msgs.msg import String
 
-from brain.automaton import Mission, MissionConfig, State, TaskResult
+from brain.automaton import Mission, MissionConfig, State, TaskResult, task_time_limit
 from brain.memory import GalleryPerson, Memory, TrustedObject
 from brain.progress import load_progress, progress_data, resume, save_progress
 from brain.sightings import Sighting, confirmation
@@ -79,6 +79,7 @@ class RosBody:
 
     def __init__(self, memory: Memory) -> None:
         self.memory = memory
+        self.deadline = math.inf  # the mission's, set by Mission.run
         self.cfg = rospy.get_param("~")
         self.stats = TalkStats()
         self.grid: OccupancyGrid | None = None
@@ -157,7 +158,8 @@ class RosBody:
     def _task(self, goal: MovementTaskGoal, found=None) -> TaskResult:
         """Send one task and wait for it; with `found`, cancel it as soon as found() is true."""
         self.movement.send_goal(goal)
-        limit = rospy.get_time() + float(self.cfg["task_timeout_s"].get(goal.kind, 300.0))
+        timeout_s = float(self.cfg["task_timeout_s"].get(goal.kind, 300.0))
+        limit, is_deadline = task_time_limit(rospy.get_time(), timeout_s, self.deadline)
         while not rospy.is_shutdown():
             if self.movement.action_client.status_sub.get_num_connections() == 0:
                 if not self._movement_back(goal):
@@ -176,6 +178,10 @@ class RosBody:
                 return TaskResult(True, f"{goal.label} found while wandering")
             if rospy.get_time() > limit:
                 self.movement.cancel_goal()
+                if is_deadline:
+                    return TaskResult(
+                        False, f"the mission's time limit came during {goal.kind} '{goal.label}'"
+                    )
                 return TaskResult(False, f"{goal.kind} '{goal.label}' took longer than its time-out")
         return TaskResult(False, "shutting down")
 

@@ -82,9 +82,13 @@ class TaskResult:
 
 
 class Body(Protocol):
-    """The robot as the automaton uses it; every call returns when the task has ended."""
+    """The robot as the automaton uses it; every call returns when the task has ended.
+
+    `deadline` (sim s) is the mission's: `Mission.run` sets it, and no task may outlast it
+    (task_time_limit), so a long wander cannot carry the mission past its time limit."""
 
     memory: Memory
+    deadline: float
 
     def now(self) -> float: ...
     def robot_pose(self) -> Pose2D: ...
@@ -104,6 +108,12 @@ class Body(Protocol):
     def ask(self, kind: str, person_id: str, first_try: bool) -> TaskResult: ...
     def show_image(self, face: TrustedObject) -> None: ...
     def say(self, text: str) -> None: ...
+
+
+def task_time_limit(now: float, timeout_s: float, deadline: float) -> tuple[float, bool]:
+    """(sim time a task started at `now` must end by, whether that is the mission's deadline)."""
+    own = now + timeout_s
+    return (deadline, True) if deadline < own else (own, False)
 
 
 @dataclass(frozen=True)
@@ -149,6 +159,7 @@ class Mission:
         else:
             self.deadline = self.body.now() + self.config.time_limit_s
             self._enter(self.state, "mission started")
+        self.body.deadline = self.deadline
         while self.state not in FINAL_STATES:
             self.step()
         return self.state
