@@ -250,45 +250,37 @@ def test_finding_gargamel_known_found_after_wander_or_missing():
     assert "Gargamel not found after 2 exploration tours" in mission.reason
 
 
-def test_approaching_gargamel_told_nudged_or_failed():
-    body = story_body()
+def gargamel_asked(answers=None, failing=frozenset()):
+    """(body, mission) after one APPROACHING_GARGAMEL step with Gargamel trusted and these answers."""
+    body = story_body(failing=set(failing))
     body.memory.update(face("gargamel", 3.0, -1.2))
-    mission = run_states(body, State.APPROACHING_GARGAMEL)
+    if answers is not None:
+        body.answers[("preferences", "gargamel")] = answers
+    return body, run_states(body, State.APPROACHING_GARGAMEL)
+
+
+def test_approaching_gargamel_told_nudged_or_failed():
+    body, mission = gargamel_asked()
     assert mission.state == State.FINDING_WOMAN
     assert body.memory.preferences == ("dark", "long")
 
-    body = story_body()
-    body.memory.update(face("gargamel", 3.0, -1.2))
-    body.answers[("preferences", "gargamel")] = [
-        TaskResult(False, "no answer"),
-        yes(Prefs("bright", "short")),
-    ]
-    mission = run_states(body, State.APPROACHING_GARGAMEL)
+    body, mission = gargamel_asked([TaskResult(False, "no answer"), yes(Prefs("bright", "short"))])
     assert mission.state == State.FINDING_WOMAN
     assert ("fine_approach", "Gargamel (closer)") in body.calls, "nudged closer before asking again"
 
-    body = story_body()
-    body.memory.update(face("gargamel", 3.0, -1.2))
-    body.answers[("preferences", "gargamel")] = []
-    mission = run_states(body, State.APPROACHING_GARGAMEL)
+    body, mission = gargamel_asked([])
     assert mission.state == State.FAILED and "from closer: nobody answered" in mission.reason
     assert "after a fresh approach: nobody answered" in mission.reason
     assert [c for c in body.calls if c[0] == "ask"] == [("ask", "preferences", "gargamel")] * 3
 
     # the nudge fails (a kidnapped robot nudges from the wrong place): a fresh approach, then he answers
-    body = story_body(failing={"fine_approach"})
-    body.memory.update(face("gargamel", 3.0, -1.2))
-    body.answers[("preferences", "gargamel")] = [
-        TaskResult(False, "nobody answered"),
-        yes(Prefs("dark", "long")),
-    ]
-    mission = run_states(body, State.APPROACHING_GARGAMEL)
+    body, mission = gargamel_asked(
+        [TaskResult(False, "nobody answered"), yes(Prefs("dark", "long"))], failing={"fine_approach"}
+    )
     assert mission.state == State.FINDING_WOMAN
     assert ("approach", "Gargamel (again)") in body.calls
 
-    body = story_body(failing={"approach"})
-    body.memory.update(face("gargamel", 3.0, -1.2))
-    mission = run_states(body, State.APPROACHING_GARGAMEL)
+    body, mission = gargamel_asked(failing={"approach"})
     assert mission.state == State.FAILED and "could not reach Gargamel" in mission.reason
 
 
