@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import re
 import statistics
@@ -66,15 +67,27 @@ FAULTS = [
     Fault("ring_moved", drivers="ring_moved"),
     Fault("cube_on_path", drivers="cube_on_path"),
     Fault("nodes_killed", drivers="nodes_killed"),
+    Fault(  # mission_faults.test's mix: every sensor and person fault at once, and a kidnap
+        "all_at_once",
+        {
+            "depth_noise_scale": 3.0,
+            "frame_drop_probability": 0.3,
+            "depth_stamp_offset": 0.1,
+            "odometry_drift_scale": 3.0,
+            "mumble_probability": 0.5,
+        },
+        drivers="kidnap",
+    ),
 ]
+KIDNAP_TURN_PER_SEED = 3 * math.pi / 8  # each seed's kidnap first tries another direction
 
 
-def make_drivers(kind: str, world) -> list:
-    """The drivers of one event fault for `world` (tests/fault_drivers.py)."""
+def make_drivers(kind: str, world, seed: int) -> list:
+    """The drivers of one event fault for `world` and `seed` (tests/fault_drivers.py)."""
     from fault_drivers import DropCubeAhead, Kidnap, KillNode, MoveTrusted, free_place_near, wall_place_near
 
     if kind == "kidnap":
-        return [Kidnap(world, SEARCH_STATES)]
+        return [Kidnap(world, SEARCH_STATES, first_angle=(seed - 1) * KIDNAP_TURN_PER_SEED)]
     if kind == "well_moved":
         bride = next(p for p in world.women if p.will_marry and p.id in world.gargamel.likes)
         well = next(c for c in world.cylinders if c.colour == bride.favourite_colour)
@@ -131,7 +144,7 @@ def run_one(fault: Fault, world_name: str, seed: int, out: Path) -> dict:
         from fault_drivers import Watch, run_until_final
 
         rospy.init_node("bench_faults", disable_signals=True)
-        watch, drivers = Watch(rospy), make_drivers(fault.drivers, world)
+        watch, drivers = Watch(rospy), make_drivers(fault.drivers, world, seed)
         run_until_final(watch, lambda: [driver.poll(watch) for driver in drivers], WALL_LIMIT_S, launch.alive)
         result.update(
             state=watch.state or "none",

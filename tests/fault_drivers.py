@@ -100,13 +100,16 @@ def run_until_final(
     return time.monotonic() - started
 
 
-def free_place_near(world, x: float, y: float, distance: float = 1.0, room: float = 0.35):
-    """A place `distance` from (x, y) with `room` to the walls and the wells, or None."""
+def free_place_near(
+    world, x: float, y: float, distance: float = 1.0, room: float = 0.35, first_angle: float = 0.0
+):
+    """A place `distance` from (x, y) with `room` to the walls and the wells, or None; the
+    directions are tried anticlockwise from `first_angle` (rad, in the map frame)."""
     from erazem_world.maps import world_occupancy
 
     grid = world_occupancy(world)
     for k in range(16):
-        angle = k * math.pi / 8
+        angle = first_angle + k * math.pi / 8
         px, py = x + distance * math.cos(angle), y + distance * math.sin(angle)
         wells_clear = all(math.hypot(px - c.x, py - c.y) - c.radius > room for c in world.cylinders)
         if grid.clearance(px, py) >= room and wells_clear:
@@ -190,16 +193,23 @@ class DropCubeAhead:
 
 
 class Kidnap:
-    """Teleport the robot `distance` m to a free place once the brain has entered `when`."""
+    """Teleport the robot `distance` m to a free place once the brain has entered `when`;
+    the first direction tried is `first_angle` (rad, map frame), the next free one after it."""
 
-    def __init__(self, world, when: tuple[str, ...], distance: float = 1.0):
-        self.world, self.when, self.distance, self.done = world, when, distance, {}
+    def __init__(self, world, when: tuple[str, ...], distance: float = 1.0, first_angle: float = 0.0):
+        self.world, self.when, self.distance, self.first_angle, self.done = (
+            world,
+            when,
+            distance,
+            first_angle,
+            {},
+        )
 
     def poll(self, watch: Watch) -> None:
         pose = watch.true_pose()
         if self.done or pose is None or not watch.seen(self.when):
             return
-        place = free_place_near(self.world, pose[0], pose[1], self.distance)
+        place = free_place_near(self.world, pose[0], pose[1], self.distance, first_angle=self.first_angle)
         if place is None:
             return
         from erazem_msgs.srv import SimTeleport
