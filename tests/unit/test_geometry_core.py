@@ -147,3 +147,15 @@ def test_pose_messages_round_trip():
     assert (pose.position.x, pose.position.y, pose.position.z) == (1.5, -0.25, 0.35)
     assert pose.orientation.z == pytest.approx(math.sin(1.0))
     assert pose2d_from_pose(pose) == pytest.approx((1.5, -0.25, 2.0))
+
+
+def test_position_sd_is_the_larger_of_x_and_y_and_none_for_an_unusable_covariance():
+    from erazem_geometry.messages import position_sd_from_covariance
+
+    covariance = [0.0] * 36
+    covariance[0], covariance[7], covariance[35] = 0.04, 0.09, 1.0
+    assert position_sd_from_covariance(covariance) == pytest.approx(0.3)
+    covariance[7] = float("nan")
+    assert position_sd_from_covariance(covariance) is None
+    assert position_sd_from_covariance([-1.0] * 36) is None
+    assert position_sd_from_covariance([]) is None

@@ -293,3 +293,29 @@ def test_clearance_is_the_gap_to_the_obstacle_cells_edge_wherever_the_robot_stan
     deciding = (truth > 0.1) & (truth < 0.5)  # where the controller's check (0.21 m) decides
     assert np.abs(clearance - truth)[deciding].max() <= 0.012
     assert costmap.clearance_at([1.0], [1.525])[0] == 0.0  # in the wall
+
+
+def test_phantoms_from_a_kidnapped_pose_are_cleared_when_the_localiser_doubts_it():
+    """The robot is carried 1 m to (0.5, 0.5) facing a well; the estimate still says (0.5, -0.5).
+    Its scans mark the well 1 m off where nothing stands; the re-spread (sd 0.7 m) clears them,
+    scans change nothing while unsure, and once sure again the real well is marked."""
+    truth = with_well(room(), 1.2, 0.5)
+    costmap = Costmap(room(), CostmapConfig())
+    true_pose, believed = (0.5, 0.5, 0.0), (0.5, -0.5, 0.0)
+    assert costmap.set_pose_sd(0.03) is None
+    for _ in range(3):  # what the camera sees at the true pose, put where the estimate says
+        sx, sy = true_pose[0] + CAMERA_AHEAD, true_pose[1]
+        angles = np.linspace(-FOV / 2, FOV / 2, 80)
+        ranges = cast_ranges(truth, (sx, sy, 0.0), angles, KINECT_MAX)
+        local, hit, blind = scan_beams(ranges, angles, KINECT_MIN, KINECT_MAX, costmap.config.raytrace_range)
+        ends = local + [believed[0] + CAMERA_AHEAD, believed[1]]
+        costmap.update_from_scan((believed[0] + CAMERA_AHEAD, believed[1]), ends, hit, blind)
+    assert live_at(costmap, 1.1, -0.5), "the well was not marked where the wrong estimate put it"
+    cleared = costmap.set_pose_sd(0.7)
+    assert cleared and cleared > 0 and not costmap.live.any()
+    kinect_scan(truth, costmap, believed)  # still unsure: nothing is marked
+    assert not costmap.live.any()
+    assert costmap.set_pose_sd(0.6) is None  # still unsure: no second clear
+    assert costmap.set_pose_sd(0.05) is None
+    kinect_scan(truth, costmap, true_pose)
+    assert live_at(costmap, 1.1, 0.5) and not live_at(costmap, 1.1, -0.5)

@@ -30,7 +30,7 @@ from visualization_msgs.msg import MarkerArray
 
 from erazem_geometry.actions import wait_for_goal
 from erazem_geometry.grid import OccupancyGrid
-from erazem_geometry.messages import pose2d_from_pose, pose_from_xyz_yaw
+from erazem_geometry.messages import pose2d_from_pose, pose_from_xyz_yaw, position_sd_from_covariance
 from erazem_geometry.transforms import matrix_from_transform_msg, pose2d_from_matrix, yaw_from_quaternion
 from erazem_msgs.msg import MovementTaskAction, MovementTaskFeedback, MovementTaskResult, ObjectDetection
 from movement.exploration import ExplorationConfig, exploration_goals
@@ -78,9 +78,9 @@ class RosRobot:
         self._odom_yaw = yaw_from_quaternion(q.x, q.y, q.z, q.w)
 
     def on_estimate(self, msg: PoseWithCovarianceStamped) -> None:
-        variance = max(msg.pose.covariance[0], msg.pose.covariance[7])
-        if math.isfinite(variance) and variance >= 0.0:
-            self._pose_sd = math.sqrt(variance)
+        sd = position_sd_from_covariance(msg.pose.covariance)
+        if sd is not None:
+            self._pose_sd = sd
 
     def on_joints(self, msg: JointState) -> None:
         self._joints = dict(zip(msg.name, msg.position))

@@ -34,6 +34,10 @@ obstacle_depth: 0.25         # m behind each marked hit, along its beam, also ma
                              # hit is unseen, not free (an obstacle is assumed a well's diameter thick), so a
                              # goal beside the far side of a well seen only from the front is moved off it;
                              # beams that later pass through those cells to a hit beyond clear them
+live_max_pose_sd: 0.25       # m: while /amcl_pose's position sd is over this, scans change nothing in the
+                             # live layer, and when it rises over it the live layer is cleared: marks from a
+                             # pose the localiser doubts are phantoms (a kidnap's kept a person's approach
+                             # point blocked for the rest of the mission); 0.03 m localised, 0.7 after a re-spread
 
 # --- global planner ---
 cost_weight: 3.0             # path cost per metre = 1 + cost_weight * cost / 252 (navfn-like)

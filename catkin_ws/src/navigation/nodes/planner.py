@@ -18,13 +18,14 @@ import actionlib
 import numpy as np
 import rospy
 import tf2_ros
-from geometry_msgs.msg import PoseStamped, Twist
+from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped, Twist
 from move_base_msgs.msg import MoveBaseAction, MoveBaseActionGoal, MoveBaseFeedback, MoveBaseResult
 from nav_msgs.msg import OccupancyGrid as OccupancyGridMsg
 from nav_msgs.msg import Path
 from sensor_msgs.msg import LaserScan
 
 from erazem_geometry.grid import OccupancyGrid
+from erazem_geometry.messages import position_sd_from_covariance
 from erazem_geometry.transforms import (
     matrix_from_pose2d,
     matrix_from_transform_msg,
@@ -76,6 +77,7 @@ class PlannerNode:
         rospy.Timer(rospy.Duration(1.0 / self.config.costmap_publish_frequency), self.publish_costmap)
         rospy.Subscriber("scan", LaserScan, self.on_scan, queue_size=1, buff_size=2**20)
         rospy.Subscriber("move_base_simple/goal", PoseStamped, self.on_simple_goal, queue_size=1)
+        rospy.Subscriber("amcl_pose", PoseWithCovarianceStamped, self.on_estimate, queue_size=5)
         self.server = actionlib.SimpleActionServer(
             "move_base", MoveBaseAction, self.execute, auto_start=False
         )
@@ -139,6 +141,19 @@ class PlannerNode:
         points = transform_points(sensor, np.column_stack([ends, np.zeros(len(ends))]))
         with self.lock:
             self.navigator.costmap.update_from_scan((sensor[0, 3], sensor[1, 3]), points[:, :2], hit, blind)
+
+    def on_estimate(self, msg: PoseWithCovarianceStamped) -> None:
+        """The localiser's confidence gates the live layer (Costmap.set_pose_sd)."""
+        sd = position_sd_from_covariance(msg.pose.covariance)
+        if sd is None or self.navigator is None:
+            return
+        with self.lock:
+            cleared = self.navigator.costmap.set_pose_sd(sd)
+        if cleared is not None:
+            rospy.logwarn(
+                f"planner: the localiser is unsure (position sd {sd:.2f} m): {cleared} live obstacle cells"
+                " cleared, no scan marks obstacles until it is sure again"
+            )
 
     def on_simple_goal(self, msg: PoseStamped) -> None:
         """Like move_base: a simple goal becomes an action goal (so it preempts the current one)."""

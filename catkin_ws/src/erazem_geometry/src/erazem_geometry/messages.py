@@ -7,6 +7,8 @@ lives in one place.
 
 from __future__ import annotations
 
+import math
+
 from geometry_msgs.msg import Point, Pose, Quaternion
 
 from erazem_geometry.transforms import quaternion_from_yaw, yaw_from_quaternion
@@ -21,3 +23,14 @@ def pose2d_from_pose(pose: Pose) -> tuple[float, float, float]:
     """(x, y, yaw) of a Pose, projected onto the floor plane."""
     q = pose.orientation
     return pose.position.x, pose.position.y, yaw_from_quaternion(q.x, q.y, q.z, q.w)
+
+
+def position_sd_from_covariance(covariance) -> float | None:
+    """The larger of the x and y standard deviations (m) of a PoseWithCovariance's row-major 6 x 6
+    covariance; None when it is not a usable variance (NaN, negative, too short)."""
+    if len(covariance) < 8:
+        return None
+    xx, yy = float(covariance[0]), float(covariance[7])
+    if not (math.isfinite(xx) and math.isfinite(yy)) or min(xx, yy) < 0.0:
+        return None
+    return math.sqrt(max(xx, yy))

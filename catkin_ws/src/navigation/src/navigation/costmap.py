@@ -80,6 +80,7 @@ class CostmapConfig:
     blind_mark_from: float = 0.1
     live_padding: float = 0.05
     obstacle_depth: float = 0.25
+    live_max_pose_sd: float = 0.25
 
     def __post_init__(self) -> None:
         if not 0.0 < self.robot_radius <= self.inflation_radius or self.footprint_padding < 0.0:
@@ -110,6 +111,7 @@ class Costmap:
         self._distance: np.ndarray | None = None
         self._components: np.ndarray | None = None
         self.version = 0  # bumped whenever a layer changes, so planners can cache per version
+        self.pose_trusted = True  # whether scans may change the live layer (set_pose_sd)
 
     @property
     def resolution(self) -> float:
@@ -135,6 +137,19 @@ class Costmap:
             self._invalidate()
         return cleared
 
+    def set_pose_sd(self, sd: float) -> int | None:
+        """Tell the costmap how sure the localiser is of the robot's position (sd, m).
+
+        Scans are put into the live layer from the robot's estimated pose; from a wrong one
+        they mark phantom obstacles where nothing stands (a kidnapped robot, 2 s before the
+        localiser notices, left marks that kept a person's approach point blocked for the rest
+        of the mission). So while the sd is over live_max_pose_sd scans change nothing, and
+        when it rises over it the live layer is cleared: its recent marks came from a pose the
+        localiser now doubts. Returns the cells cleared then, else None."""
+        trusted = sd <= self.config.live_max_pose_sd
+        lost_trust, self.pose_trusted = self.pose_trusted and not trusted, trusted
+        return self.clear_live() if lost_trust else None
+
     def _invalidate(self) -> None:
         self._costs = self._distance = self._components = None
         self.version += 1
@@ -151,8 +166,10 @@ class Costmap:
         `endpoints_xy` (B x 2, map frame) are beam ends; `hit` says which beams
         returned an obstacle there, `blind` which saw something closer than
         their end (scan_beams). Other beams are ignored: no return is not free
-        space (module docstring).
+        space (module docstring). Ignored while the pose is not trusted (set_pose_sd).
         """
+        if not self.pose_trusted:
+            return
         cfg = self.config
         endpoints_xy = np.asarray(endpoints_xy, dtype=float).reshape(-1, 2)
         hit = np.asarray(hit, dtype=bool).reshape(-1)
