@@ -302,7 +302,7 @@ def test_phantoms_from_a_kidnapped_pose_are_cleared_when_the_localiser_doubts_it
     truth = with_well(room(), 1.2, 0.5)
     costmap = Costmap(room(), CostmapConfig())
     true_pose, believed = (0.5, 0.5, 0.0), (0.5, -0.5, 0.0)
-    assert costmap.set_pose_sd(0.03) is None
+    assert costmap.set_pose_sd(0.03, 0.0, believed[:2]) is None
     for _ in range(3):  # what the camera sees at the true pose, put where the estimate says
         sx, sy = true_pose[0] + CAMERA_AHEAD, true_pose[1]
         angles = np.linspace(-FOV / 2, FOV / 2, 80)
@@ -311,11 +311,21 @@ def test_phantoms_from_a_kidnapped_pose_are_cleared_when_the_localiser_doubts_it
         ends = local + [believed[0] + CAMERA_AHEAD, believed[1]]
         costmap.update_from_scan((believed[0] + CAMERA_AHEAD, believed[1]), ends, hit, blind)
     assert live_at(costmap, 1.1, -0.5), "the well was not marked where the wrong estimate put it"
-    cleared = costmap.set_pose_sd(0.7)
+    cleared = costmap.set_pose_sd(0.7, 2.0, believed[:2])
     assert cleared and cleared > 0 and not costmap.live.any()
     kinect_scan(truth, costmap, believed)  # still unsure: nothing is marked
     assert not costmap.live.any()
-    assert costmap.set_pose_sd(0.6) is None  # still unsure: no second clear
-    assert costmap.set_pose_sd(0.05) is None
+    assert costmap.set_pose_sd(0.6, 2.5, believed[:2]) is None  # still unsure: no second clear
+    assert costmap.set_pose_sd(0.05, 3.0, (-1.0, 0.0)) is None  # sure again at the wrong place, 1.5 m west
+    kinect_scan(truth, costmap, (-1.0, 0.0, 0.0))  # a scan 2.9 m down the room: the far wall is not marked
+    kinect_scan(truth, costmap, (-1.0, 0.0, math.pi / 2))  # the north wall 1.4 m away: no live cells there
+    costmap.live[costmap.grid.world_to_cell(0.3, -1.0)] = True  # a mark made from the wrong pose, 1.4 m off
+    costmap.live[costmap.grid.world_to_cell(-1.3, 0.4)] = True  # one beside the robot, where it cannot see
+    assert costmap.set_pose_sd(0.04, 5.0, (-1.0, 0.0)) is None, "cleared before live_settle_s"
+    assert costmap.set_pose_sd(0.04, 7.1, (-1.0, 0.0)) >= 1, (
+        "nothing cleared live_settle_s after relocalising"
+    )
+    assert not live_at(costmap, 0.3, -1.0) and live_at(costmap, -1.3, 0.4)
+    assert costmap.set_pose_sd(0.04, 9.0, (-1.0, 0.0)) is None  # once only
     kinect_scan(truth, costmap, true_pose)
     assert live_at(costmap, 1.1, 0.5) and not live_at(costmap, 1.1, -0.5)

@@ -37,7 +37,10 @@ obstacle_depth: 0.25         # m behind each marked hit, along its beam, also ma
 live_max_pose_sd: 0.25       # m: while /amcl_pose's position sd is over this, scans change nothing in the
                              # live layer, and when it rises over it the live layer is cleared: marks from a
                              # pose the localiser doubts are phantoms (a kidnap's kept a person's approach
-                             # point blocked for the rest of the mission); 0.03 m localised, 0.7 after a re-spread
+                             # point blocked for the rest of the mission); 0.03 m localised, 0.35 after a re-spread
+live_settle_s: 4.0           # s after the sd is back under live_max_pose_sd, the live layer is cleared again
+                             # (a re-spread filter collapses within 0.3 s, sometimes a few dm off) ...
+live_settle_keep_radius: 1.0 # m ... except near the robot, what it cannot see beside and behind it
 
 # --- global planner ---
 cost_weight: 3.0             # path cost per metre = 1 + cost_weight * cost / 252 (navfn-like)

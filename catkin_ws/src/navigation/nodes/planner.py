@@ -148,12 +148,18 @@ class PlannerNode:
         if sd is None or self.navigator is None:
             return
         with self.lock:
-            cleared = self.navigator.costmap.set_pose_sd(sd)
-        if cleared is not None:
+            was_trusted = self.navigator.costmap.pose_trusted
+            position = msg.pose.pose.position
+            cleared = self.navigator.costmap.set_pose_sd(
+                sd, msg.header.stamp.to_sec(), (position.x, position.y)
+            )
+        if cleared is not None and was_trusted:
             rospy.logwarn(
                 f"planner: the localiser is unsure (position sd {sd:.2f} m): {cleared} live obstacle cells"
                 " cleared, no scan marks obstacles until it is sure again"
             )
+        elif cleared is not None:
+            rospy.loginfo(f"planner: {cleared} live obstacle cells marked just after relocalising cleared")
 
     def on_simple_goal(self, msg: PoseStamped) -> None:
         """Like move_base: a simple goal becomes an action goal (so it preempts the current one)."""

@@ -81,6 +81,8 @@ class CostmapConfig:
     live_padding: float = 0.05
     obstacle_depth: float = 0.25
     live_max_pose_sd: float = 0.25
+    live_settle_s: float = 4.0
+    live_settle_keep_radius: float = 1.0
 
     def __post_init__(self) -> None:
         if not 0.0 < self.robot_radius <= self.inflation_radius or self.footprint_padding < 0.0:
@@ -112,6 +114,7 @@ class Costmap:
         self._components: np.ndarray | None = None
         self.version = 0  # bumped whenever a layer changes, so planners can cache per version
         self.pose_trusted = True  # whether scans may change the live layer (set_pose_sd)
+        self._settle_at: float | None = None  # when to clear what was marked just after relocalising
 
     @property
     def resolution(self) -> float:
@@ -137,18 +140,28 @@ class Costmap:
             self._invalidate()
         return cleared
 
-    def set_pose_sd(self, sd: float) -> int | None:
-        """Tell the costmap how sure the localiser is of the robot's position (sd, m).
+    def set_pose_sd(self, sd: float, now: float, robot_xy: tuple[float, float]) -> int | None:
+        """Tell the costmap how sure the localiser is of the robot's position (sd, m) at `now` (s).
 
         Scans are put into the live layer from the robot's estimated pose; from a wrong one
         they mark phantom obstacles where nothing stands (a kidnapped robot, 2 s before the
-        localiser notices, left marks that kept a person's approach point blocked for the rest
-        of the mission). So while the sd is over live_max_pose_sd scans change nothing, and
-        when it rises over it the live layer is cleared: its recent marks came from a pose the
-        localiser now doubts. Returns the cells cleared then, else None."""
-        trusted = sd <= self.config.live_max_pose_sd
-        lost_trust, self.pose_trusted = self.pose_trusted and not trusted, trusted
-        return self.clear_live() if lost_trust else None
+        localiser noticed, left marks that kept a person's approach point blocked for the rest
+        of the mission). So when the sd rises over live_max_pose_sd the live layer is cleared
+        and scans change nothing while it stays over. A re-spread filter collapses within
+        0.3 s, sometimes a few dm off; live_settle_s after it is sure again, the live layer is
+        cleared once more, except within live_settle_keep_radius of the robot (what it cannot
+        see beside and behind it). Returns the cells cleared, else None."""
+        cfg = self.config
+        trusted = sd <= cfg.live_max_pose_sd
+        if self.pose_trusted and not trusted:
+            self.pose_trusted, self._settle_at = False, None
+            return self.clear_live()
+        if trusted and not self.pose_trusted:
+            self.pose_trusted, self._settle_at = True, now + cfg.live_settle_s
+        if self._settle_at is not None and now >= self._settle_at:
+            self._settle_at = None
+            return self.clear_live(robot_xy, cfg.live_settle_keep_radius)
+        return None
 
     def _invalidate(self) -> None:
         self._costs = self._distance = self._components = None
