@@ -216,3 +216,17 @@ def test_a_still_camera_reads_the_colour_in_place_and_a_fast_one_leaves_it_unkno
     _, rgb, depth, pose = skewed_scene(0.1)
     (fast,) = detect_rings(rgb, depth, CAMERA, pose, RingParams(), camera_pose(yaw=-0.1))  # 55 px > 40
     assert not fast.colour_known
+
+
+@pytest.mark.parametrize("distance", [1.25, 1.5, 1.55, 1.75, 2.15, 2.35])
+def test_a_ring_hung_12_cm_in_front_of_a_wall_is_found_from_any_distance_in_view(distance):
+    """The hollow shows the wall only 12 cm behind the ring: a depth slice must lie in that gap
+    (with slices 0.6 m apart it was found from 1 in 4 distances; the slices are now 0.1 m apart)."""
+    centre = np.array([distance, 0.0, 0.8])
+    objects = [(torus_points(centre, math.pi), (30, 200, 30))]
+    wall = ((distance + 0.12, -3.0, 0.0), (distance + 0.22, 3.0, 1.0))
+    pose = camera_pose()
+    rgb, depth = render(objects, pose, [(wall, (235, 235, 235))], noise_m=0.004, seed=int(distance * 100))
+    rings = detect_rings(rgb, depth, CAMERA, pose, RingParams())
+    assert len(rings) == 1, f"{len(rings)} rings at {distance} m"
+    assert np.linalg.norm(rings[0].position_map - centre) < 0.05

@@ -33,7 +33,7 @@ class RingParams:
     """Tuning of the ring detector; config/ring_detector.yaml documents each value."""
 
     max_depth_m: float = 3.0
-    depth_slices_m: tuple = (1.4, 2.0, 2.6, 3.0)
+    depth_slices_m: tuple = tuple(round(0.6 + 0.1 * i, 1) for i in range(25))  # 0.6 to 3.0 m
     speckle_kernel_px: int = 3
     min_hole_area_px: float = 60.0
     max_hole_area_px: float = 40000.0
@@ -114,7 +114,11 @@ def find_holes(depth: np.ndarray, params: RingParams, focal_px: float) -> list[t
     size = params.speckle_kernel_px
     kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (size, size)) if size > 1 else None
     holes: list[tuple] = []
+    searched = 0.0  # the last slice searched
     for limit in params.depth_slices_m:
+        if np.count_nonzero((finite >= searched) & (finite < limit)) < params.min_ring_pixels:
+            continue  # the near mask is the last searched one's, give or take a few pixels: so are its holes
+        searched = limit
         near = ((finite < min(limit, params.max_depth_m)) & (finite > 0)).astype(np.uint8)
         if kernel is not None:
             near = cv2.morphologyEx(near, cv2.MORPH_CLOSE, kernel)  # fills pixel-sized specks of no return
@@ -279,6 +283,30 @@ def register_colour(
         candidate.colour_shift_px = shift
 
 
+RING_EXTENT_M = 0.1  # a ring's outer radius (0.085 m) and some: how far it reaches above and below its centre
+NEAREST_RING_M = 0.3  # m: no ring is seen nearer than this (the Kinect returns nothing under 0.45 m)
+
+
+def ring_rows(camera: PinholeCamera, camera_to_map: np.ndarray, params: RingParams) -> tuple[int, int]:
+    """[top, bottom) image rows that can show a ring: one whose centre lies in the height band,
+    NEAREST_RING_M to max_depth_m away. The depth slices are searched only there: dense slices
+    cost a few ms each over the whole frame, and a level camera sees the band only above its
+    horizon (about the top 45 % of the image)."""
+    rows = np.arange(camera.height, dtype=float)
+    columns = np.array([0.0, camera.cx, camera.width - 1.0])
+    u, v = np.meshgrid(columns, rows)
+    rays = camera.pixel_to_ray(u, v) @ camera_to_map[:3, :3].T
+    slope = rays[..., 2] / np.maximum(np.hypot(rays[..., 0], rays[..., 1]), 1e-9)  # rise per m out
+    height = camera_to_map[2, 3]
+    near, far = height + slope * NEAREST_RING_M, height + slope * params.max_depth_m
+    low, high = np.minimum(near, far), np.maximum(near, far)
+    sees = (high >= params.min_height_m - RING_EXTENT_M) & (low <= params.max_height_m + RING_EXTENT_M)
+    shown = np.nonzero(sees.any(axis=1))[0]
+    if shown.size == 0:
+        return 0, 0
+    return int(shown[0]), int(shown[-1]) + 1
+
+
 def detect_rings(
     rgb: np.ndarray,
     depth: np.ndarray,
@@ -300,7 +328,10 @@ def detect_rings(
     depth = np.where(np.isfinite(depth) & (depth > 0.0), depth, np.float32(np.nan))
     white = _white_mask(rgb, params)
     found: list[RingCandidate] = []
-    for hole in _dedupe_holes(find_holes(depth, params, camera.fx)):
+    top, bottom = ring_rows(camera, camera_to_map, params)
+    in_band = find_holes(depth[top:bottom], params, camera.fx) if bottom > top else []
+    holes = [((u, v + top), axes, angle) for (u, v), axes, angle in in_band]
+    for hole in _dedupe_holes(holes):
         candidate = examine_hole(hole, rgb, depth, white, camera, camera_to_map, params)
         if candidate is None:
             continue
