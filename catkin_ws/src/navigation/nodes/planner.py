@@ -148,12 +148,12 @@ class PlannerNode:
         if sd is None or self.navigator is None:
             return
         with self.lock:
-            was_trusted = self.navigator.costmap.pose_trusted
             position = msg.pose.pose.position
             cleared = self.navigator.costmap.set_pose_sd(
                 sd, msg.header.stamp.to_sec(), (position.x, position.y)
             )
-        if cleared is not None and was_trusted:
+            unsure = not self.navigator.costmap.pose_trusted
+        if cleared is not None and unsure:
             rospy.logwarn(
                 f"planner: the localiser is unsure (position sd {sd:.2f} m): {cleared} live obstacle cells"
                 " cleared, no scan marks obstacles until it is sure again"

@@ -35,7 +35,7 @@ from pybullet_bridge.kinect import (
 )
 from pybullet_bridge.people import HearingConfig, People
 from pybullet_bridge.render_worker import RenderPool, RenderWorkerError
-from pybullet_bridge.scene import Appearance, build_arm, build_robot_body, build_scene, move_body
+from pybullet_bridge.scene import Appearance, build_arm, build_robot_body, build_scene, move_body, ring_yaw
 from pybullet_bridge.world_changes import WorldChanges, check_finite
 
 OPTICAL_RPY = (-math.pi / 2.0, 0.0, -math.pi / 2.0)
@@ -262,8 +262,11 @@ class Simulator:
         raise ValueError(f"object {name!r} is none of 'cube', 'cylinder:<colour>', 'ring:<colour>'")
 
     def _move_ring(self, colour: str, x: float, y: float) -> str:
-        """Hang the ring of `colour` at (x, y), at its height and turned as it was: the renderer
-        draws it there and a pick-up counts there. A ring in the arm or on the floor stays."""
+        """Hang the ring of `colour` at (x, y), at its height, its hole turned to look along the
+        normal of the wall nearest to its new place as every hung ring's does (scene.ring_yaw; a
+        ring moved from a south wall to an east one kept facing north and showed the robot only
+        its edge): the renderer draws it there and a pick-up counts there. A ring in the arm or
+        on the floor stays."""
         check_finite(x, y)
         index = next((i for i, r in enumerate(self.world.rings) if r.colour == colour), None)
         if index is None:
@@ -273,6 +276,8 @@ class Simulator:
             raise ValueError(f"ring:{colour} is in the arm or on the floor, not where it hung")
         old = self.world.rings[index]
         matrix = self._ring_matrix(index).copy()
+        turn = ring_yaw(self.world, x, y) - ring_yaw(self.world, old.x, old.y)
+        matrix[:3, :3] = matrix_from_pose2d(0.0, 0.0, turn)[:3, :3] @ matrix[:3, :3]
         matrix[:2, 3] = (x, y)
         self._ring_matrices[index] = matrix
         self.events.ring_positions[index] = matrix[:3, 3].copy()
