@@ -218,15 +218,16 @@ def test_a_still_camera_reads_the_colour_in_place_and_a_fast_one_leaves_it_unkno
     assert not fast.colour_known
 
 
-@pytest.mark.parametrize("distance", [1.25, 1.5, 1.55, 1.75, 2.15, 2.35])
-def test_a_ring_hung_12_cm_in_front_of_a_wall_is_found_from_any_distance_in_view(distance):
-    """The hollow shows the wall only 12 cm behind the ring: a depth slice must lie in that gap
-    (with slices 0.6 m apart it was found from 1 in 4 distances; the slices are now 0.1 m apart)."""
-    centre = np.array([distance, 0.0, 0.8])
-    objects = [(torus_points(centre, math.pi), (30, 200, 30))]
-    wall = ((distance + 0.12, -3.0, 0.0), (distance + 0.22, 3.0, 1.0))
-    pose = camera_pose()
-    rgb, depth = render(objects, pose, [(wall, (235, 235, 235))], noise_m=0.004, seed=int(distance * 100))
-    rings = detect_rings(rgb, depth, CAMERA, pose, RingParams())
-    assert len(rings) == 1, f"{len(rings)} rings at {distance} m"
-    assert np.linalg.norm(rings[0].position_map - centre) < 0.05
+def test_holes_are_searched_only_in_the_rows_that_can_show_a_ring():
+    """A level camera sees ring centres 0.6-1.05 m up only above its horizon: every ring of the
+    band 0.6-3 m away that is in view lies inside the rows searched, the floor below is not."""
+    from ring_detector.detector import ring_rows
+
+    top, bottom = ring_rows(CAMERA, camera_pose(), RingParams())
+    assert top == 0 and bottom < 0.5 * CAMERA.height
+    for distance in (0.6, 1.0, 1.6, 3.0):
+        for height in (0.6, 0.8, 1.05):
+            for edge in (-0.085, 0.085):  # the ring's top and bottom
+                _, v = CAMERA.project(np.array([[0.0, CAMERA_HEIGHT_M - height - edge, distance]]))
+                if 0 <= v[0] < CAMERA.height:  # in view
+                    assert top <= v[0] < bottom, f"a ring {height} m up {distance} m away (row {v[0]:.0f})"

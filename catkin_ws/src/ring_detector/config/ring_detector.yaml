@@ -45,11 +45,12 @@ detector:
   max_depth_m: 3.0
   # Depth slices (m): in each, the near pixels are binarised and the holes of
   # near regions are ring hollow candidates (a hollow showing a surface behind
-  # the ring needs a slice between the ring and that surface). Every 0.1 m: a ring
-  # hung 8-16 cm in front of a wall shows the wall only that much behind it; with
-  # the four slices 1.4/2.0/2.6/3.0 m it was found from 23 % of the distances in
-  # view (1.2-2.6 m, synthetic frames), now from all (16 cm) or 74 % (8 cm).
-  depth_slices_m: [0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3, 1.4, 1.5, 1.6, 1.7, 1.8, 1.9, 2.0, 2.1, 2.2, 2.3, 2.4, 2.5, 2.6, 2.7, 2.8, 2.9, 3.0]
+  # the ring needs a slice between the ring and that surface). Searched only in the
+  # image rows that can show a ring (detector.ring_rows). The worlds' walls (0.6 m) are
+  # lower than their rings (0.8 m): a ring hung in front of one shows what lies far
+  # beyond through its hollow. Slices every 0.1 m would also find one before a taller
+  # wall 12 cm behind it (synthetic frames: 58 of 66 views instead of 15) for 36 % more CPU.
+  depth_slices_m: [1.4, 2.0, 2.6, 3.0]
   # Each slice is closed with a disc of this size (px; 1 = off) first: noise near the
   # sensor's minimum range leaves pixel-sized specks of no return, each one a hole.
   speckle_kernel_px: 3

@@ -33,7 +33,7 @@ class RingParams:
     """Tuning of the ring detector; config/ring_detector.yaml documents each value."""
 
     max_depth_m: float = 3.0
-    depth_slices_m: tuple = tuple(round(0.6 + 0.1 * i, 1) for i in range(25))  # 0.6 to 3.0 m
+    depth_slices_m: tuple = (1.4, 2.0, 2.6, 3.0)
     speckle_kernel_px: int = 3
     min_hole_area_px: float = 60.0
     max_hole_area_px: float = 40000.0
