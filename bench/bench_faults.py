@@ -33,6 +33,8 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import numpy as np
+
 ROOT = Path(__file__).resolve().parents[1]
 sys.path[:0] = [str(ROOT / "bench"), str(ROOT / "tests")]
 
@@ -141,11 +143,20 @@ def run_one(fault: Fault, world_name: str, seed: int, out: Path) -> dict:
             ),
         )
         import rospy
-        from fault_drivers import Watch, run_until_final
+        from fault_drivers import LocalisationErrors, Watch, run_until_final
 
         rospy.init_node("bench_faults", disable_signals=True)
         watch, drivers = Watch(rospy), make_drivers(fault.drivers, world, seed)
+        localisation = LocalisationErrors(rospy, watch)
         run_until_final(watch, lambda: [driver.poll(watch) for driver in drivers], WALL_LIMIT_S, launch.alive)
+        localisation.stop()
+        result["localisation"] = localisation_figures(localisation.errors, drivers)
+        np.savetxt(
+            out / "localisation_errors.txt",
+            np.array(localisation.errors).reshape(-1, 3),
+            fmt="%.3f",
+            header="sim s, position error m, heading error rad (localiser vs ground truth)",
+        )
         result.update(
             state=watch.state or "none",
             sim_s=round(rospy.get_time(), 1),
@@ -172,6 +183,22 @@ def run_one(fault: Fault, world_name: str, seed: int, out: Path) -> dict:
     except (OSError, ValueError):
         result["reason"] = "no brain.json"
     return result
+
+
+def localisation_figures(errors: list[tuple[float, float, float]], drivers: list) -> dict:
+    """The localiser against ground truth: largest error, share of samples 10 cm or more off, and,
+    after a kidnap, how long until it was back within 10 cm and 5 deg for good."""
+    if not errors:
+        return {}
+    samples = np.array(errors)
+    off = (samples[:, 1] >= 0.1) | (samples[:, 2] >= math.radians(5.0))
+    figures = {"max_m": round(float(samples[:, 1].max()), 3), "share_off": round(float(off.mean()), 3)}
+    kidnapped = next((d.done["sim_s"] for d in drivers if "teleported" in d.done), None)
+    if kidnapped is not None:
+        after = samples[:, 0] > kidnapped
+        last_off = samples[after & off, 0]
+        figures["back_for_good_s"] = round(float(last_off.max() - kidnapped), 1) if last_off.size else 0.0
+    return figures
 
 
 def summarise(runs: list[dict]) -> list[dict]:
