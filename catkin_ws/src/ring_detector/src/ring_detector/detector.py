@@ -289,8 +289,8 @@ NEAREST_RING_M = 0.3  # m: no ring is seen nearer than this (the Kinect returns 
 
 def ring_rows(camera: PinholeCamera, camera_to_map: np.ndarray, params: RingParams) -> tuple[int, int]:
     """[top, bottom) image rows that can show a ring: one whose centre lies in the height band,
-    NEAREST_RING_M to max_depth_m away. The depth slices are searched only there: dense slices
-    cost a few ms each over the whole frame, and a level camera sees the band only above its
+    NEAREST_RING_M to max_depth_m away. The depth slices are searched only there: each costs a
+    few ms over a whole 640 x 480 frame, and a level camera sees the band only above its
     horizon (about the top 45 % of the image)."""
     rows = np.arange(camera.height, dtype=float)
     columns = np.array([0.0, camera.cx, camera.width - 1.0])
