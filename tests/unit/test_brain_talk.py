@@ -67,5 +67,15 @@ def test_while_the_operator_is_asked_the_person_is_asked_again_and_their_answer_
 def test_the_operator_time_out_bounds_the_re_asking():
     result, said, prompts, stats = talk("judge", ["mmhm... hrm"] * 50)
     assert not result.success and "manual time-out" in result.reason
-    # 30 s of operator time in 5 s waits: 5 re-asks between the 6 waits, then the time-out
+    # 30 s of operator time in 5 s typed waits; a mumble ends its re-ask's wait within a second
+    # or so, which is not counted: 5 re-asks between the 6 waits, then the time-out
     assert len(said) == 3 + 5 and len(prompts) == 1
+
+
+def test_silent_re_asks_count_towards_the_operator_time_out():
+    """Each silent re-ask waits its whole reply time-out: counted, or the operator's turn lasts
+    twice manual_timeout_s (it did: 116 s of a 60 s time-out in a benchmark mission)."""
+    result, said, prompts, stats = talk("judge", ["mmhm... hrm", "hrrm"])
+    assert not result.success and "manual time-out" in result.reason
+    # typed and silent spoken 5 s waits alternate: 3 re-asks, the time-out after 35 s
+    assert len(said) == 3 + 3 and len(prompts) == 1

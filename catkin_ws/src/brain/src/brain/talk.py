@@ -50,7 +50,8 @@ def converse(
     """Ask one question of `kind` until answered or failed; the value is the parsed answer.
 
     After two failed spoken attempts the operator is asked (`show_prompt`, then typed
-    answers through `wait_for_typed`) for `manual_timeout_s`; meanwhile the person is
+    answers through `wait_for_typed`) for `manual_timeout_s` in all (a typed answer waits in
+    its queue while the person is heard); meanwhile the person is
     asked again aloud every other `reply_timeout_s`, and an answer they give counts
     too: a person who mumbles half the time is then understood before the operator
     time-out, instead of failing the mission whenever two replies in a row were mumbled.
@@ -76,9 +77,10 @@ def converse(
         say(outcome.say)
     stats.manual += 1  # the operator's turn; the person is asked again between waits
     show_prompt(outcome.prompt)
-    waited = 0.0
+    waited = 0.0  # sim s of the operator's turn so far: silent re-ask waits count too
     while True:
         typed = wait_for_typed(reply_timeout_s)
+        waited += reply_timeout_s
         if typed is not None:
             outcome = conversation.on_manual(typed)
             stats.log.append(f"{kind} (operator): {typed!r} -> {outcome.status} ({outcome.reason})")
@@ -88,7 +90,6 @@ def converse(
             show_prompt(outcome.prompt)
             waited = 0.0
             continue
-        waited += reply_timeout_s
         if waited >= manual_timeout_s:
             outcome = conversation.on_timeout()
             stats.log.append(f"{kind} (operator): None -> {outcome.status} ({outcome.reason})")
@@ -96,6 +97,8 @@ def converse(
         stats.reasked += 1
         say(conversation.kind.reask)
         reply = wait_for_reply(reply_timeout_s)
+        if reply is None:  # the whole wait went by (a reply ends it early, after a second or so)
+            waited += reply_timeout_s
         if reply is not None:
             outcome = conversation.on_heard(reply)
             stats.log.append(f"{kind} (while the operator is asked): {reply!r} -> {outcome.status}")
