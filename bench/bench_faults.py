@@ -267,6 +267,13 @@ def main() -> int:
         fault, world, seed = args.one
         print(json.dumps(run_one(by_name[fault], world, int(seed), args.folder)))
         return 0
+    from erazem_world import WorldError, load_world
+
+    for world in args.worlds:  # before the first mission, not as 13 failed ones
+        try:
+            load_world(world)
+        except WorldError as exc:
+            parser.error(f"{exc} (a generated world is written by worlds/generate.py --seed N)")
     runs, total = [], len(args.faults) * len(args.worlds) * args.runs
     rounds = [
         (seed, world, fault)
@@ -277,8 +284,10 @@ def main() -> int:
     for seed, world, fault in rounds:  # round by round: a run stopped early has every fault about as often
         folder = Path(tempfile.mkdtemp(prefix=f"erazem-fault-{fault}-"))
         argv = [sys.executable, __file__, "--one", fault, world, str(seed), "--folder", str(folder)]
+        child_said = ""
         try:
             done = subprocess.run(argv, cwd=ROOT, capture_output=True, text=True, timeout=WALL_LIMIT_S + 120)
+            child_said = (done.stderr.strip().splitlines() or [""])[-1]
             run = json.loads(done.stdout.strip().splitlines()[-1])
         except (subprocess.TimeoutExpired, IndexError, ValueError) as exc:
             run = {
@@ -286,7 +295,8 @@ def main() -> int:
                 "world": world,
                 "seed": seed,
                 "state": "none",
-                "reason": f"bench: {exc}",
+                "reason": f"bench: {exc}"
+                + (f"; the mission's last words: {child_said}" if child_said else ""),
             }
         run["folder"] = str(folder)
         runs.append(run)
