@@ -186,8 +186,8 @@ def run_one(fault: Fault, world_name: str, seed: int, out: Path) -> dict:
 
 
 def localisation_figures(errors: list[tuple[float, float, float]], drivers: list) -> dict:
-    """The localiser against ground truth: largest error, share of samples 10 cm or more off, and,
-    after a kidnap, how long until it was back within 10 cm and 5 deg for good."""
+    """The localiser against ground truth: largest position error, share of samples 10 cm or 5 deg
+    or more off, and, after a kidnap, how long until it was back within 10 cm and 5 deg for good."""
     if not errors:
         return {}
     samples = np.array(errors)

@@ -99,7 +99,7 @@ def converse(
         reply = wait_for_reply(reply_timeout_s)
         if reply is None:  # the whole wait went by (a reply ends it early, after a second or so)
             waited += reply_timeout_s
-        if reply is not None:
+        else:
             outcome = conversation.on_heard(reply)
             stats.log.append(f"{kind} (while the operator is asked): {reply!r} -> {outcome.status}")
             if outcome.status == "answered":  # a failed spoken try leaves the operator's turn running
