@@ -16,6 +16,8 @@ from it.
 
     python3 bench/bench_faults.py                                  # every fault, N = 5, both worlds
     python3 bench/bench_faults.py --faults none kidnap --runs 2 --worlds tests/worlds/mission_room.yaml
+    python3 bench/bench_faults.py --worlds default --first-seed 2 --runs 2 --out bench/results/b.json
+    python3 bench/bench_faults.py --merge bench/results/a.json bench/results/b.json --out bench/results/ab.json
 """
 
 from __future__ import annotations
@@ -202,14 +204,22 @@ def localisation_figures(errors: list[tuple[float, float, float]], drivers: list
 
 
 def summarise(runs: list[dict]) -> list[dict]:
-    """One row per fault: success, sim time against the fault-free runs, crashes, time-outs, failures."""
-    base = [r["sim_s"] for r in runs if r["fault"] == "none" and r.get("state") == "DONE"]
-    base_s = statistics.mean(base) if base else None
+    """One row per fault: success, sim time against the fault-free runs of the same world, crashes, time-outs, failures."""
+    clean_s = {}  # world -> mean sim s of its fault-free missions: each run is compared within its world
+    for world in dict.fromkeys(r["world"] for r in runs):
+        base = [
+            r["sim_s"]
+            for r in runs
+            if r["world"] == world and r["fault"] == "none" and r.get("state") == "DONE"
+        ]
+        if base:
+            clean_s[world] = statistics.mean(base)
     rows = []
     for fault in dict.fromkeys(r["fault"] for r in runs):
         mine = [r for r in runs if r["fault"] == fault]
         done = [r for r in mine if r.get("state") == "DONE"]
         mean_s = statistics.mean(r["sim_s"] for r in done) if done else None
+        ratios = [r["sim_s"] / clean_s[r["world"]] for r in done if r["world"] in clean_s]
         rows.append(
             {
                 "fault": fault,
@@ -217,7 +227,7 @@ def summarise(runs: list[dict]) -> list[dict]:
                 "done": len(done),
                 "success": round(len(done) / len(mine), 3),
                 "mean_sim_s": round(mean_s, 1) if mean_s else None,
-                "vs_fault_free": round(mean_s / base_s, 2) if mean_s and base_s else None,
+                "vs_fault_free": round(statistics.mean(ratios), 2) if ratios else None,
                 "crashes": sum(len(r.get("crashes", [])) for r in mine),
                 "timeouts": sum(r.get("timeouts", 0) for r in mine),
                 "collisions": sum(r.get("collisions", 0) for r in mine),
@@ -254,7 +264,17 @@ def main() -> int:
         "--faults", nargs="+", default=[f.name for f in FAULTS], help="fault names (default all)"
     )
     parser.add_argument("--worlds", nargs="+", default=WORLDS, help="world names or paths")
-    parser.add_argument("--runs", type=int, default=5, help="missions per fault and world (seeds 1..N)")
+    parser.add_argument("--runs", type=int, default=5, help="missions per fault and world")
+    parser.add_argument(
+        "--first-seed", type=int, default=1, help="seeds first..first+runs-1 (to add rounds to earlier ones)"
+    )
+    parser.add_argument(
+        "--merge",
+        nargs="+",
+        type=Path,
+        metavar="JSON",
+        help="only tabulate the runs of these results files together",
+    )
     parser.add_argument("--out", type=Path, default=RESULTS, help="results JSON")
     parser.add_argument("--one", nargs=3, metavar=("FAULT", "WORLD", "SEED"), help=argparse.SUPPRESS)
     parser.add_argument("--folder", type=Path, help=argparse.SUPPRESS)
@@ -267,6 +287,15 @@ def main() -> int:
         fault, world, seed = args.one
         print(json.dumps(run_one(by_name[fault], world, int(seed), args.folder)))
         return 0
+    if args.merge:
+        try:
+            runs = merged_runs(args.merge, set(args.faults))
+        except (OSError, ValueError, KeyError) as exc:
+            parser.error(f"cannot merge: {exc}")
+        write_results(args.out, runs, complete=all(json.loads(f.read_text())["complete"] for f in args.merge))
+        print_table(summarise(runs))
+        print(f"\nwrote {args.out} ({len(runs)} runs from {len(args.merge)} files)")
+        return 0
     from erazem_world import WorldError, load_world
 
     for world in args.worlds:  # before the first mission, not as 13 failed ones
@@ -277,7 +306,7 @@ def main() -> int:
     runs, total = [], len(args.faults) * len(args.worlds) * args.runs
     rounds = [
         (seed, world, fault)
-        for seed in range(1, args.runs + 1)
+        for seed in range(args.first_seed, args.first_seed + args.runs)
         for world in args.worlds
         for fault in args.faults
     ]
@@ -309,6 +338,21 @@ def main() -> int:
     print_table(summarise(runs))
     print(f"\nwrote {args.out}")
     return 0
+
+
+def merged_runs(files: list[Path], faults: set[str]) -> list[dict]:
+    """The runs of several results files, of `faults` only; the same (fault, world, seed) twice is an error."""
+    runs, seen = [], {}
+    for path in files:
+        for run in json.loads(path.read_text())["runs"]:
+            if run["fault"] not in faults:
+                continue
+            key = (run["fault"], run["world"], run["seed"])
+            if key in seen:
+                raise ValueError(f"{key} is in both {seen[key]} and {path}")
+            seen[key] = path
+            runs.append(run)
+    return runs
 
 
 def write_results(out: Path, runs: list[dict], complete: bool) -> None:
