@@ -175,6 +175,20 @@ def test_controller_turns_in_place_then_drives_within_limits_and_stops_for_obsta
     assert controller.compute((-1.1, 0.0, 0.0), path, 0.0, costmap).state == "following"
 
 
+def test_reached_position_is_released_when_the_plan_end_moves():
+    """The navigator snaps a goal off an obstacle seen while the robot turned at it (CI: nav_wells
+    reported 'going to the nearest reachable pose' 0.22 m away and stopped 0.26 m from it)."""
+    costmap = Costmap(two_rooms(), CostmapConfig())
+    controller = LocalController(ControllerConfig())
+    path = np.column_stack([np.linspace(-2.0, -1.0, 21), np.zeros(21)])
+    assert controller.compute((-1.0, 0.0, 1.0), path, 0.0, costmap).state == "rotating_to_goal"
+    jittered = np.vstack([path, [[-1.0, 0.1]]])  # the end 10 cm off, the robot 14 cm: still reached
+    assert controller.compute((-1.1, 0.0, 1.0), jittered, 0.0, costmap).state == "rotating_to_goal"
+    snapped = np.vstack([path, [[-0.8, 0.0]]])  # the end moved 0.2 m
+    assert controller.compute((-1.0, 0.0, 0.0), snapped, 0.0, costmap).state == "following"
+    assert controller.compute((-0.8, 0.0, 0.0), snapped, 0.0, costmap).state == "arrived"
+
+
 def test_robot_inside_inflation_may_move_away_or_along_but_not_creep_closer():
     costmap = Costmap(two_rooms(), CostmapConfig())
     controller = LocalController(ControllerConfig())

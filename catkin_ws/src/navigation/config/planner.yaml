@@ -60,6 +60,7 @@ angular_gain: 2.0            # rad/s per rad of heading error when turning in pl
 goal_slowdown_radius: 0.5    # m, speed ramps down inside this distance to the goal
 xy_goal_tolerance: 0.08      # m (TurtleBot dwa: 0.1-0.15)
 yaw_goal_tolerance: 0.1      # rad (TurtleBot dwa: 0.1-0.3)
+latch_release_distance: 0.15 # m the plan's end may move (a goal snapped off a new obstacle) and the reached position still counts (3 cells: more than snap wobble)
 collision_horizon: 1.0       # s a command is simulated forward for the collision check
 collision_step: 0.1          # s between checked poses
 

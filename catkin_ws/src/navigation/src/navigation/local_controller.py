@@ -6,7 +6,8 @@ the pure-pursuit arc (w = 2 v sin(alpha) / L), slowing near the goal. Each
 command is simulated forward over collision_horizon seconds on the costmap's
 obstacle distances; a command that would bring the disc closer to an obstacle
 than it may come is cut to half, a quarter, then to turning in place, and the
-step is reported as blocked. Once at the goal position (latched) it turns to the goal yaw.
+step is reported as blocked. Once at the goal position (latched) it turns to the goal yaw;
+the latch holds while the path's end stays within latch_release_distance of where it was.
 A pose or goal yaw that is not finite (a broken transform) stops the robot: state `invalid`.
 """
 
@@ -35,6 +36,7 @@ class ControllerConfig:
     goal_slowdown_radius: float = 0.5
     xy_goal_tolerance: float = 0.08
     yaw_goal_tolerance: float = 0.1
+    latch_release_distance: float = 0.15
     collision_horizon: float = 1.0
     collision_step: float = 0.1
 
@@ -55,11 +57,11 @@ class LocalController:
 
     def __init__(self, config: ControllerConfig):
         self.config = config
-        self.position_reached = False
+        self.reached_goal_xy: tuple[float, float] | None = None  # the path end whose position was reached
 
     def reset(self) -> None:
         """A new goal: forget that the last goal's position was reached."""
-        self.position_reached = False
+        self.reached_goal_xy = None
 
     def compute(
         self, pose: tuple[float, float, float], path: np.ndarray, goal_yaw: float | None, costmap: Costmap
@@ -70,10 +72,17 @@ class LocalController:
             return Command(0.0, 0.0, "invalid")  # never a NaN /cmd_vel; the navigator's timeouts decide
         goal = path[-1]
         dist_goal = math.hypot(goal[0] - x, goal[1] - y)
-        if dist_goal <= cfg.xy_goal_tolerance or self.position_reached:
+        if (
+            self.reached_goal_xy is not None
+            and math.dist(self.reached_goal_xy, goal[:2]) > cfg.latch_release_distance
+        ):
+            # the plan's end moved (a goal snapped off a newly seen obstacle): drive to where it is now
+            self.reached_goal_xy = None
+        if dist_goal <= cfg.xy_goal_tolerance or self.reached_goal_xy is not None:
             # latched, like move_base's latch_xy_goal_tolerance: turning on the spot must not
             # send the robot after a goal a few centimetres off when the estimate jitters
-            self.position_reached = True
+            if self.reached_goal_xy is None:
+                self.reached_goal_xy = (float(goal[0]), float(goal[1]))
             if goal_yaw is None:
                 return Command(0.0, 0.0, "arrived")
             error = float(normalize_angle(goal_yaw - yaw))
