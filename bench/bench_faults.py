@@ -205,15 +205,11 @@ def localisation_figures(errors: list[tuple[float, float, float]], drivers: list
 
 def summarise(runs: list[dict]) -> list[dict]:
     """One row per fault: success, sim time against the fault-free runs of the same world, crashes, time-outs, failures."""
-    clean_s = {}  # world -> mean sim s of its fault-free missions: each run is compared within its world
-    for world in dict.fromkeys(r["world"] for r in runs):
-        base = [
-            r["sim_s"]
-            for r in runs
-            if r["world"] == world and r["fault"] == "none" and r.get("state") == "DONE"
-        ]
-        if base:
-            clean_s[world] = statistics.mean(base)
+    clean_by_world: dict[str, list[float]] = {}  # each run is compared within its own world
+    for r in runs:
+        if r["fault"] == "none" and r.get("state") == "DONE":
+            clean_by_world.setdefault(r["world"], []).append(r["sim_s"])
+    clean_s = {world: statistics.mean(times) for world, times in clean_by_world.items()}
     rows = []
     for fault in dict.fromkeys(r["fault"] for r in runs):
         mine = [r for r in runs if r["fault"] == fault]
@@ -289,10 +285,10 @@ def main() -> int:
         return 0
     if args.merge:
         try:
-            runs = merged_runs(args.merge, set(args.faults))
+            runs, complete = merged_runs(args.merge, set(args.faults))
         except (OSError, ValueError, KeyError) as exc:
             parser.error(f"cannot merge: {exc}")
-        write_results(args.out, runs, complete=all(json.loads(f.read_text())["complete"] for f in args.merge))
+        write_results(args.out, runs, complete=complete)
         print_table(summarise(runs))
         print(f"\nwrote {args.out} ({len(runs)} runs from {len(args.merge)} files)")
         return 0
@@ -340,11 +336,14 @@ def main() -> int:
     return 0
 
 
-def merged_runs(files: list[Path], faults: set[str]) -> list[dict]:
-    """The runs of several results files, of `faults` only; the same (fault, world, seed) twice is an error."""
-    runs, seen = [], {}
+def merged_runs(files: list[Path], faults: set[str]) -> tuple[list[dict], bool]:
+    """The runs of several results files, of `faults` only, and whether every file was complete;
+    the same (fault, world, seed) twice is an error."""
+    runs, seen, complete = [], {}, True
     for path in files:
-        for run in json.loads(path.read_text())["runs"]:
+        results = json.loads(path.read_text())
+        complete = complete and results["complete"]
+        for run in results["runs"]:
             if run["fault"] not in faults:
                 continue
             key = (run["fault"], run["world"], run["seed"])
@@ -352,7 +351,7 @@ def merged_runs(files: list[Path], faults: set[str]) -> list[dict]:
                 raise ValueError(f"{key} is in both {seen[key]} and {path}")
             seen[key] = path
             runs.append(run)
-    return runs
+    return runs, complete
 
 
 def write_results(out: Path, runs: list[dict], complete: bool) -> None:

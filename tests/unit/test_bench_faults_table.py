@@ -56,8 +56,9 @@ def test_merge_keeps_chosen_faults_and_refuses_a_mission_twice(tmp_path):
     first = write(
         tmp_path / "a.json", [mission("none", "w", 1, 100.0), mission("all_at_once", "w", 1, 150.0)]
     )
-    second = write(tmp_path / "b.json", [mission("none", "w", 2, 120.0)])
-    runs = bench_faults.merged_runs([first, second], {"none"})
+    second = write(tmp_path / "b.json", [mission("none", "w", 2, 120.0)], complete=False)
+    runs, complete = bench_faults.merged_runs([first, second], {"none"})
     assert [(r["fault"], r["seed"]) for r in runs] == [("none", 1), ("none", 2)]
+    assert not complete
     with pytest.raises(ValueError, match="in both"):
         bench_faults.merged_runs([first, first], {"none"})
