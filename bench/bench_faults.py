@@ -28,7 +28,6 @@ import math
 import os
 import re
 import statistics
-import subprocess
 import sys
 import tempfile
 import time
@@ -44,6 +43,7 @@ RESULTS = ROOT / "bench" / "results" / "faults.json"
 WORLDS = ["tests/worlds/mission_room.yaml", "default"]
 TIME_LIMIT_S = 900.0  # sim s the brain gets per mission
 WALL_LIMIT_S = 1800.0  # wall s one mission may take before the benchmark stops it
+MISSION_PROCESS_LIMIT_S = WALL_LIMIT_S + 120.0  # wall s before a hung `--one` process is killed, tree and all
 DIED_RE = re.compile(r"\[([\w-]+?)-\d+\] process has died \[pid (\d+), exit code (-?\d+)")
 TIMEOUT_RE = re.compile(r"took longer than its time-out|timed out after")
 SEARCH_STATES = ("FINDING_WOMAN",)
@@ -292,6 +292,8 @@ def main() -> int:
         print_table(summarise(runs))
         print(f"\nwrote {args.out} ({len(runs)} runs from {len(args.merge)} files)")
         return 0
+    from launcher import run_with_deadline
+
     from erazem_world import WorldError, load_world
 
     for world in args.worlds:  # before the first mission, not as 13 failed ones
@@ -309,19 +311,21 @@ def main() -> int:
     for seed, world, fault in rounds:  # round by round: a run stopped early has every fault about as often
         folder = Path(tempfile.mkdtemp(prefix=f"erazem-fault-{fault}-"))
         argv = [sys.executable, __file__, "--one", fault, world, str(seed), "--folder", str(folder)]
-        child_said = ""
+        done = run_with_deadline(argv, MISSION_PROCESS_LIMIT_S, cwd=ROOT)
         try:
-            done = subprocess.run(argv, cwd=ROOT, capture_output=True, text=True, timeout=WALL_LIMIT_S + 120)
-            child_said = (done.stderr.strip().splitlines() or [""])[-1]
+            if done.timed_out:
+                raise ValueError(
+                    f"the mission process ran past {MISSION_PROCESS_LIMIT_S:.0f} wall s and was killed"
+                )
             run = json.loads(done.stdout.strip().splitlines()[-1])
-        except (subprocess.TimeoutExpired, IndexError, ValueError) as exc:
+        except (IndexError, ValueError) as exc:
+            said = done.last_words()
             run = {
                 "fault": fault,
                 "world": world,
                 "seed": seed,
                 "state": "none",
-                "reason": f"bench: {exc}"
-                + (f"; the mission's last words: {child_said}" if child_said else ""),
+                "reason": f"bench: {exc}" + (f"; the mission's last words: {said}" if said else ""),
             }
         run["folder"] = str(folder)
         runs.append(run)

@@ -30,7 +30,6 @@ import json
 import math
 import os
 import platform
-import subprocess
 import sys
 import tempfile
 import time
@@ -368,6 +367,8 @@ def fine_approach_run(world: str) -> dict:
     fine approach, arm at every well and ring, ground truth to score) and leaves its
     figures in a JSON file.
     """
+    from launcher import run_with_deadline
+
     from erazem_world import load_world
 
     start = load_world(world).robot
@@ -377,15 +378,11 @@ def fine_approach_run(world: str) -> dict:
         argv = ["rostest", "erazem_tests", FINE_TEST, f"world:={world}"]
         argv += [f"initial_x:={start.x}", f"initial_y:={start.y}", f"initial_yaw:={start.yaw}"]
         start_s = time.monotonic()
-        try:
-            done = subprocess.run(
-                argv, cwd=ROOT, env=env, timeout=FINE_TIMEOUT_S, capture_output=True, text=True
-            )
-            rc = done.returncode
-            if rc:
-                print(f"{world}: rostest exit {rc}:\n{done.stdout[-3000:]}", flush=True)
-        except subprocess.TimeoutExpired:
-            rc = -1
+        done = run_with_deadline(argv, FINE_TIMEOUT_S, cwd=ROOT, env=env)
+        rc = -1 if done.timed_out else done.returncode
+        if rc:
+            late = f" (killed after {FINE_TIMEOUT_S} wall s)" if done.timed_out else ""
+            print(f"{world}: rostest exit {rc}{late}:\n{done.stdout[-3000:]}", flush=True)
         figures = json.loads(out.read_text()) if out.exists() else {}
     figures.update(test_rc=rc, wall_s=round(time.monotonic() - start_s, 1))
     return figures

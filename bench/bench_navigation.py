@@ -36,7 +36,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
 sys.path.insert(0, str(ROOT / "tests" / "integration"))
 
-from launcher import RosMaster  # noqa: E402
+from launcher import RosMaster, run_with_deadline  # noqa: E402
 
 from erazem_geometry.grid import OCCUPIED, OccupancyGrid  # noqa: E402
 from navigation.costmap import Costmap, CostmapConfig  # noqa: E402
@@ -412,7 +412,6 @@ def wells_drive() -> int:
     world:=NAME x:=.. y:=.. yaw:=.., tests/worlds/gen_N.yaml), which leaves its report in
     $ERAZEM_NAV_WELLS_RESULTS.
     """
-    import subprocess
     import tempfile
 
     from test_nav_wells import GENERATED_WORLD_SEEDS
@@ -432,9 +431,12 @@ def wells_drive() -> int:
             robot = load_world(path).robot
             argv = ["rostest", "erazem_tests", "nav_wells.test", f"world:={world_arg}"]
             argv += [f"x:={robot.x}", f"y:={robot.y}", f"yaw:={robot.yaw}"]
-            done = subprocess.run(argv, cwd=ROOT, env=env, timeout=900, capture_output=True, text=True)
+            done = run_with_deadline(argv, 900, cwd=ROOT, env=env)
             if not out.exists():
-                print(f"  {world_arg}: the rostest run left no report:\n{done.stdout[-3000:]}", flush=True)
+                late = " (killed after 900 wall s)" if done.timed_out else ""
+                print(
+                    f"  {world_arg}: the rostest run left no report{late}:\n{done.stdout[-3000:]}", flush=True
+                )
                 rows.append(
                     {
                         "world": world_arg,

@@ -24,6 +24,7 @@ import subprocess
 import tempfile
 import time
 import xmlrpc.client
+from dataclasses import dataclass
 from pathlib import Path
 
 REPO_ROOT = Path(__file__).resolve().parents[1]
@@ -69,6 +70,54 @@ def _kill(pid: int) -> None:
         os.kill(pid, signal.SIGKILL)
     except ProcessLookupError:
         pass
+
+
+def kill_process_tree(pid: int) -> None:
+    """SIGKILL a process and every process it started (listed first: once the parent is
+    dead its children are re-parented and can no longer be found from it)."""
+    tree = descendants(pid)
+    for member in [pid, *tree]:
+        _kill(member)
+
+
+@dataclass
+class DeadlinedRun:
+    """What a command run by `run_with_deadline` left: exit status, output, whether it hung."""
+
+    returncode: int | None
+    stdout: str
+    stderr: str
+    timed_out: bool
+
+    def last_words(self) -> str:
+        """The last line the command wrote to stderr (or stdout), for a one-line failure reason."""
+        lines = (self.stderr.strip() or self.stdout.strip()).splitlines()
+        return lines[-1] if lines else ""
+
+
+def run_with_deadline(argv: list[str], timeout_s: float, **popen_kwargs) -> DeadlinedRun:
+    """Run `argv` to its end or for `timeout_s` wall seconds, capturing its text output.
+
+    subprocess.run's timeout kills only the direct child: a benchmark's child that
+    hangs would leave its roscore, roslaunch and nodes running, and they would slow
+    every later run. Here the whole process tree is killed, and the output written
+    before the deadline is kept so the caller can say why.
+    """
+    child = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **popen_kwargs)
+    try:
+        stdout, stderr = child.communicate(timeout=timeout_s)
+        return DeadlinedRun(child.returncode, stdout, stderr, timed_out=False)
+    except subprocess.TimeoutExpired:
+        kill_process_tree(child.pid)
+    try:
+        stdout, stderr = child.communicate(timeout=10.0)
+    except subprocess.TimeoutExpired as still_open:  # a process that left the tree holds the pipes
+        stdout, stderr = (_text(still_open.output), _text(still_open.stderr))
+    return DeadlinedRun(child.poll(), stdout, stderr, timed_out=True)
+
+
+def _text(output: bytes | str | None) -> str:
+    return output.decode(errors="replace") if isinstance(output, bytes) else output or ""
 
 
 class ManagedProcess:
