@@ -204,7 +204,11 @@ def localisation_figures(errors: list[tuple[float, float, float]], drivers: list
 
 
 def summarise(runs: list[dict]) -> list[dict]:
-    """One row per fault: success, sim time against the fault-free runs of the same world, crashes, time-outs, failures."""
+    """One row per fault: success, sim time against the fault-free runs of the same world, crashes, time-outs, failures.
+
+    The ratio is given as mean and median: a mission whose start turn misses Gargamel
+    takes some 230 s longer whatever the fault, and the median keeps one such mission
+    from hiding what the fault itself costs."""
     clean_by_world: dict[str, list[float]] = {}  # each run is compared within its own world
     for r in runs:
         if r["fault"] == "none" and r.get("state") == "DONE":
@@ -224,6 +228,7 @@ def summarise(runs: list[dict]) -> list[dict]:
                 "success": round(len(done) / len(mine), 3),
                 "mean_sim_s": round(mean_s, 1) if mean_s else None,
                 "vs_fault_free": round(statistics.mean(ratios), 2) if ratios else None,
+                "median_vs_fault_free": round(statistics.median(ratios), 2) if ratios else None,
                 "crashes": sum(len(r.get("crashes", [])) for r in mine),
                 "timeouts": sum(r.get("timeouts", 0) for r in mine),
                 "collisions": sum(r.get("collisions", 0) for r in mine),
@@ -239,13 +244,15 @@ def summarise(runs: list[dict]) -> list[dict]:
 
 def print_table(rows: list[dict]) -> None:
     print(
-        f"\n{'fault':20s} {'done':>7s} {'sim s':>7s} {'x clean':>8s} {'crashes':>8s} {'time-outs':>9s} {'collisions':>10s}"
+        f"\n{'fault':20s} {'done':>7s} {'sim s':>7s} {'x clean':>8s} {'median x':>9s} {'crashes':>8s}"
+        f" {'time-outs':>9s} {'collisions':>10s}"
     )
     for row in rows:
         sim = f"{row['mean_sim_s']:.0f}" if row["mean_sim_s"] else "-"
         ratio = f"{row['vs_fault_free']:.2f}" if row["vs_fault_free"] else "-"
+        median = f"{row['median_vs_fault_free']:.2f}" if row.get("median_vs_fault_free") else "-"
         print(
-            f"{row['fault']:20s} {row['done']:>3d}/{row['runs']:<3d} {sim:>7s} {ratio:>8s} {row['crashes']:>8d}"
+            f"{row['fault']:20s} {row['done']:>3d}/{row['runs']:<3d} {sim:>7s} {ratio:>8s} {median:>9s} {row['crashes']:>8d}"
             f" {row['timeouts']:>9d} {row['collisions']:>10d}"
         )
         for failure in row["failures"]:

@@ -39,6 +39,7 @@ def test_ratio_is_taken_within_each_world():
     ]
     row = {r["fault"]: r for r in bench_faults.summarise(runs)}["kidnap"]
     assert row["vs_fault_free"] == pytest.approx((1.1 + 1.3 + 1.0) / 3, abs=0.01)
+    assert row["median_vs_fault_free"] == pytest.approx(1.1, abs=0.01)
     assert row["done"] == 3 and row["runs"] == 3 and row["success"] == 1.0
 
 
