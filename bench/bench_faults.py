@@ -320,12 +320,8 @@ def main() -> int:
         argv = [sys.executable, __file__, "--one", fault, world, str(seed), "--folder", str(folder)]
         done = run_with_deadline(argv, MISSION_PROCESS_LIMIT_S, cwd=ROOT)
         try:
-            if done.timed_out:
-                raise ValueError(
-                    f"the mission process ran past {MISSION_PROCESS_LIMIT_S:.0f} wall s and was killed"
-                )
-            run = json.loads(done.stdout.strip().splitlines()[-1])
-        except (IndexError, ValueError) as exc:
+            run = mission_result(done)
+        except ValueError as exc:
             said = done.last_words()
             run = {
                 "fault": fault,
@@ -345,6 +341,16 @@ def main() -> int:
     print_table(summarise(runs))
     print(f"\nwrote {args.out}")
     return 0
+
+
+def mission_result(done) -> dict:
+    """The result line a `--one` mission process printed last; ValueError saying why there is none."""
+    if done.timed_out:
+        raise ValueError(f"the mission process hung{done.killed_note()}")
+    lines = done.stdout.strip().splitlines()
+    if not lines:
+        raise ValueError(f"the mission process printed no result (exit {done.returncode})")
+    return json.loads(lines[-1])
 
 
 def merged_runs(files: list[Path], faults: set[str]) -> tuple[list[dict], bool]:

@@ -381,8 +381,7 @@ def fine_approach_run(world: str) -> dict:
         done = run_with_deadline(argv, FINE_TIMEOUT_S, cwd=ROOT, env=env)
         rc = -1 if done.timed_out else done.returncode
         if rc:
-            late = f" (killed after {FINE_TIMEOUT_S} wall s)" if done.timed_out else ""
-            print(f"{world}: rostest exit {rc}{late}:\n{done.stdout[-3000:]}", flush=True)
+            print(f"{world}: rostest exit {rc}{done.killed_note()}:\n{done.stdout[-3000:]}", flush=True)
         figures = json.loads(out.read_text()) if out.exists() else {}
     figures.update(test_rc=rc, wall_s=round(time.monotonic() - start_s, 1))
     return figures

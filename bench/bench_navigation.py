@@ -433,9 +433,9 @@ def wells_drive() -> int:
             argv += [f"x:={robot.x}", f"y:={robot.y}", f"yaw:={robot.yaw}"]
             done = run_with_deadline(argv, 900, cwd=ROOT, env=env)
             if not out.exists():
-                late = " (killed after 900 wall s)" if done.timed_out else ""
                 print(
-                    f"  {world_arg}: the rostest run left no report{late}:\n{done.stdout[-3000:]}", flush=True
+                    f"  {world_arg}: the rostest run left no report{done.killed_note()}:\n{done.stdout[-3000:]}",
+                    flush=True,
                 )
                 rows.append(
                     {

@@ -88,6 +88,11 @@ class DeadlinedRun:
     stdout: str
     stderr: str
     timed_out: bool
+    timeout_s: float
+
+    def killed_note(self) -> str:
+        """' (killed after N wall s)' for a run that hit its deadline, '' for one that ended."""
+        return f" (killed after {self.timeout_s:.0f} wall s)" if self.timed_out else ""
 
     def last_words(self) -> str:
         """The last line the command wrote to stderr (or stdout), for a one-line failure reason."""
@@ -106,14 +111,14 @@ def run_with_deadline(argv: list[str], timeout_s: float, **popen_kwargs) -> Dead
     child = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **popen_kwargs)
     try:
         stdout, stderr = child.communicate(timeout=timeout_s)
-        return DeadlinedRun(child.returncode, stdout, stderr, timed_out=False)
+        return DeadlinedRun(child.returncode, stdout, stderr, timed_out=False, timeout_s=timeout_s)
     except subprocess.TimeoutExpired:
         kill_process_tree(child.pid)
     try:
         stdout, stderr = child.communicate(timeout=10.0)
     except subprocess.TimeoutExpired as still_open:  # a process that left the tree holds the pipes
         stdout, stderr = (_text(still_open.output), _text(still_open.stderr))
-    return DeadlinedRun(child.poll(), stdout, stderr, timed_out=True)
+    return DeadlinedRun(child.poll(), stdout, stderr, timed_out=True, timeout_s=timeout_s)
 
 
 def _text(output: bytes | str | None) -> str:

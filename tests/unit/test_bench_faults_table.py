@@ -63,3 +63,16 @@ def test_merge_keeps_chosen_faults_and_refuses_a_mission_twice(tmp_path):
     assert not complete
     with pytest.raises(ValueError, match="in both"):
         bench_faults.merged_runs([first, first], {"none"})
+
+
+def test_a_mission_process_without_a_result_says_why():
+    from launcher import DeadlinedRun  # bench/ is on sys.path once bench_faults is loaded
+
+    hung = DeadlinedRun(None, "", "waiting", timed_out=True, timeout_s=1920.0)
+    with pytest.raises(ValueError, match=r"hung \(killed after 1920 wall s\)"):
+        bench_faults.mission_result(hung)
+    silent = DeadlinedRun(1, "", "Traceback", timed_out=False, timeout_s=1920.0)
+    with pytest.raises(ValueError, match=r"printed no result \(exit 1\)"):
+        bench_faults.mission_result(silent)
+    finished = DeadlinedRun(0, 'starting\n{"state": "DONE"}\n', "", timed_out=False, timeout_s=1920.0)
+    assert bench_faults.mission_result(finished) == {"state": "DONE"}

@@ -46,6 +46,7 @@ def test_a_hung_run_is_killed_with_its_grandchildren_and_keeps_its_last_words():
     assert done.timed_out
     assert took < 20.0, f"the deadline of 3 s took {took:.1f} s (a grandchild kept the pipes open?)"
     assert done.last_words() == "waiting for the brain"
+    assert done.killed_note() == " (killed after 3 wall s)"
     grandchild = int(done.stdout.split()[0])
     deadline = time.monotonic() + 5.0
     while alive(grandchild) and time.monotonic() < deadline:
@@ -61,3 +62,4 @@ def test_a_run_that_ends_in_time_gives_its_exit_status_and_output():
     assert done.returncode == 3
     assert done.stdout.strip() == '{"state": "DONE"}'
     assert done.last_words() == '{"state": "DONE"}'
+    assert done.killed_note() == ""
