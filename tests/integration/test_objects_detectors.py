@@ -45,9 +45,10 @@ TRANSFORM_TOLERANCE_S = 0.5
 SIM_RTF = 2.0
 CAMERA_RATE_HZ = 5.0  # half the Kinect rate: the sim renders half as much on the shared CPU
 # (waypoint, targets to face there); targets are ("ring" | "cylinder", index in the world file).
+# From (0.8, -0.4) the black well (4) stands 80 % behind the red one (2): it is faced from (1.6, -1.4).
 STATIONS = [
-    ((0.8, -0.4), [("cylinder", 2), ("cylinder", 4), ("cylinder", 3)]),
-    ((1.6, -1.4), [("ring", 4)]),
+    ((0.8, -0.4), [("cylinder", 2), ("cylinder", 3)]),
+    ((1.6, -1.4), [("cylinder", 4), ("ring", 4)]),
     ((2.1, -0.8), [("ring", 2)]),
     ((1.0, 0.8), [("ring", 3)]),
     ((-0.2, 1.0), []),
@@ -57,6 +58,31 @@ STATIONS = [
     ((-1.7, -0.4), []),
     ((-0.9, -0.7), [("ring", 0), ("cylinder", 0)]),
 ]
+
+
+RING_HALF_WIDTH_M = 0.1  # a ring seen edge-on is at most this wide either side of its centre
+MIN_VISIBLE_FRACTION = 0.9
+
+
+def visible_fraction(station: tuple[float, float], kind: str, index: int) -> float:
+    """Share of the target's width, seen from the station, that no nearer well hides (top view)."""
+    centre = target_xyz(kind, index)[:2] - np.asarray(station)
+    distance = float(np.linalg.norm(centre))
+    half_width = WORLD.cylinders[index].radius if kind == "cylinder" else RING_HALF_WIDTH_M
+    bearing, half_angle = math.atan2(centre[1], centre[0]), math.asin(min(1.0, half_width / distance))
+    rays = np.linspace(bearing - half_angle, bearing + half_angle, 201)
+    clear = np.ones(rays.shape, dtype=bool)
+    for other_index, well in enumerate(WORLD.cylinders):
+        if kind == "cylinder" and other_index == index:
+            continue
+        offset = np.array([well.x, well.y]) - np.asarray(station)
+        other_distance = float(np.linalg.norm(offset))
+        if other_distance >= distance:
+            continue
+        other_bearing = math.atan2(offset[1], offset[0])
+        other_half = math.asin(min(1.0, well.radius / other_distance))
+        clear &= np.abs(np.arctan2(np.sin(rays - other_bearing), np.cos(rays - other_bearing))) > other_half
+    return float(clear.mean())
 
 
 def ring_normal(index: int) -> np.ndarray:
@@ -99,6 +125,14 @@ def test_route_is_drivable_on_the_map():
             p, q, c = np.array(a), np.array(b), np.array([cylinder.x, cylinder.y])
             t = np.clip(np.dot(c - p, q - p) / np.dot(q - p, q - p), 0.0, 1.0)
             assert np.linalg.norm(p + t * (q - p) - c) > cylinder.radius + ROBOT_RADIUS_M + 0.05
+
+
+def test_every_faced_target_is_in_plain_view():
+    """No nearer well hides a target from its station: a 2 s look at a sliver is no test of the detector."""
+    for station, targets in STATIONS:
+        for kind, index in targets:
+            seen = visible_fraction(station, kind, index)
+            assert seen >= MIN_VISIBLE_FRACTION, f"{kind} {index} from {station}: only {seen:.0%} in view"
 
 
 class Driver:

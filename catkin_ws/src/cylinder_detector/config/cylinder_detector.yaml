@@ -81,9 +81,8 @@ detector:
 
 # --- view gate (erazem_geometry.views): skip frames whose view barely changed since the last one
 # processed (standing still, creeping); all zero processes every frame. Driving at 0.3 m/s about every
-# other frame passes, turning on the spot every frame, standing still two a second (one a second let a
-# 2 s look at the black well beside the wall end with no fit in about 1 run of 5). The shutdown log
-# line says how many frames were processed.
+# other frame passes, turning on the spot every frame, standing still two a second (a 2 s look at a
+# well gives four fits). The shutdown log line says how many frames were processed.
 view_gate:
   min_translation: 0.05  # m the camera moved since the last processed frame
   min_rotation: 0.05     # rad it turned since then
