@@ -33,6 +33,7 @@ class Watch:
         self.rospy = rospy
         self.lock = threading.Lock()
         self.states: list[str] = []
+        self.entered: dict[str, float] = {}  # state -> sim time the brain first entered it
         self.events: list[dict] = []
         self.truth = None  # nav_msgs/Odometry
         self.trusted: dict[str, list] = {"cylinder": [], "ring": []}  # type -> robustifier messages
@@ -47,6 +48,7 @@ class Watch:
     def _on_state(self, msg) -> None:
         with self.lock:
             self.states.append(msg.data)
+            self.entered.setdefault(msg.data, self.rospy.get_time())
 
     def _on_event(self, msg) -> None:
         with self.lock:
@@ -68,6 +70,12 @@ class Watch:
         """Whether the brain has entered any of `states` so far."""
         with self.lock:
             return any(s in states for s in self.states)
+
+    def first_entered(self, states: tuple[str, ...]) -> float | None:
+        """Sim time the brain first entered any of `states`; None if it has not yet."""
+        with self.lock:
+            times = [self.entered[s] for s in states if s in self.entered]
+        return min(times, default=None)
 
     def true_pose(self) -> tuple[float, float, float] | None:
         return pose_of(self.truth)
@@ -118,13 +126,14 @@ def free_place_near(
 
 
 class KillNode:
-    """SIGKILL `node` once the brain has entered `when` (roslaunch respawns it)."""
+    """SIGKILL `node` once the brain has been in `when` for `after_s` sim s (roslaunch respawns it)."""
 
-    def __init__(self, node: str, when: tuple[str, ...]):
-        self.node, self.when, self.done = node, when, {}
+    def __init__(self, node: str, when: tuple[str, ...], after_s: float = 0.0):
+        self.node, self.when, self.after_s, self.done = node, when, after_s, {}
 
     def poll(self, watch: Watch) -> None:
-        if self.done or not watch.seen(self.when):
+        entered = watch.first_entered(self.when)
+        if self.done or entered is None or watch.rospy.get_time() < entered + self.after_s:
             return
         pid = node_pid(self.node)
         if pid is None:

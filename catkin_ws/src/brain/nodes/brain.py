@@ -104,6 +104,9 @@ class RosBody:
         self.movement = actionlib.SimpleActionClient("/movement", MovementTaskAction)
         if not self.movement.wait_for_server(rospy.Duration(self.cfg["server_timeout_s"])):
             raise RuntimeError("brain: the movement controller (/movement) did not come up")
+        # A brain that roslaunch respawned finds its predecessor's tasks still queued, ahead of its own
+        # (on gen_2 a 15-goal wander ran 240 s before the approach to the woman): cancel them.
+        self.movement.cancel_goals_at_and_before_time(rospy.Time.now())
 
     # ---- callbacks ---------------------------------------------------------------
     def on_detection(self, msg: ObjectDetection) -> None:
