@@ -19,13 +19,27 @@ import pytest
 
 from brain.dialogue import parse_yes_no
 from erazem_world.loader import load_world
-from support import Nodes, wait_until
+from support import NodeLog, Nodes, wait_until
 
 pytestmark = pytest.mark.integration
 
 WORLD = load_world("default")
 SIM_LIMIT_S = 600.0
 WALL_LIMIT_S = 1500.0
+ROBOT_NODES = (
+    "/brain",
+    "/movement",
+    "/planner",
+    "/localiser",
+    "/map_server",
+    "/face_detector",
+    "/ring_detector",
+    "/cylinder_detector",
+    "/robustifier_faces",
+    "/robustifier_rings",
+    "/robustifier_cylinders",
+    "/greeter",
+)
 
 
 @pytest.fixture(scope="module")
@@ -113,3 +127,13 @@ def test_gargamel_judged_only_after_the_picture(mission):
 
 def test_no_collision(mission):
     assert named(mission["events"], "collision") == []
+
+
+def test_no_robot_node_logged_an_error(mission):
+    """An ERROR on /rosout reads as a fault to whoever watches it; a mission that went well logs none."""
+    errors = {
+        node: [line for line in NodeLog(node).text().splitlines() if line.startswith("[rosout][ERROR]")]
+        for node in ROBOT_NODES
+    }
+    assert all(NodeLog(node).files() for node in ROBOT_NODES), "a robot node's log file is missing"
+    assert not any(errors.values()), {node: lines[:3] for node, lines in errors.items() if lines}

@@ -25,7 +25,6 @@ from pathlib import Path
 # This script is named like its package: keep nodes/ (or catkin's relay folder) from shadowing it.
 sys.path = [p for p in sys.path if not os.path.isfile(os.path.join(p or os.curdir, "brain.py"))]
 
-import actionlib
 import rospy
 import tf2_ros
 from geometry_msgs.msg import PoseStamped
@@ -38,7 +37,7 @@ from brain.memory import GalleryPerson, Memory, TrustedObject
 from brain.progress import load_progress, progress_data, resume, save_progress
 from brain.sightings import Sighting, confirmation
 from brain.talk import TalkStats, converse
-from erazem_geometry.actions import wait_for_goal
+from erazem_geometry.actions import SimpleActionClient, wait_for_goal
 from erazem_geometry.camera import PinholeCamera
 from erazem_geometry.grid import OccupancyGrid
 from erazem_geometry.messages import pose2d_from_pose, pose_from_xyz_yaw
@@ -101,7 +100,7 @@ class RosBody:
         self.sightings: deque[Sighting] = deque(maxlen=3000)  # raw wells and rings, to confirm them
         for topic in self.cfg["confirm_topics"]:
             rospy.Subscriber(topic, ObjectDetection, self.on_raw_detection, queue_size=50)
-        self.movement = actionlib.SimpleActionClient("/movement", MovementTaskAction)
+        self.movement = SimpleActionClient("/movement", MovementTaskAction)
         if not self.movement.wait_for_server(rospy.Duration(self.cfg["server_timeout_s"])):
             raise RuntimeError("brain: the movement controller (/movement) did not come up")
         # A brain that roslaunch respawned finds its predecessor's tasks still queued, ahead of its own

@@ -28,7 +28,7 @@ from std_msgs.msg import String
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 from visualization_msgs.msg import MarkerArray
 
-from erazem_geometry.actions import wait_for_goal
+from erazem_geometry.actions import SimpleActionClient, wait_for_goal
 from erazem_geometry.grid import OccupancyGrid
 from erazem_geometry.messages import pose2d_from_pose, pose_from_xyz_yaw, position_sd_from_covariance
 from erazem_geometry.transforms import matrix_from_transform_msg, pose2d_from_matrix, yaw_from_quaternion
@@ -65,7 +65,7 @@ class RosRobot:
         self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
         self.cmd_pub = rospy.Publisher("cmd_vel", Twist, queue_size=1)
         self.arm_pub = rospy.Publisher("arm_controller/command", JointTrajectory, queue_size=1)
-        self.move_base = actionlib.SimpleActionClient("move_base", MoveBaseAction)
+        self.move_base = SimpleActionClient("move_base", MoveBaseAction)
         self._odom_yaw = self._joints = self._grid = self._pose_sd = None
         self._wells: dict[str, tuple[float, float]] = {}
         rospy.Subscriber("odom", Odometry, self.on_odom, queue_size=5)

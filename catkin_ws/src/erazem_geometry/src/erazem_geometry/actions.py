@@ -7,11 +7,29 @@ transitions in between: the client logs "Got a transition callback on a goal
 handle that we're not tracking", drops them, and `wait_for_result` never
 returns, so the caller waits out its whole time-out. The handle's own state
 machine did follow the server to DONE, so asking it directly is reliable.
+`SimpleActionClient` here drops those transitions without the ERROR, which
+read like a fault to anyone watching /rosout (it was logged in 72 of 103 fault
+missions, by the brain and the movement controller).
 """
 
 from __future__ import annotations
 
+import actionlib
 from actionlib import CommState
+
+
+class SimpleActionClient(actionlib.SimpleActionClient):
+    """actionlib's SimpleActionClient without the false ERROR of its send_goal race.
+
+    Transitions of a handle it does not (yet, or any more) track are dropped as
+    actionlib drops them, silently; `wait_for_goal` reads the handle's own state, so
+    nothing waits on them.
+    """
+
+    def _handle_transition(self, gh) -> None:
+        if gh != self.gh:
+            return
+        super()._handle_transition(gh)
 
 
 def goal_done(client) -> bool:
