@@ -122,8 +122,11 @@ def test_the_killed_brains_task_does_not_run_ahead_of_the_new_brains(mission):
     killed_at = {node: sim_s for _, node, _, sim_s in mission["kills"]}
     brain_killed, movement_killed = killed_at["/brain"], killed_at["/movement"]
     queue = [(t, task_ids(s)) for t, s in mission["queue"] if t < movement_killed]  # ids restart with it
-    orphans = set().union(*(ids for t, ids in queue if t <= brain_killed + IN_FLIGHT_S))
-    assert orphans, f"no task was queued when the brain was killed at {brain_killed:.1f} s: nothing tested"
+    before = [ids for t, ids in queue if t <= brain_killed + IN_FLIGHT_S]
+    orphans = set().union(*before)  # every task the killed brain sent
+    assert before and before[-1], (
+        f"no task was queued or running at the kill ({brain_killed:.1f} s): nothing tested"
+    )
     sent_by_new = [t for t, ids in queue if t > brain_killed + IN_FLIGHT_S and ids - orphans]
     assert sent_by_new, "the respawned brain sent no task before the movement controller was killed"
     left = [(round(t - brain_killed, 1), sorted(ids & orphans)) for t, ids in queue if t >= sent_by_new[0]]
