@@ -68,8 +68,7 @@ class Watch:
 
     def seen(self, states: tuple[str, ...]) -> bool:
         """Whether the brain has entered any of `states` so far."""
-        with self.lock:
-            return any(s in states for s in self.states)
+        return self.first_entered(states) is not None
 
     def first_entered(self, states: tuple[str, ...]) -> float | None:
         """Sim time the brain first entered any of `states`; None if it has not yet."""
