@@ -7,7 +7,7 @@ test SIGKILLs one node at each of four moments and roslaunch respawns it:
   and the task the old one left in the movement queue is cancelled, not run first;
 - the face robustifier right after: the brain keeps the faces it trusted;
 - the movement controller during the well's task: the brain waits for it and sends
-  the task again;
+  the task again, and the new controller goes on with the wander tour the old one saved;
 - the localiser on the way to the ring: it starts from the estimate it saved.
 The mission must still end DONE, with the coin, the ring and the yes for her.
 """
@@ -27,7 +27,7 @@ WALL_LIMIT_S = 1000.0
 KILLS = [  # (state whose entry triggers it, node, what its log must then say)
     ("FINDING_WOMAN", "/brain", "brain: resuming "),
     ("APPROACHING_WOMAN", "/robustifier_faces", ""),
-    ("APPROACHING_CYLINDER", "/movement", ""),
+    ("APPROACHING_CYLINDER", "/movement", "movement: restarted; resuming the wander tour"),
     ("FINDING_RING", "/localiser", "localiser: restarted; resuming from the saved map -> odom"),
 ]
 # The brain is killed this long after it entered FINDING_WOMAN, just after it sent its next task.

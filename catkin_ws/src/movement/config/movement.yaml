@@ -20,6 +20,8 @@ queue_publish_rate_hz: 1.0
 start_pose_wait_s: 20.0
 # Exploration goals for the wander task. Empty: computed from /map with
 # movement.exploration (config/exploration.yaml). A list of [x, y, yaw] overrides them.
+# The tour and the goals done are kept on the parameter server as ~wander_plan (not set here):
+# a controller respawned by roslaunch (same /run_id) goes on with the goals it had left.
 wander_goals: []
 
 # ---- tasks (movement.tasks.TaskConfig) ----

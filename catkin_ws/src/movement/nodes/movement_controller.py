@@ -186,7 +186,8 @@ class MovementNode:
     def __init__(self) -> None:
         params = rospy.get_param("~", {})
         classes = (NodeConfig, TaskConfig, FineApproachConfig)
-        for key in unknown_keys(params, *classes, extra=("arm", "exploration", "wander_goals")):
+        extra = ("arm", "exploration", "wander_goals", "wander_plan")
+        for key in unknown_keys(params, *classes, extra=extra):
             rospy.logwarn("movement: unknown parameter ~%s ignored", key)
         self.config = config_from_params(NodeConfig, params)
         arm = ArmPoses.from_dict(params["arm"])
@@ -194,6 +195,17 @@ class MovementNode:
         self.exploration_config = config_from_params(ExplorationConfig, params.get("exploration", {}))
         self.fixed_goals = [tuple(g) for g in params.get("wander_goals", [])]
         self.wander = WanderPlan(self.fixed_goals)
+        self.run_id = str(rospy.get_param("/run_id", ""))
+        # respawned by roslaunch: go on with the tour the killed node saved, not from its first goal
+        self.tour_resumed = self.wander.resume(params.get("wander_plan"), self.run_id)
+        if self.tour_resumed:
+            rospy.logwarn(
+                "movement: restarted; resuming the wander tour (%d of %d goals done, pass %d)",
+                len(self.wander.done),
+                len(self.wander.goals),
+                self.wander.passes + 1,
+            )
+        self.wander.on_change = self.save_wander_plan
         fine = config_from_params(FineApproachConfig, params)
         self.runner = TaskRunner(self.robot, config_from_params(TaskConfig, params), fine, arm, self.wander)
         self.handles: dict[int, actionlib.ServerGoalHandle] = {}
@@ -218,10 +230,18 @@ class MovementNode:
         except ValueError as error:
             rospy.logwarn("movement: unusable /map: %s", error)
             return
-        if not self.fixed_goals:
+        if not self.fixed_goals and not self.tour_resumed:
             threading.Thread(target=self.plan_tour, daemon=True).start()
         else:
             self.publish_markers()
+        self.tour_resumed = False  # a later map is a new one: its tour is planned afresh
+
+    def save_wander_plan(self, plan: WanderPlan) -> None:
+        """Keep the tour and its progress on the parameter server (~wander_plan), for a respawn."""
+        try:
+            rospy.set_param("~wander_plan", plan.record(self.run_id))
+        except (rospy.ROSException, OSError) as error:
+            rospy.logwarn_throttle(10.0, "movement: wander plan not saved: %s", error)
 
     def plan_tour(self) -> None:
         """Exploration goals from the map, toured from where the localiser puts the robot."""

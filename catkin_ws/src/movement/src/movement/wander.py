@@ -3,32 +3,49 @@
 A wander is cancelled whenever the brain finds what it needs, so the plan
 remembers the goals done in the current pass: the next wander goes on with the
 rest, and once every goal is done the following wander starts a new pass.
+
+The plan is also what a respawned movement controller must not forget: `record`
+gives it as plain data for the parameter server (each change is announced through
+`on_change`), and `resume` takes it back, so a node killed mid-tour goes on with the
+goals it had left instead of touring the arena again from the first.
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+import math
+from collections.abc import Callable, Iterator
 
 
 class WanderPlan:
     """Exploration goals (x, y, yaw) in tour order and the ones done in this pass."""
 
-    def __init__(self, goals: list[tuple[float, float, float]] | None = None):
+    def __init__(
+        self,
+        goals: list[tuple[float, float, float]] | None = None,
+        on_change: Callable[[WanderPlan], None] | None = None,
+    ):
         self.goals: list[tuple[float, float, float]] = []
         self.done: set[int] = set()
         self.passes = 0
+        self.on_change = on_change
         self.set_goals(goals or [])
+
+    def _changed(self) -> None:
+        if self.on_change is not None:
+            self.on_change(self)
 
     def set_goals(self, goals: list[tuple[float, float, float]]) -> None:
         """New goals (a new map): the pass starts again."""
         self.goals = [tuple(float(v) for v in goal) for goal in goals]
         self.done.clear()
+        self._changed()
 
     def remaining(self) -> Iterator[tuple[int, tuple[float, float, float]]]:
         """(index, goal) not yet done in this pass, in tour order; a finished pass starts over."""
         if self.goals and len(self.done) >= len(self.goals):
             self.done.clear()
             self.passes += 1
+            self._changed()
         for index, goal in enumerate(self.goals):
             if index not in self.done:
                 yield index, goal
@@ -36,7 +53,41 @@ class WanderPlan:
     def mark_done(self, index: int) -> None:
         """Goal `index` was visited or skipped in this pass."""
         self.done.add(index)
+        self._changed()
 
     def finish_pass(self) -> None:
         """Every goal was tried: the next wander starts a new pass."""
         self.done = set(range(len(self.goals)))
+        self._changed()
+
+    def record(self, run_id: str) -> dict:
+        """The plan as plain data (parameter-server types), tagged with the launch's run id."""
+        return {
+            "goals": [list(goal) for goal in self.goals],
+            "done": sorted(self.done),
+            "passes": self.passes,
+            "run_id": run_id,
+        }
+
+    def resume(self, record: object, run_id: str) -> bool:
+        """Take over a plan `record` saved by this launch; False (and no change) for any other.
+
+        A record from another launch (a master that outlived it) is ignored, and so is a
+        torn one: goals that are not finite [x, y, yaw] triples, done indices outside
+        them, or a negative pass count.
+        """
+        if not isinstance(record, dict) or record.get("run_id") != run_id:
+            return False
+        try:
+            goals = [tuple(float(v) for v in goal) for goal in record["goals"]]
+            done = {int(index) for index in record["done"]}
+            passes = int(record["passes"])
+        except (KeyError, TypeError, ValueError):
+            return False
+        if not goals or any(len(goal) != 3 or not all(map(math.isfinite, goal)) for goal in goals):
+            return False
+        if passes < 0 or any(not 0 <= index < len(goals) for index in done):
+            return False
+        self.goals, self.done, self.passes = goals, done, passes
+        self._changed()
+        return True
