@@ -64,6 +64,8 @@ class FakeBody:
     live_glimpses: dict[str, TrustedObject] = field(
         default_factory=dict
     )  # candidates the robustifier re-sends
+    cramped: set[tuple[float, float]] = field(default_factory=set)  # (x, y) estimates no arm point fits
+    trusted_when_watched: list[TrustedObject] = field(default_factory=list)  # a still camera trusts these
 
     def _task(self, name: str, *args) -> TaskResult:
         self.calls.append((name, *args))
@@ -112,6 +114,8 @@ class FakeBody:
             if self.pose == self.live_glimpses[glimpse_id].approach:
                 self.memory.update(trusted)
                 del self.live_glimpses[glimpse_id], self.face_when_still[glimpse_id]
+        while self.trusted_when_watched:
+            self.memory.update(self.trusted_when_watched.pop(0))
         for obj in self.memory.objects():
             colour = self.colour_when_still.get(obj.id)
             if colour and math.hypot(self.pose[0] - obj.x, self.pose[1] - obj.y) < 2.0:
@@ -127,12 +131,12 @@ class FakeBody:
         return TaskResult(found(), "" if found() else "every goal visited")
 
     def toss_coin_point(self, well):
-        return TaskResult(
-            "toss_coin_point" not in self.failing, "too close to a wall", (well.x - 0.35, well.y, 0.0)
-        )
+        fits = "toss_coin_point" not in self.failing and (well.x, well.y) not in self.cramped
+        return TaskResult(fits, "too close to a wall", (well.x - 0.35, well.y, 0.0))
 
     def pick_ring_point(self, ring):
-        return TaskResult("pick_ring_point" not in self.failing, "no room", (ring.x, ring.y - 0.35, 0.0))
+        fits = "pick_ring_point" not in self.failing and (ring.x, ring.y) not in self.cramped
+        return TaskResult(fits, "no room", (ring.x, ring.y - 0.35, 0.0))
 
     def toss_coin(self, well):
         return self._task("toss_coin", well.colour)
@@ -369,7 +373,7 @@ def test_finding_cylinder_found_missing_or_already_tossed():
     assert mission.state == State.FAILED and "the red well not found" in mission.reason
 
 
-@pytest.mark.parametrize("failing", [set(), {"toss_coin_point"}, {"fine_approach"}, {"toss_coin"}])
+@pytest.mark.parametrize("failing", [set(), {"fine_approach"}, {"toss_coin"}])  # no toss point: below
 def test_approaching_cylinder_tosses_or_fails_with_a_reason(failing):
     body = story_body(failing=failing)
     body.memory.favourite_colours["woman_2"] = "red"
@@ -423,6 +427,59 @@ def test_a_well_never_confirmed_is_tossed_at_anyway_after_max_moved_looks():
     mission.state = State.APPROACHING_CYLINDER
     mission.step()
     assert mission.state == State.FINDING_RING, "a detector that never confirms must not loop for ever"
+
+
+@pytest.mark.parametrize(
+    "kind, start, finding, arm_task",
+    [
+        ("ring", State.APPROACHING_RING, State.FINDING_RING, "pick_ring"),
+        ("cylinder", State.APPROACHING_CYLINDER, State.FINDING_CYLINDER, "toss_coin"),
+    ],
+)
+def test_an_estimate_with_no_room_for_the_arm_is_measured_again_from_afar(kind, start, finding, arm_task):
+    """gen_2, odometry drift x3: a corner ring trusted 11 cm off left no pick-up point, and the
+    mission failed; the off estimate is forgotten, watched afresh, and the new one is used."""
+    body = story_body(reveal=[])
+    body.memory.favourite_colours["woman_3"] = "green"
+    off, true = thing(kind, "green", 1.0, 2.45), thing(kind, "green", 1.0, 2.3)
+    body.memory.update(off)
+    body.cramped, body.trusted_when_watched = {(1.0, 2.45)}, [true]
+    mission = run_states(body, start, woman="woman_3")
+    assert mission.state == finding and "measuring the green" in mission.reason, mission.reason
+    assert [c for c in body.calls if c[0] in ("view_point", "forget", "approach", "watch")] == [
+        ("view_point", off.id),
+        ("forget", off.id),
+        ("approach", f"a view of the green {kind}"),
+        ("watch", f"the green {kind} measured again"),
+    ]
+    assert body.pose == pytest.approx((off.x - 1.4, off.y, 0.0)), "watched from the viewing point"
+    mission.step()
+    assert mission.state == start and not [c for c in body.calls if c[0] == "wander"], "no tour: re-trusted"
+    mission.step()
+    assert [c[1] for c in body.calls if c[0] == arm_task] == ["green"]
+
+
+def test_an_object_that_never_leaves_room_for_the_arm_fails_after_max_moved_looks():
+    body = story_body(reveal=[])
+    body.memory.favourite_colours["woman_3"] = "green"
+    cramped = thing("ring", "green", 1.0, 2.45)
+    body.cramped = {(1.0, 2.45)}
+    mission = Mission(body, MissionConfig(time_limit_s=10_000.0, max_moved=2), state=State.APPROACHING_RING)
+    mission.woman, mission.deadline = "woman_3", 10_000.0
+    for _ in range(2):
+        body.memory.update(cramped)
+        body.trusted_when_watched = [cramped]  # the fresh look trusts it at the same place
+        mission.state = State.APPROACHING_RING
+        mission.step()
+        assert mission.state == State.FINDING_RING, mission.reason
+    mission.state = State.APPROACHING_RING
+    mission.step()
+    assert mission.state == State.FAILED and mission.reason.startswith(
+        "no safe place to pick up the green ring"
+    )
+    assert [c[0] for c in body.calls].count("watch") == 2 and not [
+        c for c in body.calls if c[0] == "pick_ring"
+    ]
 
 
 def test_finding_ring_drops_a_wrong_ring_then_finds():
@@ -598,7 +655,7 @@ def test_a_ring_seen_only_from_its_view_point_is_picked_without_a_search():
     assert ("forget", "ring_green") not in body.calls and ("pick_ring", "green") in body.calls
 
 
-@pytest.mark.parametrize("failing", [set(), {"pick_ring_point"}, {"approach"}, {"pick_ring"}])
+@pytest.mark.parametrize("failing", [set(), {"approach"}, {"pick_ring"}])  # no pick-up point: below
 def test_approaching_ring_picks_or_fails(failing):
     body = story_body(failing=failing)
     body.memory.favourite_colours["woman_2"] = "red"

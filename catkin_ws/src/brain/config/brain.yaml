@@ -18,7 +18,8 @@ wander_passes: 2             # full exploration tours before a missing object is
 confirm_topics: [/cylinder_detections_raw, /ring_detections_raw]
 confirm_distance_m: 0.3      # m from the trusted position a raw detection must be to confirm it
 confirm_timeout_s: 4.0       # sim s to keep looking, standing at the approach point, before it counts as gone
-max_moved: 2                 # times a well or ring may be found gone; then it is trusted without looking (a blind detector must not loop)
+max_moved: 2                 # times a well or ring may be found gone (or trusted where no arm point fits); then it is trusted without looking, or the mission fails (a blind detector must not loop)
+remeasure_watch_s: 8.0       # sim s to watch, from its viewing point, a well or ring forgotten because no safe arm point fits its estimate
 
 # --- objects of unknown colour ---
 # The ring detector leaves a ring's colour unknown when the camera moved too much for its

@@ -234,7 +234,7 @@ class RosBody:
         try:
             rospy.wait_for_service(service, 2.0)
             reply = rospy.ServiceProxy(service, ForgetObject)(obj.id)
-            rospy.logwarn(f"brain: {obj.id} is not where it was trusted: {reply.message}")
+            rospy.logwarn(f"brain: {service} forgets {obj.id}: {reply.message}")
         except (rospy.ROSException, rospy.ServiceException) as exc:
             rospy.logwarn(f"brain: could not make {service} forget {obj.id}: {exc}")
 

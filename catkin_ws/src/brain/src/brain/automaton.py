@@ -129,6 +129,7 @@ class MissionConfig:
     unknown_faces: tuple[str, ...] = ("", "unknown")  # face labels that say nothing yet
     glimpse_max_age_s: float = 6.0  # a face candidate not re-sent for this long was trusted or dropped
     glimpse_watch_s: float = 6.0  # sim s to watch a glimpsed face from its approach point
+    remeasure_watch_s: float = 8.0  # sim s to watch an object with no safe arm point, forgotten, from afar
 
 
 @dataclass
@@ -351,6 +352,30 @@ class Mission:
         self.body.forget(target)
         return TaskResult(False, seen.reason, value="moved")
 
+    def _measure_again(self, target: TrustedObject, why: str) -> tuple[str, str]:
+        """No safe arm point for `target`: forget it and look at it afresh from its viewing point.
+
+        In a valid world every well and ring can be reached, so an estimate that leaves no
+        room for the robot is off (gen_2, odometry drift x3: a corner ring trusted 11 cm
+        towards the corner's other wall). The fresh detections give a new estimate; the
+        FINDING state takes it, or tours for it. Counted in `moved` with finds of it gone:
+        after `max_moved` the mission fails with `why`."""
+        key = f"{target.type}:{target.colour}"
+        label = f"the {target.colour} {target.type}"
+        if self.moved.get(key, 0) >= self.config.max_moved:
+            return "failed", why
+        self.moved[key] = self.moved.get(key, 0) + 1
+        view = self.body.view_point(target)
+        self.memory.forget(target.id)
+        self.body.forget(target)
+        if view.success and self.body.approach(view.value, f"a view of {label}").success:
+            self.body.watch(
+                lambda: self.memory.of_colour(target.type, target.colour) is not None,
+                f"{label} measured again",
+                self.config.remeasure_watch_s,
+            )
+        return "moved", f"{why}; the estimate must be off: measuring {label} again"
+
     def _step_back(self, approach: Pose2D, label: str) -> None:
         """Back straight out to the approach point: the arm points stand closer to the object than
         the planner lets a robot start from, so the next /move_base goal would begin 'blocked'."""
@@ -452,7 +477,9 @@ class Mission:
         well = self.memory.of_colour("cylinder", self._colour())
         point = self.body.toss_coin_point(well)
         if not point.success:
-            return "failed", f"no safe place to toss a coin into the {well.colour} well: {point.reason}"
+            return self._measure_again(
+                well, f"no safe place to toss a coin into the {well.colour} well: {point.reason}"
+            )
         result = self._arm_task_at(
             well, point.value, f"{well.colour} well", "toss point", self.body.toss_coin
         )
@@ -482,7 +509,7 @@ class Mission:
         ring = self.memory.of_colour("ring", colour)
         point = self.body.pick_ring_point(ring)
         if not point.success:
-            return "failed", f"no safe place to pick up the {colour} ring: {point.reason}"
+            return self._measure_again(ring, f"no safe place to pick up the {colour} ring: {point.reason}")
         result = self._arm_task_at(ring, point.value, f"{colour} ring", "pick-up point", self.body.pick_ring)
         if result.value == "moved":
             return (
