@@ -110,6 +110,11 @@ class Body(Protocol):
     def say(self, text: str) -> None: ...
 
 
+def moved_key(target: TrustedObject) -> str:
+    """Key of `Mission.moved`: objects are counted by kind and colour, not by id."""
+    return f"{target.type}:{target.colour}"
+
+
 def task_time_limit(now: float, timeout_s: float, deadline: float) -> tuple[float, bool]:
     """(sim time a task started at `now` must end by, whether that is the mission's deadline)."""
     own = now + timeout_s
@@ -312,7 +317,7 @@ class Mission:
         a target found gone fails with value "moved" and is counted in `moved`: after
         `max_moved` such finds its kind and colour is trusted without looking."""
         since = self.body.now()
-        key = f"{target.type}:{target.colour}"
+        key = moved_key(target)
         steps = [lambda: self.body.approach(target.approach, label)]
         if self.moved.get(key, 0) < self.config.max_moved:
             steps.append(lambda: self._still_there(target, since))
@@ -348,8 +353,7 @@ class Mission:
                     if back.success
                     else TaskResult(False, f"could not get back to {label}: {back.reason}")
                 )
-        self.memory.forget(target.id)
-        self.body.forget(target)
+        self._forget(target)
         return TaskResult(False, seen.reason, value="moved")
 
     def _measure_again(self, target: TrustedObject, why: str) -> tuple[str, str]:
@@ -360,14 +364,13 @@ class Mission:
         towards the corner's other wall). The fresh detections give a new estimate; the
         FINDING state takes it, or tours for it. Counted in `moved` with finds of it gone:
         after `max_moved` the mission fails with `why`."""
-        key = f"{target.type}:{target.colour}"
+        key = moved_key(target)
         label = f"the {target.colour} {target.type}"
         if self.moved.get(key, 0) >= self.config.max_moved:
             return "failed", why
         self.moved[key] = self.moved.get(key, 0) + 1
         view = self.body.view_point(target)
-        self.memory.forget(target.id)
-        self.body.forget(target)
+        self._forget(target)
         if view.success and self.body.approach(view.value, f"a view of {label}").success:
             self.body.watch(
                 lambda: self.memory.of_colour(target.type, target.colour) is not None,
@@ -375,6 +378,11 @@ class Mission:
                 self.config.remeasure_watch_s,
             )
         return "moved", f"{why}; the estimate must be off: measuring {label} again"
+
+    def _forget(self, target: TrustedObject) -> None:
+        """Drop `target` from memory and from its robustifier (which would otherwise re-send it)."""
+        self.memory.forget(target.id)
+        self.body.forget(target)
 
     def _step_back(self, approach: Pose2D, label: str) -> None:
         """Back straight out to the approach point: the arm points stand closer to the object than
