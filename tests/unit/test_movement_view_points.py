@@ -1,4 +1,4 @@
-"""Viewing points: from where the camera sees a ring or well whole, on the default world."""
+"""Viewing points: from where the camera sees a ring or well whole, on the default world and in a corner."""
 
 import math
 
@@ -9,6 +9,7 @@ from erazem_world import load_world
 from erazem_world.maps import world_occupancy
 from movement.arm_points import ArmPointConfig, ArmPointError
 from movement.view_points import ViewConfig, viewing_distance, viewing_point
+from support import REPO_ROOT
 
 WORLD = load_world("default")
 GRID = world_occupancy(WORLD)
@@ -54,9 +55,28 @@ def test_every_default_ring_has_a_free_viewing_point_it_fits_in_view_from(ring):
     assert abs(cross) < 1e-6 and distance >= math.hypot(ax - ring.x, ay - ring.y)
 
 
+ROOM = load_world(REPO_ROOT / "tests/worlds/mission_room.yaml")
+ROOM_GRID = world_occupancy(ROOM)
+
+
+def test_a_ring_in_a_corner_is_viewed_from_a_line_turned_off_the_side_wall():
+    # 12 cm in front of the south wall's face (y = -1.95), 21 cm from the west one's (x = -1.95):
+    # straight out from the south wall the robot would stand 21 cm from the west wall, under 26
+    ring_xyz, approach = (-1.74, -1.83, 0.795), (-1.74, -1.50, -0.5 * math.pi)
+    x, y, yaw = viewing_point(ring_xyz, approach, ROOM_GRID, [])
+    assert ROOM_GRID.clearance(x, y) - ROOM_GRID.resolution >= BODY.robot_radius_m + BODY.margin_m
+    outward = math.degrees(math.atan2(y - ring_xyz[1], x - ring_xyz[0]))
+    assert 90.0 - 45.0 - 1e-6 <= outward < 90.0 - 1.0  # turned off north, away from the west wall
+    assert math.hypot(x - ring_xyz[0], y - ring_xyz[1]) >= viewing_distance(ring_xyz[2], CONFIG) - 1e-6
+    assert abs(math.remainder(yaw - math.atan2(ring_xyz[1] - y, ring_xyz[0] - x), math.tau)) < 1e-9
+    straight = ViewConfig(max_turn_rad=0.0)
+    with pytest.raises(ArmPointError, match="from which the camera sees it"):
+        viewing_point(ring_xyz, approach, ROOM_GRID, [], straight)
+
+
 def test_no_free_point_is_a_clear_error():
     ring = WORLD.rings[0]
     approach = ring_approach_pose(ring)
-    tight = ViewConfig(max_extra_m=0.0, fov_margin=0.05)  # needs a point far out, searches none
+    tight = ViewConfig(max_extra_m=0.0, fov_margin=0.05, max_turn_rad=0.0)  # a point far out, searches none
     with pytest.raises(ArmPointError, match="from which the camera sees it"):
         viewing_point((ring.x, ring.y, ring.z), approach, GRID, WELLS, tight)

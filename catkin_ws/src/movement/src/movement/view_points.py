@@ -7,7 +7,10 @@ line as the approach point (object -> approach, extended outwards), at the
 nearest distance where the object's height is inside the vertical view with a
 margin, and where the robot's disc keeps its margin from walls and wells
 (movement.arm_points' test). A low object (a well) is seen from its approach
-point itself.
+point itself. In a corner that line runs along the side wall, too near it all
+the way out (a ring 21 cm from it: the robot needs 26 cm), so lines turned
+away from the approach direction, a step at a time up to `max_turn_rad`
+either way, are tried next: the camera sees the object from a little aside.
 """
 
 from __future__ import annotations
@@ -29,6 +32,8 @@ class ViewConfig:
     half_vertical_fov_rad: float = math.radians(23.4)
     fov_margin: float = 0.8  # the object's centre within this fraction of the half view
     max_extra_m: float = 1.5  # search this far past the needed distance for a safe point
+    turn_step_rad: float = math.radians(15.0)  # lines turned off the approach direction by this step
+    max_turn_rad: float = math.radians(45.0)  # and at most this far, when the straight line has no free point
 
 
 def viewing_distance(object_z: float, config: ViewConfig) -> float:
@@ -55,15 +60,26 @@ def viewing_point(
     length = math.hypot(ax - ox, ay - oy)
     if length < 1e-6:
         raise ArmPointError(f"approach point ({ax:.2f}, {ay:.2f}) lies on the object itself")
-    ux, uy = (ax - ox) / length, (ay - oy) / length
+    outward = math.atan2(ay - oy, ax - ox)
     needed = max(length, viewing_distance(oz, config))
-    distance = needed
-    while distance <= needed + config.max_extra_m + 1e-9:
-        x, y = ox + ux * distance, oy + uy * distance
-        if is_safe(x, y, grid, wells, body):
-            return x, y, math.atan2(oy - y, ox - x)
-        distance += 2.0 * grid.resolution
+    for turn in _turns(config):
+        ux, uy = math.cos(outward + turn), math.sin(outward + turn)
+        distance = needed
+        while distance <= needed + config.max_extra_m + 1e-9:
+            x, y = ox + ux * distance, oy + uy * distance
+            if is_safe(x, y, grid, wells, body):
+                return x, y, math.atan2(oy - y, ox - x)
+            distance += 2.0 * grid.resolution
     raise ArmPointError(
         f"no free point {needed:.2f} to {needed + config.max_extra_m:.2f} m out from the object at "
-        f"({ox:.2f}, {oy:.2f}, {oz:.2f}) along its approach direction, from which the camera sees it"
+        f"({ox:.2f}, {oy:.2f}, {oz:.2f}) along its approach direction or up to "
+        f"{math.degrees(config.max_turn_rad):.0f} deg off it, from which the camera sees it"
     )
+
+
+def _turns(config: ViewConfig) -> list[float]:
+    """0, then +-step, +-2 step, ... up to max_turn_rad (rad): the lines tried, straight out first."""
+    steps = (
+        int(math.floor(config.max_turn_rad / config.turn_step_rad + 1e-9)) if config.turn_step_rad > 0 else 0
+    )
+    return [0.0] + [sign * k * config.turn_step_rad for k in range(1, steps + 1) for sign in (1.0, -1.0)]
