@@ -33,6 +33,7 @@ class Watch:
         self.rospy = rospy
         self.lock = threading.Lock()
         self.states: list[str] = []
+        self.timeline: list[tuple[float, str]] = []  # (sim s, state) of every state the brain entered
         self.entered: dict[str, float] = {}  # state -> sim time the brain first entered it
         self.events: list[dict] = []
         self.truth = None  # nav_msgs/Odometry
@@ -48,6 +49,7 @@ class Watch:
     def _on_state(self, msg) -> None:
         with self.lock:
             self.states.append(msg.data)
+            self.timeline.append((self.rospy.get_time(), msg.data))
             self.entered.setdefault(msg.data, self.rospy.get_time())
 
     def _on_event(self, msg) -> None:
@@ -66,9 +68,12 @@ class Watch:
         with self.lock:
             return self.states[-1] if self.states else ""
 
-    def seen(self, states: tuple[str, ...]) -> bool:
-        """Whether the brain has entered any of `states` so far."""
-        return self.first_entered(states) is not None
+    def seen(self, states: tuple[str, ...], since: float | None = None) -> bool:
+        """Whether the brain has entered any of `states` so far (at or after sim time `since`, if given)."""
+        if since is None:
+            return self.first_entered(states) is not None
+        with self.lock:
+            return any(t >= since and state in states for t, state in self.timeline)
 
     def first_entered(self, states: tuple[str, ...]) -> float | None:
         """Sim time the brain first entered any of `states`; None if it has not yet."""
@@ -163,19 +168,44 @@ def wall_place_near(world, x: float, y: float, distance: float = 1.5, room: floa
     return None
 
 
+def trusted_near(
+    watch: Watch, kind: str, colour: str, near: tuple[float, float] | None, radius: float
+) -> bool:
+    """Whether the robustifier of `kind` has sent the `colour` one (within `radius` of `near`, if given)."""
+    with watch.lock:
+        sent = [m for m in watch.trusted.get(kind, []) if m.color == colour]
+    if near is None:
+        return bool(sent)
+    return any(
+        math.hypot(m.object_pose.position.x - near[0], m.object_pose.position.y - near[1]) <= radius
+        for m in sent
+    )
+
+
 class MoveTrusted:
     """Move the well or ring (`kind` cylinder | ring) of `colour` to `to` once it is trusted
-    and the brain has entered `when`."""
+    (within `radius` of `near`, when given) and the brain has entered `when`; with `after`,
+    only once that driver has acted and the brain has entered `when` since."""
 
-    def __init__(self, kind: str, colour: str, to: tuple[float, float], when: tuple[str, ...]):
+    def __init__(
+        self,
+        kind: str,
+        colour: str,
+        to: tuple[float, float],
+        when: tuple[str, ...],
+        after=None,
+        near: tuple[float, float] | None = None,
+        radius: float = 0.3,
+    ):
         self.kind, self.colour, self.to, self.when, self.done = kind, colour, to, when, {}
+        self.after, self.near, self.radius = after, near, radius
 
     def poll(self, watch: Watch) -> None:
-        if self.done or not watch.seen(self.when):
+        if self.done or (self.after is not None and not self.after.done):
             return
-        with watch.lock:
-            trusted = any(m.color == self.colour for m in watch.trusted.get(self.kind, []))
-        if not trusted:
+        if not watch.seen(self.when, self.after.done["sim_s"] if self.after is not None else None):
+            return
+        if not trusted_near(watch, self.kind, self.colour, self.near, self.radius):
             return
         reply = _place(watch.rospy, f"{self.kind}:{self.colour}", *self.to)
         if reply.success:

@@ -5,9 +5,14 @@ In the small mission room (tests/worlds/mission_room.yaml) the test, through the
   tossed: the brain must see on its way that the well is not there, forget it
   (and make its robustifier forget it), find it again and toss the coin into it
   at its new place;
-- moves the green ring 1.5 m, to hang in front of the east wall, once it is trusted and the
-  brain looks for or drives to it: the brain must find it gone (also from its viewing point),
-  forget it, find it again and pick it up at its new place;
+- moves the green ring from its pedestal into the south-west corner once it is trusted and
+  the brain looks for or drives to it: the brain must find it gone (also from its viewing
+  point), forget it and find it again. There it hangs 12 cm in front of the south wall and
+  21 cm from the west one: its approach point has room for the robot, no pick-up point keeps
+  3 cm from the west wall. The brain must take that estimate for a bad one (in a valid world
+  every ring can be picked up), forget it and look at the ring again, from a viewing point
+  turned off the west wall; meanwhile the test moves the ring 12 cm in front of the east wall,
+  and the brain must find it and pick it up there;
 - drops a cube 0.7 m ahead of the robot while it drives to the ring: the planner
   must go around it without touching it.
 The mission must end DONE, with no collision.
@@ -25,11 +30,14 @@ WORLD = load_world(REPO_ROOT / "tests/worlds/mission_room.yaml")
 WALL_LIMIT_S = 1000.0
 WELL_NEW_PLACE = (-1.2, -1.2)  # 3.3 m from where mission_room puts it, free of walls and people
 MOVE_IN = ("APPROACHING_GARGAMEL_2", "FINDING_CYLINDER", "APPROACHING_CYLINDER")
-RING_NEW_PLACE = (
-    1.83,
-    -0.6,
-)  # 12 cm in front of the east wall, 1.5 m from its pedestal (fault_drivers.wall_place_near)
 RING_MOVE_IN = ("FINDING_RING", "APPROACHING_RING")
+RING_PEDESTAL = (WORLD.rings[0].x, WORLD.rings[0].y)
+# 12 cm in front of the south wall's face (y = -1.95), 21 cm from the west wall's (x = -1.95): the
+# approach point 0.45 m out has room for the 0.18 m robot from 15 cm on, a pick-up point 0.30-0.43 m
+# out keeps 3 cm from the west wall from 26 cm on, so +-5 cm of estimate error changes neither.
+RING_CRAMPED = (-1.74, -1.83)
+CRAMPED_FREED_IN = ("APPROACHING_RING",)  # where the brain looks for a pick-up point
+RING_LAST_PLACE = (1.83, -0.6)  # 12 cm in front of the east wall (fault_drivers.wall_place_near)
 DROP_IN = ("FINDING_RING", "APPROACHING_RING")
 ROBOT_NODES = (
     "/brain",
@@ -50,15 +58,32 @@ def mission(ros_node):
     launch = Nodes(*ROBOT_NODES, "/pybullet_bridge")
     assert wait_until(launch.alive, 120.0), f"final_task.launch did not come up:\n{launch.log_tail(10)}"
     rospy.wait_for_service("/sim/place_object", 30.0)
+    ring = MoveTrusted("ring", "green", RING_CRAMPED, RING_MOVE_IN, near=RING_PEDESTAL)
     drivers = {
         "well": MoveTrusted("cylinder", "green", WELL_NEW_PLACE, MOVE_IN),
-        "ring": MoveTrusted("ring", "green", RING_NEW_PLACE, RING_MOVE_IN),
+        "ring": ring,
+        "cramped": MoveTrusted(
+            "ring", "green", RING_LAST_PLACE, CRAMPED_FREED_IN, after=ring, near=RING_CRAMPED
+        ),
         "cube": DropCubeAhead(DROP_IN),
     }
     run_until_final(watch, lambda: [driver.poll(watch) for driver in drivers.values()], WALL_LIMIT_S)
     watch.stop()
     changes = {name: (d.done["in"], next(iter(d.done.values()))) for name, d in drivers.items() if d.done}
-    return {"states": list(watch.states), "events": list(watch.events), "changes": changes}
+    acted = {name: d.done["sim_s"] for name, d in drivers.items() if d.done}
+    return {
+        "states": list(watch.states),
+        "timeline": list(watch.timeline),
+        "events": list(watch.events),
+        "changes": changes,
+        "acted": acted,
+    }
+
+
+def states_between(mission, start: str, end: str | None = None) -> list[str]:
+    """The states the brain entered after driver `start` acted (and before `end` did)."""
+    since, until = mission["acted"][start], mission["acted"][end] if end else float("inf")
+    return [state for t, state in mission["timeline"] if since <= t < until]
 
 
 def named(events, kind):
@@ -66,6 +91,7 @@ def named(events, kind):
 
 
 def test_the_well_and_the_ring_were_moved_after_they_were_trusted_and_a_cube_dropped(mission):
+    assert "cramped" in mission["changes"], f"the ring was never trusted in its corner: {mission['states']}"
     assert "well" in mission["changes"], f"the green well was never trusted in time: {mission['states']}"
     assert "ring" in mission["changes"], f"the green ring was never trusted in time: {mission['states']}"
     assert "cube" in mission["changes"], f"no cube could be dropped ahead of the robot: {mission['states']}"
@@ -83,16 +109,28 @@ def test_the_mission_ends_done_with_the_coin_in_the_moved_well(mission):
 def test_the_brain_noticed_the_well_was_gone_and_its_robustifier_forgot_it(mission):
     brain = NodeLog("/brain").text()
     assert "not where it was trusted" in brain
-    assert "forgotten (not where it was trusted)" in NodeLog("/robustifier_cylinders").text()
-    after_move = mission["states"][mission["states"].index(mission["changes"]["well"][0]) :]
-    assert "FINDING_CYLINDER" in after_move
+    assert "forgotten at the brain's request" in NodeLog("/robustifier_cylinders").text()
+    assert "FINDING_CYLINDER" in states_between(mission, "well")
 
 
-def test_the_brain_noticed_the_ring_was_gone_and_found_it_again(mission):
+def test_the_brain_noticed_the_ring_was_gone_and_found_it_in_its_corner(mission):
     assert "the green ring is not where it was trusted" in NodeLog("/brain").text()
-    assert "forgotten (not where it was trusted)" in NodeLog("/robustifier_rings").text()
-    after_move = mission["states"][mission["states"].index(mission["changes"]["ring"][0]) :]
+    between = states_between(mission, "ring", "cramped")
+    assert "FINDING_RING" in between, (
+        f"states after the ring left its pedestal, before it left its corner: {between}"
+    )
+
+
+def test_the_brain_measured_the_cramped_ring_again_and_picked_it_up_at_its_last_place(mission):
+    brain = NodeLog("/brain").text()
+    assert "no safe place to pick up the green ring" in brain
+    assert "the estimate must be off: measuring the green ring again" in brain
+    assert NodeLog("/robustifier_rings").text().count("forgotten at the brain's request") >= 2
+    after_move = states_between(mission, "cramped")
     assert after_move.count("FINDING_RING") >= 1 and after_move[-2:] == ["APPROACHING_WOMAN_2", "DONE"]
+    picks = named(mission["events"], "ring_picked")
+    # the simulator counts a pick-up only where the ring hangs: by then, in front of the east wall
+    assert len(picks) == 1 and picks[0]["time"] >= mission["acted"]["cramped"], picks
 
 
 def test_no_collision_and_no_node_died(mission):

@@ -116,7 +116,7 @@ class RobustifierNode:
             rospy.logwarn_throttle(WARN_PERIOD_S, f"robustifier[{self.object_type}]: update failed: {exc!r}")
 
     def on_forget(self, request) -> tuple[bool, str]:
-        """~forget: the brain found the object gone; drop it, trust only fresh detections."""
+        """~forget: the brain found the object gone (or its estimate cramped); drop it, trust only fresh detections."""
         with self.lock:
             forgotten = self.clusterer.forget(request.id)
             self.sent_approach.pop(request.id, None)
@@ -124,7 +124,7 @@ class RobustifierNode:
             self.publish_markers()
         if not forgotten:
             return False, f"no trusted {self.object_type} {request.id!r}"
-        rospy.logwarn(f"robustifier[{self.object_type}]: {request.id} forgotten (not where it was trusted)")
+        rospy.logwarn(f"robustifier[{self.object_type}]: {request.id} forgotten at the brain's request")
         return True, f"{request.id} forgotten"
 
     def on_timer(self, _event) -> None:
