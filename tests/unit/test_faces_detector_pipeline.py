@@ -128,3 +128,22 @@ def test_classifier_crops_scale_the_haar_box_about_its_centre():
     assert np.count_nonzero(box[..., 0]) == 400 and np.all(box[10:30, 10:30] == 255)
     white = np.count_nonzero(grown[..., 0] > 127)
     assert 150 <= white <= 210, f"1.5 x the box: the square is (20 / 60)^2 of it, {white} px white"
+
+
+def test_a_small_image_is_enlarged_so_that_a_far_face_is_above_the_cascades_24_px_window():
+    with pytest.raises(ValueError, match="min_image_width"):
+        HaarFaceDetector(HaarParams(min_image_width=-1))
+    # 2.5 m off at 320 x 240 the picture is 28 px, its face under the 24 px window
+    frame, _ = synthetic_frame(2.5, 0.0)
+    small = cv2.resize(frame, (320, 240), interpolation=cv2.INTER_AREA)
+    assert HaarFaceDetector(HaarParams()).detect(small) == []
+    boxes = HaarFaceDetector(HaarParams(min_image_width=400)).detect(small)
+    assert len(boxes) == 1, boxes
+    # boxes come back in the small image's own pixels, around its centre (159.5, 119.5)
+    assert boxes[0].centre == pytest.approx((159.5, 119.5), abs=4.0)
+    assert 16 <= boxes[0].w <= 24
+    # a full-size image is not enlarged: the same boxes with and without the setting
+    full = cv2.resize(synthetic_frame(1.0, 0.0)[0], (640, 480))
+    assert HaarFaceDetector(HaarParams(min_image_width=400)).detect(full) == HaarFaceDetector(
+        HaarParams()
+    ).detect(full)

@@ -21,6 +21,8 @@ haar_min_neighbours: 3     # overlapping raw hits needed for a detection
 haar_min_size: 20          # smallest face box edge (px, full resolution): ~2.5 m away for a 0.25 m picture
 haar_max_size: 0           # largest face box edge (px); 0 = no limit
 haar_downscale: 1.0        # detect on the image resized by this factor (1 = full 640 x 480)
+haar_min_image_width: 400  # enlarge narrower images to this width first: the cascade's window is 24 px, and
+                           # at 320 x 240 a face 2.3 m off is 20-26 px (found in 5 of 29 frames, 25 at 400)
 haar_equalise: false       # histogram-equalise the grey image before detecting
 
 # --- localisation

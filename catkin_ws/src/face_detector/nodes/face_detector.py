@@ -79,6 +79,7 @@ class FaceDetectorNode:
                 min_size_px=int(param("haar_min_size")),
                 max_size_px=int(param("haar_max_size")),
                 downscale=float(param("haar_downscale")),
+                min_image_width=int(param("haar_min_image_width")),
                 equalise=bool(param("haar_equalise")),
             )
         )
