@@ -21,6 +21,7 @@ from pathlib import Path
 
 from brain.automaton import FINAL_STATES, Mission, State
 from brain.memory import Memory
+from erazem_geometry.saved_state import saved_by_this_launch, tagged
 
 
 @dataclass(frozen=True)
@@ -40,20 +41,22 @@ class Progress:
 
 def progress_data(mission: Mission, memory: Memory, run_id: str, questions: dict) -> dict:
     """The JSON-ready record of where the mission is now."""
-    return {
-        "run_id": run_id,
-        "state": mission.state.value,
-        "reason": mission.reason,
-        "mission": {
-            "woman": mission.woman,
-            "localised": mission.localised,
-            "moved": dict(mission.moved),
-            "unanswered": dict(mission.unanswered),
-            "deadline": mission.deadline if math.isfinite(mission.deadline) else None,
+    return tagged(
+        {
+            "state": mission.state.value,
+            "reason": mission.reason,
+            "mission": {
+                "woman": mission.woman,
+                "localised": mission.localised,
+                "moved": dict(mission.moved),
+                "unanswered": dict(mission.unanswered),
+                "deadline": mission.deadline if math.isfinite(mission.deadline) else None,
+            },
+            "memory": memory.to_dict(),
+            "questions": dict(questions),
         },
-        "memory": memory.to_dict(),
-        "questions": dict(questions),
-    }
+        run_id,
+    )
 
 
 def save_progress(path: Path, data: dict) -> None:
@@ -75,7 +78,7 @@ def load_progress(path: Path, run_id: str) -> tuple[Progress | None, str]:
         return None, f"no progress file {path}"
     try:
         data = json.loads(path.read_text())
-        if data.get("run_id") != run_id:
+        if not saved_by_this_launch(data, run_id):
             return None, f"{path} is from another launch (run {data.get('run_id')}, this is {run_id})"
         state = State(data["state"])
         if state in FINAL_STATES:

@@ -15,6 +15,8 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Iterator
 
+from erazem_geometry.saved_state import saved_by_this_launch, tagged
+
 
 class WanderPlan:
     """Exploration goals (x, y, yaw) in tour order and the ones done in this pass."""
@@ -62,12 +64,10 @@ class WanderPlan:
 
     def record(self, run_id: str) -> dict:
         """The plan as plain data (parameter-server types), tagged with the launch's run id."""
-        return {
-            "goals": [list(goal) for goal in self.goals],
-            "done": sorted(self.done),
-            "passes": self.passes,
-            "run_id": run_id,
-        }
+        return tagged(
+            {"goals": [list(goal) for goal in self.goals], "done": sorted(self.done), "passes": self.passes},
+            run_id,
+        )
 
     def resume(self, record: object, run_id: str) -> bool:
         """Take over a plan `record` saved by this launch; False (and no change) for any other.
@@ -76,7 +76,7 @@ class WanderPlan:
         torn one: goals that are not finite [x, y, yaw] triples, done indices outside
         them, or a negative pass count.
         """
-        if not isinstance(record, dict) or record.get("run_id") != run_id:
+        if not saved_by_this_launch(record, run_id):
             return False
         try:
             goals = [tuple(float(v) for v in goal) for goal in record["goals"]]

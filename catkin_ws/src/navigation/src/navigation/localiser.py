@@ -22,6 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from erazem_geometry.grid import OccupancyGrid
+from erazem_geometry.saved_state import saved_by_this_launch, tagged
 from erazem_geometry.transforms import matrix_from_pose2d, normalize_angle, pose2d_from_matrix
 from navigation.likelihood_field import LaserModelConfig, LikelihoodField, Scan, free_space_sampler
 from navigation.lost_detector import LostConfig, LostDetector, scan_contradiction
@@ -181,11 +182,9 @@ def saved_pose_record(map_to_odom: Pose2, covariance: np.ndarray, run_id: str) -
     map -> odom, not the pose: the robot drives on while a killed localiser is respawned,
     and odometry carries map -> odom over that gap, where a saved pose would be left behind.
     """
-    return {
-        "map_to_odom": [float(v) for v in map_to_odom],
-        "cov": np.diag(covariance).tolist(),
-        "run_id": run_id,
-    }
+    return tagged(
+        {"map_to_odom": [float(v) for v in map_to_odom], "cov": np.diag(covariance).tolist()}, run_id
+    )
 
 
 def saved_map_to_odom(record: dict | None, run_id: str) -> tuple[Pose2, np.ndarray] | None:
@@ -193,7 +192,7 @@ def saved_map_to_odom(record: dict | None, run_id: str) -> tuple[Pose2, np.ndarr
 
     A record from another launch (a master that outlived it) is ignored, and so is a torn one.
     """
-    if not isinstance(record, dict) or record.get("run_id") != run_id:
+    if not saved_by_this_launch(record, run_id):
         return None
     try:
         anchor = np.asarray(record["map_to_odom"], dtype=float)

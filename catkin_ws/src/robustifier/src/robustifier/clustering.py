@@ -20,6 +20,7 @@ from typing import Any
 
 import numpy as np
 
+from erazem_geometry.saved_state import saved_by_this_launch, tagged
 from erazem_geometry.transforms import normalize_angle
 from robustifier.estimators import circular_mean, majority_vote, robust_direction, trimmed_centre
 
@@ -181,10 +182,9 @@ def session_id_prefix(object_type: str, previous: dict | None, run_id: str) -> t
     'face' at a launch's first start, 'face-r2' after one respawn, and so on: a respawned
     robustifier counts from 1 again, and must not reuse an id the brain holds for another object.
     """
-    same_launch = isinstance(previous, dict) and previous.get("run_id") == run_id
-    starts = int(previous.get("starts", 0)) + 1 if same_launch else 1
+    starts = int(previous.get("starts", 0)) + 1 if saved_by_this_launch(previous, run_id) else 1
     prefix = object_type if starts == 1 else f"{object_type}-r{starts}"
-    return prefix, {"run_id": run_id, "starts": starts}
+    return prefix, tagged({"starts": starts}, run_id)
 
 
 class ObjectClusterer:
