@@ -39,6 +39,8 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path[:0] = [str(ROOT / "bench"), str(ROOT / "tests")]
 
+from mission_truth import simulator_verdict  # noqa: E402 - bench/ is on the path only now
+
 RESULTS = ROOT / "bench" / "results" / "faults.json"
 WORLDS = ["tests/worlds/mission_room.yaml", "default"]
 TIME_LIMIT_S = 900.0  # sim s the brain gets per mission
@@ -172,6 +174,8 @@ def run_one(fault: Fault, world_name: str, seed: int, out: Path) -> dict:
                 if e.get("event") == "collision"
             ],
         )
+        # '' when /sim/events bear a DONE out (the bride got her ring, a coin is in her well)
+        result["simulator"] = simulator_verdict(world, watch.events) if result["state"] == "DONE" else None
         rospy.signal_shutdown("mission over")
     finally:
         master.stop()
@@ -203,6 +207,12 @@ def localisation_figures(errors: list[tuple[float, float, float]], drivers: list
     return figures
 
 
+def borne_out(run: dict) -> bool:
+    """A mission the brain ended DONE and the simulator's events bear out (runs from before the
+    check, without a `simulator` entry, count on the brain's word)."""
+    return run.get("state") == "DONE" and not run.get("simulator")
+
+
 def summarise(runs: list[dict]) -> list[dict]:
     """One row per fault: success, sim time against the fault-free runs of the same world, crashes, time-outs, failures.
 
@@ -211,13 +221,13 @@ def summarise(runs: list[dict]) -> list[dict]:
     from hiding what the fault itself costs."""
     clean_by_world: dict[str, list[float]] = {}  # each run is compared within its own world
     for r in runs:
-        if r["fault"] == "none" and r.get("state") == "DONE":
+        if r["fault"] == "none" and borne_out(r):
             clean_by_world.setdefault(r["world"], []).append(r["sim_s"])
     clean_s = {world: statistics.mean(times) for world, times in clean_by_world.items()}
     rows = []
     for fault in dict.fromkeys(r["fault"] for r in runs):
         mine = [r for r in runs if r["fault"] == fault]
-        done = [r for r in mine if r.get("state") == "DONE"]
+        done = [r for r in mine if borne_out(r)]
         mean_s = statistics.mean(r["sim_s"] for r in done) if done else None
         ratios = [r["sim_s"] / clean_s[r["world"]] for r in done if r["world"] in clean_s]
         rows.append(
@@ -234,6 +244,7 @@ def summarise(runs: list[dict]) -> list[dict]:
                 "collisions": sum(r.get("collisions", 0) for r in mine),
                 "failures": [
                     f"{r['world']}/{r['seed']}: {r.get('state')}: {r.get('reason', '')}"
+                    + (f" (the simulator: {r['simulator']})" if r.get("simulator") else "")
                     for r in mine
                     if r not in done
                 ],

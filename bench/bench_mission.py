@@ -28,6 +28,12 @@ from pathlib import Path
 import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "bench"))
+
+from mission_truth import simulator_verdict  # noqa: E402 - bench/ is on the path only now
+
+from erazem_world.loader import load_world  # noqa: E402
+
 RESULTS = ROOT / "bench" / "results" / "mission.json"
 SEEDS = (1, 2, 3, 4, 5, 6, 7, 8, 9, 10)
 MUMBLE = 0.3
@@ -89,6 +95,9 @@ def run_mission(world: str, out: Path, args, mumble: float) -> dict:
             "wall_s": wall,
         }
     collisions = summary.get("event_counts", {}).get("collision", 0)
+    verdict = None  # '' when /sim/events bear a DONE out (the bride got her ring, a coin is in her well)
+    if summary["result"] == "DONE":
+        verdict = simulator_verdict(load_world(world), summary.get("events", []))
     sim = summary.get("sim_duration_s") or 0.0
     return {
         "world": Path(world).stem,
@@ -105,13 +114,14 @@ def run_mission(world: str, out: Path, args, mumble: float) -> dict:
         "distance_m": summary.get("distance_m"),
         "questions": summary.get("questions"),
         "collisions": collisions,
+        "simulator": verdict,
         "time_per_state_s": time_per_state(summary["states"]),
     }
 
 
 def write_table(rows: list[dict], args, complete: bool) -> None:
     """bench/results/mission.json (or --out): every mission so far, the success rate and each failure."""
-    done = [r for r in rows if r["result"] == "DONE"]
+    done = [r for r in rows if r["result"] == "DONE" and not r.get("simulator")]
     done_default = [r["sim_s"] for r in done if r["world"] == "default" and not r.get("mumble")]
     table = {
         "machine": {"cores": os.cpu_count(), "python": platform.python_version()},
@@ -126,7 +136,12 @@ def write_table(rows: list[dict], args, complete: bool) -> None:
         if rows
         else None,
         "failures": [
-            {"world": r["world"], "state": r.get("last_state"), "why": r.get("why")}
+            {
+                "world": r["world"],
+                "state": r.get("last_state"),
+                "why": r.get("why"),
+                "simulator": r.get("simulator"),
+            }
             for r in rows
             if r not in done
         ],
@@ -172,8 +187,10 @@ def main() -> int:
             f"  {row.get('why')}",
             flush=True,
         )
+        if row.get("simulator"):
+            print(f"    but the simulator's events do not bear it out: {row['simulator']}", flush=True)
         write_table(rows, args, complete=number == len(plan))  # a cut-short run keeps what it measured
-    done = [r for r in rows if r["result"] == "DONE"]
+    done = [r for r in rows if r["result"] == "DONE" and not r.get("simulator")]
     print(
         f"\n{'world':16s} {'result':8s} {'sim s':>6s} {'wall s':>7s} {'RTF':>5s} {'m':>5s} {'asked':>5s} {'re':>3s}"
     )

@@ -76,3 +76,14 @@ def test_a_mission_process_without_a_result_says_why():
         bench_faults.mission_result(silent)
     finished = DeadlinedRun(0, 'starting\n{"state": "DONE"}\n', "", timed_out=False, timeout_s=1920.0)
     assert bench_faults.mission_result(finished) == {"state": "DONE"}
+
+
+def test_a_done_the_simulator_does_not_bear_out_is_a_failure_with_its_reason():
+    runs = [
+        mission("none", "small", 1, 100.0),
+        {**mission("kidnap", "small", 1, 110.0), "simulator": ""},
+        {**mission("kidnap", "small", 2, 120.0), "simulator": "no bride (woman_a (green)) got the ring"},
+    ]
+    row = {r["fault"]: r for r in bench_faults.summarise(runs)}["kidnap"]
+    assert (row["runs"], row["done"], row["mean_sim_s"]) == (2, 1, 110.0)
+    assert row["failures"] == ["small/2: DONE:  (the simulator: no bride (woman_a (green)) got the ring)"]
