@@ -278,12 +278,13 @@ def test_a_run_that_ends_for_a_stop_is_reported_as_such():
     assert outcome == Outcome(False, "preempted", preempted=True)
 
 
-def test_an_unsure_localiser_gets_a_turn_on_the_spot_before_the_drive():
+def test_an_unsure_localiser_gets_a_whole_turn_on_the_spot_before_the_drive():
     robot = FakeRobot(sd=0.4, sure_after_turning=math.pi)
     reports = []
     outcome = runner(robot).run(Task("approach", (1.5, 1.5, 0.0)), never, lambda s, r: reports.append(s))
     assert outcome.success, outcome.reason
-    assert robot.nav_calls == 1 and math.pi <= robot.turned < math.pi + 0.1, "turned until sure, then drove"
+    assert robot.nav_calls == 1, "one turn, then the drive"
+    assert 2 * math.pi <= robot.turned < 2 * math.pi + 0.1, "a whole turn, though sure after half of it"
     assert reports == ["localiser unsure (position sd 0.40 m): turning on the spot (1/2)"]
 
 

@@ -63,9 +63,10 @@ fine_settle_s: 0.5
 fine_passes: 2
 # m: before and during an approach or exploration drive, a localiser this unsure of the position
 # (sd from /amcl_pose; ~0.03 m when localised, ~0.4 m just after it re-spread for a kidnap) stops the
-# drive and the robot turns on the spot until the sd is under half of this (0 = off)
+# drive and the robot turns on the spot, one full turn (0 = off): sure again halfway, facing one
+# flat wall, the filter may have settled beside the true place
 relocalise_sd_m: 0.25
-# rad/s: turning speed of that turn (at most one full turn)
+# rad/s: turning speed of that turn
 relocalise_angular_rps: 0.6
 # such turns per goal at most; then the robot drives on whatever the estimate
 relocalise_max: 2

@@ -176,9 +176,8 @@ class TaskRunner:
 
         A localiser just re-spread (a kidnap, lost_detector.py) puts the robot where it was,
         not where it is: a drive planned from there runs into walls. So the robot first turns
-        on the spot until the localiser is sure again (position sd under half of
-        relocalise_sd_m, or one full turn), and a drive during which it becomes unsure is
-        stopped for that turn and sent again; at most relocalise_max turns per goal, then it
+        on the spot, one full turn (`_relocalise`), and a drive during which it becomes unsure
+        is stopped for that turn and sent again; at most relocalise_max turns per goal, then it
         drives on whatever the estimate."""
         c = self.config
         deadline = self.robot.now() + timeout_s
@@ -206,16 +205,14 @@ class TaskRunner:
                 return ok, reason
 
     def _relocalise(self, should_stop: StopCheck) -> None:
-        """Turn on the spot until the localiser is sure again (sd under half of relocalise_sd_m), a full turn at most."""
+        """One full turn on the spot, even if the localiser is sure again halfway.
+
+        A filter re-spread for a kidnap settles within a second on what the Kinect's 60 deg
+        shows; facing one flat wall that may be a place beside the true one (default world,
+        kidnap at seed 5: 0.83 m off along woman_1's wall, sure, for 100 sim s, while she
+        did not hear the robot ask). The whole turn shows it every wall around."""
         c = self.config
-
-        def found_or_stop() -> str | None:
-            sd = self.robot.pose_sd()
-            if sd is not None and sd < c.relocalise_sd_m / 2.0:
-                return "found"
-            return should_stop()
-
-        self._full_turn(c.relocalise_angular_rps, 2.0 * math.tau / c.relocalise_angular_rps, found_or_stop)
+        self._full_turn(c.relocalise_angular_rps, 2.0 * math.tau / c.relocalise_angular_rps, should_stop)
         self.robot.stop()
 
     # ---- kinds -----------------------------------------------------------------
