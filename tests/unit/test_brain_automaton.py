@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import json
 import math
 from dataclasses import dataclass, field
 
@@ -39,8 +40,12 @@ def face(label: str, x: float, y: float) -> TrustedObject:
     return TrustedObject(f"face_{label}", "face", x, y, 0.35, (x, y - 0.6, math.pi / 2), label=label, count=5)
 
 
-def thing(kind: str, colour: str, x: float, y: float) -> TrustedObject:
-    return TrustedObject(f"{kind}_{colour}", kind, x, y, 0.2, (x - 0.6, y, 0.0), colour=colour, count=5)
+def thing(kind: str, colour: str, x: float, y: float, trusted: int = 1) -> TrustedObject:
+    """The `trusted`-th object of this kind and colour the robustifier trusts (a re-found one gets a new id)."""
+    suffix = "" if trusted == 1 else f"-{trusted}"
+    return TrustedObject(
+        f"{kind}_{colour}{suffix}", kind, x, y, 0.2, (x - 0.6, y, 0.0), colour=colour, count=5
+    )
 
 
 @dataclass
@@ -402,7 +407,7 @@ def test_a_well_found_gone_is_forgotten_and_searched_for_again_where_it_now_stan
     assert mission.state == State.FINDING_CYLINDER and "not where it was trusted" in mission.reason
     assert ("forget", "cylinder_red") in body.calls and body.memory.of_colour("cylinder", "red") is None
     assert not [c for c in body.calls if c[0] in ("fine_approach", "toss_coin")], "no toss at the old place"
-    moved = thing("cylinder", "red", 1.5, -1.0)
+    moved = thing("cylinder", "red", 1.5, -1.0, trusted=2)
     body.gone, body.reveal = set(), [[moved]]
     mission.step()  # FINDING_CYLINDER: the wander finds it at its new place
     assert mission.state == State.APPROACHING_CYLINDER
@@ -418,12 +423,14 @@ def test_a_well_never_confirmed_is_tossed_at_anyway_after_max_moved_looks():
         body, MissionConfig(time_limit_s=10_000.0, max_moved=2), state=State.APPROACHING_CYLINDER
     )
     mission.woman, mission.deadline = "woman_2", 10_000.0
-    for _ in range(2):
-        body.memory.update(thing("cylinder", "red", 0.3, -1.8))
+    for look in (1, 2):
+        body.gone = {f"cylinder_red{'' if look == 1 else f'-{look}'}"}
+        body.memory.update(thing("cylinder", "red", 0.3, -1.8, trusted=look))
         mission.state = State.APPROACHING_CYLINDER
         mission.step()
         assert mission.state == State.FINDING_CYLINDER
-    body.memory.update(thing("cylinder", "red", 0.3, -1.8))
+    body.gone = {"cylinder_red-3"}
+    body.memory.update(thing("cylinder", "red", 0.3, -1.8, trusted=3))
     mission.state = State.APPROACHING_CYLINDER
     mission.step()
     assert mission.state == State.FINDING_RING, "a detector that never confirms must not loop for ever"
@@ -441,7 +448,7 @@ def test_an_estimate_with_no_room_for_the_arm_is_measured_again_from_afar(kind, 
     mission failed; the off estimate is forgotten, watched afresh, and the new one is used."""
     body = story_body(reveal=[])
     body.memory.favourite_colours["woman_3"] = "green"
-    off, true = thing(kind, "green", 1.0, 2.45), thing(kind, "green", 1.0, 2.3)
+    off, true = thing(kind, "green", 1.0, 2.45), thing(kind, "green", 1.0, 2.3, trusted=2)
     body.memory.update(off)
     body.cramped, body.trusted_when_watched = {(1.0, 2.45)}, [true]
     mission = run_states(body, start, woman="woman_3")
@@ -462,13 +469,13 @@ def test_an_estimate_with_no_room_for_the_arm_is_measured_again_from_afar(kind, 
 def test_an_object_that_never_leaves_room_for_the_arm_fails_after_max_moved_looks():
     body = story_body(reveal=[])
     body.memory.favourite_colours["woman_3"] = "green"
-    cramped = thing("ring", "green", 1.0, 2.45)
     body.cramped = {(1.0, 2.45)}
     mission = Mission(body, MissionConfig(time_limit_s=10_000.0, max_moved=2), state=State.APPROACHING_RING)
     mission.woman, mission.deadline = "woman_3", 10_000.0
-    for _ in range(2):
-        body.memory.update(cramped)
-        body.trusted_when_watched = [cramped]  # the fresh look trusts it at the same place
+    body.memory.update(thing("ring", "green", 1.0, 2.45))
+    for look in (2, 3):
+        # the fresh look trusts it at the same place, under a new id
+        body.trusted_when_watched = [thing("ring", "green", 1.0, 2.45, trusted=look)]
         mission.state = State.APPROACHING_RING
         mission.step()
         assert mission.state == State.FINDING_RING, mission.reason
@@ -619,6 +626,23 @@ def test_memory_glimpses_by_type_and_age():
     assert memory.objects() == [] and "glimpse" not in str(memory.to_dict())
 
 
+def test_a_forgotten_object_stays_forgotten_when_a_late_resend_of_its_id_arrives():
+    """CI, mission_world_changes: a robustifier re-send of a cramped ring estimate reached the
+    brain 13 ms after it forgot that estimate, and the re-measuring watch took it as found."""
+    memory = Memory(GALLERY)
+    cramped = thing("ring", "green", 1.0, 2.45)
+    assert memory.update(cramped)
+    memory.forget(cramped.id)
+    assert not memory.update(cramped) and memory.of_colour("ring", "green") is None
+    fresh = thing("ring", "green", 1.0, 2.3, trusted=2)
+    assert memory.update(fresh) and memory.of_colour("ring", "green") == fresh
+    restored = Memory(GALLERY)
+    restored.restore(json.loads(json.dumps(memory.to_dict())))
+    assert not restored.update(cramped), "a restarted brain does not take it back either"
+    memory.allow_again(cramped.id)  # the robustifier could not be told to forget it: it stands
+    assert memory.update(cramped)
+
+
 def test_a_ring_found_gone_is_forgotten_and_searched_for_again_where_it_now_hangs():
     body = story_body()
     body.memory.favourite_colours["woman_3"] = "green"
@@ -636,7 +660,7 @@ def test_a_ring_found_gone_is_forgotten_and_searched_for_again_where_it_now_hang
     assert ("forget", "ring_green") in body.calls and body.memory.of_colour("ring", "green") is None
     assert not [c for c in body.calls if c[0] in ("fine_approach", "pick_ring")], "no pick at the old place"
     assert mission.moved == {"ring:green": 1}
-    body.gone, body.reveal = set(), [[thing("ring", "green", -1.0, -1.9)]]
+    body.gone, body.reveal = set(), [[thing("ring", "green", -1.0, -1.9, trusted=2)]]
     mission.step()  # FINDING_RING: the wander finds it at its new place
     assert mission.state == State.APPROACHING_RING
     mission.step()

@@ -236,6 +236,7 @@ class RosBody:
             reply = rospy.ServiceProxy(service, ForgetObject)(obj.id)
             rospy.logwarn(f"brain: {service} forgets {obj.id}: {reply.message}")
         except (rospy.ROSException, rospy.ServiceException) as exc:
+            self.memory.allow_again(obj.id)  # the robustifier still trusts it: its re-sends stand
             rospy.logwarn(f"brain: could not make {service} forget {obj.id}: {exc}")
 
     def wander_until(self, found, label: str) -> TaskResult:

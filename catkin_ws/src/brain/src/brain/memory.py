@@ -56,6 +56,8 @@ class Memory:
     def __init__(self, gallery: list[GalleryPerson]):
         self.gallery = {person.id: person for person in gallery}
         self._objects: dict[str, TrustedObject] = {}
+        # ids dropped as wrong: a re-send still in flight must not restore one
+        self._forgotten: set[str] = set()
         self._glimpses: dict[str, tuple[float, TrustedObject]] = {}  # id -> (heard at, candidate)
         self._lock = threading.Lock()
         self.preferences: tuple[str, str] | None = None  # (hair_colour, hairstyle) Gargamel likes
@@ -66,16 +68,28 @@ class Memory:
 
     # ---- objects -------------------------------------------------------------
     def update(self, obj: TrustedObject) -> bool:
-        """Store a trusted object; True when its id is new."""
+        """Store a trusted object; True when its id is new. A forgotten id is ignored."""
         with self._lock:
+            if obj.id in self._forgotten:
+                return False
             new = obj.id not in self._objects
             self._objects[obj.id] = obj
             return new
 
     def forget(self, object_id: str) -> None:
-        """Drop an object that is not where it was trusted (a fresh detection brings it back)."""
+        """Drop an object that is not where it was trusted, or whose estimate is off, for good.
+
+        Its robustifier forgets it too (`~forget`) and trusts fresh detections under a new id;
+        a re-send of the old id published before that (seen in CI: 13 ms after the brain
+        forgot a cramped ring estimate, which then looked found again) is ignored."""
         with self._lock:
             self._objects.pop(object_id, None)
+            self._forgotten.add(object_id)
+
+    def allow_again(self, object_id: str) -> None:
+        """Take re-sends of a forgotten id again (its robustifier could not be told to forget it)."""
+        with self._lock:
+            self._forgotten.discard(object_id)
 
     def objects(self, object_type: str | None = None) -> list[TrustedObject]:
         with self._lock:
@@ -152,10 +166,13 @@ class Memory:
             "excluded_women": dict(self.excluded_women),
             "coin_tossed_for": self.coin_tossed_for,
             "held_ring": self.held_ring,
+            "forgotten": sorted(self._forgotten),
         }
 
     def restore(self, data: dict) -> None:
         """Take back what `to_dict` saved (objects keep their pictures if re-sent later)."""
+        with self._lock:
+            self._forgotten.update(data.get("forgotten", []))
         for item in data.get("objects", []):
             item = dict(item)
             item["approach"] = tuple(item["approach"])
