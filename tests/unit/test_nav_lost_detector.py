@@ -154,3 +154,34 @@ def test_beams_the_map_ends_near_the_robot_are_not_judged():
     assert far_beams.through == 0.0 and not LostDetector(LostConfig()).contradicts(far_beams)
     with pytest.raises(ValueError, match="lost_near_range"):
         LostConfig(lost_near_range=-1.0)
+
+
+def turn_in_place(localiser, grid, pose, rate, steps, rng, odom=(0.0, 0.0, 0.0), t=0.0):
+    """Turn at `rate` rad/s with a stamped scan every 0.1 s; returns the pose, odometry and time."""
+    for _ in range(steps):
+        pose, odom, t = (
+            (pose[0], pose[1], pose[2] + rate * 0.1),
+            (odom[0], odom[1], odom[2] + rate * 0.1),
+            t + 0.1,
+        )
+        localiser.process_scan(odom, scan_at(grid, pose, rng), LASER, stamp=t)
+    return pose, odom, t
+
+
+def test_a_kidnap_found_while_turning_fast_is_called_lost_once_the_turn_ends():
+    """Scans taken while the base turns faster than lost_max_turn_rate are not judged (a sensor's
+    time offset turns them against the map); a kidnap is still found when the turn ends."""
+    grid = asymmetric_room()
+    rng = np.random.default_rng(43)
+    start = (-3.0, -2.0, 0.0)
+    localiser = localiser_at(grid, start, 43)
+    localiser.process_scan((0.0, 0.0, 0.0), scan_at(grid, start, rng), LASER, stamp=0.0)
+    kidnapped = (-2.2, -1.4, 0.0)  # 1 m away, the estimate still at the start
+    pose, odom, t = turn_in_place(localiser, grid, kidnapped, rate=0.6, steps=10, rng=rng)
+    assert localiser.lost.times_lost == 0, "not judged while the base turns at 0.6 rad/s"
+    for _ in range(8):  # standing
+        t += 0.1
+        localiser.process_scan(odom, scan_at(grid, pose, rng), LASER, stamp=t)
+    assert localiser.lost.times_lost == 1 and localiser.turn_rate == 0.0
+    with pytest.raises(ValueError, match="lost_max_turn_rate"):
+        LostConfig(lost_max_turn_rate=-0.1)

@@ -65,6 +65,9 @@ lost_spread_yaw: 0.35           # rad, sd of the re-spread cloud in yaw (20 deg)
 lost_spread_growth: 2.0         # each spread while still lost is this many times wider
 lost_clean_updates: 10          # clean scans in a row after which the next spread is narrow again
 lost_confident_sd: 0.15         # m, only a filter this sure of its position is judged (a wide one is converging)
+lost_max_turn_rate: 0.3         # rad/s: scans taken while the base turns faster are not judged (a sensor's
+                                # time offset turns them against the map: depth 100 ms late at 0.6 rad/s
+                                # gave false alarms on gen_4); 0 = judge at any turn rate
 
 # --- laser likelihood field ---
 z_hit: 0.5                   # weight of the Gaussian hit component (TurtleBot: 0.5; amcl default 0.95)

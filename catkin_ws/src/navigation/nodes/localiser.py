@@ -159,7 +159,9 @@ class LocaliserNode:
             )
             with self.lock:
                 cpu_start = time.thread_time()
-                updated = self.localiser.process_scan(odom, scan, self.laser_poses[frame])
+                updated = self.localiser.process_scan(
+                    odom, scan, self.laser_poses[frame], msg.header.stamp.to_sec()
+                )
                 map_to_odom = self.localiser.map_to_odom(odom)
                 if updated:  # scans that do not move the robot enough are not updates: not metered
                     self.update_cpu.add(time.thread_time() - cpu_start)

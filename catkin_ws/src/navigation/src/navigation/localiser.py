@@ -77,6 +77,8 @@ class Localiser:
         self.resume_anchor: tuple[Pose2, np.ndarray] | None = None  # a respawned node's saved map -> odom
         self.lost = LostDetector(lost_config or LostConfig())
         self.lost_reports: list[str] = []  # why the filter was re-spread; the node logs and clears them
+        self.turn_rate = 0.0  # rad/s of the base between the last two scans (odometry), 0 without stamps
+        self._last_scan: tuple[float, float] | None = None  # (stamp s, odometry yaw) of the last scan
 
     @property
     def ready(self) -> bool:
@@ -108,8 +110,10 @@ class Localiser:
         turn = abs(float(normalize_angle(odom[2] - self.odom_at_update[2])))
         return dist >= cfg.update_min_d or turn >= cfg.update_min_a
 
-    def process_scan(self, odom: Pose2, scan: Scan, laser_pose: Pose2) -> bool:
-        """One scan with its odometry pose; True when the filter was updated."""
+    def process_scan(self, odom: Pose2, scan: Scan, laser_pose: Pose2, stamp: float | None = None) -> bool:
+        """One scan with its odometry pose (and its stamp in s, for the turn rate); True when the
+        filter was updated."""
+        self._measure_turn_rate(odom, stamp)
         if self.resume_anchor is not None and self.field is not None:
             anchor, covariance = self.resume_anchor
             self.resume_anchor = None
@@ -138,13 +142,28 @@ class Localiser:
             self._respread_if_lost(scan, laser_pose, odom)
         return True
 
+    def _measure_turn_rate(self, odom: Pose2, stamp: float | None) -> None:
+        """The base's turn rate between this scan and the last one, from odometry."""
+        if stamp is None:
+            self.turn_rate, self._last_scan = 0.0, None
+            return
+        if self._last_scan is not None and stamp > self._last_scan[0]:
+            turned = abs(float(normalize_angle(odom[2] - self._last_scan[1])))
+            self.turn_rate = turned / (stamp - self._last_scan[0])
+        self._last_scan = (stamp, odom[2])
+
     def _respread_if_lost(self, scan: Scan, laser_pose: Pose2, odom: Pose2) -> None:
         """Kidnapped (lost_detector.py): spread the particles wide around the estimate at `odom` again.
 
-        A filter still spread wide (position sd over lost_confident_sd) is converging and not judged.
+        A filter still spread wide (position sd over lost_confident_sd) is converging and not judged,
+        nor a scan taken while the base turns faster than lost_max_turn_rate (a sensor's time
+        offset turns it against the map).
         """
         sd = math.sqrt(max(self.cov_at_update[0, 0], self.cov_at_update[1, 1]))
         if sd > self.lost.config.lost_confident_sd:
+            return
+        max_rate = self.lost.config.lost_max_turn_rate
+        if max_rate > 0.0 and self.turn_rate > max_rate:
             return
         estimate = compose(self.map_to_odom(), odom)
         seen = scan_contradiction(

@@ -16,6 +16,12 @@ Beams the map ends nearer than `lost_near_range` are not judged: next to a
 wall's end, a few centimetres of pose error swing its edge across many beams
 (gen_1, backing away from a well beside a wall end: 40 % of a well-localised
 scan "reached past" a wall 0.25 m away).
+Scans taken while the base turns faster than `lost_max_turn_rate` are not judged
+either: a sensor whose stamp is off by dt turns the scan by the turn rate times dt
+against the map (depth stamped 100 ms late at the wander's 0.6 rad/s: 3.4 deg, and
+33-45 % of a gen_4 scan "reached past" wall ends, three false alarms in one mission,
+each re-spread leaving the estimate up to 30 cm off). A kidnap is then found as soon
+as the turn ends.
 Only a confident filter is judged (position sd below `lost_confident_sd`): a
 wide one, just (re)initialised, is still converging and its mean may well
 contradict the scan. When `lost_updates` judged scans in a row contradict the
@@ -58,6 +64,7 @@ class LostConfig:
     lost_spread_growth: float = 2.0
     lost_clean_updates: int = 10
     lost_confident_sd: float = 0.15
+    lost_max_turn_rate: float = 0.3
 
     def __post_init__(self) -> None:
         if self.lost_see_through_distance <= 0.0 or not 0.0 < self.lost_see_through_share <= 1.0:
@@ -74,6 +81,8 @@ class LostConfig:
             raise ValueError("lost_spread_xy and lost_spread_yaw must be positive, lost_spread_growth >= 1")
         if self.lost_clean_updates < 1 or self.lost_confident_sd <= 0.0:
             raise ValueError("lost_clean_updates must be >= 1 and lost_confident_sd positive")
+        if self.lost_max_turn_rate < 0.0:
+            raise ValueError("lost_max_turn_rate must be >= 0 (0: judge scans at any turn rate)")
 
 
 @dataclass(frozen=True)
