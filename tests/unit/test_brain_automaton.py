@@ -418,20 +418,22 @@ def test_a_well_found_gone_is_forgotten_and_searched_for_again_where_it_now_stan
 def test_a_well_never_confirmed_is_tossed_at_anyway_after_max_moved_looks():
     body = story_body()
     body.memory.favourite_colours["woman_2"] = "red"
-    body.gone = {"cylinder_red"}
     mission = Mission(
         body, MissionConfig(time_limit_s=10_000.0, max_moved=2), state=State.APPROACHING_CYLINDER
     )
     mission.woman, mission.deadline = "woman_2", 10_000.0
-    for look in (1, 2):
-        body.gone = {f"cylinder_red{'' if look == 1 else f'-{look}'}"}
-        body.memory.update(thing("cylinder", "red", 0.3, -1.8, trusted=look))
+
+    def trusted_again_but_never_confirmed(look: int) -> None:
+        well = thing("cylinder", "red", 0.3, -1.8, trusted=look)
+        body.gone = {well.id}
+        body.memory.update(well)
         mission.state = State.APPROACHING_CYLINDER
+
+    for look in (1, 2):
+        trusted_again_but_never_confirmed(look)
         mission.step()
         assert mission.state == State.FINDING_CYLINDER
-    body.gone = {"cylinder_red-3"}
-    body.memory.update(thing("cylinder", "red", 0.3, -1.8, trusted=3))
-    mission.state = State.APPROACHING_CYLINDER
+    trusted_again_but_never_confirmed(3)
     mission.step()
     assert mission.state == State.FINDING_RING, "a detector that never confirms must not loop for ever"
 
