@@ -1,5 +1,6 @@
 """The arm through ROS: named poses from config/arm_poses.yaml reach a wishing well
-in front and a ring on the right, /sim/events reports both, tf follows the joints,
+in front and a ring on the right, /sim/events reports both, the hook's contact
+switch (/arm/hook_loaded) reads loaded from the pick to the drop, tf follows the joints,
 and a bad trajectory does not kill the bridge. Runs with noise on and a depth
 stamp offset, which must show in the stamps of the depth images.
 rostest erazem_tests bridge_arm.test starts sim.launch for it.
@@ -32,12 +33,13 @@ def arm(ros_node):
     rospy = ros_node
     import tf2_ros
     from sensor_msgs.msg import JointState
-    from std_msgs.msg import String
+    from std_msgs.msg import Bool, String
     from trajectory_msgs.msg import JointTrajectory
 
-    events, joints = [], []
+    events, joints, hook = [], [], []
     rospy.Subscriber("/sim/events", String, lambda m: events.append(json.loads(m.data)), queue_size=100)
     rospy.Subscriber("/joint_states", JointState, joints.append, queue_size=100)
+    rospy.Subscriber("/arm/hook_loaded", Bool, lambda m: hook.append(m.data), queue_size=100)
     buffer = tf2_ros.Buffer()
     listener = tf2_ros.TransformListener(buffer)
     pub = rospy.Publisher("/arm_controller/command", JointTrajectory, queue_size=1)
@@ -49,6 +51,7 @@ def arm(ros_node):
         "pub": pub,
         "events": events,
         "joints": joints,
+        "hook": hook,
         "tf": buffer,
         "listener": listener,
         "launch": launch,
@@ -111,10 +114,17 @@ def test_bad_trajectory_is_ignored(arm):
     assert arm["joints"][-1].position == pytest.approx(POSES["poses"]["toss_coin"], abs=1e-3)
 
 
-def test_reach_ring_pose_picks_the_ring(arm):
+def test_reach_ring_pose_picks_the_ring_and_the_hook_switch_follows_it(arm):
     move_to(arm, "home")
+    assert arm["hook"] and not any(arm["hook"]), "the hook read loaded before any pick"
     move_to(arm, "reach_ring_right")
     tip = tip_in_map(arm)
     assert np.linalg.norm(tip - RING) < 0.03
     picked = [e for e in arm["events"] if e["event"] == "ring_picked"]
     assert picked and picked[0]["colour"] == "green" and picked[0]["time"] > 0
+    move_to(arm, "hold_ring", seconds=1.0)
+    assert arm["hook"][-1] is True
+    move_to(arm, "drop_ring")
+    dropped = [e for e in arm["events"] if e["event"] == "ring_dropped"]
+    assert dropped and dropped[0]["colour"] == "green"
+    assert arm["hook"][-1] is False

@@ -22,7 +22,7 @@ from geometry_msgs.msg import Twist
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import CameraInfo, Image, JointState, LaserScan, PointCloud2
-from std_msgs.msg import String
+from std_msgs.msg import Bool, String
 from trajectory_msgs.msg import JointTrajectory
 
 from erazem_msgs.srv import SimPlaceObject, SimTeleport
@@ -153,6 +153,7 @@ class BridgeNode:
         self.odom_pub = rospy.Publisher("/odom", Odometry, queue_size=10)
         self.truth_pub = rospy.Publisher("/sim/ground_truth", Odometry, queue_size=10)
         self.joint_pub = rospy.Publisher("/joint_states", JointState, queue_size=10)
+        self.hook_pub = rospy.Publisher("/arm/hook_loaded", Bool, queue_size=10)
         self.rgb_pub = rospy.Publisher("/camera/rgb/image_raw", Image, queue_size=2)
         self.rgb_info_pub = rospy.Publisher("/camera/rgb/camera_info", CameraInfo, queue_size=2)
         self.depth_pub = rospy.Publisher("/camera/depth/image_raw", Image, queue_size=2)
@@ -239,6 +240,7 @@ class BridgeNode:
             robot_state_transforms(odom.pose, self.config.arm, arm.positions, stamp)
         )
         self.joint_pub.publish(joint_state_msg(arm.positions, arm.velocities, stamp))
+        self.hook_pub.publish(Bool(data=self.sim.hook_loaded))
 
     def _publish_truth(self, stamp: rospy.Time) -> None:
         base = self.sim.base

@@ -284,6 +284,11 @@ class Simulator:
         self.world.rings[index] = replace(old, x=float(x), y=float(y))
         return f"ring:{colour} moved from ({old.x:.2f}, {old.y:.2f}) to ({x:.2f}, {y:.2f})"
 
+    @property
+    def hook_loaded(self) -> bool:
+        """The arm's hook contact switch: closed while a ring hangs on the hook."""
+        return self.events.held_ring is not None
+
     # --- time --------------------------------------------------------------
     def step(self) -> list[dict]:
         """Advance one physics step; returns the events of that step."""
