@@ -132,6 +132,9 @@ class FakeRobot:
         self.cmd = (0.0, 0.0)
         self.nav_failures = nav_failures
         self.nav_calls = 0
+        self.hook: bool | None = False  # the hook switch's reading (None: no switch)
+        self.ring_in_reach = True  # the reach pose hangs a ring on the hook
+        self.arm_poses: list[list[float]] = []
 
     def now(self):
         return self.t
@@ -173,7 +176,15 @@ class FakeRobot:
         return True, "reached"
 
     def move_arm(self, positions, timeout_s, should_stop):
+        self.arm_poses.append(list(positions))
+        if self.hook is not None and positions == ARM.poses["reach_ring_right"]:
+            self.hook = self.hook or self.ring_in_reach
+        if self.hook is not None and positions == ARM.poses["drop_ring"]:
+            self.hook = False
         return True, ""
+
+    def hook_loaded(self):
+        return self.hook
 
     def grid(self):
         return open_room()
@@ -185,7 +196,10 @@ class FakeRobot:
 ARM = ArmPoses.from_dict(
     {
         "joint_names": ["a"],
-        "poses": {n: [0.0] for n in ["home", "toss_coin", "reach_ring_right", "hold_ring", "drop_ring"]},
+        "poses": {
+            n: [float(i)]
+            for i, n in enumerate(["home", "toss_coin", "reach_ring_right", "hold_ring", "drop_ring"])
+        },
         "toss_reach_m": {"toss_coin": 0.35},
         "ring_reach_m": {"reach_ring_right": 0.35},
     }
@@ -306,3 +320,43 @@ def test_a_localiser_that_stays_unsure_gets_two_turns_then_the_robot_drives_on()
     off = TaskRunner(FakeRobot(sd=0.4), TaskConfig(relocalise_sd_m=0.0), CONFIG, ARM, WanderPlan([]))
     assert off.run(Task("approach", (1.5, 1.5, 0.0)), never, lambda *a: None).success
     assert off.robot.turned == 0.0
+
+
+def test_a_pick_succeeds_only_when_the_hook_switch_reads_loaded_and_a_drop_when_it_reads_empty():
+    robot = FakeRobot()
+    run = runner(robot)
+    picked = run.run(Task("pick_ring"), never, lambda *a: None)
+    assert picked.success and "the hook reads loaded" in picked.reason, picked.reason
+    assert robot.arm_poses[-1] == ARM.poses["hold_ring"]
+    dropped = run.run(Task("drop_ring"), never, lambda *a: None)
+    assert dropped.success and "the hook reads empty" in dropped.reason, dropped.reason
+    assert robot.hook is False and robot.arm_poses[-1] == ARM.poses["home"]
+
+
+def test_a_missed_ring_fails_the_pick_and_sends_the_arm_home():
+    robot = FakeRobot()
+    robot.ring_in_reach = False
+    t0 = robot.t
+    outcome = runner(robot).run(Task("pick_ring"), never, lambda *a: None)
+    assert not outcome.success and outcome.reason.startswith("missed the ring: the hook is empty"), (
+        outcome.reason
+    )
+    assert robot.arm_poses[-1] == ARM.poses["home"]
+    # the reach pose held arm_hold_s, then at most hook_check_s waiting for the switch
+    assert robot.t - t0 <= TaskConfig().arm_hold_s + TaskConfig().hook_check_s + 0.1
+
+
+def test_without_a_hook_switch_a_pick_fails_and_says_so():
+    robot = FakeRobot()
+    robot.hook = None
+    outcome = runner(robot).run(Task("pick_ring"), never, lambda *a: None)
+    assert not outcome.success and "no /arm/hook_loaded reading" in outcome.reason, outcome.reason
+
+
+def test_a_ring_still_on_the_hook_after_a_drop_fails_the_drop():
+    robot = FakeRobot()
+    run = runner(robot)
+    assert run.run(Task("pick_ring"), never, lambda *a: None).success
+    robot.move_arm = lambda positions, timeout_s, should_stop: (True, "")  # the ring sticks
+    outcome = run.run(Task("drop_ring"), never, lambda *a: None)
+    assert not outcome.success and "still on the hook" in outcome.reason, outcome.reason

@@ -24,7 +24,7 @@ from move_base_msgs.msg import MoveBaseAction, MoveBaseGoal
 from nav_msgs.msg import OccupancyGrid as OccupancyGridMsg
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import JointState
-from std_msgs.msg import String
+from std_msgs.msg import Bool, String
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 from visualization_msgs.msg import MarkerArray
 
@@ -56,7 +56,7 @@ STATE_NAMES = {v: k for k, v in vars(GoalStatus).items() if k.isupper()}
 
 
 class RosRobot:
-    """movement.tasks.Robot on ROS: tf pose, /odom, /cmd_vel, /move_base, the arm, /map, wells."""
+    """movement.tasks.Robot on ROS: tf pose, /odom, /cmd_vel, /move_base, the arm and its hook, /map, wells."""
 
     def __init__(self, config: NodeConfig, arm_names: tuple[str, ...]):
         self.config = config
@@ -66,11 +66,12 @@ class RosRobot:
         self.cmd_pub = rospy.Publisher("cmd_vel", Twist, queue_size=1)
         self.arm_pub = rospy.Publisher("arm_controller/command", JointTrajectory, queue_size=1)
         self.move_base = SimpleActionClient("move_base", MoveBaseAction)
-        self._odom_yaw = self._joints = self._grid = self._pose_sd = None
+        self._odom_yaw = self._joints = self._grid = self._pose_sd = self._hook_loaded = None
         self._wells: dict[str, tuple[float, float]] = {}
         rospy.Subscriber("odom", Odometry, self.on_odom, queue_size=5)
         rospy.Subscriber("amcl_pose", PoseWithCovarianceStamped, self.on_estimate, queue_size=5)
         rospy.Subscriber("joint_states", JointState, self.on_joints, queue_size=5)
+        rospy.Subscriber("arm/hook_loaded", Bool, self.on_hook, queue_size=5)
         rospy.Subscriber("cylinder_detections", ObjectDetection, self.on_cylinder, queue_size=20)
 
     def on_odom(self, msg: Odometry) -> None:
@@ -84,6 +85,9 @@ class RosRobot:
 
     def on_joints(self, msg: JointState) -> None:
         self._joints = dict(zip(msg.name, msg.position))
+
+    def on_hook(self, msg: Bool) -> None:
+        self._hook_loaded = bool(msg.data)
 
     def on_cylinder(self, msg: ObjectDetection) -> None:
         if msg.header.frame_id not in ("", self.config.global_frame):
@@ -180,6 +184,9 @@ class RosRobot:
 
     def wells(self):
         return list(self._wells.values())
+
+    def hook_loaded(self):
+        return self._hook_loaded
 
 
 class MovementNode:

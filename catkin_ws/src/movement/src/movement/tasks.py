@@ -1,7 +1,7 @@
 """What each kind of movement task does (report 3.4.1), against an abstract robot.
 
 The node implements `Robot` with rospy (tf pose, /odom, /cmd_vel, /move_base,
-/arm_controller/command + /joint_states); the unit tests with a simulated
+/arm_controller/command + /joint_states, /arm/hook_loaded); the unit tests with a simulated
 unicycle. Every wait is bounded by a time-out whose expiry is a failure with a
 reason, and every loop polls `should_stop` so a cancel or pre-emption stops the
 robot within one control period.
@@ -50,6 +50,7 @@ class Robot(Protocol):
     ) -> tuple[bool, str]: ...
     def grid(self) -> OccupancyGrid | None: ...
     def wells(self) -> list[tuple[float, float]]: ...
+    def hook_loaded(self) -> bool | None: ...  # the hook's contact switch; None before its first reading
 
 
 @dataclass(frozen=True)
@@ -70,6 +71,7 @@ class TaskConfig:
     arm_hold_s: float = 1.0  # the toss pose is held this long before going home
     coin_tolerance_m: float = 0.07  # the tip must land this close over the well's centre
     ring_tolerance_m: float = 0.05  # ... and this close to the ring's centre
+    hook_check_s: float = 1.0  # after a pick / drop the hook switch must read loaded / empty within this
     fine_settle_s: float = 0.5  # after a fine approach the localiser's last update may still move the pose
     fine_passes: int = 2  # passes of the fine approach when the settled pose is off the goal again
     relocalise_sd_m: float = (
@@ -432,10 +434,35 @@ class TaskRunner:
         if name is None:
             return Outcome(False, why)
         ok, reason = self._arm_sequence([name, self.arm.hold_ring], self.config.arm_hold_s, should_stop)
-        return Outcome(ok, f"{reason} ({why})")
+        if not ok:
+            return Outcome(False, f"{reason} ({why})")
+        loaded = self._wait_hook(True, should_stop)
+        if loaded:
+            return Outcome(True, f"{reason} ({why}); the hook reads loaded")
+        home_ok, home = self._arm_sequence([self.arm.home], 0.0, should_stop)
+        arm_back = "" if home_ok else f"; {home}"
+        if loaded is None:
+            return Outcome(
+                False, f"no /arm/hook_loaded reading: cannot tell whether the ring was picked{arm_back}"
+            )
+        return Outcome(False, f"missed the ring: the hook is empty after {reason} ({why}){arm_back}")
 
     def drop_ring(self, task: Task, should_stop: StopCheck, report: Report) -> Outcome:
         ok, reason = self._arm_sequence(
             [self.arm.drop_ring, self.arm.home], self.config.arm_hold_s, should_stop
         )
-        return Outcome(ok, reason)
+        if not ok:
+            return Outcome(False, reason)
+        if self._wait_hook(False, should_stop) is False:
+            return Outcome(True, f"{reason}; the hook reads empty")
+        return Outcome(False, f"the ring is still on the hook after {reason}")
+
+    def _wait_hook(self, wanted: bool, should_stop: StopCheck) -> bool | None:
+        """The hook switch's reading once it reads `wanted`, or its last reading after
+        `hook_check_s` (None: it never sent one). The switch lags the arm by a state period."""
+        deadline = self.robot.now() + self.config.hook_check_s
+        while True:
+            loaded = self.robot.hook_loaded()
+            if loaded is wanted or self.robot.now() >= deadline or should_stop() is not None:
+                return loaded
+            self.robot.sleep(1.0 / self.config.control_rate_hz)
