@@ -71,6 +71,7 @@ class FakeBody:
     )  # candidates the robustifier re-sends
     cramped: set[tuple[float, float]] = field(default_factory=set)  # (x, y) estimates no arm point fits
     trusted_when_watched: list[TrustedObject] = field(default_factory=list)  # a still camera trusts these
+    missed: set[tuple[float, float]] = field(default_factory=set)  # (x, y) estimates the arm misses from
 
     def _task(self, name: str, *args) -> TaskResult:
         self.calls.append((name, *args))
@@ -144,10 +145,20 @@ class FakeBody:
         return TaskResult(fits, "no room", (ring.x, ring.y - 0.35, 0.0))
 
     def toss_coin(self, well):
-        return self._task("toss_coin", well.colour)
+        result = self._task("toss_coin", well.colour)
+        return (
+            TaskResult(False, "best toss pose misses by 0.12 m")
+            if (well.x, well.y) in self.missed
+            else result
+        )
 
     def pick_ring(self, ring):
-        return self._task("pick_ring", ring.colour)
+        result = self._task("pick_ring", ring.colour)
+        return (
+            TaskResult(False, "missed the ring: the hook is empty")
+            if (ring.x, ring.y) in self.missed
+            else result
+        )
 
     def drop_ring(self):
         return self._task("drop_ring")
@@ -378,7 +389,7 @@ def test_finding_cylinder_found_missing_or_already_tossed():
     assert mission.state == State.FAILED and "the red well not found" in mission.reason
 
 
-@pytest.mark.parametrize("failing", [set(), {"fine_approach"}, {"toss_coin"}])  # no toss point: below
+@pytest.mark.parametrize("failing", [set(), {"fine_approach"}])  # no toss point, arm fails: below
 def test_approaching_cylinder_tosses_or_fails_with_a_reason(failing):
     body = story_body(failing=failing)
     body.memory.favourite_colours["woman_2"] = "red"
@@ -466,6 +477,64 @@ def test_an_estimate_with_no_room_for_the_arm_is_measured_again_from_afar(kind, 
     assert mission.state == start and not [c for c in body.calls if c[0] == "wander"], "no tour: re-trusted"
     mission.step()
     assert [c[1] for c in body.calls if c[0] == arm_task] == ["green"]
+
+
+@pytest.mark.parametrize(
+    "kind, start, finding, arm_task, done",
+    [
+        ("ring", State.APPROACHING_RING, State.FINDING_RING, "pick_ring", State.APPROACHING_WOMAN_2),
+        ("cylinder", State.APPROACHING_CYLINDER, State.FINDING_CYLINDER, "toss_coin", State.FINDING_RING),
+    ],
+)
+def test_an_arm_task_that_fails_at_its_point_steps_back_and_measures_the_object_again(
+    kind, start, finding, arm_task, done
+):
+    """The hook reads empty after the pick (the ring's estimate was off by more than the hook's
+    reach): the robot steps back, looks at it afresh from its viewing point and tries again at
+    the new estimate; the old estimate is never tried again."""
+    body = story_body(reveal=[])
+    body.memory.favourite_colours["woman_3"] = "green"
+    off, true = thing(kind, "green", 1.0, 2.45), thing(kind, "green", 1.0, 2.3, trusted=2)
+    body.memory.update(off)
+    body.missed, body.trusted_when_watched = {(1.0, 2.45)}, [true]
+    mission = run_states(body, start, woman="woman_3")
+    assert mission.state == finding and "measuring the green" in mission.reason, mission.reason
+    after_arm = body.calls[body.calls.index((arm_task, "green")) + 1 :]
+    assert [c for c in after_arm if c[0] != "confirm"] == [
+        ("fine_approach", f"back from the green {'ring' if kind == 'ring' else 'well'}"),
+        ("view_point", off.id),
+        ("forget", off.id),
+        ("approach", f"a view of the green {kind}"),
+        ("watch", f"the green {kind} measured again"),
+    ]
+    assert body.memory.held_ring is None and body.memory.coin_tossed_for is None
+    mission.step()
+    assert mission.state == start and not [c for c in body.calls if c[0] == "wander"], "no tour: re-trusted"
+    mission.step()
+    assert mission.state == done, mission.reason
+    assert [c[1] for c in body.calls if c[0] == arm_task] == ["green", "green"]
+
+
+def test_a_ring_the_hook_always_misses_fails_the_mission_after_max_missed_looks():
+    """Misses have a count of their own: a ring already found gone max_moved times (the
+    mission_world_changes ring) is still measured again after a miss."""
+    body = story_body(reveal=[])
+    body.memory.favourite_colours["woman_3"] = "green"
+    body.missed = {(1.0, 2.45)}
+    config = MissionConfig(time_limit_s=10_000.0, max_moved=2, max_missed=2)
+    mission = Mission(body, config, state=State.APPROACHING_RING, moved={"ring:green": 2})
+    mission.woman, mission.deadline = "woman_3", 10_000.0
+    body.memory.update(thing("ring", "green", 1.0, 2.45))
+    for look in (2, 3):
+        body.trusted_when_watched = [thing("ring", "green", 1.0, 2.45, trusted=look)]
+        mission.state = State.APPROACHING_RING
+        mission.step()
+        assert mission.state == State.FINDING_RING, mission.reason
+    mission.state = State.APPROACHING_RING
+    mission.step()
+    assert mission.state == State.FAILED
+    assert mission.reason == "picking up the green ring failed: missed the ring: the hook is empty"
+    assert [c[1] for c in body.calls if c[0] == "pick_ring"] == ["green"] * 3
 
 
 def test_an_object_that_never_leaves_room_for_the_arm_fails_after_max_moved_looks():
@@ -681,7 +750,7 @@ def test_a_ring_seen_only_from_its_view_point_is_picked_without_a_search():
     assert ("forget", "ring_green") not in body.calls and ("pick_ring", "green") in body.calls
 
 
-@pytest.mark.parametrize("failing", [set(), {"approach"}, {"pick_ring"}])  # no pick-up point: below
+@pytest.mark.parametrize("failing", [set(), {"approach"}])  # no pick-up point, a missed pick: below
 def test_approaching_ring_picks_or_fails(failing):
     body = story_body(failing=failing)
     body.memory.favourite_colours["woman_2"] = "red"

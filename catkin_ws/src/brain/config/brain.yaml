@@ -19,6 +19,7 @@ confirm_topics: [/cylinder_detections_raw, /ring_detections_raw]
 confirm_distance_m: 0.3      # m from the trusted position a raw detection must be to confirm it
 confirm_timeout_s: 4.0       # sim s to keep looking, standing at the approach point, before it counts as gone
 max_moved: 2                 # times a well or ring may be found gone (or trusted where no arm point fits); then it is trusted without looking, or the mission fails (a blind detector must not loop)
+max_missed: 2                # times the arm task may fail at a well or ring (the hook read empty after a pick: the estimate was off); each time it is measured again from its viewing point, then the mission fails
 remeasure_watch_s: 8.0       # sim s to watch, from its viewing point, a well or ring forgotten because no safe arm point fits its estimate
 
 # --- objects of unknown colour ---

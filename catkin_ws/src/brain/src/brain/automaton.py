@@ -110,9 +110,10 @@ class Body(Protocol):
     def say(self, text: str) -> None: ...
 
 
-def moved_key(target: TrustedObject) -> str:
-    """Key of `Mission.moved`: objects are counted by kind and colour, not by id."""
-    return f"{target.type}:{target.colour}"
+def moved_key(target: TrustedObject, missed: bool = False) -> str:
+    """Key of `Mission.moved`: objects are counted by kind and colour, not by id; arm tasks
+    that failed at an object (`missed`) have a count of their own."""
+    return f"{target.type}:{target.colour}" + (":missed" if missed else "")
 
 
 def task_time_limit(now: float, timeout_s: float, deadline: float) -> tuple[float, bool]:
@@ -129,6 +130,7 @@ class MissionConfig:
     nudge_distance_m: float = 0.25  # a person who does not answer: step this much closer and ask again
     wander_passes: int = 2  # full exploration tours before a missing object is given up
     max_moved: int = 2  # times an object may be found gone before it is trusted without looking
+    max_missed: int = 2  # failed arm tasks at an object (a missed pick) before the mission fails
     max_unanswered: int = 2  # conversations a woman may leave unanswered before she is never asked again
     unknown_colours: tuple[str, ...] = ("", "unknown")  # colour labels that say nothing yet
     unknown_faces: tuple[str, ...] = ("", "unknown")  # face labels that say nothing yet
@@ -315,7 +317,9 @@ class Mission:
 
         The first step that fails ends it and its result is returned (the caller says why);
         a target found gone fails with value "moved" and is counted in `moved`: after
-        `max_moved` such finds its kind and colour is trusted without looking."""
+        `max_moved` such finds its kind and colour is trusted without looking. A failed arm
+        task (a pick whose hook reads empty: the ring was missed) steps back too and fails
+        with value "arm": the robot stood where the estimate said, so the estimate is off."""
         since = self.body.now()
         key = moved_key(target)
         steps = [lambda: self.body.approach(target.approach, label)]
@@ -329,6 +333,9 @@ class Mission:
             result = step()
             if result.value == "moved":
                 self.moved[key] = self.moved.get(key, 0) + 1
+            if not result.success and step is steps[-1]:
+                self._step_back(target.approach, label)
+                return TaskResult(False, result.reason, value="arm")
             if not result.success:
                 return result
         self._step_back(target.approach, label)
@@ -356,17 +363,20 @@ class Mission:
         self._forget(target)
         return TaskResult(False, seen.reason, value="moved")
 
-    def _measure_again(self, target: TrustedObject, why: str) -> tuple[str, str]:
-        """No safe arm point for `target`: forget it and look at it afresh from its viewing point.
+    def _measure_again(self, target: TrustedObject, why: str, missed: bool = False) -> tuple[str, str]:
+        """No safe arm point for `target`, or the arm task failed at it: forget it and look at
+        it afresh from its viewing point.
 
         In a valid world every well and ring can be reached, so an estimate that leaves no
         room for the robot is off (gen_2, odometry drift x3: a corner ring trusted 11 cm
-        towards the corner's other wall). The fresh detections give a new estimate; the
-        FINDING state takes it, or tours for it. Counted in `moved` with finds of it gone:
-        after `max_moved` the mission fails with `why`."""
-        key = moved_key(target)
+        towards the corner's other wall), and so is one the hook missed from the pick-up
+        point it gave. The fresh detections give a new estimate; the
+        FINDING state takes it, or tours for it. Counted in `moved` with finds of it gone
+        (arm tasks that failed, `missed`, on their own): after `max_moved` (`max_missed`)
+        the mission fails with `why`."""
+        key = moved_key(target, missed)
         label = f"the {target.colour} {target.type}"
-        if self.moved.get(key, 0) >= self.config.max_moved:
+        if self.moved.get(key, 0) >= (self.config.max_missed if missed else self.config.max_moved):
             return "failed", why
         self.moved[key] = self.moved.get(key, 0) + 1
         view = self.body.view_point(target)
@@ -496,6 +506,10 @@ class Mission:
                 "moved",
                 f"the {well.colour} well is not where it was trusted ({result.reason}); searching again",
             )
+        if result.value == "arm":
+            return self._measure_again(
+                well, f"coin toss into the {well.colour} well failed: {result.reason}", missed=True
+            )
         if not result.success:
             return "failed", f"coin toss into the {well.colour} well failed: {result.reason}"
         self.memory.coin_tossed_for = well.colour
@@ -523,6 +537,10 @@ class Mission:
             return (
                 "moved",
                 f"the {colour} ring is not where it was trusted ({result.reason}); searching again",
+            )
+        if result.value == "arm":
+            return self._measure_again(
+                ring, f"picking up the {colour} ring failed: {result.reason}", missed=True
             )
         if not result.success:
             return "failed", f"picking up the {colour} ring failed: {result.reason}"
