@@ -38,12 +38,14 @@ class Watch:
         self.events: list[dict] = []
         self.truth = None  # nav_msgs/Odometry
         self.trusted: dict[str, list] = {"cylinder": [], "ring": []}  # type -> robustifier messages
+        self.movement_task: dict | None = None  # the movement controller's running task (/movement/queue)
         self._subs = [
             rospy.Subscriber("/brain/state", String, self._on_state, queue_size=20),
             rospy.Subscriber("/sim/events", String, self._on_event, queue_size=100),
             rospy.Subscriber("/sim/ground_truth", Odometry, self._on_truth, queue_size=5),
             rospy.Subscriber("/cylinder_detections", ObjectDetection, self._on_trusted, queue_size=50),
             rospy.Subscriber("/ring_detections", ObjectDetection, self._on_trusted, queue_size=50),
+            rospy.Subscriber("/movement/queue", String, self._on_queue, queue_size=5),
         ]
 
     def _on_state(self, msg) -> None:
@@ -58,6 +60,9 @@ class Watch:
 
     def _on_truth(self, msg) -> None:
         self.truth = msg
+
+    def _on_queue(self, msg) -> None:
+        self.movement_task = json.loads(msg.data).get("current")
 
     def _on_trusted(self, msg) -> None:
         with self.lock:
@@ -206,6 +211,33 @@ class MoveTrusted:
         if not watch.seen(self.when, self.after.done["sim_s"] if self.after is not None else None):
             return
         if not trusted_near(watch, self.kind, self.colour, self.near, self.radius):
+            return
+        reply = _place(watch.rospy, f"{self.kind}:{self.colour}", *self.to)
+        if reply.success:
+            self.done = {"moved": reply.message, "in": watch.state, "sim_s": watch.rospy.get_time()}
+
+
+class MoveDuringTask:
+    """Move the ring or well (`kind`) of `colour` to `to` while the movement controller runs a
+    task whose label contains `label` (after driver `after` has acted): e.g. during the fine
+    approach to a ring's pick-up point, after the brain's look that it is still there, so the
+    arm reaches for where the ring was."""
+
+    def __init__(self, kind: str, colour: str, to: tuple[float, float], label: str, after=None):
+        self.kind, self.colour, self.to, self.label, self.after, self.done = (
+            kind,
+            colour,
+            to,
+            label,
+            after,
+            {},
+        )
+
+    def poll(self, watch: Watch) -> None:
+        task = watch.movement_task
+        if self.done or (self.after is not None and not self.after.done) or not task:
+            return
+        if self.label not in task.get("label", ""):
             return
         reply = _place(watch.rospy, f"{self.kind}:{self.colour}", *self.to)
         if reply.success:

@@ -12,14 +12,18 @@ In the small mission room (tests/worlds/mission_room.yaml) the test, through the
   3 cm from the west wall. The brain must take that estimate for a bad one (in a valid world
   every ring can be picked up), forget it and look at the ring again, from a viewing point
   turned off the west wall; meanwhile the test moves the ring 12 cm in front of the east wall,
-  and the brain must find it and pick it up there;
+  and the brain must find it there;
+- moves the ring 25 cm along the east wall while the robot drives to its pick-up point (after
+  the brain's look that it is still there): the arm reaches for the old place, the hook's
+  switch reads empty, and the brain must step back, measure the ring again and pick it up
+  at its new place;
 - drops a cube 0.7 m ahead of the robot while it drives to the ring: the planner
   must go around it without touching it.
 The mission must end DONE, with no collision.
 """
 
 import pytest
-from fault_drivers import DropCubeAhead, MoveTrusted, Watch, run_until_final
+from fault_drivers import DropCubeAhead, MoveDuringTask, MoveTrusted, Watch, run_until_final
 
 from erazem_world.loader import load_world
 from support import REPO_ROOT, NodeLog, Nodes, exit_codes, wait_until
@@ -38,6 +42,8 @@ RING_PEDESTAL = (WORLD.rings[0].x, WORLD.rings[0].y)
 RING_CRAMPED = (-1.74, -1.83)
 CRAMPED_FREED_IN = ("APPROACHING_RING",)  # where the brain looks for a pick-up point
 RING_LAST_PLACE = (1.83, -0.6)  # 12 cm in front of the east wall (fault_drivers.wall_place_near)
+RING_NUDGED = (1.83, -0.85)  # 25 cm further along that wall: 4 times the hook's reach (6 cm)
+NUDGE_DURING = "(pick-up point)"  # the brain's label of the fine approach to the pick-up point
 DROP_IN = ("FINDING_RING", "APPROACHING_RING")
 ROBOT_NODES = (
     "/brain",
@@ -59,12 +65,12 @@ def mission(ros_node):
     assert wait_until(launch.alive, 120.0), f"final_task.launch did not come up:\n{launch.log_tail(10)}"
     rospy.wait_for_service("/sim/place_object", 30.0)
     ring = MoveTrusted("ring", "green", RING_CRAMPED, RING_MOVE_IN, near=RING_PEDESTAL)
+    cramped = MoveTrusted("ring", "green", RING_LAST_PLACE, CRAMPED_FREED_IN, after=ring, near=RING_CRAMPED)
     drivers = {
         "well": MoveTrusted("cylinder", "green", WELL_NEW_PLACE, MOVE_IN),
         "ring": ring,
-        "cramped": MoveTrusted(
-            "ring", "green", RING_LAST_PLACE, CRAMPED_FREED_IN, after=ring, near=RING_CRAMPED
-        ),
+        "cramped": cramped,
+        "nudged": MoveDuringTask("ring", "green", RING_NUDGED, NUDGE_DURING, after=cramped),
         "cube": DropCubeAhead(DROP_IN),
     }
     run_until_final(watch, lambda: [driver.poll(watch) for driver in drivers.values()], WALL_LIMIT_S)
@@ -121,16 +127,26 @@ def test_the_brain_noticed_the_ring_was_gone_and_found_it_in_its_corner(mission)
     )
 
 
-def test_the_brain_measured_the_cramped_ring_again_and_picked_it_up_at_its_last_place(mission):
+def test_the_brain_measured_the_cramped_ring_again(mission):
     brain = NodeLog("/brain").text()
     assert "no safe place to pick up the green ring" in brain
     assert "the estimate must be off: measuring the green ring again" in brain
     assert NodeLog("/robustifier_rings").text().count("forgotten at the brain's request") >= 2
-    after_move = states_between(mission, "cramped")
-    assert after_move.count("FINDING_RING") >= 1 and after_move[-2:] == ["APPROACHING_WOMAN_2", "DONE"]
+    assert "FINDING_RING" in states_between(mission, "cramped", "nudged")
+
+
+def test_a_pick_that_missed_the_nudged_ring_was_noticed_and_the_ring_picked_up_at_its_new_place(mission):
+    assert "nudged" in mission["changes"], f"the robot never drove to a pick-up point: {mission['states']}"
+    brain = NodeLog("/brain").text()
+    assert "picking up the green ring failed: missed the ring: the hook is empty" in brain
+    assert NodeLog("/robustifier_rings").text().count("forgotten at the brain's request") >= 3
+    after_nudge = states_between(mission, "nudged")
+    assert "FINDING_RING" in after_nudge and after_nudge[-2:] == ["APPROACHING_WOMAN_2", "DONE"]
     picks = named(mission["events"], "ring_picked")
-    # the simulator counts a pick-up only where the ring hangs: by then, in front of the east wall
-    assert len(picks) == 1 and picks[0]["time"] >= mission["acted"]["cramped"], picks
+    # the simulator counts a pick-up only where the ring hangs: the first reach found nothing
+    assert len(picks) == 1 and picks[0]["time"] >= mission["acted"]["nudged"], picks
+    delivered = named(mission["events"], "ring_delivered")
+    assert [d["colour"] for d in delivered] == ["green"], delivered
 
 
 def test_no_collision_and_no_node_died(mission):
