@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Runs every test: the unit tests in one pytest process, then every registered
+"""Runs every test: the unit tests in one pytest run (on every core), then every registered
 rostest file (``add_rostest`` in catkin_ws/src/*/CMakeLists.txt, the list that
 ``catkin_make run_tests`` runs), each through ``rostest`` with its own master.
 
@@ -24,6 +24,7 @@ node's log) and ``rostest/`` (the JUnit XML files).
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import os
 import re
 import shutil
@@ -95,7 +96,17 @@ def junit_counts(paths: list[Path]) -> dict:
     return counts
 
 
-def run_unit(extra: list[str]) -> tuple[dict, float]:
+def xdist_installed() -> bool:
+    """pytest-xdist is in requirements.txt; a venv made before it came runs the tests in one process."""
+    if importlib.util.find_spec("xdist") is None:
+        print("[tests] pytest-xdist not installed (make setup installs it): one process", flush=True)
+        return False
+    return True
+
+
+def run_unit(extra: list[str], workers: str) -> tuple[dict, float]:
+    """The unit tests in one pytest run, spread over `workers` processes (pytest-xdist; "1":
+    one process, for --pdb or -x), the JUnit XML under .test-results/."""
     junit = RESULTS / "unit.xml"
     junit.unlink(missing_ok=True)
     argv = [
@@ -106,6 +117,7 @@ def run_unit(extra: list[str]) -> tuple[dict, float]:
         f"--junitxml={junit}",
         "-p",
         "no:cacheprovider",
+        *([] if workers == "1" or "-n" in extra or not xdist_installed() else ["-n", workers]),
         *extra,
     ]
     start = time.monotonic()
@@ -234,6 +246,11 @@ def main() -> int:
     )
     parser.add_argument("--only", choices=["unit", "integration", "all"], default="all")
     parser.add_argument("--rostest", default="", help="run only the rostest files whose name contains this")
+    parser.add_argument(
+        "--unit-workers",
+        default="auto",
+        help="pytest-xdist processes for the unit tests: a number, 'auto' (one per core) or 1 (no xdist)",
+    )
     args, extra = parser.parse_known_args()
     signal.signal(signal.SIGTERM, _terminated)
     RESULTS.mkdir(exist_ok=True)
@@ -242,7 +259,7 @@ def main() -> int:
     run_start = time.monotonic()
     if args.only in ("unit", "all"):
         print("[tests] == unit (pytest tests/unit)", flush=True)
-        counts, wall = run_unit(extra)
+        counts, wall = run_unit(extra, args.unit_workers)
         table.append(("unit", counts, wall))
     tests = [t for t in registered_rostests() if args.rostest in t.name] if args.only != "unit" else []
     for test in tests:
