@@ -38,16 +38,7 @@ from movement.fine_approach import FineApproachConfig
 from movement.markers import exploration_markers
 from movement.node_config import NodeConfig
 from movement.task_queue import PLACEMENT_END, Outcome, Task, TaskQueue
-from movement.tasks import (
-    APPROACH,
-    FINE_APPROACH,
-    KINDS,
-    PICK_RING,
-    TOSS_COIN,
-    ArmPoses,
-    TaskConfig,
-    TaskRunner,
-)
+from movement.tasks import TARGETED, ArmPoses, TaskConfig, TaskRunner, goal_rejection
 from movement.wander import WanderPlan
 from navigation.params import config_from_params, unknown_keys
 
@@ -276,23 +267,13 @@ class MovementNode:
     # ---- action server ----------------------------------------------------------
     def on_goal(self, handle) -> None:
         goal = handle.get_goal()
-        placement = goal.placement or PLACEMENT_END
-        if goal.kind not in KINDS or placement not in ("end", "now"):
-            reason = f"bad goal: kind '{goal.kind}' (known: {', '.join(KINDS)}), placement '{goal.placement}'"
+        placement, frame = goal.placement or PLACEMENT_END, goal.target.header.frame_id
+        reason = goal_rejection(goal.kind, placement, frame, self.config.global_frame)
+        if reason is not None:
+            rospy.logwarn("movement: rejected goal '%s': %s", goal.label, reason)
             handle.set_rejected(MovementTaskResult(False, reason, 0), reason)
             return
-        payload = None
-        frame = goal.target.header.frame_id
-        if goal.kind in (APPROACH, FINE_APPROACH, TOSS_COIN, PICK_RING) and frame:
-            if frame != self.config.global_frame:
-                reason = f"target must be in {self.config.global_frame}, got '{frame}'"
-                handle.set_rejected(MovementTaskResult(False, reason, 0), reason)
-                return
-            payload = pose2d_from_pose(goal.target.pose)
-        elif goal.kind in (APPROACH, FINE_APPROACH):
-            reason = f"{goal.kind} needs a target in {self.config.global_frame}"
-            handle.set_rejected(MovementTaskResult(False, reason, 0), reason)
-            return
+        payload = pose2d_from_pose(goal.target.pose) if goal.kind in TARGETED and frame else None
         with self.handles_lock:
             task = self.queue.add(goal.kind, payload, goal.label, placement)
             self.handles[task.task_id] = handle

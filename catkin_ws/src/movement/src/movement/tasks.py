@@ -32,6 +32,22 @@ TOSS_COIN = "toss_coin"
 PICK_RING = "pick_ring"
 DROP_RING = "drop_ring"
 KINDS = (LOCALISE, APPROACH, FINE_APPROACH, WANDER, TOSS_COIN, PICK_RING, DROP_RING)
+TARGETED = (APPROACH, FINE_APPROACH, TOSS_COIN, PICK_RING)  # kinds that take a target (arm: optional)
+PLACEMENTS = ("end", "now")
+
+
+def goal_rejection(kind: str, placement: str, frame: str, global_frame: str) -> str | None:
+    """Why a movement goal cannot be queued (the action server rejects it with this), or None.
+
+    `frame` is the target's frame_id: empty for no target, which an arm task takes as
+    "the normal pose" and a drive cannot do without."""
+    if kind not in KINDS or placement not in PLACEMENTS:
+        return f"bad goal: kind '{kind}' (known: {', '.join(KINDS)}), placement '{placement}'"
+    if kind in TARGETED and frame and frame != global_frame:
+        return f"target must be in {global_frame}, got '{frame}'"
+    if kind in (APPROACH, FINE_APPROACH) and not frame:
+        return f"{kind} needs a target in {global_frame}"
+    return None
 
 
 class Robot(Protocol):
