@@ -28,6 +28,7 @@ from trajectory_msgs.msg import JointTrajectory
 from erazem_msgs.srv import SimPlaceObject, SimTeleport
 from erazem_world.loader import load_world
 from erazem_world.world import WorldError
+from pybullet_bridge import runtime
 from pybullet_bridge.faults import FaultConfig, FrameDropper
 from pybullet_bridge.ros_messages import (
     camera_info_msg,
@@ -39,11 +40,11 @@ from pybullet_bridge.ros_messages import (
     scan_msg,
     transform_msg,
 )
-from pybullet_bridge.runtime import RealTimePacer, Schedule, parse_start_pose
 from pybullet_bridge.simulator import SimConfig, Simulator, static_frames
 
 WARN_PERIOD_S = 2.0  # at most one warning per this many seconds about bad input
 CHANGE_TIMEOUT_S = 10.0  # wall seconds a /sim service call waits for the simulator loop
+CAMERA_PARAMS = {"width": "~camera_width", "height": "~camera_height", "rate_hz": "~camera_rate"}
 
 
 class BridgeNode:
@@ -52,28 +53,17 @@ class BridgeNode:
     def __init__(self):
         world_name = rospy.get_param("~world", "default")
         self.world = load_world(world_name)
-        sim_params = dict(rospy.get_param("~sim"))
-        kinect = dict(sim_params.get("kinect", {}))
-        for key, param in (
-            ("width", "~camera_width"),
-            ("height", "~camera_height"),
-            ("rate_hz", "~camera_rate"),
-        ):
-            if rospy.has_param(param):
-                kinect[key] = type(kinect.get(key, 0.0))(rospy.get_param(param))
-        sim_params["kinect"] = kinect
-        if rospy.has_param("~mumble_probability"):
-            sim_params["hearing"] = {
-                **sim_params.get("hearing", {}),
-                "mumble_probability": float(rospy.get_param("~mumble_probability")),
-            }
+        camera = {key: rospy.get_param(name) for key, name in CAMERA_PARAMS.items() if rospy.has_param(name)}
+        sim_params = runtime.sim_params_with_overrides(
+            rospy.get_param("~sim"), camera, rospy.get_param("~mumble_probability", None)
+        )
         faults = FaultConfig(**{f.name: float(rospy.get_param(f"~{f.name}")) for f in fields(FaultConfig)})
         self.config = faults.applied_to(SimConfig.from_dict(sim_params))
         self.frame_dropper = FrameDropper(faults.frame_drop_probability, int(rospy.get_param("~seed")) + 11)
         rospy.loginfo("pybullet_bridge: %s", faults.describe())
         rospy.on_shutdown(lambda: rospy.loginfo("pybullet_bridge: %s", self.frame_dropper.summary()))
         self.noise = bool(rospy.get_param("~noise", True))
-        start = parse_start_pose(rospy.get_param("~start_pose", ""))
+        start = runtime.parse_start_pose(rospy.get_param("~start_pose", ""))
         self.sim = Simulator(
             self.world,
             self.config,
@@ -93,16 +83,16 @@ class BridgeNode:
             self.config.kinect.height,
             self.config.kinect.rate_hz,
         )
-        self.pacer = RealTimePacer(float(rospy.get_param("~real_time_factor", 0.0)))
-        self.clock_schedule = Schedule(float(rospy.get_param("~clock_rate_hz")))
-        self.state_schedule = Schedule(float(rospy.get_param("~state_rate_hz")))
-        self.truth_schedule = Schedule(float(rospy.get_param("~ground_truth_rate_hz")))
-        self.camera_schedule = Schedule(self.config.kinect.rate_hz)
+        self.pacer = runtime.RealTimePacer(float(rospy.get_param("~real_time_factor", 0.0)))
+        self.clock_schedule = runtime.Schedule(float(rospy.get_param("~clock_rate_hz")))
+        self.state_schedule = runtime.Schedule(float(rospy.get_param("~state_rate_hz")))
+        self.truth_schedule = runtime.Schedule(float(rospy.get_param("~ground_truth_rate_hz")))
+        self.camera_schedule = runtime.Schedule(self.config.kinect.rate_hz)
         self.camera_latency = float(rospy.get_param("~camera_latency_s"))
         self.capture_time: float | None = None  # sim time of the frame being rendered, not yet published
         self.cloud_stride = int(rospy.get_param("~cloud_stride"))
         self.depth_offset = float(rospy.get_param("~depth_stamp_offset")) if self.noise else 0.0
-        self.answer_delay = float(rospy.get_param("~answer_delay_s"))
+        self.answers = runtime.DelayedAnswers(float(rospy.get_param("~answer_delay_s")))
         # speech: "text" puts answers on /speech/heard; "audio" only in the `answered` event, which
         # the people_voice node (this package) speaks onto /speech/audio (ARCHITECTURE.md section 6)
         self.speech = str(rospy.get_param("~speech", "text"))
@@ -112,7 +102,6 @@ class BridgeNode:
         self.twist_covariance = diagonal_covariance(rospy.get_param("~odom_twist_covariance"))
         self.bridge = CvBridge()
         self.inbox: queue.Queue = queue.Queue()
-        self.pending_answers: list[tuple[float, str, str]] = []
         self._make_publishers()
         self._publish_static_frames()
         rospy.Subscriber("/cmd_vel", Twist, lambda m: self.inbox.put(("cmd_vel", m)), queue_size=5)
@@ -190,7 +179,7 @@ class BridgeNode:
             self.publish_event({"event": "heard", "text": msg.data})
             answer = self.sim.say(msg.data)
             if answer is not None:
-                self.pending_answers.append((self.sim.time + self.answer_delay, *answer))
+                self.answers.add(self.sim.time, *answer)
         elif kind == "shown":
             self.sim.image_shown()
         elif kind == "change":
@@ -217,9 +206,7 @@ class BridgeNode:
                 rospy.logwarn_throttle(WARN_PERIOD_S, f"pybullet_bridge: ignored bad {kind} message: {exc}")
 
     def _deliver_answers(self) -> None:
-        due = [a for a in self.pending_answers if a[0] <= self.sim.time]
-        self.pending_answers = [a for a in self.pending_answers if a[0] > self.sim.time]
-        for _, who, text in due:
+        for who, text in self.answers.due(self.sim.time):
             if self.heard_pub is not None:
                 self.heard_pub.publish(String(data=text))
             self.publish_event({"event": "answered", "who": who, "text": text})
@@ -302,12 +289,15 @@ class BridgeNode:
             ):
                 self._publish_camera()
             self.pacer.wait(self.sim.time)
-        kinect, wall = self.sim.kinect, max(time.monotonic() - wall0, 1e-9)
-        rospy.loginfo(
-            f"pybullet_bridge: {kinect.renders} renders, {kinect.reused} frames reused (nothing in view moved); "
-            f"{self.sim.time - sim0:.1f} sim s in {wall:.1f} wall s, loop waited "
-            f"{100 * self.sim.render_wait_s / wall:.0f}% for renders, {100 * self.pacer.slept_s / wall:.0f}% for wall time"
+        summary = runtime.loop_summary(
+            self.sim.kinect.renders,
+            self.sim.kinect.reused,
+            self.sim.time - sim0,
+            time.monotonic() - wall0,
+            self.sim.render_wait_s,
+            self.pacer.slept_s,
         )
+        rospy.loginfo(f"pybullet_bridge: {summary}")
         stats = self.sim.render_stats()
         if stats:
             rospy.loginfo(f"pybullet_bridge: {stats}")

@@ -51,6 +51,52 @@ class RealTimePacer:
             self.slept_s += ahead
 
 
+def sim_params_with_overrides(
+    sim: dict, camera: dict[str, float], mumble_probability: float | None = None
+) -> dict:
+    """`~sim` (config/bridge.yaml) with the launch file's overrides: `camera` holds any of the
+    Kinect's `width`, `height`, `rate_hz` (~camera_width, ~camera_height, ~camera_rate; each
+    cast to the type bridge.yaml gives it), `mumble_probability` goes to `hearing`. The input
+    is not changed."""
+    params = dict(sim)
+    kinect = dict(params.get("kinect", {}))
+    for key, value in camera.items():
+        kinect[key] = type(kinect.get(key, 0.0))(value)
+    params["kinect"] = kinect
+    if mumble_probability is not None:
+        params["hearing"] = {**params.get("hearing", {}), "mumble_probability": float(mumble_probability)}
+    return params
+
+
+class DelayedAnswers:
+    """People's answers on their way: each is heard `delay_s` sim seconds after the question."""
+
+    def __init__(self, delay_s: float):
+        self.delay_s = delay_s
+        self._pending: list[tuple[float, str, str]] = []
+
+    def add(self, now: float, who: str, text: str) -> None:
+        self._pending.append((now + self.delay_s, who, text))
+
+    def due(self, now: float) -> list[tuple[str, str]]:
+        """(who, text) of every answer due by `now`, in the order asked; they leave the queue."""
+        due = [(who, text) for at, who, text in self._pending if at <= now]
+        self._pending = [a for a in self._pending if a[0] > now]
+        return due
+
+
+def loop_summary(
+    renders: int, reused: int, sim_s: float, wall_s: float, render_wait_s: float, slept_s: float
+) -> str:
+    """The bridge's closing log line: how much sim time the loop ran and where its wall time went."""
+    wall_s = max(wall_s, 1e-9)
+    return (
+        f"{renders} renders, {reused} frames reused (nothing in view moved); "
+        f"{sim_s:.1f} sim s in {wall_s:.1f} wall s, loop waited "
+        f"{100 * render_wait_s / wall_s:.0f}% for renders, {100 * slept_s / wall_s:.0f}% for wall time"
+    )
+
+
 def parse_start_pose(value) -> Pose | None:
     """`~start_pose`: '' (world's start), 'x y yaw' or {x:, y:, yaw:}; tests use it to place the robot."""
     if value in ("", None):
