@@ -6,8 +6,8 @@ CPU allows, 320 x 240) per world; each mission runs in its own process with a
 private roscore and run folder (`--one`). Sensor faults are launch arguments of
 the simulator; event faults are injected when the brain enters a state
 (tests/fault_drivers.py, the same drivers the integration tests use): a 1 m
-kidnap, the woman's well or ring moved after it was trusted, a cube dropped ahead of
-the driving robot, SIGKILLed nodes that roslaunch respawns. Per fault: success
+kidnap, the woman's well or ring moved after it was trusted, her ring nudged 25 cm
+along its wall as the robot comes to pick it, a cube dropped ahead of the driving robot, SIGKILLed nodes that roslaunch respawns. Per fault: success
 rate, mean sim time against the fault-free runs, node crashes (deaths roslaunch
 logged that the benchmark did not cause), time-outs the brain or the
 controller reported, and the state and reason of every failure. Writes
@@ -71,6 +71,7 @@ FAULTS = [
     Fault("kidnap", drivers="kidnap"),
     Fault("well_moved", drivers="well_moved"),
     Fault("ring_moved", drivers="ring_moved"),
+    Fault("ring_nudged", drivers="ring_nudged"),  # 25 cm along its wall as the robot comes to pick it
     Fault("cube_on_path", drivers="cube_on_path"),
     Fault("nodes_killed", drivers="nodes_killed"),
     Fault(  # mission_faults.test's mix: every sensor and person fault at once, and a kidnap
@@ -85,12 +86,21 @@ FAULTS = [
         drivers="kidnap",
     ),
 ]
+RING_NUDGE_M = 0.25  # ring_nudged: four times the hook's reach (6 cm)
 KIDNAP_TURN_PER_SEED = 3 * math.pi / 8  # each seed's kidnap first tries another direction
 
 
 def make_drivers(kind: str, world, seed: int) -> list:
     """The drivers of one event fault for `world` and `seed` (tests/fault_drivers.py)."""
-    from fault_drivers import DropCubeAhead, Kidnap, KillNode, MoveTrusted, free_place_near, wall_place_near
+    from fault_drivers import (
+        DropCubeAhead,
+        Kidnap,
+        KillNode,
+        MoveDuringTask,
+        MoveTrusted,
+        free_place_near,
+        wall_place_near,
+    )
 
     if kind == "kidnap":
         return [Kidnap(world, SEARCH_STATES, first_angle=(seed - 1) * KIDNAP_TURN_PER_SEED)]
@@ -111,6 +121,15 @@ def make_drivers(kind: str, world, seed: int) -> list:
         ring = next(r for r in world.rings if r.colour == bride.favourite_colour)
         place = wall_place_near(world, ring.x, ring.y, 1.5) or wall_place_near(world, ring.x, ring.y, 0.8)
         return [MoveTrusted("ring", ring.colour, place, ("FINDING_RING", "APPROACHING_RING"))]
+    if kind == "ring_nudged":  # the pick closes on air: the hook reads empty and the ring is measured again
+        bride = next(p for p in world.women if p.will_marry and p.id in world.gargamel.likes)
+        ring = next(r for r in world.rings if r.colour == bride.favourite_colour)
+        place = wall_place_near(world, ring.x, ring.y, RING_NUDGE_M)
+        if place is None:
+            raise ValueError(
+                f"{world.name}: no wall place within 1.25 m of the {ring.colour} ring to nudge it to"
+            )
+        return [MoveDuringTask("ring", ring.colour, place, f"{ring.colour} ring (pick-up point)")]
     if kind == "cube_on_path":
         return [DropCubeAhead(("FINDING_RING", "APPROACHING_RING"))]
     if kind == "nodes_killed":

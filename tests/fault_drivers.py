@@ -153,13 +153,14 @@ class KillNode:
 
 def wall_place_near(world, x: float, y: float, distance: float = 1.5, room: float = 0.35):
     """A place about `distance` (up to 1 m more) from (x, y) where a ring can hang: 8-16 cm in
-    front of a wall, `room` for the robot 0.6 m out from it, 0.6 m from every ring, face and
-    well. None when the world has no such place."""
+    front of a wall, `room` for the robot 0.6 m out from it, 0.6 m from every other ring, face
+    and well (the object at (x, y) is the one to move). None when the world has no such place."""
     from erazem_world.maps import world_occupancy
 
     grid = world_occupancy(world)
     hung = [(r.x, r.y) for r in world.rings] + [(p.x, p.y) for p in world.people]
     hung += [(c.x, c.y) for c in world.cylinders]
+    hung = [h for h in hung if math.dist(h, (x, y)) > 1e-6]
     outward = [(math.cos(k * math.pi / 8), math.sin(k * math.pi / 8)) for k in range(16)]
     for radius in [distance + 0.05 * i for i in range(21)]:
         for k in range(64):
