@@ -515,14 +515,12 @@ def test_an_arm_task_that_fails_at_its_point_steps_back_and_measures_the_object_
     assert [c[1] for c in body.calls if c[0] == arm_task] == ["green", "green"]
 
 
-def test_a_ring_the_hook_always_misses_fails_the_mission_after_max_missed_looks():
-    """Misses have a count of their own: a ring already found gone max_moved times (the
-    mission_world_changes ring) is still measured again after a miss."""
-    body = story_body(reveal=[])
+def approach_the_ring_until_it_fails(body, config: MissionConfig, moved: dict | None = None) -> Mission:
+    """woman_3's green ring at (1.0, 2.45), approached three times: after each of the first two
+    failures the brain must measure it again (FINDING_RING), each fresh look trusting it at the
+    same place under a new id; the mission after the third approach is returned."""
     body.memory.favourite_colours["woman_3"] = "green"
-    body.missed = {(1.0, 2.45)}
-    config = MissionConfig(time_limit_s=10_000.0, max_moved=2, max_missed=2)
-    mission = Mission(body, config, state=State.APPROACHING_RING, moved={"ring:green": 2})
+    mission = Mission(body, config, state=State.APPROACHING_RING, moved=dict(moved or {}))
     mission.woman, mission.deadline = "woman_3", 10_000.0
     body.memory.update(thing("ring", "green", 1.0, 2.45))
     for look in (2, 3):
@@ -532,6 +530,16 @@ def test_a_ring_the_hook_always_misses_fails_the_mission_after_max_missed_looks(
         assert mission.state == State.FINDING_RING, mission.reason
     mission.state = State.APPROACHING_RING
     mission.step()
+    return mission
+
+
+def test_a_ring_the_hook_always_misses_fails_the_mission_after_max_missed_looks():
+    """Misses have a count of their own: a ring already found gone max_moved times (the
+    mission_world_changes ring) is still measured again after a miss."""
+    body = story_body(reveal=[])
+    body.missed = {(1.0, 2.45)}
+    config = MissionConfig(time_limit_s=10_000.0, max_moved=2, max_missed=2)
+    mission = approach_the_ring_until_it_fails(body, config, moved={"ring:green": 2})
     assert mission.state == State.FAILED
     assert mission.reason == "picking up the green ring failed: missed the ring: the hook is empty"
     assert [c[1] for c in body.calls if c[0] == "pick_ring"] == ["green"] * 3
@@ -539,19 +547,8 @@ def test_a_ring_the_hook_always_misses_fails_the_mission_after_max_missed_looks(
 
 def test_an_object_that_never_leaves_room_for_the_arm_fails_after_max_moved_looks():
     body = story_body(reveal=[])
-    body.memory.favourite_colours["woman_3"] = "green"
     body.cramped = {(1.0, 2.45)}
-    mission = Mission(body, MissionConfig(time_limit_s=10_000.0, max_moved=2), state=State.APPROACHING_RING)
-    mission.woman, mission.deadline = "woman_3", 10_000.0
-    body.memory.update(thing("ring", "green", 1.0, 2.45))
-    for look in (2, 3):
-        # the fresh look trusts it at the same place, under a new id
-        body.trusted_when_watched = [thing("ring", "green", 1.0, 2.45, trusted=look)]
-        mission.state = State.APPROACHING_RING
-        mission.step()
-        assert mission.state == State.FINDING_RING, mission.reason
-    mission.state = State.APPROACHING_RING
-    mission.step()
+    mission = approach_the_ring_until_it_fails(body, MissionConfig(time_limit_s=10_000.0, max_moved=2))
     assert mission.state == State.FAILED and mission.reason.startswith(
         "no safe place to pick up the green ring"
     )
