@@ -351,6 +351,17 @@ def test_without_a_hook_switch_a_pick_fails_and_says_so():
     robot.hook = None
     outcome = runner(robot).run(Task("pick_ring"), never, lambda *a: None)
     assert not outcome.success and "no /arm/hook_loaded reading" in outcome.reason, outcome.reason
+    assert "hook_check_s 0" in outcome.reason, "the reason says how to run an arm without a switch"
+
+
+def test_an_arm_without_a_switch_is_trusted_when_hook_check_s_is_0():
+    robot = FakeRobot()
+    robot.hook = None
+    run = TaskRunner(robot, TaskConfig(hook_check_s=0.0), CONFIG, ARM, WanderPlan([]))
+    picked = run.run(Task("pick_ring"), never, lambda *a: None)
+    assert picked.success and "no hook switch to check" in picked.reason, picked.reason
+    assert robot.arm_poses[-1] == ARM.poses["hold_ring"]
+    assert run.run(Task("drop_ring"), never, lambda *a: None).success
 
 
 def test_a_ring_still_on_the_hook_after_a_drop_fails_the_drop():

@@ -56,7 +56,8 @@ coin_tolerance_m: 0.07
 # m: pick_ring fails when the best reach pose would miss the ring's centre by more
 ring_tolerance_m: 0.05
 # s: after pick_ring the hook's contact switch (/arm/hook_loaded) must read loaded within this, or
-# the pick failed (the ring was missed: the arm goes home); after drop_ring it must read empty
+# the pick failed (the ring was missed: the arm goes home); after drop_ring it must read empty.
+# 0: the arm has no switch (a pick or drop whose poses were reached counts as done)
 hook_check_s: 1.0
 # s: after a fine approach the pose is read again this long after stopping (the localiser
 # updates after the final turn and may move its estimate)

@@ -87,7 +87,9 @@ class TaskConfig:
     arm_hold_s: float = 1.0  # the toss pose is held this long before going home
     coin_tolerance_m: float = 0.07  # the tip must land this close over the well's centre
     ring_tolerance_m: float = 0.05  # ... and this close to the ring's centre
-    hook_check_s: float = 1.0  # after a pick / drop the hook switch must read loaded / empty within this
+    hook_check_s: float = (
+        1.0  # after a pick / drop the hook switch must read loaded / empty within this (0: no switch)
+    )
     fine_settle_s: float = 0.5  # after a fine approach the localiser's last update may still move the pose
     fine_passes: int = 2  # passes of the fine approach when the settled pose is off the goal again
     relocalise_sd_m: float = (
@@ -452,6 +454,8 @@ class TaskRunner:
         ok, reason = self._arm_sequence([name, self.arm.hold_ring], self.config.arm_hold_s, should_stop)
         if not ok:
             return Outcome(False, f"{reason} ({why})")
+        if self.config.hook_check_s <= 0:
+            return Outcome(True, f"{reason} ({why}); no hook switch to check (hook_check_s 0)")
         loaded = self._wait_hook(True, should_stop)
         if loaded:
             return Outcome(True, f"{reason} ({why}); the hook reads loaded")
@@ -459,7 +463,9 @@ class TaskRunner:
         arm_back = "" if home_ok else f"; {home}"
         if loaded is None:
             return Outcome(
-                False, f"no /arm/hook_loaded reading: cannot tell whether the ring was picked{arm_back}"
+                False,
+                "no /arm/hook_loaded reading: cannot tell whether the ring was picked"
+                f" (hook_check_s 0 for an arm without a switch){arm_back}",
             )
         return Outcome(False, f"missed the ring: the hook is empty after {reason} ({why}){arm_back}")
 
@@ -469,8 +475,10 @@ class TaskRunner:
         )
         if not ok:
             return Outcome(False, reason)
-        if self._wait_hook(False, should_stop) is False:
-            return Outcome(True, f"{reason}; the hook reads empty")
+        if self.config.hook_check_s <= 0 or self._wait_hook(False, should_stop) is False:
+            return Outcome(
+                True, f"{reason}; the hook reads empty" if self.config.hook_check_s > 0 else reason
+            )
         return Outcome(False, f"the ring is still on the hook after {reason}")
 
     def _wait_hook(self, wanted: bool, should_stop: StopCheck) -> bool | None:
