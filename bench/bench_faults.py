@@ -7,9 +7,10 @@ private roscore and run folder (`--one`). Sensor faults are launch arguments of
 the simulator; event faults are injected when the brain enters a state
 (tests/fault_drivers.py, the same drivers the integration tests use): a 1 m
 kidnap, the woman's well or ring moved after it was trusted, her ring nudged 25 cm
-along its wall as the robot comes to pick it, a cube dropped ahead of the driving robot, SIGKILLed nodes that roslaunch respawns. Per fault: success
-rate, mean sim time against the fault-free runs, node crashes (deaths roslaunch
-logged that the benchmark did not cause), time-outs the brain or the
+along its wall as the robot comes to pick it, a cube dropped ahead of the driving
+robot, SIGKILLed nodes that roslaunch respawns. Per fault: success rate, mean sim
+time against the fault-free runs, node crashes (deaths roslaunch logged that the
+benchmark did not cause), time-outs the brain or the
 controller reported, and the state and reason of every failure. Writes
 bench/results/faults.json and prints a table; the README's fault table comes
 from it.
@@ -90,6 +91,13 @@ RING_NUDGE_M = 0.25  # ring_nudged: four times the hook's reach (6 cm)
 KIDNAP_TURN_PER_SEED = 3 * math.pi / 8  # each seed's kidnap first tries another direction
 
 
+def of_the_brides_colour(objects, world):
+    """The well or ring among `objects` of the favourite colour of the woman who will marry
+    Gargamel: the mission needs it, so the event faults move it."""
+    bride = next(p for p in world.women if p.will_marry and p.id in world.gargamel.likes)
+    return next(o for o in objects if o.colour == bride.favourite_colour)
+
+
 def make_drivers(kind: str, world, seed: int) -> list:
     """The drivers of one event fault for `world` and `seed` (tests/fault_drivers.py)."""
     from fault_drivers import (
@@ -105,8 +113,7 @@ def make_drivers(kind: str, world, seed: int) -> list:
     if kind == "kidnap":
         return [Kidnap(world, SEARCH_STATES, first_angle=(seed - 1) * KIDNAP_TURN_PER_SEED)]
     if kind == "well_moved":
-        bride = next(p for p in world.women if p.will_marry and p.id in world.gargamel.likes)
-        well = next(c for c in world.cylinders if c.colour == bride.favourite_colour)
+        well = of_the_brides_colour(world.cylinders, world)
         place = free_place_near(world, well.x, well.y, 2.0) or free_place_near(world, well.x, well.y, 1.0)
         return [
             MoveTrusted(
@@ -117,17 +124,16 @@ def make_drivers(kind: str, world, seed: int) -> list:
             )
         ]
     if kind == "ring_moved":
-        bride = next(p for p in world.women if p.will_marry and p.id in world.gargamel.likes)
-        ring = next(r for r in world.rings if r.colour == bride.favourite_colour)
+        ring = of_the_brides_colour(world.rings, world)
         place = wall_place_near(world, ring.x, ring.y, 1.5) or wall_place_near(world, ring.x, ring.y, 0.8)
         return [MoveTrusted("ring", ring.colour, place, ("FINDING_RING", "APPROACHING_RING"))]
     if kind == "ring_nudged":  # the pick closes on air: the hook reads empty and the ring is measured again
-        bride = next(p for p in world.women if p.will_marry and p.id in world.gargamel.likes)
-        ring = next(r for r in world.rings if r.colour == bride.favourite_colour)
+        ring = of_the_brides_colour(world.rings, world)
         place = wall_place_near(world, ring.x, ring.y, RING_NUDGE_M)
         if place is None:
             raise ValueError(
-                f"{world.name}: no wall place within 1.25 m of the {ring.colour} ring to nudge it to"
+                f"{world.name}: no wall place {RING_NUDGE_M}-{RING_NUDGE_M + 1.0} m from the "
+                f"{ring.colour} ring to nudge it to"
             )
         return [MoveDuringTask("ring", ring.colour, place, f"{ring.colour} ring (pick-up point)")]
     if kind == "cube_on_path":

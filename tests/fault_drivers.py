@@ -213,9 +213,7 @@ class MoveTrusted:
             return
         if not trusted_near(watch, self.kind, self.colour, self.near, self.radius):
             return
-        reply = _place(watch.rospy, f"{self.kind}:{self.colour}", *self.to)
-        if reply.success:
-            self.done = {"moved": reply.message, "in": watch.state, "sim_s": watch.rospy.get_time()}
+        self.done = _move(watch, f"{self.kind}:{self.colour}", self.to)
 
 
 class MoveDuringTask:
@@ -225,14 +223,8 @@ class MoveDuringTask:
     arm reaches for where the ring was."""
 
     def __init__(self, kind: str, colour: str, to: tuple[float, float], label: str, after=None):
-        self.kind, self.colour, self.to, self.label, self.after, self.done = (
-            kind,
-            colour,
-            to,
-            label,
-            after,
-            {},
-        )
+        self.kind, self.colour, self.to, self.label, self.after = kind, colour, to, label, after
+        self.done: dict = {}
 
     def poll(self, watch: Watch) -> None:
         task = watch.movement_task
@@ -240,9 +232,7 @@ class MoveDuringTask:
             return
         if self.label not in task.get("label", ""):
             return
-        reply = _place(watch.rospy, f"{self.kind}:{self.colour}", *self.to)
-        if reply.success:
-            self.done = {"moved": reply.message, "in": watch.state, "sim_s": watch.rospy.get_time()}
+        self.done = _move(watch, f"{self.kind}:{self.colour}", self.to)
 
 
 class DropCubeAhead:
@@ -294,6 +284,14 @@ def _place(rospy, name: str, x: float, y: float):
     from erazem_msgs.srv import SimPlaceObject
 
     return rospy.ServiceProxy("/sim/place_object", SimPlaceObject)(name, x, y)
+
+
+def _move(watch: Watch, name: str, to: tuple[float, float]) -> dict:
+    """Move object `name` to `to`: the driver's `done` record, or {} when the simulator refused."""
+    reply = _place(watch.rospy, name, *to)
+    if not reply.success:
+        return {}
+    return {"moved": reply.message, "in": watch.state, "sim_s": watch.rospy.get_time()}
 
 
 class LocalisationErrors:

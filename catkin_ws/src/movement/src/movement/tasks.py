@@ -17,7 +17,7 @@ from typing import Protocol
 from erazem_geometry.grid import OccupancyGrid
 from movement.arm_points import ArmPointError, choose_arm_pose, object_in_robot_frame
 from movement.fine_approach import FineApproach, FineApproachConfig, line_blocked_reason
-from movement.task_queue import Outcome, Task
+from movement.task_queue import PLACEMENT_END, PLACEMENT_NOW, Outcome, Task
 from movement.wander import WanderPlan
 
 Pose2D = tuple[float, float, float]
@@ -33,7 +33,6 @@ PICK_RING = "pick_ring"
 DROP_RING = "drop_ring"
 KINDS = (LOCALISE, APPROACH, FINE_APPROACH, WANDER, TOSS_COIN, PICK_RING, DROP_RING)
 TARGETED = (APPROACH, FINE_APPROACH, TOSS_COIN, PICK_RING)  # kinds that take a target (arm: optional)
-PLACEMENTS = ("end", "now")
 
 
 def goal_rejection(kind: str, placement: str, frame: str, global_frame: str) -> str | None:
@@ -41,7 +40,7 @@ def goal_rejection(kind: str, placement: str, frame: str, global_frame: str) -> 
 
     `frame` is the target's frame_id: empty for no target, which an arm task takes as
     "the normal pose" and a drive cannot do without."""
-    if kind not in KINDS or placement not in PLACEMENTS:
+    if kind not in KINDS or placement not in (PLACEMENT_END, PLACEMENT_NOW):
         return f"bad goal: kind '{kind}' (known: {', '.join(KINDS)}), placement '{placement}'"
     if kind in TARGETED and frame and frame != global_frame:
         return f"target must be in {global_frame}, got '{frame}'"
@@ -87,9 +86,7 @@ class TaskConfig:
     arm_hold_s: float = 1.0  # the toss pose is held this long before going home
     coin_tolerance_m: float = 0.07  # the tip must land this close over the well's centre
     ring_tolerance_m: float = 0.05  # ... and this close to the ring's centre
-    hook_check_s: float = (
-        1.0  # after a pick / drop the hook switch must read loaded / empty within this (0: no switch)
-    )
+    hook_check_s: float = 1.0  # the hook reads loaded / empty this soon after a pick / drop (0: no switch)
     fine_settle_s: float = 0.5  # after a fine approach the localiser's last update may still move the pose
     fine_passes: int = 2  # passes of the fine approach when the settled pose is off the goal again
     relocalise_sd_m: float = (
@@ -473,12 +470,10 @@ class TaskRunner:
         ok, reason = self._arm_sequence(
             [self.arm.drop_ring, self.arm.home], self.config.arm_hold_s, should_stop
         )
-        if not ok:
-            return Outcome(False, reason)
-        if self.config.hook_check_s <= 0 or self._wait_hook(False, should_stop) is False:
-            return Outcome(
-                True, f"{reason}; the hook reads empty" if self.config.hook_check_s > 0 else reason
-            )
+        if not ok or self.config.hook_check_s <= 0:
+            return Outcome(ok, reason)
+        if self._wait_hook(False, should_stop) is False:
+            return Outcome(True, f"{reason}; the hook reads empty")
         return Outcome(False, f"the ring is still on the hook after {reason}")
 
     def _wait_hook(self, wanted: bool, should_stop: StopCheck) -> bool | None:
