@@ -15,6 +15,7 @@
   <exec_depend>actionlib</exec_depend>
   <exec_depend>tf2_ros</exec_depend>
   <exec_depend>erazem_geometry</exec_depend>
+  <exec_depend>erazem_ros</exec_depend>
   <exec_depend>erazem_world</exec_depend>
   <exec_depend>movement</exec_depend>
   <exec_depend>navigation</exec_depend>

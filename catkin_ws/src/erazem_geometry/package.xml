@@ -6,6 +6,5 @@
   <maintainer email="erazem@example.org">Erazem developers</maintainer>
   <license>MIT</license>
   <buildtool_depend>catkin</buildtool_depend>
-  <exec_depend>actionlib</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
 </package>

@@ -18,5 +18,6 @@
   <exec_depend>python3-sklearn</exec_depend>
   <exec_depend>erazem_msgs</exec_depend>
   <exec_depend>erazem_geometry</exec_depend>
+  <exec_depend>erazem_ros</exec_depend>
   <exec_depend>erazem_world</exec_depend>
 </package>

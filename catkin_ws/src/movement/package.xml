@@ -19,5 +19,6 @@
   <exec_depend>move_base_msgs</exec_depend>
   <exec_depend>erazem_msgs</exec_depend>
   <exec_depend>erazem_geometry</exec_depend>
+  <exec_depend>erazem_ros</exec_depend>
   <exec_depend>navigation</exec_depend>
 </package>

@@ -15,6 +15,7 @@
   <exec_depend>actionlib</exec_depend>
   <exec_depend>move_base_msgs</exec_depend>
   <exec_depend>erazem_geometry</exec_depend>
+  <exec_depend>erazem_ros</exec_depend>
   <exec_depend>erazem_world</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-numpy</exec_depend>

@@ -37,13 +37,13 @@ from brain.memory import GalleryPerson, Memory, TrustedObject
 from brain.progress import load_progress, progress_data, resume, save_progress
 from brain.sightings import Sighting, confirmation
 from brain.talk import TalkStats, converse
-from erazem_geometry.actions import SimpleActionClient, wait_for_goal
 from erazem_geometry.camera import PinholeCamera
 from erazem_geometry.grid import OccupancyGrid
 from erazem_geometry.messages import pose2d_from_pose, pose_from_xyz_yaw
 from erazem_geometry.transforms import yaw_from_quaternion
 from erazem_msgs.msg import MovementTaskAction, MovementTaskGoal, ObjectDetection
 from erazem_msgs.srv import ForgetObject
+from erazem_ros.actions import SimpleActionClient, wait_for_goal
 from erazem_world.gallery import gallery_attributes
 from movement.arm_points import ArmPointError, pick_ring_point, toss_coin_point
 from movement.view_points import ViewConfig, viewing_point

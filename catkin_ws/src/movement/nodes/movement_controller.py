@@ -28,11 +28,11 @@ from std_msgs.msg import Bool, String
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 from visualization_msgs.msg import MarkerArray
 
-from erazem_geometry.actions import SimpleActionClient, wait_for_goal
 from erazem_geometry.grid import OccupancyGrid
 from erazem_geometry.messages import pose2d_from_pose, pose_from_xyz_yaw, position_sd_from_covariance
 from erazem_geometry.transforms import matrix_from_transform_msg, pose2d_from_matrix, yaw_from_quaternion
 from erazem_msgs.msg import MovementTaskAction, MovementTaskFeedback, MovementTaskResult, ObjectDetection
+from erazem_ros.actions import SimpleActionClient, wait_for_goal
 from movement.exploration import ExplorationConfig, exploration_goals
 from movement.fine_approach import FineApproachConfig
 from movement.markers import exploration_markers

@@ -21,7 +21,7 @@ from pathlib import Path
 
 from brain.automaton import FINAL_STATES, Mission, State
 from brain.memory import Memory
-from erazem_geometry.saved_state import saved_by_this_launch, tagged
+from erazem_ros.saved_state import saved_by_this_launch, tagged
 
 
 @dataclass(frozen=True)

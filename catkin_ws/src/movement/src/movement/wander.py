@@ -15,7 +15,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Iterator
 
-from erazem_geometry.saved_state import saved_by_this_launch, tagged
+from erazem_ros.saved_state import saved_by_this_launch, tagged
 
 
 class WanderPlan:

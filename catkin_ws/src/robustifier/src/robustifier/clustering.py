@@ -20,8 +20,8 @@ from typing import Any
 
 import numpy as np
 
-from erazem_geometry.saved_state import saved_by_this_launch, tagged
 from erazem_geometry.transforms import normalize_angle
+from erazem_ros.saved_state import saved_by_this_launch, tagged
 from robustifier.estimators import circular_mean, majority_vote, robust_direction, trimmed_centre
 
 

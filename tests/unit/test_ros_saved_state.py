@@ -1,8 +1,8 @@
-"""A respawned node resumes only what its own launch saved (erazem_geometry.saved_state)."""
+"""A respawned node resumes only what its own launch saved (erazem_ros.saved_state)."""
 
 import pytest
 
-from erazem_geometry.saved_state import saved_by_this_launch, tagged
+from erazem_ros.saved_state import saved_by_this_launch, tagged
 
 
 def test_a_tagged_record_is_this_launchs_and_keeps_its_fields():

@@ -7,7 +7,7 @@ import actionlib
 import pytest
 from actionlib import CommState
 
-from erazem_geometry.actions import SimpleActionClient, goal_done, wait_for_goal
+from erazem_ros.actions import SimpleActionClient, goal_done, wait_for_goal
 
 
 @dataclass
