@@ -36,8 +36,7 @@ RESULTS = ROOT / "bench" / "results" / "speech.json"
 def second_tries(recogniser, trials, cases, speech, seed):
     """For each sim trial missed (no value), one more try with the next case of the same kind and value."""
     import numpy as np
-
-    from erazem_speech.evaluation import PARSERS, noisy, synthesise
+    from speech_eval import PARSERS, noisy, synthesise
 
     within = []
     for i, trial in enumerate(trials):
@@ -56,7 +55,7 @@ def second_tries(recogniser, trials, cases, speech, seed):
 
 
 def main() -> int:
-    from erazem_speech.evaluation import (
+    from speech_eval import (
         QUESTION_KINDS,
         non_answer_cases,
         run_trials,
@@ -64,6 +63,7 @@ def main() -> int:
         summarise,
         unseen_cases,
     )
+
     from erazem_speech.recogniser import MODES, Recogniser, RecogniserConfig
 
     parser = argparse.ArgumentParser(

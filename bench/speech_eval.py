@@ -18,10 +18,10 @@ from itertools import product
 import numpy as np
 
 from brain.dialogue import Preferences, parse_colour, parse_preferences, parse_yes_no
-from erazem_speech.audio import mix_at_snr, room_noise, to_int16
 from erazem_speech.recogniser import Recogniser
 from erazem_speech.vocabulary import TOPICS
-from erazem_speech.voices import DEFAULT_VOICES, VoiceSpec, synthesise
+from erazem_voice.audio import mix_at_snr, room_noise, to_int16
+from erazem_voice.voices import DEFAULT_VOICES, VoiceSpec, synthesise
 from pybullet_bridge import people
 
 QUESTION_KINDS = TOPICS

@@ -13,11 +13,9 @@ from brain.voice import (
     choose_sink,
     default_output_dir,
     espeak_command,
-    next_index,
-    slugify,
     sound_device_available,
-    wav_name,
 )
+from erazem_voice.files import next_index, slugify, wav_name
 
 needs_espeak = pytest.mark.skipif(shutil.which("espeak-ng") is None, reason="espeak-ng not installed")
 

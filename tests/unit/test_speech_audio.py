@@ -1,11 +1,11 @@
-"""Sound maths of erazem_speech.audio: resampling, WAV files, active level, noise and mixing at an SNR."""
+"""Sound maths of erazem_voice.audio: resampling, WAV files, active level, noise and mixing at an SNR."""
 
 import math
 
 import numpy as np
 import pytest
 
-from erazem_speech.audio import (
+from erazem_voice.audio import (
     SAMPLE_RATE,
     AudioError,
     active_power,

@@ -7,13 +7,17 @@ the value was understood. Bounds are generous: bench/bench_speech.py has the mea
 """
 
 import shutil
+import sys
 
 import numpy as np
 import pytest
 
-from erazem_speech.audio import SAMPLE_RATE, AudioError
-from erazem_speech.evaluation import QUESTION_KINDS, run_trials, sim_cases, summarise, unseen_cases
 from erazem_speech.recogniser import Recogniser, RecogniserConfig
+from erazem_voice.audio import SAMPLE_RATE, AudioError
+from support import REPO_ROOT
+
+sys.path.insert(0, str(REPO_ROOT / "bench"))
+from speech_eval import QUESTION_KINDS, run_trials, sim_cases, summarise, unseen_cases  # noqa: E402
 
 pytestmark = pytest.mark.skipif(shutil.which("espeak-ng") is None, reason="espeak-ng not installed")
 
@@ -53,9 +57,10 @@ def test_understanding_rate_per_question_kind(recogniser, speech, snr):
 def test_the_questions_topic_model_hears_yellow_in_the_voice_that_the_whole_domain_model_did_not(recogniser):
     """en-us+f4 saying "yellow" was "yeah nope" (yes/no words) in every wording with one model
     for all questions; decoded as an answer to the colour question it is yellow."""
+    from speech_eval import noisy
+
     from brain.dialogue import parse_colour
-    from erazem_speech.evaluation import noisy
-    from erazem_speech.voices import VoiceSpec, synthesise
+    from erazem_voice.voices import VoiceSpec, synthesise
     from pybullet_bridge.people import COLOUR_TEMPLATES
 
     voice = VoiceSpec("en-us+f4", 55, 155)

@@ -9,8 +9,8 @@ import pytest
 from std_msgs.msg import String
 
 from erazem_msgs.msg import Audio
-from erazem_speech.audio import SAMPLE_RATE
-from erazem_speech.speaker import PeopleVoices, RoomConfig
+from erazem_voice.audio import SAMPLE_RATE
+from pybullet_bridge.speaker import PeopleVoices, RoomConfig
 from support import REPO_ROOT
 
 NODES = {
@@ -50,8 +50,8 @@ class FakeRecogniser:
         self.topics_used = []
 
     def recognise(self, samples, rate, topic=None):
-        from erazem_speech.audio import check_audio
         from erazem_speech.recogniser import Recognition
+        from erazem_voice.audio import check_audio
 
         check_audio(samples, rate)
         self.topics_used.append(topic)

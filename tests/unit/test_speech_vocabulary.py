@@ -1,6 +1,7 @@
 """The recogniser's language: the domain corpus, its words, and the JSGF / ARPA / keyword files."""
 
 import re
+import sys
 from collections import defaultdict
 from pathlib import Path
 
@@ -8,7 +9,11 @@ import pytest
 
 from brain.dialogue import Preferences, parse_colour, parse_preferences, parse_yes_no
 from erazem_speech import vocabulary
-from erazem_speech.evaluation import UNSEEN
+from support import REPO_ROOT
+
+sys.path.insert(0, str(REPO_ROOT / "bench"))
+from speech_eval import UNSEEN  # noqa: E402
+
 from pybullet_bridge import people
 
 
@@ -33,7 +38,7 @@ def test_corpus_is_lower_case_words_and_has_every_kind():
 
 
 def test_the_measurement_wordings_are_not_the_simulators_and_mostly_new_to_the_corpus():
-    from erazem_speech.evaluation import sim_cases
+    from speech_eval import sim_cases
 
     sim = {" ".join(vocabulary.tokens(c.text)) for c in sim_cases()}
     corpus = set(vocabulary.corpus())

@@ -5,9 +5,8 @@ import shutil
 import numpy as np
 import pytest
 
-from erazem_speech.audio import SAMPLE_RATE, active_power, power
-from erazem_speech.speaker import PeopleVoices, RoomConfig, parse_voices
-from erazem_speech.voices import (
+from erazem_voice.audio import SAMPLE_RATE, active_power, power
+from erazem_voice.voices import (
     DEFAULT_VOICES,
     FALLBACK_VOICE,
     SynthesisError,
@@ -16,6 +15,7 @@ from erazem_speech.voices import (
     synthesise,
     voice_for,
 )
+from pybullet_bridge.speaker import PeopleVoices, RoomConfig, parse_voices
 
 needs_espeak = pytest.mark.skipif(shutil.which("espeak-ng") is None, reason="espeak-ng not installed")
 

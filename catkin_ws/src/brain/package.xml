@@ -17,6 +17,7 @@
   <exec_depend>erazem_geometry</exec_depend>
   <exec_depend>erazem_ros</exec_depend>
   <exec_depend>erazem_world</exec_depend>
+  <exec_depend>erazem_voice</exec_depend>
   <exec_depend>movement</exec_depend>
   <exec_depend>navigation</exec_depend>
 </package>

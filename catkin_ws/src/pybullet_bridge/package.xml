@@ -17,7 +17,7 @@
   <exec_depend>cv_bridge</exec_depend>
   <exec_depend>erazem_geometry</exec_depend>
   <exec_depend>erazem_world</exec_depend>
-  <!-- people_voice: the people's voices and room noise (erazem_speech.speaker), on erazem_msgs/Audio -->
+  <!-- people_voice: the people's voices (erazem_voice) in room noise (speaker.py), on erazem_msgs/Audio -->
   <exec_depend>erazem_msgs</exec_depend>
-  <exec_depend>erazem_speech</exec_depend>
+  <exec_depend>erazem_voice</exec_depend>
 </package>

@@ -20,9 +20,9 @@ import rospy
 from std_msgs.msg import String
 
 from erazem_msgs.msg import Audio
-from erazem_speech.audio import AudioError
 from erazem_speech.recogniser import Recogniser, RecogniserConfig, RecogniserError, default_work_dir
 from erazem_speech.vocabulary import question_topic
+from erazem_voice.audio import AudioError
 
 WARN_PERIOD_S = 2.0
 

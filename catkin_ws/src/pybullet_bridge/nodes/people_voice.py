@@ -18,13 +18,13 @@ from pathlib import Path
 import rospy
 from std_msgs.msg import String
 
-from brain.voice import next_index, wav_name
 from erazem_msgs.msg import Audio
-from erazem_speech.audio import SAMPLE_RATE, write_wav
-from erazem_speech.speaker import PeopleVoices, RoomConfig, parse_voices
-from erazem_speech.voices import SynthesisError
+from erazem_voice.audio import SAMPLE_RATE, write_wav
+from erazem_voice.files import next_index, wav_name
+from erazem_voice.voices import SynthesisError
 from erazem_world.loader import load_world
 from erazem_world.world import WorldError
+from pybullet_bridge.speaker import PeopleVoices, RoomConfig, parse_voices
 
 WARN_PERIOD_S = 2.0
 

@@ -2,49 +2,27 @@
 
 Pure library (no rospy): nodes/greeter.py wires it to /greeter/say. Headless
 machines (CI, `make run`) have no sound device, so each sentence goes to
-`NNN_<slug>.wav` in the run folder instead, which also leaves a record of what
+`NNN_<slug>.wav` (erazem_voice.files) in the run folder instead, which also leaves a record of what
 the robot said (ARCHITECTURE.md section 6).
 """
 
 from __future__ import annotations
 
 import os
-import re
 import shutil
 import subprocess
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
+from erazem_voice.files import next_index, wav_name
+
 SINKS = ("auto", "device", "wav")
-_NUMBERED_WAV = re.compile(r"^(\d{3,})_.*\.wav$")
 _WAV_HEADER_BYTES = 44
 
 
 class VoiceError(RuntimeError):
     """espeak-ng is missing or failed; the message says which and what to do."""
-
-
-def slugify(text: str, max_length: int = 40) -> str:
-    """A file-name-safe lower-case summary of a sentence: 'Do you like her?' -> 'do_you_like_her'."""
-    slug = re.sub(r"[^a-z0-9]+", "_", text.lower()).strip("_")
-    slug = slug[:max_length].rstrip("_")
-    return slug or "sentence"
-
-
-def wav_name(index: int, text: str) -> str:
-    """The WAV file name of the index-th sentence (from 1): '001_do_you_like_her.wav'."""
-    if index < 1:
-        raise ValueError(f"sentence numbers start at 1, not {index}")
-    return f"{index:03d}_{slugify(text)}.wav"
-
-
-def next_index(directory: Path) -> int:
-    """The number after the highest NNN_*.wav already in the directory, so a restart never overwrites."""
-    if not directory.is_dir():
-        return 1
-    numbers = [int(m.group(1)) for p in directory.iterdir() if (m := _NUMBERED_WAV.match(p.name))]
-    return max(numbers, default=0) + 1
 
 
 def espeak_command(

@@ -1,1 +1,1 @@
-"""Speech as sound: the simulated people's voices (espeak-ng + room noise) and the robot's listener."""
+"""The robot's speech recognition: pocketsphinx with the domain's language models, and the microphone."""

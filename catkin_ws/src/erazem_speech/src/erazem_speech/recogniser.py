@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from erazem_speech import vocabulary
-from erazem_speech.audio import SAMPLE_RATE, check_audio, to_int16
+from erazem_voice.audio import SAMPLE_RATE, check_audio, to_int16
 
 MODES = ("generic", "grammar", "keywords", "domain_lm")
 

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from erazem_speech.audio import SAMPLE_RATE, AudioError, read_wav_bytes, resample
+from erazem_voice.audio import SAMPLE_RATE, AudioError, read_wav_bytes, resample
 
 
 class SynthesisError(RuntimeError):

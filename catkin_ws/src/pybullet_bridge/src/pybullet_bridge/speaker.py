@@ -13,8 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from erazem_speech.audio import SAMPLE_RATE, mix_at_snr, room_noise, to_int16
-from erazem_speech.voices import DEFAULT_VOICES, VoiceSpec, synthesise, voice_for
+from erazem_voice.audio import SAMPLE_RATE, mix_at_snr, room_noise, to_int16
+from erazem_voice.voices import DEFAULT_VOICES, VoiceSpec, synthesise, voice_for
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,5 @@
+cmake_minimum_required(VERSION 3.0.2)
+project(erazem_voice)
+find_package(catkin REQUIRED)
+catkin_python_setup()
+catkin_package()

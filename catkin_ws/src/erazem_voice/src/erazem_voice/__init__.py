@@ -1,0 +1,1 @@
+"""Speech synthesis and sound that the robot and the simulator both use (neither side's package)."""
