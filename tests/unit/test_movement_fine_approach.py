@@ -206,8 +206,12 @@ ARM = ArmPoses.from_dict(
 )
 
 
-def runner(robot):
-    return TaskRunner(robot, TaskConfig(), CONFIG, ARM, WanderPlan([(1.5, 1.5, 0.0), (0.6, 0.6, 1.0)]))
+def runner(robot, config: TaskConfig | None = None):
+    config = config or TaskConfig()
+    return TaskRunner(robot, config, CONFIG, ARM, WanderPlan([(1.5, 1.5, 0.0), (0.6, 0.6, 1.0)]))
+
+
+LOOK_FROM_SECOND_PASS = TaskConfig(look_around_from_pass=1)  # the first pass only drives (movement.yaml: 0)
 
 
 def never():
@@ -262,7 +266,7 @@ def test_fine_approach_task_reaches_and_refuses_through_a_wall():
 
 def test_a_cancelled_wander_resumes_with_the_goals_left():
     robot = FakeRobot()
-    run = runner(robot)
+    run = runner(robot, LOOK_FROM_SECOND_PASS)
     stop = iter([None, None, None, "cancelled"])
     outcome = run.run(Task("wander"), lambda: next(stop, "cancelled"), lambda *a: None)
     assert outcome.cancelled and not outcome.success
@@ -274,7 +278,7 @@ def test_a_cancelled_wander_resumes_with_the_goals_left():
 
 def test_wander_looks_around_at_each_goal_from_the_second_pass_on():
     robot = FakeRobot()
-    tasks = runner(robot)
+    tasks = runner(robot, LOOK_FROM_SECOND_PASS)
     turn_s = 2 * math.pi / TaskConfig().look_around_angular_rps
     began = robot.t
     assert tasks.run(Task("wander"), never, lambda *a: None).success

@@ -132,8 +132,8 @@ def test_goals_in_walls_off_the_map_or_walled_off_are_refused_with_a_reason():
 def test_goal_close_to_a_wall_is_moved_to_the_nearest_reachable_pose():
     costmap = Costmap(two_rooms(), CostmapConfig())
     plan = GlobalPlanner(PlannerConfig()).plan(costmap, (-2.0, 1.0), (-2.85, -1.0))  # 0.1 m from the wall
-    # to robot radius + padding + goal_snap_margin (0.26 m) from the wall cells: 0.15-0.2 m further in
-    assert 0.15 <= plan.snapped_by < 0.3, plan.snapped_by
+    # to robot radius + padding + goal_snap_margin (0.28 m) from the wall cells: 0.15-0.3 m further in
+    assert 0.15 <= plan.snapped_by < 0.35, plan.snapped_by
     assert plan.goal_xy[0] > -2.85
     assert costmap.traversable()[costmap.grid.world_to_cell(*plan.goal_xy)]
     assert (

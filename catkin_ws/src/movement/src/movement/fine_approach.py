@@ -30,7 +30,7 @@ DONE = "done"
 class FineApproachConfig:
     """Thresholds and gains (config/movement.yaml documents each)."""
 
-    position_tolerance_m: float = 0.02
+    position_tolerance_m: float = 0.01
     yaw_tolerance_rad: float = math.radians(2.0)
     max_linear_mps: float = 0.15
     min_linear_mps: float = 0.03

@@ -80,8 +80,8 @@ class TaskConfig:
     approach_retries: int = 3
     approach_timeout_s: float = 60.0
     wander_goal_timeout_s: float = 90.0
-    look_around_from_pass: int = 1  # from this wander pass on (0 = the first), a full turn at each goal
-    look_around_angular_rps: float = 0.5  # turning speed of that look-around
+    look_around_from_pass: int = 0  # from this wander pass on (0 = the first), a full turn at each goal
+    look_around_angular_rps: float = 0.6  # turning speed of that look-around
     arm_timeout_s: float = 10.0
     arm_hold_s: float = 1.0  # the toss pose is held this long before going home
     coin_tolerance_m: float = 0.07  # the tip must land this close over the well's centre

@@ -70,7 +70,7 @@ class CostmapConfig:
     """Costmap parameters (config/planner.yaml documents each)."""
 
     robot_radius: float = 0.18
-    footprint_padding: float = 0.03
+    footprint_padding: float = 0.05
     inflation_radius: float = 0.5
     cost_scaling_factor: float = 5.0
     obstacle_range: float = 2.5

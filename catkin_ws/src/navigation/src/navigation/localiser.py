@@ -238,9 +238,9 @@ class LocaliserNodeConfig:
     initial_pose_x: float = 0.0
     initial_pose_y: float = 0.0
     initial_pose_a: float = 0.0
-    initial_cov_xx: float = 0.25
-    initial_cov_yy: float = 0.25
-    initial_cov_aa: float = 0.068
+    initial_cov_xx: float = 0.01
+    initial_cov_yy: float = 0.01
+    initial_cov_aa: float = 0.0076
     save_pose_period: float = 1.0
     seed: int = -1
 

@@ -39,7 +39,7 @@ class KinectConfig:
     noise_base_m: float = 1.2e-3
     noise_quadratic: float = 1.9e-3
     noise_reference_m: float = 0.4
-    renderer: str = "egl"
+    renderer: str = "tiny"
     reuse_still_frames: bool = True
 
 
@@ -61,7 +61,7 @@ class Lighting:
     lamps: tuple = ()
     light_direction: tuple = (2.0, -3.0, 6.0)
     ambient_coefficient: float = 0.6
-    diffuse_coefficient: float = 0.4
+    diffuse_coefficient: float = 0.45
     specular_coefficient: float = 0.0
     gain_grid_stride: int = 4
 
