@@ -59,7 +59,7 @@ models-faces: $(READY)
 	@$(ENV) python3 -m face_detector.train --world "$(WORLD)" --add-member --identities 1200 --steps 3000 --refresh --seed 0
 
 models-colours: $(READY)
-	@$(ENV) python3 -m erazem_colour.train
+	@$(ENV) python3 bench/colour_samples.py
 
 rviz-capture: $(READY)
 	@$(ENV) python3 tools/rviz_capture.py --world "$(WORLD)"

@@ -19,10 +19,11 @@ import time
 from pathlib import Path
 
 import numpy as np
+from colour_samples import generate_samples
 
 from erazem_colour.classifier import ColourClassifier
 from erazem_colour.features import SPACES
-from erazem_colour.train import generate_samples, load_config, load_samples
+from erazem_colour.samples import load_config, load_samples
 
 RESULTS = Path(__file__).resolve().parent / "results" / "colours.json"
 CANDIDATES = [

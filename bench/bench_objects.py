@@ -26,10 +26,10 @@ from pathlib import Path
 
 import numpy as np
 import yaml
+from colour_samples import optical_pose
 
 from cylinder_detector.detector import CylinderParams, approach_point, crop, detect_cylinders
 from erazem_colour.classifier import ColourClassifier
-from erazem_colour.train import optical_pose
 from erazem_geometry.camera import PinholeCamera
 from erazem_geometry.transforms import transform_points
 from erazem_world.loader import load_world

@@ -202,7 +202,6 @@ def test_a_cube_is_not_dropped_on_the_robot_and_the_scene_holds_a_few():
 def test_a_ring_moved_to_another_wall_turns_to_face_out_from_it():
     """Moved from the south wall to hang 12 cm in front of the east one, the ring's hole must look
     west into the room, as every hung ring's does (it kept facing north: only its edge was seen)."""
-    from erazem_colour.train import optical_pose
     from erazem_geometry.camera import PinholeCamera
     from ring_detector.detector import RingParams, detect_rings
 
@@ -215,7 +214,7 @@ def test_a_ring_moved_to_another_wall_turns_to_face_out_from_it():
         for x, y in [(0.2, 0.6), (0.0, 0.2), (0.3, 1.0)]:
             yaw = math.atan2(0.6 - y, 1.83 - x)
             sim.teleport_robot(x, y, yaw)
-            frame, pose = sim.render(), optical_pose(config, x, y, yaw)
+            frame, pose = sim.render(), sim.optical_pose()
             rings = detect_rings(frame.rgb, frame.depth, camera, pose, RingParams())
             found.append(
                 any(np.hypot(r.position_map[0] - 1.83, r.position_map[1] - 0.6) < 0.05 for r in rings)

@@ -1,4 +1,4 @@
-"""Colour training helpers and the committed model: object masks, saved samples, sim colours."""
+"""Colour samples and the committed model: object masks, saved samples, the simulator's colours."""
 
 from __future__ import annotations
 
@@ -8,8 +8,11 @@ import numpy as np
 import yaml
 
 from erazem_colour.classifier import ColourClassifier
-from erazem_colour.train import BRIDGE_CONFIG_PATH, cylinder_mask, load_samples, ring_mask
+from erazem_colour.samples import cylinder_mask, load_samples, ring_mask
 from erazem_world.world import Cylinder
+from support import REPO_ROOT
+
+BRIDGE_CONFIG_PATH = REPO_ROOT / "catkin_ws" / "src" / "pybullet_bridge" / "config" / "bridge.yaml"
 
 
 def test_ring_mask_keeps_the_torus_surface_only():

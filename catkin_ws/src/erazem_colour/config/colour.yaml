@@ -1,4 +1,4 @@
-# Colour classifier of both detectors and its training (python3 -m erazem_colour.train).
+# Colour classifier of both detectors and its training (make models-colours: bench/colour_samples.py).
 
 classifier:
   # Method and colour space the detectors use: bench/bench_colours.py compares

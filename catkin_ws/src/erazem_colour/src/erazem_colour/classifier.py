@@ -90,7 +90,7 @@ class ColourClassifier:
 
     @classmethod
     def load(cls, path: Path | str = DEFAULT_MODEL_PATH) -> ColourClassifier:
-        """Read a model file written by `save` (by `python3 -m erazem_colour.train`)."""
+        """Read a model file written by `save` (by `make models-colours`)."""
         path = Path(path)
         if not path.is_file():
             raise FileNotFoundError(f"colour model {path} not found; run `make models-colours`")
