@@ -14,19 +14,27 @@ accepts and who will marry are drawn so the first match nearest to him fails
 (he rejects her or she says no) and another one finishes the task. Every
 candidate is validated by the loader; a rejected candidate is redrawn, so a
 seed always gives the same valid world.
+
+Hard cases come as named features (`FEATURES`, docs/worlds.md), asked for by name or drawn
+per seed (`features="draw"`, from a random stream of their own); the world's data lists them
+under `features:` (the loader accepts the key, the robot never reads it). Without features a
+seed gives the world it always gave, so the tests' gen_1..gen_42 stay as they are.
 """
 
 from __future__ import annotations
 
 import math
+import shutil
+from collections.abc import Iterable
 from pathlib import Path
 
 import numpy as np
+import yaml
 
 from erazem_world.loader import parse_world
 from erazem_world.maps import world_occupancy
 from erazem_world.validation import solvability_problems
-from erazem_world.world import COLOURS, HAIR_COLOURS, HAIRSTYLES, Pose2D, Wall, World, WorldError
+from erazem_world.world import COLOURS, HAIR_COLOURS, HAIRSTYLES, WORLDS_DIR, Pose2D, Wall, World, WorldError
 
 WALL_THICKNESS_M = (0.05, 0.12)
 """Range of the outer walls' thickness (drawn per world); inner walls are drawn from 0.05 to that."""
@@ -60,6 +68,40 @@ SPOT_FRONT_CLEARANCE_M = 0.35
 FLOOR_CLEARANCE_M = 0.75
 """Least distance of a well or an obstacle cube from walls and other things."""
 MAX_ATTEMPTS = 200
+
+FEATURES = (
+    "corner_objects",  # the bride's ring or its neighbour in a corner (0.25-0.5 m from a side wall) or beside a block
+    "wells_near_walls",  # one or two wells whose side is 0.3-0.5 m from a wall or block
+    "rings_before_blocks",  # every other ring floats in front of a cube
+    "long_narrow",  # an 8-10 x 3-3.5 m arena: a long corridor along rooms
+    "diagonal_walls",  # one or two more diagonal walls across outer corners, at any slant
+    "wall_stubs",  # two or three short wall pieces (0.6-0.8 m) standing out of the outer walls
+    "blocks_on_walls",  # the obstacle cubes flush against walls, one or two more besides
+    "photo_faces",  # photographs (worlds/faces_real/) for Gargamel and some women
+    "faces_on_stubs_and_diagonals",  # one or two people hang on a wall stub or a diagonal wall
+    "crowd",  # eight people: Gargamel and seven women
+)
+FEATURE_SHARE = 0.4
+"""Each feature's chance in a world with drawn features (at least two are always drawn)."""
+FEATURE_STREAM = 36
+"""Drawn features come from the random stream (seed, FEATURE_STREAM), not the world's own."""
+STUB_LENGTH_M = (0.6, 0.8)
+CORNER_SIDE_GAP_M = (0.25, 0.5)
+"""A corner spot: this far from the side wall (wall or block) beside it."""
+CORNER_FRONT_CLEARANCE_M = 0.25
+WELL_WALL_GAP_M = (0.3, 0.5)
+"""wells_near_walls: gap between the well's side and the nearest wall or block surface."""
+BESIDE_BLOCK_GAP_M = (0.1, 0.25)
+"""corner_objects: gap along the wall between a ring's spot and the block flush beside it."""
+PHOTO_HAIR = {  # worlds/faces_real/ photographs and their hair, read by eye (as worlds/photos.yaml)
+    "person_1.jpg": ("dark", "short"),
+    "person_2.jpg": ("dark", "long"),
+    "person_3.jpg": ("dark", "long"),
+    "person_4.jpg": ("bright", "long"),
+    "person_5.jpg": ("dark", "long"),
+}
+PHOTO_GARGAMEL = "person_6.jpg"
+PHOTO_FOLDER = "faces_real"
 
 
 def _wall(x0: float, y0: float, x1: float, y1: float, thickness: float) -> Wall:
@@ -142,8 +184,16 @@ def _free_standing_wall(rng: np.random.Generator, grid, thickness: float) -> Wal
     return Wall(x, y, float(yaw), float(length), float(thickness), WALL_HEIGHT_M)
 
 
-def _wall_spots(walls: list[Wall], grid) -> list[tuple[float, float, float]]:
-    """Points on wall surfaces (x, y, yaw looking into free space) with room in front."""
+def _wall_spots(
+    walls: list[Wall],
+    grid,
+    others: list[Wall] | None = None,
+    side_gap_m: float = 0.3,
+    front_clearance_m: float = SPOT_FRONT_CLEARANCE_M,
+) -> list[tuple[float, float, float]]:
+    """Points on the surfaces of `walls` (x, y, yaw looking into free space) with room in front,
+    `side_gap_m` from every other wall of `others` (default: `walls`)."""
+    others = walls if others is None else others
     spots = []
     for wall in walls:
         ux, uy = math.cos(wall.yaw), math.sin(wall.yaw)
@@ -152,19 +202,26 @@ def _wall_spots(walls: list[Wall], grid) -> list[tuple[float, float, float]]:
             for t in np.arange(-wall.length / 2 + 0.3, wall.length / 2 - 0.3 + 1e-9, 0.1):
                 sx = wall.x + t * ux + nx * wall.thickness / 2
                 sy = wall.y + t * uy + ny * wall.thickness / 2
-                if grid.clearance(sx + 0.6 * nx, sy + 0.6 * ny) < SPOT_FRONT_CLEARANCE_M:
+                if grid.clearance(sx + 0.6 * nx, sy + 0.6 * ny) < front_clearance_m:
                     continue
-                if any(w.distance_to(sx + 0.05 * nx, sy + 0.05 * ny) < 0.3 for w in walls if w is not wall):
+                if any(
+                    w.distance_to(sx + 0.05 * nx, sy + 0.05 * ny) < side_gap_m
+                    for w in others
+                    if w is not wall
+                ):
                     continue
                 spots.append((sx, sy, math.atan2(ny, nx)))
     return spots
 
 
-def _take_spots(rng: np.random.Generator, spots: list, count: int) -> list[tuple[float, float, float]]:
+def _take_spots(
+    rng: np.random.Generator, spots: list, count: int, taken: tuple = ()
+) -> list[tuple[float, float, float]]:
+    """`count` random spots `SPOT_SPACING_M` apart from each other and from the `taken` ones."""
     chosen: list[tuple[float, float, float]] = []
     for index in rng.permutation(len(spots)):
         spot = spots[index]
-        if all(math.hypot(spot[0] - c[0], spot[1] - c[1]) >= SPOT_SPACING_M for c in chosen):
+        if all(math.hypot(spot[0] - c[0], spot[1] - c[1]) >= SPOT_SPACING_M for c in [*taken, *chosen]):
             chosen.append(spot)
             if len(chosen) == count:
                 return chosen
@@ -188,21 +245,55 @@ def _round(value: float) -> float:
     return round(float(value), 4)
 
 
-def _candidate(rng: np.random.Generator, seed: int, name: str) -> dict:
-    walls, inside = _floor_plan(rng)
+def _candidate(
+    rng: np.random.Generator, seed: int, name: str, features: frozenset[str] = frozenset()
+) -> dict:
+    long_narrow = "long_narrow" in features
+    walls, inside = _long_floor_plan(rng) if long_narrow else _floor_plan(rng)
+    outer = walls[0].thickness
+    if "diagonal_walls" in features:
+        walls += _corner_diagonals(rng, walls, int(rng.integers(1, 3)))
+    stubs = []
+    if features & {"wall_stubs", "faces_on_stubs_and_diagonals"}:
+        stubs = _wall_stubs(rng, walls, int(rng.integers(2, 4)))
+        walls += stubs
     rough = World(name=name, path=Path("."), robot=Pose2D(*inside), walls=walls)
-    inner_thickness = rng.uniform(WALL_THICKNESS_M[0], walls[0].thickness)
-    walls.append(_free_standing_wall(rng, world_occupancy(rough), inner_thickness))
+    inner_thickness = rng.uniform(WALL_THICKNESS_M[0], outer)
+    if not long_narrow:  # the long arena's rooms are too narrow for a wall standing free
+        walls.append(_free_standing_wall(rng, world_occupancy(rough), inner_thickness))
     grid = world_occupancy(World(name=name, path=Path("."), robot=Pose2D(*inside), walls=walls))
-    n_women = int(rng.integers(5, 8))
+    n_women = 7 if "crowd" in features else int(rng.integers(5, 8))
     n_rings = int(rng.integers(4, 7))
-    spots = _take_spots(rng, _wall_spots(walls, grid), 1 + n_women + n_rings)
-    face_spots, ring_spots = spots[: 1 + n_women], spots[1 + n_women :]
-    fronts = [(x + 0.6 * math.cos(a), y + 0.6 * math.sin(a)) for x, y, a in spots]
+    corner, special = [], []
+    if "corner_objects" in features:
+        corner = _take_spots(rng, _corner_spots(walls, grid), 1)
+    if "faces_on_stubs_and_diagonals" in features:
+        slanted = [w for w in walls if w.length > 0.5 and abs(math.sin(2 * w.yaw)) > 0.5]
+        special = _take_spots(rng, _wall_spots(stubs + slanted, grid, others=walls), 1, taken=corner)
+    spots = _take_spots(
+        rng, _wall_spots(walls, grid), 1 + n_women + n_rings - len(corner) - len(special), corner + special
+    )
+    split = 1 + n_women - len(special)
+    face_spots, ring_spots = special + spots[:split], corner + spots[split:]
+    if special:  # anyone may hang there, Gargamel or a woman
+        face_spots = [face_spots[int(k)] for k in rng.permutation(len(face_spots))]
+    beside_block = ring_spots[1] if corner else None
+    if corner and rng.integers(2):  # the bride's ring (the first) in the corner or beside the block
+        ring_spots[0], ring_spots[1] = ring_spots[1], ring_spots[0]
+    fronts = [(x + 0.6 * math.cos(a), y + 0.6 * math.sin(a)) for x, y, a in face_spots + ring_spots]
     n_cylinders = int(rng.integers(4, 6))
     n_obstacles = int(rng.integers(1, 3))
-    floor = _floor_points(rng, grid, fronts, 1 + n_cylinders + n_obstacles)
-    robot_xy, cylinder_xy, obstacle_xy = floor[0], floor[1 : 1 + n_cylinders], floor[1 + n_cylinders :]
+    block_spots = []
+    if "blocks_on_walls" in features:
+        block_spots = _take_spots(
+            rng, _wall_spots(walls, grid), n_obstacles + int(rng.integers(1, 3)), face_spots + ring_spots
+        )
+        fronts += [(x + 0.5 * math.cos(a), y + 0.5 * math.sin(a)) for x, y, a in block_spots]
+    n_near = int(rng.integers(1, 3)) if "wells_near_walls" in features else 0
+    n_floor_obstacles = 0 if block_spots else n_obstacles
+    floor = _floor_points(rng, grid, fronts, 1 + n_cylinders - n_near + n_floor_obstacles)
+    robot_xy, cylinder_xy = floor[0], floor[1 : 1 + n_cylinders - n_near]
+    obstacle_xy = floor[1 + n_cylinders - n_near :]
 
     ring_colours = [str(c) for c in rng.choice(COLOURS, n_rings, replace=False)]
     bride_colour = ring_colours[0]
@@ -213,17 +304,36 @@ def _candidate(rng: np.random.Generator, seed: int, name: str) -> dict:
     all_walls = list(walls)
     ring_entries = []
     for spot, colour in zip(ring_spots, ring_colours):
-        (rx, ry), cube = _ring_and_cube(rng, spot, str(rng.choice(RING_PLACEMENTS)))
+        placement = str(rng.choice(RING_PLACEMENTS))
+        if "rings_before_blocks" in features and spot not in corner:
+            placement = "before_cube"
+        (rx, ry), cube = _ring_and_cube(rng, spot, placement)
         if cube is not None:
             all_walls.append(cube)
+        if spot is beside_block:
+            all_walls.append(_block_beside(rng, spot, cube))
         ring_entries.append({"colour": colour, "x": _round(rx), "y": _round(ry), "z": RING_Z_M})
     for x, y in obstacle_xy:
         all_walls.append(
             Wall(x, y, float(rng.uniform(-math.pi, math.pi)), OBSTACLE_CUBE_M, OBSTACLE_CUBE_M, 0.6)
         )
+    for x, y, normal in block_spots:
+        reach = OBSTACLE_CUBE_M / 2
+        all_walls.append(
+            Wall(
+                x + reach * math.cos(normal),
+                y + reach * math.sin(normal),
+                normal,
+                OBSTACLE_CUBE_M,
+                OBSTACLE_CUBE_M,
+                0.6,
+            )
+        )
+    if n_near:
+        cylinder_xy = cylinder_xy + _near_wall_points(rng, grid, all_walls, fronts + floor, n_near)
 
-    people = _people(rng, seed, face_spots, bride_colour)
-    return {
+    people = _people(rng, seed, face_spots, bride_colour, photos="photo_faces" in features)
+    data = {
         "name": name,
         "robot": {
             "x": _round(robot_xy[0]),
@@ -254,6 +364,157 @@ def _candidate(rng: np.random.Generator, seed: int, name: str) -> dict:
             for (x, y), c in zip(cylinder_xy, cylinder_colours)
         ],
     }
+    if features:
+        data["features"] = sorted(features)
+    return data
+
+
+def _long_floor_plan(rng: np.random.Generator) -> tuple[list[Wall], tuple[float, float]]:
+    """long_narrow: an outer box 9-11 x 3.4-3.8 m; a corridor 1.0-1.2 m wide along one long side,
+    three rooms beside it (solid walls between them), each with a door to the corridor, and a
+    diagonal wall across one room's outer corner. Walls, and a point surely inside (the corridor)."""
+    width, height = rng.uniform(9.0, 11.0), rng.uniform(3.4, 3.8)
+    outer = rng.uniform(*WALL_THICKNESS_M)
+    hw, hh, ext = width / 2, height / 2, outer / 2
+    corridor = rng.uniform(1.0, 1.2)
+    wall_y = -hh + corridor
+    segments = [
+        (-hw - ext, hh, hw + ext, hh),
+        (-hw - ext, -hh, hw + ext, -hh),
+        (-hw, -hh - ext, -hw, hh + ext),
+        (hw, -hh - ext, hw, hh + ext),
+    ]
+    inner = [(x0, wall_y, x1, wall_y) for x0, x1 in _with_doors(rng, -hw - ext, hw + ext, 3)]
+    edges = np.linspace(-hw - ext, hw + ext, 4)[1:-1]
+    inner += [(float(x), wall_y, float(x), hh + ext) for x in edges]
+    cut_x, cut_y = rng.uniform(0.6, 1.0, size=2)
+    cx = rng.choice([-1.0, 1.0])
+    inner.append((cx * (hw - cut_x - 0.03), hh + 0.03, cx * (hw + 0.03), hh - cut_y - 0.03))
+    mx, my = rng.choice([-1.0, 1.0]), rng.choice([-1.0, 1.0])
+    walls = [_wall(mx * x0, my * y0, mx * x1, my * y1, outer) for x0, y0, x1, y1 in segments]
+    walls += [
+        _wall(mx * x0, my * y0, mx * x1, my * y1, rng.uniform(WALL_THICKNESS_M[0], outer))
+        for x0, y0, x1, y1 in inner
+    ]
+    return walls, (0.0, my * (-hh + corridor / 2))
+
+
+def _outer_box(walls: list[Wall]) -> tuple[float, float]:
+    """Half width and half height of the outer box (the first four walls of a floor plan)."""
+    return max(abs(w.x) for w in walls[:4]), max(abs(w.y) for w in walls[:4])
+
+
+def _corner_diagonals(rng: np.random.Generator, walls: list[Wall], count: int) -> list[Wall]:
+    """diagonal_walls: walls across `count` outer corners not cut yet, legs 0.5-1.1 m (any slant
+    between about 25 and 65 deg)."""
+    hw, hh = _outer_box(walls)
+    free = [
+        (cx, cy)
+        for cx in (-1.0, 1.0)
+        for cy in (-1.0, 1.0)
+        if all(w.distance_to(cx * (hw - 0.4), cy * (hh - 0.4)) >= 0.5 for w in walls[4:])
+    ]
+    if len(free) < count:
+        raise ValueError("no free corner for a diagonal wall")
+    diagonals = []
+    for index in rng.permutation(len(free))[:count]:
+        cx, cy = free[index]
+        a, b = rng.uniform(0.5, 1.1, size=2)
+        thickness = rng.uniform(WALL_THICKNESS_M[0], walls[0].thickness)
+        diagonals.append(
+            _wall(cx * (hw - a - 0.03), cy * (hh + 0.03), cx * (hw + 0.03), cy * (hh - b - 0.03), thickness)
+        )
+    return diagonals
+
+
+def _wall_stubs(rng: np.random.Generator, walls: list[Wall], count: int) -> list[Wall]:
+    """wall_stubs: short pieces standing square out of the outer walls, with room beyond their ends."""
+    stubs: list[Wall] = []
+    for _ in range(20 * count):
+        wall = walls[int(rng.integers(4))]
+        ux, uy = math.cos(wall.yaw), math.sin(wall.yaw)
+        t = rng.uniform(-wall.length / 2 + 0.8, wall.length / 2 - 0.8)
+        bx, by = wall.x + t * ux, wall.y + t * uy
+        nx, ny = -uy, ux
+        if nx * -bx + ny * -by < 0:  # point into the arena
+            nx, ny = -nx, -ny
+        length = rng.uniform(*STUB_LENGTH_M)
+        start = wall.thickness / 2 - 0.02
+        x0, y0 = bx + start * nx, by + start * ny
+        x1, y1 = x0 + length * nx, y0 + length * ny
+        others = [w for w in walls + stubs if w is not wall]
+        end_room = min(w.distance_to(x1 + 0.05 * nx, y1 + 0.05 * ny) for w in others)
+        side_room = min(w.distance_to((x0 + x1) / 2, (y0 + y1) / 2) for w in others)
+        if end_room < 0.9 or side_room < 0.7:
+            continue
+        stubs.append(_wall(x0, y0, x1, y1, rng.uniform(WALL_THICKNESS_M[0], walls[0].thickness)))
+        if len(stubs) == count:
+            return stubs
+    raise ValueError("no room for the wall stubs")
+
+
+def _corner_spots(walls: list[Wall], grid) -> list[tuple[float, float, float]]:
+    """corner_objects: wall spots `CORNER_SIDE_GAP_M` from the wall beside them (a corner)."""
+    lo, hi = CORNER_SIDE_GAP_M
+    near = _wall_spots(walls, grid, side_gap_m=lo, front_clearance_m=CORNER_FRONT_CLEARANCE_M)
+    return [
+        (x, y, a)
+        for x, y, a in near
+        if min(
+            w.distance_to(x + 0.05 * math.cos(a), y + 0.05 * math.sin(a))
+            for w in walls
+            if w.distance_to(x, y) > 1e-3
+        )
+        < hi
+    ]
+
+
+def _block_beside(rng: np.random.Generator, spot: tuple[float, float, float], cube: Wall | None) -> Wall:
+    """corner_objects: an obstacle cube flush against the wall beside a ring's spot (and its cube)."""
+    x, y, normal = spot
+    nx, ny = math.cos(normal), math.sin(normal)
+    side = float(rng.choice([-1.0, 1.0]))
+    along = (
+        (cube.length / 2 if cube is not None else 0.0)
+        + rng.uniform(*BESIDE_BLOCK_GAP_M)
+        + OBSTACLE_CUBE_M / 2
+    )
+    ax, ay = -ny * side, nx * side
+    reach = OBSTACLE_CUBE_M / 2
+    return Wall(
+        x + along * ax + reach * nx,
+        y + along * ay + reach * ny,
+        normal,
+        OBSTACLE_CUBE_M,
+        OBSTACLE_CUBE_M,
+        0.6,
+    )
+
+
+def _near_wall_points(rng: np.random.Generator, grid, walls: list[Wall], avoid: list, count: int) -> list:
+    """wells_near_walls: well centres whose side is `WELL_WALL_GAP_M` from the nearest wall or block."""
+    rows, cols = np.nonzero(grid.free_mask)
+    xs, ys = grid.cell_to_world(rows, cols)
+    gap = np.min([_distances_to(w, xs, ys) for w in walls], axis=0) - CYLINDER_RADIUS_M
+    fits = (gap >= WELL_WALL_GAP_M[0]) & (gap <= WELL_WALL_GAP_M[1])
+    xs, ys = xs[fits], ys[fits]
+    points: list[tuple[float, float]] = []
+    for index in rng.permutation(len(xs)):
+        x, y = float(xs[index]), float(ys[index])
+        if all(math.hypot(x - ax, y - ay) >= FLOOR_CLEARANCE_M for ax, ay in avoid + points):
+            points.append((x, y))
+            if len(points) == count:
+                return points
+    raise ValueError("no floor for a well near a wall")
+
+
+def _distances_to(wall: Wall, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
+    """Wall.distance_to for many points at once."""
+    c, s = math.cos(wall.yaw), math.sin(wall.yaw)
+    dx, dy = xs - wall.x, ys - wall.y
+    out_l = np.maximum(np.abs(dx * c + dy * s) - wall.length / 2.0, 0.0)
+    out_t = np.maximum(np.abs(-dx * s + dy * c) - wall.thickness / 2.0, 0.0)
+    return np.hypot(out_l, out_t)
 
 
 def _ring_and_cube(
@@ -278,9 +539,17 @@ def _ring_and_cube(
     return (x + out * nx, y + out * ny), cube
 
 
-def _people(rng: np.random.Generator, seed: int, spots: list, bride_colour: str) -> list[dict]:
-    """Gargamel on the first spot, the women on the rest, with the story's roles drawn."""
+def _people(
+    rng: np.random.Generator, seed: int, spots: list, bride_colour: str, photos: bool = False
+) -> list[dict]:
+    """Gargamel on the first spot, the women on the rest, with the story's roles drawn.
+
+    With `photos` (photo_faces) Gargamel and up to five women are photographs: he asks for dark
+    long hair (three photographs have it, one for each matching woman), and the photographs of
+    other hair go to women who do not match; the rest keep procedural faces."""
     prefs = {"hair_colour": str(rng.choice(HAIR_COLOURS)), "hairstyle": str(rng.choice(HAIRSTYLES))}
+    if photos:
+        prefs = {"hair_colour": "dark", "hairstyle": "long"}
     other_looks = [(c, s) for c in HAIR_COLOURS for s in HAIRSTYLES if (c, s) != tuple(prefs.values())]
     n_women = len(spots) - 1
     n_matching = int(rng.integers(2, min(3, n_women) + 1))
@@ -311,8 +580,17 @@ def _people(rng: np.random.Generator, seed: int, spots: list, bride_colour: str)
     people = [_person_entry("gargamel", "gargamel", seed * 100, spots[0])]
     people[0]["preferences"] = prefs
     people[0]["likes"] = likes
+    unused_photos = dict(PHOTO_HAIR) if photos else {}
+    if photos:
+        people[0]["face"] = {"image": f"{PHOTO_FOLDER}/{PHOTO_GARGAMEL}"}
     for k, hair, favourite, will_marry in women:
         entry = _person_entry(f"woman_{k}", "woman", seed * 100 + k, spots[k], hair)
+        wanted = (prefs["hair_colour"], prefs["hairstyle"])
+        photo = next((f for f, look in unused_photos.items() if (look == wanted) == (k in matching)), None)
+        if photo is not None:
+            colour, style = unused_photos.pop(photo)
+            hair = {"hair_colour": colour, "hairstyle": style}
+            entry["face"] = {"image": f"{PHOTO_FOLDER}/{photo}"}
         entry.update(hair)
         entry["favourite_colour"] = favourite
         entry["will_marry"] = will_marry
@@ -335,19 +613,56 @@ def _person_entry(pid: str, role: str, face_seed: int, spot: tuple, hair: dict |
     }
 
 
-def generate_world_data(seed: int, path: Path | None = None) -> dict:
-    """The YAML data of a valid, solvable world for `seed` (deterministic)."""
+def chosen_features(seed: int, features: str | Iterable[str] | None) -> frozenset[str]:
+    """The features of `seed`'s world: none (None), drawn from the seed ("draw"), or the named ones."""
+    if features is None:
+        return frozenset()
+    if features == "draw":
+        rng = np.random.default_rng([seed, FEATURE_STREAM])
+        drawn = [name for name in FEATURES if rng.random() < FEATURE_SHARE]
+        while len(drawn) < 2:
+            drawn = sorted({*drawn, str(rng.choice(FEATURES))})
+        return frozenset(drawn)
+    names = frozenset([features] if isinstance(features, str) else features)
+    unknown = sorted(names - set(FEATURES))
+    if unknown:
+        raise ValueError(f"unknown world feature(s) {unknown}; known: {', '.join(FEATURES)}")
+    return names
+
+
+def generate_world_data(
+    seed: int, path: Path | None = None, features: str | Iterable[str] | None = None
+) -> dict:
+    """The YAML data of a valid, solvable world for `seed` (deterministic), with the hard-case
+    `features` (see `chosen_features`); photographs are referred to as worlds/ holds them
+    (`write_world` copies them beside a world written elsewhere)."""
     rng = np.random.default_rng(seed)
     name = f"gen_{seed}"
     path = Path(path) if path is not None else Path(f"{name}.yaml")
+    wanted = chosen_features(seed, features)
+    check_path = WORLDS_DIR / path.name if "photo_faces" in wanted else path
     last_error = ""
     for _ in range(MAX_ATTEMPTS):
         try:
-            data = _candidate(rng, seed, name)
-            world = parse_world(data, path)
+            data = _candidate(rng, seed, name, wanted)
+            world = parse_world(data, check_path)
         except (ValueError, WorldError) as exc:
             last_error = str(exc)
             continue
         if not solvability_problems(world):
             return data
     raise RuntimeError(f"no valid world for seed {seed} after {MAX_ATTEMPTS} attempts (last: {last_error})")
+
+
+def write_world(data: dict, path: Path, header: str = "") -> None:
+    """Write generated world `data` to `path` as YAML, with the photographs it hangs copied into
+    `faces_real/` beside it (the loader reads face images relative to the world file)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    images = {p["face"]["image"] for p in data["people"] if "image" in p["face"]}
+    if images and path.parent.resolve() != WORLDS_DIR.resolve():
+        for image in images:
+            target = path.parent / image
+            target.parent.mkdir(parents=True, exist_ok=True)
+            shutil.copyfile(WORLDS_DIR / image, target)
+    path.write_text(header + yaml.safe_dump(data, sort_keys=False, default_flow_style=None, width=110))

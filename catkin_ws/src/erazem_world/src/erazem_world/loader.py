@@ -30,7 +30,8 @@ from erazem_world.world import (
     resolve_world_path,
 )
 
-TOP_KEYS = {"name", "robot", "walls", "people", "rings", "cylinders"}
+TOP_KEYS = {"name", "robot", "walls", "people", "rings", "cylinders", "features"}
+"""`features`: the generator's names for the hard cases it put in (a list of strings; no robot reads it)."""
 REQUIRED_TOP_KEYS = {"name", "robot", "walls", "people"}
 
 
@@ -117,6 +118,9 @@ def parse_world(data: Any, path: Path) -> World:
     top = r.mapping(data, "", TOP_KEYS, REQUIRED_TOP_KEYS)
     if not isinstance(top["name"], str) or not top["name"]:
         raise r.error("name", "must be a non-empty string")
+    features = r.sequence(top.get("features"), "features")
+    if not all(isinstance(name, str) and name for name in features):
+        raise r.error("features", f"must be a list of feature names, got {features!r}")
     robot_map = r.mapping(top["robot"], "robot", {"x", "y", "yaw"}, {"x", "y"})
     robot = Pose2D(
         r.number(robot_map, "x", "robot"),

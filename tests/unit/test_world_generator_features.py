@@ -1,0 +1,128 @@
+"""The generator's hard cases: every named feature can be asked for, shows in the world's geometry or
+people, and the world stays valid (the loader's checks: faces on walls, nothing inside walls, every
+face, ring and well approachable) and solvable; without features a seed gives the world it always gave."""
+
+import math
+
+import pytest
+
+from erazem_world import load_world, parse_world
+from erazem_world.generator import FEATURES, chosen_features, generate_world_data, write_world
+from erazem_world.validation import brides, solvability_problems
+
+SEEDS = (2000, 2001, 2002)  # not the tests' 1-42 nor the sweep's 1000-1049
+
+
+def _is_cube(wall) -> bool:
+    return abs(wall.length - wall.thickness) < 1e-6 and wall.length in (0.2, 0.3)
+
+
+def _slanted(wall) -> bool:
+    return wall.length > 0.5 and abs(math.sin(2 * wall.yaw)) > 0.5
+
+
+def _stub(wall) -> bool:
+    return not _is_cube(wall) and 0.6 - 1e-6 <= wall.length <= 0.8 + 1e-6
+
+
+def _corner_or_beside_block(world, ring) -> bool:
+    """Two walls or blocks within 0.6 m of the ring: the one it hangs on and one beside it."""
+    return sum(w.distance_to(ring.x, ring.y) < 0.6 for w in world.walls if w.length != 0.2) >= 2
+
+
+TRAITS = {
+    "corner_objects": lambda w: any(_corner_or_beside_block(w, r) for r in w.rings),
+    "wells_near_walls": lambda w: any(
+        0.3 - 0.01 <= min(wall.distance_to(c.x, c.y) for wall in w.walls) - c.radius <= 0.5 + 0.01
+        for c in w.cylinders
+    ),
+    "rings_before_blocks": lambda w: (
+        sum(
+            any(
+                wall.length == 0.2 and 0.19 <= math.hypot(wall.x - r.x, wall.y - r.y) <= 0.25
+                for wall in w.walls
+            )
+            for r in w.rings
+        )
+        >= len(w.rings) - 1
+    ),
+    "long_narrow": lambda w: (
+        max(abs(wall.x) for wall in w.walls[:4]) >= 4.5 and max(abs(wall.y) for wall in w.walls[:4]) <= 1.9
+    ),
+    "diagonal_walls": lambda w: sum(_slanted(wall) for wall in w.walls) >= 3,
+    "wall_stubs": lambda w: sum(_stub(wall) for wall in w.walls) >= 2,
+    "blocks_on_walls": lambda w: (
+        sum(
+            wall.length == 0.3
+            and any(o.distance_to(wall.x, wall.y) < 0.151 for o in w.walls if not _is_cube(o))
+            for wall in w.walls
+        )
+        >= 2
+    ),
+    "photo_faces": lambda w: (
+        w.gargamel.face.image is not None and sum(p.face.image is not None for p in w.women) >= 3
+    ),
+    "faces_on_stubs_and_diagonals": lambda w: any(
+        (lambda nearest: _stub(nearest) or _slanted(nearest))(
+            min(w.walls, key=lambda wall: wall.distance_to(p.x, p.y))
+        )
+        for p in w.people
+    ),
+    "crowd": lambda w: len(w.people) == 8,
+}
+
+
+def test_every_feature_has_a_check():
+    assert set(TRAITS) == set(FEATURES)
+
+
+@pytest.mark.parametrize("feature", FEATURES)
+def test_each_feature_is_made_and_the_world_stays_valid_and_solvable(feature, tmp_path):
+    for seed in SEEDS:
+        path = tmp_path / f"gen_{seed}.yaml"
+        data = generate_world_data(seed, path, [feature])
+        assert data["features"] == [feature]
+        write_world(data, path)  # photographs are copied beside it
+        world = load_world(path)  # the loader's validation: on walls, not inside them, approachable
+        assert TRAITS[feature](world), f"seed {seed}: {feature} is not in the world"
+        assert not solvability_problems(world) and brides(world), f"seed {seed} with {feature}"
+
+
+def test_without_features_a_seed_gives_the_world_it_always_gave():
+    """No feature asked: the same data as an empty list, no `features` key, the same random draws
+    (tests/unit/test_world_generator.py checks the committed gen_N worlds against it)."""
+    data = generate_world_data(3)
+    assert "features" not in data
+    assert data == generate_world_data(3, None, [])
+    assert chosen_features(3, None) == frozenset()
+
+
+def test_drawn_features_are_deterministic_and_at_least_two():
+    for seed in range(1000, 1050):
+        drawn = chosen_features(seed, "draw")
+        assert drawn == chosen_features(seed, "draw") and len(drawn) >= 2 and drawn <= set(FEATURES)
+    every = set().union(*(chosen_features(s, "draw") for s in range(1000, 1050)))
+    assert every == set(FEATURES), f"the sweep's seeds never draw {set(FEATURES) - every}"
+
+
+def test_an_unknown_feature_is_named():
+    with pytest.raises(ValueError, match="corridors"):
+        generate_world_data(2000, None, ["corridors"])
+
+
+def test_all_features_at_once_still_give_a_valid_world(tmp_path):
+    path = tmp_path / "gen_2003.yaml"
+    data = generate_world_data(2003, path, [f for f in FEATURES if f != "long_narrow"])
+    write_world(data, path)
+    world = load_world(path)
+    assert not solvability_problems(world)
+    assert all(TRAITS[f](world) for f in data["features"]), [
+        f for f in data["features"] if not TRAITS[f](world)
+    ]
+
+
+def test_the_loader_refuses_a_features_key_that_is_not_a_list_of_names(tmp_path):
+    data = generate_world_data(2000, tmp_path / "w.yaml", ["crowd"])
+    data["features"] = "crowd"
+    with pytest.raises(ValueError, match="features"):
+        parse_world(data, tmp_path / "w.yaml")
