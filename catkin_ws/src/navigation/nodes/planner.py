@@ -11,11 +11,9 @@ Refused goals are aborted at once with the reason as the result text.
 
 from __future__ import annotations
 
-import math
 import threading
 
 import actionlib
-import numpy as np
 import rospy
 import tf2_ros
 from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped, Twist
@@ -24,55 +22,44 @@ from nav_msgs.msg import OccupancyGrid as OccupancyGridMsg
 from nav_msgs.msg import Path
 from sensor_msgs.msg import LaserScan
 
-from erazem_geometry.grid import OccupancyGrid
 from erazem_geometry.messages import position_sd_from_covariance
-from erazem_geometry.transforms import (
-    matrix_from_pose2d,
-    matrix_from_transform_msg,
-    pose2d_from_matrix,
-    quaternion_from_yaw,
-    transform_points,
-    yaw_from_quaternion,
+from erazem_geometry.transforms import matrix_from_pose2d, pose2d_from_matrix
+from erazem_ros.node import (
+    TF_ERRORS,
+    grid_from_msg,
+    lookup_matrix,
+    path_msg,
+    pose_stamped,
+    private_params,
+    twist,
 )
-from navigation.costmap import Costmap, CostmapConfig, scan_beams
+from erazem_ros.params import load_configs
+from navigation.costmap import Costmap, CostmapConfig
 from navigation.global_planner import GlobalPlanner, PlannerConfig
 from navigation.local_controller import ControllerConfig, LocalController
 from navigation.navigator import ABORTED, SUCCEEDED, Navigator, NavigatorConfig, PlannerNodeConfig
-from navigation.params import config_from_params, unknown_keys
+from navigation.planner_support import goal_yaw, live_layer_note, scan_in_map
 from navigation.recovery import RecoveryConfig, RecoverySequence
 
-TF_ERRORS = (tf2_ros.LookupException, tf2_ros.ConnectivityException, tf2_ros.ExtrapolationException)
+CONFIGS = (PlannerNodeConfig, CostmapConfig, NavigatorConfig, PlannerConfig, ControllerConfig, RecoveryConfig)
 
 
 class PlannerNode:
     def __init__(self) -> None:
-        params = rospy.get_param("~", {})
-        classes = (
-            CostmapConfig,
-            PlannerConfig,
-            ControllerConfig,
-            RecoveryConfig,
-            NavigatorConfig,
-            PlannerNodeConfig,
+        params = private_params("planner", *CONFIGS)
+        self.config, self.costmap_config, self.navigator_config, planner, controller, self.recovery_config = (
+            load_configs(params, *CONFIGS)
         )
-        for key in unknown_keys(params, *classes):
-            rospy.logwarn("planner: unknown parameter ~%s ignored", key)
-        self.config = config_from_params(PlannerNodeConfig, params)
-        self.costmap_config = config_from_params(CostmapConfig, params)
-        self.navigator_config = config_from_params(NavigatorConfig, params)
-        self.planner = GlobalPlanner(config_from_params(PlannerConfig, params))
-        self.controller = LocalController(config_from_params(ControllerConfig, params))
-        self.recovery_config = config_from_params(RecoveryConfig, params)
+        self.planner, self.controller = GlobalPlanner(planner), LocalController(controller)
         self.lock = threading.Lock()
         self.navigator: Navigator | None = None
-        self.published_plan = None
+        self.published_plan = self.map_info = None
         self.tf_buffer = tf2_ros.Buffer()
         self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
         self.cmd_pub = rospy.Publisher("cmd_vel", Twist, queue_size=1)
         self.plan_pub = rospy.Publisher("move_base/global_plan", Path, queue_size=1, latch=True)
         self.goal_pub = rospy.Publisher("move_base/goal", MoveBaseActionGoal, queue_size=1)
         self.costmap_pub = rospy.Publisher("move_base/global_costmap/costmap", OccupancyGridMsg, queue_size=1)
-        self.map_info = None
         rospy.Subscriber("map", OccupancyGridMsg, self.on_map, queue_size=1)
         rospy.Timer(rospy.Duration(1.0 / self.config.costmap_publish_frequency), self.publish_costmap)
         rospy.Subscriber("scan", LaserScan, self.on_scan, queue_size=1, buff_size=2**20)
@@ -86,8 +73,11 @@ class PlannerNode:
 
     # ---- inputs ------------------------------------------------------------
     def on_map(self, msg: OccupancyGridMsg) -> None:
+        grid = grid_from_msg("planner", msg)
+        if grid is None:
+            return
         try:
-            costmap = Costmap(OccupancyGrid.from_msg(msg), self.costmap_config)
+            costmap = Costmap(grid, self.costmap_config)
             costmap.refresh()
         except ValueError as error:
             rospy.logwarn("planner: unusable /map: %s", error)
@@ -95,12 +85,9 @@ class PlannerNode:
         with self.lock:
             self.map_info = msg.info
             if self.navigator is None:
+                recovery = RecoverySequence(self.recovery_config, costmap)
                 self.navigator = Navigator(
-                    self.navigator_config,
-                    costmap,
-                    self.planner,
-                    self.controller,
-                    RecoverySequence(self.recovery_config, costmap),
+                    self.navigator_config, costmap, self.planner, self.controller, recovery
                 )
             else:
                 self.navigator.set_costmap(costmap)
@@ -113,101 +100,65 @@ class PlannerNode:
         with self.lock:
             values = self.navigator.costmap.occupancy_values()
             msg = OccupancyGridMsg(info=self.map_info)
-        msg.header.stamp = rospy.Time.now()
-        msg.header.frame_id = self.config.global_frame
+        msg.header.stamp, msg.header.frame_id = rospy.Time.now(), self.config.global_frame
         msg.data = values.ravel().tolist()
         self.costmap_pub.publish(msg)
-
-    def lookup_matrix(self, target: str, source: str, stamp) -> np.ndarray:
-        transform = self.tf_buffer.lookup_transform(
-            target, source, stamp, rospy.Duration(self.config.tf_timeout)
-        )
-        return matrix_from_transform_msg(transform.transform)
 
     def on_scan(self, msg: LaserScan) -> None:
         if self.navigator is None:
             return
+        frame, timeout = self.config.global_frame, self.config.tf_timeout
         try:
-            sensor = self.lookup_matrix(self.config.global_frame, msg.header.frame_id, msg.header.stamp)
+            sensor = lookup_matrix(self.tf_buffer, frame, msg.header.frame_id, msg.header.stamp, timeout)
         except TF_ERRORS as error:
             rospy.logwarn_throttle(5.0, f"planner: no transform for the scan: {error}")
             return
-        step = max(self.config.scan_beam_step, 1)
-        ranges = np.asarray(msg.ranges, dtype=float)[::step]
-        angles = (msg.angle_min + msg.angle_increment * np.arange(len(msg.ranges)))[::step]
-        ends, hit, blind = scan_beams(
-            ranges, angles, msg.range_min, msg.range_max, self.costmap_config.raytrace_range
-        )
-        points = transform_points(sensor, np.column_stack([ends, np.zeros(len(ends))]))
+        update = scan_in_map(sensor, msg, self.config.scan_beam_step, self.costmap_config.raytrace_range)
         with self.lock:
-            self.navigator.costmap.update_from_scan((sensor[0, 3], sensor[1, 3]), points[:, :2], hit, blind)
+            self.navigator.costmap.update_from_scan(*update)
 
     def on_estimate(self, msg: PoseWithCovarianceStamped) -> None:
         """The localiser's confidence gates the live layer (Costmap.set_pose_sd)."""
         sd = position_sd_from_covariance(msg.pose.covariance)
         if sd is None or self.navigator is None:
             return
+        position = msg.pose.pose.position
         with self.lock:
-            position = msg.pose.pose.position
             cleared = self.navigator.costmap.set_pose_sd(
                 sd, msg.header.stamp.to_sec(), (position.x, position.y)
             )
-            unsure = not self.navigator.costmap.pose_trusted
-        if cleared is not None and unsure:
-            rospy.logwarn(
-                f"planner: the localiser is unsure (position sd {sd:.2f} m): {cleared} live obstacle cells"
-                " cleared, no scan marks obstacles until it is sure again"
-            )
-        elif cleared is not None:
-            rospy.loginfo(f"planner: {cleared} live obstacle cells marked just after relocalising cleared")
+            note = live_layer_note(cleared, not self.navigator.costmap.pose_trusted, sd)
+        if note is not None:
+            (rospy.logwarn if note[0] else rospy.loginfo)(note[1])
 
     def on_simple_goal(self, msg: PoseStamped) -> None:
         """Like move_base: a simple goal becomes an action goal (so it preempts the current one)."""
         goal = MoveBaseActionGoal()
-        goal.header.stamp = rospy.Time.now()
-        goal.goal.target_pose = msg
+        goal.header.stamp, goal.goal.target_pose = rospy.Time.now(), msg
         self.goal_pub.publish(goal)
 
     # ---- action --------------------------------------------------------------
     def robot_pose(self, timeout: float | None = None) -> tuple[float, float, float]:
-        transform = self.tf_buffer.lookup_transform(
-            self.config.global_frame,
-            self.config.base_frame,
-            rospy.Time(0),
-            rospy.Duration(self.config.tf_timeout if timeout is None else timeout),
-        )
-        return pose2d_from_matrix(matrix_from_transform_msg(transform.transform))
+        timeout = self.config.tf_timeout if timeout is None else timeout
+        frames = (self.config.global_frame, self.config.base_frame)
+        return pose2d_from_matrix(lookup_matrix(self.tf_buffer, *frames, rospy.Time(0), timeout))
 
     def goal_from(self, target: PoseStamped) -> tuple[float, float, float]:
         frame = target.header.frame_id.lstrip("/") or self.config.global_frame
         p, q = target.pose.position, target.pose.orientation
-        norm = math.sqrt(q.x**2 + q.y**2 + q.z**2 + q.w**2)
-        if not math.isfinite(norm) or norm < 1e-6:
-            raise ValueError("goal orientation is not a valid quaternion")
-        yaw = yaw_from_quaternion(q.x / norm, q.y / norm, q.z / norm, q.w / norm)
+        yaw = goal_yaw(q.x, q.y, q.z, q.w)
         if frame == self.config.global_frame:
             return p.x, p.y, yaw
-        matrix = self.lookup_matrix(self.config.global_frame, frame, rospy.Time(0))
+        matrix = lookup_matrix(
+            self.tf_buffer, self.config.global_frame, frame, rospy.Time(0), self.config.tf_timeout
+        )
         return pose2d_from_matrix(matrix @ matrix_from_pose2d(p.x, p.y, yaw))
-
-    def stop(self) -> None:
-        self.cmd_pub.publish(Twist())
 
     def publish_plan(self) -> None:
         plan = self.navigator.plan
-        if plan is None or plan is self.published_plan:
-            return
-        self.published_plan = plan
-        msg = Path()
-        msg.header.stamp = rospy.Time.now()
-        msg.header.frame_id = self.config.global_frame
-        for x, y in plan.path:
-            pose = PoseStamped()
-            pose.header = msg.header
-            pose.pose.position.x, pose.pose.position.y = float(x), float(y)
-            pose.pose.orientation.w = 1.0
-            msg.poses.append(pose)
-        self.plan_pub.publish(msg)
+        if plan is not None and plan is not self.published_plan:
+            self.published_plan = plan
+            self.plan_pub.publish(path_msg(plan.path, self.config.global_frame, rospy.Time.now()))
 
     def start_goal(self, goal_msg) -> str | None:
         """Accept a goal; the reason when it is refused at once."""
@@ -225,79 +176,57 @@ class PlannerNode:
         rospy.loginfo("planner: goal (%.2f, %.2f, %.2f)", *goal)
         return step.message if step.status == ABORTED else None
 
+    def end(self, outcome: str, text: str, log: str = "", stop: bool = True, cancel: bool = False) -> None:
+        """Close the goal as `outcome` (aborted, preempted, succeeded) with the result `text`."""
+        if cancel:
+            with self.lock:
+                self.navigator.cancel()
+        if stop:
+            self.cmd_pub.publish(twist())
+        if log:
+            (rospy.loginfo if outcome == "succeeded" else rospy.logwarn)(f"planner: {log}")
+        getattr(self.server, f"set_{outcome}")(MoveBaseResult(), text)
+
     def execute(self, goal_msg) -> None:
         reason = self.start_goal(goal_msg)
         if reason is not None:
-            rospy.logwarn("planner: goal refused: %s", reason)
-            self.server.set_aborted(MoveBaseResult(), reason)
-            return
-        rate = rospy.Rate(self.config.controller_frequency)
-        notes_logged = 0
-        last_pose_time = rospy.Time.now()
+            return self.end("aborted", reason, f"goal refused: {reason}", stop=False)
+        rate, notes_logged, last_pose_time = rospy.Rate(self.config.controller_frequency), 0, rospy.Time.now()
         while not rospy.is_shutdown():
             if self.server.is_preempt_requested():
-                if self.server.is_new_goal_available():
-                    reason = self.start_goal(self.server.accept_new_goal())
-                    notes_logged = 0
-                    if reason is not None:
-                        self.stop()
-                        rospy.logwarn("planner: goal refused: %s", reason)
-                        self.server.set_aborted(MoveBaseResult(), reason)
-                        return
-                else:
-                    with self.lock:
-                        self.navigator.cancel()
-                    self.stop()
-                    self.server.set_preempted(MoveBaseResult(), "goal cancelled")
-                    return
+                if not self.server.is_new_goal_available():
+                    return self.end("preempted", "goal cancelled", cancel=True)
+                reason, notes_logged = self.start_goal(self.server.accept_new_goal()), 0
+                if reason is not None:
+                    return self.end("aborted", reason, f"goal refused: {reason}")
             try:
-                pose = self.robot_pose()
-                last_pose_time = rospy.Time.now()
+                pose, last_pose_time = self.robot_pose(), rospy.Time.now()
             except TF_ERRORS as error:
-                self.stop()
+                self.cmd_pub.publish(twist())
                 if (rospy.Time.now() - last_pose_time).to_sec() > self.config.pose_timeout:
-                    with self.lock:
-                        self.navigator.cancel()
-                    self.server.set_aborted(MoveBaseResult(), f"lost the robot pose: {error}")
-                    return
+                    return self.end("aborted", f"lost the robot pose: {error}", cancel=True)
                 rate.sleep()
                 continue
             try:
                 with self.lock:
-                    step = self.navigator.step(pose, rospy.Time.now().to_sec())
-                    notes = list(self.navigator.notes)
+                    step, notes = (
+                        self.navigator.step(pose, rospy.Time.now().to_sec()),
+                        list(self.navigator.notes),
+                    )
             except ValueError as error:
-                self.stop()
-                with self.lock:
-                    self.navigator.cancel()
-                rospy.logwarn("planner: goal aborted on an internal error: %s", error)
-                self.server.set_aborted(MoveBaseResult(), f"internal error: {error}")
-                return
+                log = f"goal aborted on an internal error: {error}"
+                return self.end("aborted", f"internal error: {error}", log, cancel=True)
             for note in notes[notes_logged:]:
                 rospy.loginfo("planner: %s", note)
             notes_logged = len(notes)
             if step.status == SUCCEEDED:
-                self.stop()
-                self.server.set_succeeded(MoveBaseResult(), step.message)
-                rospy.loginfo("planner: %s", step.message)
-                return
+                return self.end("succeeded", step.message, step.message)
             if step.status == ABORTED:
-                self.stop()
-                rospy.logwarn("planner: goal aborted: %s", step.message)
-                self.server.set_aborted(MoveBaseResult(), step.message)
-                return
-            cmd = Twist()
-            cmd.linear.x, cmd.angular.z = step.linear, step.angular
-            self.cmd_pub.publish(cmd)
+                return self.end("aborted", step.message, f"goal aborted: {step.message}")
+            self.cmd_pub.publish(twist(step.linear, step.angular))
             self.publish_plan()
-            feedback = MoveBaseFeedback()
-            feedback.base_position.header.stamp = rospy.Time.now()
-            feedback.base_position.header.frame_id = self.config.global_frame
-            feedback.base_position.pose.position.x, feedback.base_position.pose.position.y = pose[0], pose[1]
-            q = quaternion_from_yaw(pose[2])
-            o = feedback.base_position.pose.orientation
-            o.x, o.y, o.z, o.w = q
-            self.server.publish_feedback(feedback)
+            here = pose_stamped(self.config.global_frame, rospy.Time.now(), *pose)
+            self.server.publish_feedback(MoveBaseFeedback(base_position=here))
             rate.sleep()
 
 

@@ -90,6 +90,11 @@ def load_config(cls: type[T], params: dict[str, Any]) -> T:
     return cls(**values)
 
 
+def load_configs(params: dict[str, Any], *classes: type) -> tuple:
+    """`load_config` of each class in turn, from the same `params` (a node with several configs)."""
+    return tuple(load_config(cls, params) for cls in classes)
+
+
 def unknown_keys(params: dict[str, Any], *classes: type, extra: tuple[str, ...] = ()) -> list[str]:
     """Keys of `params` that no config class (nor `extra`) knows: likely typos, for a warning."""
     known = set(extra)
