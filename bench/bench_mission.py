@@ -7,6 +7,8 @@ the result and why, sim and wall time, distance, questions asked and the
 time spent in each brain state. Worlds: the default one and generated ones
 (seeds fixed below); the default world once more with mumbling people
 (probability 0.3). Writes bench/results/mission.json and prints a table.
+Missions one after the other on one machine; bench/sweep.py runs a grid of them
+on Ray (in parallel, on a cluster, resumable, over the fresh seeds 1000-1049).
 
     python3 bench/bench_mission.py                    # default + 10 generated + mumbling
     python3 bench/bench_mission.py --seeds 1 2 --no-mumble --camera 320x240
@@ -31,6 +33,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "bench"))
 
 from mission_truth import simulator_verdict  # noqa: E402 - bench/ is on the path only now
+from sweep_mission import time_per_state  # noqa: E402
 
 from erazem_world.loader import load_world  # noqa: E402
 
@@ -46,14 +49,6 @@ def generated_world(seed: int, folder: Path) -> Path:
     path = folder / f"gen_{seed}.yaml"
     path.write_text(yaml.safe_dump(generate_world_data(seed, path), sort_keys=False))
     return path
-
-
-def time_per_state(states: list) -> dict[str, float]:
-    """Sim seconds spent in each brain state (summed over visits)."""
-    spent: dict[str, float] = {}
-    for (t0, state), (t1, _) in zip(states, states[1:]):
-        spent[state] = round(spent.get(state, 0.0) + t1 - t0, 1)
-    return spent
 
 
 def run_mission(world: str, out: Path, args, mumble: float) -> dict:

@@ -38,8 +38,8 @@ def free_port() -> int:
         return sock.getsockname()[1]
 
 
-def _die_with_parent() -> None:
-    """preexec_fn: own process group, and SIGTERM when the test process dies."""
+def die_with_parent() -> None:
+    """preexec_fn: own process group (session), and SIGTERM when the parent process dies."""
     os.setsid()
     try:
         ctypes.CDLL("libc.so.6", use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGTERM)
@@ -133,7 +133,7 @@ class ManagedProcess:
         self.log_path = log_path
         self._log = open(log_path, "wb")
         self.popen = subprocess.Popen(
-            argv, env=env, stdout=self._log, stderr=subprocess.STDOUT, preexec_fn=_die_with_parent
+            argv, env=env, stdout=self._log, stderr=subprocess.STDOUT, preexec_fn=die_with_parent
         )
 
     @property
@@ -198,21 +198,47 @@ class RosMaster:
         self.process: ManagedProcess | None = None
         self.launched: list[ManagedProcess] = []
 
-    def start(self, timeout_s: float = 20.0) -> RosMaster:
-        self.process = ManagedProcess(
-            ["roscore", "-p", str(self.port)], self.env, self.log_dir / "roscore.log"
-        )
-        deadline = time.monotonic() + timeout_s
-        while time.monotonic() < deadline:
-            if not self.process.alive():
-                raise RuntimeError(f"roscore exited early:\n{self.process.log_tail()}")
-            if self.responds():
-                if self.sim_time:
-                    self.set_param("/use_sim_time", True)
-                return self
-            time.sleep(0.2)
-        self.stop()
-        raise RuntimeError(f"roscore did not answer on {self.uri} within {timeout_s} s")
+    def start(self, timeout_s: float = 20.0, tries: int = 3) -> RosMaster:
+        """Start roscore and wait until it answers; on a port another run took meanwhile
+        (free_port's answer is only true when it is given), try again on a new port."""
+        for attempt in range(tries):
+            self.process = ManagedProcess(
+                ["roscore", "-p", str(self.port)],
+                self.env,
+                self.log_dir / ("roscore.log" if attempt == 0 else f"roscore-{attempt}.log"),
+            )
+            deadline = time.monotonic() + timeout_s
+            while time.monotonic() < deadline:
+                if not self.process.alive():
+                    break
+                if self.responds() and self.owns_master():
+                    if self.sim_time:
+                        self.set_param("/use_sim_time", True)
+                    return self
+                time.sleep(0.2)
+            else:
+                self.stop()
+                raise RuntimeError(f"roscore did not answer on {self.uri} within {timeout_s} s")
+            tail = self.process.log_tail()
+            self.process.stop()
+            if attempt + 1 == tries:
+                raise RuntimeError(f"roscore exited early on {tries} ports, the last time:\n{tail}")
+            self._use_port(free_port())
+        raise AssertionError("unreachable")
+
+    def _use_port(self, port: int) -> None:
+        self.port = port
+        self.uri = f"http://127.0.0.1:{port}/"
+        self.env["ROS_MASTER_URI"] = self.uri
+
+    def owns_master(self) -> bool:
+        """True when the master answering on this port is the one this roscore started (not
+        another run's, which would mean the two runs share their topics)."""
+        try:
+            pid = self.master_pid()
+        except OSError:
+            return False
+        return self.process is not None and pid in descendants(self.process.pid)
 
     def responds(self) -> bool:
         try:

@@ -221,6 +221,17 @@ def write_plot(world, monitor: RunMonitor, path: Path) -> None:
     plt.close(fig)
 
 
+def launch_overrides(pairs: list[str]) -> dict[str, str]:
+    """`NAME:=VALUE` strings as final_task.launch arguments; ValueError naming a malformed one."""
+    overrides = {}
+    for pair in pairs:
+        name, sep, value = pair.partition(":=")
+        if not sep or not name.strip():
+            raise ValueError(f"--launch-arg {pair!r}: expected NAME:=VALUE")
+        overrides[name.strip()] = value
+    return overrides
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
@@ -240,7 +251,18 @@ def main() -> int:
         "--speech", choices=("text", "audio"), default="text", help="audio: people speak, the robot listens"
     )
     parser.add_argument("--speech-snr", type=float, default=20.0, help="audio: dB of speech over room noise")
+    parser.add_argument(
+        "--launch-arg",
+        action="append",
+        default=[],
+        metavar="NAME:=VALUE",
+        help="one more final_task.launch argument, e.g. a sensor fault depth_noise_scale:=3 (repeatable)",
+    )
     args = parser.parse_args()
+    try:
+        launch_overrides(args.launch_arg)
+    except ValueError as exc:
+        parser.error(str(exc))
 
     from erazem_world import WorldError, load_world
 
@@ -263,7 +285,16 @@ def main() -> int:
     master = RosMaster(sim_time=True, log_dir=out / "ros_logs").start()
     import os
 
-    os.environ["ROS_MASTER_URI"] = master.uri
+    # this process's own node (the monitor) talks to the private master and logs into the run folder,
+    # so runs side by side (bench/sweep.py) never share topics or log files
+    os.environ.update(
+        ROS_MASTER_URI=master.uri,
+        ROS_IP="127.0.0.1",
+        ROS_HOME=str(master.log_dir),
+        ROS_LOG_DIR=str(master.log_dir),
+    )
+    os.environ.pop("ROS_HOSTNAME", None)
+    master_pid = master.master_pid()
     interrupted = False
 
     def on_sigint(signum, frame):
@@ -286,6 +317,7 @@ def main() -> int:
             time_limit_s=args.time_limit,
             speech=args.speech,
             speech_snr_db=args.speech_snr,
+            **launch_overrides(args.launch_arg),
         ),
     )
     bag = master.run_node(["rosbag", "record", "-O", str(out / "run.bag"), *BAG_TOPICS], "rosbag")
@@ -346,6 +378,7 @@ def main() -> int:
     questions = brain.get("questions", {})
     summary = {
         "world": str(world.path),
+        "master": {"uri": master.uri, "pid": master_pid, "ros_home": str(master.log_dir)},
         "result": monitor.final_state or "unfinished",
         "why": brain.get("reason", reason),
         "stop_reason": reason,

@@ -1,0 +1,169 @@
+"""One mission of a sweep, isolated: `tools/run_final_task.py` in its own process group, with its own
+ROS master (a free port), ROS_HOME, ROS_LOG_DIR and run folder, under a hard wall-clock limit.
+
+No Ray here: `bench/sweep.py` runs `run_isolated_mission` as a Ray task, `bench/bench_mission.py`
+shares the summary's reading (`time_per_state`, `mission_row`). A mission that hangs is killed with
+every process it started and comes back as a failed row saying so; so does one that left no summary.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import socket
+import subprocess
+import sys
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+if str(ROOT / "bench") not in sys.path:
+    sys.path.insert(0, str(ROOT / "bench"))
+
+from launcher import die_with_parent, run_with_deadline  # noqa: E402 - bench/ is on the path only now
+from mission_truth import simulator_verdict  # noqa: E402
+
+GENERATED_PREFIX = "gen:"
+"""A world spec `gen:N` is the generator's world for seed N with its hard-case features drawn."""
+
+
+@dataclass(frozen=True)
+class Mission:
+    """One cell of the sweep's grid."""
+
+    world: str  # a world name, a path, or gen:SEED
+    fault: str
+    seed: int
+    camera: str  # WxH
+
+    @property
+    def key(self) -> str:
+        """Unique within a sweep: the row's name in the results and its run folder's."""
+        world = self.world.replace(GENERATED_PREFIX, "gen_") if self.is_generated else Path(self.world).stem
+        return f"{world}__{self.fault}__s{self.seed}__{self.camera}"
+
+    @property
+    def is_generated(self) -> bool:
+        return self.world.startswith(GENERATED_PREFIX)
+
+
+@dataclass(frozen=True)
+class MissionSettings:
+    """What every mission of a sweep shares."""
+
+    runs_dir: str
+    time_limit_s: float
+    wall_limit_s: float
+    real_time_factor: float
+    launch_args: tuple[tuple[str, str], ...] = ()  # the fault's final_task.launch arguments
+    commit: str = ""  # the driver's git commit: a cluster node whose checkout differs refuses the mission
+
+
+def time_per_state(states: list) -> dict[str, float]:
+    """Sim seconds spent in each brain state (summed over visits)."""
+    spent: dict[str, float] = {}
+    for (t0, state), (t1, _) in zip(states, states[1:]):
+        spent[state] = round(spent.get(state, 0.0) + t1 - t0, 1)
+    return spent
+
+
+def mission_row(summary: dict, world) -> dict:
+    """The figures of one mission from run_final_task's summary.json (`world`: the erazem_world.World)."""
+    result = summary["result"]
+    states = summary.get("states", [])
+    sim = summary.get("sim_duration_s") or 0.0
+    return {
+        "result": result,
+        "reason": summary.get("why"),
+        "stop_reason": summary.get("stop_reason"),
+        "last_state": states[-2][1] if len(states) > 1 else None,
+        "sim_s": sim,
+        "real_time_factor": round(sim / summary["wall_duration_s"], 2)
+        if summary.get("wall_duration_s")
+        else None,
+        "distance_m": summary.get("distance_m"),
+        "questions": summary.get("questions"),
+        "collisions": summary.get("event_counts", {}).get("collision", 0),
+        "event_counts": summary.get("event_counts", {}),
+        # '' when /sim/events bear a DONE out (the bride got her ring, a coin is in her well)
+        "simulator": simulator_verdict(world, summary.get("events", [])) if result == "DONE" else None,
+        "localisation_error_m": summary.get("localisation_error_m"),
+        "time_per_state_s": time_per_state(states),
+        "state_sequence": [state for _, state in states],
+        "master": summary.get("master"),
+    }
+
+
+def borne_out(row: dict) -> bool:
+    """DONE by the brain, and the simulator's events bear it out."""
+    return row.get("result") == "DONE" and not row.get("simulator")
+
+
+def _world_file(mission: Mission, run: Path) -> tuple[Path | str, list[str]]:
+    """The world file the mission runs on (a generated one is written into its run folder) and its features."""
+    if not mission.is_generated:
+        from erazem_world import load_world
+
+        return mission.world, list(getattr(load_world(mission.world), "features", ()) or [])
+    from erazem_world.generator import generate_world_data, write_world
+
+    seed = int(mission.world[len(GENERATED_PREFIX) :])
+    path = run / f"gen_{seed}.yaml"
+    data = generate_world_data(seed, path, features="draw")
+    write_world(data, path)
+    return path, list(data.get("features", []))
+
+
+def run_isolated_mission(mission: Mission, settings: MissionSettings) -> dict:
+    """Run one mission to its end or its wall limit; its row (a failed row says why)."""
+    run = Path(settings.runs_dir) / mission.key
+    run.mkdir(parents=True, exist_ok=True)
+    row: dict = {"key": mission.key, **asdict(mission), "run_folder": str(run), "host": socket.gethostname()}
+    started = time.monotonic()
+    try:
+        world_path, features = _world_file(mission, run)
+    except Exception as exc:  # a generator or loader error is this row's failure, not the sweep's
+        return {**row, "result": "bad world", "reason": f"{type(exc).__name__}: {exc}", "wall_s": 0.0}
+    row["world_features"] = features
+    width, height = mission.camera.split("x")
+    argv = [
+        sys.executable,
+        str(ROOT / "tools" / "run_final_task.py"),
+        f"--world={world_path}",
+        f"--out={run / 'mission'}",
+        f"--real-time-factor={settings.real_time_factor}",
+        f"--time-limit={settings.time_limit_s}",
+        f"--seed={mission.seed}",
+        f"--camera-width={width}",
+        f"--camera-height={height}",
+        *(f"--launch-arg={name}:={value}" for name, value in settings.launch_args),
+    ]
+    logs = run / "ros_home"
+    env = {**os.environ, "ROS_HOME": str(logs), "ROS_LOG_DIR": str(logs), "PYTHONUNBUFFERED": "1"}
+    env.pop("ROS_MASTER_URI", None)  # run_final_task starts its own master on a free port
+    done = run_with_deadline(
+        argv, settings.wall_limit_s, cwd=ROOT, env=env, stdin=subprocess.DEVNULL, preexec_fn=die_with_parent
+    )
+    (run / "run_final_task.log").write_text(done.stdout + done.stderr)
+    row["wall_s"] = round(time.monotonic() - started, 1)
+    if done.timed_out:
+        return {
+            **row,
+            "result": "hung",
+            "reason": f"the mission did not end{done.killed_note()}: {done.last_words()}",
+        }
+    try:
+        summary = json.loads((run / "mission" / "summary.json").read_text())
+    except (OSError, ValueError) as exc:
+        return {
+            **row,
+            "result": "no summary",
+            "reason": f"exit {done.returncode}, {exc}; last words: {done.last_words()}",
+        }
+    from erazem_world import load_world
+
+    row.update(mission_row(summary, load_world(world_path)))
+    topdown = run / "mission" / "topdown.png"
+    row["topdown"] = str(topdown) if topdown.exists() else None
+    return row

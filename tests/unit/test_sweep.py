@@ -1,0 +1,137 @@
+"""bench/sweep.py without missions: the grid's worlds, resuming, failed rows that say why, the report."""
+
+import importlib.util
+import json
+import sys
+
+import pytest
+
+from support import REPO_ROOT
+
+sys.path.insert(0, str(REPO_ROOT / "bench"))
+SPEC = importlib.util.spec_from_file_location("bench_sweep", REPO_ROOT / "bench" / "sweep.py")
+sweep = importlib.util.module_from_spec(SPEC)
+SPEC.loader.exec_module(sweep)
+
+from sweep_mission import Mission, MissionSettings, run_isolated_mission  # noqa: E402
+from sweep_report import write_report  # noqa: E402
+
+
+def test_a_number_of_worlds_is_the_default_world_and_that_many_fresh_seeds():
+    assert sweep.expand_worlds(["3"]) == ["default", "gen:1000", "gen:1001", "gen:1002"]
+    assert sweep.expand_worlds(["default", "gen:1000-1049"]) == sweep.expand_worlds(["50"])
+    assert sweep.expand_worlds(["tests/worlds/mission_room.yaml", "gen:7"]) == [
+        "tests/worlds/mission_room.yaml",
+        "gen:7",
+    ]
+    assert min(sweep.FRESH_SEEDS) > 100  # no test, benchmark or development seed
+
+
+def test_every_mission_of_a_grid_has_its_own_key():
+    grid = [
+        Mission(w, f, s, c)
+        for w in sweep.expand_worlds(["5", "tests/worlds/mission_room.yaml"])
+        for f in ("none", "depth_noise_x3")
+        for s in (1, 2)
+        for c in ("640x480", "320x240")
+    ]
+    assert len({m.key for m in grid}) == len(grid) == 7 * 2 * 2 * 2
+
+
+def test_only_launch_argument_faults_are_offered():
+    faults = sweep.launch_faults()
+    assert faults["none"] == () and dict(faults["depth_noise_x3"]) == {"depth_noise_scale": "3.0"}
+    assert "kidnap" not in faults  # an event fault needs its drivers: bench_faults.py runs those
+
+
+def test_a_stopped_sweep_resumes_with_the_missions_it_has_no_row_for(tmp_path):
+    grid = [Mission("default", "none", seed, "320x240") for seed in (1, 2, 3)]
+    out = tmp_path / "sweep.json"
+    done = {"key": grid[0].key, "result": "DONE", "simulator": "", "sim_s": 300.0}
+    failed = {"key": grid[1].key, "result": "hung", "reason": "killed after 10 wall s"}
+    sweep.write_results(out, [done, failed], {"grid_size": 3})
+    rows, todo = sweep.missions_to_run(grid, sweep.load_rows(out), retry_failed=False)
+    assert [r["key"] for r in rows] == [grid[0].key, grid[1].key] and todo == [grid[2]]
+    rows, todo = sweep.missions_to_run(grid, sweep.load_rows(out), retry_failed=True)
+    assert [r["key"] for r in rows] == [grid[0].key] and todo == grid[1:]
+    table = json.loads(out.read_text())
+    assert table["success_rate"] == 0.5 and table["failures"][0]["reason"] == "killed after 10 wall s"
+
+
+def test_a_world_that_cannot_be_loaded_is_a_failed_row_with_its_reason(tmp_path):
+    mission = Mission(str(tmp_path / "no_such_world.yaml"), "none", 1, "320x240")
+    row = run_isolated_mission(mission, MissionSettings(str(tmp_path), 10.0, 30.0, 0.0))
+    assert row["result"] == "bad world" and "world file not found" in row["reason"]
+
+
+def test_a_mission_that_hangs_is_killed_and_its_row_says_so(tmp_path, monkeypatch):
+    import sweep_mission
+
+    monkeypatch.setattr(sweep_mission, "ROOT", tmp_path)  # its tools/run_final_task.py sleeps past the limit
+    (tmp_path / "tools").mkdir()
+    (tmp_path / "tools" / "run_final_task.py").write_text(
+        "import sys, time\nprint('waiting for the brain', file=sys.stderr, flush=True)\ntime.sleep(60)\n"
+    )
+    mission = Mission("tests/worlds/mission_room.yaml", "none", 1, "320x240")
+    row = run_isolated_mission(mission, MissionSettings(str(tmp_path / "runs"), 10.0, 2.0, 0.0))
+    assert row["result"] == "hung" and "killed after 2 wall s" in row["reason"]
+    assert "waiting for the brain" in row["reason"] and row["wall_s"] < 20.0
+
+
+def test_a_ray_worker_that_dies_is_a_failed_row_not_a_success(tmp_path):
+    ray = pytest.importorskip("ray")
+    ray.init(
+        address="local",
+        num_cpus=1,
+        include_dashboard=False,
+        log_to_driver=False,
+        object_store_memory=80 * 1024**2,
+    )
+    try:
+
+        @ray.remote(max_retries=0)
+        def dies() -> dict:
+            import os
+
+            os._exit(1)
+
+        row = sweep.collect(dies.remote(), Mission("default", "none", 1, "320x240"), tmp_path / "sweep.json")
+    finally:
+        ray.shutdown()
+    assert row["result"] == "worker lost" and "Worker" in row["reason"]
+
+
+def test_the_report_has_the_success_table_features_and_failures(tmp_path):
+    rows = [
+        {
+            "key": "gen_1000__none__s1__320x240",
+            "world": "gen:1000",
+            "fault": "none",
+            "camera": "320x240",
+            "result": "DONE",
+            "simulator": "",
+            "sim_s": 310.0,
+            "world_features": ["crowd"],
+            "time_per_state_s": {"FINDING_WOMAN": 100.0},
+            "localisation_error_m": {"mean": 0.02, "max": 0.06},
+        },
+        {
+            "key": "gen_1001__none__s1__320x240",
+            "world": "gen:1001",
+            "fault": "none",
+            "camera": "320x240",
+            "result": "FAILED",
+            "reason": "no safe place to toss a coin",
+            "sim_s": 400.0,
+            "world_features": ["crowd", "wells_near_walls"],
+            "run_folder": "/runs/x",
+        },
+    ]
+    report = tmp_path / "sweep.md"
+    write_report({"missions": rows, "grid_size": 2, "complete": True}, report, tmp_path / "sweep")
+    text = report.read_text()
+    assert "| 2 | 1/2 (50 %) | 310.0 |" in text
+    assert "| crowd | 2 | 1/2 (50 %) |" in text and "| wells_near_walls | 1 | 0/1 (0 %) |" in text
+    assert "no safe place to toss a coin" in text and "/runs/x" in text
+    assert (tmp_path / "sweep" / "mission_times.png").stat().st_size > 1000
+    assert (tmp_path / "sweep" / "time_per_state.png").exists()
