@@ -8,13 +8,14 @@ PYTEST_ARGS ?=
 
 READY := .venv/bin/python catkin_ws/devel/setup.bash
 
-.PHONY: help setup run test test-unit test-integration bench lint format maps models models-faces models-colours rviz-capture clean
+.PHONY: help setup run test test-unit test-integration bench report lint format maps models models-faces models-colours rviz-capture clean
 
 help:
 	@echo "make setup         install Debian packages, the venv and build catkin_ws (idempotent)"
 	@echo "make run           the final task on WORLD=$(WORLD) (GUI=1 for the PyBullet window)"
 	@echo "make test          every test: unit (pytest), then every rostest file (integration)"
 	@echo "make bench         every benchmark: tables on stdout, JSON under bench/results/"
+	@echo "make report        README results table, docs/results.md and docs/architecture.png from bench/results and the code"
 	@echo "make lint          ruff + catkin_lint"
 	@echo "make maps          regenerate maps/<world>.pgm/.yaml from worlds/*.yaml"
 	@echo "make models        retrain the face embedding CNN, face SVMs and the colour classifier"
@@ -57,6 +58,9 @@ models: models-faces models-colours
 models-faces: $(READY)
 	@$(ENV) python3 -m face_detector.train --world "$(WORLD)"
 	@$(ENV) python3 -m face_detector.train --world "$(WORLD)" --add-member --identities 1200 --steps 3000 --refresh --seed 0
+
+report: $(READY)
+	@$(ENV) python3 bench/report.py && python3 tools/draw_architecture.py
 
 models-colours: $(READY)
 	@$(ENV) python3 bench/colour_samples.py

@@ -1,0 +1,570 @@
+"""The README's results table and docs/results.md, written from bench/results/*.json (`make report`).
+
+Every figure in those two places comes from a results file that a bench wrote;
+nothing is typed by hand. Each row names the bench command and the worlds and
+seeds it ran. A results file that is missing leaves its rows out (and says so
+on stdout). `--check` writes nothing and fails when either file is not what
+the results give, so a figure edited by hand, or a bench rerun without
+`make report`, is caught.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import sys
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+RESULTS = ROOT / "bench" / "results"
+README = ROOT / "README.md"
+RESULTS_PAGE = ROOT / "docs" / "results.md"
+BEGIN = "<!-- results table: written by bench/report.py from bench/results/*.json; edit those, not this -->"
+END = "<!-- end of results table -->"
+
+
+@dataclass(frozen=True)
+class Row:
+    """One measured figure: what it is, its value, and where it came from."""
+
+    part: str
+    figure: str
+    value: str
+    command: str
+    source: str  # worlds / seeds and the results file
+
+
+def load(name: str) -> dict | None:
+    path = RESULTS / name
+    return json.loads(path.read_text(encoding="utf-8")) if path.is_file() else None
+
+
+def cm(metres: float) -> str:
+    return f"{100.0 * metres:.1f}"
+
+
+def span(values: list[float], digits: int = 0, unit: str = "") -> str:
+    """'a–b unit' (or 'a unit' when they are equal)."""
+    low, high = min(values), max(values)
+    text = (
+        f"{low:.{digits}f}"
+        if round(low, digits) == round(high, digits)
+        else f"{low:.{digits}f}–{high:.{digits}f}"
+    )
+    return f"{text} {unit}".rstrip()
+
+
+def worlds_text(names: list[str]) -> str:
+    """'default, gen_1–gen_10' style list of world names."""
+    generated = sorted(int(n[4:]) for n in names if n.startswith("gen_") and n[4:].isdigit())
+    others = [n for n in names if not (n.startswith("gen_") and n[4:].isdigit())]
+    parts = list(dict.fromkeys(others))
+    if generated:
+        consecutive = generated == list(range(generated[0], generated[-1] + 1)) and len(generated) > 2
+        parts.append(
+            f"gen_{generated[0]}–gen_{generated[-1]}"
+            if consecutive
+            else ", ".join(f"gen_{seed}" for seed in generated)
+        )
+    return ", ".join(parts)
+
+
+# --- one function per results file: the rows it gives -------------------------------------
+
+
+def simulator_rows() -> list[Row]:
+    sim = load("sim.json")
+    if not sim:
+        return []
+    full, small = sim["results"]["640x480"], sim["results"]["320x240"]
+    return [
+        Row(
+            "simulator",
+            "real-time factor, every sensor, Kinect 640 × 480 at 10 Hz (320 × 240)",
+            f"{full['real_time_factor']:.2f} ({small['real_time_factor']:.2f}); render "
+            f"{full['render']['median_ms']:.1f} ms a frame",
+            "`python3 bench/bench_sim.py`",
+            f"{sim['world']} world, bridge alone; `sim.json`",
+        )
+    ]
+
+
+def system_rows() -> list[Row]:
+    rows = []
+    paced, unpaced, mission = load("system.json"), load("system_unpaced.json"), load("system_mission.json")
+    if paced:
+        fast = f", {unpaced['real_time_factor']:.3f} as fast as it can" if unpaced else ""
+        rows.append(
+            Row(
+                "whole robot",
+                "real-time factor with every node, Kinect 640 × 480, real time asked",
+                f"{paced['real_time_factor']:.3f}{fast}; {paced['cpu_total_per_sim_s']:.2f} CPU s per sim s",
+                "`python3 bench/bench_system.py` (`--real-time-factor 0`)",
+                f"default world, {paced['drive']['goals']} fixed goals; `system.json`, `system_unpaced.json`",
+            )
+        )
+    if mission:
+        rows.append(
+            Row(
+                "whole robot",
+                "whole mission at 640 × 480, real time asked",
+                f"{mission['drive']['result']} at {mission['drive']['sim_s']:.0f} sim s, real-time factor "
+                f"{mission['real_time_factor']:.3f}",
+                "`python3 bench/bench_system.py --mission`",
+                "default world; `system_mission.json`",
+            )
+        )
+    return rows
+
+
+def navigation_rows() -> list[Row]:
+    rows = []
+    worlds = load("navigation_worlds.json")
+    if worlds:
+        drives = {w["world"]: w["drive"] for w in worlds["worlds"]}
+        default = drives["default"]
+        others = [d for name, d in drives.items() if name != "default"]
+        rows.append(
+            Row(
+                "localiser",
+                "error while driving, mean / p95 / max (cm)",
+                f"default {cm(default['loc_error_mean_m'])} / {cm(default['loc_error_p95_m'])} / "
+                f"{cm(default['loc_error_max_m'])}; generated worlds mean "
+                f"{span([100 * d['loc_error_mean_m'] for d in others], 1)}, p95 "
+                f"{span([100 * d['loc_error_p95_m'] for d in others], 1)}, max of all "
+                f"{cm(max(d['loc_error_max_m'] for d in drives.values()))}",
+                "`python3 bench/bench_navigation.py --generated 10 --thin 5`",
+                f"{worlds_text(list(drives))}, {worlds['goals_per_world']} goals each; `navigation_worlds.json`",
+            )
+        )
+        rows.append(
+            Row(
+                "planner",
+                "goals reached, collisions",
+                f"{sum(d['reached'] for d in drives.values())} of {sum(d['goals'] for d in drives.values())}, "
+                f"{sum(d['collisions'] for d in drives.values())} collisions",
+                "`python3 bench/bench_navigation.py --generated 10 --thin 5`",
+                f"{worlds_text(list(drives))}; `navigation_worlds.json`",
+            )
+        )
+    wells = load("navigation_wells.json")
+    if wells:
+        rows.append(
+            Row(
+                "planner",
+                "drives grazing wells (0.2 m beside each): goals reached, collisions",
+                f"{sum(w['reached'] for w in wells['worlds'])} of {sum(w['goals'] for w in wells['worlds'])}, "
+                f"{sum(w['collisions'] for w in wells['worlds'])} collisions",
+                "`python3 bench/bench_navigation.py --wells`",
+                f"{worlds_text([w['world'] for w in wells['worlds']])}; `navigation_wells.json`",
+            )
+        )
+    return rows
+
+
+def perception_rows() -> list[Row]:
+    rows = []
+    faces = load("faces.json")
+    if faces:
+        loc = faces["localisation_error_m"]
+        pipe = faces["pipeline_640x480"]
+        rows.append(
+            Row(
+                "faces",
+                "single-detection error median / p90 / max (cm); pipeline per 640 × 480 frame",
+                f"{cm(loc['median'])} / {cm(loc['p90'])} / {cm(loc['max'])}; {pipe['median_ms']:.0f} ms",
+                "`python3 bench/bench_faces.py`",
+                f"{faces['world']} world; `faces.json`",
+            )
+        )
+    recognition = load("faces_recognition.json")
+    if recognition:
+        right, strangers = [], []
+        for world in recognition["worlds"].values():
+            chosen = recognition_choice(world)
+            right.append(chosen["per_detection"])
+            strangers.append(chosen["stranger_rejection"])
+        rows.append(
+            Row(
+                "faces",
+                "recognition per detection; strangers rejected (held-out renders)",
+                f"{span(right, 3)}; {span(strangers, 2)}",
+                "`python3 bench/bench_faces.py --part recognition`",
+                f"{worlds_text(list(recognition['worlds']))}; `faces_recognition.json`",
+            )
+        )
+    objects = load("objects.json")
+    if objects:
+        for kind, label in (("ring", "rings"), ("cylinder", "wells")):
+            error, ms = objects[kind]["position_error_m"], objects["time_ms"][kind]
+            rows.append(
+                Row(
+                    label,
+                    "single-detection error median / p90 / max (cm); detector per frame; false detections",
+                    f"{cm(error['median'])} / {cm(error['p90'])} / {cm(error['max'])}; {ms['median']:.1f} ms; "
+                    f"{objects[kind]['false_detections']}",
+                    "`python3 bench/bench_objects.py`",
+                    f"default world, {objects['frames']} frames; `objects.json`",
+                )
+            )
+    colours = load("colours.json")
+    if colours:
+        chosen = colours["chosen"]
+        row = next(
+            r for r in colours["rows"] if r["method"] == chosen["method"] and r["space"] == chosen["space"]
+        )
+        rows.append(
+            Row(
+                "colours",
+                f"held-out rings / wells, {chosen['method'].replace('_', ' ')} in {chosen['space'].upper()}"
+                " (under darker light)",
+                f"{row['rings']:.3f} / {row['cylinders']:.3f} ({row['dim rings']:.3f} / {row['dim cylinders']:.3f})",
+                "`python3 bench/bench_colours.py`",
+                "generated worlds 21–23 (held out); `colours.json`",
+            )
+        )
+    robust = load("robustifier.json")
+    if robust:
+        live = robust["live"]
+        rows.append(
+            Row(
+                "robustifier",
+                "objects found of those present (faces, rings, wells); worst error (cm)",
+                ", ".join(f"{live[k]['found']}/{live[k]['present']}" for k in ("face", "ring", "cylinder"))
+                + "; "
+                + " / ".join(cm(live[k]["error_max_m"]) for k in ("face", "ring", "cylinder"))
+                + f"; {sum(len(live[k]['false_positives']) for k in live)} false",
+                "`python3 bench/bench_robustifier.py`",
+                "default world drive; `robustifier.json`",
+            )
+        )
+    return rows
+
+
+def recognition_choice(world: dict) -> dict:
+    """The candidate the face node runs on that world (`recogniser: auto`)."""
+    wanted = "cnn + dlib" if world["recogniser"] == "hybrid" else "(chosen)"
+    return next(v for k, v in world["candidates"].items() if wanted in k)
+
+
+def movement_rows() -> list[Row]:
+    rows = []
+    fine = load("movement_fine_approach.json")
+    if fine:
+        summaries = {name: w["fine_approach"] for name, w in fine["worlds"].items()}
+        rows.append(
+            Row(
+                "movement",
+                "fine approach to toss and pick points: reached; end error mean / max (cm)",
+                f"{sum(s['reached'] for s in summaries.values())} of {sum(s['tried'] for s in summaries.values())};"
+                f" {span([100 * s['error_m_mean'] for s in summaries.values()], 1)} / "
+                f"{cm(max(s['error_m_max'] for s in summaries.values()))}",
+                "`python3 bench/bench_movement.py --section fine_approach --generated 5`",
+                f"default, generated seeds 1–{len(summaries) - 1}; `movement_fine_approach.json`",
+            )
+        )
+    exploration = load("movement_exploration.json")
+    if exploration:
+        smart = {name: w["smart"]["time_to_95_s"] for name, w in exploration["worlds"].items()}
+        base = [w["baseline"]["time_to_95_s"] for w in exploration["worlds"].values()]
+        rows.append(
+            Row(
+                "exploration",
+                "time to see 95 % of the walls, smart tour (1 m grid tour)",
+                f"{span([t for t in smart.values() if t is not None], 0, 's')} "
+                f"(grid reached 95 % in {sum(t is not None for t in base)} of {len(base)} worlds)",
+                "`python3 bench/bench_movement.py --section exploration`",
+                f"{worlds_text(list(smart))}; `movement_exploration.json`",
+            )
+        )
+    return rows
+
+
+def mission_rows() -> list[Row]:
+    rows = []
+    for name, label, command in (
+        (
+            "mission.json",
+            "missions, text speech",
+            "`python3 bench/bench_mission.py --seeds 1 2 3 4 5 6 --no-mumble --camera 320x240`",
+        ),
+        (
+            "mission_audio.json",
+            "missions, spoken answers at 20 dB",
+            "`python3 bench/bench_mission.py --speech audio --seeds 1 2 3`",
+        ),
+    ):
+        results = load(name)
+        if not results:
+            continue
+        missions = results["missions"]
+        done = [m for m in missions if m["result"] == "DONE"]
+        worlds = [m["world"] + (" mumbling" if m.get("mumble") else "") for m in missions]
+        rows.append(
+            Row(
+                "mission",
+                f"{label}: DONE; sim time of those DONE",
+                f"{len(done)} of {len(missions)}; {span([m['sim_s'] for m in done], 0, 's')} "
+                f"(median {statistics.median(m['sim_s'] for m in done):.0f} s)",
+                command,
+                f"{', '.join(worlds)}, {results['camera']}; `{name}`",
+            )
+        )
+    sweep = load("sweep.json")
+    if sweep:
+        rows.append(
+            Row(
+                "mission",
+                "sweep: success rate; median / p95 sim time of those DONE; failures",
+                f"{sweep['success_rate']:.3f} of {sweep['missions_run']}; {sweep['sim_s_median_done']:.0f} / "
+                f"{sweep['sim_s_p95_done']:.0f} s; {len(sweep['failures'])}",
+                "`python3 bench/sweep.py`",
+                f"{worlds_text(sweep['worlds'])}, simulator seeds {sweep['seeds']}, faults {sweep['faults']} at "
+                f"{str(sweep.get('commit', ''))[:7]}; `sweep.json`",
+            )
+        )
+    return rows
+
+
+def fault_worlds(results: dict) -> dict[str, list[dict]]:
+    by_world: dict[str, list[dict]] = {}
+    for run in results["runs"]:
+        by_world.setdefault(run["world"], []).append(run)
+    return by_world
+
+
+def fault_rows() -> list[Row]:
+    results = load("faults.json")
+    if not results:
+        return []
+    by_world = fault_worlds(results)
+    parts = []
+    for world, runs in by_world.items():
+        done = sum(r["state"] == "DONE" for r in runs)
+        seeds = sorted({r["seed"] for r in runs})
+        seed_text = f"seed {seeds[0]}" if len(seeds) == 1 else f"seeds {seeds[0]}–{seeds[-1]}"
+        parts.append(f"{world} {done}/{len(runs)} ({seed_text})")
+    everything = results["runs"]
+    return [
+        Row(
+            "faults",
+            f"whole missions DONE under each of {len({r['fault'] for r in results['runs']})} faults"
+            " (fault-free included)",
+            "; ".join(parts) + f"; {sum(len(r.get('crashes', [])) for r in everything)} crashes, "
+            f"{sum(r.get('timeouts', 0) for r in everything)} time-outs, "
+            f"{sum(r.get('collisions', 0) for r in everything)} collisions",
+            "`python3 bench/bench_faults.py --worlds W --runs 5` (gen_4: `--runs 1`)",
+            "W: the worlds listed (mission_room is tests/worlds/mission_room.yaml), 320 × 240; `faults.json`",
+        )
+    ]
+
+
+def speech_rows() -> list[Row]:
+    results = load("speech_domain_lm.json")
+    if not results:
+        return []
+    at = {(r["snr_db"], r["kind"], r["wording"]): r for r in results["rows"]}
+    answers, strangers = at[(20.0, "all", "sim")], at[(20.0, "non_answer", "sim")]
+    return [
+        Row(
+            "speech",
+            "answers understood at 20 dB, first try / within two; non-answers given a value",
+            f"{answers['understood']:.2f} / {answers['within_two_tries']:.2f}; {strangers['wrong']:.0%}",
+            "`python3 bench/bench_speech.py`",
+            f"the simulator's phrasings, {answers['n']} answers; `speech_domain_lm.json`",
+        )
+    ]
+
+
+SECTIONS: list[Callable[[], list[Row]]] = [
+    simulator_rows,
+    system_rows,
+    navigation_rows,
+    perception_rows,
+    movement_rows,
+    mission_rows,
+    fault_rows,
+    speech_rows,
+]
+# the README's short table leaves these to docs/results.md
+RESULTS_PAGE_ONLY = {("planner", "drives grazing wells"), ("robustifier", ""), ("exploration", "")}
+
+
+def all_rows() -> list[Row]:
+    return [row for section in SECTIONS for row in section()]
+
+
+def table(rows: list[Row]) -> str:
+    lines = ["| part | figure | measured | from |", "| --- | --- | --- | --- |"]
+    lines += [f"| {r.part} | {r.figure} | {r.value} | {r.command}; {r.source} |" for r in rows]
+    return "\n".join(lines)
+
+
+def readme_rows(rows: list[Row]) -> list[Row]:
+    """The README's short table: the figures a newcomer asks for first."""
+    return [
+        r for r in rows if not any(r.part == part and r.figure.startswith(f) for part, f in RESULTS_PAGE_ONLY)
+    ]
+
+
+def fault_table(results: dict) -> str:
+    """Per world and fault: missions DONE, median sim time against the world's fault-free median."""
+    lines = [
+        "| world | fault | DONE | sim s (median) | × fault-free (median) | measured at |",
+        "| --- | --- | --- | --- | --- | --- |",
+    ]
+    for world, runs in fault_worlds(results).items():
+        clean = [r["sim_s"] for r in runs if r["fault"] == "none" and r["state"] == "DONE"]
+        clean_median = statistics.median(clean) if clean else None
+        for fault in dict.fromkeys(r["fault"] for r in runs):
+            mine = [r for r in runs if r["fault"] == fault]
+            done = [r["sim_s"] for r in mine if r["state"] == "DONE"]
+            median = statistics.median(done) if done else None
+            ratio = f"{median / clean_median:.2f}" if median and clean_median else "–"
+            commits = sorted({str(r.get("measured_at")) for r in mine if r.get("measured_at")})
+            reruns = sum("replaces" in r for r in mine)
+            note = ", ".join(commits) + (f" ({reruns} re-measured after a fix)" if reruns else "")
+            lines.append(
+                f"| {world} | {fault} | {len(done)}/{len(mine)} | {median:.0f} | {ratio} | {note or '–'} |"
+                if median
+                else f"| {world} | {fault} | 0/{len(mine)} | – | – | {note or '–'} |"
+            )
+    return "\n".join(lines)
+
+
+def node_cpu_table(paced: dict, unpaced: dict | None) -> str:
+    lines = ["| node | CPU s per sim s, real time asked | as fast as it can |", "| --- | --- | --- |"]
+    for node, figures in paced["nodes"].items():
+        other = unpaced["nodes"].get(node, {}).get("cpu_per_sim_s") if unpaced else None
+        lines.append(f"| `{node}` | {figures['cpu_per_sim_s']:.3f} | {other if other is not None else '–'} |")
+    return "\n".join(lines)
+
+
+def navigation_table(worlds: dict) -> str:
+    lines = [
+        "| world | walls (cm) | goals reached | collisions | localiser mean / p95 / max (cm) |",
+        "| --- | --- | --- | --- | --- |",
+    ]
+    for w in worlds["worlds"]:
+        d = w["drive"]
+        lines.append(
+            f"| {w['world']} | {cm(w['wall_thickness_min_m'])}–{cm(w['wall_thickness_max_m'])} | "
+            f"{d['reached']}/{d['goals']} | {d['collisions']} | {cm(d['loc_error_mean_m'])} / "
+            f"{cm(d['loc_error_p95_m'])} / {cm(d['loc_error_max_m'])} |"
+        )
+    return "\n".join(lines)
+
+
+def mission_table(results: dict) -> str:
+    lines = ["| world | result | sim s | wall s | questions | why |", "| --- | --- | --- | --- | --- | --- |"]
+    for m in results["missions"]:
+        lines.append(
+            f"| {m['world']}{' (mumbling)' if m.get('mumble') else ''} | {m['result']} | {m['sim_s']:.0f} | "
+            f"{m['wall_s']:.0f} | {m['questions']['asked']} | {m['why']} |"
+        )
+    return "\n".join(lines)
+
+
+def results_page(rows: list[Row]) -> str:
+    parts = [
+        "# Measured results",
+        "",
+        "Written by `make report` (`bench/report.py`) from `bench/results/*.json`; do not edit by hand.",
+        "Each bench prints its own table and writes its file; rerun the bench, then `make report`.",
+        "The machine: a 2-core VM shared with other work, so wall times are pessimistic and CPU times are not.",
+        "",
+        "## Every figure",
+        "",
+        table(rows),
+    ]
+    faults = load("faults.json")
+    if faults:
+        parts += [
+            "",
+            "## Faults, per world",
+            "",
+            "`python3 bench/bench_faults.py --worlds WORLD --runs 5` (seeds 1–5; gen_4 one seed), 320 × 240, as fast as",
+            "the CPU allows. A run re-measured after a fix replaces the earlier one (kept under `replaces` in",
+            "`faults.json`). × fault-free compares medians within the same world.",
+            "",
+            fault_table(faults),
+        ]
+    paced = load("system.json")
+    if paced:
+        parts += [
+            "",
+            "## Where the CPU goes",
+            "",
+            "`python3 bench/bench_system.py`: the robot without the brain driving six goals, Kinect 640 × 480 at 10 Hz.",
+            "",
+            node_cpu_table(paced, load("system_unpaced.json")),
+        ]
+    worlds = load("navigation_worlds.json")
+    if worlds:
+        parts += [
+            "",
+            "## Navigation, per world",
+            "",
+            "`python3 bench/bench_navigation.py --generated 10 --thin 5`, 12 goals a world.",
+            "",
+            navigation_table(worlds),
+        ]
+    for name, title in (("mission.json", "Missions"), ("mission_audio.json", "Missions with spoken answers")):
+        results = load(name)
+        if results:
+            parts += ["", f"## {title} (`{name}`)", "", mission_table(results)]
+    sweep = load("sweep.json")
+    if sweep:
+        parts += [
+            "",
+            "## Sweep (`sweep.json`)",
+            "",
+            f"{sweep['missions_run']} missions, success rate {sweep['success_rate']:.3f}, median "
+            f"{sweep['sim_s_median_done']:.0f} s, p95 {sweep['sim_s_p95_done']:.0f} s (sim, of those DONE); "
+            f"worlds {worlds_text(sweep['worlds'])}, seeds {sweep['seeds']}.",
+            "",
+        ]
+        parts += [f"- {f['key']}: {f['result']}: {f.get('reason')}" for f in sweep["failures"]] or [
+            "No failures."
+        ]
+    return "\n".join(parts) + "\n"
+
+
+def with_table(readme: str, rows: list[Row]) -> str:
+    if BEGIN not in readme or END not in readme:
+        raise ValueError(f"README.md lacks the markers {BEGIN!r} and {END!r}")
+    head, rest = readme.split(BEGIN, 1)
+    _, tail = rest.split(END, 1)
+    return f"{head}{BEGIN}\n{table(rows)}\n{END}{tail}"
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--check", action="store_true", help="write nothing; fail if a file is out of date")
+    args = parser.parse_args(argv)
+    rows = all_rows()
+    wanted = {
+        README: with_table(README.read_text(encoding="utf-8"), readme_rows(rows)),
+        RESULTS_PAGE: results_page(rows),
+    }
+    stale = [
+        path
+        for path, text in wanted.items()
+        if not path.is_file() or path.read_text(encoding="utf-8") != text
+    ]
+    if args.check:
+        for path in stale:
+            print(f"{path.relative_to(ROOT)} is not what bench/results gives: run `make report`")
+        return 1 if stale else 0
+    for path in stale:
+        path.write_text(wanted[path], encoding="utf-8")
+        print(f"wrote {path.relative_to(ROOT)}")
+    print(f"{len(rows)} figures from bench/results ({len(readme_rows(rows))} in the README)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

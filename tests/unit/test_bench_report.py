@@ -1,0 +1,36 @@
+"""bench/report.py: the README's results table and docs/results.md are what the results files give."""
+
+from __future__ import annotations
+
+import sys
+
+import pytest
+
+from support import REPO_ROOT
+
+sys.path.insert(0, str(REPO_ROOT / "bench"))
+import report  # noqa: E402  (bench/ is a folder of scripts, not a package)
+
+
+def test_the_readme_table_and_the_results_page_are_current():
+    """A figure typed by hand, or a bench rerun without `make report`, fails here."""
+    assert report.main(["--check"]) == 0, "run `make report` and commit README.md and docs/results.md"
+
+
+def test_every_row_names_its_bench_command_and_its_results_file():
+    rows = report.all_rows()
+    assert len(rows) >= 15
+    for row in rows:
+        assert "bench/" in row.command and row.command.startswith("`python3 "), row
+        assert ".json`" in row.source, row
+        assert row.value and "None" not in row.value, row
+
+
+def test_world_lists_are_short():
+    assert report.worlds_text(["default", "gen_1", "gen_2", "gen_3"]) == "default, gen_1–gen_3"
+    assert report.worlds_text(["gen_2", "default", "gen_9"]) == "default, gen_2, gen_9"
+
+
+def test_a_readme_without_the_markers_is_refused():
+    with pytest.raises(ValueError, match="markers"):
+        report.with_table("# no table here\n", report.all_rows())
