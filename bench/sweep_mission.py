@@ -9,6 +9,7 @@ every process it started and comes back as a failed row saying so; so does one t
 from __future__ import annotations
 
 import json
+import math
 import os
 import socket
 import subprocess
@@ -68,6 +69,38 @@ def time_per_state(states: list) -> dict[str, float]:
     return spent
 
 
+FALSE_OBJECT_M = 0.5
+"""A trusted object with no true one of its kind (and colour or person) this near is a false one."""
+
+
+def trusted_objects_check(trusted: list[dict], world) -> dict:
+    """The brain's trusted objects (brain.json's memory) against the world's truth: how many, the
+    false ones (no true face of that person, ring or well of that colour within `FALSE_OBJECT_M`),
+    and the largest distance of a true one from its truth."""
+    truth = {
+        "face": [(p.x, p.y, p.id) for p in world.people],
+        "ring": [(r.x, r.y, r.colour) for r in world.rings],
+        "cylinder": [(c.x, c.y, c.colour) for c in world.cylinders],
+    }
+    false, errors = [], []
+    for obj in trusted:
+        name = obj.get("label") if obj.get("type") == "face" else obj.get("colour")
+        near = [
+            math.hypot(x - obj["x"], y - obj["y"])
+            for x, y, what in truth.get(obj.get("type"), [])
+            if what == name
+        ]
+        if not near or min(near) > FALSE_OBJECT_M:
+            false.append(f"{obj.get('type')} {name or '?'} at ({obj['x']:.2f}, {obj['y']:.2f})")
+        else:
+            errors.append(min(near))
+    return {
+        "trusted_objects": len(trusted),
+        "false_trusted": false,
+        "trusted_error_max_m": round(max(errors), 3) if errors else None,
+    }
+
+
 def mission_row(summary: dict, world) -> dict:
     """The figures of one mission from run_final_task's summary.json (`world`: the erazem_world.World)."""
     result = summary["result"]
@@ -92,6 +125,7 @@ def mission_row(summary: dict, world) -> dict:
         "time_per_state_s": time_per_state(states),
         "state_sequence": [state for _, state in states],
         "master": summary.get("master"),
+        **trusted_objects_check((summary.get("memory") or {}).get("objects", []), world),
     }
 
 

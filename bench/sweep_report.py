@@ -93,10 +93,11 @@ def write_report(table: dict, report: Path, png_folder: Path) -> None:
         "",
         "## Success",
         "",
-        "| missions | success | median sim s (DONE) | p95 sim s (DONE) | collisions |",
-        "|---|---|---|---|---|",
+        "| missions | success | median sim s (DONE) | p95 sim s (DONE) | collisions | false trusted objects |",
+        "|---|---|---|---|---|---|",
         f"| {len(rows)} | {_share(rows)} | {statistics.median(done_times) if done_times else '-'} |"
-        f" {_percentile(done_times, 0.95) or '-'} | {sum(r.get('collisions') or 0 for r in rows)} |",
+        f" {_percentile(done_times, 0.95) or '-'} | {sum(r.get('collisions') or 0 for r in rows)} |"
+        f" {sum(len(r.get('false_trusted') or []) for r in rows)} |",
         "",
         "| group | success | median sim s (DONE) | localiser mean / max (m, median over missions) |",
         "|---|---|---|---|",

@@ -135,3 +135,21 @@ def test_the_report_has_the_success_table_features_and_failures(tmp_path):
     assert "no safe place to toss a coin" in text and "/runs/x" in text
     assert (tmp_path / "sweep" / "mission_times.png").stat().st_size > 1000
     assert (tmp_path / "sweep" / "time_per_state.png").exists()
+
+
+def test_a_trusted_object_with_no_true_one_near_is_counted_false():
+    from sweep_mission import trusted_objects_check
+
+    from erazem_world import load_world
+
+    world = load_world(REPO_ROOT / "tests" / "worlds" / "mission_room.yaml")
+    trusted = [
+        {"type": "face", "label": "woman_a", "x": -1.0, "y": 1.9},  # 4 cm from her picture
+        {"type": "ring", "colour": "green", "x": 1.0, "y": -1.85},
+        {"type": "ring", "colour": "red", "x": 1.0, "y": -1.85},  # no red ring in the room
+        {"type": "face", "label": "gargamel", "x": -1.0, "y": 1.94},  # where woman_a hangs
+    ]
+    check = trusted_objects_check(trusted, world)
+    assert check["trusted_objects"] == 4
+    assert check["false_trusted"] == ["ring red at (1.00, -1.85)", "face gargamel at (-1.00, 1.94)"]
+    assert check["trusted_error_max_m"] == pytest.approx(0.04, abs=0.005)
