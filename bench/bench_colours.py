@@ -1,6 +1,6 @@
 """Colour classifier benchmark: methods x colour spaces on held-out ring and well samples.
 
-Like the student report's table (section 4.3): kNN (k = 3/5/7), decision
+Like the student team's comparison: kNN (k = 3/5/7), decision
 trees, random forests, naive Bayes and linear SVMs in RGB, HSV and Lab,
 trained on the samples of the training worlds (erazem_colour/models/
 colour_samples.npz, written by `make models-colours`) and tested on the

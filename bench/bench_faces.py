@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Face benchmark, in the student report's tables: frames processed and faces
+"""Face benchmark, in the student team's tables: frames processed and faces
 detected per frame size over a recorded drive; detection rate at 0/30/45/60
 deg to the face; time per frame; single-detection localisation error; face
 classification accuracy on held-out renders and a comparison of classifiers.

@@ -8,8 +8,8 @@ the robustifiers' last word on every object. Then it scores, per type:
 objects present, seen (enough raw detections near them), found, missed,
 duplicates, false positives, raw position errors ("before"), the trusted
 objects' errors ("after"), labels and approach points. The same recording is
-replayed offline through the robustifier's algorithm and through the seed
-report's plain running mean (same grouping, no outlier rejection, approach
+replayed offline through the robustifier's algorithm and through the student
+team's plain running mean (same grouping, no outlier rejection, approach
 points averaged and not checked), for comparison.
 
     python3 bench/bench_robustifier.py            # live drive (a few minutes), then score
@@ -214,7 +214,7 @@ def _stat(values, fn) -> float | None:
 def replay(raw: list[dict], grid: OccupancyGrid, robust: bool = True) -> list[dict]:
     """Feed the recorded raw detections through the clustering, as the node does.
 
-    robust=False is the seed report's method: the same grouping, but every
+    robust=False is the student team's method: the same grouping, but every
     detection averaged (no outlier rejection) and approach points averaged
     without a map check.
     """
@@ -613,7 +613,7 @@ def main() -> int:
     )
     print_table("live robustifier nodes (the drive's /*_detections)", live)
     print_table("replay: robustifier algorithm", robust)
-    print_table("replay: seed report's plain running mean (no outlier rejection, no map check)", naive)
+    print_table("replay: the student team's plain running mean (no outlier rejection, no map check)", naive)
     stress = (
         f"{OUTLIER_FRACTION:.0%} of the detections {OUTLIER_SHIFT_M[0]}-{OUTLIER_SHIFT_M[1]} m off in depth"
     )

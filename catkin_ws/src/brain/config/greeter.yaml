@@ -1,7 +1,7 @@
 # Greeter: speaks every sentence on /greeter/say with espeak-ng and logs it.
 # Loaded as private parameters (~name) of the greeter node by launch/greeter.launch.
 
-# std_msgs/String sentences to speak (ARCHITECTURE.md section 4)
+# std_msgs/String sentences to speak (docs/contract.md)
 topic: /greeter/say
 # where the voice goes: auto (the sound device when ALSA has a playback PCM in /dev/snd, else WAV
 # files), device (always play) or wav (always write files)

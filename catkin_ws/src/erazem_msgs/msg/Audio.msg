@@ -1,4 +1,4 @@
-# Sound as a microphone delivers it: mono, 16-bit signed PCM (ARCHITECTURE.md section 6).
+# Sound as a microphone delivers it: mono, 16-bit signed PCM (docs/contract.md).
 # Debian 12 packages no audio_common_msgs, hence this message. The simulator's people_voice node
 # (erazem_speech) sends one message per utterance: the speech with room noise before and after.
 # The speaker is not named: the robot knows only what it hears.

@@ -1,4 +1,4 @@
-# Smart exploration (movement.exploration.ExplorationConfig; student report 2.7).
+# Smart exploration (movement.exploration.ExplorationConfig; docs/movement.md).
 # Goals come from the static map: closing, Harris corners, Delaunay
 # circumcentres, hierarchical clustering, push off walls, coverage goals,
 # a short tour and a look-at-walls heading per goal.

@@ -14,7 +14,7 @@ map_topic: /map
 # the frame every detection must be in (and the outputs are in)
 frame_id: map
 
-# --- grouping (seed report section 2.6) ---
+# --- grouping (docs/perception.md) ---
 # m: a detection this close to an object's current estimate belongs to that object
 min_distance: 0.5
 # inlier detections an object needs before it is sent as a true positive

@@ -1,4 +1,4 @@
-"""The match-maker's finite-state automaton (report section 2.9), without ROS.
+"""The match-maker's finite-state automaton (docs/brain.md), without ROS.
 
 Ten working states and two final ones. Each state has one function that does
 the state's work through a `Body` (the robot as the brain sees it: movement

@@ -3,7 +3,7 @@
 Pure library (no rospy, no threads): the brain node says what a
 `Conversation` tells it on /greeter/say, feeds it what arrives on /speech/heard
 (or a time-out), and falls back to a typed answer (terminal or /speech/manual)
-after two failed spoken attempts (ARCHITECTURE.md section 6, seed report 2.9).
+after two failed spoken attempts (docs/contract.md, people and speech).
 
 The parsers are keyword based on purpose: the answers are short, the
 vocabulary is small, and a rule that fails says "not understood", which makes

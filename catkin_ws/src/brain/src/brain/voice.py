@@ -3,7 +3,7 @@
 Pure library (no rospy): nodes/greeter.py wires it to /greeter/say. Headless
 machines (CI, `make run`) have no sound device, so each sentence goes to
 `NNN_<slug>.wav` (erazem_voice.files) in the run folder instead, which also leaves a record of what
-the robot said (ARCHITECTURE.md section 6).
+the robot said (docs/contract.md, people and speech).
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Cylinder detection in one coloured point cloud (the seed report, section 2.5).
+"""Cylinder detection in one coloured point cloud (docs/perception.md).
 
 The cloud (already in the map frame, z up) is cropped to the sensor's useful
 range and the height band where cylinders stand, points on the static map's

@@ -1,4 +1,4 @@
-"""The face gallery: what the robot may know about people beforehand (ARCHITECTURE.md section 4).
+"""The face gallery: what the robot may know about people beforehand (docs/contract.md).
 
 Each person's id, role, face picture and hair attributes, as the course gave its
 students the faces to train on. Positions, favourite colours, likes and

@@ -1,4 +1,4 @@
-"""Parse and validate a world YAML file into a `World` (ARCHITECTURE.md section 5).
+"""Parse and validate a world YAML file into a `World` (docs/contract.md, worlds).
 
 Every problem raises `WorldError` naming the file, the key (a path such as
 `people[2].pose.x`) and what is wrong, so a user can fix the file at once.

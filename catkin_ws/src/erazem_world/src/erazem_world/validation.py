@@ -24,7 +24,7 @@ FACE_PICTURE_HALF_M = 0.125
 RING_OUTER_RADIUS_M = 0.085
 """The simulator's torus: 0.07 m major radius + 0.015 m tube."""
 FACE_APPROACH_RANGE_M = (0.3, 1.0)
-"""A person answers when the robot is within about 1 m of the face (ARCHITECTURE.md section 6)."""
+"""A person answers when the robot is within about 1 m of the face (docs/contract.md)."""
 FACE_APPROACH_HALF_ANGLE_RAD = math.radians(35.0)
 """The robot must stand in front of the face, within this angle of where it looks."""
 CYLINDER_APPROACH_M = 0.6

@@ -1,4 +1,4 @@
-"""The world description (ARCHITECTURE.md section 5) as typed objects.
+"""The world description (docs/contract.md, worlds) as typed objects.
 
 A world is one YAML file; `load_world` parses and validates it and returns a
 `World`. Everything that needs a world (the simulator, the map generator, the

@@ -1,4 +1,4 @@
-"""Where the robot stands to use its arm (report 2.8.1, 2.8.2), and which arm pose fits.
+"""Where the robot stands to use its arm (docs/movement.md), and which arm pose fits.
 
 Toss-a-coin point: halfway between the well's approach point and its centre,
 facing the well (the arm's toss pose reaches straight ahead). Pick-up-the-ring

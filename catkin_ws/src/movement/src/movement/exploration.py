@@ -1,4 +1,4 @@
-"""Smart exploration: goals from the shape of the static map (student report, section 2.7).
+"""Smart exploration: goals from the shape of the static map (docs/movement.md).
 
 Hard-coded goals do not carry over to a new apartment, so the goals come from
 the map itself:

@@ -1,4 +1,4 @@
-"""Fine movement (report 2.8): a straight Twist drive to a pose the planner cannot reach.
+"""Fine movement (docs/movement.md): a straight Twist drive to a pose the planner cannot reach.
 
 The planner keeps the robot off walls and wells; the toss-a-coin and
 pick-up-the-ring points lie closer than that. From the localiser's pose the

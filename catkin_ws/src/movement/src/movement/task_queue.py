@@ -1,4 +1,4 @@
-"""The movement controller's ordered task queue (report 3.4): tasks run one by one.
+"""The movement controller's ordered task queue (docs/movement.md): tasks run one by one.
 
 The brain adds tasks at the end or "now" (before every queued task, pre-empting
 the running one, which goes back to the queue's front right after the new task),

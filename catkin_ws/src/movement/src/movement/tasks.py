@@ -1,4 +1,4 @@
-"""What each kind of movement task does (report 3.4.1), against an abstract robot.
+"""What each kind of movement task does (docs/movement.md), against an abstract robot.
 
 The node implements `Robot` with rospy (tf pose, /odom, /cmd_vel, /move_base,
 /arm_controller/command + /joint_states, /arm/hook_loaded); the unit tests with a simulated

@@ -1,4 +1,4 @@
-"""Which exploration goals a wander still has to visit (report 3.4.1, wandering task).
+"""Which exploration goals a wander still has to visit (the wander task, docs/movement.md).
 
 A wander is cancelled whenever the brain finds what it needs, so the plan
 remembers the goals done in the current pass: the next wander goes on with the

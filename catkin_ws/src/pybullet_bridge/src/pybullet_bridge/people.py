@@ -1,7 +1,7 @@
 """The people of the world: who can hear the robot, and what they answer.
 
 A person hears a question only when the robot stands within `hearing_range_m`
-of the face, in front of it, and looks at it (ARCHITECTURE.md section 6). The
+of the face, in front of it, and looks at it (docs/contract.md). The
 intent comes from keywords of the question; the answer is worded from several
 templates chosen by a seeded RNG, so the brain has to understand free wording.
 """

@@ -1,4 +1,4 @@
-"""Ring detection in one synchronised RGB-D frame (the seed report, section 2.4).
+"""Ring detection in one synchronised RGB-D frame (docs/perception.md).
 
 A ring is found by its hollow: in the depth image the hole is a far (or
 empty) region enclosed by the nearer torus. Depth beyond `max_depth_m` is

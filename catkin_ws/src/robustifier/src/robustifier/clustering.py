@@ -1,9 +1,9 @@
 """Grouping raw detections into objects, and promoting objects to true positives.
 
-As in the seed report (section 2.6): a detection within `min_distance` of an
+As in the student team's robustifier (docs/perception.md): a detection within `min_distance` of an
 object's current estimate belongs to that object (the nearest such object);
 otherwise it starts a new candidate. A candidate becomes a true positive once
-`threshold` of its detections are inliers. Unlike the report's running
+`threshold` of its detections are inliers. Unlike that team's running
 average, every estimate is robust: positions are the mean of the detections
 within `inlier_distance` of the geometric median, approach points are
 combined in the object's own frame (direction medoid, median distance), and

@@ -21,7 +21,7 @@ from robustifier.settings import MarkerStyle
 
 MARKER_SHAPES = {"sphere": Marker.SPHERE, "cylinder": Marker.CYLINDER}
 
-# RGBA of each colour label of the project (ARCHITECTURE.md section 4), opaque.
+# RGBA of each colour label of the project (docs/contract.md), opaque.
 LABEL_RGBA: dict[str, tuple[float, float, float, float]] = {
     label: (*rgb, 1.0) for label, rgb in DISPLAY_RGB.items()
 }
