@@ -5,7 +5,8 @@ Each mission is a Ray task (bench/sweep_mission.py) that runs `tools/run_final_t
 own process group with its own ROS master on a free port, ROS_HOME, ROS_LOG_DIR and run folder,
 so missions side by side never see each other's topics. Locally Ray starts in this process
 (`ray.init()`), with one mission per two cores unless `--parallel N`; `--address HOST:PORT` runs
-the same sweep on an existing Ray cluster (docs/sweep.md). A mission that hangs past
+the same sweep on an existing Ray cluster (docs/sweep.md). Faults are bench_faults.py's: sensor faults are launch arguments, event faults
+(kidnap, moved objects, killed nodes) run through its `--one` with their drivers. A mission that hangs past
 `--wall-limit`, or whose worker dies, is a failed row with its reason. Rows are written to the
 results JSON after every mission; a rerun with the same `--out` skips the rows already there
 (`--retry-failed` runs the failed ones again). At the end the report is written
@@ -48,6 +49,8 @@ RESULTS = ROOT / "bench" / "results" / "sweep.json"
 FRESH_SEEDS = range(1000, 1050)
 """Generated worlds no test or benchmark has used (those use 1-42; 1-100 are for development)."""
 DEFAULT_WORLDS = ["default", f"{GENERATED_PREFIX}{FRESH_SEEDS.start}-{FRESH_SEEDS.stop - 1}"]
+EVENT_FAULT_CAMERA = "320x240"
+"""bench_faults.py --one runs its missions at this size."""
 RAY_GRACE_S = 120.0
 """Wall s past a mission's own limit before the sweep gives its Ray task up as hung (worker stuck)."""
 PROJECT_ENV_PREFIXES = (
@@ -77,11 +80,12 @@ def expand_worlds(specs: list[str]) -> list[str]:
     return list(dict.fromkeys(worlds))
 
 
-def launch_faults() -> dict[str, tuple[tuple[str, str], ...]]:
-    """bench_faults.py's faults that are launch arguments of final_task.launch, by name."""
+def sweep_faults() -> dict[str, tuple[tuple[tuple[str, str], ...], bool]]:
+    """bench_faults.py's faults by name: their final_task.launch arguments, and whether they need
+    drivers (an event fault: the mission runs through `bench_faults.py --one`, at 320 x 240)."""
     from bench_faults import FAULTS
 
-    return {f.name: tuple((k, str(v)) for k, v in f.launch.items()) for f in FAULTS if not f.drivers}
+    return {f.name: (tuple((k, str(v)) for k, v in f.launch.items()), bool(f.drivers)) for f in FAULTS}
 
 
 def git_commit() -> str:
@@ -159,9 +163,7 @@ def main() -> int:
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
     parser.add_argument("--worlds", nargs="+", default=DEFAULT_WORLDS, help="world specs (see above)")
-    parser.add_argument(
-        "--faults", nargs="+", default=["none"], help="bench_faults.py's launch-argument faults"
-    )
+    parser.add_argument("--faults", nargs="+", default=["none"], help="bench_faults.py's fault names")
     parser.add_argument("--seeds", nargs="+", type=int, default=[1], help="simulator seeds")
     parser.add_argument("--camera", nargs="+", default=["640x480"], help="Kinect sizes WxH")
     parser.add_argument(
@@ -180,10 +182,14 @@ def main() -> int:
     parser.add_argument("--retry-failed", action="store_true", help="run the failed rows of --out again")
     args = parser.parse_args()
 
-    faults = launch_faults()
+    faults = sweep_faults()
     unknown = [name for name in args.faults if name not in faults]
     if unknown:
-        parser.error(f"fault(s) {unknown} are not launch-argument faults; these are: {sorted(faults)}")
+        parser.error(f"unknown fault(s) {unknown}; bench_faults.py's are: {sorted(faults)}")
+    if any(faults[name][1] for name in args.faults) and args.camera != [EVENT_FAULT_CAMERA]:
+        parser.error(
+            f"event faults (with drivers) run at bench_faults.py's {EVENT_FAULT_CAMERA} only: --camera {EVENT_FAULT_CAMERA}"
+        )
     if any(len(c.split("x")) != 2 or not all(v.isdigit() for v in c.split("x")) for c in args.camera):
         parser.error(f"--camera takes WxH sizes, got {args.camera}")
     worlds = expand_worlds(args.worlds)
@@ -261,8 +267,9 @@ def run_on_ray(
             args.time_limit,
             args.wall_limit,
             args.real_time_factor,
-            faults[mission.fault],
+            faults[mission.fault][0],
             meta["commit"],
+            faults[mission.fault][1],
         )
         pending[remote.remote(mission, settings)] = (
             mission,

@@ -59,6 +59,7 @@ class MissionSettings:
     real_time_factor: float
     launch_args: tuple[tuple[str, str], ...] = ()  # the fault's final_task.launch arguments
     commit: str = ""  # the driver's git commit: a cluster node whose checkout differs refuses the mission
+    fault_drivers: bool = False  # an event fault: bench_faults.py --one runs the mission with its drivers
 
 
 def time_per_state(states: list) -> dict[str, float]:
@@ -160,8 +161,71 @@ def run_isolated_mission(mission: Mission, settings: MissionSettings) -> dict:
     except Exception as exc:  # a generator or loader error is this row's failure, not the sweep's
         return {**row, "result": "bad world", "reason": f"{type(exc).__name__}: {exc}", "wall_s": 0.0}
     row["world_features"] = features
+    if settings.fault_drivers:  # 320 x 240 and bench_faults' own limits, with the fault's drivers
+        argv = [sys.executable, str(ROOT / "bench" / "bench_faults.py"), "--one", mission.fault]
+        argv += [str(world_path), str(mission.seed), f"--folder={run / 'mission'}"]
+        (run / "mission").mkdir(exist_ok=True)
+    else:
+        argv = _run_final_task_argv(mission, settings, world_path, run)
+    logs = run / "ros_home"
+    env = {**os.environ, "ROS_HOME": str(logs), "ROS_LOG_DIR": str(logs), "PYTHONUNBUFFERED": "1"}
+    env.pop("ROS_MASTER_URI", None)  # the mission starts its own master on a free port
+    done = run_with_deadline(
+        argv, settings.wall_limit_s, cwd=ROOT, env=env, stdin=subprocess.DEVNULL, preexec_fn=die_with_parent
+    )
+    (run / "mission.log").write_text(done.stdout + done.stderr)
+    row["wall_s"] = round(time.monotonic() - started, 1)
+    if done.timed_out:
+        return {
+            **row,
+            "result": "hung",
+            "reason": f"the mission did not end{done.killed_note()}: {done.last_words()}",
+        }
+    from erazem_world import load_world
+
+    if settings.fault_drivers:
+        return {**row, **fault_run_row(done.stdout, done.returncode, done.last_words())}
+    try:
+        summary = json.loads((run / "mission" / "summary.json").read_text())
+    except (OSError, ValueError) as exc:
+        return {
+            **row,
+            "result": "no summary",
+            "reason": f"exit {done.returncode}, {exc}; last words: {done.last_words()}",
+        }
+    row.update(mission_row(summary, load_world(world_path)))
+    topdown = run / "mission" / "topdown.png"
+    row["topdown"] = str(topdown) if topdown.exists() else None
+    return row
+
+
+def fault_run_row(stdout: str, returncode: int | None, last_words: str) -> dict:
+    """The figures of a `bench_faults.py --one` mission (its result is the JSON on its last line)."""
+    lines = stdout.strip().splitlines()
+    try:
+        run = json.loads(lines[-1])
+    except (IndexError, ValueError):
+        return {
+            "result": "no summary",
+            "reason": f"bench_faults --one exit {returncode}; last words: {last_words}",
+        }
+    return {
+        "result": run.get("state"),
+        "reason": run.get("reason"),
+        "sim_s": run.get("sim_s"),
+        "collisions": run.get("collisions"),
+        "simulator": run.get("simulator"),
+        "localisation_error_m": {"max": (run.get("localisation") or {}).get("max_m")},
+        "crashes": run.get("crashes"),
+        "timeouts": run.get("timeouts"),
+        "injected": run.get("injected"),
+        "not_injected": run.get("not_injected"),
+    }
+
+
+def _run_final_task_argv(mission: Mission, settings: MissionSettings, world_path, run: Path) -> list[str]:
     width, height = mission.camera.split("x")
-    argv = [
+    return [
         sys.executable,
         str(ROOT / "tools" / "run_final_task.py"),
         f"--world={world_path}",
@@ -173,31 +237,3 @@ def run_isolated_mission(mission: Mission, settings: MissionSettings) -> dict:
         f"--camera-height={height}",
         *(f"--launch-arg={name}:={value}" for name, value in settings.launch_args),
     ]
-    logs = run / "ros_home"
-    env = {**os.environ, "ROS_HOME": str(logs), "ROS_LOG_DIR": str(logs), "PYTHONUNBUFFERED": "1"}
-    env.pop("ROS_MASTER_URI", None)  # run_final_task starts its own master on a free port
-    done = run_with_deadline(
-        argv, settings.wall_limit_s, cwd=ROOT, env=env, stdin=subprocess.DEVNULL, preexec_fn=die_with_parent
-    )
-    (run / "run_final_task.log").write_text(done.stdout + done.stderr)
-    row["wall_s"] = round(time.monotonic() - started, 1)
-    if done.timed_out:
-        return {
-            **row,
-            "result": "hung",
-            "reason": f"the mission did not end{done.killed_note()}: {done.last_words()}",
-        }
-    try:
-        summary = json.loads((run / "mission" / "summary.json").read_text())
-    except (OSError, ValueError) as exc:
-        return {
-            **row,
-            "result": "no summary",
-            "reason": f"exit {done.returncode}, {exc}; last words: {done.last_words()}",
-        }
-    from erazem_world import load_world
-
-    row.update(mission_row(summary, load_world(world_path)))
-    topdown = run / "mission" / "topdown.png"
-    row["topdown"] = str(topdown) if topdown.exists() else None
-    return row

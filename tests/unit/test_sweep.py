@@ -13,6 +13,7 @@ SPEC = importlib.util.spec_from_file_location("bench_sweep", REPO_ROOT / "bench"
 sweep = importlib.util.module_from_spec(SPEC)
 SPEC.loader.exec_module(sweep)
 
+import sweep_mission  # noqa: E402
 from sweep_mission import Mission, MissionSettings, run_isolated_mission  # noqa: E402
 from sweep_report import write_report  # noqa: E402
 
@@ -38,10 +39,21 @@ def test_every_mission_of_a_grid_has_its_own_key():
     assert len({m.key for m in grid}) == len(grid) == 7 * 2 * 2 * 2
 
 
-def test_only_launch_argument_faults_are_offered():
-    faults = sweep.launch_faults()
-    assert faults["none"] == () and dict(faults["depth_noise_x3"]) == {"depth_noise_scale": "3.0"}
-    assert "kidnap" not in faults  # an event fault needs its drivers: bench_faults.py runs those
+def test_faults_are_bench_faults_with_their_launch_arguments_or_drivers():
+    faults = sweep.sweep_faults()
+    assert faults["none"] == ((), False)
+    assert faults["depth_noise_x3"] == ((("depth_noise_scale", "3.0"),), False)
+    assert faults["kidnap"] == ((), True)  # an event fault: bench_faults.py --one runs its drivers
+
+
+def test_a_bench_faults_mission_gives_its_row_or_says_why_not():
+    line = json.dumps(
+        {"state": "DONE", "sim_s": 150.0, "reason": "she said yes", "simulator": "", "collisions": 0}
+    )
+    row = sweep_mission.fault_run_row(f"starting\n{line}\n", 0, "")
+    assert row["result"] == "DONE" and row["sim_s"] == 150.0 and row["simulator"] == ""
+    row = sweep_mission.fault_run_row("", 1, "roscore exited early")
+    assert row["result"] == "no summary" and "roscore exited early" in row["reason"]
 
 
 def test_a_stopped_sweep_resumes_with_the_missions_it_has_no_row_for(tmp_path):
@@ -65,8 +77,6 @@ def test_a_world_that_cannot_be_loaded_is_a_failed_row_with_its_reason(tmp_path)
 
 
 def test_a_mission_that_hangs_is_killed_and_its_row_says_so(tmp_path, monkeypatch):
-    import sweep_mission
-
     monkeypatch.setattr(sweep_mission, "ROOT", tmp_path)  # its tools/run_final_task.py sleeps past the limit
     (tmp_path / "tools").mkdir()
     (tmp_path / "tools" / "run_final_task.py").write_text(
