@@ -63,3 +63,18 @@ def test_a_run_that_ends_in_time_gives_its_exit_status_and_output():
     assert done.stdout.strip() == '{"state": "DONE"}'
     assert done.last_words() == '{"state": "DONE"}'
     assert done.killed_note() == ""
+
+
+def test_a_master_on_a_port_another_run_took_is_not_taken_for_its_own(tmp_path):
+    """Two runs that drew the same free port: the second must not talk to the first one's master
+    (they would share every topic); it starts its own on another port."""
+    first = launcher.RosMaster(sim_time=False, log_dir=tmp_path / "first").start()
+    second = launcher.RosMaster(sim_time=False, log_dir=tmp_path / "second")
+    second._use_port(first.port)
+    try:
+        second.start(timeout_s=20.0)
+        assert second.port != first.port and second.owns_master() and first.owns_master()
+        assert second.master_pid() != first.master_pid()
+    finally:
+        second.stop()
+        first.stop()
