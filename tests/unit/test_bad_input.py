@@ -669,17 +669,17 @@ def test_localiser_ignores_an_initial_pose_in_an_unknown_frame_or_with_nan(warni
 
 
 def test_bridge_refuses_a_nan_cmd_vel_with_a_throttled_warning(warnings_logged):
-    import queue
+    from pybullet_bridge.inbox import Inbox
 
     module = load_node("pybullet_bridge", "bridge")
     commanded = []
     sim = type("Sim", (), {"command_velocity": lambda _self, v, w: commanded.append((v, w))})()
-    node = bare(module.BridgeNode, sim=sim, inbox=queue.Queue())
+    node = bare(module.BridgeNode, sim=sim, inbox=Inbox(1.0), answers=None)
     for linear, angular in ((float("nan"), 0.0), (0.1, float("inf")), (0.2, -0.3)):
         twist = Twist()
         twist.linear.x, twist.angular.z = linear, angular
-        node.inbox.put(("cmd_vel", twist))
-    node._drain_inbox()
+        node.inbox.put("cmd_vel", twist)
+    node.inbox.drain(node._handle, node._on_bad_message)
     assert commanded == [(0.2, -0.3)]  # the good command after the bad ones still arrives
     assert len(warnings_logged) == 2 and all("ignored bad cmd_vel message" in w for w in warnings_logged)
     assert "non-finite values (nan, 0.0)" in warnings_logged[0]

@@ -15,9 +15,11 @@
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>tf2_ros</exec_depend>
   <exec_depend>cv_bridge</exec_depend>
+  <exec_depend>genpy</exec_depend>
   <exec_depend>erazem_geometry</exec_depend>
   <exec_depend>erazem_world</exec_depend>
   <!-- people_voice: the people's voices (erazem_voice) in room noise (speaker.py), on erazem_msgs/Audio -->
   <exec_depend>erazem_msgs</exec_depend>
+  <exec_depend>erazem_ros</exec_depend>
   <exec_depend>erazem_voice</exec_depend>
 </package>

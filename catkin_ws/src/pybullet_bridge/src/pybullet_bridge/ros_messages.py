@@ -6,16 +6,37 @@ stamps and publishes what these return, and tests can build them directly.
 
 from __future__ import annotations
 
+import genpy
 import numpy as np
+from cv_bridge import CvBridge
 from geometry_msgs.msg import TransformStamped
 from nav_msgs.msg import Odometry
-from sensor_msgs.msg import CameraInfo, JointState, LaserScan, PointCloud2, PointField
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import CameraInfo, Image, JointState, LaserScan, PointCloud2, PointField
+from std_msgs.msg import Bool, String
 
 from erazem_geometry.camera import PinholeCamera
 from erazem_geometry.transforms import matrix_from_pose2d, quaternion_from_matrix, quaternion_from_yaw
 from pybullet_bridge.arm import JOINT_NAMES, LINK_NAMES, ArmConfig, link_transforms
 from pybullet_bridge.drive import Pose
 from pybullet_bridge.kinect import CLOUD_DTYPE, ScanConfig, cloud_array, depth_to_scan, scan_angles
+
+PUBLISHED = {  # what the bridge publishes, by key: (topic, type, queue size)
+    "clock": ("/clock", Clock, 10),
+    "odom": ("/odom", Odometry, 10),
+    "truth": ("/sim/ground_truth", Odometry, 10),
+    "joints": ("/joint_states", JointState, 10),
+    "hook": ("/arm/hook_loaded", Bool, 10),
+    "rgb": ("/camera/rgb/image_raw", Image, 2),
+    "rgb_info": ("/camera/rgb/camera_info", CameraInfo, 2),
+    "depth": ("/camera/depth/image_raw", Image, 2),
+    "depth_info": ("/camera/depth/camera_info", CameraInfo, 2),
+    "cloud": ("/camera/depth/points", PointCloud2, 2),
+    "scan": ("/scan", LaserScan, 5),
+    "events": ("/sim/events", String, 50),
+}
+RGB_FRAME, DEPTH_FRAME = "camera_rgb_optical_frame", "camera_depth_optical_frame"
+_BRIDGE = CvBridge()
 
 CLOUD_FIELDS = [
     PointField(name=name, offset=CLOUD_DTYPE.fields[name][1], datatype=PointField.FLOAT32, count=1)
@@ -112,3 +133,55 @@ def cloud_msg(depth: np.ndarray, rgb: np.ndarray, camera: PinholeCamera, stride:
     msg.is_dense = True
     msg.data = cloud.tobytes()
     return msg
+
+
+def image_msg(image: np.ndarray, encoding: str, frame: str, stamp):
+    """A sensor_msgs/Image of `image` ("rgb8" or "32FC1") in `frame`."""
+    msg = _BRIDGE.cv2_to_imgmsg(image, encoding=encoding)
+    msg.header.stamp, msg.header.frame_id = stamp, frame
+    return msg
+
+
+def camera_msgs(
+    frame,
+    camera: PinholeCamera,
+    kinect_rate_hz: float,
+    scan: ScanConfig,
+    capture_time: float,
+    depth_offset_s: float,
+    cloud_stride: int | None,
+) -> dict:
+    """What one Kinect frame captured at `capture_time` (sim s) publishes, by publisher key, in
+    publishing order: the rgb and depth images with their camera info (the depth ones stamped
+    `depth_offset_s` later, never before 0), the laser scan from the depth image, and the point
+    cloud when `cloud_stride` is given (someone listens)."""
+    rgb_stamp = genpy.Time.from_sec(capture_time)
+    depth_stamp = genpy.Time.from_sec(max(capture_time + depth_offset_s, 0.0))
+    msgs = {
+        "rgb": image_msg(frame.rgb, "rgb8", RGB_FRAME, rgb_stamp),
+        "rgb_info": camera_info_msg(camera, RGB_FRAME, rgb_stamp),
+        "depth": image_msg(frame.depth, "32FC1", DEPTH_FRAME, depth_stamp),
+        "depth_info": camera_info_msg(camera, DEPTH_FRAME, depth_stamp),
+        "scan": scan_msg(frame.depth, camera, scan, kinect_rate_hz, depth_stamp),
+    }
+    if cloud_stride is not None:
+        msgs["cloud"] = cloud_msg(frame.depth, frame.rgb, camera, cloud_stride, depth_stamp)
+    return msgs
+
+
+def state_msgs(odometry, arm, arm_config: ArmConfig, hook_loaded: bool, covariances, stamp) -> dict:
+    """The robot's state at `stamp`, by publisher key (odom, joints, hook) plus "tf": the
+    transforms of the base and the arm. `covariances`: the odometry's (pose, twist) covariance."""
+    odom = odometry_msg("odom", odometry.pose, odometry.linear, odometry.angular, stamp)
+    odom.pose.covariance, odom.twist.covariance = covariances
+    return {
+        "odom": odom,
+        "tf": robot_state_transforms(odometry.pose, arm_config, arm.positions, stamp),
+        "joints": joint_state_msg(arm.positions, arm.velocities, stamp),
+        "hook": Bool(data=hook_loaded),
+    }
+
+
+def static_transforms(frames, stamp) -> list[TransformStamped]:
+    """The fixed frames (parent, child, 4 x 4 matrix) as tf messages stamped `stamp`."""
+    return [transform_msg(parent, child, matrix, stamp) for parent, child, matrix in frames]

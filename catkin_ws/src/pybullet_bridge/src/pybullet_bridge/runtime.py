@@ -28,6 +28,34 @@ class Schedule:
         return True
 
 
+class CameraLatency:
+    """A Kinect frame is rendered while sim time runs on and published `latency_s` after its capture.
+
+    `pending` says a frame awaits publishing (when a new capture is due with one pending, the
+    latency is longer than the camera's period and that one goes out first); `capture(now)`
+    starts a frame; `ready(now)` says when the pending frame is due; `take()` hands its capture
+    time over and clears it.
+    """
+
+    def __init__(self, latency_s: float):
+        self.latency_s = latency_s
+        self.capture_time: float | None = None
+
+    @property
+    def pending(self) -> bool:
+        return self.capture_time is not None
+
+    def capture(self, now: float) -> None:
+        self.capture_time = now
+
+    def ready(self, now: float) -> bool:
+        return self.capture_time is not None and now >= self.capture_time + self.latency_s - 1e-9
+
+    def take(self) -> float:
+        capture_time, self.capture_time = self.capture_time, None
+        return capture_time
+
+
 class RealTimePacer:
     """Sleeps so that sim time runs at `factor` x wall time (0 = as fast as possible)."""
 
@@ -95,6 +123,16 @@ def loop_summary(
         f"{sim_s:.1f} sim s in {wall_s:.1f} wall s, loop waited "
         f"{100 * render_wait_s / wall_s:.0f}% for renders, {100 * slept_s / wall_s:.0f}% for wall time"
     )
+
+
+def closing_lines(sim, sim_start: float, wall_s: float, slept_s: float) -> list[str]:
+    """What the bridge logs when its loop ends: the loop summary, then the renderer's statistics."""
+    kinect = sim.kinect
+    summary = loop_summary(
+        kinect.renders, kinect.reused, sim.time - sim_start, wall_s, sim.render_wait_s, slept_s
+    )
+    stats = sim.render_stats()
+    return [summary, stats] if stats else [summary]
 
 
 def parse_start_pose(value) -> Pose | None:
