@@ -69,6 +69,7 @@ TRAITS = {
         for p in w.people
     ),
     "crowd": lambda w: len(w.people) == 8,
+    "l_shaped": lambda w: any(wall.length >= 1.2 and wall.thickness >= 1.0 for wall in w.walls),
 }
 
 

@@ -80,6 +80,7 @@ FEATURES = (
     "photo_faces",  # photographs (worlds/faces_real/) for Gargamel and some women
     "faces_on_stubs_and_diagonals",  # one or two people hang on a wall stub or a diagonal wall
     "crowd",  # eight people: Gargamel and seven women
+    "l_shaped",  # a block fills one outer corner, 1.2-1.8 x 1.0-1.5 m: the arena's outline is an L
 )
 FEATURE_SHARE = 0.4
 """Each feature's chance in a world with drawn features (at least two are always drawn)."""
@@ -251,6 +252,8 @@ def _candidate(
     long_narrow = "long_narrow" in features
     walls, inside = _long_floor_plan(rng) if long_narrow else _floor_plan(rng)
     outer = walls[0].thickness
+    if "l_shaped" in features:
+        walls.append(_corner_notch(rng, walls, inside))
     if "diagonal_walls" in features:
         walls += _corner_diagonals(rng, walls, int(rng.integers(1, 3)))
     stubs = []
@@ -425,6 +428,24 @@ def _corner_diagonals(rng: np.random.Generator, walls: list[Wall], count: int) -
             _wall(cx * (hw - a - 0.03), cy * (hh + 0.03), cx * (hw + 0.03), cy * (hh - b - 0.03), thickness)
         )
     return diagonals
+
+
+def _corner_notch(rng: np.random.Generator, walls: list[Wall], inside: tuple[float, float]) -> Wall:
+    """l_shaped: a block filling an outer corner that no inner wall cuts and the start point is far
+    from, so the free floor's outline is an L."""
+    hw, hh = _outer_box(walls)
+    a, b = rng.uniform(1.2, 1.8), rng.uniform(1.0, 1.5)
+    corners = [
+        (cx, cy)
+        for cx in (-1.0, 1.0)
+        for cy in (-1.0, 1.0)
+        if all(w.distance_to(cx * (hw - 0.4), cy * (hh - 0.4)) >= 0.5 for w in walls[4:])
+        and math.hypot(inside[0] - cx * hw, inside[1] - cy * hh) > 2.5
+    ]
+    if not corners:
+        raise ValueError("no corner for the L's notch")
+    cx, cy = corners[int(rng.integers(len(corners)))]
+    return Wall(cx * (hw - a / 2), cy * (hh - b / 2), 0.0, float(a), float(b), WALL_HEIGHT_M)
 
 
 def _wall_stubs(rng: np.random.Generator, walls: list[Wall], count: int) -> list[Wall]:
