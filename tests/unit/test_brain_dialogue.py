@@ -374,3 +374,52 @@ def test_conversation_rejects_unknown_kind():
         Conversation("weather")
     with pytest.raises(ValueError):
         Preferences("red", "long")
+
+
+def test_a_recognisers_certainly_no_is_a_no():
+    assert parse_yes_no("certainly no") is False  # heard for "Certainly not" (bench_speech, en-us+f4)
+    assert parse_yes_no("absolutely no") is False
+    assert parse_yes_no("certainly") is True
+
+
+def test_a_sure_yes_is_taken_at_once_without_a_confirmation():
+    talk = Conversation("marry")
+    outcome = talk.on_heard("yes i will marry him", sure=True)
+    assert (outcome.status, outcome.value, talk.confirmations) == ("answered", True, 0)
+
+
+def test_an_unsure_yes_is_repeated_and_confirmed_by_an_agreeing_reply():
+    talk = Conversation("judge")
+    outcome = talk.on_heard("oh yes she is the one", sure=False)
+    assert outcome.status == "ask_again" and talk.confirmations == 1
+    assert outcome.say == "I understood yes: you like her. To be sure, do you like her, yes or no?"
+    assert gargamel_intent(outcome.say) == "judge"
+    outcome = talk.on_heard("yes i like her", sure=False)
+    assert (outcome.status, outcome.value, talk.spoken_failures) == ("answered", True, 0)
+
+
+def test_an_unsure_no_to_the_marriage_is_corrected_by_a_sure_yes():
+    talk = Conversation("marry")
+    outcome = talk.on_heard("um no is the is", sure=False)
+    assert outcome.say.startswith("I understood no: you will not marry Gargamel.")
+    assert woman_intent(outcome.say) == "marry"
+    outcome = talk.on_heard("of course yes", sure=True)
+    assert (outcome.status, outcome.value) == ("answered", True)
+    assert "corrected" in outcome.reason
+
+
+def test_an_unsure_confirmation_that_disagrees_is_a_failed_attempt_then_the_operator():
+    talk = Conversation("marry")
+    talk.on_heard("yes", sure=False)
+    outcome = talk.on_heard("no", sure=False)
+    assert (outcome.status, outcome.say, talk.spoken_failures) == ("ask_again", WOMAN_MARRY_REASK, 1)
+    talk.on_heard("no", sure=False)
+    assert talk.on_heard("mmhm... hrm").status == "ask_manual"
+
+
+def test_an_unsure_colour_is_not_taken_but_asked_again_in_other_words():
+    talk = Conversation("colour")
+    outcome = talk.on_heard("i love green", sure=False)
+    assert (outcome.status, outcome.say, talk.value) == ("ask_again", WOMAN_COLOUR_REASK, None)
+    assert "low confidence" in outcome.reason
+    assert talk.on_heard("i love red").value == "red"

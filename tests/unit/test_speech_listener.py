@@ -99,3 +99,30 @@ def test_unusable_sound_is_refused_with_the_reason(recogniser):
 def test_an_unknown_mode_is_refused():
     with pytest.raises(ValueError, match="mode"):
         RecogniserConfig(mode="whisper")
+
+
+def test_answer_confidence_is_the_least_answer_word_posterior_capped_by_the_mean():
+    from erazem_speech.recogniser import answer_confidence, grade
+
+    answer_words = {"red", "blue", "yes"}
+    # a mumble forced into the colour model: one sure colour among unsure words
+    mumble = [("my", 0.02), ("to", 0.09), ("judge", 0.95), ("red", 1.0), ("um", 0.1)]
+    assert answer_confidence(mumble, answer_words) == pytest.approx(0.432)
+    assert answer_confidence([("i", 0.99), ("love", 1.0), ("blue", 0.37)], answer_words) == 0.37
+    assert answer_confidence([("yes", 0.98), ("please", 0.96)], answer_words) == pytest.approx(0.97)
+    assert answer_confidence([("hello", 0.58)], answer_words) == 0.58  # no answer word: the mean
+    assert answer_confidence([], answer_words) == 0.0
+    assert [grade(c, 0.65, 0.3) for c in (0.97, 0.432, 0.1)] == ["sure", "unsure", "rejected"]
+
+
+def test_the_recogniser_is_sure_of_clear_answers_and_unsure_of_a_mumble(recogniser):
+    from speech_eval import noisy
+
+    from erazem_voice.voices import VoiceSpec, synthesise
+
+    rng = np.random.default_rng(5)
+    voice = VoiceSpec("en-us+f2", 60, 160)
+    clear = recogniser.recognise(noisy(synthesise("Yes, I will marry him", voice), 30.0, rng), topic="yes_no")
+    assert clear.text and clear.confidence >= 0.65, clear
+    mumble = recogniser.recognise(noisy(synthesise("mmhm... hrm", voice), 20.0, rng), topic="colour")
+    assert mumble.confidence < 0.65, mumble

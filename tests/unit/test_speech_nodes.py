@@ -45,8 +45,9 @@ class FakePublisher:
 
 
 class FakeRecogniser:
-    def __init__(self, text):
+    def __init__(self, text, confidence=0.9):
         self.text = text
+        self.confidence = confidence
         self.topics_used = []
 
     def recognise(self, samples, rate, topic=None):
@@ -55,7 +56,7 @@ class FakeRecogniser:
 
         check_audio(samples, rate)
         self.topics_used.append(topic)
-        return Recognition(self.text, 0.01, len(samples) / rate)
+        return Recognition(self.text, 0.01, len(samples) / rate, self.confidence)
 
 
 @pytest.mark.skipif(shutil.which("espeak-ng") is None, reason="espeak-ng not installed")
@@ -76,10 +77,14 @@ def test_people_voice_speaks_answered_events_and_ignores_the_rest(tmp_path):
     assert [p.name for p in tmp_path.iterdir()] == ["001_gargamel_dark_hair_long_please.wav"]
 
 
+THRESHOLDS = (0.65, 0.3)  # sure_confidence, unsure_confidence
+
+
 def test_listener_publishes_words_and_survives_bad_sound():
     node_module = load("listener")
     publisher = FakePublisher()
-    listener = node_module.Listener(FakeRecogniser("long dark hair"), publisher, publish_empty=True)
+    publishers = {"sure": publisher, "unsure": FakePublisher()}
+    listener = node_module.Listener(FakeRecogniser("long dark hair"), publishers, True, THRESHOLDS)
     listener.on_audio(Audio(sample_rate=8000, data=[0] * 8000))
     listener.on_audio(Audio(sample_rate=SAMPLE_RATE, data=[]))
     assert publisher.messages == []
@@ -90,6 +95,25 @@ def test_listener_publishes_words_and_survives_bad_sound():
     listener.on_question(String(data="I could not understand the answer. I will ask my operator."))
     listener.on_audio(Audio(sample_rate=SAMPLE_RATE, data=[0] * SAMPLE_RATE))
     assert listener.recogniser.topics_used[-1] == "colour"  # an announcement keeps the topic
-    quiet = node_module.Listener(FakeRecogniser(""), publisher, publish_empty=False)
+    quiet = node_module.Listener(FakeRecogniser(""), publishers, False, THRESHOLDS)
     quiet.on_audio(Audio(sample_rate=SAMPLE_RATE, data=[0] * SAMPLE_RATE))
     assert len(publisher.messages) == 2
+
+
+@pytest.mark.parametrize(
+    "confidence, sure, unsure",
+    [(0.9, ["yes"], []), (0.65, ["yes"], []), (0.5, [], ["yes"]), (0.3, [], ["yes"]), (0.1, [""], [])],
+)
+def test_listener_sends_each_answer_by_its_confidence(confidence, sure, unsure):
+    node_module = load("listener")
+    publishers = {"sure": FakePublisher(), "unsure": FakePublisher()}
+    listener = node_module.Listener(FakeRecogniser("yes", confidence), publishers, True, THRESHOLDS)
+    listener.on_audio(Audio(sample_rate=SAMPLE_RATE, data=[0] * SAMPLE_RATE))
+    assert [m.data for m in publishers["sure"].messages] == sure
+    assert [m.data for m in publishers["unsure"].messages] == unsure
+
+
+def test_listener_refuses_thresholds_out_of_order():
+    node_module = load("listener")
+    with pytest.raises(ValueError, match="unsure_at <= sure_at"):
+        node_module.Listener(FakeRecogniser("yes"), {}, True, (0.3, 0.65))

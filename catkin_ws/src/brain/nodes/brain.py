@@ -33,6 +33,7 @@ from sensor_msgs.msg import CameraInfo, Image
 from std_msgs.msg import String
 
 from brain.automaton import Mission, MissionConfig, State, TaskResult, task_time_limit
+from brain.dialogue import Heard
 from brain.memory import GalleryPerson, Memory, TrustedObject
 from brain.progress import load_progress, progress_data, resume, save_progress
 from brain.sightings import Sighting, confirmation
@@ -83,7 +84,7 @@ class RosBody:
         self.stats = TalkStats()
         self.grid: OccupancyGrid | None = None
         self.view_config: ViewConfig | None = None
-        self.replies: queue.Queue[str] = queue.Queue()
+        self.replies: queue.Queue[Heard] = queue.Queue()
         self.typed: queue.Queue[str] = queue.Queue()
         self.tf = tf2_ros.Buffer()
         self.tf_listener = tf2_ros.TransformListener(self.tf)
@@ -94,7 +95,10 @@ class RosBody:
             rospy.Subscriber(topic, ObjectDetection, self.on_detection, queue_size=50)
         for topic in self.cfg["glimpse_topics"]:
             rospy.Subscriber(topic, ObjectDetection, self.on_glimpse, queue_size=50)
-        rospy.Subscriber("/speech/heard", String, lambda m: self.replies.put(m.data), queue_size=10)
+        rospy.Subscriber("/speech/heard", String, lambda m: self.replies.put(Heard(m.data)), queue_size=10)
+        rospy.Subscriber(  # what the listener heard with low confidence (speech:=audio)
+            "/speech/heard_unsure", String, lambda m: self.replies.put(Heard(m.data, False)), queue_size=10
+        )
         rospy.Subscriber("/speech/manual", String, lambda m: self.typed.put(m.data), queue_size=10)
         rospy.Subscriber("/map", OccupancyGridMsg, self.on_map, queue_size=1)
         self.sightings: deque[Sighting] = deque(maxlen=3000)  # raw wells and rings, to confirm them

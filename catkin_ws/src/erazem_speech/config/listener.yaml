@@ -25,5 +25,15 @@ min_word_posterior: 0.0
 # A topic model knows only its own answers and the non-answers: in the whole-domain model one
 # woman's "yellow" was heard as "yeah nope" in every wording (bench/bench_speech.py, README).
 topic_models: true
-# publish "" when nothing was recognised (the brain then asks again at once)
+# confidence of a recognition (recogniser.answer_confidence: the least lattice posterior of the
+# words that carry the value, capped by the mean posterior of all words; 0..1). At or above
+# sure_confidence the words go to heard_topic and are taken; at or above unsure_confidence they
+# go to unsure_topic (the brain confirms an unsure yes/no of the verdict or the marriage, and asks
+# any other question again in other words); below, they are not passed on (an empty string, see
+# publish_empty). Chosen by bench/bench_speech.py at 20 and 10 dB (docs/speech.md).
+sure_confidence: 0.65
+unsure_confidence: 0.3
+unsure_topic: /speech/heard_unsure
+# publish "" when nothing was recognised or its confidence is below unsure_confidence (the brain
+# then asks again at once)
 publish_empty: true

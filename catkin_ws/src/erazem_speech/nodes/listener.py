@@ -6,10 +6,12 @@ erazem_speech.recogniser, mode chosen in config/listener.yaml) decodes it in the
 subscriber's thread and the words go out as std_msgs/String, lower case. The
 robot's own questions (/greeter/say) set the topic whose language model decodes
 the answers that follow (vocabulary.question_topic; a sentence that asks nothing
-keeps the topic). An
-utterance in which nothing was recognised is published as an empty string when
-~publish_empty is true, so the brain asks again at once instead of waiting for
-its reply time-out. Sound that cannot be used (empty, another sample rate) is a
+keeps the topic). Each recognition has a confidence (recogniser.answer_confidence):
+at or above ~sure_confidence the words go to /speech/heard, at or above
+~unsure_confidence to /speech/heard_unsure (the brain confirms a yes/no that
+matters and asks again otherwise); below, and when nothing was recognised, an
+empty string goes to /speech/heard when ~publish_empty is true, so the brain asks
+again at once instead of waiting for its reply time-out. Sound that cannot be used (empty, another sample rate) is a
 throttled warning naming the problem; the node keeps listening.
 """
 
@@ -20,7 +22,7 @@ import rospy
 from std_msgs.msg import String
 
 from erazem_msgs.msg import Audio
-from erazem_speech.recogniser import Recogniser, RecogniserConfig, RecogniserError, default_work_dir
+from erazem_speech.recogniser import Recogniser, RecogniserConfig, RecogniserError, default_work_dir, grade
 from erazem_speech.vocabulary import question_topic
 from erazem_voice.audio import AudioError
 
@@ -30,10 +32,18 @@ WARN_PERIOD_S = 2.0
 class Listener:
     """Audio message in, recognised words out."""
 
-    def __init__(self, recogniser: Recogniser, publisher: rospy.Publisher, publish_empty: bool):
+    def __init__(
+        self,
+        recogniser: Recogniser,
+        publishers: dict[str, rospy.Publisher],
+        publish_empty: bool,
+        thresholds: tuple[float, float],
+    ):
         self.recogniser = recogniser
-        self.publisher = publisher
+        self.publishers = publishers  # "sure" and "unsure"
         self.publish_empty = publish_empty
+        self.sure_at, self.unsure_at = thresholds
+        grade(0.0, self.sure_at, self.unsure_at)  # a ValueError for thresholds out of order
         self.heard = 0
         self.topic: str | None = None
 
@@ -55,16 +65,21 @@ class Listener:
             rospy.logwarn_throttle(WARN_PERIOD_S, f"listener: the recogniser failed on an utterance: {error}")
             return
         self.heard += 1
+        how = grade(result.confidence, self.sure_at, self.unsure_at) if result.text else "rejected"
         rospy.loginfo(
-            "listener: heard %r (%s) in %.2f s (%.1f s of sound, stamp %.2f)",
+            "listener: heard %r (%s, confidence %.2f: %s) in %.2f s (%.1f s of sound, stamp %.2f)",
             result.text,
             self.topic or "any topic",
+            result.confidence,
+            how,
             result.seconds,
             result.audio_s,
             msg.header.stamp.to_sec(),
         )
-        if result.text or self.publish_empty:
-            self.publisher.publish(String(data=result.text))
+        if how != "rejected":
+            self.publishers[how].publish(String(data=result.text))
+        elif self.publish_empty:
+            self.publishers["sure"].publish(String(data=""))
 
 
 def main() -> None:
@@ -82,8 +97,19 @@ def main() -> None:
     except (RecogniserError, ValueError) as error:
         rospy.logfatal(f"listener cannot start: {error}")
         raise SystemExit(1) from error
-    publisher = rospy.Publisher(str(rospy.get_param("~heard_topic", "/speech/heard")), String, queue_size=10)
-    listener = Listener(recogniser, publisher, bool(rospy.get_param("~publish_empty", True)))
+    publishers = {
+        how: rospy.Publisher(str(rospy.get_param(f"~{name}", default)), String, queue_size=10)
+        for how, name, default in (
+            ("sure", "heard_topic", "/speech/heard"),
+            ("unsure", "unsure_topic", "/speech/heard_unsure"),
+        )
+    }
+    thresholds = (float(rospy.get_param("~sure_confidence")), float(rospy.get_param("~unsure_confidence")))
+    try:
+        listener = Listener(recogniser, publishers, bool(rospy.get_param("~publish_empty", True)), thresholds)
+    except ValueError as error:
+        rospy.logfatal(f"listener cannot start: {error}")
+        raise SystemExit(1) from error
     topic = str(rospy.get_param("~audio_topic", "/speech/audio"))
     rospy.Subscriber(topic, Audio, listener.on_audio, queue_size=5, buff_size=2**22)
     rospy.Subscriber(str(rospy.get_param("~question_topic", "/greeter/say")), String, listener.on_question)

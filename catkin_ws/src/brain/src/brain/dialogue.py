@@ -37,6 +37,13 @@ GARGAMEL_JUDGE_REASK = "Sorry, I did not understand. Look at this picture: do yo
 WOMAN_MARRY_QUESTION = "Will you marry Gargamel?"
 WOMAN_MARRY_REASK = "Sorry, I did not understand. Will you marry Gargamel, yes or no?"
 NOT_HEARD_PREFIX = "I did not hear an answer."
+# Confirmations repeat what the robot understood and ask the same question again, so that a person
+# (or the simulator's, by its intent keywords) answers it as the question itself: the reply is the
+# value, and it is taken when it agrees with the guess or is heard with confidence.
+GARGAMEL_JUDGE_CONFIRM = "I understood {answer}: you {verb} her. To be sure, do you like her, yes or no?"
+WOMAN_MARRY_CONFIRM = (
+    "I understood {answer}: you {verb} marry Gargamel. To be sure, will you marry Gargamel, yes or no?"
+)
 MANUAL_ANNOUNCEMENT = "I could not understand the answer. I will ask my operator."
 
 KINDS = ("preferences", "colour", "judge", "marry")
@@ -427,8 +434,13 @@ def _yes_no_signals(clause: list[str]) -> tuple[list[tuple[bool, bool]], bool]:
         if match is not None:
             polarity, strong = _YES_NO_PHRASES[tuple(match)]
             i += len(match)
-            if strong and polarity and i < len(clause) and clause[i] == "not":
-                signals.append((False, True))  # "definitely not", "of course not"
+            denied = i < len(clause) and (
+                clause[i] == "not" or (clause[i] == "no" and match[0] not in ("yes", "yeah"))
+            )
+            if strong and polarity and denied:
+                signals.append(
+                    (False, True)
+                )  # "definitely not", "of course not", a recogniser's "certainly no"
                 i += 1
             elif negation:
                 unsure = unsure or match == ["sure"]
@@ -486,6 +498,8 @@ class QuestionKind:
     reask: str
     manual_prompt: str
     parse: Callable[[str], Any]
+    confirm: str | None = None  # a yes/no that matters: the confirmation of an unsure answer
+    confirm_verbs: tuple[str, str] = ("", "")  # the confirmation's verb for (yes, no)
 
 
 QUESTION_KINDS: dict[str, QuestionKind] = {
@@ -513,6 +527,8 @@ QUESTION_KINDS: dict[str, QuestionKind] = {
         GARGAMEL_JUDGE_REASK,
         "Does Gargamel like the woman shown? Type yes or no",
         parse_yes_no,
+        GARGAMEL_JUDGE_CONFIRM,
+        ("like", "do not like"),
     ),
     "marry": QuestionKind(
         "marry",
@@ -521,6 +537,8 @@ QUESTION_KINDS: dict[str, QuestionKind] = {
         WOMAN_MARRY_REASK,
         "Will the woman marry Gargamel? Type yes or no",
         parse_yes_no,
+        WOMAN_MARRY_CONFIRM,
+        ("will", "will not"),
     ),
 }
 
@@ -530,6 +548,23 @@ _REASONS = {
     "not_understood": "the person did not understand the question",
     "nobody_to_judge": "Gargamel sees nobody to judge: the picture was not shown",
 }
+
+
+def confirmation_question(kind: QuestionKind, value: bool) -> str:
+    """The sentence that repeats an unsure yes/no and asks the question again."""
+    if kind.confirm is None:
+        raise ValueError(f"the {kind.name} question has no confirmation")
+    verb = kind.confirm_verbs[0 if value else 1]
+    return kind.confirm.format(answer="yes" if value else "no", verb=verb)
+
+
+@dataclass(frozen=True)
+class Heard:
+    """A reply as the listener delivered it: `sure` False when the recogniser's confidence was low
+    (/speech/heard_unsure); text mode and typed answers are always sure."""
+
+    text: str
+    sure: bool = True
 
 
 @dataclass(frozen=True)
@@ -552,7 +587,10 @@ class Conversation:
     """One question to one person: ask, re-ask after a failed attempt, then ask the operator.
 
     A failed attempt is a time-out, a mumble, a greeting, a "what do you mean?" or a reply the
-    parser does not understand. After `max_spoken_attempts` failures the answer is asked through
+    parser does not understand, or an answer heard with low confidence (not taken). An unsure
+    yes/no that matters (the verdict, the marriage) is confirmed instead: the robot repeats it and
+    asks again; a reply that agrees, or a sure one, answers; anything else is a failed attempt.
+    A sure answer is taken at once, so confirmation costs no time then. After `max_spoken_attempts` failures the answer is asked through
     the terminal or /speech/manual; a manual time-out (or `max_manual_attempts` typed answers
     that are not understood) ends the conversation as failed.
     """
@@ -573,6 +611,8 @@ class Conversation:
         self.answered_by: str | None = None  # "speech" or "manual" once answered
         self.failures: list[str] = []  # the reason of every failed attempt, in order
         self._next_say = self.kind.question
+        self.unconfirmed: Any = None  # an unsure yes/no waiting for its confirmation
+        self.confirmations = 0  # confirmation questions asked
 
     @property
     def done(self) -> bool:
@@ -584,14 +624,32 @@ class Conversation:
         announcement that the operator is asked once the conversation went manual."""
         return self._next_say
 
-    def on_heard(self, text: str) -> Outcome:
-        """A reply heard on /speech/heard."""
+    def on_heard(self, text: str, sure: bool = True) -> Outcome:
+        """A reply heard on /speech/heard (`sure`) or /speech/heard_unsure (the recogniser's
+        confidence was low: the answer is confirmed if it is a yes/no that matters, else not taken)."""
         self._require_open()
         value = self.kind.parse(text)
-        if value is not None:
+        pending, self.unconfirmed = self.unconfirmed, None
+        if pending is not None:
+            if value is not None and (sure or value == pending):
+                how = "confirmed" if value == pending else "corrected"
+                return self._answered(value, "speech", f"{how} {pending} by {text!r}")
+            return self._spoken_failure(
+                f"confirmation of {pending} not understood: {text!r}", self.kind.reask
+            )
+        if value is not None and sure:
             return self._answered(value, "speech", f"understood {text!r}")
         if self.phase == "manual":
+            if value is not None:  # the operator is asked already: an unsure answer is not taken
+                return Outcome("ask_manual", prompt=self.kind.manual_prompt, reason=f"unsure {text!r}")
             return Outcome("ask_manual", prompt=self.kind.manual_prompt, reason=f"ignored {text!r}")
+        if value is not None and self.kind.confirm is not None:
+            self.unconfirmed = value
+            self.confirmations += 1
+            self._next_say = confirmation_question(self.kind, value)
+            return Outcome("ask_again", say=self._next_say, reason=f"unsure {value} in {text!r}: confirming")
+        if value is not None:
+            return self._spoken_failure(f"heard with low confidence: {text!r}", self.kind.reask)
         reason = non_answer_reason(text)
         detail = _REASONS[reason] if reason else "not understood"
         return self._spoken_failure(f"{detail}: {text!r}", self.kind.reask)
@@ -599,6 +657,7 @@ class Conversation:
     def on_timeout(self) -> Outcome:
         """Nobody answered in time (spoken question or manual prompt)."""
         self._require_open()
+        self.unconfirmed = None
         if self.phase == "manual":
             self.phase = "done"
             reason = (

@@ -14,7 +14,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from brain.automaton import TaskResult
-from brain.dialogue import Conversation
+from brain.dialogue import Conversation, Heard
 
 
 @dataclass
@@ -24,6 +24,7 @@ class TalkStats:
     asked: int = 0
     reasked: int = 0
     manual: int = 0
+    confirmations: int = 0
     log: list[str] = field(default_factory=list)
 
 
@@ -36,10 +37,15 @@ def _result_if_ended(outcome) -> TaskResult | None:
     return None
 
 
+def _heard(reply: str | Heard) -> Heard:
+    """A reply from the listener as Heard (a plain string, from text mode, is sure)."""
+    return reply if isinstance(reply, Heard) else Heard(reply)
+
+
 def converse(
     kind: str,
     say: Callable[[str], None],
-    wait_for_reply: Callable[[float], str | None],
+    wait_for_reply: Callable[[float], str | Heard | None],
     show_prompt: Callable[[str], None],
     wait_for_typed: Callable[[float], str | None],
     reply_timeout_s: float,
@@ -64,7 +70,13 @@ def converse(
         reply = wait_for_reply(reply_timeout_s)
         if reply is None and first_try and conversation.spoken_failures == 0:
             return TaskResult(False, f"nobody answered within {reply_timeout_s:.0f} s")
-        outcome = conversation.on_timeout() if reply is None else conversation.on_heard(reply)
+        confirmations = conversation.confirmations
+        if reply is None:
+            outcome = conversation.on_timeout()
+        else:
+            reply = _heard(reply)
+            outcome = conversation.on_heard(reply.text, reply.sure)
+        stats.confirmations += conversation.confirmations - confirmations
         stats.log.append(f"{kind}: {reply!r} -> {outcome.status} ({outcome.reason})")
         if (result := _result_if_ended(outcome)) is not None:
             return result
@@ -100,7 +112,8 @@ def converse(
         if reply is None:  # the whole wait went by (a reply ends it early, after a second or so)
             waited += reply_timeout_s
         else:
-            outcome = conversation.on_heard(reply)
+            reply = _heard(reply)
+            outcome = conversation.on_heard(reply.text, reply.sure)
             stats.log.append(f"{kind} (while the operator is asked): {reply!r} -> {outcome.status}")
             if outcome.status == "answered":  # a failed spoken try leaves the operator's turn running
                 return _result_if_ended(outcome)

@@ -20,6 +20,7 @@ from __future__ import annotations
 import os
 import tempfile
 import time
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -53,11 +54,31 @@ class RecogniserConfig:
 
 @dataclass(frozen=True)
 class Recognition:
-    """What was recognised: lower-case words ('' when nothing), and the decoding time (wall s)."""
+    """What was recognised: lower-case words ('' when nothing), the decoding time (wall s), and
+    the confidence in it (answer_confidence; 0 when nothing was recognised)."""
 
     text: str
     seconds: float
     audio_s: float
+    confidence: float = 0.0
+
+
+def answer_confidence(words: Sequence[tuple[str, float]], answer_words: Iterable[str]) -> float:
+    """How sure the decoder is of an answer, in [0, 1], from each word's lattice posterior.
+
+    The least posterior of the words that carry the value (`answer_words`: a colour, "long",
+    "yes"), capped by the mean posterior of all the words. Pocketsphinx gives no posterior for a
+    whole utterance; a mumble forced into the topic's model comes out as one sure answer word among
+    unsure ones ("my 0.02, to 0.09, judge 0.95, red 1.0, um 0.1"), which the mean catches, and an
+    acoustically doubtful value word ("blue 0.37") the minimum. Measured in bench/bench_speech.py.
+    """
+    words = [(w, p) for w, p in words if w]
+    if not words:
+        return 0.0
+    mean = sum(p for _, p in words) / len(words)
+    keys = set(answer_words)
+    carrying = [p for w, p in words if w in keys]
+    return min(min(carrying, default=mean), mean)
 
 
 def _model_path() -> Path:
@@ -108,6 +129,7 @@ class Recogniser:
         except (RuntimeError, ValueError) as error:
             raise RecogniserError(f"pocketsphinx could not start in mode {mode!r}: {error}") from error
         self.default_search = self.decoder.current_search()
+        self.answer_words = frozenset(vocabulary.keywords())
 
     def _add_topic_models(self) -> tuple[str, ...]:
         """One search per question topic, named after it (the whole-domain one stays the default)."""
@@ -145,15 +167,35 @@ class Recogniser:
         self.decoder.end_utt()
         hyp = self.decoder.hyp()
         segments = list(self.decoder.seg() or ()) if hyp is not None else []
+        words = [(seg.word.split("(")[0], float(seg.prob)) for seg in segments]
+        words = [(w, p) for w, p in words if not w.startswith(("<", "["))]
         if self.config.mode == "keywords":
             # keyword spotting reports the keywords in the order they were spotted
             text = " ".join(seg.word for seg in segments)
         elif self.config.min_word_posterior > 0.0:
-            text = " ".join(seg.word for seg in segments if seg.prob >= self.config.min_word_posterior)
+            text = " ".join(w for w, p in words if p >= self.config.min_word_posterior)
         else:
             text = hyp.hypstr if hyp is not None else ""
         text = " ".join(w.split("(")[0] for w in text.split() if not w.startswith(("<", "[")))
-        return Recognition(text=text, seconds=time.perf_counter() - start, audio_s=len(pcm) / rate)
+        return Recognition(
+            text=text,
+            seconds=time.perf_counter() - start,
+            audio_s=len(pcm) / rate,
+            confidence=answer_confidence(words, self.answer_words) if text else 0.0,
+        )
+
+
+GRADES = ("sure", "unsure", "rejected")
+
+
+def grade(confidence: float, sure_at: float, unsure_at: float) -> str:
+    """'sure' (confidence >= sure_at: taken as heard), 'unsure' (>= unsure_at: a yes/no that
+    matters is confirmed, another answer asked again) or 'rejected' (not passed on)."""
+    if not 0.0 <= unsure_at <= sure_at <= 1.0:
+        raise ValueError(f"need 0 <= unsure_at <= sure_at <= 1, got {unsure_at} and {sure_at}")
+    if confidence >= sure_at:
+        return "sure"
+    return "unsure" if confidence >= unsure_at else "rejected"
 
 
 def default_work_dir() -> Path:
