@@ -6,4 +6,5 @@
   <maintainer email="erazem@example.org">Erazem developers</maintainer>
   <license>MIT</license>
   <buildtool_depend>catkin</buildtool_depend>
+  <exec_depend>erazem_world</exec_depend>
 </package>

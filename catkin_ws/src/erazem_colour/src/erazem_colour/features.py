@@ -11,7 +11,9 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-LABELS = ("black", "white", "red", "green", "blue", "yellow")
+from erazem_world.world import COLOURS
+
+LABELS = COLOURS  # the six colour labels of the project, defined once in the shared ground
 SPACES = ("rgb", "hsv", "lab")
 
 
