@@ -245,9 +245,8 @@ def perception_rows() -> list[Row]:
 
 
 def recognition_choice(world: dict) -> dict:
-    """The candidate the face node runs on that world (`recogniser: auto`)."""
-    wanted = "cnn + dlib" if world["recogniser"] == "hybrid" else "(chosen)"
-    return next(v for k, v in world["candidates"].items() if wanted in k)
+    """The candidate the face node runs on that world (`recogniser: auto`), marked "(chosen)"."""
+    return next(v for k, v in world["candidates"].items() if k.endswith("(chosen)"))
 
 
 def movement_rows() -> list[Row]:
@@ -468,6 +467,49 @@ def mission_table(results: dict) -> str:
     return "\n".join(lines)
 
 
+def recognition_table(results: dict) -> str:
+    """Per recogniser and world: right per detection, strangers rejected (* the node's choice), ms a face."""
+    chosen = " (chosen)"
+    worlds = list(results["worlds"])
+    by_name = {
+        w: {
+            k.removesuffix(chosen): (v, k.endswith(chosen))
+            for k, v in results["worlds"][w]["candidates"].items()
+        }
+        for w in worlds
+    }
+    candidates = list(dict.fromkeys(c for w in worlds for c in by_name[w]))
+    lines = [
+        "| recogniser | " + " | ".join(worlds) + " | ms a face |",
+        "| --- | " + " | ".join("---" for _ in worlds) + " | --- |",
+    ]
+    for candidate in candidates:
+        cells, ms = [], []
+        for world in worlds:
+            figures, picked = by_name[world].get(candidate, (None, False))
+            if figures is None:
+                cells.append("–")
+                continue
+            mark = " *" if picked else ""
+            cells.append(f"{figures['per_detection']:.3f}, {figures['stranger_rejection']:.2f}{mark}")
+            ms.append(figures["ms_per_face"])
+        lines.append(f"| {candidate} | " + " | ".join(cells) + f" | {span(ms, 0) if ms else '–'} |")
+    return "\n".join(lines)
+
+
+def colours_table(results: dict) -> str:
+    lines = [
+        "| classifier | space | rings | wells | dim rings | dim wells |",
+        "| --- | --- | --- | --- | --- | --- |",
+    ]
+    for r in results["rows"]:
+        lines.append(
+            f"| {r['classifier']} | {r['space']} | {r['rings']:.3f} | {r['cylinders']:.3f} | "
+            f"{r['dim rings']:.3f} | {r['dim cylinders']:.3f} |"
+        )
+    return "\n".join(lines)
+
+
 def results_page(rows: list[Row]) -> str:
     parts = [
         "# Measured results",
@@ -511,6 +553,29 @@ def results_page(rows: list[Row]) -> str:
             "`python3 bench/bench_navigation.py --generated 10 --thin 5`, 12 goals a world.",
             "",
             navigation_table(worlds),
+        ]
+    recognition = load("faces_recognition.json")
+    if recognition:
+        parts += [
+            "",
+            "## Face recognisers on held-out renders",
+            "",
+            "`python3 bench/bench_faces.py --part recognition`: per world, right per detection and strangers",
+            "rejected (each person left out in turn); * marks what the node runs there (`recogniser: auto`:",
+            "the CNN alone on procedural worlds, CNN + dlib where a gallery face is a photograph).",
+            "",
+            recognition_table(recognition),
+        ]
+    colours = load("colours.json")
+    if colours:
+        parts += [
+            "",
+            "## Colour classifiers",
+            "",
+            f"`python3 bench/bench_colours.py`: held-out samples, and the same worlds under darker light; chosen:"
+            f" {colours['chosen']['method']} in {colours['chosen']['space']}.",
+            "",
+            colours_table(colours),
         ]
     for name, title in (("mission.json", "Missions"), ("mission_audio.json", "Missions with spoken answers")):
         results = load(name)
