@@ -15,6 +15,7 @@ from cylinder_detector.detector import (
     cloud_arrays,
     detect_cylinders,
     off_walls,
+    shape_of_fit,
 )
 from erazem_geometry.camera import PinholeCamera
 from erazem_geometry.grid import OCCUPIED, OccupancyGrid
@@ -222,3 +223,53 @@ def test_defaults_are_the_shipped_config():
         Path(__file__).resolve().parents[2] / "catkin_ws/src/cylinder_detector/config/cylinder_detector.yaml"
     )
     assert CylinderParams.from_dict(yaml.safe_load(config.read_text())["detector"]) == CylinderParams()
+
+
+def fitted_circle(xy: np.ndarray) -> tuple[np.ndarray, float]:
+    """Least-squares circle through 2-D points (centre, radius), as a RANSAC refit would give."""
+    design = np.column_stack([2 * xy[:, 0], 2 * xy[:, 1], np.ones(len(xy))])
+    (cx, cy, c), *_ = np.linalg.lstsq(design, (xy**2).sum(axis=1), rcond=None)
+    return np.array([cx, cy]), float(math.sqrt(c + cx**2 + cy**2))
+
+
+def as_inliers(xy: np.ndarray, seed: int = 0) -> np.ndarray:
+    """Voxel-like inliers: the 2-D outline repeated over a 0.3 m height, with 3 mm noise."""
+    column = np.concatenate([np.column_stack([xy, np.full(len(xy), z)]) for z in np.arange(0.05, 0.35, 0.02)])
+    return noisy(column, 0.003, seed)
+
+
+def test_the_visible_side_of_a_well_passes_the_shape_test():
+    angles = np.linspace(-1.3, 1.3, 14)  # 150 deg of a 0.12 m well facing the viewer on +x
+    inliers = as_inliers(0.12 * np.column_stack([np.cos(angles), np.sin(angles)]))
+    shape = shape_of_fit(inliers, np.zeros(2), 0.12, (1.5, 0.0))
+    assert shape.arc_deg > 120
+    assert shape.rejection(CylinderParams()) is None
+
+
+def test_a_sliver_of_a_cube_face_is_no_well():
+    strip = np.column_stack([np.zeros(4), np.linspace(-0.03, 0.03, 4)])  # 6 cm of a face at x = 0
+    inliers = as_inliers(strip)
+    shape = shape_of_fit(inliers, np.array([-0.15, 0.0]), 0.15, (1.0, 0.0))
+    assert shape.arc_deg < 28
+    assert "sliver" in shape.rejection(CylinderParams())
+
+
+def test_a_wide_flat_face_is_no_well():
+    face = np.column_stack([np.zeros(8), np.linspace(-0.07, 0.07, 8)])  # 14 cm of a flat face
+    inliers = as_inliers(face)
+    centre, radius = np.array([-0.17, 0.0]), 0.17
+    shape = shape_of_fit(inliers, centre, radius, (1.0, 0.0))
+    assert shape.arc_deg >= 28
+    assert "flat face" in shape.rejection(CylinderParams())
+
+
+def test_two_faces_of_a_cube_at_an_edge_are_no_well():
+    along = np.linspace(0.0, 0.15, 8)[1:]
+    corner = np.concatenate(
+        [[[0.0, 0.0]], np.column_stack([along, np.zeros(7)]), np.column_stack([np.zeros(7), along])]
+    )
+    inliers = as_inliers(corner)
+    centre, radius = fitted_circle(inliers[:, :2])
+    shape = shape_of_fit(inliers, centre, radius, (-1.0, -1.0))
+    assert shape.arc_deg >= 60 and shape.line_rms_m > shape.circle_rms_m
+    assert "two planes" in shape.rejection(CylinderParams())

@@ -72,6 +72,17 @@ detector:
   max_axis_tilt_deg: 15.0
   # The inliers must span at least this height (m).
   min_height_span_m: 0.15
+  # The inliers, seen from above, must look like a cylinder's visible side (bench_objects.py
+  # --cubes counts false wells at cubes): an arc of at least min_arc_deg around the axis
+  # (true wells 33 deg and more, slivers of cube faces left beside the map margin 15-22 deg
+  # on gen_3 with the pose 4 cm / 3 deg off); no straight line fitting them as well as
+  # min_curvature_ratio x the circle's residual (a flat face); and, for arcs of
+  # two_planes_min_arc_deg or more, no pair of lines fitting them within max_two_planes_ratio x
+  # the circle's residual (two faces of a cube meeting at an edge; true wells 0.8 and more).
+  min_arc_deg: 28.0
+  min_curvature_ratio: 1.0
+  two_planes_min_arc_deg: 60.0
+  max_two_planes_ratio: 0.5
   # Full-resolution points within this distance of the fitted surface give the mean colour.
   colour_distance_m: 0.02
   # Wells sought per cloud: after each, the points within its radius + clearance (m) of

@@ -7,7 +7,11 @@ voxel-downsampled with PCL, and its planes (floor, walls, cube faces) are remove
 the normal-plane model until the largest plane left is small. One cylinder is
 then fitted (PCL's SACMODEL_CYLINDER with radius limits) and accepted only
 with enough inliers, a vertical axis, a tall enough inlier span and its axis
-behind the seen surface (a convex side facing the camera). Its colour is the
+behind the seen surface (a convex side facing the camera), and only when its
+inliers are shaped like a cylinder's visible side: a wide enough arc around
+the axis, more curved than a straight strip, not two planes meeting at an edge
+(`shape_of_fit`: slivers of cube faces left beside the map's margin were fitted
+as wells when the localiser was a few centimetres off). Its colour is the
 mean colour of the full-resolution points on the fitted surface (python-pcl
 drops the rgb field, so colours stay in numpy). No ROS here.
 """
@@ -53,6 +57,10 @@ class CylinderParams:
     min_inlier_fraction: float = 0.3
     max_axis_tilt_deg: float = 15.0
     min_height_span_m: float = 0.15
+    min_arc_deg: float = 28.0
+    min_curvature_ratio: float = 1.0
+    two_planes_min_arc_deg: float = 60.0
+    max_two_planes_ratio: float = 0.5
     colour_distance_m: float = 0.02
     max_cylinders: int = 2
     cylinder_clearance_m: float = 0.05
@@ -77,6 +85,65 @@ class CylinderCandidate:
     inliers: int  # RANSAC inliers in the downsampled cloud
     height_span_m: float
     mean_rgb: np.ndarray  # 0..255
+
+
+@dataclass(frozen=True)
+class FitShape:
+    """How a fit's inliers lie around its axis, seen from above (map frame)."""
+
+    arc_deg: float  # angle the inliers span around the axis
+    circle_rms_m: float  # distance of the inliers from the fitted circle
+    line_rms_m: float  # distance from the one straight line that fits them best
+    two_lines_rms_m: float  # from the best pair of lines, split by angle around the axis
+
+    def rejection(self, params: CylinderParams) -> str | None:
+        """Why these inliers are not a cylinder's side, or None when they are."""
+        if self.arc_deg < params.min_arc_deg:
+            return f"arc of {self.arc_deg:.0f} deg (< {params.min_arc_deg:.0f}): a sliver"
+        if self.line_rms_m < params.min_curvature_ratio * self.circle_rms_m:
+            return "a straight line fits the inliers as well as the circle: a flat face"
+        if (
+            self.arc_deg >= params.two_planes_min_arc_deg
+            and self.two_lines_rms_m < params.max_two_planes_ratio * self.circle_rms_m
+        ):
+            return "two lines fit the inliers far better than the circle: two planes at an edge"
+        return None
+
+
+def _line_sum_of_squares(points: np.ndarray) -> float:
+    """Sum of squared distances of 2-D points from their best-fitting line (total least squares)."""
+    if len(points) < 3:
+        return 0.0
+    return float(np.linalg.svd(points - points.mean(axis=0), compute_uv=False)[-1] ** 2)
+
+
+def shape_of_fit(inliers: np.ndarray, centre_xy, radius: float, viewpoint_xy) -> FitShape:
+    """The arc, circle, line and two-line residuals of a fit's inliers (N x 3, map frame).
+
+    Angles are taken about the axis relative to the direction of the viewpoint, so the
+    arc does not wrap. The two-line split is sought over 40 cuts in angle order, each part
+    keeping at least a tenth of the points (a corner's two faces).
+    """
+    xy = np.asarray(inliers, dtype=float)[:, :2] - np.asarray(centre_xy, dtype=float)[:2]
+    view = math.atan2(viewpoint_xy[1] - centre_xy[1], viewpoint_xy[0] - centre_xy[0])
+    angle = (np.arctan2(xy[:, 1], xy[:, 0]) - view + math.pi) % (2.0 * math.pi) - math.pi
+    ordered = xy[np.argsort(angle)]
+    n = len(ordered)
+    one_line = _line_sum_of_squares(ordered)
+    smallest = max(3, n // 10)
+    two_lines = min(
+        [one_line]
+        + [
+            _line_sum_of_squares(ordered[:cut]) + _line_sum_of_squares(ordered[cut:])
+            for cut in range(smallest, n - smallest + 1, max(1, n // 40))
+        ]
+    )
+    return FitShape(
+        arc_deg=math.degrees(float(angle.max() - angle.min())) if n else 0.0,
+        circle_rms_m=float(np.sqrt(np.mean((np.hypot(xy[:, 0], xy[:, 1]) - radius) ** 2))) if n else 0.0,
+        line_rms_m=math.sqrt(one_line / max(n, 1)),
+        two_lines_rms_m=math.sqrt(two_lines / max(n, 1)),
+    )
 
 
 def cloud_arrays(data: bytes, fields_info, point_step: int, n_points: int) -> tuple[np.ndarray, np.ndarray]:
@@ -275,7 +342,7 @@ def detect_cylinders(
 def _accept(
     inliers, coefficients, points, rgb, viewpoint, params: CylinderParams
 ) -> CylinderCandidate | None:
-    """Check a RANSAC fit (vertical, tall, convex towards the camera) and measure it."""
+    """Check a RANSAC fit (vertical, tall, convex towards the camera, shaped like one) and measure it."""
     axis_point = np.asarray(coefficients[:3], dtype=float)
     axis = np.asarray(coefficients[3:6], dtype=float)
     radius = float(coefficients[6])
@@ -296,6 +363,8 @@ def _accept(
     to_surface = np.hypot(inliers[:, 0] - viewpoint[0], inliers[:, 1] - viewpoint[1]).mean()
     if to_surface >= to_camera:
         return None  # the fit's axis lies in front of the points: a concave corner, not a cylinder
+    if shape_of_fit(inliers, centre, radius, viewpoint).rejection(params) is not None:
+        return None
     offsets = points - centre
     radial = np.linalg.norm(offsets - np.outer(offsets @ axis, axis), axis=1)
     on_surface = (
