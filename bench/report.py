@@ -58,17 +58,17 @@ def span(values: list[float], digits: int = 0, unit: str = "") -> str:
 
 
 def worlds_text(names: list[str]) -> str:
-    """'default, gen_1–gen_10' style list of world names."""
-    generated = sorted(int(n[4:]) for n in names if n.startswith("gen_") and n[4:].isdigit())
-    others = [n for n in names if not (n.startswith("gen_") and n[4:].isdigit())]
-    parts = list(dict.fromkeys(others))
-    if generated:
-        consecutive = generated == list(range(generated[0], generated[-1] + 1)) and len(generated) > 2
-        parts.append(
-            f"gen_{generated[0]}–gen_{generated[-1]}"
-            if consecutive
-            else ", ".join(f"gen_{seed}" for seed in generated)
-        )
+    """'default, gen_1–gen_7, gen_9' style list of world names (runs of three or more seeds joined)."""
+    generated = sorted({int(n[4:]) for n in names if n.startswith("gen_") and n[4:].isdigit()})
+    parts = list(dict.fromkeys(n for n in names if not (n.startswith("gen_") and n[4:].isdigit())))
+    runs: list[list[int]] = []
+    for seed in generated:
+        if runs and seed == runs[-1][-1] + 1:
+            runs[-1].append(seed)
+        else:
+            runs.append([seed])
+    for run in runs:
+        parts += [f"gen_{run[0]}–gen_{run[-1]}"] if len(run) > 2 else [f"gen_{seed}" for seed in run]
     return ", ".join(parts)
 
 
@@ -309,7 +309,9 @@ def mission_rows() -> list[Row]:
                 f"{len(done)} of {len(missions)}; {span([m['sim_s'] for m in done], 0, 's')} "
                 f"(median {statistics.median(m['sim_s'] for m in done):.0f} s)",
                 command,
-                f"{', '.join(worlds)}, {results['camera']}; `{name}`",
+                f"{worlds_text(worlds)}, {results['camera']}"
+                + (f", at {results['measured_at']}" if results.get("measured_at") else "")
+                + f"; `{name}`",
             )
         )
     sweep = load("sweep.json")
