@@ -320,10 +320,11 @@ def mission_rows() -> list[Row]:
             Row(
                 "mission",
                 "sweep: success rate; median / p95 sim time of those DONE; failures",
-                f"{sweep['success_rate']:.3f} of {sweep['missions_run']}; {sweep['sim_s_median_done']:.0f} / "
+                f"{sweep['success_rate']:.3f} of {sweep['missions_run']} missions; {sweep['sim_s_median_done']:.0f} / "
                 f"{sweep['sim_s_p95_done']:.0f} s; {len(sweep['failures'])}",
                 "`python3 bench/sweep.py`",
-                f"{worlds_text(sweep['worlds'])}, simulator seeds {sweep['seeds']}, faults {sweep['faults']} at "
+                f"{worlds_text(sweep['worlds'])}, simulator seeds {', '.join(map(str, sweep['seeds']))}, faults "
+                f"{', '.join(sweep['faults'])} at "
                 f"{str(sweep.get('commit', ''))[:7]}; `sweep.json`",
             )
         )
@@ -591,7 +592,9 @@ def results_page(rows: list[Row]) -> str:
             "",
             f"{sweep['missions_run']} missions, success rate {sweep['success_rate']:.3f}, median "
             f"{sweep['sim_s_median_done']:.0f} s, p95 {sweep['sim_s_p95_done']:.0f} s (sim, of those DONE); "
-            f"worlds {worlds_text(sweep['worlds'])}, seeds {sweep['seeds']}.",
+            f"worlds {worlds_text(sweep['worlds'])}, simulator seeds {', '.join(map(str, sweep['seeds']))},"
+            f" faults {', '.join(sweep['faults'])}, at {str(sweep.get('commit', ''))[:7]}; `python3 bench/sweep.py`"
+            " ([sweep.md](sweep.md)).",
             "",
         ]
         parts += [f"- {f['key']}: {f['result']}: {f.get('reason')}" for f in sweep["failures"]] or [
