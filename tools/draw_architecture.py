@@ -171,13 +171,10 @@ class Resolver:
             name = getattr(expression.func, "attr", getattr(expression.func, "id", ""))
             if name == "str" and expression.args:
                 return self.topics(expression.args[0])
-            if (
-                name in ("get_param", "param")
-                and expression.args
-                and isinstance(expression.args[0], ast.Constant)
-            ):
-                found = self.param(str(expression.args[0].value))
-                if not found and len(expression.args) > 1:
+            if name in ("get_param", "param", "get") and expression.args:
+                key = expression.args[0]
+                found = self.param(str(key.value)) if isinstance(key, ast.Constant) else []
+                if not found and len(expression.args) > 1:  # a key built at run time: its default
                     found = self.topics(expression.args[1])
                 return found
         if isinstance(expression, ast.Subscript) and isinstance(expression.slice, ast.Constant):
@@ -204,6 +201,90 @@ class Resolver:
         return []
 
 
+def library_module(module: str) -> Path | None:
+    """The file of a module of one of the workspace's packages (`erazem_ros.node`), if it is one."""
+    package, _, rest = module.partition(".")
+    path = SRC / package / "src" / package / (rest.replace(".", "/") + ".py")
+    return path if rest and path.is_file() else None
+
+
+def helpers_called(tree: ast.Module) -> list[tuple[ast.Call | None, ast.FunctionDef | ast.ClassDef]]:
+    """(call site, definition) of each function or class the script takes from a workspace library,
+    called by name or through a module alias, or inherited by a class of the script (no call site)."""
+    definitions, modules = {}, {}
+    for node in tree.body:
+        if not (isinstance(node, ast.ImportFrom) and node.level == 0 and node.module):
+            continue
+        for alias in node.names:
+            as_module = library_module(f"{node.module}.{alias.name}")
+            if as_module:
+                modules[alias.asname or alias.name] = as_module
+        if library_module(node.module):
+            found = top_definitions(library_module(node.module))
+            definitions |= {a.asname or a.name: found[a.name] for a in node.names if a.name in found}
+
+    def definition_of(expression: ast.AST) -> ast.FunctionDef | ast.ClassDef | None:
+        if isinstance(expression, ast.Name):
+            return definitions.get(expression.id)
+        if isinstance(expression, ast.Attribute) and isinstance(expression.value, ast.Name):
+            module = modules.get(expression.value.id)
+            return top_definitions(module).get(expression.attr) if module else None
+        return None
+
+    found = [(call, definition_of(call.func)) for call in ast.walk(tree) if isinstance(call, ast.Call)]
+    inherited = [
+        (None, definition_of(base))
+        for node in ast.walk(tree)
+        if isinstance(node, ast.ClassDef)
+        for base in node.bases
+    ]
+    return [(site, definition) for site, definition in found + inherited if definition is not None]
+
+
+def top_definitions(path: Path) -> dict[str, ast.FunctionDef | ast.ClassDef]:
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    return {d.name: d for d in tree.body if isinstance(d, ast.FunctionDef | ast.ClassDef)}
+
+
+def communication_calls(tree: ast.AST) -> list[tuple[str, ast.Call]]:
+    found = []
+    for call in ast.walk(tree):
+        if isinstance(call, ast.Call) and call.args:
+            kind = getattr(call.func, "attr", getattr(call.func, "id", ""))
+            if kind in PUBLISHING or kind in SUBSCRIBING:
+                found.append((kind, call))
+    return found
+
+
+def argument_for(
+    name: str, definition: ast.FunctionDef | ast.ClassDef, site: ast.Call, resolver: Resolver
+) -> ast.AST | None:
+    """The expression a call site passes for parameter `name` of the helper (or its default)."""
+    function = definition
+    if isinstance(definition, ast.ClassDef):
+        function = next(
+            (f for f in definition.body if isinstance(f, ast.FunctionDef) and f.name == "__init__"), None
+        )
+        if function is None:
+            return None
+    names = [a.arg for a in function.args.args if a.arg != "self"]
+    keyword = next((k.value for k in site.keywords if k.arg == name), None)
+    if keyword is not None:
+        return keyword
+    given = []
+    for argument in site.args:  # *topics, topics = (a, b, c): the tuple's elements
+        if isinstance(argument, ast.Starred) and isinstance(argument.value, ast.Name):
+            values = [v for _, v in resolver.assigned.get(argument.value.id, [])]
+            if values and isinstance(values[-1], ast.Tuple | ast.List):
+                given += values[-1].elts
+                continue
+        given.append(argument)
+    if name in names and names.index(name) < len(given):
+        return given[names.index(name)]
+    defaults = dict(zip(names[len(names) - len(function.args.defaults) :], function.args.defaults))
+    return defaults.get(name)
+
+
 def read_node(node: Node, skipped: list[str]) -> None:
     script = SRC / node.package / "nodes" / node.script
     if not script.is_file():
@@ -211,17 +292,32 @@ def read_node(node: Node, skipped: list[str]) -> None:
         return
     tree = ast.parse(script.read_text(encoding="utf-8"))
     resolver = Resolver(tree, node.params)
-    for call in ast.walk(tree):
-        if not isinstance(call, ast.Call) or not call.args:
-            continue
-        kind = getattr(call.func, "attr", getattr(call.func, "id", ""))
-        if kind not in PUBLISHING and kind not in SUBSCRIBING:
-            continue
-        resolver.line = call.lineno
-        topics = resolver.topics(call.args[0])
+
+    def record(kind: str, topics: list[str], what: str, line: int) -> None:
         if not topics:
-            skipped.append(f"{node.name}: {kind}({ast.unparse(call.args[0])}) at line {call.lineno}")
+            skipped.append(f"{node.name}: {kind}({what}) at line {line}")
         (node.published if kind in PUBLISHING else node.subscribed).update(topics)
+
+    for kind, call in communication_calls(tree):
+        resolver.line = call.lineno
+        record(kind, resolver.topics(call.args[0]), ast.unparse(call.args[0]), call.lineno)
+    # a library helper the node calls (a synchroniser, a robot interface): its literal topics, and
+    # the topics it is given as arguments, resolved where the node passes them
+    for site, definition in helpers_called(tree):
+        for kind, call in communication_calls(definition):
+            first = call.args[0]
+            resolver.line = site.lineno if site else 0
+            if isinstance(first, ast.Name) and site is not None:
+                given = argument_for(first.id, definition, site, resolver)
+                topics = resolver.topics(given) if given is not None else []
+            else:
+                topics = resolver.topics(first) if isinstance(first, ast.Constant) else []
+            record(
+                kind,
+                topics,
+                f"{definition.name}: {ast.unparse(first)}",
+                site.lineno if site else definition.lineno,
+            )
 
 
 def package_edges(nodes: list[Node]) -> dict[tuple[str, str], set[str]]:
