@@ -35,7 +35,9 @@
   <!-- Simulator seed (noise, people's wording, mumbles). -->
   <arg name="seed" default="1"/>
   <!-- text: people answer in clean words on /speech/heard; audio: they speak (espeak-ng in room
-       noise at speech_snr_db on /speech/audio) and the robot's listener recognises them. -->
+       noise at speech_snr_db on /speech/audio) and the robot's listener recognises them;
+       microphone: the simulated people are silent and a person answers into the sound card
+       (erazem_speech's microphone node, docs/speech.md), recognised by the same listener. -->
   <arg name="speech" default="text"/>
   <arg name="speech_snr_db" default="20.0"/>
 
@@ -55,7 +57,8 @@
     <arg name="speech_snr_db" value="$(arg speech_snr_db)"/>
     <arg name="speech_dir" value="$(arg speech_dir)"/>
   </include>
-  <include if="$(eval arg('speech') == 'audio')" file="$(find erazem_speech)/launch/listener.launch"/>
+  <include if="$(eval arg('speech') in ('audio', 'microphone'))" file="$(find erazem_speech)/launch/listener.launch"/>
+  <include if="$(eval arg('speech') == 'microphone')" file="$(find erazem_speech)/launch/microphone.launch"/>
   <include file="$(dirname)/navigation.launch">
     <arg name="initial_x" value="$(arg initial_x)"/>
     <arg name="initial_y" value="$(arg initial_y)"/>
