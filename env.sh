@@ -17,7 +17,7 @@ export ROS_HOME="${ROS_HOME:-$_erazem_root/.ros}"
 export PYTHONDONTWRITEBYTECODE=1
 # Thread pools sized on purpose: on 2 cores a numpy/OpenBLAS worker thread of each node spun on
 # sched_yield between calls (the localiser cost 212 ms of CPU per update, 17 ms with one thread;
-# FACTS.md). Every node is single-threaded numerically; the many nodes use the cores. Override here.
+# docs/setup.md). Every node is single-threaded numerically; the many nodes use the cores. Override here.
 export OPENBLAS_NUM_THREADS="${OPENBLAS_NUM_THREADS:-1}"
 export OMP_NUM_THREADS="${OMP_NUM_THREADS:-1}"
 export MKL_NUM_THREADS="${MKL_NUM_THREADS:-1}"

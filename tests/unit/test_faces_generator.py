@@ -49,7 +49,7 @@ def test_haar_cascade_finds_at_least_95_percent_at_kinect_sizes():
 
 
 def test_face_heights_cover_kinect_range():
-    fx = 554.3  # 60 degree horizontal FOV at 640 px (FACTS.md)
+    fx = 554.3  # 60 degree horizontal FOV at 640 px (docs/simulator.md)
     face_m = FACE_PICTURE_SIZE_M * FACE_HEIGHT_FRACTION
     assert abs(fx * face_m / 2.5 - FACE_HEIGHTS_PX[0]) < 5
     assert abs(fx * face_m / 0.6 - FACE_HEIGHTS_PX[-1]) < 5
