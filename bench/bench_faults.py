@@ -12,8 +12,8 @@ robot, SIGKILLed nodes that roslaunch respawns. Per fault: success rate, mean si
 time against the fault-free runs, node crashes (deaths roslaunch logged that the
 benchmark did not cause), time-outs the brain or the
 controller reported, and the state and reason of every failure. Writes
-bench/results/faults.json and prints a table; the README's fault table comes
-from it.
+bench/results/faults.json and prints a table; `make report` (bench/report.py)
+builds the README's and docs/results.md's fault figures from it.
 
     python3 bench/bench_faults.py                                  # every fault, N = 5, both worlds
     python3 bench/bench_faults.py --faults none kidnap --runs 2 --worlds tests/worlds/mission_room.yaml

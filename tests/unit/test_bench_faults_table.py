@@ -1,6 +1,6 @@
 """The fault benchmark's table: rounds from several results files merge, ratios stay within a world.
 
-The README's fault table is built over several stops (a round of every fault
+The fault figures are merged from several rounds (a round of every fault
 is about an hour on the project's 2-core VM), so `bench_faults.py --merge`
 must neither count a mission twice nor compare a slow world's missions with a
 fast world's fault-free run.
