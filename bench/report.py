@@ -150,6 +150,33 @@ def navigation_rows() -> list[Row]:
                 f"{worlds_text(list(drives))}; `navigation_worlds.json`",
             )
         )
+    timing = load("navigation.json")
+    if timing:
+        small, large, updates = (
+            timing["planning_default_map"],
+            timing["planning_20x20_map"],
+            timing["localiser_updates"],
+        )
+        rows.append(
+            Row(
+                "planner",
+                "global plan, mean / max (ms)",
+                f"{small['map_cells']} map {small['mean_ms']:.1f} / {small['max_ms']:.1f}; "
+                f"{large['map_cells']} map {large['mean_ms']:.0f} / {large['max_ms']:.0f}",
+                "`python3 bench/bench_navigation.py`",
+                f"default map and a 20 × 20 m map, {small['plans']} and {large['plans']} plans; `navigation.json`",
+            )
+        )
+        rows.append(
+            Row(
+                "localiser",
+                "update time per scan, mean / p95 (ms); particles",
+                f"{updates['update_mean_ms']:.1f} / {updates['update_p95_ms']:.1f}; "
+                f"{updates['particles_min']}–{updates['particles_max']} (mean {updates['particles_mean']:.0f})",
+                "`python3 bench/bench_navigation.py`",
+                f"default world, {timing['drive']['goals']}-goal drive; `navigation.json`",
+            )
+        )
     wells = load("navigation_wells.json")
     if wells:
         rows.append(
@@ -392,7 +419,13 @@ SECTIONS: list[Callable[[], list[Row]]] = [
     speech_rows,
 ]
 # the README's short table leaves these to docs/results.md
-RESULTS_PAGE_ONLY = {("planner", "drives grazing wells"), ("robustifier", ""), ("exploration", "")}
+RESULTS_PAGE_ONLY = {
+    ("planner", "drives grazing wells"),
+    ("planner", "global plan"),
+    ("localiser", "update time"),
+    ("robustifier", ""),
+    ("exploration", ""),
+}
 
 
 def all_rows() -> list[Row]:
@@ -605,10 +638,34 @@ def results_page(rows: list[Row]) -> str:
 
 def with_table(readme: str, rows: list[Row]) -> str:
     if BEGIN not in readme or END not in readme:
-        raise ValueError(f"README.md lacks the markers {BEGIN!r} and {END!r}")
+        raise ValueError(f"the page lacks the markers {BEGIN!r} and {END!r}")
     head, rest = readme.split(BEGIN, 1)
     _, tail = rest.split(END, 1)
     return f"{head}{BEGIN}\n{table(rows)}\n{END}{tail}"
+
+
+# each part's page in docs/ carries the rows of its parts, between the same markers as the README
+PART_PAGES = {
+    "simulator.md": ("simulator", "whole robot"),
+    "navigation.md": ("localiser", "planner"),
+    "perception.md": ("faces", "rings", "wells", "colours", "robustifier"),
+    "movement.md": ("movement", "exploration"),
+    "brain.md": ("mission",),
+    "faults.md": ("faults",),
+}
+
+
+def wanted_files(rows: list[Row]) -> dict[Path, str]:
+    """Every file report.py writes, with the text the results give."""
+    wanted = {
+        README: with_table(README.read_text(encoding="utf-8"), readme_rows(rows)),
+        RESULTS_PAGE: results_page(rows),
+    }
+    for name, parts in PART_PAGES.items():
+        page = RESULTS_PAGE.parent / name
+        if page.is_file() and BEGIN in page.read_text(encoding="utf-8"):
+            wanted[page] = with_table(page.read_text(encoding="utf-8"), [r for r in rows if r.part in parts])
+    return wanted
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -616,10 +673,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--check", action="store_true", help="write nothing; fail if a file is out of date")
     args = parser.parse_args(argv)
     rows = all_rows()
-    wanted = {
-        README: with_table(README.read_text(encoding="utf-8"), readme_rows(rows)),
-        RESULTS_PAGE: results_page(rows),
-    }
+    wanted = wanted_files(rows)
     stale = [
         path
         for path, text in wanted.items()
