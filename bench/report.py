@@ -652,6 +652,7 @@ PART_PAGES = {
     "movement.md": ("movement", "exploration"),
     "brain.md": ("mission",),
     "faults.md": ("faults",),
+    "speech.md": ("speech",),  # when its page has the markers
 }
 
 
