@@ -35,6 +35,7 @@ TRAITS = {
     "wells_near_walls": lambda w: any(
         0.3 - 0.01 <= min(wall.distance_to(c.x, c.y) for wall in w.walls) - c.radius <= 0.5 + 0.01
         for c in w.cylinders
+        if c.colour == w.person(brides(w)[0]).favourite_colour
     ),
     "rings_before_blocks": lambda w: (
         sum(

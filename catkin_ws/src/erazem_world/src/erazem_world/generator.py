@@ -71,7 +71,7 @@ MAX_ATTEMPTS = 200
 
 FEATURES = (
     "corner_objects",  # the bride's ring or its neighbour in a corner (0.25-0.5 m from a side wall) or beside a block
-    "wells_near_walls",  # one or two wells whose side is 0.3-0.5 m from a wall or block
+    "wells_near_walls",  # one or two wells, the bride's among them, 0.3-0.5 m from a wall or block
     "rings_before_blocks",  # every other ring floats in front of a cube
     "long_narrow",  # an 8-10 x 3-3.5 m arena: a long corridor along rooms
     "diagonal_walls",  # one or two more diagonal walls across outer corners, at any slant
@@ -303,6 +303,9 @@ def _candidate(
     others = [c for c in COLOURS if c != bride_colour]
     cylinder_colours = [bride_colour] + [str(c) for c in rng.choice(others, n_cylinders - 1, replace=False)]
     rng.shuffle(cylinder_colours)
+    if n_near:  # the bride's well is one of those near a wall (they come last): the robot must toss into it
+        k = cylinder_colours.index(bride_colour)
+        cylinder_colours[k], cylinder_colours[-1] = cylinder_colours[-1], cylinder_colours[k]
 
     all_walls = list(walls)
     ring_entries = []
