@@ -14,6 +14,7 @@ import math
 import pickle
 import time
 from dataclasses import dataclass
+from types import SimpleNamespace
 
 import cv2
 import numpy as np
@@ -569,11 +570,11 @@ def test_ring_node_warns_about_a_bad_frame_and_carries_on(ring_node_module, warn
 
 
 def test_face_node_warns_about_wrong_encodings_and_unknown_frames(warnings_logged):
-    module = load_node("face_detector", "face_detector")
+    module = load_node("face_detector", "face_detector_node")
     node = bare(
         module.FaceDetectorNode,
-        target_frame="map",
-        tf_timeout=rospy.Duration(0.0),
+        config=SimpleNamespace(target_frame="map"),
+        tf_timeout_s=0.0,
         tf_buffer=tf_buffer_with("map", "camera_rgb_optical_frame", faces.OPTICAL_IN_MAP),
     )
     rgb_msg, depth_msg, info = _frame_msgs("camera_rgb_optical_frame", rgb_encoding="mono16")

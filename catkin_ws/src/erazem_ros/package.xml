@@ -10,9 +10,13 @@
   <exec_depend>tf2_ros</exec_depend>
   <exec_depend>actionlib</exec_depend>
   <exec_depend>nav_msgs</exec_depend>
+  <exec_depend>move_base_msgs</exec_depend>
+  <exec_depend>sensor_msgs</exec_depend>
+  <exec_depend>message_filters</exec_depend>
   <exec_depend>trajectory_msgs</exec_depend>
   <exec_depend>actionlib_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
+  <exec_depend>cv_bridge</exec_depend>
   <exec_depend>erazem_msgs</exec_depend>
   <exec_depend>erazem_geometry</exec_depend>
 </package>

@@ -7,7 +7,7 @@
   <!-- exact or approximate rgb/depth synchronisation. -->
   <arg name="sync" default="exact"/>
 
-  <node pkg="face_detector" type="face_detector.py" name="face_detector" output="screen" respawn="true" respawn_delay="2">
+  <node pkg="face_detector" type="face_detector_node.py" name="face_detector" output="screen" respawn="true" respawn_delay="2">
     <rosparam command="load" file="$(find face_detector)/config/face_detector.yaml"/>
     <param name="world" value="$(arg world)"/>
     <param name="sync" value="$(arg sync)"/>

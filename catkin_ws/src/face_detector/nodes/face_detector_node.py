@@ -12,146 +12,56 @@ trained at start-up (face_detector.recognition). With ~recogniser `hybrid`
 callback, but only the largest crop (nearest view) of each tracked face is embedded, every
 ~embed_period seconds, by a worker process (face_detector.throttle); a worker
 thread publishes that detection with its own verdict and the others go out
-with their track's majority verdict (`unknown` before the first). With `cnn` every crop is classified in the callback. All settings:
-config/face_detector.yaml.
+with their track's majority verdict (`unknown` before the first). With `cnn` every crop is
+classified in the callback. Parameters: face_detector.node_config (config/face_detector.yaml).
 """
-
-# ruff: noqa: E402 - the package imports must follow the sys.path fix below
 
 from __future__ import annotations
 
-import os
-import sys
 import threading
 import time
-from pathlib import Path
 
-# This script is named like its package: the folder it runs from (sys.path[0],
-# catkin's devel relay folder or nodes/) would shadow the `face_detector` package.
-sys.path = [p for p in sys.path if not os.path.isfile(os.path.join(p or os.curdir, "face_detector.py"))]
-
-import message_filters
-import numpy as np
 import rospy
 import tf2_ros
-from cv_bridge import CvBridge
 from nav_msgs.msg import OccupancyGrid as OccupancyGridMsg
 from sensor_msgs.msg import CameraInfo, Image
 
 from erazem_geometry.camera import PinholeCamera
-from erazem_geometry.grid import OccupancyGrid
 from erazem_geometry.images import ImageMessageError, depth_from_msg, rgb_from_msg
-from erazem_geometry.messages import pose_from_xyz_yaw
-from erazem_geometry.transforms import matrix_from_transform_msg
-from erazem_geometry.views import ViewChangeGate, ViewGateConfig
+from erazem_geometry.views import ViewChangeGate
 from erazem_msgs.msg import ObjectDetection
-from erazem_world.gallery import face_gallery
+from erazem_ros.detections import crop_msg, detection_msg
+from erazem_ros.node import TF_ERRORS, grid_from_msg, lookup_matrix, rgbd_synchroniser
+from erazem_ros.params import load_config
 from erazem_world.loader import load_world
-from face_detector.detection import HaarFaceDetector, HaarParams
-from face_detector.embed_server import choose_recogniser, make_embedder
-from face_detector.embedding import DEFAULT_MODEL_PATH
-from face_detector.pipeline import FacePipeline, PipelineParams
-from face_detector.recognition import RecogniserSettings, load_or_train
-from face_detector.throttle import FaceTracks, RemoteEmbedder
+from face_detector.node_config import FaceDetectorConfig, recognition
+from face_detector.throttle import verdicts
 
 WARN_PERIOD_S = 5.0  # throttle period of repeated warnings
 WORKER_POLL_S = 0.05  # how often the embedding thread looks for due crops
-
-
-def param(name: str):
-    """A private parameter that the config file (or launch file) must provide."""
-    key = f"~{name}"
-    if not rospy.has_param(key):
-        raise KeyError(
-            f"face_detector: parameter {rospy.resolve_name(key)} is not set (see config/face_detector.yaml)"
-        )
-    return rospy.get_param(key)
 
 
 class FaceDetectorNode:
     """Wires topics, tf and parameters to a FacePipeline."""
 
     def __init__(self) -> None:
-        detector = HaarFaceDetector(
-            HaarParams(
-                scale_factor=float(param("haar_scale_factor")),
-                min_neighbours=int(param("haar_min_neighbours")),
-                min_size_px=int(param("haar_min_size")),
-                max_size_px=int(param("haar_max_size")),
-                downscale=float(param("haar_downscale")),
-                min_image_width=int(param("haar_min_image_width")),
-                equalise=bool(param("haar_equalise")),
-            )
-        )
-        params = PipelineParams(
-            depth_centre_fraction=float(param("depth_centre_fraction")),
-            min_valid_depth_fraction=float(param("min_valid_depth_fraction")),
-            max_distance_m=float(param("max_distance")),
-            approach_distance_m=float(param("approach_distance")),
-            wall_search_radius_m=float(param("wall_search_radius")),
-            wall_patch_radius_m=float(param("wall_patch_radius")),
-            image_padding=float(param("image_padding")),
-        )
-        model_path = Path(str(param("model_path")) or DEFAULT_MODEL_PATH)
-        world = load_world(str(param("world")))
-        kind = choose_recogniser(str(param("recogniser")), world.people)
-        embedder = make_embedder(kind, str(model_path), int(param("torch_threads")))
-        started = time.monotonic()
-        recogniser, cached = load_or_train(
-            face_gallery(world, size_px=RecogniserSettings().picture_px),
-            embedder,
-            Path(str(param("svm_cache_dir"))) if str(param("svm_cache_dir")) else None,
-        )
-        rospy.loginfo(
-            "face_detector: %s recogniser (the gallery views of world %r, nearest view names a face; "
-            "%d people) %s in %.1f s; unknown threshold %.3f",
-            kind,
-            world.name,
-            len(recogniser.labels),
-            "loaded from cache" if cached else "trained",
-            time.monotonic() - started,
-            recogniser.threshold,
-        )
-        self.recogniser = recogniser
-        self.throttled = kind != "cnn"
-        self.tracks = FaceTracks(
-            float(param("track_radius")), float(param("embed_period")), float(param("track_timeout"))
-        )
-        self.tracks_lock = threading.Lock()
-        if self.throttled:
-            self.remote = RemoteEmbedder(kind, str(model_path), embedder.input_px, embedder.digest)
-            del embedder  # the worker process has its own copy
-            self.pipeline = FacePipeline(
-                detector, params, None, None, self.remote.input_px, recogniser.crop_scales
-            )
-        else:
-            self.pipeline = FacePipeline(detector, params, embedder, recogniser)
-        self.target_frame = str(param("target_frame"))
-        self.tf_timeout = rospy.Duration(float(param("tf_timeout")))
-        self.bridge = CvBridge()
-        self.grid: OccupancyGrid | None = None
-        self.grid_lock = threading.Lock()
-        self.count = 0
-        self.view_gate = ViewChangeGate(ViewGateConfig(**rospy.get_param("~view_gate", {})))
+        config = self.config = load_config(FaceDetectorConfig, rospy.get_param("~", {}))
+        found = recognition(config, load_world(config.world))  # the worker process has its own embedder
+        rospy.loginfo(found.log_line)
+        self.pipeline, self.recogniser, self.remote = found.pipeline, found.recogniser, found.remote
+        self.throttled = found.throttled
+        self.tracks, self.tracks_lock = config.tracks(), threading.Lock()
+        self.tf_timeout_s, self.count = config.tf_timeout, 0
+        self.grid, self.grid_lock = None, threading.Lock()
+        self.view_gate = ViewChangeGate(config.view_gate_config())
         rospy.on_shutdown(lambda: rospy.loginfo("face_detector: %s", self.view_gate.summary()))
         self.tf_buffer = tf2_ros.Buffer(cache_time=rospy.Duration(30.0))
         self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
-        self.pub = rospy.Publisher(str(param("output_topic")), ObjectDetection, queue_size=20)
-        rospy.Subscriber(str(param("map_topic")), OccupancyGridMsg, self.on_map, queue_size=1)
-        queue = int(param("sync_queue_size"))
-        subs = [
-            message_filters.Subscriber(str(param("rgb_topic")), Image, queue_size=2, buff_size=2**24),
-            message_filters.Subscriber(str(param("depth_topic")), Image, queue_size=2, buff_size=2**24),
-            message_filters.Subscriber(str(param("camera_info_topic")), CameraInfo, queue_size=2),
-        ]
-        mode = str(param("sync"))
-        if mode == "exact":
-            self.sync = message_filters.TimeSynchronizer(subs, queue)
-        elif mode == "approximate":
-            self.sync = message_filters.ApproximateTimeSynchronizer(subs, queue, float(param("sync_slop")))
-        else:
-            raise ValueError(f"face_detector: ~sync must be 'exact' or 'approximate', got {mode!r}")
-        self.sync.registerCallback(self.on_frame)
+        self.pub = rospy.Publisher(config.output_topic, ObjectDetection, queue_size=20)
+        rospy.Subscriber(config.map_topic, OccupancyGridMsg, self.on_map, queue_size=1)
+        slop = config.sync_slop if config.sync == "approximate" else None
+        topics = (config.rgb_topic, config.depth_topic, config.camera_info_topic)
+        self.sync = rgbd_synchroniser(*topics, config.sync_queue_size, slop, self.on_frame)
         if self.throttled:
             rospy.on_shutdown(self.remote.close)
             threading.Thread(target=self.embed_loop, name="face_embedding", daemon=True).start()
@@ -167,42 +77,35 @@ class FaceDetectorNode:
                     WORKER_POLL_S
                 )  # wall time, like the tracks: sim time may stand still between frames
                 continue
-            try:
-                embeddings = self.remote.embed([crop for crops, _, _ in due for crop in crops])
-                labels = self.recogniser.classify(embeddings, len(self.pipeline.crop_scales))
-            except (
-                Exception
-            ) as exc:  # a failed embedding must not end the thread; the crops go out unlabelled
-                rospy.logwarn_throttle(WARN_PERIOD_S, f"face_detector: embedding failed: {exc}")
-                labels = [("unknown", float("nan"))] * len(due)
+            labels, error = verdicts(
+                due, self.remote.embed, self.recogniser.classify, len(self.pipeline.crop_scales)
+            )
+            if error:
+                rospy.logwarn_throttle(WARN_PERIOD_S, f"face_detector: embedding failed: {error}")
             for (_, (rgb_msg, face), track), (label, margin) in zip(due, labels):
                 with self.tracks_lock:
                     self.tracks.vote(track, label)
                 face.label, face.margin = label, margin  # its own verdict, not the track's
-                self.pub.publish(self.detection_msg(rgb_msg, face))
+                self.pub.publish(self.detection(rgb_msg, face))
 
     def publish_released(self, released) -> None:
         """Detections that were not embedded go out with their track's label."""
         for (rgb_msg, face), label in released:
             face.label = label
-            self.pub.publish(self.detection_msg(rgb_msg, face))
+            self.pub.publish(self.detection(rgb_msg, face))
 
     def on_map(self, msg: OccupancyGridMsg) -> None:
-        try:
-            grid = OccupancyGrid.from_msg(msg)
-        except (ValueError, AttributeError) as exc:
-            rospy.logwarn_throttle(WARN_PERIOD_S, f"face_detector: ignoring a bad map: {exc}")
-            return
-        with self.grid_lock:
-            self.grid = grid
+        grid = grid_from_msg("face_detector", msg)
+        if grid is not None:
+            with self.grid_lock:
+                self.grid = grid
 
     def on_frame(self, rgb_msg: Image, depth_msg: Image, info: CameraInfo) -> None:
         try:
             self.process(rgb_msg, depth_msg, info)
         except Exception as exc:  # one bad frame must never stop the node
-            rospy.logwarn_throttle(
-                WARN_PERIOD_S, f"face_detector: frame at {rgb_msg.header.stamp.to_sec():.2f} skipped: {exc}"
-            )
+            stamp = rgb_msg.header.stamp.to_sec()
+            rospy.logwarn_throttle(WARN_PERIOD_S, f"face_detector: frame at {stamp:.2f} skipped: {exc}")
 
     def process(self, rgb_msg: Image, depth_msg: Image, info: CameraInfo) -> None:
         try:
@@ -210,26 +113,20 @@ class FaceDetectorNode:
         except ImageMessageError as exc:
             rospy.logwarn_throttle(WARN_PERIOD_S, f"face_detector: cannot convert images: {exc}")
             return
-        camera = PinholeCamera.from_camera_info(info)
-        if (camera.width, camera.height) != (rgb.shape[1], rgb.shape[0]):
-            rospy.logwarn_throttle(
-                WARN_PERIOD_S,
-                f"face_detector: camera_info is {camera.width}x{camera.height}, image {rgb.shape[1]}x{rgb.shape[0]}",
-            )
+        camera, (height, width) = PinholeCamera.from_camera_info(info), rgb.shape[:2]
+        if (camera.width, camera.height) != (width, height):
+            size = f"camera_info is {camera.width}x{camera.height}, image {width}x{height}"
+            rospy.logwarn_throttle(WARN_PERIOD_S, f"face_detector: {size}")
             return
+        header, frame = rgb_msg.header, self.config.target_frame
         try:
-            transform = self.tf_buffer.lookup_transform(
-                self.target_frame, rgb_msg.header.frame_id, rgb_msg.header.stamp, self.tf_timeout
+            camera_to_map = lookup_matrix(
+                self.tf_buffer, frame, header.frame_id, header.stamp, self.tf_timeout_s
             )
-        except (
-            tf2_ros.LookupException,
-            tf2_ros.ConnectivityException,
-            tf2_ros.ExtrapolationException,
-        ) as exc:
+        except TF_ERRORS as exc:
             rospy.logwarn_throttle(WARN_PERIOD_S, f"face_detector: no camera pose at the image stamp: {exc}")
             return
-        camera_to_map = matrix_from_transform_msg(transform.transform)
-        if not self.view_gate.admit(rgb_msg.header.stamp.to_sec(), camera_to_map):
+        if not self.view_gate.admit(header.stamp.to_sec(), camera_to_map):
             return
         with self.grid_lock:
             grid = self.grid
@@ -237,19 +134,12 @@ class FaceDetectorNode:
             rospy.logwarn_throttle(
                 WARN_PERIOD_S, "face_detector: no map yet; faces need it for their approach point"
             )
-        result = self.pipeline.process(
-            rgb,
-            depth,
-            camera,
-            camera_to_map,
-            grid,
-            classify=not self.throttled,
-        )
+        result = self.pipeline.process(rgb, depth, camera, camera_to_map, grid, classify=not self.throttled)
         if result.rejected:
             rospy.logdebug_throttle(WARN_PERIOD_S, f"face_detector: boxes dropped: {result.rejected}")
         for face in result.faces:
             if not self.throttled:
-                self.pub.publish(self.detection_msg(rgb_msg, face))
+                self.pub.publish(self.detection(rgb_msg, face))
                 continue
             with self.tracks_lock:
                 released = self.tracks.offer(
@@ -257,22 +147,19 @@ class FaceDetectorNode:
                 )
             self.publish_released(released)
 
-    def detection_msg(self, rgb_msg: Image, face) -> ObjectDetection:
+    def detection(self, rgb_msg: Image, face) -> ObjectDetection:
         self.count += 1
-        msg = ObjectDetection()
-        msg.header.stamp = rgb_msg.header.stamp
-        msg.header.frame_id = self.target_frame
-        msg.id = f"face-{rospy.get_name().strip('/')}-{self.count}"
-        msg.image = self.bridge.cv2_to_imgmsg(np.ascontiguousarray(face.crop), encoding="rgb8")
-        msg.image.header = rgb_msg.header
-        x, y, z = (float(v) for v in face.position)
-        msg.object_pose = pose_from_xyz_yaw(x, y, z, face.facing_yaw)
-        ax, ay, ayaw = face.approach
-        msg.approaching_point_pose = pose_from_xyz_yaw(ax, ay, 0.0, ayaw)
-        msg.face_label = face.label
-        msg.type = "face"
-        msg.detection_count = 1
-        return msg
+        return detection_msg(
+            rgb_msg.header.stamp,
+            self.config.target_frame,
+            f"face-{rospy.get_name().strip('/')}-{self.count}",
+            "face",
+            face.position,
+            face.facing_yaw,
+            face.approach,
+            face_label=face.label,
+            image=crop_msg(face.crop, rgb_msg.header),
+        )
 
 
 def main() -> None:

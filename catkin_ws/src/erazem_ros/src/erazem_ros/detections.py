@@ -7,8 +7,21 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
+import numpy as np
+from cv_bridge import CvBridge
+
 from erazem_geometry.messages import pose_from_xyz_yaw
 from erazem_msgs.msg import ObjectDetection
+
+_BRIDGE = CvBridge()
+
+
+def crop_msg(crop: np.ndarray, header=None):
+    """A detection's picture (an rgb8 crop) as a sensor_msgs/Image, with `header` when given."""
+    msg = _BRIDGE.cv2_to_imgmsg(np.ascontiguousarray(crop), encoding="rgb8")
+    if header is not None:
+        msg.header = header
+    return msg
 
 
 def detection_msg(

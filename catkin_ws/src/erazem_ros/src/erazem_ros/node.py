@@ -7,16 +7,20 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 
+import message_filters
 import numpy as np
 import rospy
 import tf2_ros
-from geometry_msgs.msg import PoseStamped, Twist
-from nav_msgs.msg import Path
+from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped, Twist
+from move_base_msgs.msg import MoveBaseAction, MoveBaseGoal
+from nav_msgs.msg import Odometry, Path
+from sensor_msgs.msg import CameraInfo, Image
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from erazem_geometry.grid import OccupancyGrid
-from erazem_geometry.messages import pose_from_xyz_yaw
-from erazem_geometry.transforms import matrix_from_transform_msg, pose2d_from_matrix
+from erazem_geometry.messages import pose_from_xyz_yaw, position_sd_from_covariance
+from erazem_geometry.transforms import matrix_from_transform_msg, pose2d_from_matrix, yaw_from_quaternion
+from erazem_ros.actions import SimpleActionClient, run_goal
 from erazem_ros.params import unknown_keys
 
 TF_ERRORS = (tf2_ros.LookupException, tf2_ros.ConnectivityException, tf2_ros.ExtrapolationException)
@@ -28,6 +32,15 @@ def private_params(node: str, *classes: type, extra: tuple[str, ...] = ()) -> di
     for key in unknown_keys(params, *classes, extra=extra):
         rospy.logwarn("%s: unknown parameter ~%s ignored", node, key)
     return params
+
+
+def save_private_param(node: str, name: str, value) -> None:
+    """Keep `value` as ~`name` on the parameter server (state for a respawned self); a master that
+    is gone is a throttled warning, not a crash."""
+    try:
+        rospy.set_param(f"~{name}", value)
+    except (rospy.ROSException, OSError) as error:
+        rospy.logwarn_throttle(10.0, "%s: ~%s not saved: %s", node, name, error)
 
 
 def lookup_matrix(
@@ -70,6 +83,24 @@ def joint_trajectory(names, positions, duration_s: float, stamp) -> JointTraject
     return msg
 
 
+def rgbd_synchroniser(
+    rgb_topic: str, depth_topic: str, info_topic: str, queue_size: int, slop_s: float | None, callback
+):
+    """rgb + depth images + camera info through message_filters, `callback(rgb, depth, info)` for
+    each set: exact stamps (TimeSynchronizer) when `slop_s` is None, else approximate."""
+    subscribers = [
+        message_filters.Subscriber(rgb_topic, Image, queue_size=2, buff_size=2**24),
+        message_filters.Subscriber(depth_topic, Image, queue_size=2, buff_size=2**24),
+        message_filters.Subscriber(info_topic, CameraInfo, queue_size=2),
+    ]
+    if slop_s is None:
+        synchroniser = message_filters.TimeSynchronizer(subscribers, queue_size)
+    else:
+        synchroniser = message_filters.ApproximateTimeSynchronizer(subscribers, queue_size, slop_s)
+    synchroniser.registerCallback(callback)
+    return synchroniser
+
+
 def grid_from_msg(node: str, msg) -> OccupancyGrid | None:
     """The map of a nav_msgs/OccupancyGrid, or None with a warning when it is unusable."""
     try:
@@ -103,6 +134,49 @@ class BaseCommands:
 
     def stop(self) -> None:
         self.cmd_pub.publish(twist())
+
+
+class MobileBase(BaseCommands):
+    """A differential-drive base on ROS for a node that moves it: the localised pose from tf,
+    the odometry's yaw, the localiser's position sd, /cmd_vel and a /move_base client."""
+
+    def __init__(self, global_frame: str, odom_frame: str, base_frame: str, move_base_wait_s: float) -> None:
+        super().__init__("cmd_vel")
+        self.frames = (global_frame, odom_frame, base_frame)
+        self.move_base_wait_s = move_base_wait_s
+        self.tf_buffer = tf2_ros.Buffer()
+        self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
+        self.move_base = SimpleActionClient("move_base", MoveBaseAction)
+        self._odom_yaw: float | None = None
+        self._pose_sd: float | None = None
+        rospy.Subscriber("odom", Odometry, self._on_odom, queue_size=5)
+        rospy.Subscriber("amcl_pose", PoseWithCovarianceStamped, self._on_estimate, queue_size=5)
+
+    def _on_odom(self, msg: Odometry) -> None:
+        q = msg.pose.pose.orientation
+        self._odom_yaw = yaw_from_quaternion(q.x, q.y, q.z, q.w)
+
+    def _on_estimate(self, msg: PoseWithCovarianceStamped) -> None:
+        sd = position_sd_from_covariance(msg.pose.covariance)
+        if sd is not None:  # an unusable covariance keeps the last sd
+            self._pose_sd = sd
+
+    def pose(self):
+        """(x, y, yaw) of the base in the global frame (latest_pose), None without tf."""
+        return latest_pose(self.tf_buffer, *self.frames)
+
+    def odom_yaw(self) -> float | None:
+        return self._odom_yaw
+
+    def pose_sd(self) -> float | None:
+        return self._pose_sd
+
+    def navigate(self, goal, timeout_s: float, should_stop) -> tuple[bool, str]:
+        """Drive to `goal` (x, y, yaw in the global frame) through /move_base (run_goal)."""
+        target = MoveBaseGoal(pose_stamped(self.frames[0], rospy.Time.now(), *goal))
+        return run_goal(
+            self.move_base, target, timeout_s, should_stop, self.move_base_wait_s, "move_base", self.stop
+        )
 
 
 def twist(linear: float = 0.0, angular: float = 0.0) -> Twist:

@@ -161,3 +161,14 @@ class RemoteEmbedder:
                 self.process.wait(timeout=5.0)
             except subprocess.TimeoutExpired:
                 self.process.kill()
+
+
+def verdicts(due: list, embed, classify, crops_per_face: int) -> tuple[list[tuple[str, float]], str]:
+    """(label, margin) of each due track's crops (`FaceTracks.take_due`) through `embed` and
+    `classify`, and "" -- or every one `unknown` and what failed: a failed embedding must not end
+    the embedding thread, its crops go out unlabelled."""
+    try:
+        embeddings = embed([crop for crops, _, _ in due for crop in crops])
+        return classify(embeddings, crops_per_face), ""
+    except Exception as exc:  # noqa: BLE001 - any failure of the worker or the classifier
+        return [(UNKNOWN, float("nan"))] * len(due), str(exc)
