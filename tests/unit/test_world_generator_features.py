@@ -63,11 +63,8 @@ TRAITS = {
     "photo_faces": lambda w: (
         w.gargamel.face.image is not None and sum(p.face.image is not None for p in w.women) >= 3
     ),
-    "faces_on_stubs_and_diagonals": lambda w: any(
-        (lambda nearest: _stub(nearest) or _slanted(nearest))(
-            min(w.walls, key=lambda wall: wall.distance_to(p.x, p.y))
-        )
-        for p in w.people
+    "faces_on_stubs_and_diagonals": lambda w: (lambda nearest: _stub(nearest) or _slanted(nearest))(
+        min(w.walls, key=lambda wall: wall.distance_to(w.gargamel.x, w.gargamel.y))
     ),
     "crowd": lambda w: len(w.people) == 8,
     "l_shaped": lambda w: any(wall.length >= 1.2 and wall.thickness >= 1.0 for wall in w.walls),

@@ -78,7 +78,7 @@ FEATURES = (
     "wall_stubs",  # two or three short wall pieces (0.6-0.8 m) standing out of the outer walls
     "blocks_on_walls",  # the obstacle cubes flush against walls, one or two more besides
     "photo_faces",  # photographs (worlds/faces_real/) for Gargamel and some women
-    "faces_on_stubs_and_diagonals",  # one or two people hang on a wall stub or a diagonal wall
+    "faces_on_stubs_and_diagonals",  # Gargamel hangs on a wall stub or a diagonal wall
     "crowd",  # eight people: Gargamel and seven women
     "l_shaped",  # a block fills one outer corner, 1.2-1.8 x 1.0-1.5 m: the arena's outline is an L
 )
@@ -277,9 +277,8 @@ def _candidate(
         rng, _wall_spots(walls, grid), 1 + n_women + n_rings - len(corner) - len(special), corner + special
     )
     split = 1 + n_women - len(special)
+    # Gargamel first: on the stub or diagonal, the face the robot must find and visit twice
     face_spots, ring_spots = special + spots[:split], corner + spots[split:]
-    if special:  # anyone may hang there, Gargamel or a woman
-        face_spots = [face_spots[int(k)] for k in rng.permutation(len(face_spots))]
     beside_block = ring_spots[1] if corner else None
     if corner and rng.integers(2):  # the bride's ring (the first) in the corner or beside the block
         ring_spots[0], ring_spots[1] = ring_spots[1], ring_spots[0]
