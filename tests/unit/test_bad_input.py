@@ -523,7 +523,7 @@ def _frame_msgs(frame: str = "camera_depth_optical_frame", rgb_encoding: str = "
 
 @pytest.fixture(scope="module")
 def ring_node_module():
-    return load_node("ring_detector", "ring_detector")
+    return load_node("ring_detector", "ring_detector_node")
 
 
 def _ring_node(module):
@@ -599,7 +599,7 @@ def _point_cloud(points: np.ndarray, rgb: np.ndarray, frame: str) -> PointCloud2
 
 
 def test_cylinder_node_warns_about_empty_all_nan_torn_and_unknown_frame_clouds(warnings_logged):
-    module = load_node("cylinder_detector", "cylinder_detector")
+    module = load_node("cylinder_detector", "cylinder_detector_node")
     node = bare(
         module.CylinderDetectorNode,
         grid=nav_maps.two_rooms(),
@@ -632,7 +632,7 @@ def _detection(frame: str, x: float = 1.0) -> ObjectDetection:
 
 
 def test_robustifier_drops_detections_in_an_unknown_frame_or_with_nan_by_name(warnings_logged):
-    module = load_node("robustifier", "robustifier")
+    module = load_node("robustifier", "robustifier_node")
     added = []
     clusterer = type("Clusterer", (), {"add": lambda _self, detection: added.append(detection)})()
     node = bare(module.RobustifierNode, object_type="ring", frame_id="map", clusterer=clusterer)

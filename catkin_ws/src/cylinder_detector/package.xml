@@ -13,5 +13,6 @@
   <exec_depend>tf2_ros</exec_depend>
   <exec_depend>erazem_msgs</exec_depend>
   <exec_depend>erazem_geometry</exec_depend>
+  <exec_depend>erazem_ros</exec_depend>
   <exec_depend>erazem_colour</exec_depend>
 </package>

@@ -7,17 +7,9 @@ the approach point on the line to the robot, pushed off walls with
 erazem_geometry.walls. Every parameter comes from config/cylinder_detector.yaml.
 """
 
-# ruff: noqa: E402 - the package imports must follow the sys.path fix below
-
 from __future__ import annotations
 
 import itertools
-import os
-import sys
-
-# This script is named like its package: the folder it runs from (sys.path[0],
-# catkin's devel relay folder or nodes/) would shadow the `cylinder_detector` package.
-sys.path = [p for p in sys.path if not os.path.isfile(os.path.join(p or os.curdir, "cylinder_detector.py"))]
 import math
 
 import rospy
@@ -35,10 +27,10 @@ from cylinder_detector.detector import (
 )
 from erazem_colour.classifier import DEFAULT_MODEL_PATH, ColourClassifier
 from erazem_geometry.grid import OccupancyGrid
-from erazem_geometry.messages import pose_from_xyz_yaw
 from erazem_geometry.transforms import matrix_from_transform_msg, transform_points
 from erazem_geometry.views import ViewChangeGate, ViewGateConfig
 from erazem_msgs.msg import ObjectDetection
+from erazem_ros.detections import detection_msg
 
 
 class CylinderDetectorNode:
@@ -134,17 +126,11 @@ class CylinderDetectorNode:
                 f"cylinder_detector: no room to approach the cylinder at ({cx:.2f}, {cy:.2f})",
             )
             return
-        detection = ObjectDetection()
-        detection.header.stamp = stamp
-        detection.header.frame_id = self.map_frame
-        detection.id = f"cylinder-{next(self.ids)}"
-        detection.object_pose = pose_from_xyz_yaw(cx, cy, cz, 0.0)
-        detection.approaching_point_pose = pose_from_xyz_yaw(
-            goal[0], goal[1], 0.0, math.atan2(cy - goal[1], cx - goal[0])
+        approach = (goal[0], goal[1], math.atan2(cy - goal[1], cx - goal[0]))
+        cylinder_id, colour = f"cylinder-{next(self.ids)}", self.classifier.predict_one(found.mean_rgb)
+        detection = detection_msg(
+            stamp, self.map_frame, cylinder_id, "cylinder", (cx, cy, cz), 0.0, approach, colour=colour
         )
-        detection.color = self.classifier.predict_one(found.mean_rgb)
-        detection.type = "cylinder"
-        detection.detection_count = 1
         self.publisher.publish(detection)
 
 

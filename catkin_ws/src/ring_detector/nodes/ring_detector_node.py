@@ -8,17 +8,9 @@ erazem_geometry.walls). Every parameter comes from
 config/ring_detector.yaml.
 """
 
-# ruff: noqa: E402 - the package imports must follow the sys.path fix below
-
 from __future__ import annotations
 
 import itertools
-import os
-import sys
-
-# This script is named like its package: the folder it runs from (sys.path[0],
-# catkin's devel relay folder or nodes/) would shadow the `ring_detector` package.
-sys.path = [p for p in sys.path if not os.path.isfile(os.path.join(p or os.curdir, "ring_detector.py"))]
 
 import message_filters
 import numpy as np
@@ -32,10 +24,10 @@ from erazem_colour.classifier import DEFAULT_MODEL_PATH, ColourClassifier
 from erazem_geometry.camera import PinholeCamera
 from erazem_geometry.grid import OccupancyGrid
 from erazem_geometry.images import depth_from_msg, rgb_from_msg
-from erazem_geometry.messages import pose_from_xyz_yaw
 from erazem_geometry.transforms import matrix_from_transform_msg
 from erazem_geometry.views import ViewChangeGate, ViewGateConfig
 from erazem_msgs.msg import ObjectDetection
+from erazem_ros.detections import crop_msg, detection_msg
 from ring_detector.approach import facing_yaw, ring_approach
 from ring_detector.detector import RingParams, detect_rings
 
@@ -155,20 +147,19 @@ class RingDetectorNode:
                     f"ring_detector: no approach point for the ring at ({x:.2f}, {y:.2f}); skipped",
                 )
                 continue
-            ax, ay, ayaw = approach
-            detection = ObjectDetection()
-            detection.header.stamp = depth_msg.header.stamp
-            detection.header.frame_id = self.map_frame
-            detection.id = f"ring-{next(self.ids)}"
             x0, y0, x1, y1 = ring.bounding_box
-            detection.image = self.bridge.cv2_to_imgmsg(
-                np.ascontiguousarray(rgb[y0:y1, x0:x1]), encoding="rgb8"
+            ring_id, crop = f"ring-{next(self.ids)}", crop_msg(rgb[y0:y1, x0:x1])
+            detection = detection_msg(
+                depth_msg.header.stamp,
+                self.map_frame,
+                ring_id,
+                "ring",
+                (x, y, z),
+                facing_yaw(approach[2]),
+                approach,
+                colour=self.colour_of(ring),
+                image=crop,
             )
-            detection.object_pose = pose_from_xyz_yaw(x, y, z, facing_yaw(ayaw))
-            detection.approaching_point_pose = pose_from_xyz_yaw(ax, ay, 0.0, ayaw)
-            detection.color = self.colour_of(ring)
-            detection.type = "ring"
-            detection.detection_count = 1
             self.publisher.publish(detection)
 
 

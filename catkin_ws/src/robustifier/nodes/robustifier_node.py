@@ -9,28 +9,19 @@ trusted go to ~candidate_topic on the re-send timer; markers go to
 ~marker_topic. All thresholds come from config/robustifier_<type>.yaml.
 """
 
-# ruff: noqa: E402 - the package imports must follow the sys.path fix below
-
 from __future__ import annotations
 
-import os
-import sys
 import threading
-
-# This script is named like its package: the folder it runs from (sys.path[0],
-# catkin's devel relay folder or nodes/) would shadow the `robustifier` package.
-sys.path = [p for p in sys.path if not os.path.isfile(os.path.join(p or os.curdir, "robustifier.py"))]
 
 import rospy
 from nav_msgs.msg import OccupancyGrid as OccupancyGridMsg
-from sensor_msgs.msg import Image
 from visualization_msgs.msg import MarkerArray
 
 from erazem_geometry.grid import OccupancyGrid
-from erazem_geometry.messages import pose_from_xyz_yaw
 from erazem_geometry.transforms import yaw_from_quaternion
 from erazem_msgs.msg import ObjectDetection
 from erazem_msgs.srv import ForgetObject
+from erazem_ros.detections import detection_msg
 from robustifier.approach import reachable_approach
 from robustifier.clustering import Detection, ObjectClusterer, TrackedObject, session_id_prefix
 from robustifier.markers import object_markers
@@ -196,19 +187,19 @@ class RobustifierNode:
         self, obj: TrackedObject, object_id: str, approach: tuple[float, float, float]
     ) -> ObjectDetection:
         """The object's estimate as an ObjectDetection (map frame)."""
-        msg = ObjectDetection()
-        msg.header.frame_id = self.frame_id
-        msg.header.stamp = rospy.Time.from_sec(obj.members[-1].stamp)
-        msg.id = object_id
-        msg.image = obj.latest_image or Image()
-        x, y, z = (float(v) for v in obj.position)
-        msg.object_pose = pose_from_xyz_yaw(x, y, z, obj.side_angle)
-        msg.approaching_point_pose = pose_from_xyz_yaw(approach[0], approach[1], 0.0, approach[2])
-        msg.color = obj.color
-        msg.face_label = obj.face_label
-        msg.type = self.object_type
-        msg.detection_count = obj.inlier_count
-        return msg
+        return detection_msg(
+            rospy.Time.from_sec(obj.members[-1].stamp),
+            self.frame_id,
+            object_id,
+            self.object_type,
+            obj.position,
+            obj.side_angle,
+            approach,
+            colour=obj.color,
+            face_label=obj.face_label,
+            image=obj.latest_image,
+            detection_count=obj.inlier_count,
+        )
 
     def publish_markers(self) -> None:
         markers = object_markers(
