@@ -138,9 +138,14 @@ def borne_out(row: dict) -> bool:
 def _world_file(mission: Mission, run: Path) -> tuple[Path | str, list[str]]:
     """The world file the mission runs on (a generated one is written into its run folder) and its features."""
     if not mission.is_generated:
-        from erazem_world import load_world
+        import yaml
 
-        return mission.world, list(getattr(load_world(mission.world), "features", ()) or [])
+        from erazem_world import load_world
+        from erazem_world.world import resolve_world_path
+
+        load_world(mission.world)  # a world that does not load is this row's failure, before any launch
+        data = yaml.safe_load(resolve_world_path(mission.world).read_text())
+        return mission.world, list(data.get("features", []))  # a generated world written elsewhere has some
     from erazem_world.generator import generate_world_data, write_world
 
     seed = int(mission.world[len(GENERATED_PREFIX) :])
