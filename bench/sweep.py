@@ -96,7 +96,10 @@ def sweep_faults() -> dict[str, tuple[tuple[tuple[str, str], ...], bool]]:
 
 
 def git_commit() -> str:
-    done = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, text=True)
+    """The checkout's commit, `-dirty` when tracked files differ from it (the missions ran that code)."""
+    done = subprocess.run(
+        ["git", "describe", "--always", "--dirty", "--abbrev=7"], cwd=ROOT, capture_output=True, text=True
+    )
     return done.stdout.strip() or "unknown"
 
 
