@@ -423,3 +423,13 @@ def test_an_unsure_colour_is_not_taken_but_asked_again_in_other_words():
     assert (outcome.status, outcome.say, talk.value) == ("ask_again", WOMAN_COLOUR_REASK, None)
     assert "low confidence" in outcome.reason
     assert talk.on_heard("i love red").value == "red"
+
+
+def test_an_unsure_colour_heard_again_the_same_is_taken():
+    talk = Conversation("colour")
+    talk.on_heard("i love green", sure=False)
+    assert talk.on_heard("yellow", sure=False).status == "ask_manual"  # another value: not taken
+    outcome = talk.on_heard("green is lovely", sure=False)
+    assert outcome.status == "ask_manual" and talk.value is None  # does not agree with yellow
+    outcome = talk.on_heard("my favourite colour is green", sure=False)
+    assert (outcome.status, outcome.value, talk.answered_by) == ("answered", "green", "speech")

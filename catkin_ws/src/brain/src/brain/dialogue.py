@@ -587,9 +587,10 @@ class Conversation:
     """One question to one person: ask, re-ask after a failed attempt, then ask the operator.
 
     A failed attempt is a time-out, a mumble, a greeting, a "what do you mean?" or a reply the
-    parser does not understand, or an answer heard with low confidence (not taken). An unsure
-    yes/no that matters (the verdict, the marriage) is confirmed instead: the robot repeats it and
-    asks again; a reply that agrees, or a sure one, answers; anything else is a failed attempt.
+    parser does not understand, or an answer heard with low confidence (not taken yet: the next
+    reply answers if it agrees, or if it is sure). An unsure yes/no that matters (the verdict, the
+    marriage) is confirmed instead of re-asked: the robot repeats it and asks again; a reply that
+    does not agree and is not sure is then a failed attempt.
     A sure answer is taken at once, so confirmation costs no time then. After `max_spoken_attempts` failures the answer is asked through
     the terminal or /speech/manual; a manual time-out (or `max_manual_attempts` typed answers
     that are not understood) ends the conversation as failed.
@@ -626,30 +627,34 @@ class Conversation:
 
     def on_heard(self, text: str, sure: bool = True) -> Outcome:
         """A reply heard on /speech/heard (`sure`) or /speech/heard_unsure (the recogniser's
-        confidence was low: the answer is confirmed if it is a yes/no that matters, else not taken)."""
+        confidence was low). An unsure value is taken only when the next reply agrees with it (or
+        a sure reply gives a value): a yes/no that matters is confirmed at once, any other answer
+        is asked again in other words, which counts as a failed attempt."""
         self._require_open()
         value = self.kind.parse(text)
         pending, self.unconfirmed = self.unconfirmed, None
-        if pending is not None:
-            if value is not None and (sure or value == pending):
-                how = "confirmed" if value == pending else "corrected"
-                return self._answered(value, "speech", f"{how} {pending} by {text!r}")
+        if value is not None and (sure or value == pending):
+            if pending is None:
+                return self._answered(value, "speech", f"understood {text!r}")
+            how = "confirmed" if value == pending else "corrected"
+            return self._answered(value, "speech", f"{how} the unsure {pending} by {text!r}")
+        if pending is not None and self.kind.confirm is not None:
             return self._spoken_failure(
                 f"confirmation of {pending} not understood: {text!r}", self.kind.reask
             )
-        if value is not None and sure:
-            return self._answered(value, "speech", f"understood {text!r}")
-        if self.phase == "manual":
-            if value is not None:  # the operator is asked already: an unsure answer is not taken
-                return Outcome("ask_manual", prompt=self.kind.manual_prompt, reason=f"unsure {text!r}")
-            return Outcome("ask_manual", prompt=self.kind.manual_prompt, reason=f"ignored {text!r}")
-        if value is not None and self.kind.confirm is not None:
-            self.unconfirmed = value
-            self.confirmations += 1
-            self._next_say = confirmation_question(self.kind, value)
-            return Outcome("ask_again", say=self._next_say, reason=f"unsure {value} in {text!r}: confirming")
         if value is not None:
+            self.unconfirmed = value
+            if self.phase == "manual":  # the operator is asked already; an agreeing reply still answers
+                return Outcome("ask_manual", prompt=self.kind.manual_prompt, reason=f"unsure {text!r}")
+            if self.kind.confirm is not None:
+                self.confirmations += 1
+                self._next_say = confirmation_question(self.kind, value)
+                return Outcome(
+                    "ask_again", say=self._next_say, reason=f"unsure {value} in {text!r}: confirming"
+                )
             return self._spoken_failure(f"heard with low confidence: {text!r}", self.kind.reask)
+        if self.phase == "manual":
+            return Outcome("ask_manual", prompt=self.kind.manual_prompt, reason=f"ignored {text!r}")
         reason = non_answer_reason(text)
         detail = _REASONS[reason] if reason else "not understood"
         return self._spoken_failure(f"{detail}: {text!r}", self.kind.reask)
