@@ -3,7 +3,7 @@
 The brain cannot sense a coin in a well or a ring in its gripper; it ends DONE when the
 woman it brought a ring to says yes. The simulator's /sim/events know what happened: a
 coin fell into a well (`coin_tossed`), the arm picked a ring off its wall (`ring_picked`)
-and brought it where a woman hears the robot (`ring_delivered`). A DONE is borne out when
+and held it out to the woman the robot faced (`ring_delivered`, the offer_ring pose). A DONE is borne out when
 a woman who will marry and whom Gargamel likes got the ring of her favourite colour, and a
 coin went into the well of that colour.
 """

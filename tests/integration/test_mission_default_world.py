@@ -110,6 +110,23 @@ def test_coin_ring_and_yes_are_for_the_accepted_woman(mission):
     assert answers and parse_yes_no(answers[-1]) is True
 
 
+def test_a_ring_is_delivered_only_where_it_is_offered_before_the_marriage_question(mission):
+    """Handing over is an act: the simulator's ring_delivered fires when the arm holds the ring
+    out to the woman the robot faces (offer_ring), not when a carried ring passes a woman."""
+    answered = named(mission["events"], "answered")
+    delivered = named(mission["events"], "ring_delivered")
+    assert delivered, "the ring was never offered"
+    for delivery in delivered:
+        replies = [
+            e["text"]
+            for e in answered
+            if e["who"] == delivery["woman"] and delivery["time"] <= e["time"] <= delivery["time"] + 60.0
+        ]
+        assert replies and parse_yes_no(replies[0]) is not None, (
+            f"{delivery} was not followed by her answer to the marriage question: {replies}"
+        )
+
+
 def test_every_no_led_back_to_finding_a_woman(mission):
     answered = named(mission["events"], "answered")
     gargamel_no = [e for e in answered if e["who"] == "gargamel" and parse_yes_no(e["text"]) is False]

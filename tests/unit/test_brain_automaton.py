@@ -163,6 +163,9 @@ class FakeBody:
     def drop_ring(self):
         return self._task("drop_ring")
 
+    def offer_ring(self):
+        return self._task("offer_ring")
+
     def ask(self, kind, person_id, first_try):
         self.calls.append(("ask", kind, person_id))
         script = self.answers.get((kind, person_id), [])
@@ -771,6 +774,20 @@ def test_approaching_woman_2_yes_no_or_no_answer(script, expected):
     assert mission.state == expected
     assert ("woman_3" in body.memory.excluded_women) is (expected == State.FINDING_WOMAN)
     assert body.memory.held_ring == "green" and ("drop_ring",) not in body.calls, "her no keeps the ring"
+    offered = body.calls.index(("offer_ring",))
+    assert offered < body.calls.index(("ask", "marry", "woman_3")), "the ring is held out before she is asked"
+
+
+def test_a_ring_that_cannot_be_offered_fails_the_delivery_without_asking():
+    body = story_body(failing={"offer_ring"})
+    body.memory.update(face("woman_3", -1.8, 2.4))
+    body.memory.held_ring = "green"
+    body.answers[("marry", "woman_3")] = [yes(True)]
+    mission = run_states(body, State.APPROACHING_WOMAN_2, woman="woman_3")
+    assert mission.state == State.FAILED and "could not offer the green ring" in mission.reason, (
+        mission.reason
+    )
+    assert ("ask", "marry", "woman_3") not in body.calls
 
 
 def test_a_refused_ring_goes_to_the_next_woman_who_likes_its_colour_without_a_new_pick():

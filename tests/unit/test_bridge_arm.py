@@ -48,6 +48,26 @@ def test_drop_pose_lowers_the_tip_below_the_release_height_beside_the_robot():
     assert tip[2] < BRIDGE["sim"]["events"]["ring_release_height_m"] - 0.05
 
 
+def test_offer_pose_holds_the_ring_out_ahead_and_never_lets_it_go_on_the_way():
+    events = BRIDGE["sim"]["events"]
+    tip = tip_above_floor("offer_ring")
+    assert tip == pytest.approx([0.40, 0.0, 0.55], abs=0.005)
+    assert tip[0] - 0.0 >= events["offer_min_reach_m"] and tip[2] >= events["offer_min_height_m"]
+    hold, offer = np.array(POSES["poses"]["hold_ring"]), np.array(POSES["poses"]["offer_ring"])
+    for start, goal in ((hold, offer), (offer, hold)):
+        heights = [
+            tip_in_base(ARM, start + t * (goal - start))[2, 3] + BASE_LINK_Z for t in np.linspace(0, 1, 41)
+        ]
+        assert min(heights) > events["ring_release_height_m"] + 0.1, (
+            "the joint-space path dips to the release height"
+        )
+
+
+def test_movement_knows_the_same_poses_as_the_simulated_arm():
+    movement = yaml.safe_load((CONFIG_DIR.parents[1] / "movement/config/arm.yaml").read_text())
+    assert movement["poses"] == POSES["poses"]
+
+
 def test_joint_names_match():
     assert tuple(POSES["joint_names"]) == JOINT_NAMES
 

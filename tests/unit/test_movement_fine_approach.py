@@ -198,7 +198,9 @@ ARM = ArmPoses.from_dict(
         "joint_names": ["a"],
         "poses": {
             n: [float(i)]
-            for i, n in enumerate(["home", "toss_coin", "reach_ring_right", "hold_ring", "drop_ring"])
+            for i, n in enumerate(
+                ["home", "toss_coin", "reach_ring_right", "hold_ring", "drop_ring", "offer_ring"]
+            )
         },
         "toss_reach_m": {"toss_coin": 0.35},
         "ring_reach_m": {"reach_ring_right": 0.35},
@@ -375,3 +377,18 @@ def test_a_ring_still_on_the_hook_after_a_drop_fails_the_drop():
     robot.move_arm = lambda positions, timeout_s, should_stop: (True, "")  # the ring sticks
     outcome = run.run(Task("drop_ring"), never, lambda *a: None)
     assert not outcome.success and "still on the hook" in outcome.reason, outcome.reason
+
+
+def test_a_ring_is_offered_held_out_ahead_and_taken_back_and_not_without_one_on_the_hook():
+    robot = FakeRobot()
+    run = runner(robot)
+    assert run.run(Task("pick_ring"), never, lambda *a: None).success
+    offered = run.run(Task("offer_ring"), never, lambda *a: None)
+    assert offered.success, offered.reason
+    assert robot.arm_poses[-2:] == [ARM.poses["offer_ring"], ARM.poses["hold_ring"]]
+    assert robot.hook is True, "the ring stays on the hook until she says yes"
+    empty = FakeRobot()
+    empty.hook = False
+    outcome = runner(empty).run(Task("offer_ring"), never, lambda *a: None)
+    assert not outcome.success and "no ring to offer" in outcome.reason, outcome.reason
+    assert empty.arm_poses == [], "the arm is not held out with nothing on it"

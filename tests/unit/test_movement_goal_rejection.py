@@ -11,7 +11,7 @@ def test_every_kind_in_the_map_frame_is_accepted_at_either_placement(kind):
         assert goal_rejection(kind, placement, "map", "map") is None
 
 
-@pytest.mark.parametrize("kind", ["localise", "wander", "toss_coin", "pick_ring", "drop_ring"])
+@pytest.mark.parametrize("kind", ["localise", "wander", "toss_coin", "pick_ring", "drop_ring", "offer_ring"])
 def test_kinds_that_need_no_target_are_accepted_without_one(kind):
     assert goal_rejection(kind, "end", "", "map") is None
 

@@ -295,6 +295,9 @@ class RosBody:
     def drop_ring(self) -> TaskResult:
         return self._task(self._goal("drop_ring", "refused ring"))
 
+    def offer_ring(self) -> TaskResult:
+        return self._task(self._goal("offer_ring", "ring for the woman faced"))
+
     def say(self, text: str) -> None:
         self.say_pub.publish(String(text))
 

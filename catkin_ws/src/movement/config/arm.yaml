@@ -20,6 +20,8 @@ poses:
   hold_ring: [-1.514, -0.3, 1.2, 0.4]
   # Tip pointing down 0.20 m above the floor, 0.35 m to the right: a held ring drops there.
   drop_ring: [-1.514, 1.229, 1.638, 0.275]
+  # Tip horizontal 0.55 m up, 0.40 m ahead: the held ring offered to the woman it faces.
+  offer_ring: [0.0, 0.441, 1.942, -0.812]
 # m: how far ahead of the robot centre each toss pose puts the tip (the variant nearest
 # the well's measured distance is used).
 toss_reach_m: {toss_coin_near: 0.30, toss_coin: 0.35, toss_coin_far: 0.40}

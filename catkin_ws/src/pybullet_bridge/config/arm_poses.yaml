@@ -24,3 +24,7 @@ poses:
   # Tip pointing down 0.20 m above the floor, 0.35 m to the robot's right: below
   # the simulator's ring_release_height_m, so a held ring drops there.
   drop_ring: [-1.514, 1.229, 1.638, 0.275]
+  # Tip horizontal, 0.55 m above the floor, 0.40 m in front of the robot centre: the held
+  # ring offered to the woman the robot faces (the simulator's ring_delivered needs it).
+  # The way there from hold_ring keeps the tip above 0.5 m, so the ring is not let go.
+  offer_ring: [0.0, 0.441, 1.942, -0.812]

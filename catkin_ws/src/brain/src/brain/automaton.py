@@ -105,6 +105,7 @@ class Body(Protocol):
     def toss_coin(self, well: TrustedObject) -> TaskResult: ...
     def pick_ring(self, ring: TrustedObject) -> TaskResult: ...
     def drop_ring(self) -> TaskResult: ...
+    def offer_ring(self) -> TaskResult: ...
     def ask(self, kind: str, person_id: str, first_try: bool) -> TaskResult: ...
     def show_image(self, face: TrustedObject) -> None: ...
     def say(self, text: str) -> None: ...
@@ -270,10 +271,16 @@ class Mission:
         return False
 
     def _talk_to(
-        self, face: TrustedObject, kind: str, label: str, before_asking: Callable[[], None] = lambda: None
+        self,
+        face: TrustedObject,
+        kind: str,
+        label: str,
+        before_asking: Callable[[], TaskResult | None] = lambda: None,
     ) -> TaskResult:
         """Approach a person and ask. If nobody answers, ask again from a step closer, then once
-        more after walking to the approach point afresh.
+        more after walking to the approach point afresh. `before_asking` runs once the robot
+        faces the person (show a picture, offer the ring); a failed TaskResult from it ends
+        the talk with its reason.
 
         The fresh walk is for a robot whose estimate was wrong at the first approach (kidnapped,
         or drifted): the localiser has found it again since, and a nudge from a wrong place
@@ -281,7 +288,9 @@ class Mission:
         moved = self.body.approach(face.approach, label)
         if not moved.success:
             return TaskResult(False, f"could not reach {label}: {moved.reason}")
-        before_asking()
+        prepared = before_asking()
+        if prepared is not None and not prepared.success:
+            return TaskResult(False, prepared.reason)
         answer = self.body.ask(kind, face.label, first_try=True)
         if answer.success:
             return answer
@@ -547,9 +556,17 @@ class Mission:
         self.memory.held_ring = colour
         return "picked", f"the {colour} ring is in the arm"
 
+    def _offer_ring(self) -> TaskResult:
+        """Hold the ring out to the woman the robot now faces: handing it over is an act (the
+        ring is hers only if she says yes; a refused one stays in the arm)."""
+        offered = self.body.offer_ring()
+        if not offered.success:
+            return TaskResult(False, f"could not offer the {self.memory.held_ring} ring: {offered.reason}")
+        return offered
+
     def approaching_woman_2(self) -> tuple[str, str]:
         face = self.memory.person(self.woman)
-        answer = self._talk_to(face, "marry", self.woman)
+        answer = self._talk_to(face, "marry", self.woman, before_asking=self._offer_ring)
         if not answer.success:
             return "failed", f"{self.woman} did not say whether she will marry Gargamel: {answer.reason}"
         if answer.value:

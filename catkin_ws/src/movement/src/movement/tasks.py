@@ -31,7 +31,8 @@ WANDER = "wander"
 TOSS_COIN = "toss_coin"
 PICK_RING = "pick_ring"
 DROP_RING = "drop_ring"
-KINDS = (LOCALISE, APPROACH, FINE_APPROACH, WANDER, TOSS_COIN, PICK_RING, DROP_RING)
+OFFER_RING = "offer_ring"
+KINDS = (LOCALISE, APPROACH, FINE_APPROACH, WANDER, TOSS_COIN, PICK_RING, DROP_RING, OFFER_RING)
 TARGETED = (APPROACH, FINE_APPROACH, TOSS_COIN, PICK_RING)  # kinds that take a target (arm: optional)
 
 
@@ -109,6 +110,7 @@ class ArmPoses:
     home: str = "home"
     hold_ring: str = "hold_ring"
     drop_ring: str = "drop_ring"
+    offer_ring: str = "offer_ring"
 
     @classmethod
     def from_dict(cls, data: dict) -> ArmPoses:
@@ -120,7 +122,16 @@ class ArmPoses:
                 raise ValueError(f"arm pose {name} has {len(values)} values, expected {len(names)}")
         toss = {str(k): float(v) for k, v in data["toss_reach_m"].items()}
         ring = {str(k): float(v) for k, v in data["ring_reach_m"].items()}
-        needed = [*toss, *ring, "toss_coin", "reach_ring_right", "home", "hold_ring", "drop_ring"]
+        needed = [
+            *toss,
+            *ring,
+            "toss_coin",
+            "reach_ring_right",
+            "home",
+            "hold_ring",
+            "drop_ring",
+            "offer_ring",
+        ]
         missing = [n for n in needed if n not in poses]
         if missing:
             raise ValueError(f"arm poses missing: {', '.join(missing)}")
@@ -154,6 +165,7 @@ class TaskRunner:
             TOSS_COIN: self.toss_coin,
             PICK_RING: self.pick_ring,
             DROP_RING: self.drop_ring,
+            OFFER_RING: self.offer_ring,
         }
         handler = handlers.get(task.kind)
         if handler is None:
@@ -475,6 +487,17 @@ class TaskRunner:
         if self._wait_hook(False, should_stop) is False:
             return Outcome(True, f"{reason}; the hook reads empty")
         return Outcome(False, f"the ring is still on the hook after {reason}")
+
+    def offer_ring(self, task: Task, should_stop: StopCheck, report: Report) -> Outcome:
+        """Hold the ring out ahead to the person the robot faces, then take it back over the
+        robot's side: handing over is an act, not a place the robot passes (the ring stays on
+        the hook until she says yes; a refused ring is carried on)."""
+        if self.config.hook_check_s > 0 and self._wait_hook(True, should_stop) is not True:
+            return Outcome(False, "no ring to offer: the hook reads empty")
+        ok, reason = self._arm_sequence(
+            [self.arm.offer_ring, self.arm.hold_ring], self.config.arm_hold_s, should_stop
+        )
+        return Outcome(ok, reason)
 
     def _wait_hook(self, wanted: bool, should_stop: StopCheck) -> bool | None:
         """The hook switch's reading once it reads `wanted`, or its last reading after

@@ -6,6 +6,12 @@ edges, so one coin toss is one event) and keeps track of the ring the arm holds.
 A held ring is let go (`ring_dropped`) when the tip goes down below
 `ring_release_height_m`; it then lies on the floor and cannot be picked again,
 so a robot whose woman refused can fetch a ring of the next woman's colour.
+A ring is delivered only when the robot offers it: it stands within reach of the
+woman's face, facing her, and holds the arm out towards her (the tip at least
+`offer_min_reach_m` nearer her face than the robot's centre, at least
+`offer_min_height_m` up). Driving past a woman with the ring held over the robot's
+side delivers nothing; of several women within reach only the one the tip is
+nearest gets it.
 """
 
 from __future__ import annotations
@@ -30,6 +36,8 @@ class EventConfig:
     ring_floor_z_m: float = 0.015
     delivery_range_m: float = 1.0
     delivery_facing_tolerance_deg: float = 45.0
+    offer_min_reach_m: float = 0.3
+    offer_min_height_m: float = 0.45
     collision_debounce_s: float = 1.0
 
 
@@ -55,7 +63,7 @@ class EventMonitor:
         events = self._coins(now, tip_xyz)
         events += self._release(now, tip_xyz)
         events += self._rings(now, tip_xyz)
-        events += self._deliveries(now, robot_xy_yaw)
+        events += self._deliveries(now, robot_xy_yaw, tip_xyz)
         return events
 
     def collision(self, now: float, touching: str | None) -> list[dict]:
@@ -105,14 +113,24 @@ class EventMonitor:
                 return [{"event": "ring_picked", "time": now, "colour": self.world.rings[i].colour}]
         return []
 
-    def _deliveries(self, now: float, robot: tuple[float, float, float]) -> list[dict]:
-        if self.held_ring is None:
+    def _deliveries(self, now: float, robot: tuple[float, float, float], tip: np.ndarray) -> list[dict]:
+        """`ring_delivered` when the held ring is offered to the woman the robot faces (module doc)."""
+        if self.held_ring is None or tip[2] < self.config.offer_min_height_m:
             return []
-        events = []
-        for woman in self.world.women:
-            key = (self.held_ring, woman.id)
-            if key not in self.delivered and can_hear(woman, *robot, self._delivery_hearing):
-                self.delivered.add(key)
-                colour = self.world.rings[self.held_ring].colour
-                events.append({"event": "ring_delivered", "time": now, "colour": colour, "woman": woman.id})
-        return events
+        offered_to = [
+            (math.hypot(tip[0] - woman.x, tip[1] - woman.y), woman)
+            for woman in self.world.women
+            if can_hear(woman, *robot, self._delivery_hearing)
+            and math.hypot(robot[0] - woman.x, robot[1] - woman.y)
+            - math.hypot(tip[0] - woman.x, tip[1] - woman.y)
+            >= self.config.offer_min_reach_m
+        ]
+        if not offered_to:
+            return []
+        woman = min(offered_to, key=lambda pair: pair[0])[1]
+        key = (self.held_ring, woman.id)
+        if key in self.delivered:
+            return []
+        self.delivered.add(key)
+        colour = self.world.rings[self.held_ring].colour
+        return [{"event": "ring_delivered", "time": now, "colour": colour, "woman": woman.id}]
