@@ -237,6 +237,23 @@ def perception_rows() -> list[Row]:
                     f"default world, {objects['frames']} frames; `objects.json`",
                 )
             )
+    false_wells = load("false_wells.json")
+    if false_wells:
+        shipped = false_wells.get("shipped", false_wells)  # the detector as it ships (with its shape check)
+        total = shipped["total"]
+        without = false_wells.get("without_shape_check", {}).get("total")
+        rows.append(
+            Row(
+                "wells",
+                "false wells at obstacle cubes; wells detected, of views of them",
+                f"{total['false_wells']} in {total['cube_views']} views of cubes; "
+                f"{total['well_detection_rate']:.3f} of {total['well_views']} views of wells"
+                + (f" (without the shape check: {without['false_wells']} false)" if without else ""),
+                "`python3 bench/bench_false_wells.py`",
+                f"{worlds_text([w['world'] for w in shipped['worlds']])} (never tuned on), the true pose and four"
+                " poses off by the localiser's error; `false_wells.json`",
+            )
+        )
     colours = load("colours.json")
     if colours:
         chosen = colours["chosen"]
@@ -421,6 +438,7 @@ SECTIONS: list[Callable[[], list[Row]]] = [
 # the README's short table leaves these to docs/results.md
 RESULTS_PAGE_ONLY = {
     ("planner", "drives grazing wells"),
+    ("wells", "false wells at obstacle cubes"),
     ("planner", "global plan"),
     ("localiser", "update time"),
     ("robustifier", ""),
