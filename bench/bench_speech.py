@@ -1,21 +1,25 @@
 #!/usr/bin/env python3
-"""Speech benchmark: how well the listener understands the simulated people, and how fast.
+"""Speech benchmark: does the robot act on what people said, per voice, at 20 and 10 dB?
 
-Every answer kind (preferences, colour, yes/no) in two wording sets, the simulator's own
-phrasings (pybullet_bridge.people) and wordings it never produces, spoken by espeak-ng in the
-people's voices, mixed with room noise at each SNR and recognised by each recogniser mode
-(erazem_speech.recogniser.MODES). An answer is understood when brain.dialogue's parser gets the
-true value from the recognised text, wrong when it gets another value (the dialogue acts on it),
-missed when it gets none (the dialogue asks again); "within2" also counts the second try of a
-missed answer (the re-ask: the next wording of the same kind and value, fresh noise) for the sim
-phrasings. Non-answers (the simulator's mumbles, greetings, "what do you mean?") are
-understood when no parser takes a value from them (wrong: a value the dialogue would act on).
-Each answer is decoded with the
-model of its question's topic, as the listener does (--no-topic-models: one model for all; a
-non-answer gets the topics in turn). Latency is the decoding wall time per utterance on this machine. Prints a table, writes bench/results/speech.json.
+Every answer (the simulator's own phrasings, pybullet_bridge.people, and wordings it never
+produces) is spoken by espeak-ng in every voice of its speaker's role, mixed with room noise and
+recognised as the listener does (erazem_speech/config/listener.yaml: the question's topic model,
+the confidence and its two thresholds). Each answer then runs through brain.dialogue's own
+Conversation: a sure answer is taken, an unsure one is asked again (in other words: the next
+wording of the same value, fresh noise), an unsure yes/no is confirmed, and two failures go to the
+operator. Reported per voice and SNR:
 
-    python3 bench/bench_speech.py                          # every mode, 30 / 20 / 10 dB
-    python3 bench/bench_speech.py --modes domain_lm --snrs 20
+- first: the first reply's value taken and right / taken and wrong (`wrong1`: sure but wrong);
+- within2: the right value taken before the operator is asked (two spoken tries; a confirmation
+  is one more turn), `wrong`: the dialogue ends on a wrong value, `manual`: the operator is asked;
+- non-answers (mumbles, greetings, "what do you mean?"): `valued`, the share taken as a sure value.
+
+Targets (issue 39): at 20 dB wrong <= 0.5 %, non-answers valued <= 3 %, within2 >= 0.97 for the
+sim phrasings; at 10 dB wrong <= 1 %. Writes bench/results/speech.json.
+
+    python3 bench/bench_speech.py                  # 20 and 10 dB, seed 1
+    python3 bench/bench_speech.py --snrs 20 --seeds 1 2 3
+    python3 bench/bench_speech.py --set second_opinion_warp=0 --out /tmp/speech.json  # a variant
 """
 
 from __future__ import annotations
@@ -26,146 +30,162 @@ import os
 import platform
 import sys
 import time
-from dataclasses import asdict, replace
+from collections import defaultdict
 from pathlib import Path
+
+import numpy as np
+import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "bench" / "results" / "speech.json"
+LISTENER_YAML = ROOT / "catkin_ws/src/erazem_speech/config/listener.yaml"
 
 
-def second_tries(recogniser, trials, cases, speech, seed):
-    """For each sim trial missed (no value), one more try with the next case of the same kind and value."""
-    import numpy as np
-    from speech_eval import PARSERS, noisy, synthesise
+class Ear:
+    """The listener's decision for one utterance: (text, 'sure' | 'unsure' | 'rejected')."""
 
-    within = []
-    for i, trial in enumerate(trials):
-        if trial.outcome != "missed" or trial.case.wording != "sim":
-            within.append(trial.outcome == "understood")  # a wrong answer is acted on, never re-asked
-            continue
-        same = [c for c in cases if c.kind == trial.case.kind and c.truth == trial.case.truth]
-        again = same[(same.index(trial.case) + 1) % len(same)]
-        key = f"{again.voice}|{again.text}"
-        if key not in speech:
-            speech[key] = synthesise(again.text, again.voice)
-        rng = np.random.default_rng([seed, 7, i])
-        heard = recogniser.recognise(noisy(speech[key], trial.snr, rng), topic=again.question_topic)
-        within.append(PARSERS[again.kind](heard.text) == again.truth)
-    return within
+    def __init__(self, recogniser, sure_at: float, unsure_at: float):
+        self.recogniser, self.sure_at, self.unsure_at = recogniser, sure_at, unsure_at
+        self.seconds: list[float] = []
+
+    def hear(self, samples, topic):
+        from erazem_speech.recogniser import grade
+
+        result = self.recogniser.recognise(samples, topic=topic)
+        self.seconds.append(result.seconds)
+        how = grade(result.confidence, self.sure_at, self.unsure_at) if result.text else "rejected"
+        return result.text, how
+
+
+def dialogue(ear, case, others, say, rng, snr):
+    """Run brain.dialogue's Conversation on a spoken case: ('right' | 'wrong' | 'manual', turns)."""
+    from speech_eval import noisy
+
+    from brain.dialogue import Conversation
+
+    kind = {"preferences": "preferences", "colour": "colour"}.get(case.kind)
+    kind = kind or ("judge" if case.voice.variant == "en-us+m3" else "marry")
+    talk = Conversation(kind)
+    replies = [case, *others]
+    for turn, reply in enumerate(replies[:4], start=1):
+        text, how = ear.hear(noisy(say(reply), snr, rng), case.question_topic)
+        outcome = talk.on_heard("" if how == "rejected" else text, sure=how == "sure")
+        if outcome.status == "answered":
+            return ("right" if outcome.value == case.truth else "wrong"), turn
+        if outcome.status != "ask_again":
+            return "manual", turn
+    return "manual", len(replies)
 
 
 def main() -> int:
-    from speech_eval import (
-        QUESTION_KINDS,
-        non_answer_cases,
-        run_trials,
-        sim_cases,
-        summarise,
-        unseen_cases,
-    )
+    from speech_eval import PARSERS, in_every_voice, noisy, non_answer_cases, sim_cases, unseen_cases
 
-    from erazem_speech.recogniser import MODES, Recogniser, RecogniserConfig
+    from erazem_speech.recogniser import Recogniser, RecogniserConfig
+    from erazem_voice.voices import synthesise
 
     parser = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
-    parser.add_argument("--modes", nargs="*", default=list(MODES), choices=MODES)
-    parser.add_argument("--snrs", type=float, nargs="*", default=[30.0, 20.0, 10.0])
-    parser.add_argument("--seed", type=int, default=1)
-    parser.add_argument("--keyword-threshold", type=float, default=None)
-    parser.add_argument("--no-remove-noise", action="store_true", help="pocketsphinx's noise removal off")
-    parser.add_argument("--min-word-posterior", type=float, default=0.0, help="drop less certain words")
-    parser.add_argument(
-        "--no-topic-models", action="store_true", help="domain_lm: one model for every question"
-    )
+    parser.add_argument("--snrs", type=float, nargs="*", default=[20.0, 10.0])
+    parser.add_argument("--seeds", type=int, nargs="*", default=[1])
     parser.add_argument("--out", type=Path, default=RESULTS, help=f"results JSON (default {RESULTS})")
+    parser.add_argument(
+        "--set", nargs="*", default=[], metavar="NAME=VALUE", help="override listener.yaml values (YAML)"
+    )
     args = parser.parse_args()
 
-    cases = sim_cases() + unseen_cases()
-    non_answers = non_answer_cases()
-    sims = [c for c in cases if c.wording == "sim"]
+    params = yaml.safe_load(LISTENER_YAML.read_text())
+    params.update({k: yaml.safe_load(v) for k, v in (item.split("=", 1) for item in args.set)})
+    fields = RecogniserConfig.__dataclass_fields__
+    config = RecogniserConfig(**{k: v for k, v in params.items() if k in fields})
+    started = time.perf_counter()
+    ear = Ear(Recogniser(config), float(params["sure_confidence"]), float(params["unsure_confidence"]))
+    load_s = time.perf_counter() - started
+    answers = in_every_voice(sim_cases() + unseen_cases())
+    non_answers = in_every_voice(c for c in non_answer_cases() if c.voice.variant in ("en-us+m3", "en-us+f2"))
     speech: dict = {}
+
+    def say(case):
+        key = (case.voice, case.text)
+        if key not in speech:
+            speech[key] = synthesise(case.text, case.voice)
+        return speech[key]
+
+    counts: dict = defaultdict(lambda: defaultdict(int))
+    for snr in args.snrs:
+        for seed in args.seeds:
+            rng = np.random.default_rng([seed, int(round(snr * 10))])
+            for case in answers:
+                same = [
+                    c
+                    for c in answers
+                    if (c.kind, c.truth, c.voice, c.wording)
+                    == (case.kind, case.truth, case.voice, case.wording)
+                ]
+                k = same.index(case)
+                others = same[k + 1 :] + same[:k] or [case]
+                text, how = ear.hear(noisy(say(case), snr, rng), case.question_topic)
+                value = PARSERS[case.kind](text) if how == "sure" else None
+                end, turns = dialogue(ear, case, others, say, rng, snr)
+                for key in ((snr, case.voice.variant, case.wording), (snr, "all", case.wording)):
+                    c = counts[key]
+                    c["n"] += 1
+                    c["first_right"] += value == case.truth
+                    c["first_wrong"] += value is not None and value != case.truth
+                    c[end] += 1
+                    c["turns"] += turns
+            for case in non_answers:
+                text, how = ear.hear(noisy(say(case), snr, rng), case.question_topic)
+                valued = how == "sure" and PARSERS["non_answer"](text) is not None
+                for key in ((snr, case.voice.variant, "non_answer"), (snr, "all", "non_answer")):
+                    counts[key]["n"] += 1
+                    counts[key]["valued"] += valued
+                    counts[key]["unsure"] += how == "unsure"
     rows = []
     print(
-        f"{'mode':10} {'SNR':>4} {'kind':12} {'words':7} {'n':>3} {'underst':>7} {'wrong':>6} "
-        f"{'missed':>6} {'within2':>7} {'med s':>6} {'max s':>6} {'xRT':>5}"
+        f"{'SNR':>4} {'voice':9} {'words':10} {'n':>4} {'first':>6} {'wrong1':>7} {'within2':>7} {'wrong':>7} {'manual':>6} {'turns':>5} {'valued':>6}"
     )
-    for mode in args.modes:
-        config = RecogniserConfig(
-            mode=mode,
-            remove_noise=not args.no_remove_noise,
-            min_word_posterior=args.min_word_posterior,
-            topic_models=not args.no_topic_models,
-        )
-        if args.keyword_threshold is not None:
-            config = replace(config, keyword_threshold=args.keyword_threshold)
-        started = time.perf_counter()
-        recogniser = Recogniser(config)
-        load_s = time.perf_counter() - started
-        for snr in args.snrs:
-            trials = run_trials(recogniser, cases, [snr], seed=args.seed, speech=speech)
-            sim_trials = [t for t in trials if t.case.wording == "sim"]
-            within = second_tries(recogniser, sim_trials, sims, speech, args.seed)
-            non = run_trials(recogniser, non_answers, [snr], seed=args.seed, speech=speech)
-            s = summarise(non)
-            rows.append(
-                {
-                    "mode": mode,
-                    "snr_db": snr,
-                    "kind": "non_answer",
-                    "wording": "sim",
-                    "within_two_tries": None,
-                    "load_s": round(load_s, 2),
-                    **asdict(s),
-                }
+    for (snr, voice, wording), c in sorted(
+        counts.items(), key=lambda kv: (-kv[0][0], kv[0][1] != "all", kv[0][1], kv[0][2])
+    ):
+        n = c["n"]
+        row = {"snr_db": snr, "voice": voice, "wording": wording, "n": n}
+        if wording == "non_answer":
+            row.update(valued=c["valued"] / n, unsure=c["unsure"] / n)
+            print(
+                f"{snr:4.0f} {voice:9} {wording:10} {n:4d} {'':>6} {'':>7} {'':>7} {'':>7} {'':>6} {'':>5} {row['valued']:6.3f}"
+            )
+        else:
+            row.update(
+                first_right=c["first_right"] / n,
+                first_wrong=c["first_wrong"] / n,
+                within_two_tries=c["right"] / n,
+                wrong=c["wrong"] / n,
+                manual=c["manual"] / n,
+                mean_turns=c["turns"] / n,
             )
             print(
-                f"{mode:10} {snr:4.0f} {'non-answers':12} {'sim':7} {s.n:3d} {s.understood:7.2f} "
-                f"{s.wrong:6.2f}      -       - {s.latency_median_s:6.2f} {s.latency_max_s:6.2f} "
-                f"{s.real_time_factor:5.2f}",
-                flush=True,
+                f"{snr:4.0f} {voice:9} {wording:10} {n:4d} {row['first_right']:6.3f} {row['first_wrong']:7.4f} "
+                f"{row['within_two_tries']:7.3f} {row['wrong']:7.4f} {row['manual']:6.3f} {row['mean_turns']:5.2f}"
             )
-            for kind in (*QUESTION_KINDS, "all"):
-                for wording in ("sim", "unseen", "all"):
-                    group = [
-                        t
-                        for t in trials
-                        if kind in ("all", t.case.kind) and wording in ("all", t.case.wording)
-                    ]
-                    s = summarise(group)
-                    w2 = None
-                    if wording == "sim":
-                        flags = [f for t, f in zip(sim_trials, within) if kind in ("all", t.case.kind)]
-                        w2 = sum(flags) / len(flags)
-                    rows.append(
-                        {
-                            "mode": mode,
-                            "snr_db": snr,
-                            "kind": kind,
-                            "wording": wording,
-                            "within_two_tries": w2,
-                            "load_s": round(load_s, 2),
-                            **asdict(s),
-                        }
-                    )
-                    w2s = f"{w2:7.2f}" if w2 is not None else "      -"
-                    print(
-                        f"{mode:10} {snr:4.0f} {kind:12} {wording:7} {s.n:3d} {s.understood:7.2f} "
-                        f"{s.wrong:6.2f} {s.missed:6.2f} {w2s} {s.latency_median_s:6.2f} "
-                        f"{s.latency_max_s:6.2f} {s.real_time_factor:5.2f}",
-                        flush=True,
-                    )
+        rows.append(row)
+    latency = sorted(ear.seconds)
+    summary = {
+        "decodes": len(latency),
+        "median_s": latency[len(latency) // 2],
+        "max_s": latency[-1],
+        "load_s": round(load_s, 2),
+    }
+    print(f"decoding: {summary}")
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(
         json.dumps(
             {
                 "machine": {"host": platform.node(), "cpus": os.cpu_count(), "load": os.getloadavg()},
                 "snrs_db": args.snrs,
-                "modes": args.modes,
-                "seed": args.seed,
-                "remove_noise": not args.no_remove_noise,
-                "min_word_posterior": args.min_word_posterior,
-                "topic_models": not args.no_topic_models,
+                "seeds": args.seeds,
+                "listener": params,
+                "latency": summary,
                 "rows": rows,
             },
             indent=1,

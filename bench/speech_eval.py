@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import statistics
 from collections.abc import Callable, Iterable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from itertools import product
 
 import numpy as np
@@ -225,3 +225,14 @@ def summarise(trials: Sequence[Trial], examples: int = 3) -> Summary:
         sum(seconds) / max(sum(t.audio_s for t in trials), 1e-9),
         failures[:examples],
     )
+
+
+def in_every_voice(cases: Iterable[Case]) -> list[Case]:
+    """Each case spoken in every voice of its speaker's role (Gargamel's one, the women's five), so
+    that a figure per voice has every wording behind it."""
+    gargamel = DEFAULT_VOICES["gargamel"]
+    out = []
+    for case in cases:
+        voices = gargamel if case.voice in gargamel else DEFAULT_VOICES["woman"]
+        out += [replace(case, voice=voice) for voice in voices]
+    return out

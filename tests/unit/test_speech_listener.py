@@ -115,6 +115,30 @@ def test_answer_confidence_is_the_least_answer_word_posterior_capped_by_the_mean
     assert [grade(c, 0.65, 0.3) for c in (0.97, 0.432, 0.1)] == ["sure", "unsure", "rejected"]
 
 
+def test_two_decodes_agree_on_their_value_words_only():
+    from erazem_speech.recogniser import same_values
+
+    words = {"red", "green"}
+    assert same_values(
+        [("i", 0.9), ("love", 1.0), ("red", 0.8)], [("i", 0.5), ("like", 0.7), ("red", 0.9)], words
+    )
+    assert not same_values(
+        [("i", 0.9), ("love", 1.0), ("red", 0.8)], [("i", 0.9), ("love", 1.0), ("green", 0.9)], words
+    )
+    assert not same_values([("red", 0.8)], [], words)
+
+
+def test_the_second_opinion_keeps_a_clear_answer_sure(tmp_path):
+    from speech_eval import noisy
+
+    from erazem_voice.voices import VoiceSpec, synthesise
+
+    twice = Recogniser(RecogniserConfig(second_opinion_warp=1.3), tmp_path)
+    sound = noisy(synthesise("I love red", VoiceSpec("en-us+f2", 60, 160)), 30.0, np.random.default_rng(2))
+    heard = twice.recognise(sound, topic="colour")
+    assert "red" in heard.text.split() and heard.confidence >= 0.65, heard
+
+
 def test_the_recogniser_is_sure_of_clear_answers_and_unsure_of_a_mumble(recogniser):
     from speech_eval import noisy
 

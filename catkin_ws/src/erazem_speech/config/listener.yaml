@@ -33,6 +33,14 @@ topic_models: true
 # publish_empty). Chosen by bench/bench_speech.py at 20 and 10 dB (docs/speech.md).
 sure_confidence: 0.65
 unsure_confidence: 0.3
+# a second decode of each answer with the front end's vocal-tract length warped by this factor
+# (pocketsphinx warp_type inverse_linear; 0: none). Where the two decodes hear different values
+# the confidence is at most disagreement_confidence (unsure: confirmed or asked again). The high
+# en-us+f3 voice's "red" is heard as "green" with sure posteriors: measured at 20 dB (bench_speech,
+# every voice, seed 1), the sim's answers ending on a wrong value 2.3 % -> 1.1 %, for twice the
+# decoding time (docs/speech.md).
+second_opinion_warp: 1.3
+disagreement_confidence: 0.5
 unsure_topic: /speech/heard_unsure
 # publish "" when nothing was recognised or its confidence is below unsure_confidence (the brain
 # then asks again at once)

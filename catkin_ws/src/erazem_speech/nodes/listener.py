@@ -91,6 +91,8 @@ def main() -> None:
         lm_discount=float(rospy.get_param("~lm_discount", 0.5)),
         min_word_posterior=float(rospy.get_param("~min_word_posterior", 0.0)),
         topic_models=bool(rospy.get_param("~topic_models", True)),
+        second_opinion_warp=float(rospy.get_param("~second_opinion_warp", 0.0)),
+        disagreement_confidence=float(rospy.get_param("~disagreement_confidence", 0.5)),
     )
     try:
         recogniser = Recogniser(config, default_work_dir())

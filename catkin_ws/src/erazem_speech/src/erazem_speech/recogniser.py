@@ -46,6 +46,8 @@ class RecogniserConfig:
     lm_discount: float = 0.5
     min_word_posterior: float = 0.0  # words the decoder is less sure of are dropped (0: keep all)
     topic_models: bool = True  # domain_lm: one model per question topic as well
+    second_opinion_warp: float = 0.0  # > 0: a second decode with this vocal-tract warp (0: none)
+    disagreement_confidence: float = 0.5  # the most confidence when the two decodes' values differ
 
     def __post_init__(self) -> None:
         if self.mode not in MODES:
@@ -125,19 +127,29 @@ class Recogniser:
                 options["lm"] = str(self._write("answers.arpa", arpa))
         try:
             self.decoder = Decoder(**options)
-            self.topics = self._add_topic_models() if mode == "domain_lm" and self.config.topic_models else ()
+            self.topics = (
+                self._add_topic_models(self.decoder)
+                if mode == "domain_lm" and self.config.topic_models
+                else ()
+            )
+            self.second = None
+            if self.config.second_opinion_warp > 0.0:
+                warp = {"warp_type": "inverse_linear", "warp_params": f"{self.config.second_opinion_warp:g}"}
+                self.second = Decoder(**options, **warp)
+                if self.topics:
+                    self._add_topic_models(self.second)
         except (RuntimeError, ValueError) as error:
             raise RecogniserError(f"pocketsphinx could not start in mode {mode!r}: {error}") from error
         self.default_search = self.decoder.current_search()
         self.answer_words = frozenset(vocabulary.keywords())
 
-    def _add_topic_models(self) -> tuple[str, ...]:
+    def _add_topic_models(self, decoder) -> tuple[str, ...]:
         """One search per question topic, named after it (the whole-domain one stays the default)."""
         for topic in vocabulary.TOPICS:
             arpa = vocabulary.arpa_bigram(
                 vocabulary.corpus(topic), extra_words=(), discount=self.config.lm_discount
             )
-            self.decoder.add_lm_file(topic, str(self._write(f"answers_{topic}.arpa", arpa)))
+            decoder.add_lm_file(topic, str(self._write(f"answers_{topic}.arpa", arpa)))
         return vocabulary.TOPICS
 
     def _write(self, name: str, text: str) -> Path:
@@ -159,14 +171,28 @@ class Recogniser:
         check_audio(samples, rate)
         pcm = samples if samples.dtype == np.int16 else to_int16(samples)
         start = time.perf_counter()
+        text, words = self._decode(self.decoder, pcm, topic)
+        confidence = answer_confidence(words, self.answer_words) if text else 0.0
+        if self.second is not None and text:
+            # vocal-tract length normalisation for high voices: where the two decodes hear different
+            # values ("red" / "green" in en-us+f3), neither is sure
+            _, other = self._decode(self.second, pcm, topic)
+            if not same_values(words, other, self.answer_words):
+                confidence = min(confidence, self.config.disagreement_confidence)
+        return Recognition(
+            text=text, seconds=time.perf_counter() - start, audio_s=len(pcm) / rate, confidence=confidence
+        )
+
+    def _decode(self, decoder, pcm: np.ndarray, topic: str | None) -> tuple[str, list[tuple[str, float]]]:
+        """(the recognised text, its words with their posteriors) of one decoder."""
         search = topic if topic in self.topics else self.default_search
-        if self.decoder.current_search() != search:
-            self.decoder.activate_search(search)
-        self.decoder.start_utt()
-        self.decoder.process_raw(pcm.astype("<i2").tobytes(), no_search=False, full_utt=True)
-        self.decoder.end_utt()
-        hyp = self.decoder.hyp()
-        segments = list(self.decoder.seg() or ()) if hyp is not None else []
+        if decoder.current_search() != search:
+            decoder.activate_search(search)
+        decoder.start_utt()
+        decoder.process_raw(pcm.astype("<i2").tobytes(), no_search=False, full_utt=True)
+        decoder.end_utt()
+        hyp = decoder.hyp()
+        segments = list(decoder.seg() or ()) if hyp is not None else []
         words = [(seg.word.split("(")[0], float(seg.prob)) for seg in segments]
         words = [(w, p) for w, p in words if not w.startswith(("<", "["))]
         if self.config.mode == "keywords":
@@ -177,12 +203,15 @@ class Recogniser:
         else:
             text = hyp.hypstr if hyp is not None else ""
         text = " ".join(w.split("(")[0] for w in text.split() if not w.startswith(("<", "[")))
-        return Recognition(
-            text=text,
-            seconds=time.perf_counter() - start,
-            audio_s=len(pcm) / rate,
-            confidence=answer_confidence(words, self.answer_words) if text else 0.0,
-        )
+        return text, words
+
+
+def same_values(
+    words: Sequence[tuple[str, float]], other: Sequence[tuple[str, float]], answer_words: Iterable[str]
+) -> bool:
+    """True when two decodes of one utterance have the same value-carrying words, in order."""
+    keys = set(answer_words)
+    return [w for w, _ in words if w in keys] == [w for w, _ in other if w in keys]
 
 
 GRADES = ("sure", "unsure", "rejected")
