@@ -696,7 +696,7 @@ def test_planner_refuses_a_goal_in_an_unknown_frame_or_with_a_bad_orientation_by
         module.PlannerNode,
         config=PlannerNodeConfig(tf_timeout=0.0, pose_timeout=0.0),
         tf_buffer=tf_buffer_with("map", "odom", np.eye(4)),
-        navigator=object(),  # a map has arrived; the goal is refused before it is used
+        shared=SimpleNamespace(ready=True),  # a map has arrived; the goal is refused before it is used
     )
     goal = MoveBaseGoal()
     goal.target_pose.header.frame_id = "elsewhere"

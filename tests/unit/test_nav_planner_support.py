@@ -5,7 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from navigation.planner_support import goal_yaw, live_layer_note, subsampled_beams
+from erazem_ros.node import goal_yaw
+from navigation.planner_support import live_layer_note, subsampled_beams
 
 
 def test_goal_yaw_normalises_the_quaternion():

@@ -28,6 +28,8 @@ from erazem_geometry.transforms import (
     quaternion_from_yaw,
     yaw_from_quaternion,
 )
+from erazem_ros.node import private_params
+from erazem_ros.params import load_configs
 from navigation.cpu_meter import CpuMeter
 from navigation.likelihood_field import LaserModelConfig, Scan
 from navigation.localiser import (
@@ -38,7 +40,6 @@ from navigation.localiser import (
     saved_pose_record,
 )
 from navigation.lost_detector import LostConfig
-from navigation.params import config_from_params, unknown_keys
 from navigation.particle_filter import FilterConfig
 
 COV_INDEX = (0, 1, 5)  # x, y, yaw rows/columns of a 6 x 6 ROS pose covariance
@@ -57,19 +58,11 @@ def covariance_6x6(cov: np.ndarray) -> list[float]:
 
 class LocaliserNode:
     def __init__(self) -> None:
-        params = rospy.get_param("~", {})
-        classes = (FilterConfig, LaserModelConfig, UpdateConfig, LostConfig, LocaliserNodeConfig)
-        for key in unknown_keys(params, *classes, extra=("last_pose",)):
-            rospy.logwarn("localiser: unknown parameter ~%s ignored", key)
-        self.config = config_from_params(LocaliserNodeConfig, params)
+        classes = (LocaliserNodeConfig, FilterConfig, LaserModelConfig, UpdateConfig, LostConfig)
+        params = private_params("localiser", *classes, extra=("last_pose",))
+        self.config, filter_config, laser, update, lost = load_configs(params, *classes)
         seed = self.config.seed if self.config.seed >= 0 else None
-        self.localiser = Localiser(
-            config_from_params(FilterConfig, params),
-            config_from_params(LaserModelConfig, params),
-            config_from_params(UpdateConfig, params),
-            np.random.default_rng(seed),
-            config_from_params(LostConfig, params),
-        )
+        self.localiser = Localiser(filter_config, laser, update, np.random.default_rng(seed), lost)
         self.lock = threading.Lock()
         self.update_cpu = CpuMeter()  # CPU per filter update, logged at shutdown (issue 17: vs amcl)
         rospy.on_shutdown(lambda: rospy.loginfo("localiser: %s", self.update_cpu.describe("updates")))

@@ -5,6 +5,7 @@ nodes always have.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable
 
 import message_filters
@@ -19,7 +20,12 @@ from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from erazem_geometry.grid import OccupancyGrid
 from erazem_geometry.messages import pose_from_xyz_yaw, position_sd_from_covariance
-from erazem_geometry.transforms import matrix_from_transform_msg, pose2d_from_matrix, yaw_from_quaternion
+from erazem_geometry.transforms import (
+    matrix_from_pose2d,
+    matrix_from_transform_msg,
+    pose2d_from_matrix,
+    yaw_from_quaternion,
+)
 from erazem_ros.actions import SimpleActionClient, run_goal
 from erazem_ros.params import unknown_keys
 
@@ -49,6 +55,31 @@ def lookup_matrix(
     """The 4 x 4 transform from `source` to `target` at `stamp` (raises one of TF_ERRORS)."""
     transform = buffer.lookup_transform(target, source, stamp, rospy.Duration(timeout_s))
     return matrix_from_transform_msg(transform.transform)
+
+
+def lookup_pose2d(buffer: tf2_ros.Buffer, target: str, source: str, timeout_s: float):
+    """(x, y, yaw) of frame `source` in `target` at the latest time (raises one of TF_ERRORS)."""
+    return pose2d_from_matrix(lookup_matrix(buffer, target, source, rospy.Time(0), timeout_s))
+
+
+def goal_yaw(x: float, y: float, z: float, w: float) -> float:
+    """The yaw of a goal's quaternion, normalised first; ValueError for a zero or non-finite one."""
+    norm = math.sqrt(x**2 + y**2 + z**2 + w**2)
+    if not math.isfinite(norm) or norm < 1e-6:
+        raise ValueError("goal orientation is not a valid quaternion")
+    return yaw_from_quaternion(x / norm, y / norm, z / norm, w / norm)
+
+
+def pose2d_in_frame(buffer: tf2_ros.Buffer, frame: str, target: PoseStamped, timeout_s: float):
+    """A PoseStamped as (x, y, yaw) in `frame` (an empty frame id is `frame`); its quaternion is
+    normalised first, and a zero or non-finite one is a ValueError (raises one of TF_ERRORS)."""
+    source = target.header.frame_id.lstrip("/") or frame
+    p, q = target.pose.position, target.pose.orientation
+    yaw = goal_yaw(q.x, q.y, q.z, q.w)
+    if source == frame:
+        return p.x, p.y, yaw
+    matrix = lookup_matrix(buffer, frame, source, rospy.Time(0), timeout_s)
+    return pose2d_from_matrix(matrix @ matrix_from_pose2d(p.x, p.y, yaw))
 
 
 def latest_pose(buffer: tf2_ros.Buffer, global_frame: str, odom_frame: str, base_frame: str):

@@ -1,22 +1,12 @@
-"""The planner node's arithmetic and wording, apart from ROS: goal orientation, scan
-subsampling, and what to log when the localiser's confidence changes the live layer."""
+"""The planner node's arithmetic and wording, apart from ROS: scan subsampling, and what to
+log when the localiser's confidence changes the live layer."""
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
-from erazem_geometry.transforms import transform_points, yaw_from_quaternion
+from erazem_geometry.transforms import transform_points
 from navigation.costmap import scan_beams
-
-
-def goal_yaw(x: float, y: float, z: float, w: float) -> float:
-    """The yaw of a goal's quaternion, normalised first; ValueError for a zero or non-finite one."""
-    norm = math.sqrt(x**2 + y**2 + z**2 + w**2)
-    if not math.isfinite(norm) or norm < 1e-6:
-        raise ValueError("goal orientation is not a valid quaternion")
-    return yaw_from_quaternion(x / norm, y / norm, z / norm, w / norm)
 
 
 def subsampled_beams(
