@@ -359,20 +359,34 @@ def mission_rows() -> list[Row]:
             )
         )
     sweep = load("sweep.json")
-    if sweep:
+    if sweep and sweep.get("missions_run"):
         rows.append(
             Row(
                 "mission",
                 "sweep: success rate; median / p95 sim time of those DONE; failures",
-                f"{sweep['success_rate']:.3f} of {sweep['missions_run']} missions; {sweep['sim_s_median_done']:.0f} / "
-                f"{sweep['sim_s_p95_done']:.0f} s; {len(sweep['failures'])}",
+                f"{sweep['success_rate']:.3f} of {sweep_count(sweep)}; {seconds(sweep['sim_s_median_done'])} / "
+                f"{seconds(sweep['sim_s_p95_done'])}; {len(sweep['failures'])}",
                 "`python3 bench/sweep.py`",
                 f"{worlds_text(sweep['worlds'])}, simulator seeds {', '.join(map(str, sweep['seeds']))}, faults "
-                f"{', '.join(sweep['faults'])} at "
-                f"{str(sweep.get('commit', ''))[:7]}; `sweep.json`",
+                f"{', '.join(sweep['faults'])}, camera {', '.join(sweep.get('camera', []))} at "
+                f"{sweep.get('commit', '')}; `sweep.json`",
             )
         )
     return rows
+
+
+def sweep_count(sweep: dict) -> str:
+    """'N missions', or 'N of M missions (the sweep is still running or was stopped)'."""
+    run, grid = sweep["missions_run"], sweep.get("grid_size", sweep["missions_run"])
+    return (
+        f"{run} missions"
+        if sweep.get("complete", True) or run >= grid
+        else f"{run} of {grid} missions (incomplete)"
+    )
+
+
+def seconds(value: float | None) -> str:
+    return "–" if value is None else f"{value:.0f} s"
 
 
 def fault_worlds(results: dict) -> dict[str, list[dict]]:
@@ -636,15 +650,15 @@ def results_page(rows: list[Row]) -> str:
         if results:
             parts += ["", f"## {title} (`{name}`)", "", mission_table(results)]
     sweep = load("sweep.json")
-    if sweep:
+    if sweep and sweep.get("missions_run"):
         parts += [
             "",
             "## Sweep (`sweep.json`)",
             "",
-            f"{sweep['missions_run']} missions, success rate {sweep['success_rate']:.3f}, median "
-            f"{sweep['sim_s_median_done']:.0f} s, p95 {sweep['sim_s_p95_done']:.0f} s (sim, of those DONE); "
+            f"{sweep_count(sweep)}, success rate {sweep['success_rate']:.3f}, median "
+            f"{seconds(sweep['sim_s_median_done'])}, p95 {seconds(sweep['sim_s_p95_done'])} (sim, of those DONE); "
             f"worlds {worlds_text(sweep['worlds'])}, simulator seeds {', '.join(map(str, sweep['seeds']))},"
-            f" faults {', '.join(sweep['faults'])}, at {str(sweep.get('commit', ''))[:7]}; `python3 bench/sweep.py`"
+            f" faults {', '.join(sweep['faults'])}, at {sweep.get('commit', '')}; `python3 bench/sweep.py`"
             " ([sweep.md](sweep.md)).",
             "",
         ]
