@@ -8,11 +8,11 @@ In the small mission room (tests/worlds/mission_room.yaml) the test, through the
 - moves the green ring from its pedestal into the south-west corner once it is trusted and
   the brain looks for or drives to it: the brain must find it gone (also from its viewing
   point), forget it and find it again. There it hangs 12 cm in front of the south wall and
-  21 cm from the west one: its approach point has room for the robot, no pick-up point keeps
-  3 cm from the west wall. The brain must take that estimate for a bad one (in a valid world
-  every ring can be picked up), forget it and look at the ring again, from a viewing point
-  turned off the west wall; meanwhile the test moves the ring 12 cm in front of the east wall,
-  and the brain must find it there;
+  21 cm from the west one, where no pick-up point on the line to its approach point keeps
+  3 cm from the west wall (a stand off that line, within the ring's axis, does). As the brain
+  sets off to pick it there the test moves the ring 12 cm in front of the east wall: the
+  brain must not act on the corner estimate (it finds the ring gone, or, were the estimate
+  cramped, measures it again), forget it and find the ring there;
 - moves the ring 25 cm along the east wall while the robot drives to its pick-up point (after
   the brain's look that it is still there): the arm reaches for the old place, the hook's
   switch reads empty, and the brain must step back, measure the ring again and pick it up
@@ -127,10 +127,12 @@ def test_the_brain_noticed_the_ring_was_gone_and_found_it_in_its_corner(mission)
     )
 
 
-def test_the_brain_measured_the_cramped_ring_again(mission):
+def test_the_brain_left_the_corner_estimate_once_the_ring_was_gone_from_it(mission):
     brain = NodeLog("/brain").text()
-    assert "no safe place to pick up the green ring" in brain
-    assert "the estimate must be off: measuring the green ring again" in brain
+    assert (
+        "the estimate must be off: measuring the green ring again" in brain
+        or brain.count("the green ring is not where it was trusted") >= 2
+    ), "neither measured again nor found gone from its corner"
     assert NodeLog("/robustifier_rings").text().count("forgotten at the brain's request") >= 2
     assert "FINDING_RING" in states_between(mission, "cramped", "nudged")
 

@@ -5,16 +5,20 @@ import math
 import numpy as np
 import pytest
 
+from erazem_geometry.grid import OCCUPIED, OccupancyGrid
 from erazem_world import load_world
 from erazem_world.maps import world_occupancy
 from movement.arm_points import (
     ArmPointConfig,
     ArmPointError,
     choose_arm_pose,
+    is_safe,
     object_in_robot_frame,
     pick_ring_point,
+    stand_cost,
     toss_coin_point,
 )
+from movement.fine_approach import FineApproachConfig, line_blocked_reason
 
 WORLD = load_world("default")
 GRID = world_occupancy(WORLD)
@@ -80,17 +84,22 @@ def test_pick_points_put_each_ring_off_the_right_side_within_reach(ring):
     assert miss <= 0.03, (name, miss)
 
 
-def test_the_halfway_point_is_kept_when_it_is_safe():
+def test_the_arm_s_best_reach_on_the_approach_line_is_kept_when_it_is_safe():
     well = (1.8, -0.8)  # in the open middle of room C
-    x, y, _ = toss_coin_point(well, (well[0] + 0.9, well[1], math.pi), GRID, [])
-    assert math.dist((x, y), well) == pytest.approx(0.45)
+    x, y, yaw = toss_coin_point(well, (well[0] + 0.9, well[1], math.pi), GRID, [])
+    assert math.dist((x, y), well) == pytest.approx(CONFIG.coin_best_reach_m, abs=0.003)
+    assert y == pytest.approx(well[1], abs=1e-6) and yaw == pytest.approx(math.pi), (
+        "on the line: shortest drive"
+    )
 
 
-def test_no_safe_point_is_a_clear_error():
+def test_no_safe_point_is_a_clear_error_naming_what_blocks_it():
     well = WELLS[0]
-    with pytest.raises(ArmPointError, match="keeps 0.03 m from walls and wells"):
-        # another well right where the robot would stand
-        toss_coin_point(well, (well[0] + 0.6, well[1], math.pi), GRID, [(well[0] + 0.4, well[1])])
+    others = [(well[0] + 0.4 * math.cos(a), well[1] + 0.4 * math.sin(a)) for a in np.arange(6) * math.pi / 3]
+    with pytest.raises(ArmPointError, match="keeps 0.03 m from walls, blocks and wells") as error:
+        # wells all round, right where the robot would stand
+        toss_coin_point(well, (well[0] + 0.6, well[1], math.pi), GRID, others)
+    assert "by the well at" in str(error.value) and "in any direction" in str(error.value)
     with pytest.raises(ArmPointError, match="would miss"):
         choose_arm_pose(0.55, TOSS, 0.0, 0.07)
 
@@ -99,12 +108,77 @@ def test_no_safe_point_is_a_clear_error():
 def test_a_ring_in_front_of_a_bare_wall_is_picked_from_the_arm_s_reach_not_from_halfway(out):
     """12 cm in front of the default world's west wall, approach point `out` m away: halfway
     would be safe for the body but nearer than the arm's nearest reach pose (0.30 m); an approach
-    point nearer than that is passed."""
+    point nearer than that is passed, to the arm's best reach."""
     ring, approach = (-2.83, -0.6), (-2.83 + out, -0.6, math.pi)
     x, y, yaw = pick_ring_point(ring, approach, GRID, WELLS)
     ahead, left = object_in_robot_frame((x, y, yaw), ring)
-    assert -left == pytest.approx(CONFIG.ring_min_reach_m, abs=0.006) and ahead == pytest.approx(
+    assert -left == pytest.approx(CONFIG.ring_best_reach_m, abs=0.006) and ahead == pytest.approx(
         0.0, abs=1e-6
     )
-    assert choose_arm_pose(-left, REACH, ahead, 0.05)[0] == "reach_ring_right_near"
+    assert choose_arm_pose(-left, REACH, ahead, 0.05)[0] == "reach_ring_right"
     assert_safe(x, y)
+
+
+def room_with_blocks(*blocks: tuple[float, float, float, float]) -> OccupancyGrid:
+    """A 4 x 4 m room (0.1 m walls, 0.05 m cells, origin at its south-west corner) with
+    blocks given as (x_min, x_max, y_min, y_max) in metres."""
+    data = np.zeros((80, 80), dtype=np.int8)
+    data[:2, :], data[-2:, :], data[:, :2], data[:, -2:] = OCCUPIED, OCCUPIED, OCCUPIED, OCCUPIED
+    for x0, x1, y0, y1 in blocks:
+        data[int(round(y0 / 0.05)) : int(round(y1 / 0.05)), int(round(x0 / 0.05)) : int(round(x1 / 0.05))] = (
+            OCCUPIED
+        )
+    return OccupancyGrid(data, 0.05)
+
+
+def on_line_stands_are_all_unsafe(obj, approach, grid, wells, reach) -> bool:
+    """What the student system's rule had: the places on the object -> approach line."""
+    length = math.dist(obj, approach[:2])
+    unit = ((approach[0] - obj[0]) / length, (approach[1] - obj[1]) / length)
+    return not any(
+        is_safe(obj[0] + d * unit[0], obj[1] + d * unit[1], grid, wells, CONFIG)
+        for d in np.arange(reach[0], reach[1] + 1e-9, 0.005)
+    )
+
+
+def test_a_ring_in_a_corner_beside_a_block_is_picked_from_another_direction_within_its_axis():
+    grid = room_with_blocks((0.1, 0.6, 0.1, 0.5))  # a block filling the south-west corner
+    ring = (0.22, 0.66)  # on the west wall, 12 cm out, just north of the block
+    approach = (0.67, 0.75, math.pi)
+    reach = (CONFIG.ring_min_reach_m, CONFIG.ring_max_reach_m)
+    assert on_line_stands_are_all_unsafe(ring, approach, grid, [], reach), "the test needs a cramped line"
+    x, y, yaw = pick_ring_point(ring, approach, grid, [])
+    assert is_safe(x, y, grid, [], CONFIG)
+    ahead, left = object_in_robot_frame((x, y, yaw), ring)
+    assert abs(ahead) < 1e-6 and reach[0] - 1e-6 <= -left <= reach[1]
+    axis = math.atan2(approach[1] - ring[1], approach[0] - ring[0])
+    off_axis = abs(math.remainder(math.atan2(y - ring[1], x - ring[0]) - axis, math.tau))
+    assert 0.0 < off_axis <= math.radians(CONFIG.ring_max_off_axis_deg) + 1e-9
+
+
+def test_a_well_beside_a_block_is_tossed_into_from_where_there_is_room():
+    grid = room_with_blocks((2.35, 2.65, 0.85, 1.15))  # its face 0.35 m from the well's centre
+    well, approach = (2.0, 1.0), (2.45, 1.45, -3 * math.pi / 4)
+    reach = (CONFIG.coin_min_reach_m, CONFIG.coin_max_reach_m)
+    assert on_line_stands_are_all_unsafe(well, approach, grid, [well], reach)
+    x, y, yaw = toss_coin_point(well, approach, grid, [])
+    assert is_safe(x, y, grid, [well], CONFIG)
+    ahead, left = object_in_robot_frame((x, y, yaw), well)
+    assert abs(left) < 1e-6 and reach[0] <= ahead <= reach[1]
+    assert line_blocked_reason(grid, [well], approach[:2], (x, y), FineApproachConfig()) is None
+
+
+def test_a_ring_with_no_room_within_its_axis_names_what_blocks_it():
+    grid = room_with_blocks((0.1, 0.6, 0.1, 0.45), (0.1, 0.6, 0.7, 1.1))  # a nook 25 cm wide
+    ring, approach = (0.22, 0.575), (0.62, 0.575, math.pi)
+    with pytest.raises(ArmPointError, match="within 45 deg of its axis") as error:
+        pick_ring_point(ring, approach, grid, [])
+    assert "by the static map (walls, blocks, cubes)" in str(error.value)
+
+
+def test_every_stand_weighs_drive_reach_and_clearance():
+    comfortable = CONFIG.comfortable_clearance_m
+    assert stand_cost(0.0, 0.0, comfortable, CONFIG) == 0.0
+    assert stand_cost(0.5, 0.0, comfortable, CONFIG) == pytest.approx(0.5 * CONFIG.drive_cost_per_m)
+    assert stand_cost(0.0, -0.05, comfortable, CONFIG) == pytest.approx(0.05 * CONFIG.reach_cost_per_m)
+    assert stand_cost(0.0, 0.0, 0.0, CONFIG) == pytest.approx(comfortable * CONFIG.clearance_cost_per_m)

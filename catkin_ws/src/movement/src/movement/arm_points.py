@@ -1,17 +1,22 @@
 """Where the robot stands to use its arm (docs/movement.md), and which arm pose fits.
 
-Toss-a-coin point: halfway between the well's approach point and its centre,
-facing the well (the arm's toss pose reaches straight ahead). Pick-up-the-ring
-point: halfway between the ring's approach point and the ring, turned 90 deg
-to the left so that the robot's right side (where the arm reaches) faces the
-ring. The halfway point is often too close: nearer than the arm's nearest
-pose reaches (a ring hanging 12 cm in front of a bare wall), or where the
-robot would touch something (a well of radius 0.12 m 0.30 m away touches the
-0.18 m robot; a ring hangs over a cube against a wall). So the nearest point on
-the same line (towards the approach point, or past it when that is nearer
-than the arm reaches) that is within reach and where the
-robot's disc keeps a margin from the static map and from every known well is
-used. Beyond the arm's reach there is no point: a clear `ArmPointError`.
+The toss pose reaches straight ahead (tip over a well 0.30-0.45 m ahead); the reach
+poses reach off the robot's right side (a ring 0.30-0.43 m to the right). So the robot
+may stand anywhere on a ring of those radii around the object: for a well in any
+direction (the coin drops from above), for a ring within `ring_max_off_axis_deg` of
+its hole axis (the line to its approach point, which the ring detector puts on the
+axis), so that the hook enters the hole. Every such place, in `direction_step_deg` and
+`search_step_m` steps, is a candidate when the robot's disc there keeps `margin_m` from
+the static map (walls, blocks, cubes) and from every known well, and when the straight
+line from the object's approach point to it is free for the fine approach that drives
+it. Of the candidates the cheapest is taken (`stand_cost`): metres to drive from the
+approach point, metres off the arm's best reach (its middle pose: the smallest
+predicted tip miss), and clearance short of `comfortable_clearance_m` from everything
+but the object itself (how near it is, is the reach's part), each weighted.
+The student system stood halfway to the object on one line and missed where that line
+was cramped (a ring beside a block in a corner, a well near a block). With no
+candidate there is no point: an `ArmPointError` that counts what blocked the places
+tried (the static map, which well, the line from the approach point).
 
 The brain sends a `fine_approach` to the returned pose and then `toss_coin` /
 `pick_ring` with the object's position; the node then picks the arm pose
@@ -21,19 +26,23 @@ variant (near / normal / far) for the distance it actually stands at.
 from __future__ import annotations
 
 import math
+from collections import Counter
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 
+import numpy as np
+
 from erazem_geometry.grid import OccupancyGrid
+from movement.fine_approach import FineApproachConfig, line_blocked_reason
 
 
 class ArmPointError(ValueError):
-    """No safe place on the approach line from which the arm reaches the object."""
+    """No safe place from which the arm reaches the object."""
 
 
 @dataclass(frozen=True)
 class ArmPointConfig:
-    """Body sizes, margin and arm reach (config/movement.yaml documents each)."""
+    """Body sizes, margin, arm reach and the stand's cost (config/movement.yaml documents each)."""
 
     robot_radius_m: float = 0.18
     well_radius_m: float = 0.12
@@ -45,49 +54,110 @@ class ArmPointConfig:
     coin_max_reach_m: float = 0.45  # farthest well centre ahead the toss poses reach (far pose 0.40 + 0.05)
     ring_min_reach_m: float = 0.30  # nearest ring to the right a reach pose reaches (arm.yaml ring_reach_m)
     ring_max_reach_m: float = 0.43  # farthest ring to the right the reach poses get within 3 cm of
+    coin_best_reach_m: float = 0.35  # the middle toss pose (toss_coin)
+    ring_best_reach_m: float = 0.35  # the middle reach pose (reach_ring_right)
+    direction_step_deg: float = 10.0  # directions tried around the object
+    ring_max_off_axis_deg: float = 45.0  # a ring is reached within this of its hole axis
+    coin_max_off_axis_deg: float = 180.0  # a well from any direction (the coin drops from above)
+    drive_cost_per_m: float = 1.0  # cost of each metre from the approach point to the stand
+    reach_cost_per_m: float = 2.0  # ... of each metre off the arm's best reach
+    clearance_cost_per_m: float = 4.0  # ... of each metre of clearance short of the comfortable one
+    comfortable_clearance_m: float = 0.08  # clearance beyond margin_m that costs nothing
 
 
 def is_safe(
     x: float, y: float, grid: OccupancyGrid, wells: Iterable[tuple[float, float]], config: ArmPointConfig
 ) -> bool:
     """Whether the robot's disc at (x, y) keeps `margin_m` from the static map and every well."""
+    return spare_clearance(x, y, grid, wells, config)[0] >= 0.0
+
+
+def spare_clearance(
+    x: float, y: float, grid: OccupancyGrid, wells: Iterable[tuple[float, float]], config: ArmPointConfig
+) -> tuple[float, str]:
+    """(metres of room beyond margin_m at (x, y), what is nearest: 'the static map' or a well).
+
+    Negative room means the disc does not keep the margin there."""
     clearance = config.robot_radius_m + config.margin_m
     # cell-centre distances can overstate the true gap by up to a cell: allow for a whole one
-    if not (grid.is_free(x, y) and grid.clearance(x, y) - grid.resolution >= clearance):
-        return False
+    room = grid.clearance(x, y) - grid.resolution - clearance if grid.is_free(x, y) else -math.inf
+    nearest = "the static map (walls, blocks, cubes)"
     keep_off = clearance + config.well_radius_m
-    return all(math.hypot(x - wx, y - wy) >= keep_off for wx, wy in wells)
+    for wx, wy in wells:
+        gap = math.hypot(x - wx, y - wy) - keep_off
+        if gap < room:
+            room, nearest = gap, f"the well at ({wx:.2f}, {wy:.2f})"
+    return room, nearest
 
 
-def safe_point_on_line(
+def stand_cost(drive_m: float, off_best_reach_m: float, spare_m: float, config: ArmPointConfig) -> float:
+    """The stated cost of a stand: drive, arm pose away from its best, clearance short of comfortable."""
+    return (
+        config.drive_cost_per_m * drive_m
+        + config.reach_cost_per_m * abs(off_best_reach_m)
+        + config.clearance_cost_per_m * max(0.0, config.comfortable_clearance_m - spare_m)
+    )
+
+
+def best_stand(
     object_xy: tuple[float, float],
     approach_xy: tuple[float, float],
     grid: OccupancyGrid,
     wells: Iterable[tuple[float, float]],
     reach_m: tuple[float, float],
+    best_reach_m: float,
+    max_off_axis_deg: float,
     config: ArmPointConfig,
+    label: str = "the object",
 ) -> tuple[float, float]:
-    """The halfway point object -> approach, or the nearest one towards the approach point that is
-    within the arm's `reach_m` (nearest, farthest) and safe."""
+    """The cheapest safe place `reach_m` (nearest, farthest) from the object, at most
+    `max_off_axis_deg` off the line to its approach point, that a straight drive from the
+    approach point reaches."""
     wells = list(wells)
+    others = [w for w in wells if math.dist(w, object_xy) > 1e-6]  # room from the well itself is reach
     ox, oy = object_xy
     ax, ay = approach_xy
-    length = math.hypot(ax - ox, ay - oy)
-    if length < 1e-6:
+    if math.hypot(ax - ox, ay - oy) < 1e-6:
         raise ArmPointError(f"approach point ({ax:.2f}, {ay:.2f}) lies on the object itself")
-    ux, uy = (ax - ox) / length, (ay - oy) / length
-    distance = max(0.5 * length, reach_m[0])
-    farthest = reach_m[1]  # beyond the approach point too, when that is nearer than the arm reaches
-    while distance <= farthest + 1e-9:
-        x, y = ox + ux * distance, oy + uy * distance
-        if is_safe(x, y, grid, wells, config):
-            return x, y
-        distance += config.search_step_m
-    raise ArmPointError(
-        f"no point between {max(0.5 * length, reach_m[0]):.2f} and {farthest:.2f} m from the object at "
-        f"({ox:.2f}, {oy:.2f}) on the line to its approach point ({ax:.2f}, {ay:.2f}) keeps "
-        f"{config.margin_m:.2f} m from walls and wells"
-    )
+    axis = math.atan2(ay - oy, ax - ox)
+    steps = int(min(max_off_axis_deg, 180.0) // config.direction_step_deg)
+    turns = [sign * k * config.direction_step_deg for k in range(steps + 1) for sign in (1, -1)]
+    offsets = sorted({math.remainder(turn, 360.0) for turn in turns}, key=abs)  # +-180 is one direction
+    distances = np.arange(reach_m[0], reach_m[1] + 1e-9, config.search_step_m)
+    drive = FineApproachConfig(robot_radius_m=config.robot_radius_m, well_radius_m=config.well_radius_m)
+    blocked: Counter[str] = Counter()
+    candidates: list[tuple[float, float, float]] = []
+    for offset in offsets:
+        heading = axis + math.radians(offset)
+        for distance in distances:
+            x, y = ox + distance * math.cos(heading), oy + distance * math.sin(heading)
+            spare, nearest = spare_clearance(x, y, grid, wells, config)
+            if spare < 0.0:
+                blocked[nearest] += 1
+                continue
+            room = spare_clearance(x, y, grid, others, config)[0] if len(others) < len(wells) else spare
+            candidates.append(
+                (stand_cost(math.hypot(x - ax, y - ay), distance - best_reach_m, room, config), x, y)
+            )
+    best = None
+    for cost, x, y in sorted(candidates):  # the line check is dearer: only until one passes
+        if line_blocked_reason(grid, wells, (ax, ay), (x, y), drive) is None:
+            best = (cost, x, y)
+            break
+        blocked["the straight line from the approach point"] += 1
+    if best is None:
+        around = (
+            "in any direction"
+            if max_off_axis_deg >= 180.0
+            else f"within {max_off_axis_deg:.0f} deg of its axis"
+        )
+        causes = ", ".join(f"{n} by {what}" for what, n in blocked.most_common())
+        raise ArmPointError(
+            f"no place {reach_m[0]:.2f}-{reach_m[1]:.2f} m from {label} at ({ox:.2f}, {oy:.2f}) {around} "
+            f"keeps {config.margin_m:.2f} m from walls, blocks and wells and is a straight drive from its "
+            f"approach point ({ax:.2f}, {ay:.2f}): of {sum(blocked.values())} places, {causes}"
+        )
+    return best[1], best[2]
 
 
 def toss_coin_point(
@@ -100,7 +170,17 @@ def toss_coin_point(
     """(x, y, yaw) facing the well from where the toss pose puts the tip over its opening."""
     wells = [*wells, well_xy]  # the well itself, whether or not the caller listed it
     reach = (config.coin_min_reach_m, config.coin_max_reach_m)
-    x, y = safe_point_on_line(well_xy, approach_pose[:2], grid, wells, reach, config)
+    x, y = best_stand(
+        well_xy,
+        approach_pose[:2],
+        grid,
+        wells,
+        reach,
+        config.coin_best_reach_m,
+        config.coin_max_off_axis_deg,
+        config,
+        "the well",
+    )
     return x, y, math.atan2(well_xy[1] - y, well_xy[0] - x)
 
 
@@ -113,7 +193,17 @@ def pick_ring_point(
 ) -> tuple[float, float, float]:
     """(x, y, yaw) with the ring straight off the robot's right side, where the arm reaches."""
     reach = (config.ring_min_reach_m, config.ring_max_reach_m)
-    x, y = safe_point_on_line(ring_xy, approach_pose[:2], grid, wells, reach, config)
+    x, y = best_stand(
+        ring_xy,
+        approach_pose[:2],
+        grid,
+        wells,
+        reach,
+        config.ring_best_reach_m,
+        config.ring_max_off_axis_deg,
+        config,
+        "the ring",
+    )
     facing = math.atan2(ring_xy[1] - y, ring_xy[0] - x)
     return x, y, math.remainder(facing + math.pi / 2, math.tau)
 
