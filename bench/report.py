@@ -423,20 +423,24 @@ def fault_rows() -> list[Row]:
 
 
 def speech_rows() -> list[Row]:
-    results = load("speech_domain_lm.json")
-    if not results:
+    results = load("speech.json")
+    if not results or "rows" not in results or "voice" not in results["rows"][0]:
         return []
-    at = {(r["snr_db"], r["kind"], r["wording"]): r for r in results["rows"]}
-    answers, strangers = at[(20.0, "all", "sim")], at[(20.0, "non_answer", "sim")]
-    return [
-        Row(
-            "speech",
-            "answers understood at 20 dB, first try / within two; non-answers given a value",
-            f"{answers['understood']:.2f} / {answers['within_two_tries']:.2f}; {strangers['wrong']:.0%}",
-            "`python3 bench/bench_speech.py`",
-            f"the simulator's phrasings, {answers['n']} answers; `speech_domain_lm.json`",
+    at = {(r["snr_db"], r["voice"], r["wording"]): r for r in results["rows"]}
+    rows = []
+    for snr in results["snrs_db"]:
+        answers, strangers = at[(snr, "all", "sim")], at[(snr, "all", "non_answer")]
+        rows.append(
+            Row(
+                "speech",
+                f"answers at {snr:.0f} dB (every voice): right within two tries; ending on a wrong value;"
+                " non-answers given a value",
+                f"{answers['within_two_tries']:.2f}; {answers['wrong']:.1%}; {strangers['valued']:.1%}",
+                f"`python3 bench/bench_speech.py` (seeds {' '.join(map(str, results['seeds']))})",
+                f"the simulator's phrasings, {answers['n']} answers, {strangers['n']} non-answers; `speech.json`",
+            )
         )
-    ]
+    return rows
 
 
 SECTIONS: list[Callable[[], list[Row]]] = [
