@@ -278,7 +278,7 @@ def run_on_ray(
             args.wall_limit,
             args.real_time_factor,
             faults[mission.fault][0],
-            meta["commit"],
+            meta["commit"] if args.address else "",  # a local sweep's workers share its checkout
             faults[mission.fault][1],
         )
         pending[remote.remote(mission, settings)] = (
