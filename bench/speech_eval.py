@@ -1,6 +1,7 @@
 """How well the listener understands: spoken test answers, noise, recognition, the brain's parsers.
 
-Tests and benchmarks only (tests/unit/test_speech_listener.py, bench/bench_speech.py): the answers
+Bench code, neither robot nor simulator (it reads both: the simulator's templates, the robot's
+recogniser and parsers). Tests and benchmarks only (tests/unit/test_speech_listener.py, bench/bench_speech.py): the answers
 come in two sets, the simulator's own phrasings (pybullet_bridge.people's templates) and wordings
 it never produces (`UNSEEN`, written for this measurement; 16 of its 24 sentences are not in the
 recogniser's corpus either, the short ones such as "Red" or "Sure" are). An answer is *understood* when brain.dialogue's parser gives the true value from the

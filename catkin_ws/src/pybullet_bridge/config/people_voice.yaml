@@ -1,4 +1,4 @@
-# people_voice (simulator side, pybullet_bridge; voices from erazem_speech): the people's answers as sound.
+# people_voice (simulator side, pybullet_bridge; voices from erazem_voice, room noise from pybullet_bridge.speaker): the people's answers as sound.
 # Loaded as private parameters (~name) by launch/sim.launch when speech:=audio.
 
 # erazem_msgs/Audio, 16 kHz mono int16, one message per answer

@@ -1,8 +1,8 @@
 """The simulated people speak: a person's answer as 16 kHz int16 sound in room noise.
 
 Pure library (no rospy): pybullet_bridge's nodes/people_voice.py feeds it the simulator's `answered`
-events. Each person has a voice (voices.voice_for); the room adds pink noise with
-a mains hum at `snr_db` (audio.mix_at_snr) and `pad_s` of noise before and after,
+events. Each person has a voice (erazem_voice.voices.voice_for); the room adds pink noise with
+a mains hum at `snr_db` (erazem_voice.audio.mix_at_snr) and `pad_s` of noise before and after,
 the way a microphone hears an answer between silences.
 """
 
