@@ -91,7 +91,7 @@ def main() -> None:
         lm_discount=float(rospy.get_param("~lm_discount", 0.5)),
         min_word_posterior=float(rospy.get_param("~min_word_posterior", 0.0)),
         topic_models=bool(rospy.get_param("~topic_models", True)),
-        second_opinion_warp=float(rospy.get_param("~second_opinion_warp", 0.0)),
+        second_opinion_warp=float(rospy.get_param("~second_opinion_warp", 1.3)),
         disagreement_confidence=float(rospy.get_param("~disagreement_confidence", 0.5)),
     )
     try:

@@ -46,7 +46,7 @@ class RecogniserConfig:
     lm_discount: float = 0.5
     min_word_posterior: float = 0.0  # words the decoder is less sure of are dropped (0: keep all)
     topic_models: bool = True  # domain_lm: one model per question topic as well
-    second_opinion_warp: float = 0.0  # > 0: a second decode with this vocal-tract warp (0: none)
+    second_opinion_warp: float = 1.3  # > 0: a second decode with this vocal-tract warp (0: none)
     disagreement_confidence: float = 0.5  # the most confidence when the two decodes' values differ
 
     def __post_init__(self) -> None:
