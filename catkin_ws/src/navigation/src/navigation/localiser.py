@@ -22,8 +22,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from erazem_geometry.grid import OccupancyGrid
-from erazem_ros.saved_state import saved_by_this_launch, tagged
 from erazem_geometry.transforms import matrix_from_pose2d, normalize_angle, pose2d_from_matrix
+from erazem_ros.saved_state import saved_by_this_launch, tagged
 from navigation.likelihood_field import LaserModelConfig, LikelihoodField, Scan, free_space_sampler
 from navigation.lost_detector import LostConfig, LostDetector, scan_contradiction
 from navigation.particle_filter import FilterConfig, ParticleFilter
