@@ -248,7 +248,10 @@ def main() -> int:
     parser.add_argument("--camera-width", type=int, default=640)
     parser.add_argument("--camera-height", type=int, default=480)
     parser.add_argument(
-        "--speech", choices=("text", "audio"), default="text", help="audio: people speak, the robot listens"
+        "--speech",
+        choices=("text", "audio", "microphone"),
+        default="text",
+        help="audio: people speak, the robot listens; microphone: you answer at this machine's sound card",
     )
     parser.add_argument("--speech-snr", type=float, default=20.0, help="audio: dB of speech over room noise")
     parser.add_argument(
