@@ -367,12 +367,18 @@ def mission_rows() -> list[Row]:
                 f"{sweep['success_rate']:.3f} of {sweep_count(sweep)}; {seconds(sweep['sim_s_median_done'])} / "
                 f"{seconds(sweep['sim_s_p95_done'])}; {len(sweep['failures'])}",
                 "`python3 bench/sweep.py`",
-                f"{worlds_text(sweep['worlds'])}, simulator seeds {', '.join(map(str, sweep['seeds']))}, faults "
+                f"{sweep_worlds(sweep)}, simulator seeds {', '.join(map(str, sweep['seeds']))}, faults "
                 f"{', '.join(sweep['faults'])}, camera {', '.join(sweep.get('camera', []))} at "
                 f"{sweep.get('commit', '')}; `sweep.json`",
             )
         )
     return rows
+
+
+def sweep_worlds(sweep: dict) -> str:
+    """The worlds the sweep's missions ran on (not every world planned), 'gen:N' written gen_N."""
+    ran = [str(m.get("world", "")).replace("gen:", "gen_") for m in sweep.get("missions", [])]
+    return worlds_text(ran or [str(w).replace("gen:", "gen_") for w in sweep["worlds"]])
 
 
 def sweep_count(sweep: dict) -> str:
@@ -661,7 +667,7 @@ def results_page(rows: list[Row]) -> str:
             "",
             f"{sweep_count(sweep)}, success rate {sweep['success_rate']:.3f}, median "
             f"{seconds(sweep['sim_s_median_done'])}, p95 {seconds(sweep['sim_s_p95_done'])} (sim, of those DONE); "
-            f"worlds {worlds_text(sweep['worlds'])}, simulator seeds {', '.join(map(str, sweep['seeds']))},"
+            f"worlds {sweep_worlds(sweep)}, simulator seeds {', '.join(map(str, sweep['seeds']))},"
             f" faults {', '.join(sweep['faults'])}, at {sweep.get('commit', '')}; `python3 bench/sweep.py`"
             " ([sweep.md](sweep.md)).",
             "",
