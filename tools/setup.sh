@@ -54,6 +54,16 @@ else
 fi
 
 # ---- 3. catkin workspace ----------------------------------------------------
+# catkin_make keeps the relay of a node script that was renamed or removed; a relay named like its
+# package (devel/lib/<pkg>/<pkg>.py) then hides the package's Python module from its other nodes.
+for relay in catkin_ws/devel/lib/*/*.py; do
+  [ -f "$relay" ] || continue
+  script=$(sed -n "s/^python_script = '\(.*\)'\$/\1/p" "$relay")
+  if [ -n "$script" ] && [ ! -f "$script" ]; then
+    rm -f "$relay" "$STAMP_DIR/catkin"  # and rebuild, so every relay is made afresh
+    step "catkin: removed $relay (its script $script is gone)"
+  fi
+done
 # Rebuild when any package.xml, CMakeLists.txt, setup.py, msg/srv/action file changed.
 # The venv's python3 (Debian's /usr/bin/python3 in a --system-site-packages venv) goes into the
 # devel wrappers' shebangs, so `rosrun` and roslaunch find pip's packages (scipy, cv2, torch) too.
