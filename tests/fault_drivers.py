@@ -220,10 +220,22 @@ class MoveDuringTask:
     """Move the ring or well (`kind`) of `colour` to `to` while the movement controller runs a
     task whose label contains `label` (after driver `after` has acted): e.g. during the fine
     approach to a ring's pick-up point, after the brain's look that it is still there, so the
-    arm reaches for where the ring was."""
+    arm reaches for where the ring was. With `robot_near`, only while the robot truly stands
+    within `radius` of that place (the task is for the object there, not for an older
+    estimate elsewhere)."""
 
-    def __init__(self, kind: str, colour: str, to: tuple[float, float], label: str, after=None):
+    def __init__(
+        self,
+        kind: str,
+        colour: str,
+        to: tuple[float, float],
+        label: str,
+        after=None,
+        robot_near: tuple[float, float] | None = None,
+        radius: float = 1.0,
+    ):
         self.kind, self.colour, self.to, self.label, self.after = kind, colour, to, label, after
+        self.robot_near, self.radius = robot_near, radius
         self.done: dict = {}
 
     def poll(self, watch: Watch) -> None:
@@ -232,6 +244,10 @@ class MoveDuringTask:
             return
         if self.label not in task.get("label", ""):
             return
+        if self.robot_near is not None:
+            pose = watch.true_pose()
+            if pose is None or math.dist(pose[:2], self.robot_near) > self.radius:
+                return
         self.done = _move(watch, f"{self.kind}:{self.colour}", self.to)
 
 

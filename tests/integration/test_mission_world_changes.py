@@ -11,10 +11,10 @@ In the small mission room (tests/worlds/mission_room.yaml) the test, through the
   21 cm from the west one, where no pick-up point on the line to its approach point keeps
   3 cm from the west wall (a stand off that line, within the ring's axis, does). As the brain
   sets off to pick it there the test moves the ring 12 cm in front of the east wall: the
-  brain must not act on the corner estimate (it finds the ring gone, or, were the estimate
-  cramped, measures it again), forget it and find the ring there;
-- moves the ring 25 cm along the east wall while the robot drives to its pick-up point (after
-  the brain's look that it is still there): the arm reaches for the old place, the hook's
+  brain must not keep the corner estimate (it finds the ring gone, or its pick there closes
+  on air), forget it and find the ring there;
+- moves the ring 25 cm along the east wall while the robot drives to its pick-up point there
+  (after the brain's look that it is still there): the arm reaches for the old place, the hook's
   switch reads empty, and the brain must step back, measure the ring again and pick it up
   at its new place;
 - drops a cube 0.7 m ahead of the robot while it drives to the ring: the planner
@@ -70,7 +70,9 @@ def mission(ros_node):
         "well": MoveTrusted("cylinder", "green", WELL_NEW_PLACE, MOVE_IN),
         "ring": ring,
         "cramped": cramped,
-        "nudged": MoveDuringTask("ring", "green", RING_NUDGED, NUDGE_DURING, after=cramped),
+        "nudged": MoveDuringTask(
+            "ring", "green", RING_NUDGED, NUDGE_DURING, after=cramped, robot_near=RING_LAST_PLACE
+        ),
         "cube": DropCubeAhead(DROP_IN),
     }
     run_until_final(watch, lambda: [driver.poll(watch) for driver in drivers.values()], WALL_LIMIT_S)
@@ -132,7 +134,7 @@ def test_the_brain_left_the_corner_estimate_once_the_ring_was_gone_from_it(missi
     assert (
         "the estimate must be off: measuring the green ring again" in brain
         or brain.count("the green ring is not where it was trusted") >= 2
-    ), "neither measured again nor found gone from its corner"
+    ), "neither measured again (a pick on air) nor found gone from its corner"
     assert NodeLog("/robustifier_rings").text().count("forgotten at the brain's request") >= 2
     assert "FINDING_RING" in states_between(mission, "cramped", "nudged")
 
