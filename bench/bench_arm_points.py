@@ -163,31 +163,16 @@ def bench_world(seed: int, rules: dict, configs: dict, rng: np.random.Generator)
             row = {"world": f"gen_{seed}", "kind": label, "object": f"{kind}:{colour}"}
             for name, config in rules.items():
                 start = time.process_time()
+                stand_for, wells_given, variants, right_side, tolerance = (
+                    (toss_coin_point, others, arm["toss_reach_m"], False, COIN_TOLERANCE_M)
+                    if kind == "cylinder"
+                    else (pick_ring_point, wells_true, arm["ring_reach_m"], True, HOOK_TOLERANCE_M)
+                )
                 try:
-                    if kind == "cylinder":
-                        stand = toss_coin_point(estimate, approach, grid, others, config)
-                        good, miss = stand_quality(
-                            stand,
-                            truth,
-                            grid,
-                            wells_true,
-                            arm["toss_reach_m"],
-                            False,
-                            COIN_TOLERANCE_M,
-                            config,
-                        )
-                    else:
-                        stand = pick_ring_point(estimate, approach, grid, wells_true, config)
-                        good, miss = stand_quality(
-                            stand,
-                            truth,
-                            grid,
-                            wells_true,
-                            arm["ring_reach_m"],
-                            True,
-                            HOOK_TOLERANCE_M,
-                            config,
-                        )
+                    stand = stand_for(estimate, approach, grid, wells_given, config)
+                    good, miss = stand_quality(
+                        stand, truth, grid, wells_true, variants, right_side, tolerance, config
+                    )
                     row[name] = {
                         "stand": True,
                         "good": good,
