@@ -31,6 +31,7 @@ from cv_bridge import CvBridge
 from geometry_msgs.msg import PoseWithCovarianceStamped, TransformStamped, Twist
 from sensor_msgs.msg import CameraInfo, Image, PointCloud2, PointField
 
+from brain.memory import Memory
 from cylinder_detector.detector import CylinderParams, cloud_arrays, detect_cylinders
 from erazem_geometry.camera import PinholeCamera
 from erazem_geometry.grid import OccupancyGrid
@@ -710,10 +711,16 @@ def test_planner_refuses_a_goal_in_an_unknown_frame_or_with_a_bad_orientation_by
     assert node.start_goal(goal) == "goal orientation is not a valid quaternion"
 
 
-def test_brain_refuses_a_detection_with_nan_or_in_an_unknown_frame():
-    module = load_node("brain", "brain")
-    with pytest.raises(ValueError):
-        module.detection_to_object(_detection("map", x=float("nan")))
+def test_brain_ignores_a_detection_with_nan_or_in_an_unknown_frame_by_name(warnings_logged):
+    module = load_node("brain", "brain_node")
+    node = bare(module.RosBody, memory=Memory([]), log=lambda text, warn=False: None)
+    node.on_detection(_detection("odom"))
+    node.on_detection(_detection("map", x=float("nan")))
+    assert "brain: bad detection ignored: ring raw-1 in frame 'odom', not 'map'" in warnings_logged[0]
+    assert "brain: bad detection ignored: ring raw-1 at (nan, 2.0, 0.0)" in warnings_logged[1]
+    assert node.memory.objects() == [] and len(warnings_logged) == 2
+    node.on_detection(_detection("map"))
+    assert [o.xy for o in node.memory.objects("ring")] == [(1.0, 2.0)]
 
 
 # ---- controllers: a NaN pose never gives a NaN /cmd_vel ----------------------------------------------

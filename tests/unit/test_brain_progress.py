@@ -9,7 +9,8 @@ from test_brain_automaton import GALLERY, story_body
 
 from brain.automaton import Mission, MissionConfig, State
 from brain.memory import Memory
-from brain.progress import load_progress, progress_data, resume, save_progress
+from brain.progress import load_progress, progress_data, resume, save_progress, start_or_resume
+from brain.talk import TalkStats
 
 RUN = "run-1"
 
@@ -93,3 +94,29 @@ def test_the_counts_of_moved_objects_and_unanswered_women_survive_a_restart(tmp_
     again = Mission(body, MissionConfig(time_limit_s=10_000.0))
     resume(again, Memory(GALLERY), progress)
     assert (again.moved, again.unanswered) == ({"ring:green": 1}, {"woman_2": 1}), why
+
+
+def test_start_or_resume_goes_on_with_the_saved_state_memory_and_question_counts(tmp_path):
+    path = tmp_path / "brain.json"
+    first = mission_killed_in(story_body(), path, State.FINDING_RING)
+    body = story_body()
+    body.memory = Memory(GALLERY)
+    mission, stats = Mission(body, MissionConfig(time_limit_s=10_000.0)), TalkStats(asked=1, manual=4)
+    resumed, line = start_or_resume(mission, body.memory, stats, str(path), RUN)
+    assert resumed and line.startswith(f"brain: resuming FINDING_RING from {path} (")
+    assert line.endswith(f"deadline at sim {first.deadline:.0f} s")
+    assert mission.state == State.FINDING_RING and mission.woman == first.woman
+    assert body.memory.objects() and (stats.asked, stats.reasked, stats.manual) == (3, 0, 4)
+
+
+def test_start_or_resume_starts_afresh_without_a_file_of_this_launch(tmp_path):
+    body = story_body()
+    mission, stats = Mission(body, MissionConfig()), TalkStats()
+    assert start_or_resume(mission, body.memory, stats, "", RUN) == (
+        False,
+        "brain: a new mission (no ~memory_file)",
+    )
+    path = tmp_path / "brain.json"
+    resumed, line = start_or_resume(mission, body.memory, stats, str(path), RUN)
+    assert not resumed and line == f"brain: a new mission (no progress file {path})"
+    assert mission.state == State.FINDING_GARGAMEL and stats.asked == 0

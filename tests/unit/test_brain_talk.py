@@ -79,3 +79,14 @@ def test_silent_re_asks_count_towards_the_operator_time_out():
     assert not result.success and "manual time-out" in result.reason
     # typed and silent spoken 5 s waits alternate: 3 re-asks, the time-out after 35 s
     assert len(said) == 3 + 3 and len(prompts) == 1
+
+
+def test_the_question_counts_are_saved_and_taken_back_by_a_respawned_brain():
+    _, _, _, stats = talk("colour", ["mmhm... hrm", "Hello"], typed=["green"])
+    counts = stats.counts()
+    assert counts == {"asked": 1, "reasked": 1, "manual": 1}
+    again = TalkStats()
+    again.restore({**counts, "confirmations": 5, "log": ["not a count"]})
+    assert again.counts() == counts and again.confirmations == 0 and again.log == []
+    again.restore({"asked": 4})  # a count the file lacks keeps its value
+    assert again.counts() == {"asked": 4, "reasked": 1, "manual": 1}

@@ -163,3 +163,13 @@ def test_imports_are_found_in_every_form(tmp_path):
         (4, "movement"),
         (5, "navigation.costmap"),
     ]
+
+
+def test_no_node_script_is_named_like_a_package():
+    """A node script's folder (nodes/, or catkin's relays in devel/lib/<package>/) comes first on
+    its sys.path, so a script named like a package hides that package from every node beside it:
+    `import brain` found nodes/brain.py, and the greeter died at start-up until both scripts
+    carried a sys.path fix. The brain's script is nodes/brain_node.py."""
+    names = set(packages())
+    clashing = sorted(str(p.relative_to(REPO_ROOT)) for p in SRC.glob("*/nodes/*.py") if p.stem in names)
+    assert not clashing, f"node scripts named like a package: {clashing}"

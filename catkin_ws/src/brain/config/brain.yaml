@@ -1,4 +1,4 @@
-# brain: the match-maker automaton (nodes/brain.py, brain.automaton).
+# brain: the match-maker automaton (nodes/brain_node.py, brain.automaton, brain.body).
 # `world` (the face gallery: ids, roles, hair) and `memory_file` are set by the launch file.
 
 time_limit_s: 900.0          # sim s: the mission ends in FAILED (naming the state) after this long

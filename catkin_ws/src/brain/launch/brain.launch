@@ -8,7 +8,7 @@
   <arg name="memory_file" default=""/>
   <!-- Sim seconds before the mission is given up. -->
   <arg name="time_limit_s" default="900.0"/>
-  <node pkg="brain" type="brain.py" name="brain" output="screen" respawn="true" respawn_delay="2">
+  <node pkg="brain" type="brain_node.py" name="brain" output="screen" respawn="true" respawn_delay="2">
     <rosparam command="load" file="$(find brain)/config/brain.yaml"/>
     <param name="world" value="$(arg world)"/>
     <param name="memory_file" value="$(arg memory_file)"/>

@@ -9,20 +9,11 @@ is reported once and the node keeps logging sentences. Parameters:
 config/greeter.yaml.
 """
 
-# ruff: noqa: E402 - the package imports must follow the sys.path fix below
-
 from __future__ import annotations
 
-import os
 import queue
-import sys
 import threading
 from pathlib import Path
-
-# nodes/brain.py (and catkin's relay of it in devel/lib/brain/, this script's folder when run by
-# roslaunch) is named like the package: without this, `import brain` found that script and the
-# greeter died at start-up, so no run folder had the robot's WAV files.
-sys.path = [p for p in sys.path if not os.path.isfile(os.path.join(p or os.curdir, "brain.py"))]
 
 import rospy
 from std_msgs.msg import String

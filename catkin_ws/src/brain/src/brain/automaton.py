@@ -10,8 +10,8 @@ used at once: a FINDING_* state only wanders while what it needs is unknown;
 a well or ring found gone from where it was trusted is forgotten, and its
 FINDING_* state searches for it again.
 
-The ROS node (nodes/brain.py) implements `Body`; the unit tests drive the
-automaton with a scripted fake body.
+`brain.body.RobotBody` implements `Body` (on ROS through nodes/brain_node.py);
+the unit tests drive the automaton with a scripted fake body.
 """
 
 from __future__ import annotations

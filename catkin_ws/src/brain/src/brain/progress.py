@@ -21,6 +21,7 @@ from pathlib import Path
 
 from brain.automaton import FINAL_STATES, Mission, State
 from brain.memory import Memory
+from brain.talk import TalkStats
 from erazem_ros.saved_state import saved_by_this_launch, tagged
 
 
@@ -113,3 +114,18 @@ def resume(mission: Mission, memory: Memory, progress: Progress) -> None:
     mission.moved = dict(progress.moved)
     mission.unanswered = dict(progress.unanswered)
     mission.deadline = progress.deadline
+
+
+def start_or_resume(
+    mission: Mission, memory: Memory, stats: TalkStats, memory_file: str, run_id: str
+) -> tuple[bool, str]:
+    """Go on where the brain that saved `memory_file` was (roslaunch respawned this one), or
+    start afresh: (whether it resumed, the line to log). The question counts go on too."""
+    if not memory_file:
+        return False, "brain: a new mission (no ~memory_file)"
+    progress, why = load_progress(Path(memory_file), run_id)
+    if progress is None:
+        return False, f"brain: a new mission ({why})"
+    resume(mission, memory, progress)
+    stats.restore(progress.questions)
+    return True, f"brain: {why} ({progress.reason}), deadline at sim {progress.deadline:.0f} s"

@@ -16,6 +16,8 @@ from dataclasses import dataclass, field
 from brain.automaton import TaskResult
 from brain.dialogue import Conversation, Heard
 
+SAVED_COUNTS = ("asked", "reasked", "manual")  # the "questions" of brain.json and summary.json
+
 
 @dataclass
 class TalkStats:
@@ -26,6 +28,17 @@ class TalkStats:
     manual: int = 0
     confirmations: int = 0
     log: list[str] = field(default_factory=list)
+
+    def counts(self) -> dict[str, int]:
+        """The question counts the progress file keeps (brain.progress), so a respawned brain
+        goes on counting instead of reporting only the questions it asked itself."""
+        return {name: getattr(self, name) for name in SAVED_COUNTS}
+
+    def restore(self, counts: dict) -> None:
+        """Take back the counts of `counts()` saved by a predecessor; other keys are ignored."""
+        for name in SAVED_COUNTS:
+            if name in counts:
+                setattr(self, name, int(counts[name]))
 
 
 def _result_if_ended(outcome) -> TaskResult | None:

@@ -1,0 +1,388 @@
+"""The automaton's `Body` on the robot: what each task call decides, without ROS.
+
+`RobotBody` implements every call of `brain.automaton.Body` on a few ports, the
+methods a subclass gives (nodes/brain_node.py gives them on ROS; the unit tests
+in tests/unit/test_brain_body.py give fakes): the clock, the /movement action,
+the publishers, tf, the robustifiers' forget services. What is decided here is
+what the node must not hide in callbacks: how long a movement task may run and
+why it is cancelled (its own time-out, the mission's deadline, an object found
+while wandering), sending a task again to a movement controller that roslaunch
+respawned, how long to look for the raw detections that confirm an object, the
+wells in the way of an arm or viewing point, and the waits of a conversation.
+
+The node fills `grid` (the map), `sightings` (raw wells and rings) and the
+`replies` and `typed` queues from its subscriptions; `memory` from the
+robustifiers. Parameters: `BodyConfig` (config/brain.yaml).
+"""
+
+from __future__ import annotations
+
+import math
+import queue
+import time
+from abc import ABC, abstractmethod
+from collections import deque
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+from brain.automaton import TaskResult, task_time_limit
+from brain.dialogue import Heard
+from brain.memory import Memory, Pose2D, TrustedObject
+from brain.sightings import Sighting, confirmation
+from brain.talk import TalkStats, converse
+from erazem_geometry.grid import OccupancyGrid
+from movement.arm_points import ArmPointError, pick_ring_point, toss_coin_point
+from movement.view_points import ViewConfig, viewing_point
+
+OTHER_TASK_TIMEOUT_S = 300.0  # sim s for a movement task that `task_timeout_s` does not name
+
+
+def _task_timeouts() -> dict[str, float]:
+    return {
+        "localise": 90.0,
+        "approach": 400.0,
+        "fine_approach": 120.0,
+        "wander": 1200.0,
+        "toss_coin": 60.0,
+        "pick_ring": 60.0,
+        "drop_ring": 60.0,
+    }
+
+
+@dataclass(frozen=True)
+class BodyConfig:
+    """The body's time-outs and distances (config/brain.yaml documents each)."""
+
+    server_timeout_s: float = 60.0  # wall s to wait for the movement controller, at start and after it died
+    confirm_distance_m: float = 0.3
+    confirm_timeout_s: float = 4.0
+    watch_timeout_s: float = 3.0
+    reply_timeout_s: float = 6.0
+    manual_timeout_s: float = 60.0
+    show_image_settle_s: float = 0.5
+    task_timeout_s: dict[str, float] = field(default_factory=_task_timeouts)
+
+    def task_timeout(self, kind: str) -> float:
+        """Sim s before the brain cancels a movement task of `kind` (the controller's own are shorter)."""
+        return float(self.task_timeout_s.get(kind, OTHER_TASK_TIMEOUT_S))
+
+
+@dataclass(frozen=True)
+class MovementGoal:
+    """One task for the movement controller: the fields of an erazem_msgs/MovementTaskGoal."""
+
+    kind: str  # localise | approach | fine_approach | wander | toss_coin | pick_ring | drop_ring | offer_ring
+    label: str  # what it is for, in the logs
+    pose: Pose2D = (0.0, 0.0, 0.0)  # map frame
+    z: float = 0.0  # the object's height (toss_coin, pick_ring)
+
+
+def other_wells(memory: Memory, obj: TrustedObject) -> list[tuple[float, float]]:
+    """Where the trusted wells other than `obj` stand: the robot must keep clear of them."""
+    return [o.xy for o in memory.objects("cylinder") if o.id != obj.id]
+
+
+class RobotBody(ABC):
+    """`brain.automaton.Body` on ports; each call blocks until its task ends (or times out).
+
+    Ports (abstract: a subclass implements them): `now`, `sleep`, `stopping`, `log`, `robot_pose`,
+    the movement action (`send_task`, `task_ended`, `task_result`, `cancel_task`,
+    `controller_up`, `wait_for_controller`), `say`, `publish_image`, `publish_prompt`,
+    `call_forget`, `camera_view` and `published_topics`.
+    """
+
+    def __init__(self, memory: Memory, config: BodyConfig) -> None:
+        self.memory = memory
+        self.config = config
+        self.deadline = math.inf  # the mission's, set by Mission.run
+        self.stats = TalkStats()
+        self.grid: OccupancyGrid | None = None
+        self.sightings: deque[Sighting] = deque(maxlen=3000)  # raw wells and rings, to confirm them
+        self.replies: queue.Queue[Heard] = queue.Queue()  # what the listener heard
+        self.typed: queue.Queue[str] = queue.Queue()  # what the operator typed
+        self._view_config: ViewConfig | None = None
+
+    # ---- ports ------------------------------------------------------------------------------
+    @abstractmethod
+    def now(self) -> float:
+        """The time now, sim s."""
+
+    @abstractmethod
+    def sleep(self, seconds: float) -> None:
+        """Wait `seconds` of sim time."""
+
+    @abstractmethod
+    def stopping(self) -> bool:
+        """Whether the node is shutting down."""
+
+    @abstractmethod
+    def log(self, text: str, warn: bool = False) -> None:
+        """Log `text`, as a warning with `warn`."""
+
+    @abstractmethod
+    def robot_pose(self) -> Pose2D:
+        """(x, y, yaw) of the base in the map."""
+
+    @abstractmethod
+    def send_task(self, goal: MovementGoal) -> None:
+        """Send `goal` to the movement controller, queued after the tasks it has."""
+
+    @abstractmethod
+    def task_ended(self, timeout_s: float) -> bool:
+        """Wait up to `timeout_s` (sim s) for the task sent last; whether it has ended."""
+
+    @abstractmethod
+    def task_result(self) -> tuple[bool, str] | None:
+        """(success, reason) of the task that ended, None when it ended without a result."""
+
+    @abstractmethod
+    def cancel_task(self) -> None:
+        """Cancel the task sent last."""
+
+    @abstractmethod
+    def controller_up(self) -> bool:
+        """Whether the movement controller is connected (it may die mid-task)."""
+
+    @abstractmethod
+    def wait_for_controller(self, timeout_s: float) -> bool:
+        """Wait up to `timeout_s` for the movement controller; whether it came."""
+
+    @abstractmethod
+    def say(self, text: str) -> None:
+        """Say `text` through the greeter."""
+
+    @abstractmethod
+    def publish_image(self, image: Any) -> None:
+        """Show `image` (None: an empty image) to Gargamel."""
+
+    @abstractmethod
+    def publish_prompt(self, prompt: str) -> None:
+        """Show the operator the question to answer."""
+
+    @abstractmethod
+    def call_forget(self, service: str, object_id: str) -> tuple[bool, str]:
+        """Call a robustifier's forget `service`: (whether it answered, its reply or the error)."""
+
+    @abstractmethod
+    def camera_view(self) -> ViewConfig | None:
+        """The camera's mount and vertical view as seen now; None when they are unknown."""
+
+    @abstractmethod
+    def published_topics(self) -> set[str]:
+        """The topics that have a publisher now."""
+
+    # ---- starting ---------------------------------------------------------------------------
+    def wait_for_publishers(
+        self,
+        topics: list[str],
+        timeout_s: float,
+        clock: Callable[[], float] = time.monotonic,
+        sleep: Callable[[float], None] = time.sleep,
+        log_every_s: float = 15.0,
+    ) -> list[str]:
+        """Wait (wall time) until each of `topics` has a publisher; the topics still without one.
+
+        A wander before the face recogniser has trained (minutes for a new world's gallery)
+        would pass every face unrecognised, so the brain waits for every detector first; after
+        `timeout_s` it starts anyway, with a warning."""
+        end, logged = clock() + timeout_s, -math.inf
+        missing = list(topics)
+        while not self.stopping():
+            published = self.published_topics()
+            missing = [t for t in topics if t not in published]
+            if not missing:
+                return []
+            if clock() > end:
+                self.log(f"brain: starting although {', '.join(missing)} still have no publisher", True)
+                return missing
+            if clock() - logged >= log_every_s:
+                logged = clock()
+                self.log(f"brain: waiting for perception: {', '.join(missing)} (training?)")
+            sleep(1.0)
+        return missing
+
+    # ---- what arrives ------------------------------------------------------------------------
+    def trust(self, obj: TrustedObject) -> bool:
+        """Store an object a robustifier trusts (it re-sends each one on every update); whether it
+        is new, which is logged."""
+        new = self.memory.update(obj)
+        if new:
+            self.log(f"brain: new trusted {obj.type} {obj.label or obj.colour} at ({obj.x:.2f}, {obj.y:.2f})")
+        return new
+
+    # ---- movement tasks ---------------------------------------------------------------------
+    def run_task(self, goal: MovementGoal, found: Callable[[], bool] | None = None) -> TaskResult:
+        """Send one task and wait for it; with `found`, cancel it as soon as found() is true.
+
+        It ends by its own time-out (`task_timeout_s`) or at the mission's deadline, whichever
+        comes first, and is sent again when the controller died and came back in time."""
+        self.send_task(goal)
+        limit, is_deadline = task_time_limit(self.now(), self.config.task_timeout(goal.kind), self.deadline)
+        while not self.stopping():
+            if not self.controller_up():
+                if not self._controller_back(goal):
+                    return TaskResult(
+                        False, f"the movement controller went away during {goal.kind} '{goal.label}'"
+                    )
+                continue
+            if self.task_ended(0.5):
+                result = self.task_result()
+                if result is None:
+                    return TaskResult(False, f"{goal.kind} ended without a result")
+                return TaskResult(*result)
+            if found is not None and found():
+                self.cancel_task()
+                self.task_ended(5.0)
+                return TaskResult(True, f"{goal.label} found while wandering")
+            if self.now() > limit:
+                self.cancel_task()
+                if is_deadline:
+                    return TaskResult(
+                        False, f"the mission's time limit came during {goal.kind} '{goal.label}'"
+                    )
+                return TaskResult(False, f"{goal.kind} '{goal.label}' took longer than its time-out")
+        return TaskResult(False, "shutting down")
+
+    def _controller_back(self, goal: MovementGoal) -> bool:
+        """The controller died mid-task (roslaunch respawns it): wait for it, then send the task again."""
+        wait = self.config.server_timeout_s
+        self.log(
+            f"brain: the movement controller went away during {goal.kind}; waiting up to {wait:.0f} s", True
+        )
+        if not self.wait_for_controller(wait):
+            return False
+        self.log(f"brain: the movement controller is back; sending {goal.kind} '{goal.label}' again", True)
+        self.send_task(goal)
+        return True
+
+    def localise(self) -> TaskResult:
+        return self.run_task(MovementGoal("localise", "start"))
+
+    def approach(self, pose: Pose2D, label: str) -> TaskResult:
+        return self.run_task(MovementGoal("approach", label, pose))
+
+    def fine_approach(self, pose: Pose2D, label: str) -> TaskResult:
+        return self.run_task(MovementGoal("fine_approach", label, pose))
+
+    def wander_until(self, found: Callable[[], bool], label: str) -> TaskResult:
+        return self.run_task(MovementGoal("wander", label), found=found)
+
+    def toss_coin(self, well: TrustedObject) -> TaskResult:
+        return self.run_task(MovementGoal("toss_coin", f"{well.colour} well", (well.x, well.y, 0.0), well.z))
+
+    def pick_ring(self, ring: TrustedObject) -> TaskResult:
+        return self.run_task(MovementGoal("pick_ring", f"{ring.colour} ring", (ring.x, ring.y, 0.0), ring.z))
+
+    def drop_ring(self) -> TaskResult:
+        return self.run_task(MovementGoal("drop_ring", "refused ring"))
+
+    def offer_ring(self) -> TaskResult:
+        return self.run_task(MovementGoal("offer_ring", "ring for the woman faced"))
+
+    # ---- looking ----------------------------------------------------------------------------
+    def confirm(self, obj: TrustedObject, since: float) -> TaskResult:
+        """Seen where it was trusted since `since`? Standing at it, wait up to confirm_timeout_s."""
+        end = self.now() + self.config.confirm_timeout_s
+        while True:
+            seen, why = confirmation(list(self.sightings), obj, since, self.config.confirm_distance_m)
+            if seen or self.now() >= end or self.stopping():
+                self.log(f"brain: {obj.type} {obj.colour} {obj.id}: {why}")
+                return TaskResult(seen, why)
+            self.sleep(0.1)
+
+    def watch(self, found: Callable[[], bool], label: str, timeout_s: float | None = None) -> TaskResult:
+        """Stand still until `found()`, at most `timeout_s` (default watch_timeout_s, sim s)."""
+        end = self.now() + (self.config.watch_timeout_s if timeout_s is None else timeout_s)
+        while not found() and self.now() < end and not self.stopping():
+            self.sleep(0.1)
+        seen = found()
+        self.log(f"brain: watched {label}: {'found' if seen else 'not what is searched for'}")
+        return TaskResult(seen, "" if seen else f"{label}: not what is searched for")
+
+    def forget(self, obj: TrustedObject) -> None:
+        """Tell the object's robustifier to drop it (else it would re-send it)."""
+        service = f"/robustifier_{obj.type}s/forget"
+        forgotten, message = self.call_forget(service, obj.id)
+        if forgotten:
+            self.log(f"brain: {service} forgets {obj.id}: {message}", True)
+        else:
+            self.memory.allow_again(obj.id)  # the robustifier still trusts it: its re-sends stand
+            self.log(f"brain: could not make {service} forget {obj.id}: {message}", True)
+
+    # ---- where to stand ---------------------------------------------------------------------
+    def view_config(self) -> ViewConfig:
+        """The camera's mount and view, read once; the Kinect's defaults while they are unknown."""
+        if self._view_config is None:
+            seen = self.camera_view()
+            if seen is None:
+                return ViewConfig()
+            self._view_config = seen
+        return self._view_config
+
+    def view_point(self, obj: TrustedObject) -> TaskResult:
+        """From where the camera sees `obj` whole (value: a pose); fails without a map or a free one."""
+        if self.grid is None:
+            return TaskResult(False, "no map yet")
+        wells = other_wells(self.memory, obj)
+        try:
+            pose = viewing_point((obj.x, obj.y, obj.z), obj.approach, self.grid, wells, self.view_config())
+        except ArmPointError as exc:
+            return TaskResult(False, str(exc))
+        return TaskResult(True, value=pose)
+
+    def _arm_point(self, function: Callable[..., Pose2D], obj: TrustedObject) -> TaskResult:
+        if self.grid is None:
+            return TaskResult(False, "no map yet")
+        try:
+            return TaskResult(
+                True, value=function(obj.xy, obj.approach, self.grid, other_wells(self.memory, obj))
+            )
+        except ArmPointError as exc:
+            return TaskResult(False, str(exc))
+
+    def toss_coin_point(self, well: TrustedObject) -> TaskResult:
+        return self._arm_point(toss_coin_point, well)
+
+    def pick_ring_point(self, ring: TrustedObject) -> TaskResult:
+        return self._arm_point(pick_ring_point, ring)
+
+    # ---- talking ----------------------------------------------------------------------------
+    def show_image(self, face: TrustedObject) -> None:
+        """Show Gargamel the woman's face crop, and give the display time to show it."""
+        if face.image is None:
+            self.log(f"brain: no picture of {face.label} to show; showing an empty image", True)
+        self.publish_image(face.image)
+        self.sleep(self.config.show_image_settle_s)
+
+    def _wait(self, inbox: queue.Queue, timeout_s: float) -> Any:
+        """The next item of `inbox` within `timeout_s` sim s, else None."""
+        end = self.now() + timeout_s
+        while not self.stopping() and self.now() < end:
+            try:
+                return inbox.get(timeout=0.1)
+            except queue.Empty:
+                continue
+        return None
+
+    def _show_prompt(self, prompt: str) -> None:
+        self.log(f"brain: operator, please answer on /speech/manual: {prompt}", True)
+        self.publish_prompt(prompt)
+
+    def ask(self, kind: str, person_id: str, first_try: bool) -> TaskResult:
+        """One question of `kind` (brain.talk.converse); replies heard before it are dropped."""
+        while not self.replies.empty():
+            self.replies.get_nowait()
+        result = converse(
+            kind,
+            self.say,
+            lambda timeout: self._wait(self.replies, timeout),
+            self._show_prompt,
+            lambda timeout: self._wait(self.typed, timeout),
+            self.config.reply_timeout_s,
+            self.config.manual_timeout_s,
+            first_try,
+            self.stats,
+        )
+        self.log(f"brain: asked {person_id} ({kind}): {result.reason}")
+        return result
