@@ -5,7 +5,6 @@ import itertools
 import pytest
 
 from brain.dialogue import (
-    COLOUR_LABELS,
     GARGAMEL_JUDGE_QUESTION,
     GARGAMEL_JUDGE_REASK,
     GARGAMEL_PREFERENCES_QUESTION,
@@ -28,6 +27,7 @@ from brain.dialogue import (
     parse_preferences,
     parse_yes_no,
 )
+from erazem_world.world import COLOURS
 from pybullet_bridge.people import (
     COLOUR_TEMPLATES,
     DISLIKES_TEMPLATES,
@@ -56,7 +56,7 @@ SIM_PREFERENCES = [
 ]
 SIM_COLOURS = [
     (_fill(template, colour=colour), colour)
-    for template, colour in itertools.product(COLOUR_TEMPLATES, COLOUR_LABELS)
+    for template, colour in itertools.product(COLOUR_TEMPLATES, COLOURS)
 ]
 SIM_YES_NO = [(text, True) for text in LIKES_TEMPLATES + MARRY_TEMPLATES] + [
     (text, False) for text in DISLIKES_TEMPLATES + REFUSE_TEMPLATES

@@ -9,6 +9,7 @@ import pytest
 
 from brain.dialogue import Preferences, parse_colour, parse_preferences, parse_yes_no
 from erazem_speech import vocabulary
+from erazem_world.world import COLOURS, HAIR_COLOURS, HAIRSTYLES
 from support import REPO_ROOT
 
 sys.path.insert(0, str(REPO_ROOT / "bench"))
@@ -27,6 +28,15 @@ def test_every_answer_word_is_understood_by_the_brains_parsers():
         assert parse_yes_no(word) is True, word
     for word in ("no", "nope", "never"):
         assert parse_yes_no(word) is False, word
+
+
+def test_the_answer_words_hold_every_label_of_the_contract():
+    """The recogniser can hear each value a person may answer with (the labels come from the
+    world format, as the brain's do, so a new colour cannot be missing from one of them)."""
+    assert vocabulary.COLOUR_WORDS == COLOURS and vocabulary.HAIRSTYLE_WORDS == HAIRSTYLES
+    assert set(HAIR_COLOURS) <= set(vocabulary.HAIR_COLOUR_WORDS)
+    for word in vocabulary.HAIR_COLOUR_WORDS:
+        assert parse_preferences(f"long {word} hair").hair_colour in HAIR_COLOURS
 
 
 def test_corpus_is_lower_case_words_and_has_every_kind():

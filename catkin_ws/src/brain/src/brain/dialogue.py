@@ -17,6 +17,8 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
+from erazem_world.world import COLOURS, HAIR_COLOURS, HAIRSTYLES  # the contract's labels, defined once
+
 # --- the robot's questions -------------------------------------------------------------------
 # Each must be understood by the simulated person as the intended question
 # (pybullet_bridge.people.gargamel_intent / woman_intent; tests/unit/test_brain_dialogue.py checks it):
@@ -47,9 +49,6 @@ WOMAN_MARRY_CONFIRM = (
 MANUAL_ANNOUNCEMENT = "I could not understand the answer. I will ask my operator."
 
 KINDS = ("preferences", "colour", "judge", "marry")
-COLOUR_LABELS = ("black", "white", "red", "green", "blue", "yellow")
-HAIR_COLOURS = ("bright", "dark")
-HAIRSTYLES = ("long", "short")
 
 
 @dataclass(frozen=True)
@@ -517,7 +516,7 @@ QUESTION_KINDS: dict[str, QuestionKind] = {
         "woman",
         WOMAN_COLOUR_QUESTION,
         WOMAN_COLOUR_REASK,
-        "Type the woman's favourite colour (" + ", ".join(COLOUR_LABELS) + ")",
+        "Type the woman's favourite colour (" + ", ".join(COLOURS) + ")",
         parse_colour,
     ),
     "judge": QuestionKind(

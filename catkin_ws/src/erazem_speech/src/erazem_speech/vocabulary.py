@@ -15,12 +15,16 @@ from collections import Counter
 from collections.abc import Iterable, Sequence
 from itertools import product
 
+from erazem_world.world import COLOURS, HAIRSTYLES
+
 # The words that carry an answer (each understood by brain.dialogue's parsers; a unit test checks).
-# "light" and "fair" are left out on purpose: with espeak-ng voices in noise "dark" was heard as
-# "light" (a wrong answer, not a re-ask); bench/bench_speech.py measured the vocabulary.
+# The colours and hairstyles are the contract's labels themselves (erazem_world.world). The hair
+# colours are the two labels and synonyms: "light" and "fair" are left out on purpose: with
+# espeak-ng voices in noise "dark" was heard as "light" (a wrong answer, not a re-ask);
+# bench/bench_speech.py measured the vocabulary.
 HAIR_COLOUR_WORDS = ("dark", "bright", "blonde", "black", "brown", "brunette")
-HAIRSTYLE_WORDS = ("long", "short")
-COLOUR_WORDS = ("black", "white", "red", "green", "blue", "yellow")
+HAIRSTYLE_WORDS = HAIRSTYLES
+COLOUR_WORDS = COLOURS
 YES_WORDS = ("yes", "yeah", "sure", "certainly", "definitely", "absolutely", "okay")
 NO_WORDS = ("no", "nope", "not", "never")
 
