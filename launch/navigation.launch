@@ -12,6 +12,9 @@
   <arg name="initial_yaw" default="0.0"/>
   <!-- Seed of the particle filter; -1 = from the OS. -->
   <arg name="seed" default="-1"/>
+  <!-- The map the localiser matches scans against: sim.launch serves the walls at 2.5 cm on
+       /localisation_map; with a robot that has only /map, pass localisation_map:=/map. -->
+  <arg name="localisation_map" default="/localisation_map"/>
 
   <node pkg="navigation" type="localiser.py" name="localiser" output="screen" respawn="true" respawn_delay="2">
     <rosparam command="load" file="$(find navigation)/config/localiser.yaml"/>
@@ -19,6 +22,7 @@
     <param name="initial_pose_y" value="$(arg initial_y)" type="double"/>
     <param name="initial_pose_a" value="$(arg initial_yaw)" type="double"/>
     <param name="seed" value="$(arg seed)" type="int"/>
+    <remap from="map" to="$(arg localisation_map)"/>
   </node>
 
   <node pkg="navigation" type="planner.py" name="planner" output="screen" respawn="true" respawn_delay="2">

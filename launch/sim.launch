@@ -41,6 +41,8 @@
   <arg name="speech_snr_db" default="20.0"/>
   <!-- audio: folder for the people's utterances (WAV, in <speech_dir>/people); "" = $ROS_HOME/people_voice. -->
   <arg name="speech_dir" default=""/>
+  <!-- Cell size (m) of the localiser's map, /localisation_map (/map stays 0.05 m). -->
+  <arg name="localisation_map_resolution" default="0.025"/>
 
   <param name="/use_sim_time" value="true"/>
 
@@ -78,5 +80,14 @@
   <node pkg="navigation" type="map_server.py" name="map_server" output="screen">
     <rosparam command="load" file="$(find navigation)/config/map_server.yaml"/>
     <param name="world" value="$(arg world)"/>
+  </node>
+  <!-- The localiser's map of the same walls at 2.5 cm: on a 5 cm map thin walls' faces lie up
+       to 2.5 cm off, and the localiser's error with them (docs/navigation.md). -->
+  <node pkg="navigation" type="map_server.py" name="localisation_map_server" output="screen">
+    <rosparam command="load" file="$(find navigation)/config/map_server.yaml"/>
+    <param name="world" value="$(arg world)"/>
+    <param name="resolution" value="$(arg localisation_map_resolution)" type="double"/>
+    <remap from="map" to="localisation_map"/>
+    <remap from="map_metadata" to="localisation_map_metadata"/>
   </node>
 </launch>

@@ -1,7 +1,7 @@
 """The map_server node serves generated and hand-made map_server maps with ROS map_server's values.
 
-rostest erazem_tests map_server.test starts three servers: the default world's
-generated map on /map, the hand-made negated map tests/worlds/hand_negated.yaml on
+rostest erazem_tests map_server.test starts four servers: the default world's
+generated map on /map, the same at 2.5 cm on /localisation_map (as sim.launch), the hand-made negated map tests/worlds/hand_negated.yaml on
 /map_hand, and one whose map file does not exist. Expected grids are computed here
 from the PGM bytes and map_server's documented rule (p = (255 - v) / 255, or v / 255
 with negate; p > occupied_thresh -> 100, p < free_thresh -> 0, else -1; image row 0
@@ -85,6 +85,19 @@ def test_generated_world_map_served_as_map_server_reads_it(ros_node):
         msg.info.resolution,
     )
     assert set(np.unique(data)) == {-1, 0, 100}
+
+
+def test_the_localisers_finer_map_is_served_beside_it(ros_node):
+    from nav_msgs.msg import OccupancyGrid
+
+    msg = receive(ros_node, "/localisation_map", OccupancyGrid, "/map_server_localisation")
+    pixels = read_pgm(REPO_ROOT / "maps/default_25mm.pgm")
+    assert (msg.info.height, msg.info.width) == pixels.shape
+    assert msg.info.resolution == pytest.approx(0.025)
+    data = np.array(msg.data, np.int8).reshape(pixels.shape)
+    assert np.array_equal(data, expected_grid(pixels, False, 0.65, 0.196))
+    coarse = read_pgm(REPO_ROOT / "maps/default.pgm")
+    assert 3.5 < (pixels == 0).sum() / (coarse == 0).sum() < 4.5, "the same walls at twice the detail"
 
 
 def test_hand_made_negated_map_served_as_map_server_reads_it(ros_node):

@@ -193,3 +193,24 @@ def test_maps_of_worlds_outside_the_repository_go_to_a_cache(tmp_path, monkeypat
         copies.append(ensure_map(load_world(path)))
     assert copies[0] != copies[1] and all(str(tmp_path / "cache") in str(p) for p in copies)
     assert all(p.exists() and p.with_suffix(".pgm").exists() for p in copies)
+
+
+def test_the_localisers_map_is_the_same_walls_at_2_5_cm(default_world, tmp_path):
+    from erazem_world.maps import LOCALISATION_MAP_RESOLUTION_M, map_stem
+
+    assert map_stem(default_world) == "default"
+    assert map_stem(default_world, LOCALISATION_MAP_RESOLUTION_M) == "default_25mm"
+    path = ensure_map(default_world, tmp_path, LOCALISATION_MAP_RESOLUTION_M)
+    spec = yaml.safe_load(path.read_text())
+    assert path.name == "default_25mm.yaml" and spec["image"] == "default_25mm.pgm"
+    assert spec["resolution"] == 0.025
+    fine, coarse = load_map_yaml(path), load_map_yaml(write_map(default_world, tmp_path))
+    # the same walls: 4 x the cells, and every fine wall cell inside a coarse wall cell or beside one
+    assert 3.5 < fine.occupied_mask.sum() / coarse.occupied_mask.sum() < 4.5
+    rows, cols = np.nonzero(fine.occupied_mask)
+    xs, ys = fine.cell_to_world(rows, cols)
+    assert (coarse.obstacle_distance[coarse.world_to_cell(xs, ys)] <= 0.05).all()
+    committed = load_map_yaml(MAPS_DIR / "default_25mm.yaml")
+    assert np.array_equal(committed.data, fine.data), "maps/default_25mm is stale: run make maps"
+    with pytest.raises(ValueError, match="resolution"):
+        write_map(default_world, tmp_path, 0.0)

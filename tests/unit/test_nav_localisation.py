@@ -2,6 +2,7 @@
 
 import math
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -274,3 +275,44 @@ def test_a_resumed_filter_puts_the_robot_where_odometry_took_it_since_the_save()
     estimate = compose(localiser.map_to_odom(odom), odom)
     assert math.hypot(estimate[0] - truth[0], estimate[1] - truth[1]) < 0.02
     assert localiser.ready and localiser.resume_anchor is None
+
+
+def thin_walled_world():
+    """A 4.5 x 3.5 m box of 5.4 cm walls whose faces fall inside 5 cm cells, a slanted inner wall
+    and a pillar: what a 5 cm map cannot draw to better than a couple of centimetres."""
+    from erazem_world.world import Pose2D, Wall, World
+
+    t = 0.054
+    walls = [
+        Wall(0.013, 1.763, 0.0, 4.5, t, 0.6),
+        Wall(0.013, -1.737, 0.0, 4.5, t, 0.6),
+        Wall(-2.237, 0.013, math.pi / 2, 3.5 + t, t, 0.6),
+        Wall(2.263, 0.013, math.pi / 2, 3.5 + t, t, 0.6),
+        Wall(0.61, 0.72, math.radians(33.0), 1.2, t, 0.6),
+        Wall(-1.1, -0.9, 0.2, 0.3, 0.3, 0.6),
+    ]
+    return World("thin", Path("thin.yaml"), Pose2D(-1.5, 0.4, 0.0), walls=walls)
+
+
+def test_a_finer_map_of_thin_walls_halves_the_localisers_error():
+    """Scans cast on the true walls (a 1 cm raster), the localiser on the map it is given: the
+    5 cm map's misplaced faces cost about 3 cm; the 2.5 cm map about half of that."""
+    from erazem_world.maps import world_occupancy
+
+    world = thin_walled_world()
+    truth = world_occupancy(world, 0.01)
+    start = (-1.5, 0.4, 0.0)
+    forward, turn = [(0.25, 0.0, 0.1)] * 24, [(0.0, 1.0, 0.1)] * 16
+    mean_error = {}
+    for resolution in (0.05, 0.025):
+        settled = []
+        for seed in (7, 8):
+            rng = np.random.default_rng(seed)
+            localiser = Localiser(FilterConfig(), LaserModelConfig(), UpdateConfig(), rng)
+            localiser.set_map(world_occupancy(world, resolution))
+            localiser.set_pose(start, np.diag([0.01, 0.01, 0.003]))
+            errors = drive(localiser, truth, start, (forward + turn) * 5, rng, odom_noise=0.01)
+            settled.append(errors[len(errors) // 4 :, 0].mean())
+        mean_error[resolution] = float(np.mean(settled))
+    assert mean_error[0.025] < 0.02, mean_error
+    assert mean_error[0.025] < 0.7 * mean_error[0.05], mean_error

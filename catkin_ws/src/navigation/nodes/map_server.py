@@ -3,7 +3,8 @@
 
 Parameters: ~map_file (a map_server YAML) or ~world (a world name or path: its
 map is generated first when missing or stale, the "we mapped it beforehand"
-step), and ~frame_id. A bad or missing file is logged with its name and the
+step; ~resolution picks the cell size, 0 = the standard 5 cm), and ~frame_id.
+sim.launch runs it twice: /map at 5 cm and /localisation_map at 2.5 cm. A bad or missing file is logged with its name and the
 node exits non-zero.
 """
 
@@ -18,7 +19,7 @@ from nav_msgs.msg import MapMetaData, OccupancyGrid
 
 from erazem_geometry.transforms import quaternion_from_yaw
 from erazem_world import WorldError, load_world
-from erazem_world.maps import ensure_map
+from erazem_world.maps import MAP_RESOLUTION_M, ensure_map
 from erazem_world.world import WORLDS_DIR
 from navigation.map_io import MapFileError, load_map_yaml
 
@@ -52,15 +53,16 @@ def main() -> int:
     map_file = str(rospy.get_param("~map_file", ""))
     world = str(rospy.get_param("~world", ""))
     frame_id = str(rospy.get_param("~frame_id", "map"))
+    resolution = float(rospy.get_param("~resolution", 0.0)) or MAP_RESOLUTION_M
     if bool(map_file) == bool(world):
         rospy.logerr(
             "map_server: set exactly one of ~map_file (a map_server YAML) or ~world (a world name/path)"
         )
         return 2
     try:
-        path = ensure_map(load_world(world)) if world else _resolve(map_file)
+        path = ensure_map(load_world(world), resolution=resolution) if world else _resolve(map_file)
         grid = load_map_yaml(path, frame_id)
-    except (MapFileError, WorldError, OSError) as exc:
+    except (MapFileError, WorldError, OSError, ValueError) as exc:
         rospy.logerr(f"map_server: cannot load the map: {exc}")
         return 1
     msg = _map_message(grid, rospy.Time.now())

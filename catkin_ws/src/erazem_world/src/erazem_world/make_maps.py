@@ -1,7 +1,8 @@
 """Generate map_server maps from worlds: `python3 -m erazem_world.make_maps --all | --world NAME_OR_PATH`.
 
-`make maps` runs `--all`: one `maps/<name>.pgm/.yaml` per `worlds/*.yaml`,
-regenerated only where the world file is newer than its map (`--force` always).
+`make maps` runs `--all`: per `worlds/*.yaml`, `maps/<name>.pgm/.yaml` (5 cm, for everyone) and
+`maps/<name>_25mm.pgm/.yaml` (the localiser's), regenerated only where the world file is newer
+than its map (`--force` always).
 """
 
 from __future__ import annotations
@@ -11,7 +12,14 @@ import sys
 from pathlib import Path
 
 from erazem_world.loader import load_world
-from erazem_world.maps import MAPS_DIR, ensure_map, map_cache_dir, write_map
+from erazem_world.maps import (
+    LOCALISATION_MAP_RESOLUTION_M,
+    MAP_RESOLUTION_M,
+    MAPS_DIR,
+    ensure_map,
+    map_cache_dir,
+    write_map,
+)
 from erazem_world.world import WORLDS_DIR, WorldError
 
 
@@ -35,8 +43,12 @@ def main(argv: list[str] | None = None) -> int:
             failed = True
             continue
         maps_dir = args.maps_dir or map_cache_dir(world)
-        path = write_map(world, maps_dir) if args.force else ensure_map(world, maps_dir)
-        print(f"{world.name}: {path}")
+        for resolution in (MAP_RESOLUTION_M, LOCALISATION_MAP_RESOLUTION_M):
+            if args.force:
+                path = write_map(world, maps_dir, resolution)
+            else:
+                path = ensure_map(world, maps_dir, resolution)
+            print(f"{world.name}: {path}")
     return 1 if failed else 0
 
 

@@ -27,6 +27,11 @@ from erazem_geometry.grid import FREE, OCCUPIED, UNKNOWN, OccupancyGrid
 from erazem_world.world import WORLDS_DIR, Wall, World, WorldError
 
 MAP_RESOLUTION_M = 0.05
+LOCALISATION_MAP_RESOLUTION_M = 0.025
+"""The localiser's own map of the same walls. At 5 cm a wall of 5-7 cm is one or two cells, so
+its faces lie up to 2.5 cm from the real ones, and the localiser inherits that: replayed drives
+of thin-walled worlds gave 2.8-3.3 cm mean error on the 5 cm map, 0.9-1.0 cm at 2.5 cm and the
+same on a 1 cm map (bench/bench_localiser.py). The planner and everything else keep 5 cm."""
 MAP_RASTER_RULE = "centre"
 """footprint_mask's rule for the maps; it is named in each map's YAML header, so a map of the
 other rule counts as stale and is made again."""
@@ -192,13 +197,26 @@ def _atomic_write(path: Path, writer) -> None:
             os.unlink(temporary)
 
 
-def write_map(world: World, maps_dir: Path = MAPS_DIR) -> Path:
-    """Write `maps_dir/<name>.pgm` and `.yaml` for `world`; return the YAML path."""
+def map_stem(world: World, resolution: float = MAP_RESOLUTION_M) -> str:
+    """File name (no suffix) of `world`'s map at `resolution`: `<name>` at the standard 5 cm,
+    `<name>_<mm>mm` otherwise (maps/default_25mm.yaml is the localiser's)."""
+    if math.isclose(resolution, MAP_RESOLUTION_M):
+        return world.name
+    millimetres = resolution * 1000.0
+    return f"{world.name}_{millimetres:g}mm"
+
+
+def write_map(world: World, maps_dir: Path = MAPS_DIR, resolution: float = MAP_RESOLUTION_M) -> Path:
+    """Write `maps_dir/<stem>.pgm` and `.yaml` for `world` at `resolution` (`map_stem`); return
+    the YAML path."""
+    if not resolution > 0.0:
+        raise ValueError(f"map resolution must be positive, not {resolution!r}")
     maps_dir = Path(maps_dir)
     maps_dir.mkdir(parents=True, exist_ok=True)
-    grid = world_occupancy(world)
-    pgm_path = maps_dir / f"{world.name}.pgm"
-    yaml_path = maps_dir / f"{world.name}.yaml"
+    grid = world_occupancy(world, resolution)
+    stem = map_stem(world, resolution)
+    pgm_path = maps_dir / f"{stem}.pgm"
+    yaml_path = maps_dir / f"{stem}.yaml"
     _atomic_write(pgm_path, lambda p: write_pgm(p, grid_to_pgm(grid)))
     text = map_yaml_text(pgm_path.name, grid, _source_label(world))
     _atomic_write(yaml_path, lambda p: p.write_text(text))
@@ -228,13 +246,13 @@ def map_cache_dir(world: World) -> Path:
     return cache / hashlib.sha1(str(path).encode()).hexdigest()[:12]
 
 
-def ensure_map(world: World, maps_dir: Path | None = None) -> Path:
-    """The map YAML of `world`, (re)generated when missing, older than the world file, of another
-    world or made by another rasterisation rule.
+def ensure_map(world: World, maps_dir: Path | None = None, resolution: float = MAP_RESOLUTION_M) -> Path:
+    """The map YAML of `world` at `resolution`, (re)generated when missing, older than the world
+    file, of another world or made by another rasterisation rule.
 
     `maps_dir` defaults to `map_cache_dir(world)`.
     """
-    yaml_path = Path(maps_dir or map_cache_dir(world)) / f"{world.name}.yaml"
+    yaml_path = Path(maps_dir or map_cache_dir(world)) / f"{map_stem(world, resolution)}.yaml"
     pgm_path = yaml_path.with_suffix(".pgm")
     if yaml_path.exists() and pgm_path.exists():
         map_time = min(yaml_path.stat().st_mtime, pgm_path.stat().st_mtime)
@@ -242,4 +260,4 @@ def ensure_map(world: World, maps_dir: Path | None = None) -> Path:
         same_source = first_line == _header(_source_label(world))
         if same_source and map_time >= Path(world.path).stat().st_mtime:
             return yaml_path
-    return write_map(world, yaml_path.parent)
+    return write_map(world, yaml_path.parent, resolution)
