@@ -9,8 +9,13 @@ and navigation.launch on the default world; the planner drives N seeded random
 goals (default 50) and the localiser's tf estimate is compared with
 /sim/ground_truth throughout (mean, 95th percentile, max); /sim/events counts
 collisions. The scans and odometry of that drive are then replayed through the
-localiser's own code with config/localiser.yaml to time each filter update
-and record its particle count. Writes bench/results/navigation.json.
+localiser's own code with config/localiser.yaml, on its 2.5 cm map (as navigation.launch
+runs it) to time each filter update and record its particle count, and on the 5 cm map
+for comparison. Writes bench/results/navigation.json (`--record FILE` keeps the drive).
+--generated N: the same 12-goal drive on the default world, N generated worlds from
+--first-seed up and --course-like M more (thin walls, diagonal walls, wall stubs, blocks
+flush against walls), one row per world; exits 1 unless every world localises within 2 cm
+mean and 5 cm p95 with every goal reached and no collision.
 --wells: instead, drive past every well of the default world and of 5
 generated worlds with the straight line grazing it (tests/integration/
 test_nav_wells.py, one simulator per world): goals reached, collisions, sim and
@@ -95,12 +100,17 @@ def planning_times(grid: OccupancyGrid, planner_params: dict, pairs: int, seed: 
     }
 
 
-def generated_world(seed: int, folder: Path) -> Path:
-    """The generator's world for `seed`, written to `folder` (erazem_world.generator)."""
-    from erazem_world.generator import generate_world_data
+COURSE_LIKE_FEATURES = ("diagonal_walls", "wall_stubs", "blocks_on_walls")
+"""Generator features of a course-like arena: diagonal walls at any slant, short wall pieces and
+blocks flush against walls (with walls of at most 7 cm, world_seeds' thin worlds)."""
 
-    path = folder / f"gen_{seed}.yaml"
-    path.write_text(yaml.safe_dump(generate_world_data(seed, path), sort_keys=False))
+
+def generated_world(seed: int, folder: Path, features: tuple[str, ...] | None = None) -> Path:
+    """The generator's world for `seed` (with `features`), written to `folder` (erazem_world.generator)."""
+    from erazem_world.generator import generate_world_data, write_world
+
+    path = Path(folder) / f"gen_{seed}.yaml"
+    write_world(generate_world_data(seed, path, features), path)
     return path
 
 
@@ -239,10 +249,23 @@ def live_drive(goals: int, seed: int, world_arg: str = "default") -> tuple[dict,
             "start": (start.x, start.y, start.yaw),
             "laser_pose": laser_pose,
             "truth": truth_at(np.array(truth), np.array(scan_stamps[:kept])),
+            "stamps": np.array(scan_stamps[:kept]),
         }
         return summary, recording
     finally:
         master.stop()
+
+
+def save_recording(path: Path, recording: dict, world_arg: str) -> None:
+    """Pickle a live drive's recording with the world it ran in (read by bench/bench_localiser.py)."""
+    import pickle
+
+    from erazem_world.world import resolve_world_path
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    data = dict(recording, world=str(resolve_world_path(world_arg)))
+    path.write_bytes(pickle.dumps(data, protocol=pickle.HIGHEST_PROTOCOL))
+    print(f"recorded {len(recording['scans'])} scans to {path}", flush=True)
 
 
 def truth_at(truth: np.ndarray, stamps: np.ndarray) -> np.ndarray:
@@ -307,25 +330,39 @@ def replay(recording: dict, localiser_params: dict, grid: OccupancyGrid) -> dict
     }
 
 
-def world_seeds(count: int, thin: int, thin_m: float = 0.07) -> list[int]:
-    """The first `thin` seeds from 1 up whose walls are all at most `thin_m` thick, and the first
-    `count - thin` others: a fixed, reproducible mix of thin- and thick-walled generated worlds."""
+def world_seeds(
+    count: int, thin: int, first_seed: int = 1, features: tuple[str, ...] | None = None, thin_m: float = 0.07
+) -> list[int]:
+    """The first `thin` seeds from `first_seed` up whose walls (with `features`) are all at most
+    `thin_m` thick, and the first `count - thin` others: a fixed, reproducible mix of thin- and
+    thick-walled generated worlds."""
     from erazem_world.generator import generate_world_data
 
-    thin_seeds, other_seeds, seed = [], [], 0
+    thin_seeds, other_seeds, seed = [], [], first_seed - 1
     while len(thin_seeds) < thin or len(other_seeds) < count - thin:
         seed += 1
-        outer = generate_world_data(seed)["walls"][0]["thickness"]  # the thickest wall of the world
+        outer = generate_world_data(seed, None, features)["walls"][0]["thickness"]  # the thickest wall
         chosen = thin_seeds if outer <= thin_m else other_seeds
         if len(chosen) < (thin if outer <= thin_m else count - thin):
             chosen.append(seed)
     return sorted(thin_seeds + other_seeds)
 
 
-def worlds_drive(goals: int, count: int, thin: int, seed: int, out: Path) -> int:
-    """Live drive on the default world and `count` generated ones (`thin` of them thin-walled), each
-    replayed at 0.05 and 0.025 m maps; a table per world and bench/results/navigation_worlds.json.
-    Each world runs in its own process (rospy allows one node per process)."""
+def worlds_drive(
+    goals: int,
+    count: int,
+    thin: int,
+    seed: int,
+    out: Path,
+    first_seed: int = 1,
+    course_like: int = 0,
+    record_dir: Path | None = None,
+) -> int:
+    """Live drive on the default world, `count` generated ones from `first_seed` up (`thin` of them
+    thin-walled) and `course_like` thin-walled ones with COURSE_LIKE_FEATURES (seeds from
+    first_seed + 1000 up), each replayed on the localiser's 2.5 cm map and the 5 cm one; a table
+    per world and bench/results/navigation_worlds.json. Each world runs in its own process (rospy
+    allows one node per process); `record_dir` keeps every drive for bench/bench_localiser.py."""
     import subprocess
     import tempfile
 
@@ -333,8 +370,15 @@ def worlds_drive(goals: int, count: int, thin: int, seed: int, out: Path) -> int
 
     rows = []
     with tempfile.TemporaryDirectory() as folder:
-        worlds = ["default"] + [str(generated_world(s, Path(folder))) for s in world_seeds(count, thin)]
-        for n, world_arg in enumerate(worlds, 1):
+        worlds = [("default", "default")]
+        worlds += [
+            (str(generated_world(s, Path(folder))), "generated") for s in world_seeds(count, thin, first_seed)
+        ]
+        worlds += [
+            (str(generated_world(s, Path(folder), COURSE_LIKE_FEATURES)), "course-like")
+            for s in world_seeds(course_like, course_like, first_seed + 1000, COURSE_LIKE_FEATURES)
+        ]
+        for n, (world_arg, kind) in enumerate(worlds, 1):
             world = load_world(world_arg)
             structural = [w.thickness for w in world.walls if w.length != w.thickness]
             print(
@@ -352,39 +396,46 @@ def worlds_drive(goals: int, count: int, thin: int, seed: int, out: Path) -> int
                 "--seed",
                 str(seed),
             ]
+            if record_dir is not None:
+                command += ["--record", str(Path(record_dir) / f"{world.name}.pkl")]
             subprocess.run(command + ["--out", str(result)], check=False)
             if not result.exists():
                 rows.append(
-                    {"world": world.name, "error": "the drive wrote no result (see its output above)"}
+                    {
+                        "world": world.name,
+                        "kind": kind,
+                        "error": "the drive wrote no result (see its output above)",
+                    }
                 )
                 continue
             single = json.loads(result.read_text())
             rows.append(
                 {
                     "world": world.name,
+                    "kind": kind,
                     "wall_thickness_min_m": min(structural),
                     "wall_thickness_max_m": max(structural),
                     "drive": single["drive"],
                     "replay": {
-                        "0.05": single["localiser_updates"],
-                        "0.025": single["localiser_replay_fine_map"],
+                        "0.025": single["localiser_updates"],
+                        "0.05": single["localiser_replay_5cm_map"],
                     },
                 }
             )
     print(
-        f"\n{'world':9s} {'walls cm':>9s} {'reached':>8s} {'coll':>4s} {'loc mean/p95/max cm':>20s}"
-        f" {'replay 5 cm map':>16s} {'2.5 cm map':>11s}"
+        f"\n{'world':9s} {'kind':11s} {'walls cm':>9s} {'reached':>8s} {'coll':>4s} {'loc mean/p95/max cm':>20s}"
+        f" {'replay 2.5 cm map':>18s} {'5 cm map':>11s}"
     )
     for r in rows:
         if "error" in r:
-            print(f"{r['world']:9s} {r['error']}")
+            print(f"{r['world']:9s} {r['kind']:11s} {r['error']}")
             continue
-        d, a, b = r["drive"], r["replay"]["0.05"], r["replay"]["0.025"]
+        d, a, b = r["drive"], r["replay"]["0.025"], r["replay"]["0.05"]
         print(
-            f"{r['world']:9s} {r['wall_thickness_min_m'] * 100:4.1f}-{r['wall_thickness_max_m'] * 100:4.1f}"
+            f"{r['world']:9s} {r['kind']:11s} {r['wall_thickness_min_m'] * 100:4.1f}-{r['wall_thickness_max_m'] * 100:4.1f}"
             f" {d['reached']:3d}/{d['goals']:<3d} {d['collisions']:4d}"
             f" {d['loc_error_mean_m'] * 100:6.1f} /{d['loc_error_p95_m'] * 100:5.1f} /{d['loc_error_max_m'] * 100:5.1f}"
-            f" {a['loc_error_mean_m'] * 100:7.1f} /{a['loc_error_p95_m'] * 100:5.1f}"
+            f" {a['loc_error_mean_m'] * 100:9.1f} /{a['loc_error_p95_m'] * 100:5.1f}"
             f" {b['loc_error_mean_m'] * 100:4.1f} /{b['loc_error_p95_m'] * 100:5.1f}"
         )
     out.parent.mkdir(parents=True, exist_ok=True)
@@ -396,8 +447,8 @@ def worlds_drive(goals: int, count: int, thin: int, seed: int, out: Path) -> int
     print(f"wrote {out}")
     ok = all(
         "error" not in r
-        and r["drive"]["loc_error_mean_m"] <= 0.05
-        and r["drive"]["loc_error_p95_m"] <= 0.10
+        and r["drive"]["loc_error_mean_m"] <= 0.02
+        and r["drive"]["loc_error_p95_m"] <= 0.05
         and r["drive"]["collisions"] == 0
         and r["drive"]["reached"] == r["drive"]["goals"]
         for r in rows
@@ -508,13 +559,38 @@ def main() -> int:
         " worlds, a row per world (bench/results/navigation_worlds.json)",
     )
     parser.add_argument("--thin", type=int, default=5, help="with --generated: how many with walls <= 7 cm")
+    parser.add_argument("--first-seed", type=int, default=1, help="with --generated: the first seed tried")
+    parser.add_argument(
+        "--course-like",
+        type=int,
+        default=0,
+        help="with --generated: this many more thin-walled worlds with " + ", ".join(COURSE_LIKE_FEATURES),
+    )
+    parser.add_argument(
+        "--record-dir", type=Path, default=None, help="with --generated: keep each drive here (--record)"
+    )
     parser.add_argument("--out", type=Path, default=None, help=f"results JSON (default {RESULTS})")
+    parser.add_argument(
+        "--record",
+        type=Path,
+        default=None,
+        help="live drive: also save its scans, odometry and truth (pickle) for bench/bench_localiser.py",
+    )
     args = parser.parse_args()
     if args.wells:
         return wells_drive()
     if args.generated:
         out = args.out or RESULTS.with_name("navigation_worlds.json")
-        return worlds_drive(12 if args.goals == 50 else args.goals, args.generated, args.thin, args.seed, out)
+        return worlds_drive(
+            12 if args.goals == 50 else args.goals,
+            args.generated,
+            args.thin,
+            args.seed,
+            out,
+            args.first_seed,
+            args.course_like,
+            args.record_dir,
+        )
     args.out = args.out or RESULTS
     world_arg = args.world
     if args.wall_thickness is not None:
@@ -537,12 +613,16 @@ def main() -> int:
     if not args.offline_only:
         results["drive"], recording = live_drive(args.goals, args.seed, world_arg)
         from erazem_world import load_world
-        from erazem_world.maps import world_occupancy
+        from erazem_world.maps import LOCALISATION_MAP_RESOLUTION_M, MAP_RESOLUTION_M, world_occupancy
 
         world = load_world(world_arg)
-        results["localiser_updates"] = replay(recording, localiser_params, world_occupancy(world))
-        results["localiser_replay_fine_map"] = replay(
-            recording, localiser_params, world_occupancy(world, 0.025)
+        if args.record is not None:
+            save_recording(args.record, recording, world_arg)
+        results["localiser_updates"] = replay(
+            recording, localiser_params, world_occupancy(world, LOCALISATION_MAP_RESOLUTION_M)
+        )
+        results["localiser_replay_5cm_map"] = replay(
+            recording, localiser_params, world_occupancy(world, MAP_RESOLUTION_M)
         )
     print("\nNavigation benchmark")
     print(f"{'what':44s} {'value':>14s}")
