@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
-"""localiser: amcl-like Monte Carlo localisation on /scan against /map.
+"""localiser: amcl-like Monte Carlo localisation on /scan against its map (`map`, remapped to the
+2.5 cm /localisation_map by navigation.launch).
 
 Reads the odometry pose from tf (odom -> base_footprint at the scan stamp) and
 the laser's mounting from tf (base_footprint -> the scan's frame), runs
@@ -16,19 +17,14 @@ import time
 import numpy as np
 import rospy
 import tf2_ros
-from geometry_msgs.msg import PoseArray, PoseWithCovarianceStamped, TransformStamped
+from geometry_msgs.msg import PoseArray, PoseWithCovarianceStamped
 from nav_msgs.msg import OccupancyGrid as OccupancyGridMsg
 from sensor_msgs.msg import LaserScan
 
 from erazem_geometry.grid import OccupancyGrid
-from erazem_geometry.messages import pose_from_xyz_yaw
-from erazem_geometry.transforms import (
-    matrix_from_transform_msg,
-    pose2d_from_matrix,
-    quaternion_from_yaw,
-    yaw_from_quaternion,
-)
-from erazem_ros.node import private_params
+from erazem_geometry.messages import planar_covariance, pose_from_xyz_yaw, ros_pose_covariance, transform_msg
+from erazem_geometry.transforms import matrix_from_pose2d, yaw_from_quaternion
+from erazem_ros.node import lookup_pose2d, private_params
 from erazem_ros.params import load_configs
 from navigation.cpu_meter import CpuMeter
 from navigation.likelihood_field import LaserModelConfig, Scan
@@ -41,19 +37,6 @@ from navigation.localiser import (
 )
 from navigation.lost_detector import LostConfig
 from navigation.particle_filter import FilterConfig
-
-COV_INDEX = (0, 1, 5)  # x, y, yaw rows/columns of a 6 x 6 ROS pose covariance
-
-
-def covariance_3x3(flat) -> np.ndarray:
-    full = np.asarray(flat, dtype=float).reshape(6, 6)
-    return full[np.ix_(COV_INDEX, COV_INDEX)]
-
-
-def covariance_6x6(cov: np.ndarray) -> list[float]:
-    full = np.zeros((6, 6))
-    full[np.ix_(COV_INDEX, COV_INDEX)] = cov
-    return full.ravel().tolist()
 
 
 class LocaliserNode:
@@ -89,10 +72,11 @@ class LocaliserNode:
         rospy.Subscriber("initialpose", PoseWithCovarianceStamped, self.on_initial_pose, queue_size=1)
         rospy.Subscriber("scan", LaserScan, self.on_scan, queue_size=1, buff_size=2**20)
         rospy.loginfo(
-            "localiser: initial pose (%.2f, %.2f, %.2f), waiting for /map and /scan",
+            "localiser: initial pose (%.2f, %.2f, %.2f), waiting for %s and /scan",
             cfg.initial_pose_x,
             cfg.initial_pose_y,
             cfg.initial_pose_a,
+            rospy.resolve_name("map"),
         )
 
     def on_map(self, msg: OccupancyGridMsg) -> None:
@@ -102,14 +86,14 @@ class LocaliserNode:
                 self.localiser.set_map(grid)
             rospy.loginfo("localiser: map %d x %d at %.3f m", grid.width, grid.height, grid.resolution)
         except ValueError as error:
-            rospy.logwarn("localiser: unusable /map: %s", error)
+            rospy.logwarn("localiser: unusable map on %s: %s", rospy.resolve_name("map"), error)
 
     def on_initial_pose(self, msg: PoseWithCovarianceStamped) -> None:
         try:
             if msg.header.frame_id and msg.header.frame_id.lstrip("/") != self.config.global_frame:
                 raise ValueError(f"frame {msg.header.frame_id!r}, expected {self.config.global_frame!r}")
             p, q = msg.pose.pose.position, msg.pose.pose.orientation
-            cov = covariance_3x3(msg.pose.covariance)
+            cov = planar_covariance(msg.pose.covariance)
             if np.allclose(cov, 0.0):
                 cov = self.config.initial_covariance()
             pose = (p.x, p.y, yaw_from_quaternion(q.x, q.y, q.z, q.w))
@@ -130,19 +114,15 @@ class LocaliserNode:
             record = saved_pose_record(map_to_odom, self.localiser.cov_at_update, self.run_id)
         rospy.set_param("~last_pose", record)
 
-    def lookup_pose2d(self, target: str, source: str, stamp) -> tuple[float, float, float]:
-        transform = self.tf_buffer.lookup_transform(
-            target, source, stamp, rospy.Duration(self.config.tf_timeout)
-        )
-        return pose2d_from_matrix(matrix_from_transform_msg(transform.transform))
-
     def on_scan(self, msg: LaserScan) -> None:
         cfg = self.config
         try:
             frame = msg.header.frame_id
             if frame not in self.laser_poses:
-                self.laser_poses[frame] = self.lookup_pose2d(cfg.base_frame, frame, rospy.Time(0))
-            odom = self.lookup_pose2d(cfg.odom_frame, cfg.base_frame, msg.header.stamp)
+                self.laser_poses[frame] = lookup_pose2d(self.tf_buffer, cfg.base_frame, frame, cfg.tf_timeout)
+            odom = lookup_pose2d(
+                self.tf_buffer, cfg.odom_frame, cfg.base_frame, cfg.tf_timeout, msg.header.stamp
+            )
             scan = Scan(
                 np.asarray(msg.ranges, dtype=float),
                 msg.angle_min,
@@ -176,27 +156,27 @@ class LocaliserNode:
             rospy.logwarn(f"localiser: {report}")
         if map_to_odom is None:
             return
-        self.publish_transform(map_to_odom, msg.header.stamp)
-        if updated or lost:
-            self.publish_estimate(x, y, yaw, cov, particles, msg.header.stamp)
+        try:
+            self.publish_transform(map_to_odom, msg.header.stamp)
+            if updated or lost:
+                self.publish_estimate(x, y, yaw, cov, particles, msg.header.stamp)
+        except rospy.ROSException:  # a scan that arrives while the node shuts down: nothing to tell
+            if not rospy.is_shutdown():
+                raise
 
     def publish_transform(self, map_to_odom, stamp) -> None:
+        """map -> odom, future-dated by transform_tolerance as amcl does."""
         cfg = self.config
-        t = TransformStamped()
-        t.header.stamp = stamp + rospy.Duration(cfg.transform_tolerance)
-        t.header.frame_id = cfg.global_frame
-        t.child_frame_id = cfg.odom_frame
-        t.transform.translation.x, t.transform.translation.y = map_to_odom[0], map_to_odom[1]
-        q = quaternion_from_yaw(map_to_odom[2])
-        t.transform.rotation.x, t.transform.rotation.y, t.transform.rotation.z, t.transform.rotation.w = q
-        self.tf_broadcaster.sendTransform(t)
+        future = stamp + rospy.Duration(cfg.transform_tolerance)
+        matrix = matrix_from_pose2d(*map_to_odom)
+        self.tf_broadcaster.sendTransform(transform_msg(cfg.global_frame, cfg.odom_frame, matrix, future))
 
     def publish_estimate(self, x, y, yaw, cov, particles, stamp) -> None:
         msg = PoseWithCovarianceStamped()
         msg.header.stamp = stamp
         msg.header.frame_id = self.config.global_frame
         msg.pose.pose = pose_from_xyz_yaw(x, y, 0.0, yaw)
-        msg.pose.covariance = covariance_6x6(cov)
+        msg.pose.covariance = ros_pose_covariance(cov)
         self.pose_pub.publish(msg)
         if self.cloud_pub.get_num_connections() > 0:
             cloud = PoseArray()

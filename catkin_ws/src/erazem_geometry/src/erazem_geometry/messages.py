@@ -9,9 +9,13 @@ from __future__ import annotations
 
 import math
 
-from geometry_msgs.msg import Point, Pose, Quaternion
+import numpy as np
+from geometry_msgs.msg import Point, Pose, Quaternion, TransformStamped
 
-from erazem_geometry.transforms import quaternion_from_yaw, yaw_from_quaternion
+from erazem_geometry.transforms import quaternion_from_matrix, quaternion_from_yaw, yaw_from_quaternion
+
+PLANAR_COVARIANCE_INDEX = (0, 1, 5)
+"""x, y and yaw rows and columns of a ROS pose's row-major 6 x 6 covariance."""
 
 
 def pose_from_xyz_yaw(x: float, y: float, z: float, yaw: float) -> Pose:
@@ -34,3 +38,29 @@ def position_sd_from_covariance(covariance) -> float | None:
     if not (math.isfinite(xx) and math.isfinite(yy)) or min(xx, yy) < 0.0:
         return None
     return math.sqrt(max(xx, yy))
+
+
+def planar_covariance(flat) -> np.ndarray:
+    """The 3 x 3 (x, y, yaw) block of a ROS pose's 6 x 6 covariance (36 numbers, row-major)."""
+    full = np.asarray(flat, dtype=float).reshape(6, 6)
+    return full[np.ix_(PLANAR_COVARIANCE_INDEX, PLANAR_COVARIANCE_INDEX)]
+
+
+def ros_pose_covariance(cov: np.ndarray) -> list[float]:
+    """A ROS pose's 6 x 6 covariance (row-major list) holding a 3 x 3 (x, y, yaw) one, zero elsewhere."""
+    full = np.zeros((6, 6))
+    full[np.ix_(PLANAR_COVARIANCE_INDEX, PLANAR_COVARIANCE_INDEX)] = cov
+    return full.ravel().tolist()
+
+
+def transform_msg(parent: str, child: str, matrix: np.ndarray, stamp) -> TransformStamped:
+    """`parent` -> `child` as the 4 x 4 `matrix`."""
+    msg = TransformStamped()
+    msg.header.stamp = stamp
+    msg.header.frame_id = parent
+    msg.child_frame_id = child
+    t = msg.transform.translation
+    t.x, t.y, t.z = (float(v) for v in matrix[:3, 3])
+    r = msg.transform.rotation
+    r.x, r.y, r.z, r.w = quaternion_from_matrix(matrix)
+    return msg

@@ -57,9 +57,11 @@ def lookup_matrix(
     return matrix_from_transform_msg(transform.transform)
 
 
-def lookup_pose2d(buffer: tf2_ros.Buffer, target: str, source: str, timeout_s: float):
-    """(x, y, yaw) of frame `source` in `target` at the latest time (raises one of TF_ERRORS)."""
-    return pose2d_from_matrix(lookup_matrix(buffer, target, source, rospy.Time(0), timeout_s))
+def lookup_pose2d(buffer: tf2_ros.Buffer, target: str, source: str, timeout_s: float, stamp=None):
+    """(x, y, yaw) of frame `source` in `target` at `stamp` (None: the latest time; raises one of
+    TF_ERRORS)."""
+    at = rospy.Time(0) if stamp is None else stamp
+    return pose2d_from_matrix(lookup_matrix(buffer, target, source, at, timeout_s))
 
 
 def goal_yaw(x: float, y: float, z: float, w: float) -> float:

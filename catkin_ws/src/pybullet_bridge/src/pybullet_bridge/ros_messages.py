@@ -16,7 +16,8 @@ from sensor_msgs.msg import CameraInfo, Image, JointState, LaserScan, PointCloud
 from std_msgs.msg import Bool, String
 
 from erazem_geometry.camera import PinholeCamera
-from erazem_geometry.transforms import matrix_from_pose2d, quaternion_from_matrix, quaternion_from_yaw
+from erazem_geometry.messages import transform_msg
+from erazem_geometry.transforms import matrix_from_pose2d, quaternion_from_yaw
 from pybullet_bridge.arm import JOINT_NAMES, LINK_NAMES, ArmConfig, link_transforms
 from pybullet_bridge.drive import Pose
 from pybullet_bridge.kinect import CLOUD_DTYPE, ScanConfig, cloud_array, depth_to_scan, scan_angles
@@ -42,19 +43,6 @@ CLOUD_FIELDS = [
     PointField(name=name, offset=CLOUD_DTYPE.fields[name][1], datatype=PointField.FLOAT32, count=1)
     for name in ("x", "y", "z", "rgb")
 ]
-
-
-def transform_msg(parent: str, child: str, matrix: np.ndarray, stamp) -> TransformStamped:
-    """`parent` -> `child` as the 4 x 4 `matrix`."""
-    msg = TransformStamped()
-    msg.header.stamp = stamp
-    msg.header.frame_id = parent
-    msg.child_frame_id = child
-    t = msg.transform.translation
-    t.x, t.y, t.z = (float(v) for v in matrix[:3, 3])
-    r = msg.transform.rotation
-    r.x, r.y, r.z, r.w = quaternion_from_matrix(matrix)
-    return msg
 
 
 def odometry_msg(frame: str, pose: Pose, linear: float, angular: float, stamp) -> Odometry:
