@@ -42,6 +42,7 @@ import yaml
 
 from erazem_geometry.grid import OccupancyGrid
 from erazem_geometry.walls import surface_mask
+from erazem_ros.params import load_config
 from erazem_world import load_world, parse_world
 from erazem_world.generator import generate_world_data
 from erazem_world.maps import world_occupancy
@@ -56,7 +57,6 @@ from movement.exploration import (
 )
 from navigation.costmap import Costmap, CostmapConfig
 from navigation.global_planner import GlobalPlanner, PlannerConfig, PlanningError
-from navigation.params import config_from_params
 
 ROOT = Path(__file__).resolve().parents[1]
 NAV_CONFIG = ROOT / "catkin_ws" / "src" / "navigation" / "config" / "planner.yaml"
@@ -289,7 +289,7 @@ def draw_picture(grid: OccupancyGrid, plan: ExplorationPlan, smart: dict, baseli
 def exploration_section() -> dict:
     """Smart vs baseline exploration on every bench world; prints the table, writes JSON and the picture."""
     planner_params = yaml.safe_load(NAV_CONFIG.read_text())
-    config = config_from_params(ExplorationConfig, yaml.safe_load(EXPLORATION_CONFIG.read_text()))
+    config = load_config(ExplorationConfig, yaml.safe_load(EXPLORATION_CONFIG.read_text()))
     model = DriveModel(
         planner_params["max_linear"], planner_params["max_angular"], planner_params["lookahead"]
     )
@@ -309,9 +309,9 @@ def exploration_section() -> dict:
         worlds = bench_worlds(Path(folder))
     for name, world in worlds:
         grid = world_occupancy(world)
-        costmap = Costmap(grid, config_from_params(CostmapConfig, planner_params))
+        costmap = Costmap(grid, load_config(CostmapConfig, planner_params))
         costmap.refresh()
-        planner = GlobalPlanner(config_from_params(PlannerConfig, planner_params))
+        planner = GlobalPlanner(load_config(PlannerConfig, planner_params))
         start_xy = (world.robot.x, world.robot.y)
         began = time.perf_counter()
         plan = plan_exploration(grid, start_xy, config)

@@ -497,13 +497,13 @@ def tour_for(world_name: str) -> list[tuple[float, float]]:
     (movement.exploration on the world's map, config/exploration.yaml)."""
     if world_name == WORLD:
         return TOUR
+    from erazem_ros.params import load_config
     from movement.exploration import ExplorationConfig, plan_exploration
-    from navigation.params import config_from_params
 
     params = yaml.safe_load((ROOT / "catkin_ws/src/movement/config/exploration.yaml").read_text())
     world = load_world(world_name)
     plan = plan_exploration(
-        world_occupancy(world), (world.robot.x, world.robot.y), config_from_params(ExplorationConfig, params)
+        world_occupancy(world), (world.robot.x, world.robot.y), load_config(ExplorationConfig, params)
     )
     return [(round(g.x, 2), round(g.y, 2)) for g in plan.goals]
 

@@ -846,13 +846,13 @@ def test_brain_yaml_sets_every_mission_number():
 
     import yaml
 
-    from navigation.params import config_from_params
+    from erazem_ros.params import load_config
 
     params = yaml.safe_load((Path(__file__).parents[2] / "catkin_ws/src/brain/config/brain.yaml").read_text())
-    config = config_from_params(MissionConfig, params)
+    config = load_config(MissionConfig, params)
     numbers = [
         f.name for f in dataclasses.fields(MissionConfig) if not isinstance(getattr(config, f.name), tuple)
     ]
     assert {name: getattr(config, name) for name in numbers} == {name: params[name] for name in numbers}
     with pytest.raises(ValueError, match="wander_passes"):
-        config_from_params(MissionConfig, {**params, "wander_passes": "two"})
+        load_config(MissionConfig, {**params, "wander_passes": "two"})

@@ -10,6 +10,7 @@ from scipy import ndimage
 
 from erazem_geometry.grid import OCCUPIED, UNKNOWN, OccupancyGrid
 from erazem_geometry.walls import surface_mask
+from erazem_ros.params import load_config, unknown_keys
 from erazem_world import load_world, parse_world
 from erazem_world.generator import generate_world_data
 from erazem_world.maps import world_occupancy
@@ -24,7 +25,6 @@ from movement.exploration import (
 )
 from navigation.costmap import Costmap, CostmapConfig
 from navigation.global_planner import GlobalPlanner, PlannerConfig
-from navigation.params import config_from_params, unknown_keys
 
 REPO = Path(__file__).resolve().parents[2]
 CONFIG_YAML = REPO / "catkin_ws" / "src" / "movement" / "config" / "exploration.yaml"
@@ -101,7 +101,7 @@ def test_visibility_stops_at_walls_and_range():
 def test_config_yaml_documents_exactly_the_defaults():
     params = yaml.safe_load(CONFIG_YAML.read_text())
     assert unknown_keys(params, ExplorationConfig) == []
-    assert config_from_params(ExplorationConfig, params) == ExplorationConfig()
+    assert load_config(ExplorationConfig, params) == ExplorationConfig()
     assert set(params) == set(ExplorationConfig.__dataclass_fields__)
 
 
@@ -126,8 +126,8 @@ def test_goals_have_room_and_the_planner_reaches_each_without_moving_it(maps):
     planner_params = yaml.safe_load(PLANNER_YAML.read_text())
     for name, grid, start, plan in maps:
         assert len(plan.goals) >= 5, name
-        costmap = Costmap(grid, config_from_params(CostmapConfig, planner_params))
-        planner = GlobalPlanner(config_from_params(PlannerConfig, planner_params))
+        costmap = Costmap(grid, load_config(CostmapConfig, planner_params))
+        planner = GlobalPlanner(load_config(PlannerConfig, planner_params))
         region = reachable_region(grid, start, CONFIG.passage_clearance)
         for goal in plan.goals:
             assert grid.clearance(goal.x, goal.y) >= CONFIG.goal_clearance - 1e-9, (name, goal)

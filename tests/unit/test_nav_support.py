@@ -8,6 +8,7 @@ import pytest
 import yaml
 
 from erazem_geometry.grid import OCCUPIED, OccupancyGrid
+from erazem_ros.params import load_config, unknown_keys
 from navigation.costmap import Costmap, CostmapConfig
 from navigation.global_planner import PlannerConfig
 from navigation.likelihood_field import LaserModelConfig
@@ -15,7 +16,6 @@ from navigation.local_controller import ControllerConfig
 from navigation.localiser import LocaliserNodeConfig, UpdateConfig
 from navigation.lost_detector import LostConfig
 from navigation.navigator import NavigatorConfig, PlannerNodeConfig
-from navigation.params import config_from_params, unknown_keys
 from navigation.particle_filter import FilterConfig
 from navigation.raycast import cast_ranges
 from navigation.recovery import RecoveryConfig, RecoverySequence
@@ -51,7 +51,7 @@ def test_config_files_set_every_field_and_nothing_else(name, classes):
     params = yaml.safe_load((CONFIG / name).read_text())
     assert unknown_keys(params, *classes) == [], "every key in the YAML must be a parameter"
     for cls in classes:
-        config = config_from_params(cls, params)
+        config = load_config(cls, params)
         for field in config.__dataclass_fields__:
             assert field in params, f"{name} must document {cls.__name__}.{field}"
             assert getattr(config, field) == pytest.approx(
@@ -61,14 +61,14 @@ def test_config_files_set_every_field_and_nothing_else(name, classes):
 
 def test_mistyped_parameters_are_named():
     with pytest.raises(ValueError, match="min_particles must be an integer"):
-        config_from_params(FilterConfig, {"min_particles": 5.5})
+        load_config(FilterConfig, {"min_particles": 5.5})
     with pytest.raises(ValueError, match="sigma_hit must be a number"):
-        config_from_params(LaserModelConfig, {"sigma_hit": "wide"})
+        load_config(LaserModelConfig, {"sigma_hit": "wide"})
     with pytest.raises(ValueError, match="behaviours must be a list"):
-        config_from_params(RecoveryConfig, {"behaviours": "rotate"})
+        load_config(RecoveryConfig, {"behaviours": "rotate"})
     with pytest.raises(ValueError, match="unknown recovery behaviours"):
-        config_from_params(RecoveryConfig, {"behaviours": ["dance"]})
-    assert config_from_params(FilterConfig, {"alpha1": 1}).alpha1 == 1.0
+        load_config(RecoveryConfig, {"behaviours": ["dance"]})
+    assert load_config(FilterConfig, {"alpha1": 1}).alpha1 == 1.0
 
 
 def test_recoveries_run_in_order_and_are_bounded():

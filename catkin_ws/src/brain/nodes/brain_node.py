@@ -32,9 +32,9 @@ from erazem_msgs.msg import MovementTaskAction, MovementTaskGoal, ObjectDetectio
 from erazem_msgs.srv import ForgetObject
 from erazem_ros import node as ros
 from erazem_ros.actions import SimpleActionClient, wait_for_goal
+from erazem_ros.params import load_config
 from erazem_world.gallery import gallery_attributes
 from movement.view_points import ViewConfig
-from navigation.params import config_from_params
 
 
 class RosBody(RobotBody):
@@ -168,7 +168,7 @@ def main() -> None:
     params = rospy.get_param("~")  # config/brain.yaml and the launch file's world, memory_file
     memory = Memory([GalleryPerson(*entry) for entry in gallery_attributes(params["world"])])
     state_pub = rospy.Publisher("/brain/state", String, queue_size=10, latch=True)
-    body = RosBody(memory, config_from_params(BodyConfig, params))
+    body = RosBody(memory, load_config(BodyConfig, params))
     memory_file, run_id = str(params.get("memory_file", "")), str(rospy.get_param("/run_id", ""))
 
     def on_state(state: State, reason: str) -> None:
@@ -177,7 +177,7 @@ def main() -> None:
         if memory_file:
             save_progress(Path(memory_file), progress_data(mission, memory, run_id, body.stats.counts()))
 
-    mission = Mission(body, config_from_params(MissionConfig, params), on_state=on_state)
+    mission = Mission(body, load_config(MissionConfig, params), on_state=on_state)
     resumed, why = start_or_resume(mission, memory, body.stats, memory_file, run_id)
     body.log(why, warn=resumed)  # a respawned brain goes on where the killed one was
     body.wait_for_publishers(list(params["perception_topics"]), float(params["perception_timeout_s"]))
