@@ -32,8 +32,13 @@ class FakeBody(RobotBody):
     each task after `task_takes_s` (None: never) with the next of `task_results` (the last one
     stays)."""
 
-    def __init__(self, config: BodyConfig | None = None, memory: Memory | None = None) -> None:
-        super().__init__(memory or Memory([]), config or BodyConfig())
+    def __init__(
+        self,
+        config: BodyConfig | None = None,
+        memory: Memory | None = None,
+        arm: ArmPointConfig | None = None,
+    ) -> None:
+        super().__init__(memory or Memory([]), config or BodyConfig(), arm)
         self.time = 100.0
         self.tick = 0.0  # sim s each look at the clock costs (a clock that runs by itself)
         self.shutting_down = False
@@ -322,6 +327,17 @@ def test_the_toss_point_is_movements_for_the_trusted_wells_and_none_that_fits_is
         memory.update(replace(WELL, id=f"cylinder-{i + 2}", x=x, y=y))
     result = body.toss_coin_point(WELL)
     assert not result.success and "by the well at" in result.reason
+
+
+def test_the_arm_stands_follow_the_configured_reach_and_margin():
+    body = FakeBody(arm=ArmPointConfig(coin_best_reach_m=0.42))
+    body.grid = GRID
+    result = body.toss_coin_point(WELL)
+    assert result.success and math.dist(result.value[:2], WELL.xy) == pytest.approx(0.42, abs=0.003)
+    roomy = FakeBody(arm=ArmPointConfig(margin_m=1.5))  # no stand on the map keeps 1.5 m to every wall
+    roomy.grid = GRID
+    for result in (roomy.toss_coin_point(WELL), roomy.pick_ring_point(RING), roomy.view_point(WELL)):
+        assert not result.success, result
 
 
 def test_the_view_point_uses_the_cameras_view_read_once_and_the_kinects_until_it_is_known():

@@ -67,8 +67,16 @@ MAPPED: list[tuple[str, str, tuple[str, ...], tuple[str, ...]]] = [
         "brain/config/brain.yaml",
         "",
         ("brain.automaton.MissionConfig", "brain.body.BodyConfig"),
-        ("perception_topics", "perception_timeout_s", "start_delay_s", "confirm_topics", "glimpse_topics"),
+        (
+            "perception_topics",
+            "perception_timeout_s",
+            "start_delay_s",
+            "confirm_topics",
+            "glimpse_topics",
+            "arm_points",
+        ),
     ),
+    ("brain/config/brain.yaml", "arm_points", ("movement.arm_points.ArmPointConfig",), ()),
     ("ring_detector/config/ring_detector.yaml", "detector", ("ring_detector.detector.RingParams",), ()),
     ("ring_detector/config/ring_detector.yaml", "view_gate", ("erazem_geometry.views.ViewGateConfig",), ()),
     (

@@ -52,3 +52,26 @@ task_timeout_s:
   toss_coin: 60.0
   pick_ring: 60.0
   drop_ring: 60.0
+
+# --- where the arm works from (movement.arm_points, bench/bench_arm_points.py) ---
+# The toss and pick stands: every direction around a well, within ring_max_off_axis_deg of a
+# ring's hole axis, searched for a spot the body fits with margin_m to spare, and the cheapest
+# by drive from the approach point, distance off the arm's best reach and missing clearance.
+arm_points:
+  robot_radius_m: 0.18         # the base's radius (movement.yaml robot_radius_m)
+  well_radius_m: 0.12          # a wishing well's radius
+  margin_m: 0.03               # least room between the body and a wall, block or well
+  search_step_m: 0.005         # m between stands tried along each direction
+  coin_min_reach_m: 0.30       # nearest well centre ahead a toss pose reaches (arm.yaml toss_reach_m)
+  coin_max_reach_m: 0.45       # farthest (the far toss pose 0.40 + 0.05)
+  ring_min_reach_m: 0.30       # nearest ring to the right a reach pose reaches (arm.yaml ring_reach_m)
+  ring_max_reach_m: 0.43       # farthest ring to the right the reach poses get within 3 cm of
+  coin_best_reach_m: 0.35      # the middle toss pose (toss_coin)
+  ring_best_reach_m: 0.35      # the middle reach pose (reach_ring_right)
+  direction_step_deg: 10.0     # directions tried around the object
+  ring_max_off_axis_deg: 45.0  # a ring is reached within this of its hole axis
+  coin_max_off_axis_deg: 180.0 # a well from any direction (the coin drops from above)
+  drive_cost_per_m: 1.0        # cost of each metre from the approach point to the stand
+  reach_cost_per_m: 2.0        # ... of each metre off the arm's best reach
+  clearance_cost_per_m: 4.0    # ... of each metre of clearance short of the comfortable one
+  comfortable_clearance_m: 0.08  # clearance beyond margin_m that costs nothing

@@ -34,14 +34,15 @@ from erazem_ros import node as ros
 from erazem_ros.actions import SimpleActionClient, wait_for_goal
 from erazem_ros.params import load_config
 from erazem_world.gallery import gallery_attributes
+from movement.arm_points import ArmPointConfig
 from movement.view_points import ViewConfig
 
 
 class RosBody(RobotBody):
     """RobotBody's ports on ROS: topics in and out, tf, the /movement action, the forget services."""
 
-    def __init__(self, memory: Memory, config: BodyConfig) -> None:
-        super().__init__(memory, config)
+    def __init__(self, memory: Memory, config: BodyConfig, arm: ArmPointConfig) -> None:
+        super().__init__(memory, config, arm)
         self.tf = tf2_ros.Buffer()
         self.tf_listener = tf2_ros.TransformListener(self.tf)
         self.say_pub = rospy.Publisher("/greeter/say", String, queue_size=10)
@@ -168,7 +169,8 @@ def main() -> None:
     params = rospy.get_param("~")  # config/brain.yaml and the launch file's world, memory_file
     memory = Memory([GalleryPerson(*entry) for entry in gallery_attributes(params["world"])])
     state_pub = rospy.Publisher("/brain/state", String, queue_size=10, latch=True)
-    body = RosBody(memory, load_config(BodyConfig, params))
+    arm = load_config(ArmPointConfig, params.get("arm_points", {}))
+    body = RosBody(memory, load_config(BodyConfig, params), arm)
     memory_file, run_id = str(params.get("memory_file", "")), str(rospy.get_param("/run_id", ""))
 
     def on_state(state: State, reason: str) -> None:

@@ -32,7 +32,7 @@ from brain.memory import Memory, Pose2D, TrustedObject
 from brain.sightings import Sighting, confirmation
 from brain.talk import TalkStats, converse
 from erazem_geometry.grid import OccupancyGrid
-from movement.arm_points import ArmPointError, pick_ring_point, toss_coin_point
+from movement.arm_points import ArmPointConfig, ArmPointError, pick_ring_point, toss_coin_point
 from movement.view_points import ViewConfig, viewing_point
 
 OTHER_TASK_TIMEOUT_S = 300.0  # sim s for a movement task that `task_timeout_s` does not name
@@ -92,9 +92,10 @@ class RobotBody(ABC):
     `call_forget`, `camera_view` and `published_topics`.
     """
 
-    def __init__(self, memory: Memory, config: BodyConfig) -> None:
+    def __init__(self, memory: Memory, config: BodyConfig, arm: ArmPointConfig | None = None) -> None:
         self.memory = memory
         self.config = config
+        self.arm = arm or ArmPointConfig()  # where the arm works from: brain.yaml's arm_points
         self.deadline = math.inf  # the mission's, set by Mission.run
         self.stats = TalkStats()
         self.grid: OccupancyGrid | None = None
@@ -326,7 +327,9 @@ class RobotBody(ABC):
             return TaskResult(False, "no map yet")
         wells = other_wells(self.memory, obj)
         try:
-            pose = viewing_point((obj.x, obj.y, obj.z), obj.approach, self.grid, wells, self.view_config())
+            pose = viewing_point(
+                (obj.x, obj.y, obj.z), obj.approach, self.grid, wells, self.view_config(), self.arm
+            )
         except ArmPointError as exc:
             return TaskResult(False, str(exc))
         return TaskResult(True, value=pose)
@@ -336,7 +339,8 @@ class RobotBody(ABC):
             return TaskResult(False, "no map yet")
         try:
             return TaskResult(
-                True, value=function(obj.xy, obj.approach, self.grid, other_wells(self.memory, obj))
+                True,
+                value=function(obj.xy, obj.approach, self.grid, other_wells(self.memory, obj), self.arm),
             )
         except ArmPointError as exc:
             return TaskResult(False, str(exc))

@@ -42,7 +42,8 @@ class ArmPointError(ValueError):
 
 @dataclass(frozen=True)
 class ArmPointConfig:
-    """Body sizes, margin, arm reach and the stand's cost (config/movement.yaml documents each)."""
+    """Body sizes, margin, arm reach and the stand's cost (the brain's config/brain.yaml arm_points
+    documents each)."""
 
     robot_radius_m: float = 0.18
     well_radius_m: float = 0.12
