@@ -72,6 +72,8 @@ class FakeBody:
     cramped: set[tuple[float, float]] = field(default_factory=set)  # (x, y) estimates no arm point fits
     trusted_when_watched: list[TrustedObject] = field(default_factory=list)  # a still camera trusts these
     missed: set[tuple[float, float]] = field(default_factory=set)  # (x, y) estimates the arm misses from
+    seen_here: dict[str, tuple[float, float]] = field(default_factory=dict)  # id -> where fresh sightings
+    # from its approach point place it (others: too few sightings, the trusted estimate stands)
 
     def _task(self, name: str, *args) -> TaskResult:
         self.calls.append((name, *args))
@@ -105,6 +107,12 @@ class FakeBody:
         from_afar = self.pose == (obj.x - 1.4, obj.y, 0.0)  # the view point
         seen = obj.id not in self.gone and (obj.id not in self.seen_only_from_afar or from_afar)
         return TaskResult(seen, "not seen from its approach point")
+
+    def measure(self, obj, since):
+        if obj.id in self.seen_here:
+            self.calls.append(("measure", obj.id))
+            return TaskResult(True, value=self.seen_here[obj.id])
+        return TaskResult(False, "seen 0 times from here, fewer than 3: the trusted estimate stands")
 
     def forget(self, obj):
         self.calls.append(("forget", obj.id))
@@ -546,6 +554,28 @@ def test_a_ring_the_hook_always_misses_fails_the_mission_after_max_missed_looks(
     assert mission.state == State.FAILED
     assert mission.reason == "picking up the green ring failed: missed the ring: the hook is empty"
     assert [c[1] for c in body.calls if c[0] == "pick_ring"] == ["green"] * 3
+
+
+@pytest.mark.parametrize("by_sight", [True, False])
+def test_the_last_centimetres_are_by_sight_from_the_approach_point(by_sight):
+    """A ring trusted where the hook misses (the estimate mixes other poses' localiser errors) is
+    picked at the first try when the sightings from its approach point place it right; without
+    the fresh measurement it is missed and measured again from afar."""
+    body = story_body(reveal=[])
+    body.memory.favourite_colours["woman_3"] = "green"
+    ring = thing("ring", "green", 1.0, 2.45)
+    body.memory.update(ring)
+    body.missed = {(1.0, 2.45)}
+    body.seen_here = {ring.id: (1.02, 2.41)}
+    mission = Mission(body, MissionConfig(measure_by_sight=by_sight), state=State.APPROACHING_RING)
+    mission.woman, mission.deadline = "woman_3", 10_000.0
+    mission.step()
+    picks = [c for c in body.calls if c[0] == "pick_ring"]
+    if by_sight:
+        assert mission.state == State.APPROACHING_WOMAN_2 and body.memory.held_ring == "green", mission.reason
+        assert ("measure", ring.id) in body.calls and len(picks) == 1
+    else:
+        assert mission.state == State.FINDING_RING and ("measure", ring.id) not in body.calls
 
 
 def test_an_object_that_never_leaves_room_for_the_arm_fails_after_max_moved_looks():

@@ -253,6 +253,27 @@ def test_a_sighting_that_arrives_while_standing_there_confirms_it():
     assert body.confirm(WELL, since=95.0).success and body.time == pytest.approx(102.0, abs=0.11)
 
 
+def test_measuring_again_waits_for_enough_fresh_sightings_and_gives_their_median():
+    body = FakeBody()
+    original_sleep = body.sleep
+
+    def sleep_and_see(seconds: float) -> None:  # the camera sees the well every half second
+        original_sleep(seconds)
+        if body.time - (body.sightings[-1].stamp if body.sightings else 100.0) >= 0.5:
+            body.sightings.append(Sighting(body.time, "cylinder", "green", 1.82, -0.77))
+
+    body.sleep = sleep_and_see
+    result = body.measure(WELL, since=100.0)
+    assert result.success and result.value == pytest.approx((1.82, -0.77))
+    assert 101.4 < body.time < 101.95, "three sightings, then no more waiting"
+    assert "measured again from here: (1.820, -0.770) from 3 sightings, 3.6 cm from" in body.logged[-1][0]
+    lonely = FakeBody()
+    lonely.sightings.append(Sighting(100.5, "cylinder", "green", 1.82, -0.77))
+    result = lonely.measure(WELL, since=100.0)
+    assert not result.success and "fewer than 3: the trusted estimate stands" in result.reason
+    assert lonely.time == pytest.approx(102.0, abs=0.11)
+
+
 def test_watching_ends_when_found_or_after_the_watch_time_out():
     body = FakeBody()
     result = body.watch(lambda: body.time >= 101.0, "the ring of unknown colour")

@@ -1,5 +1,7 @@
 """A trusted well is confirmed by raw detections near it, made since the robot set off towards it."""
 
+import pytest
+
 from brain.memory import TrustedObject
 from brain.sightings import Sighting, confirmation
 
@@ -32,3 +34,21 @@ def test_a_detection_whose_colour_was_not_read_confirms_where_the_object_was_tru
         assert seen and why == "seen 1 times within 0.30 m of (1.00, -1.50)"
     seen, _ = confirmation([Sighting(10.0, "cylinder", "unknown", 1.6, -1.5)], WELL, 9.0, 0.3)
     assert not seen
+
+
+def test_a_fresh_position_is_the_median_of_the_near_sightings_since_then():
+    from brain.sightings import fresh_position
+
+    ring = TrustedObject("ring-1", "ring", 1.0, 2.0, 0.8, (1.0, 1.4, 0.0), colour="red")
+    sightings = [
+        Sighting(5.0, "ring", "red", 1.5, 2.0),  # before `since`
+        Sighting(11.0, "ring", "red", 1.03, 2.01),
+        Sighting(11.5, "ring", "unknown", 1.02, 1.98),  # colour unread: still this ring
+        Sighting(12.0, "ring", "red", 1.04, 2.02),
+        Sighting(12.5, "ring", "red", 1.6, 2.0),  # too far from the estimate: another ring
+        Sighting(12.5, "ring", "green", 1.0, 2.0),  # another colour
+        Sighting(13.0, "cylinder", "red", 1.0, 2.0),  # another kind
+    ]
+    x, y, count = fresh_position(sightings, ring, 10.0, 0.3)
+    assert count == 3 and (x, y) == pytest.approx((1.03, 2.01))
+    assert fresh_position(sightings, ring, 20.0, 0.3) is None

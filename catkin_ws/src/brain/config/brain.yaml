@@ -21,6 +21,14 @@ confirm_timeout_s: 4.0       # sim s to keep looking, standing at the approach p
 max_moved: 2                 # times a well or ring may be found gone (or trusted where no arm point fits); then it is trusted without looking, or the mission fails (a blind detector must not loop)
 max_missed: 2                # times the arm task may fail at a well or ring (the hook read empty after a pick: the estimate was off); each time it is measured again from its viewing point, then the mission fails
 remeasure_watch_s: 8.0       # sim s to watch, from its viewing point, a well or ring forgotten because no safe arm point fits its estimate
+# The last centimetres by sight: standing at a well's or ring's approach point, the brain waits
+# for fresh sightings of it and moves the toss or pick-up stand to where they place it (their
+# median), in the map frame the fine approach then drives in, so the localiser's error there
+# cancels; with fewer sightings the trusted estimate stands.
+measure_by_sight: true
+measure_sightings: 3         # sightings from the approach point that make a fresh measurement
+measure_timeout_s: 2.0       # sim s to wait for them, standing still
+measure_lookback_s: 4.0      # sim s before arriving whose sightings count too (a ring 0.8 m up leaves the view in the last half metre)
 
 # --- objects of unknown colour ---
 # The ring detector leaves a ring's colour unknown when the camera moved too much for its

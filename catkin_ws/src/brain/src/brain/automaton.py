@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from enum import StrEnum
 from typing import Any, Protocol
 
@@ -96,6 +96,7 @@ class Body(Protocol):
     def approach(self, pose: Pose2D, label: str) -> TaskResult: ...
     def fine_approach(self, pose: Pose2D, label: str) -> TaskResult: ...
     def confirm(self, obj: TrustedObject, since: float) -> TaskResult: ...
+    def measure(self, obj: TrustedObject, since: float) -> TaskResult: ...
     def view_point(self, obj: TrustedObject) -> TaskResult: ...
     def watch(self, found: Callable[[], bool], label: str, timeout_s: float | None = None) -> TaskResult: ...
     def forget(self, obj: TrustedObject) -> None: ...
@@ -132,6 +133,9 @@ class MissionConfig:
     wander_passes: int = 2  # full exploration tours before a missing object is given up
     max_moved: int = 2  # times an object may be found gone before it is trusted without looking
     max_missed: int = 2  # failed arm tasks at an object (a missed pick) before the mission fails
+    measure_by_sight: bool = True  # measure a well or ring again from its approach point before the arm
+    measure_lookback_s: float = 4.0  # sim s before arriving whose sightings count too (a ring 0.8 m up
+    # leaves the camera's view in the last half metre)
     max_unanswered: int = 2  # conversations a woman may leave unanswered before she is never asked again
     unknown_colours: tuple[str, ...] = ("", "unknown")  # colour labels that say nothing yet
     unknown_faces: tuple[str, ...] = ("", "unknown")  # face labels that say nothing yet
@@ -320,9 +324,15 @@ class Mission:
         label: str,
         point_name: str,
         arm_task: Callable[[TrustedObject], TaskResult],
+        point_for: Callable[[TrustedObject], TaskResult] | None = None,
     ) -> TaskResult:
-        """Approach `target`, see that it is still there, fine-approach its arm point, run the
-        arm task, step back out.
+        """Approach `target`, see that it is still there, measure it again from there, fine-approach
+        its arm point, run the arm task, step back out.
+
+        The last centimetres are by sight: standing at the approach point, the object's fresh
+        sightings place it in the frame the fine approach is about to drive in, and `point_for`
+        gives the arm point for that place (the trusted estimate's, `arm_point`, when too few
+        sightings come or no point fits there).
 
         The first step that fails ends it and its result is returned (the caller says why);
         a target found gone fails with value "moved" and is counted in `moved`: after
@@ -331,12 +341,30 @@ class Mission:
         with value "arm": the robot stood where the estimate said, so the estimate is off."""
         since = self.body.now()
         key = moved_key(target)
-        steps = [lambda: self.body.approach(target.approach, label)]
+        by_sight = {"target": target, "point": arm_point, "arrived": since}
+
+        def approach() -> TaskResult:
+            result = self.body.approach(target.approach, label)
+            by_sight["arrived"] = self.body.now()
+            return result
+
+        def measure_by_sight() -> TaskResult:
+            seen = self.body.measure(target, by_sight["arrived"] - self.config.measure_lookback_s)
+            if seen.success and point_for is not None:
+                seen_target = replace(target, x=seen.value[0], y=seen.value[1])
+                point = point_for(seen_target)
+                if point.success:
+                    by_sight.update(target=seen_target, point=point.value)
+            return TaskResult(True, seen.reason)  # too few sightings: the trusted estimate stands
+
+        steps = [approach]
         if self.moved.get(key, 0) < self.config.max_moved:
             steps.append(lambda: self._still_there(target, since))
+        if self.config.measure_by_sight:
+            steps.append(measure_by_sight)
         steps += [
-            lambda: self.body.fine_approach(arm_point, f"{label} ({point_name})"),
-            lambda: arm_task(target),
+            lambda: self.body.fine_approach(by_sight["point"], f"{label} ({point_name})"),
+            lambda: arm_task(by_sight["target"]),
         ]
         for step in steps:
             result = step()
@@ -508,7 +536,12 @@ class Mission:
                 well, f"no safe place to toss a coin into the {well.colour} well: {point.reason}"
             )
         result = self._arm_task_at(
-            well, point.value, f"{well.colour} well", "toss point", self.body.toss_coin
+            well,
+            point.value,
+            f"{well.colour} well",
+            "toss point",
+            self.body.toss_coin,
+            self.body.toss_coin_point,
         )
         if result.value == "moved":
             return (
@@ -541,7 +574,14 @@ class Mission:
         point = self.body.pick_ring_point(ring)
         if not point.success:
             return self._measure_again(ring, f"no safe place to pick up the {colour} ring: {point.reason}")
-        result = self._arm_task_at(ring, point.value, f"{colour} ring", "pick-up point", self.body.pick_ring)
+        result = self._arm_task_at(
+            ring,
+            point.value,
+            f"{colour} ring",
+            "pick-up point",
+            self.body.pick_ring,
+            self.body.pick_ring_point,
+        )
         if result.value == "moved":
             return (
                 "moved",

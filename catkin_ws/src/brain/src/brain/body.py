@@ -29,7 +29,7 @@ from typing import Any
 from brain.automaton import TaskResult, task_time_limit
 from brain.dialogue import Heard
 from brain.memory import Memory, Pose2D, TrustedObject
-from brain.sightings import Sighting, confirmation
+from brain.sightings import Sighting, confirmation, fresh_position
 from brain.talk import TalkStats, converse
 from erazem_geometry.grid import OccupancyGrid
 from movement.arm_points import ArmPointConfig, ArmPointError, pick_ring_point, toss_coin_point
@@ -61,6 +61,8 @@ class BodyConfig:
     reply_timeout_s: float = 6.0
     manual_timeout_s: float = 60.0
     show_image_settle_s: float = 0.5
+    measure_sightings: int = 3
+    measure_timeout_s: float = 2.0
     task_timeout_s: dict[str, float] = field(default_factory=_task_timeouts)
 
     def task_timeout(self, kind: str) -> float:
@@ -291,6 +293,34 @@ class RobotBody(ABC):
                 self.log(f"brain: {obj.type} {obj.colour} {obj.id}: {why}")
                 return TaskResult(seen, why)
             self.sleep(0.1)
+
+    def measure(self, obj: TrustedObject, since: float) -> TaskResult:
+        """Where the camera places `obj` now (value: (x, y)), from its sightings since `since`
+        (the last seconds of the approach and standing at its end);
+        standing still, wait up to measure_timeout_s for measure_sightings of them. Fails (and
+        the trusted estimate stands) with fewer."""
+        cfg = self.config
+        end = self.now() + cfg.measure_timeout_s
+        while True:
+            fresh = fresh_position(list(self.sightings), obj, since, cfg.confirm_distance_m)
+            if (
+                (fresh is not None and fresh[2] >= cfg.measure_sightings)
+                or self.now() >= end
+                or self.stopping()
+            ):
+                break
+            self.sleep(0.1)
+        if fresh is None or fresh[2] < cfg.measure_sightings:
+            seen = 0 if fresh is None else fresh[2]
+            why = f"seen {seen} times from here, fewer than {cfg.measure_sightings}: the trusted estimate stands"
+            self.log(f"brain: {obj.type} {obj.colour} {obj.id}: {why}")
+            return TaskResult(False, why)
+        x, y, count = fresh
+        self.log(
+            f"brain: {obj.type} {obj.colour} {obj.id} measured again from here: ({x:.3f}, {y:.3f}) from {count}"
+            f" sightings, {100 * math.hypot(x - obj.x, y - obj.y):.1f} cm from the trusted ({obj.x:.3f}, {obj.y:.3f})"
+        )
+        return TaskResult(True, value=(x, y))
 
     def watch(self, found: Callable[[], bool], label: str, timeout_s: float | None = None) -> TaskResult:
         """Stand still until `found()`, at most `timeout_s` (default watch_timeout_s, sim s)."""

@@ -11,6 +11,7 @@ it) says it is gone.
 from __future__ import annotations
 
 import math
+import statistics
 from collections.abc import Iterable
 from dataclasses import dataclass
 
@@ -55,3 +56,32 @@ def confirmation(
         False,
         f"not seen near ({obj.x:.2f}, {obj.y:.2f}) on the way to it ({len(fresh)} {obj.type}s of other colours seen)",
     )
+
+
+def fresh_position(
+    sightings: Iterable[Sighting],
+    obj: TrustedObject,
+    since: float,
+    max_distance_m: float,
+    unknown_colours: tuple[str, ...] = ("", "unknown"),
+) -> tuple[float, float, int] | None:
+    """(x, y, how many) of `obj` as the sightings at or after `since` place it: the median of
+    those of its type and colour (or of unknown colour) within `max_distance_m` of its estimate;
+    None when there are none.
+
+    Taken standing at the approach point, this is where the object is in the map frame the
+    localiser gives there and then, the frame the fine approach will drive in, so the
+    localiser's error at that spot cancels; the trusted estimate mixes the errors of every
+    pose it was seen from."""
+    near = [
+        (s.x, s.y)
+        for s in sightings
+        if s.stamp >= since
+        and s.type == obj.type
+        and (s.colour == obj.colour or s.colour in unknown_colours)
+        and math.hypot(s.x - obj.x, s.y - obj.y) <= max_distance_m
+    ]
+    if not near:
+        return None
+    xs, ys = zip(*near, strict=True)
+    return statistics.median(xs), statistics.median(ys), len(near)
