@@ -635,8 +635,9 @@ def _detection(frame: str, x: float = 1.0) -> ObjectDetection:
 def test_robustifier_drops_detections_in_an_unknown_frame_or_with_nan_by_name(warnings_logged):
     module = load_node("robustifier", "robustifier_node")
     added = []
-    clusterer = type("Clusterer", (), {"add": lambda _self, detection: added.append(detection)})()
-    node = bare(module.RobustifierNode, object_type="ring", frame_id="map", clusterer=clusterer)
+    objects = type("TrustedObjects", (), {"add": lambda _self, detection: added.append(detection)})()
+    config = SimpleNamespace(type="ring", frame_id="map")
+    node = bare(module.RobustifierNode, config=config, objects=objects)
     node.on_detection(_detection("odom"))
     node.on_detection(_detection("map", x=float("nan")))
     assert "detection 'raw-1' dropped: frame 'odom', expected 'map'" in warnings_logged[0]

@@ -208,19 +208,26 @@ def test_the_config_files_give_complete_settings(kind):
 
     import yaml
 
-    from robustifier.settings import RobustifierSettings
+    from erazem_ros.params import load_config
+    from robustifier.settings import RobustifierConfig
 
     config = Path(__file__).parents[2] / "catkin_ws/src/robustifier/config" / f"robustifier_{kind}.yaml"
     params = yaml.safe_load(config.read_text())
-    settings = RobustifierSettings.from_params(params)
-    assert settings.object_type == kind[:-1] and settings.cluster.threshold == 4
-    assert settings.cluster.max_side_angle == pytest.approx(math.radians(params["max_side_angle_deg"]))
+    settings = load_config(RobustifierConfig, params)
+    cluster, style = settings.cluster_params(), settings.marker_style()
+    assert settings.type == kind[:-1] and cluster.threshold == 4
+    assert cluster.max_side_angle == pytest.approx(math.radians(params["max_side_angle_deg"]))
+    assert cluster.ignored_labels == ("unknown",) and style.size == tuple(params["marker_size"])
     assert bool(settings.candidate_topic) is (kind == "faces")
-    for key, error in (("threshold", KeyError), ("marker_shape", ValueError), ("marker_size", ValueError)):
-        broken = dict(params)
-        if error is KeyError:
-            del broken[key]
-        else:
-            broken[key] = "cube" if key == "marker_shape" else [0.1, 0.2]
-        with pytest.raises(error, match=key):
-            RobustifierSettings.from_params(broken)
+    for key, value, problem in (
+        ("threshold", None, r"~threshold \(an integer\) is not set"),
+        ("threshold", 0, "threshold must be at least 1 detection"),
+        ("marker_shape", "cube", "~marker_shape must be one of 'sphere', 'cylinder'"),
+        ("marker_size", [0.1, 0.2], "~marker_size must be a list of 3 numbers"),
+        ("type", "chair", "~type must be one of 'face', 'ring', 'cylinder'"),
+    ):
+        broken = {k: v for k, v in params.items() if k != key or value is not None}
+        if value is not None:
+            broken[key] = value
+        with pytest.raises(ValueError, match=problem):  # a ParameterError is a ValueError
+            load_config(RobustifierConfig, broken)

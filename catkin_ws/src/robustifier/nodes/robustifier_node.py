@@ -2,11 +2,13 @@
 """Robustifier node: raw detections of one object type in, trusted objects out.
 
 Subscribes to ~input_topic (erazem_msgs/ObjectDetection, poses in map) and the
-static map; groups detections with robustifier.clustering; every update of a
-true positive is re-sent on ~output_topic with its stable id once its
-approach pose has been re-checked against the map; objects seen but not yet
-trusted go to ~candidate_topic on the re-send timer; markers go to
-~marker_topic. All thresholds come from config/robustifier_<type>.yaml.
+static map and hands both to robustifier.trusted.TrustedObjects, which groups
+the detections (robustifier.clustering) and re-checks each approach pose
+against the map. The node publishes what comes back: every update of a true
+positive on ~output_topic with its stable id, objects seen but not yet trusted
+on ~candidate_topic on the re-send timer, markers on ~marker_topic; ~forget
+drops an object. Parameters: robustifier.settings.RobustifierConfig, every one
+given by config/robustifier_<type>s.yaml.
 """
 
 from __future__ import annotations
@@ -18,201 +20,131 @@ from nav_msgs.msg import OccupancyGrid as OccupancyGridMsg
 from visualization_msgs.msg import MarkerArray
 
 from erazem_geometry.grid import OccupancyGrid
-from erazem_geometry.transforms import yaw_from_quaternion
+from erazem_geometry.messages import pose2d_from_pose
 from erazem_msgs.msg import ObjectDetection
 from erazem_msgs.srv import ForgetObject
 from erazem_ros.detections import detection_msg
-from robustifier.approach import reachable_approach
-from robustifier.clustering import Detection, ObjectClusterer, TrackedObject, session_id_prefix
-from robustifier.markers import object_markers
-from robustifier.settings import RobustifierSettings
+from erazem_ros.node import private_params, save_private_param
+from erazem_ros.params import load_config
+from robustifier.clustering import Detection, session_id_prefix
+from robustifier.settings import RobustifierConfig
+from robustifier.trusted import Outbox, Outgoing, TrustedObjects
 
 WARN_PERIOD_S = 5.0  # throttle period of repeated warnings
 
 
 class RobustifierNode:
-    """Wires topics and parameters to an ObjectClusterer."""
+    """Wires topics and parameters to TrustedObjects."""
 
     def __init__(self) -> None:
-        settings = RobustifierSettings.from_params(rospy.get_param("~"))
-        self.object_type, self.frame_id = settings.object_type, settings.frame_id
-        prefix, starts = session_id_prefix(
-            self.object_type, rospy.get_param("~starts", None), rospy.get_param("/run_id", "")
-        )
-        rospy.set_param("~starts", starts)
-        self.clusterer = ObjectClusterer(settings.cluster, id_prefix=prefix)
-        self.approach_clearance = settings.approach_clearance
-        self.approach_max_shift = settings.approach_max_shift
-        self.style = settings.markers
-        self.candidate_min_detections = settings.candidate_min_detections
-
+        params = private_params("robustifier", RobustifierConfig, extra=("starts",))
+        config = self.config = load_config(RobustifierConfig, params)
+        run_id = str(rospy.get_param("/run_id", ""))
+        prefix, starts = session_id_prefix(config.type, params.get("starts"), run_id)
+        save_private_param("robustifier", "starts", starts)  # a respawned self numbers its ids apart
+        self.objects = TrustedObjects(config, prefix)
         self.lock = threading.Lock()
-        self.grid: OccupancyGrid | None = None
-        self.unreachable: set[str] = set()
-        self.sent_approach: dict[str, tuple[float, float, float]] = {}  # checked pose per object id
-        self.pub = rospy.Publisher(settings.output_topic, ObjectDetection, queue_size=50)
+        self.pub = rospy.Publisher(config.output_topic, ObjectDetection, queue_size=50)
         self.candidate_pub = (
-            rospy.Publisher(settings.candidate_topic, ObjectDetection, queue_size=50)
-            if settings.candidate_topic
+            rospy.Publisher(config.candidate_topic, ObjectDetection, queue_size=50)
+            if config.candidate_topic
             else None
         )
-        self.marker_pub = rospy.Publisher(settings.marker_topic, MarkerArray, queue_size=5, latch=True)
-        rospy.Subscriber(settings.map_topic, OccupancyGridMsg, self.on_map, queue_size=1)
-        rospy.Subscriber(settings.input_topic, ObjectDetection, self.on_detection, queue_size=100)
+        self.marker_pub = rospy.Publisher(config.marker_topic, MarkerArray, queue_size=5, latch=True)
+        rospy.Subscriber(config.map_topic, OccupancyGridMsg, self.on_map, queue_size=1)
+        rospy.Subscriber(config.input_topic, ObjectDetection, self.on_detection, queue_size=100)
         rospy.Service("~forget", ForgetObject, self.on_forget)
-        if settings.republish_period > 0.0:
-            rospy.Timer(rospy.Duration(settings.republish_period), self.on_timer)
+        if config.republish_period > 0.0:
+            rospy.Timer(rospy.Duration(config.republish_period), self.on_timer)
 
     # ---- callbacks ---------------------------------------------------------
     def on_map(self, msg: OccupancyGridMsg) -> None:
         try:
             grid = OccupancyGrid.from_msg(msg)
         except (ValueError, AttributeError) as exc:
-            rospy.logwarn_throttle(WARN_PERIOD_S, f"robustifier[{self.object_type}]: bad map ignored: {exc}")
+            rospy.logwarn_throttle(WARN_PERIOD_S, f"robustifier[{self.config.type}]: bad map ignored: {exc}")
             return
         with self.lock:
-            self.grid = grid
-            self.unreachable.clear()
-            for obj in self.clusterer.true_positives:
-                self.send(obj)
-            self.publish_markers()
+            self.publish(self.objects.set_map(grid))
 
     def on_detection(self, msg: ObjectDetection) -> None:
         try:
             detection = self.to_detection(msg)
         except ValueError as exc:
             rospy.logwarn_throttle(
-                WARN_PERIOD_S, f"robustifier[{self.object_type}]: detection {msg.id!r} dropped: {exc}"
+                WARN_PERIOD_S, f"robustifier[{self.config.type}]: detection {msg.id!r} dropped: {exc}"
             )
             return
         try:
             with self.lock:
-                update = self.clusterer.add(detection)
-                if update.promoted:
-                    rospy.loginfo(
-                        f"robustifier[{self.object_type}]: {update.obj.object_id} confirmed at "
-                        f"({update.obj.position[0]:.2f}, {update.obj.position[1]:.2f}) after "
-                        f"{update.obj.inlier_count} detections"
-                    )
-                for merged in update.merged_ids:
-                    rospy.loginfo(
-                        f"robustifier[{self.object_type}]: {merged} merged into {update.obj.object_id}"
-                    )
-                    self.sent_approach.pop(merged, None)
-                    self.unreachable.discard(merged)
-                if update.obj.is_true_positive:
-                    self.send(update.obj)
-                self.publish_markers()
+                self.publish(self.objects.add(detection))
         except Exception as exc:  # one bad message must not kill the node
-            rospy.logwarn_throttle(WARN_PERIOD_S, f"robustifier[{self.object_type}]: update failed: {exc!r}")
+            rospy.logwarn_throttle(WARN_PERIOD_S, f"robustifier[{self.config.type}]: update failed: {exc!r}")
 
     def on_forget(self, request) -> tuple[bool, str]:
         """~forget: the brain found the object gone (or its estimate cramped); drop it, trust only fresh detections."""
         with self.lock:
-            forgotten = self.clusterer.forget(request.id)
-            self.sent_approach.pop(request.id, None)
-            self.unreachable.discard(request.id)
-            self.publish_markers()
-        if not forgotten:
-            return False, f"no trusted {self.object_type} {request.id!r}"
-        rospy.logwarn(f"robustifier[{self.object_type}]: {request.id} forgotten at the brain's request")
-        return True, f"{request.id} forgotten"
+            out = self.objects.forget(request.id)
+            self.publish(out)
+        return out.reply
 
     def on_timer(self, _event) -> None:
         """Re-send every true positive, for subscribers that joined late; send the candidates."""
         with self.lock:
-            for obj in self.clusterer.true_positives:
-                self.send(obj)
-            if self.candidate_pub is not None:
-                for candidate_id, obj in self.clusterer.candidates(self.candidate_min_detections):
-                    approach = self.reachable(obj)
-                    if approach is not None:
-                        self.candidate_pub.publish(self.to_message(obj, candidate_id, approach))
+            self.publish(self.objects.resend())
 
-    # ---- conversions -------------------------------------------------------
+    # ---- publishing and conversions -----------------------------------------
+    def publish(self, out: Outbox) -> None:
+        """Log and publish what TrustedObjects asks for."""
+        for text in out.info:
+            rospy.loginfo(text)
+        for text in out.warnings:
+            rospy.logwarn(text)
+        for text in out.throttled:
+            rospy.logwarn_throttle(WARN_PERIOD_S, text)
+        for item in out.objects:
+            self.pub.publish(self.to_message(item))
+        if self.candidate_pub is not None:
+            for item in out.candidates:
+                self.candidate_pub.publish(self.to_message(item))
+        if out.markers is not None:
+            now = rospy.Time.now()
+            for marker in out.markers.markers:
+                marker.header.stamp = now
+            self.marker_pub.publish(out.markers)
+
     def to_detection(self, msg: ObjectDetection) -> Detection:
-        if msg.type and msg.type != self.object_type:
-            raise ValueError(f"type {msg.type!r} on the {self.object_type} topic")
+        if msg.type and msg.type != self.config.type:
+            raise ValueError(f"type {msg.type!r} on the {self.config.type} topic")
         frame = msg.header.frame_id.lstrip("/")
-        if frame != self.frame_id:
-            raise ValueError(f"frame {msg.header.frame_id!r}, expected {self.frame_id!r}")
-        p, a = msg.object_pose.position, msg.approaching_point_pose
+        if frame != self.config.frame_id:
+            raise ValueError(f"frame {msg.header.frame_id!r}, expected {self.config.frame_id!r}")
+        p = msg.object_pose.position
         return Detection(
             position=(p.x, p.y, p.z),
-            approach=(
-                a.position.x,
-                a.position.y,
-                yaw_from_quaternion(a.orientation.x, a.orientation.y, a.orientation.z, a.orientation.w),
-            ),
+            approach=pose2d_from_pose(msg.approaching_point_pose),
             color=msg.color,
             face_label=msg.face_label,
             stamp=msg.header.stamp.to_sec(),
             image=msg.image if msg.image.data else None,
         )
 
-    def reachable(self, obj: TrackedObject) -> tuple[float, float, float] | None:
-        """The object's approach pose pushed into room on the map, or None (no map, no room)."""
-        if self.grid is None:
-            return None
-        found = reachable_approach(
-            self.grid,
-            (float(obj.position[0]), float(obj.position[1])),
-            obj.approach,
-            obj.approach_candidates(),
-            self.approach_clearance,
-            self.approach_max_shift,
-        )
-        return None if found is None else found[0]
-
-    def send(self, obj: TrackedObject) -> None:
-        """Publish a true positive once its approach pose has room on the map."""
-        if self.grid is None:
-            rospy.logwarn_throttle(
-                WARN_PERIOD_S, f"robustifier[{self.object_type}]: no map yet, holding {obj.object_id}"
-            )
-            return
-        approach = self.reachable(obj)
-        if approach is None:
-            if obj.object_id not in self.unreachable:
-                rospy.logwarn(
-                    f"robustifier[{self.object_type}]: {obj.object_id} has no reachable approach point yet"
-                )
-                self.unreachable.add(obj.object_id)
-            return
-        self.unreachable.discard(obj.object_id)
-        self.sent_approach[obj.object_id] = approach
-        self.pub.publish(self.to_message(obj, obj.object_id, approach))
-
-    def to_message(
-        self, obj: TrackedObject, object_id: str, approach: tuple[float, float, float]
-    ) -> ObjectDetection:
-        """The object's estimate as an ObjectDetection (map frame)."""
+    def to_message(self, item: Outgoing) -> ObjectDetection:
+        """An object's estimate as an ObjectDetection (map frame), stamped with its newest detection."""
+        obj = item.obj
         return detection_msg(
             rospy.Time.from_sec(obj.members[-1].stamp),
-            self.frame_id,
-            object_id,
-            self.object_type,
+            self.config.frame_id,
+            item.object_id,
+            self.config.type,
             obj.position,
             obj.side_angle,
-            approach,
+            item.approach,
             colour=obj.color,
             face_label=obj.face_label,
             image=obj.latest_image,
             detection_count=obj.inlier_count,
         )
-
-    def publish_markers(self) -> None:
-        markers = object_markers(
-            self.object_type,
-            self.frame_id,
-            self.style,
-            self.clusterer,
-            lambda obj: self.sent_approach.get(obj.object_id, obj.approach),
-        )
-        now = rospy.Time.now()
-        for marker in markers.markers:
-            marker.header.stamp = now
-        self.marker_pub.publish(markers)
 
 
 def main() -> None:
