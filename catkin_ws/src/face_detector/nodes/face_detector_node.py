@@ -7,13 +7,13 @@ the static map from /map (latched); face_detector.pipeline does the rest.
 Each face goes out on ~output_topic with its crop, position and facing
 direction, approach point, face_label (gallery id or `unknown`), type "face"
 and detection_count 1. The world's recogniser is loaded from its cache or
-trained at start-up (face_detector.recognition). With ~recogniser `hybrid`
-(CNN + dlib, slow) every frame is still detected and localised in the
-callback, but only the largest crop (nearest view) of each tracked face is embedded, every
-~embed_period seconds, by a worker process (face_detector.throttle); a worker
-thread publishes that detection with its own verdict and the others go out
-with their track's majority verdict (`unknown` before the first). With `cnn` every crop is
-classified in the callback. Parameters: face_detector.node_config (config/face_detector.yaml).
+trained at start-up (face_detector.recognition). With ~recogniser `hybrid` (CNN + dlib,
+slow) every frame is still detected and localised in the callback, but only the largest
+crop (nearest view) of each tracked face is embedded, every ~embed_period seconds, by a
+worker process (face_detector.throttle.EmbeddingQueue): a thread publishes it with its own
+verdict, the others go out with their track's majority verdict (`unknown` before the
+first). With `cnn` every crop is classified in the callback. Parameters:
+face_detector.node_config (config/face_detector.yaml).
 """
 
 from __future__ import annotations
@@ -31,11 +31,11 @@ from erazem_geometry.images import ImageMessageError, depth_from_msg, rgb_from_m
 from erazem_geometry.views import ViewChangeGate
 from erazem_msgs.msg import ObjectDetection
 from erazem_ros.detections import crop_msg, detection_msg
-from erazem_ros.node import TF_ERRORS, grid_from_msg, lookup_matrix, rgbd_synchroniser
+from erazem_ros.node import TF_ERRORS, grid_from_msg, lookup_matrix, private_params, rgbd_synchroniser
 from erazem_ros.params import load_config
 from erazem_world.loader import load_world
 from face_detector.node_config import FaceDetectorConfig, recognition
-from face_detector.throttle import verdicts
+from face_detector.pipeline import FaceObservation
 
 WARN_PERIOD_S = 5.0  # throttle period of repeated warnings
 WORKER_POLL_S = 0.05  # how often the embedding thread looks for due crops
@@ -45,12 +45,11 @@ class FaceDetectorNode:
     """Wires topics, tf and parameters to a FacePipeline."""
 
     def __init__(self) -> None:
-        config = self.config = load_config(FaceDetectorConfig, rospy.get_param("~", {}))
+        params = private_params("face_detector", FaceDetectorConfig)
+        config = self.config = load_config(FaceDetectorConfig, params)
         found = recognition(config, load_world(config.world))  # the worker process has its own embedder
         rospy.loginfo(found.log_line)
-        self.pipeline, self.recogniser, self.remote = found.pipeline, found.recogniser, found.remote
-        self.throttled = found.throttled
-        self.tracks, self.tracks_lock = config.tracks(), threading.Lock()
+        self.pipeline, self.queue = found.pipeline, found.queue  # queue: None with the cnn recogniser
         self.tf_timeout_s, self.count = config.tf_timeout, 0
         self.grid, self.grid_lock = None, threading.Lock()
         self.view_gate = ViewChangeGate(config.view_gate_config())
@@ -62,36 +61,26 @@ class FaceDetectorNode:
         slop = config.sync_slop if config.sync == "approximate" else None
         topics = (config.rgb_topic, config.depth_topic, config.camera_info_topic)
         self.sync = rgbd_synchroniser(*topics, config.sync_queue_size, slop, self.on_frame)
-        if self.throttled:
-            rospy.on_shutdown(self.remote.close)
+        if self.queue is not None:
+            rospy.on_shutdown(found.remote.close)
             threading.Thread(target=self.embed_loop, name="face_embedding", daemon=True).start()
 
     def embed_loop(self) -> None:
         """Embed each track's best (largest) crop in turn and publish it labelled (never blocks detection)."""
         while not rospy.is_shutdown():
-            with self.tracks_lock:
-                due, released = self.tracks.take_due(time.monotonic())
-            self.publish_released(released)
-            if not due:
-                time.sleep(
-                    WORKER_POLL_S
-                )  # wall time, like the tracks: sim time may stand still between frames
+            due, released = self.queue.take_due(time.monotonic())
+            self.publish(released)
+            if not due:  # wall time, like the tracks: sim time may stand still between frames
+                time.sleep(WORKER_POLL_S)
                 continue
-            labels, error = verdicts(
-                due, self.remote.embed, self.recogniser.classify, len(self.pipeline.crop_scales)
-            )
+            labelled, error = self.queue.label(due)
             if error:
                 rospy.logwarn_throttle(WARN_PERIOD_S, f"face_detector: embedding failed: {error}")
-            for (_, (rgb_msg, face), track), (label, margin) in zip(due, labels):
-                with self.tracks_lock:
-                    self.tracks.vote(track, label)
-                face.label, face.margin = label, margin  # its own verdict, not the track's
-                self.pub.publish(self.detection(rgb_msg, face))
+            self.publish(labelled)
 
-    def publish_released(self, released) -> None:
-        """Detections that were not embedded go out with their track's label."""
-        for (rgb_msg, face), label in released:
-            face.label = label
+    def publish(self, faces: list[tuple[Image, FaceObservation]]) -> None:
+        """Each (rgb image message, face) as an ObjectDetection."""
+        for rgb_msg, face in faces:
             self.pub.publish(self.detection(rgb_msg, face))
 
     def on_map(self, msg: OccupancyGridMsg) -> None:
@@ -134,20 +123,14 @@ class FaceDetectorNode:
             rospy.logwarn_throttle(
                 WARN_PERIOD_S, "face_detector: no map yet; faces need it for their approach point"
             )
-        result = self.pipeline.process(rgb, depth, camera, camera_to_map, grid, classify=not self.throttled)
+        result = self.pipeline.process(rgb, depth, camera, camera_to_map, grid, classify=self.queue is None)
         if result.rejected:
             rospy.logdebug_throttle(WARN_PERIOD_S, f"face_detector: boxes dropped: {result.rejected}")
-        for face in result.faces:
-            if not self.throttled:
-                self.pub.publish(self.detection(rgb_msg, face))
-                continue
-            with self.tracks_lock:
-                released = self.tracks.offer(
-                    face.position[:2], face.classifier_crops, (rgb_msg, face), time.monotonic(), face.box.w
-                )
-            self.publish_released(released)
+        now = time.monotonic()
+        for face in result.faces:  # hybrid: the nearest view of each track waits for the worker
+            self.publish(self.queue.offer(rgb_msg, face, now) if self.queue else [(rgb_msg, face)])
 
-    def detection(self, rgb_msg: Image, face) -> ObjectDetection:
+    def detection(self, rgb_msg: Image, face: FaceObservation) -> ObjectDetection:
         self.count += 1
         return detection_msg(
             rgb_msg.header.stamp,

@@ -16,7 +16,7 @@ from face_detector.embed_server import choose_recogniser, make_embedder
 from face_detector.embedding import DEFAULT_MODEL_PATH
 from face_detector.pipeline import FacePipeline, PipelineParams
 from face_detector.recognition import RecogniserSettings, load_or_train
-from face_detector.throttle import FaceTracks, RemoteEmbedder
+from face_detector.throttle import EmbeddingQueue, FaceTracks, RemoteEmbedder
 
 
 @dataclass(frozen=True)
@@ -108,16 +108,14 @@ def recogniser_line(
 @dataclass
 class Recognition:
     """The pipeline and recogniser a world's faces need. `remote` is the embedding worker process
-    (None with the `cnn` recogniser, which classifies every crop in the pipeline itself)."""
+    and `queue` takes the faces to it (both None with the `cnn` recogniser, which classifies
+    every crop in the pipeline itself)."""
 
     pipeline: FacePipeline
     recogniser: object
     remote: RemoteEmbedder | None
     log_line: str
-
-    @property
-    def throttled(self) -> bool:
-        return self.remote is not None
+    queue: EmbeddingQueue | None = None
 
 
 def recognition(config: FaceDetectorConfig, world: World) -> Recognition:
@@ -134,4 +132,5 @@ def recognition(config: FaceDetectorConfig, world: World) -> Recognition:
         return Recognition(FacePipeline(detector, params, embedder, recogniser), recogniser, None, line)
     remote = RemoteEmbedder(kind, str(config.model()), embedder.input_px, embedder.digest)
     pipeline = FacePipeline(detector, params, None, None, remote.input_px, recogniser.crop_scales)
-    return Recognition(pipeline, recogniser, remote, line)
+    queue = EmbeddingQueue(config.tracks(), remote.embed, recogniser.classify, len(pipeline.crop_scales))
+    return Recognition(pipeline, recogniser, remote, line, queue)

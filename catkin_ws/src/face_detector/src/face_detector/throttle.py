@@ -6,8 +6,9 @@ holds Python's GIL while it runs, so it cannot share the node's process with
 (`python3 -m face_detector.embed_server`) and talks to it over pipes; a
 thread waiting on the pipe does not block the detection callback.
 `FaceTracks` groups a frame's faces by position into tracks and keeps, per
-track, the best crop seen since its last embedding (the node scores a crop by
-its Haar box edge: the nearest view has the most pixels, and the "sharpest"
+track, the best crop seen since its last embedding (`EmbeddingQueue`, between
+the node's detection callback and its embedding thread, scores a crop by its
+Haar box edge: the nearest view has the most pixels, and the "sharpest"
 crop by Laplacian variance turned out to favour too-tight duplicate boxes,
 which dlib then calls `unknown`); every `period_s`
 that crop is handed to the embedder and the others go out with the track's
@@ -22,12 +23,17 @@ import pickle
 import struct
 import subprocess
 import sys
+import threading
 from collections import Counter
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any, BinaryIO
+from typing import TYPE_CHECKING, Any, BinaryIO
 
 import cv2
 import numpy as np
+
+if TYPE_CHECKING:
+    from face_detector.pipeline import FaceObservation
 
 _HEADER = struct.Struct("<Q")
 UNKNOWN = "unknown"
@@ -172,3 +178,53 @@ def verdicts(due: list, embed, classify, crops_per_face: int) -> tuple[list[tupl
         return classify(embeddings, crops_per_face), ""
     except Exception as exc:  # noqa: BLE001 - any failure of the worker or the classifier
         return [(UNKNOWN, float("nan"))] * len(due), str(exc)
+
+
+class EmbeddingQueue:
+    """Faces on their way from the detection callback to the embedding thread (hybrid recogniser).
+
+    The callback `offer`s every localised face of a frame; per track the largest crop waits
+    for the worker and the other faces come back at once, with their track's label. The
+    embedding thread takes the faces whose turn has come (`take_due`, with the faces of
+    tracks that timed out, to publish at once) and `label`s them through the worker: each
+    gets its own verdict, which also votes for its track's label. Thread-safe; a face is
+    handed back as (frame, face), `frame` being whatever the node needs to publish it.
+    """
+
+    def __init__(self, tracks: FaceTracks, embed: Callable, classify: Callable, crops_per_face: int) -> None:
+        self.tracks, self.lock = tracks, threading.Lock()
+        self.embed, self.classify, self.crops_per_face = embed, classify, crops_per_face
+
+    def offer(self, frame: Any, face: FaceObservation, now: float) -> list[tuple[Any, FaceObservation]]:
+        """Queue a face scored by its box edge (the nearest view has the most pixels); the faces
+        to publish now, each labelled with its track's verdict."""
+        with self.lock:
+            released = self.tracks.offer(
+                face.position[:2], face.classifier_crops, (frame, face), now, face.box.w
+            )
+        return _with_track_labels(released)
+
+    def take_due(self, now: float) -> tuple[list, list[tuple[Any, FaceObservation]]]:
+        """(the faces to embed now, for `label`; the faces of expired tracks, labelled, to publish now)."""
+        with self.lock:
+            due, released = self.tracks.take_due(now)
+        return due, _with_track_labels(released)
+
+    def label(self, due: list) -> tuple[list[tuple[Any, FaceObservation]], str]:
+        """Embed and classify the due faces (blocks on the worker, not on the lock): each with its
+        own verdict and margin, and what failed ("" if nothing; then every one is `unknown`)."""
+        verdict, error = verdicts(due, self.embed, self.classify, self.crops_per_face)
+        labelled = []
+        for (_, (frame, face), track), (label, margin) in zip(due, verdict):
+            with self.lock:
+                self.tracks.vote(track, label)
+            face.label, face.margin = label, margin  # its own verdict, not the track's
+            labelled.append((frame, face))
+        return labelled, error
+
+
+def _with_track_labels(released: list[tuple[Any, str]]) -> list[tuple[Any, FaceObservation]]:
+    """FaceTracks' released ((frame, face), track label) as (frame, face) with the label set."""
+    for (_, face), label in released:
+        face.label = label
+    return [item for item, _ in released]
