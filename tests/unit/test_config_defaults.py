@@ -91,7 +91,11 @@ MAPPED: list[tuple[str, str, tuple[str, ...], tuple[str, ...]]] = [
         ("erazem_geometry.views.ViewGateConfig",),
         (),
     ),
+    ("face_detector/config/face_detector.yaml", "", ("face_detector.node_config.FaceDetectorConfig",), ()),
     ("face_detector/config/face_detector.yaml", "view_gate", ("erazem_geometry.views.ViewGateConfig",), ()),
+    ("robustifier/config/robustifier_faces.yaml", "", ("robustifier.settings.RobustifierConfig",), ()),
+    ("robustifier/config/robustifier_rings.yaml", "", ("robustifier.settings.RobustifierConfig",), ()),
+    ("robustifier/config/robustifier_cylinders.yaml", "", ("robustifier.settings.RobustifierConfig",), ()),
     ("pybullet_bridge/config/bridge.yaml", "sim", ("pybullet_bridge.simulator.SimConfig",), ()),
 ]
 
