@@ -12,6 +12,12 @@ the true walls, so what error is left there is not the map's). Beside that, per 
   the nearest 1 cm-map surface, and the time shift of the truth that makes it least (a depth
   image older than its stamp shows up as a shift).
 Writes bench/results/localiser_study.json (or --out) and prints a table.
+
+`--record-traits DIR` first makes the recordings: the default world and one world per trait
+(TRAITS: the generator's course-like features one at a time, all three together, and plain
+thin walls), each the first seed from TRAIT_FIRST_SEED up whose walls are at most 7 cm, driven
+through 12 random goals by bench_navigation.py. Those seeds are for finding causes; the
+acceptance figures come from bench_navigation.py --generated on seeds nobody tuned on.
 """
 
 from __future__ import annotations
@@ -39,6 +45,17 @@ from navigation.likelihood_field import LaserModelConfig, LikelihoodField, Scan 
 from navigation.localiser import compose, inverse  # noqa: E402
 
 RESULTS = ROOT / "bench" / "results" / "localiser_study.json"
+TRAITS = {
+    "thin": (),
+    "diagonal_walls": ("diagonal_walls",),
+    "wall_stubs": ("wall_stubs",),
+    "blocks_on_walls": ("blocks_on_walls",),
+    "l_shaped": ("l_shaped",),
+    "long_narrow": ("long_narrow",),
+    "course": ("diagonal_walls", "wall_stubs", "blocks_on_walls"),
+}
+TRAIT_FIRST_SEED = 2001
+THIN_WALL_M = 0.07
 TRUE_WALLS_RESOLUTION_M = 0.01
 
 
@@ -136,13 +153,58 @@ def study(path: Path, params: dict, resolutions: list[float]) -> dict:
     return row
 
 
+def record_traits(folder: Path, goals: int = 12) -> list[Path]:
+    """Drive the default world and one thin-walled world per trait (see the module docstring);
+    the recordings' paths."""
+    import subprocess
+
+    from erazem_world.generator import generate_world_data, write_world
+
+    folder.mkdir(parents=True, exist_ok=True)
+    worlds, seed = {"default": "default"}, TRAIT_FIRST_SEED
+    for trait, features in TRAITS.items():
+        while True:
+            path = folder / f"{trait}.yaml"
+            data = generate_world_data(seed, path, features or None)
+            seed += 1
+            if data["walls"][0]["thickness"] <= THIN_WALL_M:  # the outer walls are the thickest
+                break
+        data["name"] = trait
+        write_world(data, path)
+        worlds[trait] = str(path)
+    recordings = []
+    for n, (name, world) in enumerate(worlds.items(), 1):
+        print(f"[{n}/{len(worlds)}] recording a {goals}-goal drive on {name}", flush=True)
+        recording = folder / f"rec_{name}.pkl"
+        command = [sys.executable, str(ROOT / "bench" / "bench_navigation.py"), "--world", world]
+        command += [
+            "--goals",
+            str(goals),
+            "--out",
+            str(folder / f"drive_{name}.json"),
+            "--record",
+            str(recording),
+        ]
+        subprocess.run(command, check=False)
+        if recording.exists():
+            recordings.append(recording)
+        else:
+            print(f"  {name}: the drive left no recording (see its output above)", flush=True)
+    return recordings
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("recordings", nargs="+", type=Path, help="pickles of bench_navigation.py --record")
+    parser.add_argument("recordings", nargs="*", type=Path, help="pickles of bench_navigation.py --record")
+    parser.add_argument("--record-traits", type=Path, default=None, help="first record the trait worlds here")
     parser.add_argument("--resolution", type=float, nargs="+", default=[0.05, 0.025, TRUE_WALLS_RESOLUTION_M])
     parser.add_argument("--set", type=parse_setting, action="append", default=[], help="localiser name=value")
     parser.add_argument("--out", type=Path, default=RESULTS)
     args = parser.parse_args()
+    if args.record_traits is not None:
+        args.recordings += record_traits(args.record_traits)
+    if not args.recordings:
+        parser.error("give recordings, or --record-traits DIR to make them")
     params = yaml.safe_load((CONFIG / "localiser.yaml").read_text())
     params.update(dict(args.set))
     rows = []

@@ -44,12 +44,12 @@ sys.path.insert(0, str(ROOT / "tests" / "integration"))
 from launcher import RosMaster, run_with_deadline  # noqa: E402
 
 from erazem_geometry.grid import OCCUPIED, OccupancyGrid  # noqa: E402
+from erazem_ros.params import load_config  # noqa: E402
 from navigation.costmap import Costmap, CostmapConfig  # noqa: E402
 from navigation.global_planner import GlobalPlanner, PlannerConfig  # noqa: E402
 from navigation.likelihood_field import LaserModelConfig, Scan  # noqa: E402
 from navigation.localiser import Localiser, UpdateConfig  # noqa: E402
 from navigation.map_io import load_map_yaml  # noqa: E402
-from navigation.params import config_from_params  # noqa: E402
 from navigation.particle_filter import FilterConfig  # noqa: E402
 
 CONFIG = ROOT / "catkin_ws" / "src" / "navigation" / "config"
@@ -77,9 +77,9 @@ def sixteen_rooms(size_m: float = 20.0, resolution: float = 0.05) -> OccupancyGr
 
 def planning_times(grid: OccupancyGrid, planner_params: dict, pairs: int, seed: int) -> dict:
     """Wall ms of GlobalPlanner.plan between random free cells (costmap inflated beforehand)."""
-    costmap = Costmap(grid, config_from_params(CostmapConfig, planner_params))
+    costmap = Costmap(grid, load_config(CostmapConfig, planner_params))
     costmap.refresh()
-    planner = GlobalPlanner(config_from_params(PlannerConfig, planner_params))
+    planner = GlobalPlanner(load_config(PlannerConfig, planner_params))
     rows, cols = np.nonzero(grid.obstacle_distance >= 0.3)
     xs, ys = grid.cell_to_world(rows, cols)
     rng = np.random.default_rng(seed)
@@ -291,9 +291,9 @@ def replay(recording: dict, localiser_params: dict, grid: OccupancyGrid) -> dict
     from navigation.localiser import compose, inverse
 
     localiser = Localiser(
-        config_from_params(FilterConfig, localiser_params),
-        config_from_params(LaserModelConfig, localiser_params),
-        config_from_params(UpdateConfig, localiser_params),
+        load_config(FilterConfig, localiser_params),
+        load_config(LaserModelConfig, localiser_params),
+        load_config(UpdateConfig, localiser_params),
         np.random.default_rng(0),
     )
     localiser.set_map(grid)
@@ -441,7 +441,16 @@ def worlds_drive(
     out.parent.mkdir(parents=True, exist_ok=True)
     machine = f"{platform.node()} ({os.cpu_count()} cores), load {os.getloadavg()[0]:.1f}"
     out.write_text(
-        json.dumps({"machine": machine, "goals_per_world": goals, "worlds": rows}, indent=2, default=float)
+        json.dumps(
+            {
+                "machine": machine,
+                "arguments": f"--generated {count} --thin {thin} --first-seed {first_seed} --course-like {course_like}",
+                "goals_per_world": goals,
+                "worlds": rows,
+            },
+            indent=2,
+            default=float,
+        )
         + "\n"
     )
     print(f"wrote {out}")
