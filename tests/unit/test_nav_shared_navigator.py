@@ -12,7 +12,15 @@ from navigation.global_planner import GlobalPlanner, PlannerConfig
 from navigation.local_controller import ControllerConfig, LocalController
 from navigation.navigator import ABORTED, ACTIVE, SUCCEEDED, NavigatorConfig, Step
 from navigation.recovery import RecoveryConfig
-from navigation.shared_navigator import GoalSession, SharedNavigator, goal_ending
+from navigation.shared_navigator import (
+    CANCELLED,
+    CONFIGS,
+    Ending,
+    GoalSession,
+    SharedNavigator,
+    goal_ending,
+    refused,
+)
 
 RES = 0.05
 
@@ -91,10 +99,101 @@ def test_the_goal_session_logs_each_note_once_and_times_the_missing_pose():
 @pytest.mark.parametrize(
     ("step", "ending"),
     [
-        (Step(0.0, 0.0, SUCCEEDED, "goal reached"), ("succeeded", "goal reached", "goal reached")),
-        (Step(0.0, 0.0, ABORTED, "no path"), ("aborted", "no path", "goal aborted: no path")),
+        (Step(0.0, 0.0, SUCCEEDED, "goal reached"), Ending("succeeded", "goal reached", "goal reached")),
+        (Step(0.0, 0.0, ABORTED, "no path"), Ending("aborted", "no path", "goal aborted: no path")),
         (Step(0.1, 0.0, ACTIVE), None),
     ],
 )
 def test_a_step_ends_the_goal_as_move_base_would(step, ending):
     assert goal_ending(step) == ending
+
+
+def test_from_configs_builds_the_navigator_of_the_node_parameter_sections():
+    costmap, navigator = CostmapConfig(robot_radius=0.2, inflation_radius=0.3), NavigatorConfig()
+    nav = SharedNavigator.from_configs(
+        costmap, navigator, PlannerConfig(), ControllerConfig(), RecoveryConfig()
+    )
+    assert nav.costmap_config is costmap and nav.navigator_config is navigator
+    assert isinstance(nav.planner, GlobalPlanner) and isinstance(nav.controller, LocalController)
+    assert CONFIGS[1:] == (CostmapConfig, NavigatorConfig, PlannerConfig, ControllerConfig, RecoveryConfig)
+
+
+def test_take_map_says_the_costmap_size_or_why_the_map_is_unusable(monkeypatch):
+    nav = shared()
+    assert nav.take_map(room()) == (True, "planner: costmap 80 x 80")
+    assert nav.ready
+
+    def unusable(grid, config):
+        raise ValueError("map too small")
+
+    monkeypatch.setattr("navigation.shared_navigator.Costmap", unusable)
+    assert nav.take_map(room()) == (False, "planner: unusable /map: map too small")
+    assert nav.navigator.costmap.grid.width == 80, "the old costmap stays"
+
+
+def test_start_goal_gives_the_reason_only_for_a_refused_goal():
+    nav = shared()
+    nav.set_map(room())
+    assert nav.start_goal((3.0, 2.0, 0.0), (1.0, 2.0, 0.0), 0.0) is None
+    reason = nav.start_goal((0.02, 2.0, 0.0), (1.0, 2.0, 0.0), 1.0)
+    assert isinstance(reason, str) and reason
+
+
+def test_a_cycle_drives_hands_out_a_new_plan_once_and_marks_the_pose_seen():
+    nav = shared()
+    nav.set_map(room())
+    nav.start_goal((3.0, 2.0, 0.0), (1.0, 2.0, 0.0), 0.0)
+    session = GoalSession(pose_timeout_s=1.0, now=0.0)
+    first = nav.cycle(session, (1.0, 2.0, 0.0), 5.0)
+    assert first.ending is None and first.linear >= 0.0
+    assert first.plan is not None and math.hypot(*np.subtract(first.plan.path[-1], (3.0, 2.0))) < 0.1
+    assert not session.pose_lost(5.5), "the cycle's pose counts as seen at its time"
+    second = nav.cycle(session, (1.0, 2.0, 0.0), 5.1)
+    assert second.plan is None, "the same plan is not handed out twice"
+    assert second.notes == [] or set(second.notes).isdisjoint(first.notes)
+
+
+def test_a_cycle_at_the_goal_ends_it_as_succeeded():
+    nav = shared()
+    nav.set_map(room())
+    nav.start_goal((2.0, 2.0, 0.0), (2.0, 2.0, 0.0), 0.0)
+    session = GoalSession(pose_timeout_s=1.0, now=0.0)
+    endings = [nav.cycle(session, (2.0, 2.0, 0.0), 0.1 * i).ending for i in range(1, 30)]
+    ending = next(e for e in endings if e is not None)
+    assert ending.outcome == "succeeded" and ending.stop and not ending.cancel and not ending.warns
+
+
+def test_a_navigator_error_in_a_cycle_aborts_the_goal_and_cancels_it(monkeypatch):
+    nav = shared()
+    nav.set_map(room())
+    nav.start_goal((3.0, 2.0, 0.0), (1.0, 2.0, 0.0), 0.0)
+
+    def broken(pose, now):
+        raise ValueError("pose is not finite")
+
+    monkeypatch.setattr(nav.navigator, "step", broken)
+    cycle = nav.cycle(GoalSession(1.0, 0.0), (1.0, 2.0, 0.0), 0.1)
+    assert cycle.ending == Ending(
+        "aborted",
+        "internal error: pose is not finite",
+        "goal aborted on an internal error: pose is not finite",
+        cancel=True,
+    )
+    assert cycle.notes == [] and cycle.plan is None and (cycle.linear, cycle.angular) == (0.0, 0.0)
+
+
+def test_a_missing_pose_aborts_the_goal_only_after_the_pose_timeout():
+    session = GoalSession(pose_timeout_s=2.0, now=10.0)
+    assert session.pose_missing(11.9, LookupError("no map -> base_footprint")) is None
+    ending = session.pose_missing(12.1, LookupError("no map -> base_footprint"))
+    assert ending == Ending("aborted", "lost the robot pose: no map -> base_footprint", cancel=True)
+    assert ending.stop and ending.warns
+
+
+def test_refusals_and_cancels_close_the_goal_as_move_base_does():
+    assert refused("no map received yet", stop=False) == Ending(
+        "aborted", "no map received yet", "goal refused: no map received yet", stop=False
+    )
+    assert refused("in a wall").stop, "a goal refused mid-way stops the base"
+    assert CANCELLED.outcome == "preempted" and CANCELLED.text == "goal cancelled"
+    assert CANCELLED.cancel and CANCELLED.stop and CANCELLED.log == ""

@@ -23,22 +23,14 @@ from sensor_msgs.msg import LaserScan
 from erazem_geometry.messages import position_sd_from_covariance
 from erazem_ros import node as ros
 from erazem_ros.params import load_configs
-from navigation.costmap import CostmapConfig
-from navigation.global_planner import GlobalPlanner, PlannerConfig
-from navigation.local_controller import ControllerConfig, LocalController
-from navigation.navigator import ABORTED, NavigatorConfig, PlannerNodeConfig
-from navigation.recovery import RecoveryConfig
-from navigation.shared_navigator import GoalSession, SharedNavigator, goal_ending
-
-CONFIGS = (PlannerNodeConfig, CostmapConfig, NavigatorConfig, PlannerConfig, ControllerConfig, RecoveryConfig)
+from navigation.shared_navigator import CANCELLED, CONFIGS, Ending, GoalSession, SharedNavigator, refused
 
 
 class PlannerNode:
     def __init__(self) -> None:
         params = ros.private_params("planner", *CONFIGS)
-        self.config, costmap, navigator, planner, controller, recovery = load_configs(params, *CONFIGS)
-        planner, controller = GlobalPlanner(planner), LocalController(controller)
-        self.shared = SharedNavigator(navigator, costmap, planner, controller, recovery)
+        self.config, *configs = load_configs(params, *CONFIGS)
+        self.shared = SharedNavigator.from_configs(*configs)
         self.map_info = None
         self.tf_buffer = tf2_ros.Buffer()
         self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
@@ -57,14 +49,10 @@ class PlannerNode:
 
     def on_map(self, msg: OccupancyGridMsg) -> None:
         grid = ros.grid_from_msg("planner", msg)
-        try:
-            costmap = self.shared.set_map(grid) if grid is not None else None
-        except ValueError as error:
-            rospy.logwarn("planner: unusable /map: %s", error)
-            return
-        if costmap is not None:
-            self.map_info = msg.info
-            rospy.loginfo("planner: costmap %d x %d", costmap.grid.width, costmap.grid.height)
+        if grid is not None:
+            used, text = self.shared.take_map(grid)
+            self.map_info = msg.info if used else self.map_info
+            (rospy.loginfo if used else rospy.logwarn)(text)
 
     def publish_costmap(self, _event=None) -> None:
         """The inflated costmap with the live layer, for rviz (costmap_2d's 0..100 scale)."""
@@ -114,59 +102,59 @@ class PlannerNode:
             return f"no robot pose or goal frame transform: {error}"
         except ValueError as error:
             return str(error)
-        step = self.shared.set_goal(goal, pose, rospy.Time.now().to_sec())
+        reason = self.shared.start_goal(goal, pose, rospy.Time.now().to_sec())
         rospy.loginfo("planner: goal (%.2f, %.2f, %.2f)", *goal)
-        return step.message if step.status == ABORTED else None
+        return reason
 
-    def end(self, outcome: str, text: str, log: str = "", stop: bool = True, cancel: bool = False) -> None:
-        """Close the goal as `outcome` (aborted, preempted, succeeded) with the result `text`."""
-        if cancel:
+    def end(self, ending: Ending) -> None:
+        """Close the goal as the shared navigator decided (shared_navigator.Ending)."""
+        if ending.cancel:
             self.shared.cancel()
-        if stop:
+        if ending.stop:
             self.cmd_pub.publish(ros.twist())
-        if log:
-            (rospy.loginfo if outcome == "succeeded" else rospy.logwarn)(f"planner: {log}")
-        getattr(self.server, f"set_{outcome}")(MoveBaseResult(), text)
+        if ending.log:
+            (rospy.logwarn if ending.warns else rospy.loginfo)(f"planner: {ending.log}")
+        getattr(self.server, f"set_{ending.outcome}")(MoveBaseResult(), ending.text)
 
     def execute(self, goal_msg) -> None:
         reason = self.start_goal(goal_msg)
         if reason is not None:
-            return self.end("aborted", reason, f"goal refused: {reason}", stop=False)
+            return self.end(refused(reason, stop=False))
         rate = rospy.Rate(self.config.controller_frequency)
         session = GoalSession(self.config.pose_timeout, rospy.get_time())
         while not rospy.is_shutdown():
-            if self.server.is_preempt_requested():
-                if not self.server.is_new_goal_available():
-                    return self.end("preempted", "goal cancelled", cancel=True)
-                reason = self.start_goal(self.server.accept_new_goal())
-                session.restart()
-                if reason is not None:
-                    return self.end("aborted", reason, f"goal refused: {reason}")
-            try:
-                pose = self.robot_pose()
-                session.pose_seen(rospy.get_time())
-            except ros.TF_ERRORS as error:
-                self.cmd_pub.publish(ros.twist())
-                if session.pose_lost(rospy.get_time()):
-                    return self.end("aborted", f"lost the robot pose: {error}", cancel=True)
-                rate.sleep()
-                continue
-            try:
-                step, notes = self.shared.step(pose, rospy.Time.now().to_sec())
-            except ValueError as error:
-                log = f"goal aborted on an internal error: {error}"
-                return self.end("aborted", f"internal error: {error}", log, cancel=True)
-            for note in session.new_notes(notes):
-                rospy.loginfo("planner: %s", note)
-            if goal_ending(step) is not None:
-                return self.end(*goal_ending(step))
-            self.cmd_pub.publish(ros.twist(step.linear, step.angular))
-            plan = self.shared.new_plan()
-            if plan is not None:
-                self.plan_pub.publish(ros.path_msg(plan.path, self.config.global_frame, rospy.Time.now()))
-            here = ros.pose_stamped(self.config.global_frame, rospy.Time.now(), *pose)
-            self.server.publish_feedback(MoveBaseFeedback(base_position=here))
+            ending = self.preempt(session) if self.server.is_preempt_requested() else None
+            ending = ending or self.cycle(session)
+            if ending is not None:
+                return self.end(ending)
             rate.sleep()
+
+    def preempt(self, session: GoalSession) -> Ending | None:
+        """A cancel ends the goal; a new goal replaces it (or ends it, refused)."""
+        if not self.server.is_new_goal_available():
+            return CANCELLED
+        reason = self.start_goal(self.server.accept_new_goal())
+        session.restart()
+        return None if reason is None else refused(reason)
+
+    def cycle(self, session: GoalSession) -> Ending | None:
+        """One control cycle: drive, publish a new plan and the feedback; the ending, if any."""
+        try:
+            pose = self.robot_pose()
+        except ros.TF_ERRORS as error:
+            self.cmd_pub.publish(ros.twist())
+            return session.pose_missing(rospy.get_time(), error)
+        cycle = self.shared.cycle(session, pose, rospy.get_time())
+        for note in cycle.notes:
+            rospy.loginfo("planner: %s", note)
+        if cycle.ending is not None:
+            return cycle.ending
+        self.cmd_pub.publish(ros.twist(cycle.linear, cycle.angular))
+        if cycle.plan is not None:
+            self.plan_pub.publish(ros.path_msg(cycle.plan.path, self.config.global_frame, rospy.Time.now()))
+        here = ros.pose_stamped(self.config.global_frame, rospy.Time.now(), *pose)
+        self.server.publish_feedback(MoveBaseFeedback(base_position=here))
+        return None
 
 
 def main() -> None:
