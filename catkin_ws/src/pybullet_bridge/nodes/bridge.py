@@ -16,11 +16,8 @@ import time
 
 import rospy
 import tf2_ros
-from geometry_msgs.msg import Twist
 from rosgraph_msgs.msg import Clock
-from sensor_msgs.msg import Image
 from std_msgs.msg import String
-from trajectory_msgs.msg import JointTrajectory
 
 from erazem_msgs.srv import SimPlaceObject, SimTeleport
 from erazem_ros.params import load_config
@@ -32,6 +29,7 @@ from pybullet_bridge.inbox import WORLD_CHANGES, Inbox, apply_command
 from pybullet_bridge.node_config import BridgeConfig, start_line
 from pybullet_bridge.ros_messages import (
     PUBLISHED,
+    SUBSCRIBED,
     camera_msgs,
     odometry_msg,
     state_msgs,
@@ -59,7 +57,7 @@ class BridgeNode:
         self.pacer = runtime.RealTimePacer(params.real_time_factor)
         schedules = params.schedules(self.config.kinect.rate_hz)
         self.clock_schedule, self.state_schedule, self.truth_schedule, self.camera_schedule = schedules
-        self.camera = runtime.CameraLatency(params.camera_latency_s)
+        self.camera = runtime.CameraPipeline(self.sim, params.camera_latency_s, self.frame_dropper)
         self.answers = runtime.DelayedAnswers(params.answer_delay_s)
         self.covariances = params.odometry_covariances()
         self.inbox = Inbox(CHANGE_TIMEOUT_S)
@@ -72,12 +70,7 @@ class BridgeNode:
         self.static_broadcaster = tf2_ros.StaticTransformBroadcaster()
         stamp = rospy.Time.from_sec(self.sim.time)
         self.static_broadcaster.sendTransform(static_transforms(static_frames(self.config), stamp))
-        for topic, kind, msg_type, size in (
-            ("/cmd_vel", "cmd_vel", Twist, 5),
-            ("/arm_controller/command", "arm", JointTrajectory, 5),
-            ("/greeter/say", "say", String, 10),
-            ("/brain/shown_image", "shown", Image, 1),
-        ):
+        for topic, kind, msg_type, size in SUBSCRIBED:
             put = functools.partial(self.inbox.put, kind)
             rospy.Subscriber(topic, msg_type, put, queue_size=size, buff_size=2**24)
         # faults on request (tests and benchmarks only; no robot node calls /sim/*)
@@ -113,20 +106,7 @@ class BridgeNode:
             self.pubs[key].publish(state[key])
 
     # --- camera ------------------------------------------------------------
-    def _capture_camera(self) -> None:
-        """Begin the frame of now; `_publish_camera` sends it `camera_latency_s` later (it renders meanwhile)."""
-        if self.camera.pending:  # the latency is longer than the camera's period
-            self._publish_camera()
-        self.sim.start_render()
-        self.camera.capture(self.sim.time)
-
-    def _publish_camera(self) -> None:
-        frame = self.sim.finish_render()
-        while self.sim.render_errors:
-            rospy.logerr(f"pybullet_bridge: {self.sim.render_errors.pop(0)}")
-        capture_time = self.camera.take()
-        if self.frame_dropper.drop():
-            return
+    def _publish_camera(self, frame, capture_time: float) -> None:
         stride = self.params.cloud_stride if self.pubs["cloud"].get_num_connections() > 0 else None
         offset, rate = self.params.effective_depth_offset(), self.config.kinect.rate_hz
         camera = self.sim.kinect.camera
@@ -134,6 +114,9 @@ class BridgeNode:
             frame, camera, rate, self.config.scan, capture_time, offset, stride
         ).items():
             self.pubs[key].publish(msg)
+
+    def _log_render_error(self, error: str) -> None:
+        rospy.logerr(f"pybullet_bridge: {error}")
 
     # --- loop --------------------------------------------------------------
     def spin(self) -> None:
@@ -153,10 +136,8 @@ class BridgeNode:
             if self.truth_schedule.due(now):
                 base = self.sim.base
                 self.pubs["truth"].publish(odometry_msg("map", base.pose, base.linear, base.angular, stamp))
-            if self.camera_schedule.due(now):
-                self._capture_camera()
-            if self.camera.ready(now):
-                self._publish_camera()
+            capture = self.camera_schedule.due(now)
+            self.camera.step(now, capture, self._publish_camera, self._log_render_error)
             self.pacer.wait(now)
         for line in runtime.closing_lines(self.sim, sim0, time.monotonic() - wall0, self.pacer.slept_s):
             rospy.loginfo(f"pybullet_bridge: {line}")

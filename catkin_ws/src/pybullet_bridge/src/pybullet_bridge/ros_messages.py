@@ -9,11 +9,12 @@ from __future__ import annotations
 import genpy
 import numpy as np
 from cv_bridge import CvBridge
-from geometry_msgs.msg import TransformStamped
+from geometry_msgs.msg import TransformStamped, Twist
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import CameraInfo, Image, JointState, LaserScan, PointCloud2, PointField
 from std_msgs.msg import Bool, String
+from trajectory_msgs.msg import JointTrajectory
 
 from erazem_geometry.camera import PinholeCamera
 from erazem_geometry.messages import transform_msg
@@ -36,6 +37,12 @@ PUBLISHED = {  # what the bridge publishes, by key: (topic, type, queue size)
     "scan": ("/scan", LaserScan, 5),
     "events": ("/sim/events", String, 50),
 }
+SUBSCRIBED = (  # what the bridge takes in, queued by kind for its loop: (topic, kind, type, queue size)
+    ("/cmd_vel", "cmd_vel", Twist, 5),
+    ("/arm_controller/command", "arm", JointTrajectory, 5),
+    ("/greeter/say", "say", String, 10),
+    ("/brain/shown_image", "shown", Image, 1),
+)
 RGB_FRAME, DEPTH_FRAME = "camera_rgb_optical_frame", "camera_depth_optical_frame"
 _BRIDGE = CvBridge()
 

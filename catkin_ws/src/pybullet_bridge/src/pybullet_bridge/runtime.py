@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 
 from pybullet_bridge.drive import Pose
 
@@ -54,6 +55,46 @@ class CameraLatency:
     def take(self) -> float:
         capture_time, self.capture_time = self.capture_time, None
         return capture_time
+
+
+class CameraPipeline:
+    """The Kinect's frames from capture to publishing: render latency and dropped frames.
+
+    A frame due by the camera schedule starts rendering at once (the simulator renders it
+    while sim time runs on) and goes out `latency_s` later; a capture due while a frame is
+    still pending sends that one first, so no frame is lost to a latency longer than the
+    camera's period. The frame dropper decides which finished frames are lost. The
+    simulator's render errors are handed on to be logged.
+    """
+
+    def __init__(self, sim, latency_s: float, dropper) -> None:
+        self.sim, self.dropper = sim, dropper
+        self.latency = CameraLatency(latency_s)
+
+    def step(
+        self,
+        now: float,
+        capture_due: bool,
+        publish: Callable[[object, float], None],
+        log_error: Callable[[str], None],
+    ) -> None:
+        """One loop cycle at sim time `now`: start a frame if `capture_due`, and `publish(frame,
+        capture time)` every frame that is due and not dropped."""
+        if capture_due:
+            if self.latency.pending:
+                self._finish(publish, log_error)
+            self.sim.start_render()
+            self.latency.capture(now)
+        if self.latency.ready(now):
+            self._finish(publish, log_error)
+
+    def _finish(self, publish: Callable[[object, float], None], log_error: Callable[[str], None]) -> None:
+        frame = self.sim.finish_render()
+        while self.sim.render_errors:
+            log_error(self.sim.render_errors.pop(0))
+        capture_time = self.latency.take()
+        if not self.dropper.drop():
+            publish(frame, capture_time)
 
 
 class RealTimePacer:
