@@ -643,7 +643,10 @@ def main() -> int:
     if "drive" in results:
         d, u = results["drive"], results["localiser_updates"]
         print(f"{'goals reached':44s} {d['reached']:>6d} / {d['goals']:<6d}")
-        print(f"{'mean time to goal (sim s)':44s} {d['mean_time_to_goal_sim_s']:14.1f}")
+        mean_time = d["mean_time_to_goal_sim_s"]
+        print(
+            f"{'mean time to goal (sim s)':44s} {'none reached' if mean_time is None else f'{mean_time:.1f}':>14s}"
+        )
         print(f"{'collisions':44s} {d['collisions']:14d}")
         print(
             f"{'loc error mean / p95 / max (m)':44s} {d['loc_error_mean_m']:.3f} / {d['loc_error_p95_m']:.3f} / {d['loc_error_max_m']:.3f}"

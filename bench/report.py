@@ -124,19 +124,25 @@ def navigation_rows() -> list[Row]:
     rows = []
     worlds = load("navigation_worlds.json")
     if worlds:
-        drives = {w["world"]: w["drive"] for w in worlds["worlds"]}
+        drives = {w["world"]: w["drive"] for w in worlds["worlds"] if "drive" in w}
         default = drives["default"]
-        others = [d for name, d in drives.items() if name != "default"]
+        kinds: dict[str, list[dict]] = {}
+        for w in worlds["worlds"]:
+            if "drive" in w and w["world"] != "default":
+                kinds.setdefault(w.get("kind", "generated"), []).append(w["drive"])
+        per_kind = "; ".join(
+            f"{kind} worlds mean {span([100 * d['loc_error_mean_m'] for d in ds], 1)}, p95 "
+            f"{span([100 * d['loc_error_p95_m'] for d in ds], 1)}"
+            for kind, ds in kinds.items()
+        )
         rows.append(
             Row(
                 "localiser",
                 "error while driving, mean / p95 / max (cm)",
                 f"default {cm(default['loc_error_mean_m'])} / {cm(default['loc_error_p95_m'])} / "
-                f"{cm(default['loc_error_max_m'])}; generated worlds mean "
-                f"{span([100 * d['loc_error_mean_m'] for d in others], 1)}, p95 "
-                f"{span([100 * d['loc_error_p95_m'] for d in others], 1)}, max of all "
+                f"{cm(default['loc_error_max_m'])}; {per_kind}; max of all "
                 f"{cm(max(d['loc_error_max_m'] for d in drives.values()))}",
-                "`python3 bench/bench_navigation.py --generated 10 --thin 5`",
+                f"`python3 bench/bench_navigation.py {worlds.get('arguments', '--generated 10 --thin 5')}`",
                 f"{worlds_text(list(drives))}, {worlds['goals_per_world']} goals each; `navigation_worlds.json`",
             )
         )
@@ -146,7 +152,7 @@ def navigation_rows() -> list[Row]:
                 "goals reached, collisions",
                 f"{sum(d['reached'] for d in drives.values())} of {sum(d['goals'] for d in drives.values())}, "
                 f"{sum(d['collisions'] for d in drives.values())} collisions",
-                "`python3 bench/bench_navigation.py --generated 10 --thin 5`",
+                f"`python3 bench/bench_navigation.py {worlds.get('arguments', '--generated 10 --thin 5')}`",
                 f"{worlds_text(list(drives))}; `navigation_worlds.json`",
             )
         )
@@ -175,6 +181,22 @@ def navigation_rows() -> list[Row]:
                 f"{updates['particles_min']}–{updates['particles_max']} (mean {updates['particles_mean']:.0f})",
                 "`python3 bench/bench_navigation.py`",
                 f"default world, {timing['drive']['goals']}-goal drive; `navigation.json`",
+            )
+        )
+    study = load("localiser_study.json")
+    if study:
+        fine = [w for w in study["worlds"] if w["world"] != "default"]
+        rows.append(
+            Row(
+                "localiser",
+                "replayed drives, mean error on the 5 cm / 2.5 cm / 1 cm map (cm)",
+                f"{span([100 * w['replays']['0.05']['mean_m'] for w in fine], 1)} / "
+                f"{span([100 * w['replays']['0.025']['mean_m'] for w in fine], 1)} / "
+                f"{span([100 * w['replays']['0.01']['mean_m'] for w in fine], 1)}; the scan fits the true "
+                f"walls to {span([1000 * w['scan']['residual_at_stamp_m'] for w in study['worlds']], 1)} mm",
+                "`python3 bench/bench_localiser.py --record-traits DIR`",
+                f"{len(fine)} thin-walled development worlds, one per trait (docs/navigation.md);"
+                " `localiser_study.json`",
             )
         )
     wells = load("navigation_wells.json")
@@ -522,15 +544,40 @@ def node_cpu_table(paced: dict, unpaced: dict | None) -> str:
 
 def navigation_table(worlds: dict) -> str:
     lines = [
-        "| world | walls (cm) | goals reached | collisions | localiser mean / p95 / max (cm) |",
-        "| --- | --- | --- | --- | --- |",
+        "| world | kind | walls (cm) | goals reached | collisions | localiser mean / p95 / max (cm) |"
+        " replayed on the 5 cm map, mean / p95 (cm) |",
+        "| --- | --- | --- | --- | --- | --- | --- |",
     ]
     for w in worlds["worlds"]:
-        d = w["drive"]
+        if "drive" not in w:
+            lines.append(f"| {w['world']} | {w.get('kind', '')} | | | | {w.get('error', '')} | |")
+            continue
+        d, coarse = w["drive"], w["replay"].get("0.05", {})
+        replayed = f"{cm(coarse['loc_error_mean_m'])} / {cm(coarse['loc_error_p95_m'])}" if coarse else ""
         lines.append(
-            f"| {w['world']} | {cm(w['wall_thickness_min_m'])}–{cm(w['wall_thickness_max_m'])} | "
-            f"{d['reached']}/{d['goals']} | {d['collisions']} | {cm(d['loc_error_mean_m'])} / "
-            f"{cm(d['loc_error_p95_m'])} / {cm(d['loc_error_max_m'])} |"
+            f"| {w['world']} | {w.get('kind', 'generated')} | {cm(w['wall_thickness_min_m'])}–"
+            f"{cm(w['wall_thickness_max_m'])} | {d['reached']}/{d['goals']} | {d['collisions']} | "
+            f"{cm(d['loc_error_mean_m'])} / {cm(d['loc_error_p95_m'])} / {cm(d['loc_error_max_m'])} | {replayed} |"
+        )
+    return "\n".join(lines)
+
+
+def localiser_study_table(study: dict) -> str:
+    """Per recorded drive: dead reckoning, the scan's fit to the true walls, and the replays."""
+    resolutions = list(study["worlds"][0]["replays"])
+    lines = [
+        "| world | walls (cm) | odometry alone, mean (cm) | scan vs true walls (mm) | "
+        + " | ".join(f"{float(r) * 100:g} cm map, mean / p95 (cm)" for r in resolutions)
+        + " |",
+        "| --- | --- | --- | --- | " + " | ".join("---" for _ in resolutions) + " |",
+    ]
+    for w in study["worlds"]:
+        cells = " | ".join(
+            f"{cm(w['replays'][r]['mean_m'])} / {cm(w['replays'][r]['p95_m'])}" for r in resolutions
+        )
+        lines.append(
+            f"| {w['world']} | {w['walls_cm'][0]:.1f}–{w['walls_cm'][1]:.1f} | {cm(w['odometry']['mean_m'])} | "
+            f"{1000 * w['scan']['residual_at_stamp_m']:.1f} | {cells} |"
         )
     return "\n".join(lines)
 
@@ -628,9 +675,22 @@ def results_page(rows: list[Row]) -> str:
             "",
             "## Navigation, per world",
             "",
-            "`python3 bench/bench_navigation.py --generated 10 --thin 5`, 12 goals a world.",
+            f"`python3 bench/bench_navigation.py {worlds.get('arguments', '--generated 10 --thin 5')}`,"
+            f" {worlds['goals_per_world']} goals a world; the localiser runs on its 2.5 cm map, and each drive"
+            " is replayed on the 5 cm map beside it.",
             "",
             navigation_table(worlds),
+        ]
+    study = load("localiser_study.json")
+    if study:
+        parts += [
+            "",
+            "## Localiser, where the error comes from",
+            "",
+            "`python3 bench/bench_localiser.py --record-traits DIR`: one 12-goal drive per world, replayed",
+            "through the localiser on maps of three cell sizes ([navigation.md](navigation.md#where-the-error-comes-from)).",
+            "",
+            localiser_study_table(study),
         ]
     recognition = load("faces_recognition.json")
     if recognition:
