@@ -29,6 +29,16 @@ class Sighting:
     y: float
 
 
+def may_be(sighting: Sighting, obj: TrustedObject, since: float, unknown_colours: tuple[str, ...]) -> bool:
+    """Whether `sighting`, made at or after `since`, may be of `obj`: its type, and its colour or
+    an unknown one (the ring detector's, when the camera turned too fast to read it)."""
+    return (
+        sighting.stamp >= since
+        and sighting.type == obj.type
+        and (sighting.colour == obj.colour or sighting.colour in unknown_colours)
+    )
+
+
 def confirmation(
     sightings: Iterable[Sighting],
     obj: TrustedObject,
@@ -42,7 +52,7 @@ def confirmation(
     turned too fast to read it) confirms too: the object is there, only its colour was not
     read this time. One of another known colour does not."""
     fresh = [s for s in sightings if s.stamp >= since and s.type == obj.type]
-    same = [s for s in fresh if s.colour == obj.colour or s.colour in unknown_colours]
+    same = [s for s in fresh if may_be(s, obj, since, unknown_colours)]
     distances = [math.hypot(s.x - obj.x, s.y - obj.y) for s in same]
     near = [d for d in distances if d <= max_distance_m]
     if near:
@@ -76,10 +86,7 @@ def fresh_position(
     near = [
         (s.x, s.y)
         for s in sightings
-        if s.stamp >= since
-        and s.type == obj.type
-        and (s.colour == obj.colour or s.colour in unknown_colours)
-        and math.hypot(s.x - obj.x, s.y - obj.y) <= max_distance_m
+        if may_be(s, obj, since, unknown_colours) and math.hypot(s.x - obj.x, s.y - obj.y) <= max_distance_m
     ]
     if not near:
         return None
