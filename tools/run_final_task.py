@@ -19,6 +19,7 @@ import argparse
 import json
 import math
 import signal
+import subprocess
 import sys
 import time
 from pathlib import Path
@@ -42,12 +43,29 @@ BAG_TOPICS = [
     "/ring_detections",
     "/cylinder_detections",
     "/move_base/global_plan",
+    "/move_base/global_costmap/costmap",
     "/odom",
     "/tf",
     "/tf_static",
 ]
 FINAL_STATES = ("DONE", "FAILED")
 RUN_LIMIT_MARGIN_S = 60.0  # sim s the run waits past the brain's own time limit before stopping it
+BAG_CLOSE_S = 60.0  # wall s rosbag gets to write out its queue and index after SIGINT (a sweep's
+# loaded machine took over 8 s for a 170 MB bag and left run.bag.active, unindexed)
+
+
+def close_bag(bag: Path) -> None:
+    """Index a bag rosbag could not close (killed: `<bag>.active` is left) and give it its name."""
+    active = bag.with_name(bag.name + ".active")
+    if not active.exists():
+        return
+    print(f"[run] rosbag did not close {bag.name}; indexing it (rosbag reindex)", flush=True)
+    done = subprocess.run(["rosbag", "reindex", str(active)], capture_output=True, text=True)
+    if done.returncode == 0:
+        active.rename(bag)
+        bag.with_name(bag.name + ".orig.active").unlink(missing_ok=True)  # reindex's copy of the original
+    else:
+        print(f"[run] rosbag reindex failed: {done.stderr.strip()[-300:]}", flush=True)
 
 
 class RunMonitor:
@@ -366,7 +384,8 @@ def main() -> int:
         sim_duration = monitor.sim_now()
         for sub in subs:
             sub.unregister()
-    bag.stop()
+    bag.stop(grace_s=BAG_CLOSE_S)
+    close_bag(out / "run.bag")
     launch.stop()
     master.stop()
 

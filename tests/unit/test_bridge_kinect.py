@@ -58,6 +58,23 @@ def test_scan_no_return_is_inf_beyond_range_and_nan_too_close():
     assert np.isnan(ranges[5])
 
 
+def test_scan_down_a_corridor_longer_than_range_is_inf_not_too_close():
+    """gen_1001: the Kinect gives no depth both nearer than 0.45 m and beyond 8 m; looking down a
+    9 m corridor the band was NaN, the planner marked an obstacle 0.45 m ahead and the robot
+    backed itself into a corner for 700 s. The floor below the band tells the two apart."""
+    depth = np.full((480, 640), np.nan, dtype=np.float32)
+    rows = np.arange(480, dtype=np.float32)[:, None]
+    fy = CAMERA.fy
+    with np.errstate(divide="ignore"):
+        floor = 0.35 * fy / (rows - CAMERA.cy)  # planar depth of the floor seen by each row
+    in_range = (rows > CAMERA.cy) & (floor >= 0.45) & (floor <= 8.0)
+    depth[:] = np.where(in_range, floor, np.nan)
+    depth[:, 600:] = np.nan  # right of the image: a wall 0.3 m away hides band and floor alike
+    ranges = depth_to_scan(depth, CAMERA, ScanConfig())
+    assert np.isposinf(ranges[320])
+    assert np.isnan(ranges[5])
+
+
 def test_scan_of_noisy_depth_is_not_biased_short():
     """The Kinect's depth noise at 3 m is 1.4 cm: the band's median keeps the range true, where
     the nearest row (depthimage_to_laserscan) read 2.2 cm short and the localiser followed it."""

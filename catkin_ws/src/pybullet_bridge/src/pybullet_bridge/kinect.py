@@ -324,7 +324,11 @@ def depth_to_scan(depth: np.ndarray, camera: PinholeCamera, config: ScanConfig) 
     ahead of itself (tests/unit/test_bridge_kinect.py). The band sees walls and
     wells, which are vertical, so its rows agree but for the noise. A column with
     no return gets +inf when something lay beyond range_max and NaN otherwise
-    (too close, or nothing at all).
+    (too close). The Kinect reports both as no depth, so a column whose band has
+    no return but whose rows below it see the floor in range looks past the end
+    of its range (down a corridor longer than range_max): nothing near could
+    hide the floor behind it and leave it visible. Without that, the planner
+    took a long corridor's far end for an obstacle at range_min ahead.
     """
     centre = int(round(camera.cy))
     half = max(config.band_rows // 2, 0)
@@ -336,7 +340,9 @@ def depth_to_scan(depth: np.ndarray, camera: PinholeCamera, config: ScanConfig) 
     with warnings.catch_warnings():  # a column without a valid return is handled below
         warnings.simplefilter("ignore", RuntimeWarning)
         median = np.nanmedian(np.where(valid, ranges_2d, np.nan), axis=0)
-    far = (np.isfinite(ranges_2d) & (ranges_2d > config.range_max_m)).any(axis=0)
+    below = depth[centre + half + 1 :, :]
+    floor_in_range = (np.isfinite(below) & (below >= config.range_min_m)).any(axis=0)
+    far = (np.isfinite(ranges_2d) & (ranges_2d > config.range_max_m)).any(axis=0) | floor_in_range
     ranges = np.where(valid.any(axis=0), median, np.where(far, np.inf, np.nan))
     angle_min, _, increment = scan_angles(camera)
     angles = angle_min + increment * np.arange(camera.width)
