@@ -21,6 +21,7 @@ from movement.exploration import (
     grid_baseline_goals,
     plan_exploration,
     reachable_region,
+    tour_from,
     tour_length,
 )
 from navigation.costmap import Costmap, CostmapConfig
@@ -146,6 +147,17 @@ def test_goals_keep_the_minimum_distance(maps):
         gaps = np.hypot(*(points[:, None, :] - points[None, :, :]).transpose(2, 0, 1))
         np.fill_diagonal(gaps, np.inf)
         assert gaps.min() >= CONFIG.min_goal_distance - 1e-9, name
+
+
+def test_a_tour_from_where_the_robot_stands_goes_by_path_not_by_straight_line():
+    """A U of two 1 m corridors joined at the far end: the goal just across the wall from the
+    robot is the last one by path, so a tour from the end of one arm goes down it and back."""
+    grid = rooms_grid([(1.0, 1.0, 5.0, 2.0), (1.0, 3.0, 5.0, 4.0), (4.0, 1.0, 5.0, 4.0)], 6.0)
+    goals = np.array([(1.5, 3.5), (4.5, 2.5), (3.0, 1.5), (3.0, 3.5)])
+    order = tour_from(grid, (1.5, 1.5), goals, CONFIG)
+    assert order == [2, 1, 3, 0]  # (1.5, 3.5) lies 2 m away in a straight line, 8 m by path
+    assert tour_from(grid, (1.5, 3.5), goals[1:], CONFIG) == [2, 0, 1]
+    assert tour_from(grid, (1.5, 1.5), goals[:1], CONFIG) == [0]
 
 
 def test_tour_is_shorter_than_random_orders(maps):

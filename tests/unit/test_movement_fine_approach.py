@@ -213,6 +213,13 @@ def runner(robot, config: TaskConfig | None = None):
     return TaskRunner(robot, config, CONFIG, ARM, WanderPlan([(1.5, 1.5, 0.0), (0.6, 0.6, 1.0)]))
 
 
+def test_without_wander_from_here_the_first_tour_order_stands():
+    run = runner(FakeRobot(), TaskConfig(look_around_from_pass=1, wander_from_here=False))
+    stop = iter([None, None, None, "cancelled"])
+    run.run(Task("wander"), lambda: next(stop, "cancelled"), lambda *a: None)
+    assert run.wander.done == {0}
+
+
 LOOK_FROM_SECOND_PASS = TaskConfig(look_around_from_pass=1)  # the first pass only drives (movement.yaml: 0)
 
 
@@ -267,12 +274,12 @@ def test_fine_approach_task_reaches_and_refuses_through_a_wall():
 
 
 def test_a_cancelled_wander_resumes_with_the_goals_left():
-    robot = FakeRobot()
+    robot = FakeRobot()  # at (1.0, 1.0): goal 1 (0.6, 0.6) is nearer than goal 0 (1.5, 1.5)
     run = runner(robot, LOOK_FROM_SECOND_PASS)
     stop = iter([None, None, None, "cancelled"])
     outcome = run.run(Task("wander"), lambda: next(stop, "cancelled"), lambda *a: None)
     assert outcome.cancelled and not outcome.success
-    assert run.wander.done == {0}
+    assert run.wander.done == {1}, "the tour starts where the robot stands"
     outcome = run.run(Task("wander"), never, lambda *a: None)
     assert outcome.success and outcome.reason == "visited 1 goals"
     assert list(run.wander.remaining()) == [(0, (1.5, 1.5, 0.0)), (1, (0.6, 0.6, 1.0))]

@@ -2,13 +2,15 @@
 
 import math
 
+import numpy as np
 import pytest
 
 from erazem_geometry.camera import PinholeCamera
+from erazem_geometry.grid import OCCUPIED, OccupancyGrid
 from erazem_world import load_world
 from erazem_world.maps import world_occupancy
 from movement.arm_points import ArmPointConfig, ArmPointError
-from movement.view_points import ViewConfig, viewing_distance, viewing_point
+from movement.view_points import ViewConfig, sees, viewing_distance, viewing_point
 from support import REPO_ROOT
 
 WORLD = load_world("default")
@@ -80,3 +82,25 @@ def test_no_free_point_is_a_clear_error():
     tight = ViewConfig(max_extra_m=0.0, fov_margin=0.05, max_turn_rad=0.0)  # a point far out, searches none
     with pytest.raises(ArmPointError, match="from which the camera sees it"):
         viewing_point((ring.x, ring.y, ring.z), approach, GRID, WELLS, tight)
+
+
+def corridor_above_a_room() -> OccupancyGrid:
+    """A 1.2 m corridor (y 2.0-3.2) above a room (y 0.2-1.9), split by a 0.1 m wall, 6 m long."""
+    data = np.full((70, 130), OCCUPIED, dtype=np.int8)  # 5 cm cells: x 0-6.5, y 0-3.5
+    data[4:38, 5:125] = 0  # the room, y 0.2-1.9
+    data[40:64, 5:125] = 0  # the corridor, y 2.0-3.2; the wall between is y 1.9-2.0
+    return OccupancyGrid(data, 0.05)
+
+
+def test_a_viewing_point_sees_the_ring_and_is_not_behind_the_corridors_wall():
+    """gen_1001: a ring 12 cm in front of the corridor's far wall; straight out, 1.41 m away, lies
+    the room behind the near wall, from where the camera sees that wall and nothing else."""
+    grid = corridor_above_a_room()
+    ring_xyz, approach = (3.0, 3.08, 0.795), (3.0, 2.63, 0.5 * math.pi)
+    x, y, yaw = viewing_point(ring_xyz, approach, grid, [])
+    assert 2.0 < y < 3.2, "in the corridor, where the ring is"
+    assert sees(grid, (x, y), ring_xyz[:2], CONFIG)
+    assert math.hypot(x - ring_xyz[0], y - ring_xyz[1]) >= viewing_distance(ring_xyz[2], CONFIG) - 1e-6
+    assert not sees(grid, (3.0, 3.08 - 1.45), ring_xyz[:2], CONFIG), "straight out: behind the wall"
+    with pytest.raises(ArmPointError, match="from which the camera sees it"):
+        viewing_point(ring_xyz, approach, grid, [], ViewConfig(max_turn_rad=0.0))

@@ -42,6 +42,9 @@ approach_retries: 3
 approach_timeout_s: 60.0
 # s: one exploration goal of a wander is skipped after this long
 wander_goal_timeout_s: 90.0
+# each wander tours the goals left in this pass from where the robot stands (by path, 2-opt),
+# rather than going on with the first tour from its first goal left; false: the first tour's order
+wander_from_here: true
 # from this wander pass on (0 = the first pass, -1 = never) the robot turns a full circle at each
 # exploration goal: a search that one tour did not end missed something the goal headings do not face
 look_around_from_pass: 0

@@ -80,7 +80,7 @@ class MovementNode:
         if self.tour.resumed:
             rospy.logwarn(support.resumed_tour_note(self.tour.plan))
         self.tour.plan.on_change = self.save_wander_plan
-        self.runner = TaskRunner(self.robot, task_config, fine, arm, self.tour.plan)
+        self.runner = TaskRunner(self.robot, task_config, fine, arm, self.tour.plan, exploration)
         self.handles = GoalHandles()
         self.queue_pub = rospy.Publisher("movement/queue", String, queue_size=1, latch=True)
         self.marker_pub = rospy.Publisher("markers/exploration", MarkerArray, queue_size=1, latch=True)

@@ -357,6 +357,25 @@ def tour_order(lengths: np.ndarray, passes: int = 20) -> list[int]:
     return order[1:]
 
 
+def tour_from(
+    grid: OccupancyGrid, start_xy: tuple[float, float], points: np.ndarray, config: ExplorationConfig
+) -> list[int]:
+    """Indices of `points` in the order of a short open tour by path from `start_xy`.
+
+    A wander starts wherever the brain's last search left the robot: going on
+    with the planned tour from its first goal left can cross the arena to come
+    back (gen_1001: 80 s to reach the wells beside the start). The goals left
+    are toured again from here, by the same path lengths and 2-opt.
+    """
+    points = np.asarray(points, dtype=float).reshape(-1, 2)
+    if len(points) < 2:
+        return list(range(len(points)))
+    region = reachable_region(grid, start_xy, config.passage_clearance)
+    nodes = np.vstack([np.asarray(start_xy, dtype=float), points])
+    lengths = geodesics(grid, region, nodes).lengths
+    return [node - 1 for node in tour_order(lengths, config.two_opt_passes)]
+
+
 def tour_length(lengths: np.ndarray, order: list[int]) -> float:
     """Metres of the open tour from node 0 through `order`."""
     nodes = [0, *order]

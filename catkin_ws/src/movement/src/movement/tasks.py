@@ -14,8 +14,11 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Protocol
 
+import numpy as np
+
 from erazem_geometry.grid import OccupancyGrid
 from movement.arm_points import ArmPointError, choose_arm_pose, object_in_robot_frame
+from movement.exploration import ExplorationConfig, tour_from
 from movement.fine_approach import FineApproach, FineApproachConfig, line_blocked_reason
 from movement.task_queue import PLACEMENT_END, PLACEMENT_NOW, Outcome, Task
 from movement.wander import WanderPlan
@@ -81,6 +84,7 @@ class TaskConfig:
     approach_retries: int = 3
     approach_timeout_s: float = 60.0
     wander_goal_timeout_s: float = 90.0
+    wander_from_here: bool = True  # each wander tours the goals left from where the robot stands
     look_around_from_pass: int = 0  # from this wander pass on (0 = the first), a full turn at each goal
     look_around_angular_rps: float = 0.6  # turning speed of that look-around
     arm_timeout_s: float = 10.0
@@ -148,12 +152,14 @@ class TaskRunner:
         fine_config: FineApproachConfig,
         arm: ArmPoses,
         wander: WanderPlan,
+        exploration: ExplorationConfig | None = None,
     ):
         self.robot = robot
         self.config = config
         self.fine_config = fine_config
         self.arm = arm
         self.wander = wander
+        self.exploration = exploration or ExplorationConfig()
         self.last_fine_result: dict | None = None
 
     def run(self, task: Task, should_stop: StopCheck, report: Report) -> Outcome:
@@ -364,8 +370,21 @@ class TaskRunner:
             self.robot.sleep(self._period())
         return Outcome(False, "stopped during the fine approach")
 
+    def _tour_from_here(self, pending: list[int]) -> list[int]:
+        """The goals left (indices) in a short tour by path from the robot's pose; as they are
+        without a pose or a map, or when the robot stands where no tour can start."""
+        pose, grid = self.robot.pose(), self.robot.grid()
+        if pose is None or grid is None:
+            return pending
+        points = np.array([self.wander.goals[index][:2] for index in pending])
+        try:
+            order = tour_from(grid, (pose[0], pose[1]), points, self.exploration)
+        except ValueError:
+            return pending
+        return [pending[i] for i in order]
+
     def wander_goals(self, task: Task, should_stop: StopCheck, report: Report) -> Outcome:
-        """Visit the exploration goals left in this pass, in tour order.
+        """Visit the exploration goals left in this pass, toured from where the robot stands.
 
         From pass `look_around_from_pass` on, the robot also turns a full circle at each goal:
         a search that one tour did not end has missed something the goal headings do not
@@ -375,7 +394,8 @@ class TaskRunner:
             return Outcome(False, "no exploration goals (no static map yet?)")
         skipped: list[str] = []
         visited = 0
-        for index, goal in self.wander.remaining():
+        reorder = self._tour_from_here if self.config.wander_from_here else None
+        for index, goal in self.wander.remaining(reorder):
             if should_stop() is not None:
                 return Outcome(False, f"stopped after {visited} goals")
             report(f"goal {index + 1}/{len(self.wander.goals)}", 0)

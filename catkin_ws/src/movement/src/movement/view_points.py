@@ -11,6 +11,15 @@ point itself. In a corner that line runs along the side wall, too near it all
 the way out (a ring 21 cm from it: the robot needs 26 cm), so lines turned
 away from the approach direction, a step at a time up to `max_turn_rad`
 either way, are tried next: the camera sees the object from a little aside.
+
+The camera must also see the object: the line from the optical centre to the
+object may not cross a wall or unknown space on the map, but for the last
+`sight_margin_m` before the object (a ring hangs in front of its block). Walls
+are 0.6 m high and rings 0.8 m up, but the camera looks up from 0.35 m and a
+wall 0.3 m from it still hides a ring 1.4 m away (gen_1001: a viewing point
+behind the corridor's wall, from which nothing was seen, and the true ring was
+forgotten as moved). The turned lines go up to 60 deg: the ring detector reads
+a hollow seen up to about 65 deg off its axis.
 """
 
 from __future__ import annotations
@@ -33,7 +42,8 @@ class ViewConfig:
     fov_margin: float = 0.8  # the object's centre within this fraction of the half view
     max_extra_m: float = 1.5  # search this far past the needed distance for a safe point
     turn_step_rad: float = math.radians(15.0)  # lines turned off the approach direction by this step
-    max_turn_rad: float = math.radians(45.0)  # and at most this far, when the straight line has no free point
+    max_turn_rad: float = math.radians(60.0)  # and at most this far, when the straight line has no free point
+    sight_margin_m: float = 0.25  # the line of sight may cross the map this near the object (its block)
 
 
 def viewing_distance(object_z: float, config: ViewConfig) -> float:
@@ -67,7 +77,7 @@ def viewing_point(
         distance = needed
         while distance <= needed + config.max_extra_m + 1e-9:
             x, y = ox + ux * distance, oy + uy * distance
-            if is_safe(x, y, grid, wells, body):
+            if is_safe(x, y, grid, wells, body) and sees(grid, (x, y), (ox, oy), config):
                 return x, y, math.atan2(oy - y, ox - x)
             distance += 2.0 * grid.resolution
     raise ArmPointError(
@@ -75,6 +85,22 @@ def viewing_point(
         f"({ox:.2f}, {oy:.2f}, {oz:.2f}) along its approach direction or up to "
         f"{math.degrees(config.max_turn_rad):.0f} deg off it, from which the camera sees it"
     )
+
+
+def sees(
+    grid: OccupancyGrid, base_xy: tuple[float, float], object_xy: tuple[float, float], config: ViewConfig
+) -> bool:
+    """Whether the camera of a robot at `base_xy`, facing the object, has a clear line to it on
+    the map (free cells all the way but the last `sight_margin_m`)."""
+    bx, by = base_xy
+    ox, oy = object_xy
+    distance = math.hypot(ox - bx, oy - by)
+    if distance <= config.camera_forward_m + config.sight_margin_m:
+        return True
+    ux, uy = (ox - bx) / distance, (oy - by) / distance
+    cx, cy = bx + ux * config.camera_forward_m, by + uy * config.camera_forward_m
+    ex, ey = ox - ux * config.sight_margin_m, oy - uy * config.sight_margin_m
+    return grid.segment_is_free(cx, cy, ex, ey)
 
 
 def _turns(config: ViewConfig) -> list[float]:

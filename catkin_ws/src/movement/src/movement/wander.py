@@ -42,15 +42,23 @@ class WanderPlan:
         self.done.clear()
         self._changed()
 
-    def remaining(self) -> Iterator[tuple[int, tuple[float, float, float]]]:
-        """(index, goal) not yet done in this pass, in tour order; a finished pass starts over."""
+    def remaining(
+        self, reorder: Callable[[list[int]], list[int]] | None = None
+    ) -> Iterator[tuple[int, tuple[float, float, float]]]:
+        """(index, goal) not yet done in this pass, in tour order or in the order `reorder`
+        gives the indices left (a tour from where the robot stands); a finished pass starts over."""
         if self.goals and len(self.done) >= len(self.goals):
             self.done.clear()
             self.passes += 1
             self._changed()
-        for index, goal in enumerate(self.goals):
+        pending = [index for index in range(len(self.goals)) if index not in self.done]
+        if reorder is not None and len(pending) > 1:
+            order = reorder(pending)
+            if sorted(order) == pending:
+                pending = order
+        for index in pending:
             if index not in self.done:
-                yield index, goal
+                yield index, self.goals[index]
 
     def mark_done(self, index: int) -> None:
         """Goal `index` was visited or skipped in this pass."""
