@@ -712,14 +712,22 @@ def test_planner_refuses_a_goal_in_an_unknown_frame_or_with_a_bad_orientation_by
     assert node.start_goal(goal) == "goal orientation is not a valid quaternion"
 
 
-def test_brain_ignores_a_detection_with_nan_or_in_an_unknown_frame_by_name(warnings_logged):
+def test_brain_ignores_a_detection_with_nan_or_in_an_unknown_frame_by_name():
     module = load_node("brain", "brain_node")
-    node = bare(module.RosBody, memory=Memory([]), log=lambda text, warn=False: None)
+    logged: list[str] = []
+    node = bare(
+        module.RosBody,
+        memory=Memory([]),
+        log=lambda text, warn=False: logged.append(text),
+        now=lambda: 10.0,
+        _bad_input_warned={},
+    )
     node.on_detection(_detection("odom"))
     node.on_detection(_detection("map", x=float("nan")))
-    assert "brain: bad detection ignored: ring raw-1 in frame 'odom', not 'map'" in warnings_logged[0]
-    assert "brain: bad detection ignored: ring raw-1 at (nan, 2.0, 0.0)" in warnings_logged[1]
-    assert node.memory.objects() == [] and len(warnings_logged) == 2
+    node.on_detection(_detection("map", x=float("nan")))  # the same complaint within 5 s: once
+    assert "brain: bad detection ignored: ring raw-1 in frame 'odom', not 'map'" in logged[0]
+    assert "brain: bad detection ignored: ring raw-1 at (nan, 2.0, 0.0)" in logged[1]
+    assert node.memory.objects() == [] and len(logged) == 2
     node.on_detection(_detection("map"))
     assert [o.xy for o in node.memory.objects("ring")] == [(1.0, 2.0)]
 

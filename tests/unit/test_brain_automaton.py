@@ -117,6 +117,9 @@ class FakeBody:
     def forget(self, obj):
         self.calls.append(("forget", obj.id))
 
+    def log(self, text, warn=False):
+        self.calls.append(("log", text))
+
     def view_point(self, obj):
         self.calls.append(("view_point", obj.id))
         return TaskResult("view_point" not in self.failing, "no room", (obj.x - 1.4, obj.y, 0.0))
@@ -718,6 +721,20 @@ def test_gargamel_glimpsed_is_looked_at():
     assert mission.state == State.APPROACHING_GARGAMEL, mission.reason
 
 
+def test_a_trusted_face_still_unnamed_is_looked_at_before_a_tour_and_named_there():
+    """gen_1000: Gargamel trusted as `unknown` early; the robot stands at his approach point
+    and watches instead of touring past him."""
+    body = story_body(reveal=[])
+    unnamed = TrustedObject("face-4", "face", -1.93, 0.92, 0.35, (-1.93, 0.32, math.pi / 2), label="unknown")
+    body.memory.update(unnamed)
+    body.trusted_when_watched = [dataclasses.replace(unnamed, label="gargamel")]
+    mission = run_states(body, State.FINDING_GARGAMEL)
+    assert mission.state == State.APPROACHING_GARGAMEL, mission.reason
+    assert not [c for c in body.calls if c[0] == "wander"], "named from in front of him: no tour"
+    assert ("approach", "the face glimpsed at (-1.93, 0.92)") in body.calls
+    assert "face-4" in mission.inspected
+
+
 def test_memory_glimpses_by_type_and_age():
     memory = Memory(GALLERY)
     memory.glimpse(face("unknown", 1.0, 1.0), heard_at=10.0)
@@ -766,6 +783,19 @@ def test_a_ring_found_gone_is_forgotten_and_searched_for_again_where_it_now_hang
     assert mission.state == State.APPROACHING_RING
     mission.step()
     assert mission.state == State.APPROACHING_WOMAN_2 and body.memory.held_ring == "green"
+
+
+def test_a_ring_that_no_point_sees_is_picked_at_its_estimate_not_forgotten():
+    """gen_1001: a ring in a corridor narrower than the viewing distance. Unseen on the way, with
+    no point to look from, the camera never could have seen it: its absence is no evidence."""
+    body = story_body(failing={"view_point"})
+    body.memory.favourite_colours["woman_3"] = "green"
+    body.memory.update(thing("ring", "green", 1.0, 2.3))
+    body.gone = {"ring_green"}  # no sighting of it on the way
+    mission = run_states(body, State.APPROACHING_RING, woman="woman_3")
+    assert mission.state == State.APPROACHING_WOMAN_2, mission.reason
+    assert ("forget", "ring_green") not in body.calls and ("pick_ring", "green") in body.calls
+    assert any(c[0] == "log" and "no point sees it" in c[1] for c in body.calls)
 
 
 def test_a_ring_seen_only_from_its_view_point_is_picked_without_a_search():

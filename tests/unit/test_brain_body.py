@@ -459,3 +459,30 @@ def test_after_the_perception_time_out_the_brain_starts_without_the_missing_dete
     )
     assert missing == ["/face_detections_raw"] and 5.0 < wall.time <= 6.0
     assert warnings(body) == ["brain: starting although /face_detections_raw still have no publisher"]
+
+
+def test_detections_arrive_as_trusted_objects_glimpses_and_sightings_and_bad_ones_are_logged_once():
+    import rospy
+
+    from erazem_ros.detections import detection_msg
+
+    def ring(x: float):
+        return detection_msg(
+            rospy.Time(12.5), "map", "ring-3", "ring", (x, 2.0, 0.8), 0.0, (1.0, 1.4, 1.57), colour="red"
+        )
+
+    body = FakeBody()
+    body.on_detection(ring(1.0))
+    assert body.memory.of_colour("ring", "red").x == 1.0
+    body.on_raw_detection(ring(1.1))
+    assert [s.x for s in body.sightings] == [1.1]
+    body.on_glimpse(ring(1.2))
+    assert [g.x for g in body.memory.glimpses("ring", body.now(), 6.0)] == [1.2]
+    for _ in range(3):
+        body.on_detection(ring(math.nan))
+        body.on_raw_detection(ring(math.nan))
+    assert len([w for w in warnings(body) if "bad detection ignored" in w]) == 1, "once per 5 s"
+    assert not [w for w in warnings(body) if "bad  ignored" in w], "bad raw detections are dropped quietly"
+    body.time += 5.0
+    body.on_detection(ring(math.nan))
+    assert len([w for w in warnings(body) if "bad detection ignored" in w]) == 2

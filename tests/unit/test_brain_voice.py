@@ -117,3 +117,11 @@ def test_a_failing_or_silent_synthesiser_is_reported(tmp_path, binary, message):
     voice = Voice(VoiceConfig(sink="wav", output_dir=tmp_path, binary=binary))
     with pytest.raises(VoiceError, match=message):
         voice.speak("Hello")
+
+
+def test_the_greeters_parameters_make_its_voice_with_the_default_folder_when_none_is_set(tmp_path):
+    from brain.voice import GreeterConfig
+
+    voice = GreeterConfig(voice="en-us", speed_wpm=140, espeak_timeout_s=5.0).voice_config(tmp_path)
+    assert (voice.output_dir, voice.voice, voice.speed_wpm, voice.timeout_s) == (tmp_path, "en-us", 140, 5.0)
+    assert GreeterConfig(output_dir=" ~/speech ").voice_config(tmp_path).output_dir.name == "speech"

@@ -9,6 +9,7 @@
   <exec_depend>rospy</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>erazem_msgs</exec_depend>
+  <exec_depend>erazem_ros</exec_depend>
   <exec_depend>erazem_world</exec_depend>
   <!-- the sound maths (16 kHz int16, check_audio) shared with the simulator -->
   <exec_depend>erazem_voice</exec_depend>

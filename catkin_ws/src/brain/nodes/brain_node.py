@@ -23,7 +23,6 @@ from std_msgs.msg import String
 
 from brain.automaton import Mission, MissionConfig, State
 from brain.body import BodyConfig, MovementGoal, RobotBody
-from brain.detections import sighting, trusted_object
 from brain.dialogue import Heard
 from brain.memory import GalleryPerson, Memory
 from brain.progress import progress_data, save_progress, start_or_resume
@@ -67,25 +66,7 @@ class RosBody(RobotBody):
         # (on gen_2 a 15-goal wander ran 240 s before the approach to the woman): cancel them.
         self.movement.cancel_goals_at_and_before_time(rospy.Time.now())
 
-    # ---- subscriptions ----------------------------------------------------------------------
-    def on_detection(self, msg: ObjectDetection) -> None:
-        try:
-            self.trust(trusted_object(msg))
-        except (AttributeError, ValueError) as exc:
-            rospy.logwarn_throttle(5.0, f"brain: bad detection ignored: {exc}")
-
-    def on_glimpse(self, msg: ObjectDetection) -> None:
-        try:
-            self.memory.glimpse(trusted_object(msg), rospy.get_time())
-        except (AttributeError, ValueError) as exc:
-            rospy.logwarn_throttle(5.0, f"brain: bad candidate ignored: {exc}")
-
-    def on_raw_detection(self, msg: ObjectDetection) -> None:
-        try:
-            self.sightings.append(sighting(msg))
-        except (AttributeError, ValueError):
-            pass  # a detection the brain would not trust confirms nothing either
-
+    # ---- subscriptions (detections are taken by RobotBody.on_detection & co.) ---------------
     def on_map(self, msg: OccupancyGridMsg) -> None:
         grid = ros.grid_from_msg("brain", msg)  # None, with a warning, for an unusable map
         self.grid = self.grid if grid is None else grid

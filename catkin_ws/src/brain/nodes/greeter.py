@@ -13,12 +13,13 @@ from __future__ import annotations
 
 import queue
 import threading
-from pathlib import Path
 
 import rospy
 from std_msgs.msg import String
 
-from brain.voice import Voice, VoiceConfig, VoiceError, default_output_dir
+from brain.voice import GreeterConfig, Voice, VoiceError, default_output_dir
+from erazem_ros.node import private_params
+from erazem_ros.params import load_config
 
 
 class Greeter:
@@ -58,15 +59,12 @@ class Greeter:
 
 def main() -> None:
     rospy.init_node("greeter")
-    output_dir = str(rospy.get_param("~output_dir", "")).strip()
-    config = VoiceConfig(
-        sink=str(rospy.get_param("~sink", "auto")),
-        output_dir=Path(output_dir).expanduser() if output_dir else default_output_dir(),
-        binary=str(rospy.get_param("~binary", "espeak-ng")),
-        voice=str(rospy.get_param("~voice", "en")),
-        speed_wpm=int(rospy.get_param("~speed_wpm", 160)),
-        timeout_s=float(rospy.get_param("~espeak_timeout_s", 20.0)),
-    )
+    try:
+        params = load_config(GreeterConfig, private_params("greeter", GreeterConfig))
+    except ValueError as error:
+        rospy.logfatal("greeter: bad configuration: %s", error)
+        raise SystemExit(1) from error
+    config = params.voice_config(default_output_dir())
     voice = Voice(config)
     problem = voice.problem()
     if problem is not None:
@@ -75,8 +73,8 @@ def main() -> None:
         rospy.loginfo("greeter: no sound device in use, one WAV file per sentence in %s", voice.output_dir)
     else:
         rospy.loginfo("greeter: speaking on the sound device")
-    greeter = Greeter(voice, int(rospy.get_param("~queue_size", 20)))
-    rospy.Subscriber(str(rospy.get_param("~topic", "/greeter/say")), String, greeter.on_say, queue_size=20)
+    greeter = Greeter(voice, params.queue_size)
+    rospy.Subscriber(params.topic, String, greeter.on_say, queue_size=20)
     rospy.spin()
 
 

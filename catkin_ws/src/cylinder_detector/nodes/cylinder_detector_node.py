@@ -25,42 +25,38 @@ from cylinder_detector.detector import (
     crop,
     detect_cylinders,
 )
+from cylinder_detector.node_config import CylinderNodeConfig
 from erazem_colour.classifier import DEFAULT_MODEL_PATH, ColourClassifier
 from erazem_geometry.grid import OccupancyGrid
 from erazem_geometry.transforms import matrix_from_transform_msg, transform_points
 from erazem_geometry.views import ViewChangeGate, ViewGateConfig
 from erazem_msgs.msg import ObjectDetection
 from erazem_ros.detections import detection_msg
+from erazem_ros.node import private_params
+from erazem_ros.params import load_config
 
 
 class CylinderDetectorNode:
     """Wires the cloud, tf and the map to the cylinder detection algorithm."""
 
     def __init__(self) -> None:
-        self.params = CylinderParams.from_dict(rospy.get_param("~detector", {}))
-        self.map_frame = rospy.get_param("~map_frame")
-        self.approach_distance = float(rospy.get_param("~approach_distance_m"))
-        self.clearance = float(rospy.get_param("~approach_clearance_m"))
-        self.max_push = float(rospy.get_param("~max_push_m"))
-        self.turn_step_deg = float(rospy.get_param("~approach_turn_step_deg"))
-        self.min_obstacle_points = int(rospy.get_param("~approach_min_obstacle_points"))
-        self.max_turn_deg = float(rospy.get_param("~approach_max_turn_deg"))
-        self.tf_timeout = rospy.Duration(float(rospy.get_param("~tf_timeout_s")))
-        self.warn_period = float(rospy.get_param("~warn_throttle_s"))
-        model_path = rospy.get_param("~colour_model", "") or str(DEFAULT_MODEL_PATH)
+        params = private_params("cylinder_detector", CylinderNodeConfig, extra=("detector", "view_gate"))
+        self.config = cfg = load_config(CylinderNodeConfig, params)
+        self.params = CylinderParams.from_dict(params.get("detector", {}))
+        self.map_frame, self.warn_period = cfg.map_frame, cfg.warn_throttle_s
+        self.tf_timeout = rospy.Duration(cfg.tf_timeout_s)
+        model_path = cfg.colour_model or str(DEFAULT_MODEL_PATH)
         self.classifier = ColourClassifier.load(model_path)
         self.grid: OccupancyGrid | None = None
         self.ids = itertools.count()
         self.wells_seen = WellsSeen()
-        self.view_gate = ViewChangeGate(ViewGateConfig(**rospy.get_param("~view_gate", {})))
+        self.view_gate = ViewChangeGate(load_config(ViewGateConfig, params.get("view_gate", {})))
         rospy.on_shutdown(lambda: rospy.loginfo("cylinder_detector: %s", self.view_gate.summary()))
-        self.tf_buffer = tf2_ros.Buffer(rospy.Duration(float(rospy.get_param("~tf_cache_s"))))
+        self.tf_buffer = tf2_ros.Buffer(rospy.Duration(cfg.tf_cache_s))
         self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
-        self.publisher = rospy.Publisher(rospy.get_param("~output_topic"), ObjectDetection, queue_size=10)
-        rospy.Subscriber(rospy.get_param("~map_topic"), OccupancyGridMsg, self.on_map, queue_size=1)
-        rospy.Subscriber(
-            rospy.get_param("~cloud_topic"), PointCloud2, self.on_cloud, queue_size=1, buff_size=2**25
-        )
+        self.publisher = rospy.Publisher(cfg.output_topic, ObjectDetection, queue_size=10)
+        rospy.Subscriber(cfg.map_topic, OccupancyGridMsg, self.on_map, queue_size=1)
+        rospy.Subscriber(cfg.cloud_topic, PointCloud2, self.on_cloud, queue_size=1, buff_size=2**25)
         rospy.loginfo(
             "cylinder_detector: colour model %s (%s in %s)",
             model_path,
@@ -110,13 +106,13 @@ class CylinderDetectorNode:
             self.grid,
             (cx, cy),
             viewpoint[:2],
-            self.approach_distance,
-            self.clearance,
-            self.max_push,
+            self.config.approach_distance_m,
+            self.config.approach_clearance_m,
+            self.config.max_push_m,
             obstacles,
-            self.min_obstacle_points,
-            self.turn_step_deg,
-            self.max_turn_deg,
+            self.config.approach_min_obstacle_points,
+            self.config.approach_turn_step_deg,
+            self.config.approach_max_turn_deg,
             self.wells_seen.others((cx, cy)),
             float(found.radius_m),
         )

@@ -22,7 +22,16 @@ import rospy
 from std_msgs.msg import String
 
 from erazem_msgs.msg import Audio
-from erazem_speech.recogniser import Recogniser, RecogniserConfig, RecogniserError, default_work_dir, grade
+from erazem_ros.node import private_params
+from erazem_ros.params import load_configs
+from erazem_speech.recogniser import (
+    ListenerNodeConfig,
+    Recogniser,
+    RecogniserConfig,
+    RecogniserError,
+    default_work_dir,
+    grade,
+)
 from erazem_speech.vocabulary import question_topic
 from erazem_voice.audio import AudioError
 
@@ -84,38 +93,27 @@ class Listener:
 
 def main() -> None:
     rospy.init_node("listener")
-    config = RecogniserConfig(
-        mode=str(rospy.get_param("~mode", "domain_lm")),
-        keyword_threshold=float(rospy.get_param("~keyword_threshold", 1e-3)),
-        remove_noise=bool(rospy.get_param("~remove_noise", False)),
-        lm_discount=float(rospy.get_param("~lm_discount", 0.5)),
-        min_word_posterior=float(rospy.get_param("~min_word_posterior", 0.0)),
-        topic_models=bool(rospy.get_param("~topic_models", True)),
-        second_opinion_warp=float(rospy.get_param("~second_opinion_warp", 1.3)),
-        disagreement_confidence=float(rospy.get_param("~disagreement_confidence", 0.5)),
-    )
+    params = private_params("listener", ListenerNodeConfig, RecogniserConfig)
     try:
+        node, config = load_configs(params, ListenerNodeConfig, RecogniserConfig)
         recogniser = Recogniser(config, default_work_dir())
+        publishers = {
+            how: rospy.Publisher(topic, String, queue_size=10)
+            for how, topic in (("sure", node.heard_topic), ("unsure", node.unsure_topic))
+        }
+        thresholds = (node.sure_confidence, node.unsure_confidence)
+        listener = Listener(recogniser, publishers, node.publish_empty, thresholds)
     except (RecogniserError, ValueError) as error:
         rospy.logfatal(f"listener cannot start: {error}")
         raise SystemExit(1) from error
-    publishers = {
-        how: rospy.Publisher(str(rospy.get_param(f"~{name}", default)), String, queue_size=10)
-        for how, name, default in (
-            ("sure", "heard_topic", "/speech/heard"),
-            ("unsure", "unsure_topic", "/speech/heard_unsure"),
-        )
-    }
-    thresholds = (float(rospy.get_param("~sure_confidence")), float(rospy.get_param("~unsure_confidence")))
-    try:
-        listener = Listener(recogniser, publishers, bool(rospy.get_param("~publish_empty", True)), thresholds)
-    except ValueError as error:
-        rospy.logfatal(f"listener cannot start: {error}")
-        raise SystemExit(1) from error
-    topic = str(rospy.get_param("~audio_topic", "/speech/audio"))
-    rospy.Subscriber(topic, Audio, listener.on_audio, queue_size=5, buff_size=2**22)
-    rospy.Subscriber(str(rospy.get_param("~question_topic", "/greeter/say")), String, listener.on_question)
-    rospy.loginfo("listener: recognising %s with pocketsphinx (%s) to /speech/heard", topic, config.mode)
+    rospy.Subscriber(node.audio_topic, Audio, listener.on_audio, queue_size=5, buff_size=2**22)
+    rospy.Subscriber(node.question_topic, String, listener.on_question)
+    rospy.loginfo(
+        "listener: recognising %s with pocketsphinx (%s) to %s",
+        node.audio_topic,
+        config.mode,
+        node.heard_topic,
+    )
     rospy.spin()
 
 

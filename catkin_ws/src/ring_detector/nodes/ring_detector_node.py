@@ -28,44 +28,43 @@ from erazem_geometry.transforms import matrix_from_transform_msg
 from erazem_geometry.views import ViewChangeGate, ViewGateConfig
 from erazem_msgs.msg import ObjectDetection
 from erazem_ros.detections import crop_msg, detection_msg
+from erazem_ros.node import private_params
+from erazem_ros.params import load_config
 from ring_detector.approach import facing_yaw, ring_approach
 from ring_detector.detector import RingParams, detect_rings
+from ring_detector.node_config import RingNodeConfig
 
 
 class RingDetectorNode:
     """Wires topics, tf and the map to the ring detection algorithm."""
 
     def __init__(self) -> None:
-        self.params = RingParams.from_dict(rospy.get_param("~detector", {}))
-        self.map_frame = rospy.get_param("~map_frame")
-        self.approach_distance = float(rospy.get_param("~approach_distance_m"))
-        self.wall_search_radius = float(rospy.get_param("~wall_search_radius_m"))
-        self.robot_radius = float(rospy.get_param("~robot_radius_m"))
-        self.max_blocked = float(rospy.get_param("~max_blocked_m"))
-        self.max_ring_distance = float(rospy.get_param("~max_ring_distance_m"))
-        self.tf_timeout = rospy.Duration(float(rospy.get_param("~tf_timeout_s")))
-        self.warn_period = float(rospy.get_param("~warn_throttle_s"))
-        self.colour_skew = rospy.Duration(float(rospy.get_param("~colour_skew_s")))
+        params = private_params("ring_detector", RingNodeConfig, extra=("detector", "view_gate"))
+        self.config = cfg = load_config(RingNodeConfig, params)
+        self.params = RingParams.from_dict(params.get("detector", {}))
+        self.map_frame, self.warn_period = cfg.map_frame, cfg.warn_throttle_s
+        self.tf_timeout = rospy.Duration(cfg.tf_timeout_s)
+        self.colour_skew = rospy.Duration(cfg.colour_skew_s)
         self.unregistered = 0  # colours not known: the camera moved too much to find the tube in RGB
         self.registered = 0  # colours read off the depth pixels, where RGB showed the tube
-        model_path = rospy.get_param("~colour_model", "") or str(DEFAULT_MODEL_PATH)
+        model_path = cfg.colour_model or str(DEFAULT_MODEL_PATH)
         self.classifier = ColourClassifier.load(model_path)
         self.bridge = CvBridge()
         self.grid: OccupancyGrid | None = None
         self.ids = itertools.count()
-        self.view_gate = ViewChangeGate(ViewGateConfig(**rospy.get_param("~view_gate", {})))
+        self.view_gate = ViewChangeGate(load_config(ViewGateConfig, params.get("view_gate", {})))
         rospy.on_shutdown(self.log_summary)
-        self.tf_buffer = tf2_ros.Buffer(rospy.Duration(float(rospy.get_param("~tf_cache_s"))))
+        self.tf_buffer = tf2_ros.Buffer(rospy.Duration(cfg.tf_cache_s))
         self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
-        self.publisher = rospy.Publisher(rospy.get_param("~output_topic"), ObjectDetection, queue_size=10)
-        rospy.Subscriber(rospy.get_param("~map_topic"), OccupancyGridMsg, self.on_map, queue_size=1)
+        self.publisher = rospy.Publisher(cfg.output_topic, ObjectDetection, queue_size=10)
+        rospy.Subscriber(cfg.map_topic, OccupancyGridMsg, self.on_map, queue_size=1)
         subscribers = [
-            message_filters.Subscriber(rospy.get_param("~rgb_topic"), Image, queue_size=2, buff_size=2**24),
-            message_filters.Subscriber(rospy.get_param("~depth_topic"), Image, queue_size=2, buff_size=2**24),
-            message_filters.Subscriber(rospy.get_param("~camera_info_topic"), CameraInfo, queue_size=2),
+            message_filters.Subscriber(cfg.rgb_topic, Image, queue_size=2, buff_size=2**24),
+            message_filters.Subscriber(cfg.depth_topic, Image, queue_size=2, buff_size=2**24),
+            message_filters.Subscriber(cfg.camera_info_topic, CameraInfo, queue_size=2),
         ]
         self.sync = message_filters.ApproximateTimeSynchronizer(
-            subscribers, int(rospy.get_param("~sync_queue_size")), float(rospy.get_param("~sync_slop_s"))
+            subscribers, cfg.sync_queue_size, cfg.sync_slop_s
         )
         self.sync.registerCallback(self.on_frame)
         rospy.loginfo(
@@ -135,11 +134,11 @@ class RingDetectorNode:
                 self.grid,
                 (x, y),
                 (float(camera_to_map[0, 3]), float(camera_to_map[1, 3])),
-                self.approach_distance,
-                self.wall_search_radius,
-                self.max_blocked,
-                self.robot_radius,
-                self.max_ring_distance,
+                self.config.approach_distance_m,
+                self.config.wall_search_radius_m,
+                self.config.max_blocked_m,
+                self.config.robot_radius_m,
+                self.config.max_ring_distance_m,
             )
             if approach is None:
                 rospy.logwarn_throttle(

@@ -110,6 +110,7 @@ class Body(Protocol):
     def ask(self, kind: str, person_id: str, first_try: bool) -> TaskResult: ...
     def show_image(self, face: TrustedObject) -> None: ...
     def say(self, text: str) -> None: ...
+    def log(self, text: str, warn: bool = False) -> None: ...
 
 
 def moved_key(target: TrustedObject, missed: bool = False) -> str:
@@ -249,22 +250,28 @@ class Mission:
         return False
 
     def _next_glimpse(self, may_be: Callable[[str], bool]) -> TrustedObject | None:
-        """The nearest face candidate not yet looked at whose label may be the one searched for
-        (a label that says nothing yet may be anyone)."""
+        """The nearest face not yet looked at that may be the one searched for: a candidate
+        (glimpsed, never trusted) whose label may be it or says nothing yet, or a trusted face
+        still unnamed (gen_1000: Gargamel trusted as `unknown` at 27 s, named at 90 s, while the
+        robot toured past him; from his approach point, still, the name comes)."""
         unknown = self.config.unknown_faces
         glimpses = [
             g
             for g in self.memory.glimpses("face", self.body.now(), self.config.glimpse_max_age_s)
             if g.id not in self.inspected and (g.label in unknown or may_be(g.label))
         ]
+        glimpses += [
+            f for f in self.memory.objects("face") if f.label in unknown and f.id not in self.inspected
+        ]
         x, y, _ = self.body.robot_pose()
         return min(glimpses, key=lambda g: math.hypot(g.approach[0] - x, g.approach[1] - y), default=None)
 
     def _look_at_glimpses(self, may_be: Callable[[str], bool], found: Callable[[], bool]) -> bool:
-        """Stand in front of each face glimpsed but never trusted until `found()`.
+        """Stand in front of each face glimpsed but never trusted, or trusted but unnamed, until
+        `found()`.
 
         A face passed while the robot turned or drove may give too few detections to be
-        trusted; from its approach point, still, the camera sees it long enough."""
+        trusted or named; from its approach point, still, the camera sees it long enough."""
         while (glimpse := self._next_glimpse(may_be)) is not None:
             self.inspected.add(glimpse.id)
             label = f"the face glimpsed at ({glimpse.x:.2f}, {glimpse.y:.2f})"
@@ -382,13 +389,21 @@ class Mission:
         """Whether the camera saw `target` where it was trusted on the way to it (or standing there).
 
         If not, it looks once more from the viewing point (a ring 0.8 m up is above the view from
-        its approach point) and comes back; only then is the object forgotten as moved."""
+        its approach point) and comes back; only then is the object forgotten as moved. Where no
+        point sees it (a ring in a corridor narrower than the viewing distance) the camera could
+        not have seen it on the way either: not seeing it is no sign that it has gone, and the
+        estimate stands (a pick that misses is measured again, as any miss)."""
         seen = self.body.confirm(target, since)
         if seen.success:
             return seen
         view = self.body.view_point(target)
         label = f"the {target.colour} {target.type} {target.id}"
-        if view.success and self.body.approach(view.value, f"a view of {label}").success:
+        if not view.success:
+            self.body.log(
+                f"brain: {label}: {seen.reason}, and no point sees it ({view.reason}); going on with its estimate"
+            )
+            return TaskResult(True, f"{seen.reason}; no point sees it, the estimate stands")
+        if self.body.approach(view.value, f"a view of {label}").success:
             seen = self.body.confirm(target, since)
             if seen.success:
                 back = self.body.approach(target.approach, label)

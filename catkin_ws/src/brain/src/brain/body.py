@@ -27,6 +27,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from brain.automaton import TaskResult, task_time_limit
+from brain.detections import sighting, trusted_object
 from brain.dialogue import Heard
 from brain.memory import Memory, Pose2D, TrustedObject
 from brain.sightings import Sighting, confirmation, fresh_position
@@ -48,6 +49,9 @@ def _task_timeouts() -> dict[str, float]:
         "pick_ring": 60.0,
         "drop_ring": 60.0,
     }
+
+
+BAD_INPUT_LOG_PERIOD_S = 5.0  # sim s between logs of bad messages of one kind
 
 
 @dataclass(frozen=True)
@@ -105,6 +109,7 @@ class RobotBody(ABC):
         self.replies: queue.Queue[Heard] = queue.Queue()  # what the listener heard
         self.typed: queue.Queue[str] = queue.Queue()  # what the operator typed
         self._view_config: ViewConfig | None = None
+        self._bad_input_warned: dict[str, float] = {}  # complaint -> when it was last logged
 
     # ---- ports ------------------------------------------------------------------------------
     @abstractmethod
@@ -206,6 +211,29 @@ class RobotBody(ABC):
         return missing
 
     # ---- what arrives ------------------------------------------------------------------------
+    def on_detection(self, msg: Any) -> None:
+        """A trusted object a robustifier sends (erazem_msgs/ObjectDetection)."""
+        self._take(msg, lambda m: self.trust(trusted_object(m)), "detection")
+
+    def on_glimpse(self, msg: Any) -> None:
+        """A face candidate a robustifier sends but does not trust yet."""
+        self._take(msg, lambda m: self.memory.glimpse(trusted_object(m), self.now()), "candidate")
+
+    def on_raw_detection(self, msg: Any) -> None:
+        """A detector's raw well or ring, kept to confirm trusted ones (a bad one confirms nothing)."""
+        self._take(msg, lambda m: self.sightings.append(sighting(m)), "")
+
+    def _take(self, msg: Any, use: Callable[[Any], object], what: str) -> None:
+        """`use(msg)`; a message it refuses is logged as a bad `what` (or dropped without one),
+        the same complaint at most once per BAD_INPUT_LOG_PERIOD_S."""
+        try:
+            use(msg)
+        except (AttributeError, ValueError) as exc:
+            text = f"brain: bad {what} ignored: {exc}"
+            if what and self.now() - self._bad_input_warned.get(text, -math.inf) >= BAD_INPUT_LOG_PERIOD_S:
+                self._bad_input_warned[text] = self.now()
+                self.log(text, True)
+
     def trust(self, obj: TrustedObject) -> bool:
         """Store an object a robustifier trusts (it re-sends each one on every update); whether it
         is new, which is logged."""

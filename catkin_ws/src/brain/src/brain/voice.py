@@ -77,6 +77,25 @@ class VoiceConfig:
     timeout_s: float = 20.0
 
 
+@dataclass(frozen=True)
+class GreeterConfig:
+    """The greeter node's parameters, as config/greeter.yaml names them."""
+
+    topic: str = "/greeter/say"
+    sink: str = "auto"
+    output_dir: str = ""  # empty: default_output_dir()
+    binary: str = "espeak-ng"
+    voice: str = "en"
+    speed_wpm: int = 160
+    espeak_timeout_s: float = 20.0
+    queue_size: int = 20
+
+    def voice_config(self, default_dir: Path) -> VoiceConfig:
+        """The voice these parameters ask for; `default_dir` when no output_dir is set."""
+        out = Path(self.output_dir.strip()).expanduser() if self.output_dir.strip() else default_dir
+        return VoiceConfig(self.sink, out, self.binary, self.voice, self.speed_wpm, self.espeak_timeout_s)
+
+
 class Voice:
     """Speaks sentences one at a time with espeak-ng, to the device or to numbered WAV files."""
 

@@ -37,6 +37,19 @@ class RecogniserError(RuntimeError):
 
 
 @dataclass(frozen=True)
+class ListenerNodeConfig:
+    """The listener node's topics and confidence thresholds (config/listener.yaml documents each)."""
+
+    audio_topic: str = "/speech/audio"
+    heard_topic: str = "/speech/heard"
+    unsure_topic: str = "/speech/heard_unsure"
+    question_topic: str = "/greeter/say"
+    sure_confidence: float = 0.65
+    unsure_confidence: float = 0.3
+    publish_empty: bool = True
+
+
+@dataclass(frozen=True)
 class RecogniserConfig:
     """How the listener recognises speech (config/listener.yaml documents each)."""
 
