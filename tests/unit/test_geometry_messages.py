@@ -21,3 +21,20 @@ def test_transform_msg_carries_a_planar_pose():
     msg = transform_msg("map", "odom", matrix_from_pose2d(1.5, -0.25, 2.0), 7)
     assert (msg.header.frame_id, msg.child_frame_id, msg.header.stamp) == ("map", "odom", 7)
     assert pose2d_from_matrix(matrix_from_transform_msg(msg.transform)) == pytest.approx((1.5, -0.25, 2.0))
+
+
+def test_a_planar_estimate_and_a_particle_cloud_keep_their_poses_and_covariance():
+    from erazem_geometry.messages import (
+        planar_covariance,
+        planar_pose_array,
+        planar_pose_with_covariance,
+        pose2d_from_pose,
+    )
+
+    cov = np.diag([0.04, 0.09, 0.01])
+    msg = planar_pose_with_covariance("map", 12.5, (1.0, -2.0, 0.5), cov)
+    assert msg.header.frame_id == "map" and msg.header.stamp == 12.5
+    assert pose2d_from_pose(msg.pose.pose) == pytest.approx((1.0, -2.0, 0.5))
+    assert np.allclose(planar_covariance(msg.pose.covariance), cov)
+    cloud = planar_pose_array("map", 12.5, [(0.0, 0.0, 0.0), (1.0, 2.0, -1.0)])
+    assert [pose2d_from_pose(p) for p in cloud.poses] == [pytest.approx((0, 0, 0)), pytest.approx((1, 2, -1))]

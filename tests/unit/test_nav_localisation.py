@@ -9,8 +9,17 @@ import pytest
 
 from erazem_geometry.grid import OCCUPIED, OccupancyGrid
 from erazem_geometry.transforms import normalize_angle
+from navigation.cpu_meter import CpuMeter
 from navigation.likelihood_field import LaserModelConfig, LikelihoodField, Scan
-from navigation.localiser import Localiser, UpdateConfig, compose, inverse
+from navigation.localiser import (
+    Localiser,
+    LocaliserNodeConfig,
+    UpdateConfig,
+    checked_initial_pose,
+    compose,
+    inverse,
+    saved_pose_record,
+)
 from navigation.particle_filter import (
     FilterConfig,
     ParticleFilter,
@@ -208,6 +217,52 @@ def test_localiser_recovers_from_a_pose_one_metre_off():
     errors = drive(localiser, grid, start, square_loop(), rng)
     assert errors[-60:, 0].max() < 0.1, f"not converged: last errors {errors[-5:, 0]}"
     assert errors[-60:, 1].max() < math.radians(5)
+
+
+def test_a_step_publishes_the_estimate_only_after_an_update_and_meters_only_updates():
+    grid = asymmetric_room()
+    rng = np.random.default_rng(8)
+    localiser = Localiser(FilterConfig(), LaserModelConfig(), UpdateConfig(), rng)
+    localiser.set_map(grid)
+    start = (-3.0, -2.0, 0.0)
+    localiser.set_pose(start, np.diag([0.01, 0.01, 0.003]))
+    meter = CpuMeter()
+    first = localiser.step((0.0, 0.0, 0.0), scan_at(grid, start, rng), LASER, 0.0, meter)
+    assert first.updated and first.estimate is not None and meter.count == 1
+    pose, cov, particles = first.estimate
+    assert math.hypot(pose[0] - start[0], pose[1] - start[1]) < 0.05
+    assert cov.shape == (3, 3) and particles.shape[1] == 3
+    assert first.map_to_odom == pytest.approx(compose(pose, inverse((0.0, 0.0, 0.0))))
+    standing = localiser.step((0.01, 0.0, 0.0), scan_at(grid, start, rng), LASER, 0.1, meter)
+    assert not standing.updated and standing.estimate is None and standing.lost == []
+    assert standing.map_to_odom == pytest.approx(first.map_to_odom), "between updates map -> odom stands"
+    assert meter.count == 1
+
+
+def test_a_localiser_starts_from_its_launchs_saved_map_to_odom_else_from_the_initial_pose():
+    config = LocaliserNodeConfig(initial_pose_x=1.0, initial_pose_y=2.0, initial_pose_a=0.5)
+    fresh = Localiser(FilterConfig(), LaserModelConfig(), UpdateConfig(), np.random.default_rng(1))
+    assert fresh.start(config, None, "run-1") is None
+    assert fresh.pose_at_update == (1.0, 2.0, 0.5)
+    saved = saved_pose_record((0.3, -0.2, 0.1), np.diag([0.01, 0.01, 0.01]), "run-1")
+    respawned = Localiser(FilterConfig(), LaserModelConfig(), UpdateConfig(), np.random.default_rng(1))
+    note = respawned.start(config, saved, "run-1")
+    assert "resuming from the saved map -> odom (0.30, -0.20, 0.10)" in note
+    assert respawned.resume_anchor is not None and respawned.pose_at_update is None
+    other = Localiser(FilterConfig(), LaserModelConfig(), UpdateConfig(), np.random.default_rng(1))
+    assert other.start(config, saved, "run-2") is None, "another launch's record is not taken"
+
+
+def test_an_initial_pose_is_checked_and_an_all_zero_covariance_takes_the_default():
+    default = np.diag([0.01, 0.01, 0.0076])
+    pose, cov = checked_initial_pose("/map", "map", (1.0, 2.0, 0.5), np.zeros((3, 3)), default)
+    assert pose == (1.0, 2.0, 0.5) and np.allclose(cov, default)
+    _, given = checked_initial_pose("", "map", (1.0, 2.0, 0.5), np.eye(3) * 0.2, default)
+    assert np.allclose(given, np.eye(3) * 0.2)
+    with pytest.raises(ValueError, match="frame 'odom', expected 'map'"):
+        checked_initial_pose("odom", "map", (1.0, 2.0, 0.5), default, default)
+    with pytest.raises(ValueError, match="not finite"):
+        checked_initial_pose("map", "map", (math.nan, 2.0, 0.5), default, default)
 
 
 def test_bad_inputs_are_named():

@@ -12,7 +12,6 @@ transform_tolerance, as amcl does), /amcl_pose and /particlecloud.
 from __future__ import annotations
 
 import threading
-import time
 
 import numpy as np
 import rospy
@@ -22,7 +21,12 @@ from nav_msgs.msg import OccupancyGrid as OccupancyGridMsg
 from sensor_msgs.msg import LaserScan
 
 from erazem_geometry.grid import OccupancyGrid
-from erazem_geometry.messages import planar_covariance, pose_from_xyz_yaw, ros_pose_covariance, transform_msg
+from erazem_geometry.messages import (
+    planar_covariance,
+    planar_pose_array,
+    planar_pose_with_covariance,
+    transform_msg,
+)
 from erazem_geometry.transforms import matrix_from_pose2d, yaw_from_quaternion
 from erazem_ros.node import lookup_pose2d, private_params
 from erazem_ros.params import load_configs
@@ -32,7 +36,7 @@ from navigation.localiser import (
     Localiser,
     LocaliserNodeConfig,
     UpdateConfig,
-    saved_map_to_odom,
+    checked_initial_pose,
     saved_pose_record,
 )
 from navigation.lost_detector import LostConfig
@@ -57,25 +61,17 @@ class LocaliserNode:
         self.cloud_pub = rospy.Publisher("particlecloud", PoseArray, queue_size=2)
         cfg = self.config
         self.run_id = str(rospy.get_param("/run_id", ""))
-        resumed = saved_map_to_odom(rospy.get_param("~last_pose", None), self.run_id)
-        if resumed is not None:  # respawned by roslaunch: go on from the map -> odom the killed node saved
-            rospy.logwarn(
-                "localiser: restarted; resuming from the saved map -> odom (%.2f, %.2f, %.2f)", *resumed[0]
-            )
-            self.localiser.resume(*resumed)
-        else:
-            self.localiser.set_pose(
-                (cfg.initial_pose_x, cfg.initial_pose_y, cfg.initial_pose_a), cfg.initial_covariance()
-            )
+        resumed = self.localiser.start(cfg, rospy.get_param("~last_pose", None), self.run_id)
+        if resumed is not None:  # respawned by roslaunch
+            rospy.logwarn(resumed)
         rospy.Timer(rospy.Duration(cfg.save_pose_period), self.save_pose)
         rospy.Subscriber("map", OccupancyGridMsg, self.on_map, queue_size=1)
         rospy.Subscriber("initialpose", PoseWithCovarianceStamped, self.on_initial_pose, queue_size=1)
         rospy.Subscriber("scan", LaserScan, self.on_scan, queue_size=1, buff_size=2**20)
+        start = (cfg.initial_pose_x, cfg.initial_pose_y, cfg.initial_pose_a)
         rospy.loginfo(
             "localiser: initial pose (%.2f, %.2f, %.2f), waiting for %s and /scan",
-            cfg.initial_pose_x,
-            cfg.initial_pose_y,
-            cfg.initial_pose_a,
+            *start,
             rospy.resolve_name("map"),
         )
 
@@ -89,16 +85,15 @@ class LocaliserNode:
             rospy.logwarn("localiser: unusable map on %s: %s", rospy.resolve_name("map"), error)
 
     def on_initial_pose(self, msg: PoseWithCovarianceStamped) -> None:
+        p, q = msg.pose.pose.position, msg.pose.pose.orientation
         try:
-            if msg.header.frame_id and msg.header.frame_id.lstrip("/") != self.config.global_frame:
-                raise ValueError(f"frame {msg.header.frame_id!r}, expected {self.config.global_frame!r}")
-            p, q = msg.pose.pose.position, msg.pose.pose.orientation
-            cov = planar_covariance(msg.pose.covariance)
-            if np.allclose(cov, 0.0):
-                cov = self.config.initial_covariance()
-            pose = (p.x, p.y, yaw_from_quaternion(q.x, q.y, q.z, q.w))
-            if not np.all(np.isfinite(pose)):
-                raise ValueError(f"pose {pose} is not finite")
+            pose, cov = checked_initial_pose(
+                msg.header.frame_id,
+                self.config.global_frame,
+                (p.x, p.y, yaw_from_quaternion(q.x, q.y, q.z, q.w)),
+                planar_covariance(msg.pose.covariance),
+                self.config.initial_covariance(),
+            )
             with self.lock:
                 self.localiser.set_pose(pose, cov)
             rospy.loginfo("localiser: re-initialised at (%.2f, %.2f, %.2f)", *pose)
@@ -123,25 +118,12 @@ class LocaliserNode:
             odom = lookup_pose2d(
                 self.tf_buffer, cfg.odom_frame, cfg.base_frame, cfg.tf_timeout, msg.header.stamp
             )
-            scan = Scan(
-                np.asarray(msg.ranges, dtype=float),
-                msg.angle_min,
-                msg.angle_increment,
-                msg.range_min,
-                msg.range_max,
-            )
+            ranges = np.asarray(msg.ranges, dtype=float)
+            scan = Scan(ranges, msg.angle_min, msg.angle_increment, msg.range_min, msg.range_max)
             with self.lock:
-                cpu_start = time.thread_time()
-                updated = self.localiser.process_scan(
-                    odom, scan, self.laser_poses[frame], msg.header.stamp.to_sec()
+                step = self.localiser.step(
+                    odom, scan, self.laser_poses[frame], msg.header.stamp.to_sec(), self.update_cpu
                 )
-                map_to_odom = self.localiser.map_to_odom(odom)
-                if updated:  # scans that do not move the robot enough are not updates: not metered
-                    self.update_cpu.add(time.thread_time() - cpu_start)
-                lost, self.localiser.lost_reports = self.localiser.lost_reports, []
-                if updated or lost:  # a filter re-spread while the robot stands is published at once
-                    (x, y, yaw), cov = self.localiser.pose_at_update, self.localiser.cov_at_update
-                    particles = self.localiser.filter.particles.copy()
         except (
             tf2_ros.LookupException,
             tf2_ros.ConnectivityException,
@@ -152,14 +134,14 @@ class LocaliserNode:
         except ValueError as error:
             rospy.logwarn_throttle(5.0, f"localiser: scan ignored: {error}")
             return
-        for report in lost:
+        for report in step.lost:
             rospy.logwarn(f"localiser: {report}")
-        if map_to_odom is None:
+        if step.map_to_odom is None:
             return
         try:
-            self.publish_transform(map_to_odom, msg.header.stamp)
-            if updated or lost:
-                self.publish_estimate(x, y, yaw, cov, particles, msg.header.stamp)
+            self.publish_transform(step.map_to_odom, msg.header.stamp)
+            if step.estimate is not None:
+                self.publish_estimate(*step.estimate, msg.header.stamp)
         except rospy.ROSException:  # a scan that arrives while the node shuts down: nothing to tell
             if not rospy.is_shutdown():
                 raise
@@ -171,18 +153,11 @@ class LocaliserNode:
         matrix = matrix_from_pose2d(*map_to_odom)
         self.tf_broadcaster.sendTransform(transform_msg(cfg.global_frame, cfg.odom_frame, matrix, future))
 
-    def publish_estimate(self, x, y, yaw, cov, particles, stamp) -> None:
-        msg = PoseWithCovarianceStamped()
-        msg.header.stamp = stamp
-        msg.header.frame_id = self.config.global_frame
-        msg.pose.pose = pose_from_xyz_yaw(x, y, 0.0, yaw)
-        msg.pose.covariance = ros_pose_covariance(cov)
-        self.pose_pub.publish(msg)
+    def publish_estimate(self, pose, cov, particles, stamp) -> None:
+        frame = self.config.global_frame
+        self.pose_pub.publish(planar_pose_with_covariance(frame, stamp, pose, cov))
         if self.cloud_pub.get_num_connections() > 0:
-            cloud = PoseArray()
-            cloud.header = msg.header
-            cloud.poses = [pose_from_xyz_yaw(px, py, 0.0, pa) for px, py, pa in particles]
-            self.cloud_pub.publish(cloud)
+            self.cloud_pub.publish(planar_pose_array(frame, stamp, particles))
 
 
 def main() -> None:

@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from geometry_msgs.msg import Point, Pose, Quaternion, TransformStamped
+from geometry_msgs.msg import Point, Pose, PoseArray, PoseWithCovarianceStamped, Quaternion, TransformStamped
 
 from erazem_geometry.transforms import quaternion_from_matrix, quaternion_from_yaw, yaw_from_quaternion
 
@@ -51,6 +51,23 @@ def ros_pose_covariance(cov: np.ndarray) -> list[float]:
     full = np.zeros((6, 6))
     full[np.ix_(PLANAR_COVARIANCE_INDEX, PLANAR_COVARIANCE_INDEX)] = cov
     return full.ravel().tolist()
+
+
+def planar_pose_with_covariance(frame: str, stamp, pose, cov: np.ndarray) -> PoseWithCovarianceStamped:
+    """An (x, y, yaw) estimate with its 3 x 3 covariance, as amcl publishes /amcl_pose."""
+    msg = PoseWithCovarianceStamped()
+    msg.header.stamp, msg.header.frame_id = stamp, frame
+    msg.pose.pose = pose_from_xyz_yaw(pose[0], pose[1], 0.0, pose[2])
+    msg.pose.covariance = ros_pose_covariance(cov)
+    return msg
+
+
+def planar_pose_array(frame: str, stamp, poses) -> PoseArray:
+    """(x, y, yaw) poses (a particle cloud) as a PoseArray."""
+    msg = PoseArray()
+    msg.header.stamp, msg.header.frame_id = stamp, frame
+    msg.poses = [pose_from_xyz_yaw(x, y, 0.0, yaw) for x, y, yaw in poses]
+    return msg
 
 
 def transform_msg(parent: str, child: str, matrix: np.ndarray, stamp) -> TransformStamped:

@@ -17,6 +17,7 @@ talks to someone must not drive off from where it was.
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -24,6 +25,7 @@ import numpy as np
 from erazem_geometry.grid import OccupancyGrid
 from erazem_geometry.transforms import matrix_from_pose2d, normalize_angle, pose2d_from_matrix
 from erazem_ros.saved_state import saved_by_this_launch, tagged
+from navigation.cpu_meter import CpuMeter
 from navigation.likelihood_field import LaserModelConfig, LikelihoodField, Scan, free_space_sampler
 from navigation.lost_detector import LostConfig, LostDetector, scan_contradiction
 from navigation.particle_filter import FilterConfig, ParticleFilter
@@ -50,6 +52,18 @@ def compose(a: Pose2, b: Pose2) -> Pose2:
 
 def inverse(a: Pose2) -> Pose2:
     return pose2d_from_matrix(np.linalg.inv(matrix_from_pose2d(*a)))
+
+
+@dataclass(frozen=True)
+class ScanStep:
+    """What one scan did, for the node to publish: map -> odom (None before a pose), the
+    re-spreads it caused, and the estimate (pose, covariance, particles) after an update or a
+    re-spread (None otherwise: between updates only map -> odom is sent)."""
+
+    updated: bool
+    lost: list[str]
+    map_to_odom: Pose2 | None
+    estimate: tuple[Pose2, np.ndarray, np.ndarray] | None
 
 
 class Localiser:
@@ -102,6 +116,19 @@ class Localiser:
         """Start from a saved map -> odom (a respawned node): the pose follows from the next odometry."""
         self.resume_anchor = (map_to_odom, np.asarray(covariance, dtype=float))
 
+    def start(self, config: LocaliserNodeConfig, saved: object, run_id: str) -> str | None:
+        """Start from the map -> odom this launch saved (`saved`, a respawned node goes on where
+        the killed one was; what to log) or else from the configured initial pose (None)."""
+        resumed = saved_map_to_odom(saved, run_id)
+        if resumed is None:
+            initial = (config.initial_pose_x, config.initial_pose_y, config.initial_pose_a)
+            self.set_pose(initial, config.initial_covariance())
+            return None
+        self.resume(*resumed)
+        return "localiser: restarted; resuming from the saved map -> odom ({:.2f}, {:.2f}, {:.2f})".format(
+            *resumed[0]
+        )
+
     def moved_enough(self, odom: Pose2) -> bool:
         if self.odom_at_update is None:
             return True
@@ -141,6 +168,22 @@ class Localiser:
         if beams > 0 and not first:
             self._respread_if_lost(scan, laser_pose, odom)
         return True
+
+    def step(
+        self, odom: Pose2, scan: Scan, laser_pose: Pose2, stamp: float | None, meter: CpuMeter | None = None
+    ) -> ScanStep:
+        """`process_scan`, with what the node publishes after it; `meter` gets the thread CPU of
+        each update (scans that do not move the robot enough are not updates, not metered)."""
+        cpu_start = time.thread_time()
+        updated = self.process_scan(odom, scan, laser_pose, stamp)
+        if updated and meter is not None:
+            meter.add(time.thread_time() - cpu_start)
+        map_to_odom = self.map_to_odom(odom)
+        lost, self.lost_reports = self.lost_reports, []
+        estimate = None
+        if updated or lost:  # a filter re-spread while the robot stands is published at once
+            estimate = (self.pose_at_update, self.cov_at_update, self.filter.particles.copy())
+        return ScanStep(updated, lost, map_to_odom, estimate)
 
     def _measure_turn_rate(self, odom: Pose2, stamp: float | None) -> None:
         """The base's turn rate between this scan and the last one, from odometry."""
@@ -190,6 +233,22 @@ class Localiser:
         if anchor is None:
             return None
         return compose(self.pose_at_update, inverse(anchor))
+
+
+def checked_initial_pose(
+    frame_id: str, global_frame: str, pose: Pose2, covariance: np.ndarray, default_covariance: np.ndarray
+) -> tuple[Pose2, np.ndarray]:
+    """An /initialpose request as the filter takes it: in the global frame (or none given),
+    finite; an all-zero covariance (rviz's "2D Pose Estimate" sends one) takes the default.
+    ValueError naming what is wrong otherwise."""
+    if frame_id and frame_id.lstrip("/") != global_frame:
+        raise ValueError(f"frame {frame_id!r}, expected {global_frame!r}")
+    if not np.all(np.isfinite(pose)):
+        raise ValueError(f"pose {pose} is not finite")
+    covariance = np.asarray(covariance, dtype=float)
+    if np.allclose(covariance, 0.0):
+        covariance = np.asarray(default_covariance, dtype=float)
+    return (float(pose[0]), float(pose[1]), float(pose[2])), covariance
 
 
 SAVED_POSE_MIN_SD = (0.03, 0.03, 0.03)  # m, m, rad: a respawned filter's least spread
