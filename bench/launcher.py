@@ -72,6 +72,33 @@ def _kill(pid: int) -> None:
         pass
 
 
+def processes_with_env_under(name: str, folder: Path) -> list[int]:
+    """Live processes (other than this one) whose environment variable `name` is a path in
+    `folder`: a mission's nodes carry its ROS_HOME even once re-parented away from its tree."""
+    prefix = str(Path(folder).resolve())
+    found = []
+    for environ in Path("/proc").glob("[0-9]*/environ"):
+        try:
+            entries = environ.read_bytes().split(b"\0")
+        except OSError:  # gone, or another user's
+            continue
+        for entry in entries:
+            key, _, value = entry.decode(errors="replace").partition("=")
+            if key == name and (value == prefix or value.startswith(prefix + os.sep)):
+                if int(environ.parent.name) != os.getpid():
+                    found.append(int(environ.parent.name))
+                break
+    return found
+
+
+def kill_processes_with_env_under(name: str, folder: Path) -> int:
+    """SIGKILL every process `processes_with_env_under` finds; how many there were."""
+    pids = processes_with_env_under(name, folder)
+    for pid in pids:
+        _kill(pid)
+    return len(pids)
+
+
 def kill_process_tree(pid: int) -> None:
     """SIGKILL a process and every process it started (listed first: once the parent is
     dead its children are re-parented and can no longer be found from it)."""

@@ -7,7 +7,8 @@ so missions side by side never see each other's topics. Locally Ray starts in th
 (`ray.init()`), with one mission per two cores unless `--parallel N`; `--address HOST:PORT` runs
 the same sweep on an existing Ray cluster (docs/sweep.md). Faults are bench_faults.py's: sensor faults are launch arguments, event faults
 (kidnap, moved objects, killed nodes) run through its `--one` with their drivers. A mission that hangs past
-`--wall-limit`, or whose worker dies, is a failed row with its reason. Rows are written to the
+`--wall-limit`, or whose worker dies, is a failed row with its reason; Ctrl-C stops a local sweep
+without failed rows for what it had not finished, and kills those missions' processes. Rows are written to the
 results JSON after every mission; a rerun with the same `--out` skips the rows already there
 (`--retry-failed` runs the failed ones again). At the end the report is written
 (bench/results/sweep.md and PNGs under bench/results/sweep/, see bench/sweep_report.py).
@@ -291,7 +292,7 @@ def run_on_ray(
             for ref in ready:
                 mission, _ = pending.pop(ref)
                 rows.append(
-                    {**collect(ref, mission, args.out), "commit": meta["commit"]}
+                    {**collect(ref, mission, args.out, local=not args.address), "commit": meta["commit"]}
                 )  # resumed sweeps mix commits
                 print(progress_line(len(rows), meta["grid_size"], rows[-1]), flush=True)
                 write_results(args.out, rows, {**meta, "complete": not pending})
@@ -309,14 +310,34 @@ def run_on_ray(
                     )
                     print(progress_line(len(rows), meta["grid_size"], rows[-1]), flush=True)
                     write_results(args.out, rows, {**meta, "complete": not pending})
-    except KeyboardInterrupt:
+    except (KeyboardInterrupt, LocalRayGoneError) as stop:
+        why = "interrupted" if isinstance(stop, KeyboardInterrupt) else f"stopped ({stop})"
+        killed = 0 if args.address else stop_local_missions(runs_dir, [m for m, _ in pending.values()])
         print(
-            f"[sweep] interrupted: {len(pending)} missions not run; rerun the same command to resume",
+            f"[sweep] {why}: {len(pending)} missions not run ({killed} of their processes killed);"
+            " rerun the same command to resume",
             flush=True,
         )
     finally:
         ray.shutdown()
     return rows
+
+
+class LocalRayGoneError(RuntimeError):
+    """The sweep's own Ray (its raylet) died, as it does on Ctrl-C in the terminal: the missions
+    it still held were not run, so they get no row and a rerun resumes them."""
+
+
+LOCAL_RAY_GONE_ERRORS = ("LocalRayletDiedError", "NodeDiedError")
+"""ray.exceptions raised for every task of a local sweep once its one node is gone."""
+
+
+def stop_local_missions(runs_dir: Path, missions: list[Mission]) -> int:
+    """Kill what the unfinished missions of a local sweep started (roscore, roslaunch, nodes,
+    each in its own session, so found by the ROS_HOME in their run folder); how many processes."""
+    from launcher import kill_processes_with_env_under
+
+    return sum(kill_processes_with_env_under("ROS_HOME", runs_dir / m.key) for m in missions)
 
 
 def ray_mission(mission: Mission, settings: MissionSettings) -> dict:
@@ -337,13 +358,16 @@ def ray_mission(mission: Mission, settings: MissionSettings) -> dict:
     return row
 
 
-def collect(ref, mission: Mission, out: Path) -> dict:
-    """A finished task's row; a task whose worker died is a failed row saying so."""
+def collect(ref, mission: Mission, out: Path, local: bool = False) -> dict:
+    """A finished task's row; a task whose worker died is a failed row saying so. On a `local`
+    sweep whose own Ray died, LocalRayGoneError: that is the sweep stopping, not the mission failing."""
     import ray
 
     try:
         row = ray.get(ref)
     except ray.exceptions.RayError as exc:
+        if local and type(exc).__name__ in LOCAL_RAY_GONE_ERRORS:
+            raise LocalRayGoneError(f"{type(exc).__name__}: the local Ray is gone") from exc
         first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
         return {
             "key": mission.key,

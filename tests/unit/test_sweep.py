@@ -111,6 +111,39 @@ def test_a_ray_worker_that_dies_is_a_failed_row_not_a_success(tmp_path):
     assert row["result"] == "worker lost" and "Worker" in row["reason"]
 
 
+def test_a_local_sweep_whose_ray_died_stops_without_failed_rows(tmp_path, monkeypatch):
+    ray = pytest.importorskip("ray")
+
+    def raylet_gone(ref):
+        raise ray.exceptions.LocalRayletDiedError()
+
+    monkeypatch.setattr(ray, "get", raylet_gone)
+    mission = Mission("default", "none", 1, "320x240")
+    with pytest.raises(sweep.LocalRayGoneError, match="LocalRayletDiedError"):
+        sweep.collect(object(), mission, tmp_path / "sweep.json", local=True)
+    row = sweep.collect(object(), mission, tmp_path / "sweep.json", local=False)  # a cluster's node
+    assert row["result"] == "worker lost" and "LocalRayletDiedError" in row["reason"]
+
+
+def test_an_interrupted_local_sweep_kills_its_missions_processes_by_their_ros_home(tmp_path):
+    import subprocess
+
+    runs = tmp_path / "runs"
+    mine = Mission("default", "none", 1, "320x240")
+    other = Mission("default", "none", 2, "320x240")
+    started = []
+    for mission in (mine, other):  # each in its own session, as roslaunch starts nodes
+        env = {"PATH": "/usr/bin:/bin", "ROS_HOME": str(runs / mission.key / "ros_home")}
+        started.append(subprocess.Popen(["sleep", "60"], env=env, start_new_session=True))
+    try:
+        assert sweep.stop_local_missions(runs, [mine]) == 1
+        assert started[0].wait(timeout=5.0) == -9 and started[1].poll() is None
+    finally:
+        for process in started:
+            process.kill()
+            process.wait()
+
+
 def test_the_report_has_the_success_table_features_and_failures(tmp_path):
     rows = [
         {
