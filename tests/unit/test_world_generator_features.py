@@ -9,6 +9,7 @@ import pytest
 from erazem_world import load_world, parse_world
 from erazem_world.generator import FEATURES, chosen_features, generate_world_data, write_world
 from erazem_world.validation import brides, solvability_problems
+from erazem_world.world import WORLDS_DIR
 
 SEEDS = (2000, 2001, 2002)  # not the tests' 1-42 nor the sweep's 1000-1049
 
@@ -125,3 +126,29 @@ def test_the_loader_refuses_a_features_key_that_is_not_a_list_of_names(tmp_path)
     data["features"] = "crowd"
     with pytest.raises(ValueError, match="features"):
         parse_world(data, tmp_path / "w.yaml")
+
+
+@pytest.mark.parametrize("seed", (7, 17, 20, 25, 28, 29))  # seeds whose drawn worlds once hid such gaps
+def test_what_the_validator_calls_reachable_the_planner_can_reach(seed):
+    """The planner's costmap (wells as the live obstacles its camera makes of them) connects every
+    cell the validator counts as reachable to the start: no well 0.45 m from a wall that the
+    validator lets through and the planner cannot pass."""
+    import numpy as np
+    from scipy import ndimage
+
+    from erazem_world.validation import robot_reachable_mask
+    from navigation.costmap import Costmap, CostmapConfig
+
+    world = parse_world(generate_world_data(seed, None, features="draw"), WORLDS_DIR / f"gen_{seed}.yaml")
+    grid, reachable, xs, ys = robot_reachable_mask(world)
+    costmap = Costmap(grid, CostmapConfig())
+    for well in world.cylinders:
+        costmap.live |= np.hypot(xs - well.x, ys - well.y) <= well.radius
+    costmap.refresh()
+    regions, _ = ndimage.label(costmap.traversable(), structure=np.ones((3, 3), dtype=bool))
+    start = regions[grid.world_to_cell(world.robot.x, world.robot.y)]
+    cut_off = reachable & (regions != start)
+    assert start > 0 and not cut_off.any(), (
+        f"gen_{seed}: {cut_off.sum()} reachable cells the planner cannot reach,"
+        f" around ({xs[cut_off].mean():.2f}, {ys[cut_off].mean():.2f})"
+    )

@@ -19,7 +19,10 @@ from erazem_world.world import World, WorldError
 FACE_MAX_WALL_DISTANCE_M = 0.10
 ROBOT_RADIUS_M = 0.18
 ROBOT_CLEARANCE_M = ROBOT_RADIUS_M + 0.05
-"""Room the robot's centre needs from any obstacle: its radius and a margin for a planner's inflation."""
+"""Room the robot's centre needs from any obstacle: the planner's inscribed radius (planner.yaml's
+robot_radius + footprint_padding)."""
+WELL_EXTRA_CLEARANCE_M = 0.05
+"""More room kept from a well: the planner's live_padding for obstacles its camera sees."""
 FACE_PICTURE_HALF_M = 0.125
 RING_OUTER_RADIUS_M = 0.085
 """The simulator's torus: 0.07 m major radius + 0.015 m tube."""
@@ -100,25 +103,29 @@ def _check_cylinders(world: World, source: str) -> None:
 def robot_reachable_mask(world: World):
     """The grid of `world` and the cells the robot's centre can reach from its start.
 
-    A cell is reachable when it has `ROBOT_CLEARANCE_M` of room from walls,
-    unknown space and cylinders, and connects to the start cell through such cells.
+    Room is measured as the planner's costmap measures it (navigation.costmap): from a cell's
+    centre to the nearest edge of a wall or unknown cell, and to a well's edge less the
+    `WELL_EXTRA_CLEARANCE_M` the planner keeps from what its camera sees. A cell is reachable
+    when it has `ROBOT_CLEARANCE_M` of that room and connects to the start cell through such
+    cells, so a gap the validator passes is one the planner plans through.
     Returns (grid, mask, xs, ys) with the cell-centre coordinates; the mask is all False
     when the start itself has no room.
     """
     from erazem_world.maps import world_occupancy
 
     grid = world_occupancy(world)
-    blocked = ~grid.free_mask
     rows, cols = np.indices(grid.data.shape)
     xs, ys = grid.cell_to_world(rows, cols)
+    half_cell = 0.5 * grid.resolution
+    room = ndimage.distance_transform_edt(grid.free_mask) * grid.resolution - half_cell
     for cyl in world.cylinders:
-        blocked |= np.hypot(xs - cyl.x, ys - cyl.y) <= cyl.radius
-    room = ndimage.distance_transform_edt(~blocked) * grid.resolution + 0.5 * grid.resolution
+        to_well = np.hypot(xs - cyl.x, ys - cyl.y) - cyl.radius - half_cell - WELL_EXTRA_CLEARANCE_M
+        room = np.minimum(room, to_well)
     roomy = room >= ROBOT_CLEARANCE_M
     start_row, start_col = grid.world_to_cell(world.robot.x, world.robot.y)
     if not roomy[start_row, start_col]:
         return grid, np.zeros_like(roomy), xs, ys
-    regions, _ = ndimage.label(roomy)
+    regions, _ = ndimage.label(roomy, structure=np.ones((3, 3), dtype=bool))
     return grid, regions == regions[start_row, start_col], xs, ys
 
 
