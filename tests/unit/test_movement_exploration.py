@@ -1,6 +1,7 @@
 """Smart exploration (movement.exploration, movement.coverage) on synthetic, default and generated maps."""
 
 import math
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -14,7 +15,7 @@ from erazem_ros.params import load_config, unknown_keys
 from erazem_world import load_world, parse_world
 from erazem_world.generator import generate_world_data
 from erazem_world.maps import world_occupancy
-from movement.coverage import camera_hits, coverage, visible_cells
+from movement.coverage import camera_hits, coverage, detectable_wall_fronts, visible_cells, wall_fronts
 from movement.exploration import (
     ExplorationConfig,
     geodesics,
@@ -23,6 +24,7 @@ from movement.exploration import (
     reachable_region,
     tour_from,
     tour_length,
+    wall_detection_coverage,
 )
 from navigation.costmap import Costmap, CostmapConfig
 from navigation.global_planner import GlobalPlanner, PlannerConfig
@@ -76,13 +78,57 @@ def test_large_square_room_adds_goals_for_the_corners_out_of_range():
 def test_l_corridor_gets_one_goal_per_arm_on_its_centre_line_in_driving_order():
     grid = rooms_grid([(1.0, 1.0, 5.0, 2.0), (4.0, 1.0, 5.0, 5.0)], 6.0)  # 1 m wide, arms 4 m long
     start = (1.4, 1.5)
-    plan = plan_exploration(grid, start, CONFIG)
+    plan = plan_exploration(grid, start, replace(CONFIG, max_wall_goals=0))  # the shape's goals alone
     assert len(plan.corners) == 6
     assert len(plan.goals) == 2
     first, second = plan.goals
     assert abs(first.y - 1.5) <= RESOLUTION and 1.5 < first.x < 4.0  # horizontal arm, visited first
     assert abs(second.x - 4.5) <= RESOLUTION and 2.0 < second.y < 5.0  # vertical arm
     assert coverage(grid, plan.goals, start_xy=start) == 1.0
+
+
+def test_a_wall_is_detectable_from_in_front_between_the_blind_range_and_the_far_range():
+    grid = rooms_grid([(1.0, 1.0, 5.0, 4.0)], 6.0)  # the wall at y = 1.0 faces +y
+    fronts = wall_fronts(grid, grid.free_mask)
+    seen = detectable_wall_fronts(grid, 3.0, 2.0, fronts, 0.6, 2.5, math.radians(50.0))
+    rows, cols = np.nonzero(seen & (np.indices(seen.shape)[0] == grid.world_to_cell(3.0, 1.02)[0]))
+    xs, _ = grid.cell_to_world(rows, cols)
+    xs = xs[(xs > 1.2) & (xs < 4.8)]  # not the corners' cells, which front the side walls too
+    assert xs.min() == pytest.approx(3.0 - math.tan(math.radians(50.0)), abs=0.1)  # 50 deg off the normal
+    assert xs.max() == pytest.approx(3.0 + math.tan(math.radians(50.0)), abs=0.1)
+    assert not detectable_wall_fronts(grid, 3.0, 1.45, fronts, 0.6, 2.5, math.radians(50.0))[
+        grid.world_to_cell(3.0, 1.02)
+    ]  # 0.45 m in front: inside the Kinect's blind range
+    assert not seen[grid.world_to_cell(1.02, 3.9)]  # the left wall's far end: 62 deg off its normal
+
+
+def test_a_face_in_a_pocket_beside_a_wall_stub_gets_a_goal_that_can_detect_it():
+    """gen_1004's Gargamel: a face on a stub's side, 0.95 m across from a wall. The shape and floor
+    goals see the pocket only from 0.4 m (blind) or askew (66 deg), so the search never found him;
+    a goal added for detection faces the stub from 0.6-1.0 m."""
+    grid = rooms_grid([(1.0, 1.0, 6.0, 4.0)], 7.0)
+    data = grid.data.copy()
+    stub_col = grid.world_to_cell(2.0, 1.5)[1]
+    rows = slice(grid.world_to_cell(2.0, 1.0)[0], grid.world_to_cell(2.0, 2.2)[0])
+    data[rows, stub_col] = OCCUPIED  # a 5 cm stub 1 m out from the x = 1 wall, 1.2 m long
+    grid = OccupancyGrid(data, RESOLUTION)
+    face_front = (1.95, 1.6)  # the stub's side facing -x, where the face hangs
+
+    def detects_face(goals) -> bool:
+        fronts = wall_fronts(grid, grid.free_mask)
+        for goal in goals:
+            seen = detectable_wall_fronts(grid, goal.x, goal.y, fronts, 0.6, 2.5, math.radians(50.0))
+            if seen[grid.world_to_cell(*face_front)]:
+                return True
+        return False
+
+    without = plan_exploration(grid, (4.0, 2.5), replace(CONFIG, max_wall_goals=0))
+    plan = plan_exploration(grid, (4.0, 2.5), CONFIG)
+    assert not detects_face(without.goals)
+    assert detects_face(plan.goals) and len(plan.wall_added) >= 1
+    assert wall_detection_coverage(grid, plan.goals, (4.0, 2.5)) > wall_detection_coverage(
+        grid, without.goals, (4.0, 2.5)
+    )
 
 
 def test_visibility_stops_at_walls_and_range():
@@ -131,7 +177,8 @@ def test_goals_have_room_and_the_planner_reaches_each_without_moving_it(maps):
         planner = GlobalPlanner(load_config(PlannerConfig, planner_params))
         region = reachable_region(grid, start, CONFIG.passage_clearance)
         for goal in plan.goals:
-            assert grid.clearance(goal.x, goal.y) >= CONFIG.goal_clearance - 1e-9, (name, goal)
+            room = CONFIG.wall_goal_clearance if _added_for_detection(plan, goal) else CONFIG.goal_clearance
+            assert grid.clearance(goal.x, goal.y) >= room - 1e-9, (name, goal)
             assert region[grid.world_to_cell(goal.x, goal.y)], (name, goal)
             assert planner.plan(costmap, start, (goal.x, goal.y)).snapped_by == 0.0, (name, goal)
 
@@ -141,12 +188,22 @@ def test_goals_see_the_whole_floor(maps):
         assert coverage(grid, plan.goals, 2.5, start) >= 0.98, name
 
 
+def _added_for_detection(plan, goal) -> bool:
+    return any(math.hypot(goal.x - x, goal.y - y) < 1e-9 for x, y in plan.wall_added)
+
+
 def test_goals_keep_the_minimum_distance(maps):
+    """Goals from the map's shape and for floor coverage keep min_goal_distance apart; a goal added
+    for detection keeps wall_goal_min_distance from every goal."""
     for name, _, _, plan in maps:
         points = np.array([(g.x, g.y) for g in plan.goals])
         gaps = np.hypot(*(points[:, None, :] - points[None, :, :]).transpose(2, 0, 1))
         np.fill_diagonal(gaps, np.inf)
-        assert gaps.min() >= CONFIG.min_goal_distance - 1e-9, name
+        for_detection = np.array([_added_for_detection(plan, g) for g in plan.goals])
+        if (~for_detection).sum() > 1:
+            assert gaps[np.ix_(~for_detection, ~for_detection)].min() >= CONFIG.min_goal_distance - 1e-9, name
+        if for_detection.any():
+            assert gaps[for_detection].min() >= CONFIG.wall_goal_min_distance - 1e-9, name
 
 
 def test_a_tour_from_where_the_robot_stands_goes_by_path_not_by_straight_line():

@@ -92,6 +92,57 @@ def visible_cells(grid: OccupancyGrid, x: float, y: float, max_range: float = 2.
     return mask
 
 
+def free_side_normals(grid: OccupancyGrid) -> tuple[np.ndarray, np.ndarray]:
+    """Per cell, the world unit vector pointing away from the nearest walls into free space:
+    the gradient of the smoothed free mask (zero far from any wall). Read at the free cell in
+    front of a wall it is that wall's outward normal, on either side of a one-cell wall."""
+    key = "coverage.free_side_normals"
+    if key not in grid._cache:
+        smooth = ndimage.gaussian_filter(grid.free_mask.astype(float), sigma=1.0)
+        d_row, d_col = np.gradient(smooth)
+        c, s = math.cos(grid.origin_yaw), math.sin(grid.origin_yaw)
+        nx, ny = c * d_col - s * d_row, s * d_col + c * d_row
+        norm = np.hypot(nx, ny)
+        norm[norm < 1e-9] = np.inf
+        grid._cache[key] = (nx / norm, ny / norm)
+    return grid._cache[key]
+
+
+def wall_fronts(grid: OccupancyGrid, floor: np.ndarray) -> np.ndarray:
+    """Floor cells touching a wall: one per side of a wall, even of a wall one cell thick, so
+    "seen from this side" is a cell of its own. Faces and rings hang in front of these."""
+    beside = ndimage.binary_dilation(grid.occupied_mask, structure=ndimage.generate_binary_structure(2, 1))
+    return floor & beside
+
+
+def detectable_wall_fronts(
+    grid: OccupancyGrid,
+    x: float,
+    y: float,
+    fronts: np.ndarray,
+    min_range: float,
+    max_range: float,
+    max_incidence: float,
+) -> np.ndarray:
+    """The `fronts` (see `wall_fronts`) on whose wall a camera turning a full circle at (x, y)
+    would detect what hangs there: the last free cell of a ray that ends on a wall
+    `min_range`-`max_range` metres away, seen within `max_incidence` radians of the wall's
+    normal (faces and rings are flat things on walls; the face benchmark's Haar detector
+    finds 79 % of faces at 45 degrees and 10 % at 60)."""
+    fan = cast_fan(grid, x, y, fan_angles(grid, max_range), max_range)
+    ok = fan.hit & (fan.hit_range >= min_range) & (fan.hit_range <= max_range)
+    rays = np.nonzero(ok)[0]
+    rays = rays[grid.occupied_mask[fan.hit_row[rays], fan.hit_col[rays]]]  # a wall, not unknown space
+    before = np.maximum(fan.free_before_hit[rays].sum(axis=1) - 1, 0)
+    rows, cols = fan.rows[rays, before], fan.cols[rays, before]
+    nx, ny = free_side_normals(grid)
+    facing = -(np.cos(fan.angles[rays]) * nx[rows, cols] + np.sin(fan.angles[rays]) * ny[rows, cols])
+    keep = (facing >= math.cos(max_incidence)) & fronts[rows, cols]
+    mask = np.zeros(grid.data.shape, dtype=bool)
+    mask[rows[keep], cols[keep]] = True
+    return mask
+
+
 def reachable_free_cells(grid: OccupancyGrid, start_xy: tuple[float, float]) -> np.ndarray:
     """Free cells in the start's 8-connected free region: the floor that exploration must look over."""
     labels, _ = ndimage.label(grid.free_mask, structure=np.ones((3, 3), dtype=bool))

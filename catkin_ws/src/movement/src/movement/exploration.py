@@ -17,6 +17,9 @@ the map itself:
    fails), and only goals the robot can drive to are kept;
 8. goals are added greedily where the floor is not yet in line of sight of
    any goal within the camera's range, until the coverage target is met;
+   then where wall surface is seen from no goal closely and squarely enough
+   to detect a face or ring on it (between detect_min_range and
+   detect_max_range, within detect_max_incidence_deg of its normal);
 9. the visiting order is a short tour from the start: nearest neighbour on
    path lengths through the reachable space, improved by 2-opt;
 10. each goal gets a heading toward the most wall surface (where faces and
@@ -30,7 +33,7 @@ from __future__ import annotations
 
 import heapq
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import cv2
 import numpy as np
@@ -41,7 +44,15 @@ from skimage.graph import MCP_Geometric
 
 from erazem_geometry.grid import OccupancyGrid
 from erazem_geometry.walls import push_off_walls, surface_mask
-from movement.coverage import cast_fan, fan_angles, reachable_free_cells, visible_cells
+from movement.coverage import (
+    cast_fan,
+    detectable_wall_fronts,
+    fan_angles,
+    free_side_normals,
+    reachable_free_cells,
+    visible_cells,
+    wall_fronts,
+)
 
 
 @dataclass(frozen=True)
@@ -71,6 +82,13 @@ class ExplorationConfig:
     heading_count: int = 72
     lookahead: float = 0.35
     drive_view_spacing: float = 0.3
+    detect_min_range: float = 0.6
+    detect_max_range: float = 2.5
+    detect_max_incidence_deg: float = 50.0
+    wall_goal_min_distance: float = 0.2
+    wall_goal_clearance: float = 0.28
+    facing_distances: tuple[float, ...] = (0.65, 0.9, 1.3)
+    max_wall_goals: int = 12
 
     def __post_init__(self) -> None:
         if self.robot_radius <= 0.0 or self.goal_margin < 0.0 or self.passage_clearance < self.robot_radius:
@@ -79,6 +97,13 @@ class ExplorationConfig:
             raise ValueError("need min_goal_distance > 0 and view_range > camera_min_range")
         if not 0.0 < self.coverage_target <= 1.0 or not 0.0 < self.camera_fov <= math.pi:
             raise ValueError("need 0 < coverage_target <= 1 and 0 < camera_fov <= pi")
+        if (
+            not 0.0 <= self.detect_min_range < self.detect_max_range
+            or not 0.0 < self.detect_max_incidence_deg <= 90.0
+        ):
+            raise ValueError(
+                "need 0 <= detect_min_range < detect_max_range and 0 < detect_max_incidence_deg <= 90"
+            )
 
     @property
     def goal_clearance(self) -> float:
@@ -107,6 +132,7 @@ class ExplorationPlan:
     added: np.ndarray  # goals added for coverage
     tour_length: float  # metres through reachable space from the start over all goals in order
     path_lengths: np.ndarray  # (N+1) x (N+1) metres between the start (index 0) and the goals in tour order
+    wall_added: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))  # goals added to detect on walls
 
 
 # ---- map image steps -------------------------------------------------------
@@ -299,6 +325,117 @@ def _coverage_goals(
         placed.append(spot)
         unseen &= ~masks[index]
     return np.array(added).reshape(-1, 2)
+
+
+def detectable_from(grid: OccupancyGrid, x: float, y: float, fronts: np.ndarray, config: ExplorationConfig):
+    """The wall `fronts` a full turn at (x, y) would detect things on (movement.coverage)."""
+    return detectable_wall_fronts(
+        grid,
+        x,
+        y,
+        fronts,
+        config.detect_min_range,
+        config.detect_max_range,
+        math.radians(config.detect_max_incidence_deg),
+    )
+
+
+def _facing_spots(grid: OccupancyGrid, undetected: np.ndarray, config: ExplorationConfig) -> np.ndarray:
+    """Spots straight out from each stretch of undetected wall front, at a few distances within
+    the detection range: where a view of it is best (a pocket the lattice has no spot in)."""
+    labels, count = ndimage.label(undetected, structure=np.ones((3, 3), dtype=bool))
+    nx, ny = free_side_normals(grid)
+    spots = []
+    for index in range(1, count + 1):
+        rows, cols = np.nonzero(labels == index)
+        if len(rows) < config.min_new_wall_cells:
+            continue
+        xs, ys = grid.cell_to_world(rows, cols)
+        normal = np.array([nx[rows, cols].sum(), ny[rows, cols].sum()])
+        if np.hypot(*normal) < 1e-6:
+            continue
+        normal /= np.hypot(*normal)
+        for distance in config.facing_distances:
+            spots.append((xs.mean() + distance * normal[0], ys.mean() + distance * normal[1]))
+    return np.array(spots).reshape(-1, 2)
+
+
+def _wall_detection_goals(
+    grid: OccupancyGrid,
+    goals: np.ndarray,
+    region: np.ndarray,
+    floor: np.ndarray,
+    config: ExplorationConfig,
+) -> np.ndarray:
+    """Goals added greedily where wall is seen from no goal closely and squarely enough to
+    detect a face or ring on it (a stub's side in a pocket, a wall only ever seen askew).
+
+    Floor coverage is not detection: a goal 0.4 m from a face sees it inside the Kinect's
+    0.45 m blind range, one 2 m along the wall sees it at 70 degrees. Candidates are the
+    lattice spots and the spots facing each undetected stretch (`_facing_spots`), with
+    wall_goal_clearance of room and wall_goal_min_distance from every goal. Each round takes
+    the one whose full turn detects the most wall not yet detectable; it stops when none adds
+    min_new_wall_cells or after max_wall_goals. Lazy greedy as `_coverage_goals`: the bound is
+    the undetected wall within detect_max_range.
+    """
+    fronts = wall_fronts(grid, floor)
+    detected = np.zeros(grid.data.shape, dtype=bool)
+    for x, y in goals:
+        detected |= detectable_from(grid, x, y, fronts, config)
+    undetected = fronts & ~detected
+    step = max(1, int(round(config.candidate_spacing / grid.resolution)))
+    lattice = np.zeros(grid.data.shape, dtype=bool)
+    lattice[step // 2 :: step, step // 2 :: step] = True
+    rows, cols = np.nonzero(lattice)
+    candidates = np.vstack(
+        [np.column_stack(grid.cell_to_world(rows, cols)), _facing_spots(grid, undetected, config)]
+    )
+    row, col = grid.world_to_cell(candidates[:, 0], candidates[:, 1])
+    inside = grid.in_bounds(row, col)
+    roomy = np.zeros(len(candidates), dtype=bool)
+    roomy[inside] = region[row[inside], col[inside]] & (
+        grid.clearance(candidates[inside, 0], candidates[inside, 1]) >= config.wall_goal_clearance
+    )
+    candidates, row, col = candidates[roomy], row[roomy], col[roomy]
+    reach = int(math.ceil(config.detect_max_range / grid.resolution))
+    offsets = np.arange(-reach, reach + 1)
+    disc = (np.hypot(*np.meshgrid(offsets, offsets)) <= reach).astype(float)
+    bound = signal.fftconvolve(undetected.astype(float), disc, mode="same")[row, col]
+    heap = [(-float(b), int(i)) for i, b in enumerate(bound) if b >= config.min_new_wall_cells - 0.5]
+    heapq.heapify(heap)
+    placed = [np.asarray(p) for p in goals]
+    added: list[np.ndarray] = []
+    masks: dict[int, np.ndarray] = {}
+    while heap and len(added) < config.max_wall_goals:
+        _, index = heapq.heappop(heap)
+        spot = candidates[index]
+        if placed and min(math.hypot(*(spot - p)) for p in placed) < config.wall_goal_min_distance:
+            continue  # too close now, and forever after
+        if index not in masks:
+            masks[index] = detectable_from(grid, *spot, fronts, config)
+        gain = int((masks[index] & undetected).sum())
+        if gain < config.min_new_wall_cells:
+            continue  # gains only shrink: this spot will never add enough
+        if heap and gain < -heap[0][0]:
+            heapq.heappush(heap, (-float(gain), index))
+            continue
+        added.append(spot)
+        placed.append(spot)
+        undetected &= ~masks[index]
+    return np.array(added).reshape(-1, 2)
+
+
+def wall_detection_coverage(
+    grid: OccupancyGrid, goals, start_xy: tuple[float, float], config: ExplorationConfig | None = None
+) -> float:
+    """Share of the wall fronts of the reachable floor that a full turn at some goal detects."""
+    config = config or ExplorationConfig()
+    fronts = wall_fronts(grid, reachable_free_cells(grid, start_xy))
+    detected = np.zeros(grid.data.shape, dtype=bool)
+    for goal in goals:
+        x, y = (goal.x, goal.y) if hasattr(goal, "x") else goal[:2]
+        detected |= detectable_from(grid, float(x), float(y), fronts, config)
+    return float(detected.sum()) / max(float(fronts.sum()), 1.0)
 
 
 # ---- tour --------------------------------------------------------------------
@@ -512,9 +649,12 @@ def plan_exploration(
     shaped = _merge_close(grid, centres, region, config)
     floor = reachable_free_cells(grid, start_xy)
     added = _coverage_goals(grid, shaped, region, floor, config)
-    points = np.vstack([shaped, added]).reshape(-1, 2)
+    wall_added = _wall_detection_goals(grid, np.vstack([shaped, added]).reshape(-1, 2), region, floor, config)
+    points = np.vstack([shaped, added, wall_added]).reshape(-1, 2)
     if len(points) == 0:
-        return ExplorationPlan([], corners, triangles, centres, shaped, added, 0.0, np.zeros((1, 1)))
+        return ExplorationPlan(
+            [], corners, triangles, centres, shaped, added, 0.0, np.zeros((1, 1)), wall_added
+        )
     nodes = np.vstack([np.asarray(start_xy, dtype=float), points])
     geodesic = geodesics(grid, region, nodes)
     order = tour_order(geodesic.lengths, config.two_opt_passes)
@@ -530,6 +670,7 @@ def plan_exploration(
         added,
         tour_length(geodesic.lengths, order),
         geodesic.lengths[np.ix_(visiting, visiting)],
+        wall_added,
     )
 
 
