@@ -7,7 +7,7 @@ so missions side by side never see each other's topics. Locally Ray starts in th
 (`ray.init()`), with one mission per two cores unless `--parallel N`; `--address HOST:PORT` runs
 the same sweep on an existing Ray cluster (docs/sweep.md). Faults are bench_faults.py's: sensor faults are launch arguments, event faults
 (kidnap, moved objects, killed nodes) run through its `--one` with their drivers. A mission that hangs past
-`--wall-limit`, or whose worker dies, is a failed row with its reason; Ctrl-C stops a local sweep
+`--wall-limit`, or whose worker dies, is a failed row with its reason; Ctrl-C (or SIGTERM) stops a local sweep
 without failed rows for what it had not finished, and kills those missions' processes. Rows are written to the
 results JSON after every mission; a rerun with the same `--out` skips the rows already there
 (`--retry-failed` runs the failed ones again). At the end the report is written
@@ -28,6 +28,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import signal
 import statistics
 import subprocess
 import sys
@@ -264,6 +265,7 @@ def run_on_ray(
             object_store_memory=100 * 1024**2,
             runtime_env=runtime_env,
         )
+    signal.signal(signal.SIGTERM, stop_on_sigterm)  # `kill` stops a sweep as Ctrl-C does
     remote = ray.remote(max_retries=0, num_cpus=args.cpus_per_mission)(ray_mission)
     give_up_s = args.wall_limit + RAY_GRACE_S
     slots = (
@@ -321,6 +323,12 @@ def run_on_ray(
     finally:
         ray.shutdown()
     return rows
+
+
+def stop_on_sigterm(signum, frame) -> None:
+    """SIGTERM handler: stop as on Ctrl-C (a sweep started in the background of a script
+    ignores SIGINT, so `kill PID` is how it is stopped)."""
+    raise KeyboardInterrupt
 
 
 class LocalRayGoneError(RuntimeError):
