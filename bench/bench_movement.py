@@ -6,6 +6,15 @@ test's procedure (tests/integration/test_movement_default_world.py) run on the
 default world (and N generated ones); per target the error against ground truth,
 sim time, retries and the arm event; writes bench/results/movement_fine_approach.json.
 
+Detection section (--section detection [--seeds A-B]): on paper, for fresh generated worlds
+with their hard-case features drawn (seeds 5000-5019 unless given; no test or fix used them),
+the exploration plan with and without the goals added for detection
+(movement.exploration._wall_detection_goals): goals, tour length, planning time, the share of
+wall fronts some goal's full turn detects (0.6-2.5 m, within detect_max_incidence_deg of the
+wall's normal), and per person the best view any goal has of the face (the smallest angle off
+its normal from a goal 0.6-2.5 m away in line of sight); writes
+bench/results/movement_detection.json.
+
 Exploration section:
 
 For the default world and five generated worlds (fixed seeds) both goal sets
@@ -34,7 +43,7 @@ import sys
 import tempfile
 import time
 from collections.abc import Callable, Iterator
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -427,18 +436,102 @@ def print_fine_table(runs: dict) -> None:
         )
 
 
+DETECTION_RESULTS = ROOT / "bench" / "results" / "movement_detection.json"
+DETECTION_SEEDS = range(5000, 5020)
+"""Generated worlds no test, benchmark or fix has used."""
+
+
+def best_face_view_deg(grid: OccupancyGrid, goals, face, config: ExplorationConfig) -> float | None:
+    """The smallest angle off the face's normal from a goal detect_min_range-detect_max_range away
+    with a clear line of sight to it (the last 0.1 m, its own wall, unchecked); None if no goal."""
+    best = None
+    for goal in goals:
+        dx, dy = goal.x - face.x, goal.y - face.y
+        distance = math.hypot(dx, dy)
+        if not config.detect_min_range <= distance <= config.detect_max_range:
+            continue
+        steps = np.linspace(0.0, 1.0 - 0.1 / distance, max(2, int(distance / (0.5 * grid.resolution))))
+        if not grid.is_free(goal.x - steps * dx, goal.y - steps * dy).all():
+            continue
+        off = abs(wrap(math.atan2(dy, dx) - face.yaw))
+        best = off if best is None else min(best, off)
+    return None if best is None else math.degrees(best)
+
+
+def detection_world(seed: int, folder: Path) -> dict:
+    """One world's figures with and without the goals for detection."""
+    from movement.exploration import wall_detection_coverage
+
+    path = folder / f"gen_{seed}.yaml"
+    from erazem_world.generator import write_world
+
+    data = generate_world_data(seed, path, features="draw")
+    write_world(data, path)  # with the photographs it hangs beside it
+    world = load_world(path)
+    grid = world_occupancy(world)
+    start = (world.robot.x, world.robot.y)
+    config = load_config(ExplorationConfig, yaml.safe_load(EXPLORATION_CONFIG.read_text()))
+    figures: dict = {"features": data.get("features", [])}
+    for label, used in (("without", replace(config, max_wall_goals=0)), ("with", config)):
+        started = time.perf_counter()
+        plan = plan_exploration(grid, start, used)
+        views = {p.id: best_face_view_deg(grid, plan.goals, p, config) for p in world.people}
+        figures[label] = {
+            "goals": len(plan.goals),
+            "added_for_detection": len(plan.wall_added),
+            "tour_m": round(plan.tour_length, 2),
+            "plan_s": round(time.perf_counter() - started, 2),
+            "wall_detected": round(wall_detection_coverage(grid, plan.goals, start, config), 3),
+            "best_face_view_deg": {k: None if v is None else round(v, 1) for k, v in views.items()},
+        }
+    return figures
+
+
+def detection_section(seeds: range = DETECTION_SEEDS) -> dict:
+    limit = load_config(
+        ExplorationConfig, yaml.safe_load(EXPLORATION_CONFIG.read_text())
+    ).detect_max_incidence_deg
+    worlds = {}
+    with tempfile.TemporaryDirectory() as folder:
+        for n, seed in enumerate(seeds, 1):
+            worlds[f"gen_{seed}"] = figures = detection_world(seed, Path(folder))
+            line = []
+            for label in ("without", "with"):
+                f = figures[label]
+                views = [v for v in f["best_face_view_deg"].values()]
+                worst = "none" if None in views else f"{max(views):.0f}"
+                line.append(
+                    f"{label}: {f['goals']} goals, {f['tour_m']:.1f} m, walls {100 * f['wall_detected']:.0f} %,"
+                    f" worst face view {worst} deg"
+                )
+            print(f"[detection] {n}/{len(seeds)} gen_{seed}: " + "; ".join(line), flush=True)
+    results = {
+        "machine": {"host": platform.node(), "cpus": os.cpu_count()},
+        "seeds": [seeds.start, seeds.stop - 1],
+        "detect_max_incidence_deg": limit,
+        "worlds": worlds,
+    }
+    DETECTION_RESULTS.write_text(json.dumps(results, indent=1) + "\n")
+    print(f"[detection] wrote {DETECTION_RESULTS}")
+    return results
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument(
         "--section",
-        choices=("all", "exploration", "fine_approach"),
+        choices=("all", "exploration", "fine_approach", "detection"),
         default="all",
         help="which part of the benchmark to run",
     )
     parser.add_argument(
         "--generated", type=int, default=0, help="fine_approach: also this many generated worlds (seeds 1..N)"
     )
+    parser.add_argument("--seeds", help="detection: generated seeds A-B (default 5000-5019)")
     args = parser.parse_args()
+    if args.section in ("all", "detection"):
+        first, _, last = (args.seeds or "5000-5019").partition("-")
+        detection_section(range(int(first), int(last or first) + 1))
     if args.section in ("all", "exploration"):
         exploration_section()
     if args.section in ("all", "fine_approach"):

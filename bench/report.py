@@ -345,6 +345,30 @@ def movement_rows() -> list[Row]:
                 f"{worlds_text(list(smart))}; `movement_exploration.json`",
             )
         )
+    detection = load("movement_detection.json")
+    if detection:
+        worlds = detection["worlds"]
+        limit = detection["detect_max_incidence_deg"]
+
+        def badly_seen(label: str) -> int:
+            views = [v for w in worlds.values() for v in w[label]["best_face_view_deg"].values()]
+            return sum(v is None or v > limit for v in views)
+
+        faces = sum(len(w["with"]["best_face_view_deg"]) for w in worlds.values())
+        added = [w["with"]["goals"] - w["without"]["goals"] for w in worlds.values()]
+        rows.append(
+            Row(
+                "exploration",
+                f"faces no goal views within {limit:.0f} deg of their normal at 0.6–2.5 m, with goals"
+                " for detection (without); goals added; walls detected",
+                f"{badly_seen('with')} of {faces} ({badly_seen('without')}); {span(added)};"
+                f" {span([100 * w['with']['wall_detected'] for w in worlds.values()], 0, '%')}"
+                f" ({span([100 * w['without']['wall_detected'] for w in worlds.values()], 0, '%')})",
+                "`python3 bench/bench_movement.py --section detection`",
+                f"generated seeds {detection['seeds'][0]}–{detection['seeds'][1]}, features drawn;"
+                " `movement_detection.json`",
+            )
+        )
     return rows
 
 
