@@ -487,6 +487,73 @@ def detection_world(seed: int, folder: Path) -> dict:
     return figures
 
 
+DETECTION_PICTURE = ROOT / "docs" / "exploration_detection.png"
+
+
+def draw_detection_picture(seed: int, path: Path) -> None:
+    """One generated world's plan without and with the goals for detection: goals, the wall fronts
+    some goal's full turn detects (green) or none does (red), and the faces."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from erazem_world.generator import write_world
+    from movement.coverage import reachable_free_cells, wall_fronts
+    from movement.exploration import detectable_from, wall_detection_coverage
+
+    with tempfile.TemporaryDirectory() as folder:
+        world_path = Path(folder) / f"gen_{seed}.yaml"
+        write_world(generate_world_data(seed, world_path, features="draw"), world_path)
+        world = load_world(world_path)
+    grid = world_occupancy(world)
+    start = (world.robot.x, world.robot.y)
+    config = load_config(ExplorationConfig, yaml.safe_load(EXPLORATION_CONFIG.read_text()))
+    fronts = wall_fronts(grid, reachable_free_cells(grid, start))
+    x0, y0 = grid.origin_x, grid.origin_y
+    extent = (x0, x0 + grid.width * grid.resolution, y0, y0 + grid.height * grid.resolution)
+    figure, axes = plt.subplots(2, 1, figsize=(11, 9))
+    for ax, (label, used) in zip(axes, (("without", replace(config, max_wall_goals=0)), ("with", config))):
+        plan = plan_exploration(grid, start, used)
+        detected = np.zeros(grid.data.shape, dtype=bool)
+        for goal in plan.goals:
+            detected |= detectable_from(grid, goal.x, goal.y, fronts, config)
+        image = np.ones(grid.data.shape + (3,))
+        image[~grid.free_mask] = 0.75
+        image[grid.occupied_mask] = 0.0
+        image[fronts & detected] = (0.2, 0.7, 0.2)
+        image[fronts & ~detected] = (0.9, 0.1, 0.1)
+        ax.imshow(image, origin="lower", extent=extent, interpolation="nearest")
+        added = {(round(x, 6), round(y, 6)) for x, y in plan.wall_added}
+        for goal in plan.goals:
+            colour = "tab:orange" if (round(goal.x, 6), round(goal.y, 6)) in added else "tab:blue"
+            ax.plot(goal.x, goal.y, "o", color=colour, ms=6, mec="k")
+        for person in world.people:
+            view = best_face_view_deg(grid, plan.goals, person, config)
+            text = "no view" if view is None else f"{view:.0f}°"
+            ax.plot(person.x, person.y, "s", color="tab:purple", ms=6)
+            ax.annotate(
+                f"{person.id} {text}",
+                (person.x, person.y),
+                xytext=(4, 4),
+                textcoords="offset points",
+                fontsize=7,
+            )
+        coverage_now = wall_detection_coverage(grid, plan.goals, start, config)
+        ax.set_title(
+            f"gen_{seed} {label} goals for detection: {len(plan.goals)} goals,"
+            f" {100 * coverage_now:.0f} % of the wall detected (green; red: from no goal)"
+        )
+        ax.set_aspect("equal")
+    axes[1].plot([], [], "o", color="tab:blue", mec="k", label="goal from the map's shape and floor coverage")
+    axes[1].plot([], [], "o", color="tab:orange", mec="k", label="goal added for detection")
+    axes[1].plot([], [], "s", color="tab:purple", label="face: best view from a goal, degrees off its normal")
+    axes[1].legend(loc="lower left", fontsize=7, framealpha=0.9)
+    figure.tight_layout()
+    figure.savefig(path, dpi=100)
+    plt.close(figure)
+
+
 def detection_section(seeds: range = DETECTION_SEEDS) -> dict:
     limit = load_config(
         ExplorationConfig, yaml.safe_load(EXPLORATION_CONFIG.read_text())
@@ -512,7 +579,15 @@ def detection_section(seeds: range = DETECTION_SEEDS) -> dict:
         "worlds": worlds,
     }
     DETECTION_RESULTS.write_text(json.dumps(results, indent=1) + "\n")
-    print(f"[detection] wrote {DETECTION_RESULTS}")
+    gained = max(
+        worlds,
+        key=lambda name: (
+            len(worlds[name]["with"]["best_face_view_deg"])
+            and sum((v is None or v > limit) for v in worlds[name]["without"]["best_face_view_deg"].values())
+        ),
+    )
+    draw_detection_picture(int(gained[4:]), DETECTION_PICTURE)
+    print(f"[detection] wrote {DETECTION_RESULTS} and {DETECTION_PICTURE} ({gained})")
     return results
 
 
