@@ -12,8 +12,9 @@ the exploration plan with and without the goals added for detection
 (movement.exploration._wall_detection_goals): goals, tour length, planning time, the share of
 wall fronts some goal's full turn detects (0.6-2.5 m, within detect_max_incidence_deg of the
 wall's normal), and per person the best view any goal has of the face (the smallest angle off
-its normal from a goal 0.6-2.5 m away in line of sight); writes
-bench/results/movement_detection.json.
+its normal from a goal 0.6-2.5 m away in line of sight), and the turning the detection needs
+(movement.exploration.look_arcs, in full turns, against one full turn per goal); writes
+bench/results/movement_detection.json and docs/exploration_detection.png.
 
 Exploration section:
 
@@ -460,7 +461,7 @@ def best_face_view_deg(grid: OccupancyGrid, goals, face, config: ExplorationConf
 
 def detection_world(seed: int, folder: Path) -> dict:
     """One world's figures with and without the goals for detection."""
-    from movement.exploration import wall_detection_coverage
+    from movement.exploration import look_arcs, wall_detection_coverage
 
     path = folder / f"gen_{seed}.yaml"
     from erazem_world.generator import write_world
@@ -483,6 +484,9 @@ def detection_world(seed: int, folder: Path) -> dict:
             "plan_s": round(time.perf_counter() - started, 2),
             "wall_detected": round(wall_detection_coverage(grid, plan.goals, start, config), 3),
             "best_face_view_deg": {k: None if v is None else round(v, 1) for k, v in views.items()},
+            "turn_needed_full_turns": round(
+                sum(turn for _, turn in look_arcs(grid, plan.goals, start, config)) / (2.0 * math.pi), 2
+            ),
         }
     return figures
 

@@ -20,6 +20,7 @@ from movement.exploration import (
     ExplorationConfig,
     geodesics,
     grid_baseline_goals,
+    look_arcs,
     plan_exploration,
     reachable_region,
     tour_from,
@@ -129,6 +130,22 @@ def test_a_face_in_a_pocket_beside_a_wall_stub_gets_a_goal_that_can_detect_it():
     assert wall_detection_coverage(grid, plan.goals, (4.0, 2.5)) > wall_detection_coverage(
         grid, without.goals, (4.0, 2.5)
     )
+
+
+def test_a_goal_needs_to_turn_only_towards_the_walls_it_detects_best():
+    """Two goals in a 6 x 2 m room: each owns its end of the room, so neither need look down the
+    room towards the other's end (its arc leaves out that bearing), and neither needs a full turn."""
+    grid = rooms_grid([(1.0, 1.0, 7.0, 3.0)], 8.0)
+    (left_first, left_turn), (right_first, right_turn) = look_arcs(
+        grid, [(2.0, 2.0), (6.0, 2.0)], (2.0, 2.0), CONFIG
+    )
+
+    def covers(first: float, turn: float, bearing: float) -> bool:
+        return (bearing - first) % (2.0 * math.pi) <= turn + CONFIG.camera_fov
+
+    assert not covers(left_first, left_turn, 0.0) and covers(left_first, left_turn, math.pi)
+    assert not covers(right_first, right_turn, math.pi) and covers(right_first, right_turn, 0.0)
+    assert max(left_turn, right_turn) < 2.0 * math.pi - CONFIG.camera_fov - math.radians(30.0)
 
 
 def test_visibility_stops_at_walls_and_range():

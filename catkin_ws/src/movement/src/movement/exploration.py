@@ -425,6 +425,43 @@ def _wall_detection_goals(
     return np.array(added).reshape(-1, 2)
 
 
+def look_arcs(grid: OccupancyGrid, goals, start_xy: tuple[float, float], config: ExplorationConfig) -> list:
+    """Per goal, the turn its camera needs to detect what only it detects best: each wall front
+    that some goal detects goes to the goal that sees it nearest its normal; a goal's arc is the
+    smallest one holding the bearings of its fronts, less the camera's field of view. Returns
+    (first bearing, turn in radians) per goal, (None, 0.0) for a goal with no front of its own:
+    what turning only where it pays would cost against a full turn at every goal."""
+    fronts = wall_fronts(grid, reachable_free_cells(grid, start_xy))
+    rows, cols = np.nonzero(fronts)
+    index = -np.ones(grid.data.shape, dtype=int)
+    index[rows, cols] = np.arange(len(rows))
+    best = np.full(len(rows), -np.inf)
+    owner = -np.ones(len(rows), dtype=int)
+    xs, ys = grid.cell_to_world(rows, cols)
+    nx, ny = free_side_normals(grid)
+    points = [(g.x, g.y) if hasattr(g, "x") else (float(g[0]), float(g[1])) for g in goals]
+    for k, (x, y) in enumerate(points):
+        seen = index[detectable_from(grid, x, y, fronts, config)]
+        distance = np.hypot(x - xs[seen], y - ys[seen])
+        facing = (
+            (x - xs[seen]) * nx[rows[seen], cols[seen]] + (y - ys[seen]) * ny[rows[seen], cols[seen]]
+        ) / distance
+        better = facing > best[seen]
+        best[seen[better]], owner[seen[better]] = facing[better], k
+    arcs = []
+    for k, (x, y) in enumerate(points):
+        mine = owner == k
+        if not mine.any():
+            arcs.append((None, 0.0))
+            continue
+        bearings = np.sort(np.arctan2(ys[mine] - y, xs[mine] - x))
+        gaps = np.diff(np.concatenate([bearings, [bearings[0] + 2.0 * math.pi]]))
+        widest = int(np.argmax(gaps))
+        first = bearings[(widest + 1) % len(bearings)]
+        arcs.append((float(first), max(0.0, 2.0 * math.pi - float(gaps[widest]) - config.camera_fov)))
+    return arcs
+
+
 def wall_detection_coverage(
     grid: OccupancyGrid, goals, start_xy: tuple[float, float], config: ExplorationConfig | None = None
 ) -> float:
