@@ -256,11 +256,16 @@ def test_path_lengths_follow_the_free_space(maps):
     assert (lengths > straight + 0.5).any()  # some goals lie in other rooms, round a wall
 
 
-def test_headings_look_at_walls(maps):
+def test_each_goal_looks_at_walls_over_its_look_around_and_few_turn_a_full_circle(maps):
+    """A goal's heading and its planned turn left (exploration.look_arcs) bring walls into view;
+    the turns together are well short of a full turn at every goal."""
     for name, grid, _, plan in maps:
         walls = surface_mask(grid)
-        seen = [len(camera_hits(grid, g.x, g.y, g.yaw, walls)[0]) for g in plan.goals]
-        assert min(seen) >= CONFIG.min_new_wall_cells, (name, seen)
+        for goal in plan.goals:
+            yaws = goal.yaw + np.linspace(0.0, goal.turn, max(2, int(goal.turn / 0.2) + 1))
+            seen = sum(len(camera_hits(grid, goal.x, goal.y, yaw, walls)[0]) for yaw in yaws)
+            assert seen >= CONFIG.min_new_wall_cells, (name, goal)
+        assert sum(goal.turn for goal in plan.goals) < 0.8 * 2.0 * math.pi * len(plan.goals), name
 
 
 def test_baseline_is_a_reachable_lattice_visited_nearest_first(maps):

@@ -220,7 +220,7 @@ def test_without_wander_from_here_the_first_tour_order_stands():
     assert run.wander.done == {0}
 
 
-LOOK_FROM_SECOND_PASS = TaskConfig(look_around_from_pass=1)  # the first pass only drives (movement.yaml: 0)
+LOOK_FROM_SECOND_PASS = TaskConfig(look_around_from_pass=1)  # movement.yaml's: planned turns, then full ones
 
 
 def never():
@@ -283,6 +283,19 @@ def test_a_cancelled_wander_resumes_with_the_goals_left():
     outcome = run.run(Task("wander"), never, lambda *a: None)
     assert outcome.success and outcome.reason == "visited 1 goals"
     assert list(run.wander.remaining()) == [(0, (1.5, 1.5, 0.0)), (1, (0.6, 0.6, 1.0))]
+
+
+def test_wander_turns_through_each_goals_planned_look_around_on_the_first_pass():
+    robot = FakeRobot()
+    plan = WanderPlan(
+        [(1.5, 1.5, 0.0, 1.2), (0.6, 0.6, 1.0, 0.0)]
+    )  # 1.2 rad at the first, none at the second
+    tasks = TaskRunner(robot, LOOK_FROM_SECOND_PASS, CONFIG, ARM, plan)
+    began = robot.t
+    assert tasks.run(Task("wander"), never, lambda *a: None).success
+    turn_s = 1.2 / TaskConfig().look_around_angular_rps
+    assert turn_s <= robot.t - began < 2 * 1.5 + turn_s + 0.5, "the planned turn and the drives, no full turn"
+    assert robot.cmd == (0.0, 0.0)
 
 
 def test_wander_looks_around_at_each_goal_from_the_second_pass_on():

@@ -46,9 +46,10 @@ wander_goal_timeout_s: 90.0
 # rather than going on with the first tour from its first goal left; false: the first tour's order
 wander_from_here: true
 # from this wander pass on (0 = the first pass, -1 = never) the robot turns a full circle at each
-# exploration goal: a search that one tour did not end missed something the goal headings do not face
-look_around_from_pass: 0
-# rad/s: turning speed of that look-around (slower than the localisation turn, for the detectors)
+# exploration goal: a search that one tour did not end missed something; before that pass it turns
+# only through the goal's planned look-around (the walls it detects best: exploration.look_arcs)
+look_around_from_pass: 1
+# rad/s: turning speed of the look-around (slower than the localisation turn, for the detectors)
 look_around_angular_rps: 0.6
 # s: an arm pose must be reached (joint_states) within this
 arm_timeout_s: 10.0

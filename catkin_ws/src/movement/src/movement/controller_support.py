@@ -163,7 +163,7 @@ class Tour:
         """Exploration goals of `grid` toured from `pose` (the map's centre without one); how many.
         ValueError when the map has none."""
         goals = exploration_goals(grid, tour_start(grid, pose), self.config)
-        self.plan.set_goals([(g.x, g.y, g.yaw) for g in goals])
+        self.plan.set_goals([(g.x, g.y, g.yaw, g.turn) for g in goals])
         return len(goals)
 
 

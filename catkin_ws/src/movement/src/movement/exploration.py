@@ -23,7 +23,11 @@ the map itself:
 9. the visiting order is a short tour from the start: nearest neighbour on
    path lengths through the reachable space, improved by 2-opt;
 10. each goal gets a heading toward the most wall surface (where faces and
-    rings hang) that no earlier goal has looked at.
+    rings hang) that no earlier goal has looked at;
+11. and a look-around: every wall front some goal can detect belongs to the
+    goal that sees it nearest its normal, and a goal turns left from the
+    start of the smallest arc holding its own fronts through that arc
+    (`look_arcs`), instead of a full turn.
 
 `grid_baseline_goals` is the naive alternative the benchmark compares with:
 a 1 m lattice of free spots, visited nearest-first.
@@ -118,6 +122,7 @@ class ExplorationGoal:
     x: float
     y: float
     yaw: float
+    turn: float = 2.0 * math.pi  # radians to turn left from yaw on arrival to detect what this goal owns
 
 
 @dataclass
@@ -696,7 +701,12 @@ def plan_exploration(
     geodesic = geodesics(grid, region, nodes)
     order = tour_order(geodesic.lengths, config.two_opt_passes)
     headings = look_headings(grid, nodes, geodesic, order, config)
-    goals = [ExplorationGoal(float(x), float(y), yaw) for (x, y), yaw in zip(nodes[order], headings)]
+    goals = []
+    for (x, y), heading, (first, turn) in zip(
+        nodes[order], headings, look_arcs(grid, nodes[order], start_xy, config)
+    ):
+        yaw = heading if first is None else math.remainder(first + config.camera_fov / 2.0, 2.0 * math.pi)
+        goals.append(ExplorationGoal(float(x), float(y), yaw, turn))
     visiting = [0, *order]
     return ExplorationPlan(
         goals,

@@ -20,12 +20,12 @@ TEXT_Z_M = 0.3
 
 
 def exploration_markers(
-    goals: list[tuple[float, float, float]], visited: set[int], frame_id: str, stamp
+    goals: list[tuple[float, ...]], visited: set[int], frame_id: str, stamp
 ) -> MarkerArray:
     """Arrows at each goal's heading (grey once visited in this pass) and "1", "2", ... above them."""
     markers = [Marker(action=Marker.DELETEALL, ns="exploration")]
     markers[0].header.frame_id, markers[0].header.stamp = frame_id, stamp
-    for index, (x, y, yaw) in enumerate(goals):
+    for index, (x, y, yaw, *_) in enumerate(goals):
         arrow = Marker(ns="exploration", id=2 * index, type=Marker.ARROW, action=Marker.ADD)
         arrow.pose = pose_from_xyz_yaw(x, y, 0.05, yaw)
         arrow.scale = Vector3(*ARROW_SCALE)

@@ -85,7 +85,9 @@ class TaskConfig:
     approach_timeout_s: float = 60.0
     wander_goal_timeout_s: float = 90.0
     wander_from_here: bool = True  # each wander tours the goals left from where the robot stands
-    look_around_from_pass: int = 0  # from this wander pass on (0 = the first), a full turn at each goal
+    look_around_from_pass: int = (
+        1  # from this wander pass on (0 = the first), a full turn at each goal; before, the planned one
+    )
     look_around_angular_rps: float = 0.6  # turning speed of that look-around
     arm_timeout_s: float = 10.0
     arm_hold_s: float = 1.0  # the toss pose is held this long before going home
@@ -274,10 +276,14 @@ class TaskRunner:
 
     def _full_turn(self, rate_rps: float, timeout_s: float, should_stop: StopCheck) -> Outcome:
         """Turn on the spot until odometry has integrated one full turn (or a stop / time-out)."""
+        return self._turn_left(math.tau, rate_rps, timeout_s, should_stop)
+
+    def _turn_left(self, angle: float, rate_rps: float, timeout_s: float, should_stop: StopCheck) -> Outcome:
+        """Turn left on the spot until odometry has integrated `angle` radians (or a stop / time-out)."""
         started = self.robot.now()
         last = self.robot.odom_yaw()
         turned = 0.0
-        while turned < math.tau:
+        while turned < angle:
             if should_stop() is not None:
                 return Outcome(False, f"stopped after {math.degrees(turned):.0f} deg of the turn")
             if self.robot.now() - started > timeout_s:
@@ -386,9 +392,10 @@ class TaskRunner:
     def wander_goals(self, task: Task, should_stop: StopCheck, report: Report) -> Outcome:
         """Visit the exploration goals left in this pass, toured from where the robot stands.
 
-        From pass `look_around_from_pass` on, the robot also turns a full circle at each goal:
-        a search that one tour did not end has missed something the goal headings do not
-        face (a face on a wall the tour only saw from afar or askew), and a slow turn shows
+        At each goal the robot turns left through the goal's planned look-around (the walls
+        it detects best, exploration.look_arcs); from pass `look_around_from_pass` on it turns
+        a full circle instead: a search that one tour did not end has missed something (a
+        face hidden from its goal by a well the map does not show), and a slow full turn shows
         every wall in range long enough to detect what hangs there."""
         if not self.wander.goals:
             return Outcome(False, "no exploration goals (no static map yet?)")
@@ -400,15 +407,16 @@ class TaskRunner:
                 return Outcome(False, f"stopped after {visited} goals")
             report(f"goal {index + 1}/{len(self.wander.goals)}", 0)
             ok, reason = self._navigate(
-                goal, self.config.wander_goal_timeout_s, should_stop, lambda status: report(status, 0)
+                goal[:3], self.config.wander_goal_timeout_s, should_stop, lambda status: report(status, 0)
             )
             if should_stop() is not None:
                 return Outcome(False, f"stopped on the way to goal {index + 1}: {reason}")
-            if ok and 0 <= self.config.look_around_from_pass <= self.wander.passes:
+            turn = self._look_around(goal)
+            if ok and turn > 0.0:
                 report(f"goal {index + 1}/{len(self.wander.goals)}: looking around", 0)
                 c = self.config
-                self._full_turn(
-                    c.look_around_angular_rps, 2.0 * math.tau / c.look_around_angular_rps, should_stop
+                self._turn_left(
+                    turn, c.look_around_angular_rps, 2.0 * turn / c.look_around_angular_rps + 1.0, should_stop
                 )
                 if should_stop() is not None:
                     return Outcome(False, f"stopped looking around at goal {index + 1}")
@@ -422,6 +430,14 @@ class TaskRunner:
         if skipped:
             return Outcome(True, f"{summary}; skipped {len(skipped)}: " + "; ".join(skipped))
         return Outcome(True, summary)
+
+    def _look_around(self, goal: tuple[float, ...]) -> float:
+        """Radians to turn left at a wander goal: a full turn from pass `look_around_from_pass`
+        on, else the goal's planned look-around (exploration.look_arcs; none for a goal given
+        without one)."""
+        if 0 <= self.config.look_around_from_pass <= self.wander.passes:
+            return math.tau
+        return float(goal[3]) if len(goal) > 3 else 0.0
 
     def _arm_sequence(self, names: list[str], hold_s: float, should_stop: StopCheck) -> tuple[bool, str]:
         for i, name in enumerate(names):

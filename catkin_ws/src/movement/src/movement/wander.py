@@ -19,14 +19,15 @@ from erazem_ros.saved_state import saved_by_this_launch, tagged
 
 
 class WanderPlan:
-    """Exploration goals (x, y, yaw) in tour order and the ones done in this pass."""
+    """Exploration goals (x, y, yaw) or (x, y, yaw, turn: the look-around in radians) in tour
+    order and the ones done in this pass."""
 
     def __init__(
         self,
-        goals: list[tuple[float, float, float]] | None = None,
+        goals: list[tuple[float, ...]] | None = None,
         on_change: Callable[[WanderPlan], None] | None = None,
     ):
-        self.goals: list[tuple[float, float, float]] = []
+        self.goals: list[tuple[float, ...]] = []
         self.done: set[int] = set()
         self.passes = 0
         self.on_change = on_change
@@ -36,7 +37,7 @@ class WanderPlan:
         if self.on_change is not None:
             self.on_change(self)
 
-    def set_goals(self, goals: list[tuple[float, float, float]]) -> None:
+    def set_goals(self, goals: list[tuple[float, ...]]) -> None:
         """New goals (a new map): the pass starts again."""
         self.goals = [tuple(float(v) for v in goal) for goal in goals]
         self.done.clear()
@@ -44,7 +45,7 @@ class WanderPlan:
 
     def remaining(
         self, reorder: Callable[[list[int]], list[int]] | None = None
-    ) -> Iterator[tuple[int, tuple[float, float, float]]]:
+    ) -> Iterator[tuple[int, tuple[float, ...]]]:
         """(index, goal) not yet done in this pass, in tour order or in the order `reorder`
         gives the indices left (a tour from where the robot stands); a finished pass starts over."""
         if self.goals and len(self.done) >= len(self.goals):
