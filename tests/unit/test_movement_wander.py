@@ -32,6 +32,13 @@ def test_every_change_is_announced_and_the_record_resumes_the_same_plan():
     assert [index for index, _ in respawned.remaining()] == [0, 1]
 
 
+def test_a_planned_tour_with_look_arounds_resumes_with_them():
+    goals = [(1.0, 2.0, 0.5, 1.25), (3.0, 1.0, -1.0, 0.0)]  # (x, y, yaw, turn), as exploration plans them
+    respawned = WanderPlan()
+    assert respawned.resume(WanderPlan(goals).record("run-1"), "run-1")
+    assert respawned.goals == goals
+
+
 def test_resume_ignores_another_launch_and_torn_records_without_changing_the_plan():
     good = WanderPlan(GOALS)
     good.mark_done(0)
@@ -43,6 +50,7 @@ def test_resume_ignores_another_launch_and_torn_records_without_changing_the_pla
         {key: value for key, value in record.items() if key != "done"},
         dict(record, goals=[]),
         dict(record, goals=[[0.0, 0.0]]),
+        dict(record, goals=[[0.0, 0.0, 0.0, 1.0, 2.0]]),
         dict(record, goals=[[0.0, math.nan, 0.0]]),
         dict(record, goals=[["a", 0.0, 0.0]]),
         dict(record, done=[3]),

@@ -82,8 +82,8 @@ class WanderPlan:
         """Take over a plan `record` saved by this launch; False (and no change) for any other.
 
         A record from another launch (a master that outlived it) is ignored, and so is a
-        torn one: goals that are not finite [x, y, yaw] triples, done indices outside
-        them, or a negative pass count.
+        torn one: goals that are not finite [x, y, yaw] or [x, y, yaw, turn], done indices
+        outside them, or a negative pass count.
         """
         if not saved_by_this_launch(record, run_id):
             return False
@@ -93,7 +93,7 @@ class WanderPlan:
             passes = int(record["passes"])
         except (KeyError, TypeError, ValueError):
             return False
-        if not goals or any(len(goal) != 3 or not all(map(math.isfinite, goal)) for goal in goals):
+        if not goals or any(len(goal) not in (3, 4) or not all(map(math.isfinite, goal)) for goal in goals):
             return False
         if passes < 0 or any(not 0 <= index < len(goals) for index in done):
             return False
