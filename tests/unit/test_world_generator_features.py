@@ -152,3 +152,15 @@ def test_what_the_validator_calls_reachable_the_planner_can_reach(seed):
         f"gen_{seed}: {cut_off.sum()} reachable cells the planner cannot reach,"
         f" around ({xs[cut_off].mean():.2f}, {ys[cut_off].mean():.2f})"
     )
+
+
+def test_a_woman_gargamel_accepts_without_a_well_of_her_colour_makes_the_world_unsolvable():
+    """gen_1021 (before): woman_2 fits, Gargamel accepts her, she likes red, and there was no red
+    well. Met first, she is the one the robot must toss a coin for: it toured twice and failed."""
+    import yaml
+
+    data = yaml.safe_load((WORLDS_DIR / "default.yaml").read_text())
+    assert not solvability_problems(parse_world(data, WORLDS_DIR / "default.yaml"))
+    data["cylinders"] = [c for c in data["cylinders"] if c["colour"] != "red"]  # woman_2 likes red
+    problems = solvability_problems(parse_world(data, WORLDS_DIR / "default.yaml"))
+    assert problems == ["woman_2: Gargamel accepts her but there is no well of her colour (red)"]

@@ -225,4 +225,30 @@ def solvability_problems(world: World) -> list[str]:
         problems.append(
             "no matching woman is accepted by Gargamel, will marry, and has a well and a ring in her colour"
         )
+    problems += [f"{woman}: {why}" for woman, why in stranded_women(world)]
     return problems
+
+
+def stranded_women(world: World) -> list[tuple[str, str]]:
+    """Women the robot may have to take through the whole task (they fit Gargamel's preferences
+    and he accepts them, so met first they are the one) but cannot: no well or no ring of their
+    favourite colour, so the robot would search two tours for it and fail."""
+    well_colours = {c.colour for c in world.cylinders}
+    ring_colours = {r.colour for r in world.rings}
+    stranded = []
+    for woman in world.women:
+        if not (matches_preferences(world, woman.id) and woman.id in world.gargamel.likes):
+            continue
+        missing = [
+            kind
+            for kind, colours in (("well", well_colours), ("ring", ring_colours))
+            if woman.favourite_colour not in colours
+        ]
+        if missing:
+            stranded.append(
+                (
+                    woman.id,
+                    f"Gargamel accepts her but there is no {' and no '.join(missing)} of her colour ({woman.favourite_colour})",
+                )
+            )
+    return stranded
