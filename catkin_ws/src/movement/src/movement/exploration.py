@@ -37,6 +37,7 @@ from __future__ import annotations
 
 import heapq
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import cv2
@@ -275,6 +276,64 @@ def _merge_close(
 
 
 # ---- coverage goals ----------------------------------------------------------
+def _lattice_spots(grid: OccupancyGrid, spacing: float) -> np.ndarray:
+    """World centres of every cell on a lattice `spacing` metres apart (candidate goals)."""
+    step = max(1, int(round(spacing / grid.resolution)))
+    lattice = np.zeros(grid.data.shape, dtype=bool)
+    lattice[step // 2 :: step, step // 2 :: step] = True
+    return np.column_stack(grid.cell_to_world(*np.nonzero(lattice)))
+
+
+def _wanted_within(grid: OccupancyGrid, wanted: np.ndarray, spots: np.ndarray, reach_m: float) -> np.ndarray:
+    """Per spot, the wanted cells within `reach_m`: a bound on what a view from it can add."""
+    reach = int(math.ceil(reach_m / grid.resolution))
+    offsets = np.arange(-reach, reach + 1)
+    disc = (np.hypot(*np.meshgrid(offsets, offsets)) <= reach).astype(float)
+    rows, cols = grid.world_to_cell(spots[:, 0], spots[:, 1])
+    return signal.fftconvolve(wanted.astype(float), disc, mode="same")[rows, cols]
+
+
+def _greedy_views(
+    candidates: np.ndarray,
+    bound: np.ndarray,
+    view_of: Callable[[np.ndarray], np.ndarray],
+    wanted: np.ndarray,
+    placed: np.ndarray,
+    min_distance: float,
+    min_gain: int,
+    max_count: int,
+    enough: Callable[[np.ndarray], bool] = lambda wanted: False,
+) -> np.ndarray:
+    """Candidates taken one by one, each the one whose view (a cell mask) holds the most cells
+    still `wanted`, at least `min_distance` from every goal `placed` so far, until none adds
+    `min_gain`, `max_count` are taken or `enough(wanted)`; `wanted` loses what each view holds.
+
+    Lazy greedy: a candidate's gain only shrinks as views are taken, so a heap of old gains (at
+    first `bound`, an upper bound) means few views are computed."""
+    heap = [(-float(b), int(i)) for i, b in enumerate(bound) if b >= min_gain - 0.5]
+    heapq.heapify(heap)
+    placed = [np.asarray(p) for p in placed]
+    added: list[np.ndarray] = []
+    views: dict[int, np.ndarray] = {}
+    while heap and len(added) < max_count and not enough(wanted):
+        _, index = heapq.heappop(heap)
+        spot = candidates[index]
+        if placed and min(math.hypot(*(spot - p)) for p in placed) < min_distance:
+            continue  # too close now, and forever after
+        if index not in views:
+            views[index] = view_of(spot)
+        gain = int((views[index] & wanted).sum())
+        if gain < min_gain:
+            continue  # gains only shrink: this spot will never add enough
+        if heap and gain < -heap[0][0]:
+            heapq.heappush(heap, (-float(gain), index))
+            continue
+        added.append(spot)
+        placed.append(spot)
+        wanted &= ~views[index]
+    return np.array(added).reshape(-1, 2)
+
+
 def _coverage_goals(
     grid: OccupancyGrid,
     goals: np.ndarray,
@@ -286,50 +345,34 @@ def _coverage_goals(
 
     Candidates lie on a lattice of reachable spots with the goal clearance,
     at least min_goal_distance from every goal; each round takes the one that
-    sees the most floor not yet seen. Lazy greedy: a candidate's gain only
-    shrinks as goals are added, so a heap of old gains (at first the unseen
-    floor within view range, a bound) means few visibility fans are cast.
+    sees the most floor not yet seen (`_greedy_views`; the bound is the unseen
+    floor within view range).
     """
     seen = np.zeros(grid.data.shape, dtype=bool)
     for x, y in goals:
         seen |= visible_cells(grid, x, y, config.view_range)
     unseen = floor & ~seen
     floor_total = float(floor.sum())
-    if 1.0 - unseen.sum() / floor_total >= config.coverage_target:
+
+    def covered(unseen: np.ndarray) -> bool:
+        return 1.0 - unseen.sum() / floor_total >= config.coverage_target
+
+    if covered(unseen):
         return np.zeros((0, 2))
-    step = max(1, int(round(config.candidate_spacing / grid.resolution)))
-    lattice = np.zeros(grid.data.shape, dtype=bool)
-    lattice[step // 2 :: step, step // 2 :: step] = True
-    rows, cols = np.nonzero(lattice & region & (grid.obstacle_distance >= config.goal_clearance))
-    candidates = np.column_stack(grid.cell_to_world(rows, cols))
-    reach = int(math.ceil(config.view_range / grid.resolution))
-    offsets = np.arange(-reach, reach + 1)
-    disc = (np.hypot(*np.meshgrid(offsets, offsets)) <= reach).astype(float)
-    bound = signal.fftconvolve(unseen.astype(float), disc, mode="same")[rows, cols]
-    heap = [(-float(b), int(i)) for i, b in enumerate(bound) if b > 0.5]
-    heapq.heapify(heap)
-    placed = [np.asarray(p) for p in goals]
-    added: list[np.ndarray] = []
-    masks: dict[int, np.ndarray] = {}
-    while heap and len(added) < config.max_extra_goals:
-        if 1.0 - unseen.sum() / floor_total >= config.coverage_target:
-            break
-        _, index = heapq.heappop(heap)
-        spot = candidates[index]
-        if placed and min(math.hypot(*(spot - p)) for p in placed) < config.min_goal_distance:
-            continue  # too close now, and forever after
-        if index not in masks:
-            masks[index] = visible_cells(grid, *spot, config.view_range) & floor
-        gain = int((masks[index] & unseen).sum())
-        if gain == 0:
-            continue
-        if heap and gain < -heap[0][0]:
-            heapq.heappush(heap, (-float(gain), index))
-            continue
-        added.append(spot)
-        placed.append(spot)
-        unseen &= ~masks[index]
-    return np.array(added).reshape(-1, 2)
+    spots = _lattice_spots(grid, config.candidate_spacing)
+    rows, cols = grid.world_to_cell(spots[:, 0], spots[:, 1])
+    spots = spots[region[rows, cols] & (grid.obstacle_distance[rows, cols] >= config.goal_clearance)]
+    return _greedy_views(
+        spots,
+        _wanted_within(grid, unseen, spots, config.view_range),
+        lambda spot: visible_cells(grid, *spot, config.view_range) & floor,
+        unseen,
+        goals,
+        config.min_goal_distance,
+        1,
+        config.max_extra_goals,
+        covered,
+    )
 
 
 def detectable_from(grid: OccupancyGrid, x: float, y: float, fronts: np.ndarray, config: ExplorationConfig):
@@ -380,20 +423,16 @@ def _wall_detection_goals(
     lattice spots and the spots facing each undetected stretch (`_facing_spots`), with
     wall_goal_clearance of room and wall_goal_min_distance from every goal. Each round takes
     the one whose full turn detects the most wall not yet detectable; it stops when none adds
-    min_new_wall_cells or after max_wall_goals. Lazy greedy as `_coverage_goals`: the bound is
-    the undetected wall within detect_max_range.
+    min_new_wall_cells or after max_wall_goals (`_greedy_views`; the bound is the undetected
+    wall within detect_max_range).
     """
     fronts = wall_fronts(grid, floor)
     detected = np.zeros(grid.data.shape, dtype=bool)
     for x, y in goals:
         detected |= detectable_from(grid, x, y, fronts, config)
     undetected = fronts & ~detected
-    step = max(1, int(round(config.candidate_spacing / grid.resolution)))
-    lattice = np.zeros(grid.data.shape, dtype=bool)
-    lattice[step // 2 :: step, step // 2 :: step] = True
-    rows, cols = np.nonzero(lattice)
     candidates = np.vstack(
-        [np.column_stack(grid.cell_to_world(rows, cols)), _facing_spots(grid, undetected, config)]
+        [_lattice_spots(grid, config.candidate_spacing), _facing_spots(grid, undetected, config)]
     )
     row, col = grid.world_to_cell(candidates[:, 0], candidates[:, 1])
     inside = grid.in_bounds(row, col)
@@ -401,33 +440,17 @@ def _wall_detection_goals(
     roomy[inside] = region[row[inside], col[inside]] & (
         grid.clearance(candidates[inside, 0], candidates[inside, 1]) >= config.wall_goal_clearance
     )
-    candidates, row, col = candidates[roomy], row[roomy], col[roomy]
-    reach = int(math.ceil(config.detect_max_range / grid.resolution))
-    offsets = np.arange(-reach, reach + 1)
-    disc = (np.hypot(*np.meshgrid(offsets, offsets)) <= reach).astype(float)
-    bound = signal.fftconvolve(undetected.astype(float), disc, mode="same")[row, col]
-    heap = [(-float(b), int(i)) for i, b in enumerate(bound) if b >= config.min_new_wall_cells - 0.5]
-    heapq.heapify(heap)
-    placed = [np.asarray(p) for p in goals]
-    added: list[np.ndarray] = []
-    masks: dict[int, np.ndarray] = {}
-    while heap and len(added) < config.max_wall_goals:
-        _, index = heapq.heappop(heap)
-        spot = candidates[index]
-        if placed and min(math.hypot(*(spot - p)) for p in placed) < config.wall_goal_min_distance:
-            continue  # too close now, and forever after
-        if index not in masks:
-            masks[index] = detectable_from(grid, *spot, fronts, config)
-        gain = int((masks[index] & undetected).sum())
-        if gain < config.min_new_wall_cells:
-            continue  # gains only shrink: this spot will never add enough
-        if heap and gain < -heap[0][0]:
-            heapq.heappush(heap, (-float(gain), index))
-            continue
-        added.append(spot)
-        placed.append(spot)
-        undetected &= ~masks[index]
-    return np.array(added).reshape(-1, 2)
+    candidates = candidates[roomy]
+    return _greedy_views(
+        candidates,
+        _wanted_within(grid, undetected, candidates, config.detect_max_range),
+        lambda spot: detectable_from(grid, *spot, fronts, config),
+        undetected,
+        goals,
+        config.wall_goal_min_distance,
+        config.min_new_wall_cells,
+        config.max_wall_goals,
+    )
 
 
 def look_arcs(grid: OccupancyGrid, goals, start_xy: tuple[float, float], config: ExplorationConfig) -> list:
