@@ -77,27 +77,33 @@ FALSE_OBJECT_M = 0.5
 def trusted_objects_check(trusted: list[dict], world) -> dict:
     """The brain's trusted objects (brain.json's memory) against the world's truth: how many, the
     false ones (no true face of that person, ring or well of that colour within `FALSE_OBJECT_M`),
-    and the largest distance of a true one from its truth."""
+    the unlabelled ones (trusted as `unknown`, a true one of that kind within `FALSE_OBJECT_M`:
+    there, only not yet named or coloured), and the largest distance of a true one from its truth."""
     truth = {
         "face": [(p.x, p.y, p.id) for p in world.people],
         "ring": [(r.x, r.y, r.colour) for r in world.rings],
         "cylinder": [(c.x, c.y, c.colour) for c in world.cylinders],
     }
-    false, errors = [], []
+    false, unlabelled, errors = [], [], []
     for obj in trusted:
         name = obj.get("label") if obj.get("type") == "face" else obj.get("colour")
+        unnamed = name in (None, "", "unknown")
         near = [
             math.hypot(x - obj["x"], y - obj["y"])
             for x, y, what in truth.get(obj.get("type"), [])
-            if what == name
+            if unnamed or what == name
         ]
+        text = f"{obj.get('type')} {name or '?'} at ({obj['x']:.2f}, {obj['y']:.2f})"
         if not near or min(near) > FALSE_OBJECT_M:
-            false.append(f"{obj.get('type')} {name or '?'} at ({obj['x']:.2f}, {obj['y']:.2f})")
+            false.append(text)
+        elif unnamed:
+            unlabelled.append(text)
         else:
             errors.append(min(near))
     return {
         "trusted_objects": len(trusted),
         "false_trusted": false,
+        "unlabelled_trusted": unlabelled,
         "trusted_error_max_m": round(max(errors), 3) if errors else None,
     }
 

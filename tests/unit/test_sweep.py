@@ -191,8 +191,15 @@ def test_a_trusted_object_with_no_true_one_near_is_counted_false():
         {"type": "ring", "colour": "green", "x": 1.0, "y": -1.85},
         {"type": "ring", "colour": "red", "x": 1.0, "y": -1.85},  # no red ring in the room
         {"type": "face", "label": "gargamel", "x": -1.0, "y": 1.94},  # where woman_a hangs
+        {"type": "ring", "colour": "unknown", "x": 1.02, "y": -1.85},  # the green ring, colour unread
+        {"type": "ring", "colour": "unknown", "x": 0.0, "y": 0.0},  # no ring there at all
     ]
     check = trusted_objects_check(trusted, world)
-    assert check["trusted_objects"] == 4
-    assert check["false_trusted"] == ["ring red at (1.00, -1.85)", "face gargamel at (-1.00, 1.94)"]
+    assert check["trusted_objects"] == 6
+    assert check["false_trusted"] == [
+        "ring red at (1.00, -1.85)",
+        "face gargamel at (-1.00, 1.94)",
+        "ring unknown at (0.00, 0.00)",
+    ]
+    assert check["unlabelled_trusted"] == ["ring unknown at (1.02, -1.85)"]
     assert check["trusted_error_max_m"] == pytest.approx(0.04, abs=0.005)
