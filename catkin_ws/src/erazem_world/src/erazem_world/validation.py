@@ -199,19 +199,26 @@ def matches_preferences(world: World, person_id: str) -> bool:
     )
 
 
+def _accepted_women(world: World) -> list:
+    """The women who fit Gargamel's preferences and whom he accepts: met first, the robot takes
+    one of them through the whole task."""
+    return [w for w in world.women if matches_preferences(world, w.id) and w.id in world.gargamel.likes]
+
+
+def _missing_for(world: World, colour: str) -> list[str]:
+    """'well' and/or 'ring' where the world has none of `colour`."""
+    return [
+        kind
+        for kind, objects in (("well", world.cylinders), ("ring", world.rings))
+        if colour not in {o.colour for o in objects}
+    ]
+
+
 def brides(world: World) -> list[str]:
     """Ids of the women who finish the task: fit his preferences, he accepts them, they say yes,
     and a well and a ring of their favourite colour exist."""
-    well_colours = {c.colour for c in world.cylinders}
-    ring_colours = {r.colour for r in world.rings}
     return [
-        w.id
-        for w in world.women
-        if matches_preferences(world, w.id)
-        and w.id in world.gargamel.likes
-        and w.will_marry
-        and w.favourite_colour in well_colours
-        and w.favourite_colour in ring_colours
+        w.id for w in _accepted_women(world) if w.will_marry and not _missing_for(world, w.favourite_colour)
     ]
 
 
@@ -230,25 +237,18 @@ def solvability_problems(world: World) -> list[str]:
 
 
 def stranded_women(world: World) -> list[tuple[str, str]]:
-    """Women the robot may have to take through the whole task (they fit Gargamel's preferences
-    and he accepts them, so met first they are the one) but cannot: no well or no ring of their
-    favourite colour, so the robot would search two tours for it and fail."""
-    well_colours = {c.colour for c in world.cylinders}
-    ring_colours = {r.colour for r in world.rings}
+    """Women the robot may have to take through the whole task (`_accepted_women`) but cannot:
+    no well or no ring of their favourite colour, so the robot would search two tours for it and
+    fail."""
     stranded = []
-    for woman in world.women:
-        if not (matches_preferences(world, woman.id) and woman.id in world.gargamel.likes):
-            continue
-        missing = [
-            kind
-            for kind, colours in (("well", well_colours), ("ring", ring_colours))
-            if woman.favourite_colour not in colours
-        ]
+    for woman in _accepted_women(world):
+        missing = _missing_for(world, woman.favourite_colour)
         if missing:
             stranded.append(
                 (
                     woman.id,
-                    f"Gargamel accepts her but there is no {' and no '.join(missing)} of her colour ({woman.favourite_colour})",
+                    f"Gargamel accepts her but there is no {' and no '.join(missing)} of her colour"
+                    f" ({woman.favourite_colour})",
                 )
             )
     return stranded
