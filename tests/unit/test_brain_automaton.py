@@ -72,6 +72,7 @@ class FakeBody:
     cramped: set[tuple[float, float]] = field(default_factory=set)  # (x, y) estimates no arm point fits
     trusted_when_watched: list[TrustedObject] = field(default_factory=list)  # a still camera trusts these
     missed: set[tuple[float, float]] = field(default_factory=set)  # (x, y) estimates the arm misses from
+    tried_given: list[tuple] = field(default_factory=list)  # stands the arm points were told to avoid
     seen_here: dict[str, tuple[float, float]] = field(default_factory=dict)  # id -> where fresh sightings
     # from its approach point place it (others: too few sightings, the trusted estimate stands)
 
@@ -147,11 +148,13 @@ class FakeBody:
                 self.memory.update(obj)
         return TaskResult(found(), "" if found() else "every goal visited")
 
-    def toss_coin_point(self, well):
+    def toss_coin_point(self, well, tried=()):
+        self.tried_given.append(tuple(tried))
         fits = "toss_coin_point" not in self.failing and (well.x, well.y) not in self.cramped
         return TaskResult(fits, "too close to a wall", (well.x - 0.35, well.y, 0.0))
 
-    def pick_ring_point(self, ring):
+    def pick_ring_point(self, ring, tried=()):
+        self.tried_given.append(tuple(tried))
         fits = "pick_ring_point" not in self.failing and (ring.x, ring.y) not in self.cramped
         return TaskResult(fits, "no room", (ring.x, ring.y - 0.35, 0.0))
 
@@ -514,7 +517,7 @@ def test_an_arm_task_that_fails_at_its_point_steps_back_and_measures_the_object_
     mission = run_states(body, start, woman="woman_3")
     assert mission.state == finding and "measuring the green" in mission.reason, mission.reason
     after_arm = body.calls[body.calls.index((arm_task, "green")) + 1 :]
-    assert [c for c in after_arm if c[0] != "confirm"] == [
+    assert [c for c in after_arm if c[0] not in ("confirm", "log")] == [
         ("fine_approach", f"back from the green {'ring' if kind == 'ring' else 'well'}"),
         ("view_point", off.id),
         ("forget", off.id),
@@ -545,6 +548,32 @@ def approach_the_ring_until_it_fails(body, config: MissionConfig, moved: dict | 
     mission.state = State.APPROACHING_RING
     mission.step()
     return mission
+
+
+@pytest.mark.parametrize(
+    "kind, start, stand",
+    [
+        ("ring", State.APPROACHING_RING, (-math.pi / 2, 0.35)),  # the fake's pick point: 0.35 m below
+        ("cylinder", State.APPROACHING_CYLINDER, (math.pi, 0.35)),  # its toss point: 0.35 m to the left
+    ],
+)
+def test_after_a_miss_the_next_try_is_told_to_stand_elsewhere(kind, start, stand):
+    """The stand the arm failed from, as bearing and distance from the object, is handed to the
+    arm point of the fresh estimate of the same kind and colour (a new id)."""
+    body = story_body(reveal=[])
+    body.memory.favourite_colours["woman_3"] = "green"
+    body.memory.update(thing(kind, "green", 1.0, 2.45))
+    body.missed = {(1.0, 2.45)}
+    body.trusted_when_watched = [thing(kind, "green", 1.0, 2.45, trusted=2)]
+    mission = run_states(body, start, woman="woman_3")
+    assert "measuring the green" in mission.reason, mission.reason
+    mission.step()
+    assert mission.state == start, mission.reason  # the fresh estimate is trusted: no tour
+    mission.step()
+    assert body.tried_given[0] == () and len(body.tried_given) == 2
+    ((bearing, distance),) = body.tried_given[1]
+    assert math.isclose(bearing, stand[0], abs_tol=1e-9) and math.isclose(distance, stand[1])
+    assert mission.missed_stands == {f"{kind}:green": [body.tried_given[1][0]] * 2}
 
 
 def test_a_ring_the_hook_always_misses_fails_the_mission_after_max_missed_looks():

@@ -84,16 +84,18 @@ def test_saving_replaces_the_file_whole_and_leaves_nothing_beside_it(tmp_path):
     assert sorted(p.name for p in path.parent.iterdir()) == ["brain.json"]
 
 
-def test_the_counts_of_moved_objects_and_unanswered_women_survive_a_restart(tmp_path):
+def test_the_counts_of_moved_objects_unanswered_women_and_missed_stands_survive_a_restart(tmp_path):
     path = tmp_path / "brain.json"
     body = story_body()
     mission = Mission(body, MissionConfig(time_limit_s=10_000.0), state=State.FINDING_WOMAN, deadline=500.0)
     mission.moved, mission.unanswered = {"ring:green": 1}, {"woman_2": 1}
+    mission.missed_stands = {"ring:green": [(-1.571, 0.35)]}
     save_progress(path, progress_data(mission, body.memory, RUN, {}))
     progress, why = load_progress(path, RUN)
     again = Mission(body, MissionConfig(time_limit_s=10_000.0))
     resume(again, Memory(GALLERY), progress)
     assert (again.moved, again.unanswered) == ({"ring:green": 1}, {"woman_2": 1}), why
+    assert again.missed_stands == {"ring:green": [(-1.571, 0.35)]}
 
 
 def test_start_or_resume_goes_on_with_the_saved_state_memory_and_question_counts(tmp_path):

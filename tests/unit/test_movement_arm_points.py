@@ -1,5 +1,6 @@
 """Toss-a-coin and pick-up-the-ring points on the default world: safe for the body, within the arm's reach."""
 
+import dataclasses
 import math
 
 import numpy as np
@@ -15,6 +16,7 @@ from movement.arm_points import (
     is_safe,
     object_in_robot_frame,
     pick_ring_point,
+    stand_around,
     stand_cost,
     toss_coin_point,
 )
@@ -79,7 +81,7 @@ def test_pick_points_put_each_ring_off_the_right_side_within_reach(ring):
     assert_safe(x, y)
     ahead, left = object_in_robot_frame((x, y, yaw), (ring.x, ring.y))
     assert abs(ahead) < 1e-6 and left < 0.0  # straight off the right side
-    assert 0.175 <= -left <= CONFIG.ring_max_reach_m
+    assert 0.175 <= -left <= CONFIG.ring_max_reach_m + 1e-6
     name, miss = choose_arm_pose(-left, REACH, ahead, 0.05)
     assert miss <= 0.03, (name, miss)
 
@@ -117,6 +119,36 @@ def test_a_ring_in_front_of_a_bare_wall_is_picked_from_the_arm_s_reach_not_from_
     )
     assert choose_arm_pose(-left, REACH, ahead, 0.05)[0] == "reach_ring_right"
     assert_safe(x, y)
+
+
+@pytest.mark.parametrize("ring", WORLD.rings, ids=lambda r: r.colour)
+def test_after_a_miss_the_next_pick_stands_elsewhere_and_still_reaches_the_ring(ring):
+    """A miss is information: each new stand turns >= 20 deg around the ring or stands >= 3 cm
+    nearer or farther than every stand tried, and is as safe and as reachable as the first."""
+    ring_xy, approach = (ring.x, ring.y), ring_approach_pose(ring)
+    tried = []
+    for _ in range(3):
+        x, y, yaw = pick_ring_point(ring_xy, approach, GRID, WELLS, CONFIG, tried)
+        bearing, distance = stand_around(ring_xy, (x, y))
+        for old_bearing, old_distance in tried:
+            turn = abs(math.degrees(math.remainder(bearing - old_bearing, math.tau)))
+            assert turn >= CONFIG.retry_min_turn_deg - 1e-6 or abs(distance - old_distance) >= 0.03 - 1e-6
+        assert_safe(x, y)
+        ahead, left = object_in_robot_frame((x, y, yaw), ring_xy)
+        assert abs(ahead) < 1e-6 and CONFIG.ring_min_reach_m - 1e-6 <= -left <= CONFIG.ring_max_reach_m + 1e-6
+        tried.append((bearing, distance))
+
+
+def test_a_tried_stand_is_used_again_only_when_no_other_fits():
+    """Asked to stand away from everything (a 360 deg, 1 m exclusion), the cheapest stand is the
+    same as with nothing tried: the arm tries again rather than giving up."""
+    well = (1.8, -0.8)
+    approach = (well[0] + 0.9, well[1], math.pi)
+    first = toss_coin_point(well, approach, GRID, [])
+    everywhere = dataclasses.replace(CONFIG, retry_min_turn_deg=360.0, retry_min_step_m=1.0)
+    assert toss_coin_point(well, approach, GRID, [], everywhere, [stand_around(well, first[:2])]) == first
+    elsewhere = toss_coin_point(well, approach, GRID, [], CONFIG, [stand_around(well, first[:2])])
+    assert math.dist(elsewhere[:2], first[:2]) > 0.02
 
 
 def room_with_blocks(*blocks: tuple[float, float, float, float]) -> OccupancyGrid:

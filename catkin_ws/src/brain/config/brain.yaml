@@ -83,3 +83,5 @@ arm_points:
   reach_cost_per_m: 2.0        # ... of each metre off the arm's best reach
   clearance_cost_per_m: 4.0    # ... of each metre of clearance short of the comfortable one
   comfortable_clearance_m: 0.08  # clearance beyond margin_m that costs nothing
+  retry_min_turn_deg: 20.0     # after a miss, the next stand turns at least this around the object
+  retry_min_step_m: 0.03       # ... or stands at least this nearer or farther (another arm pose)

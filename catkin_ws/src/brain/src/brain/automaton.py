@@ -17,12 +17,13 @@ the unit tests drive the automaton with a scripted fake body.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
 from enum import StrEnum
 from typing import Any, Protocol
 
 from brain.memory import Memory, Pose2D, TrustedObject
+from movement.arm_points import Stand, stand_around
 
 
 class State(StrEnum):
@@ -101,8 +102,8 @@ class Body(Protocol):
     def watch(self, found: Callable[[], bool], label: str, timeout_s: float | None = None) -> TaskResult: ...
     def forget(self, obj: TrustedObject) -> None: ...
     def wander_until(self, found: Callable[[], bool], label: str) -> TaskResult: ...
-    def toss_coin_point(self, well: TrustedObject) -> TaskResult: ...
-    def pick_ring_point(self, ring: TrustedObject) -> TaskResult: ...
+    def toss_coin_point(self, well: TrustedObject, tried: Sequence[Stand] = ()) -> TaskResult: ...
+    def pick_ring_point(self, ring: TrustedObject, tried: Sequence[Stand] = ()) -> TaskResult: ...
     def toss_coin(self, well: TrustedObject) -> TaskResult: ...
     def pick_ring(self, ring: TrustedObject) -> TaskResult: ...
     def drop_ring(self) -> TaskResult: ...
@@ -158,6 +159,8 @@ class Mission:
     history: list[tuple[float, State, str]] = field(default_factory=list)
     localised: bool = False
     moved: dict[str, int] = field(default_factory=dict)  # "type:colour" -> times it was found gone
+    missed_stands: dict[str, list[Stand]] = field(default_factory=dict)  # "type:colour" -> stands
+    # (bearing, distance from the object) the arm failed from: the next try stands elsewhere
     unanswered: dict[str, int] = field(default_factory=dict)  # woman id -> conversations she did not answer
     inspected: set[str] = field(default_factory=set)  # ids of uncoloured objects and glimpses looked at
     deadline: float = math.inf  # sim time the mission is given up at: set by `run`, or by progress.resume
@@ -345,7 +348,8 @@ class Mission:
         a target found gone fails with value "moved" and is counted in `moved`: after
         `max_moved` such finds its kind and colour is trusted without looking. A failed arm
         task (a pick whose hook reads empty: the ring was missed) steps back too and fails
-        with value "arm": the robot stood where the estimate said, so the estimate is off."""
+        with value "arm": the robot stood where the estimate said, so the estimate is off; the
+        stand is kept in `missed_stands`, and the next try stands elsewhere around the object."""
         since = self.body.now()
         key = moved_key(target)
         by_sight = {"target": target, "point": arm_point, "arrived": since}
@@ -378,6 +382,12 @@ class Mission:
             if result.value == "moved":
                 self.moved[key] = self.moved.get(key, 0) + 1
             if not result.success and step is steps[-1]:
+                stand = stand_around(by_sight["target"].xy, by_sight["point"][:2])
+                self.missed_stands.setdefault(key, []).append(stand)
+                self.body.log(
+                    f"brain: the arm failed standing {stand[1]:.2f} m from the {label} at "
+                    f"{math.degrees(stand[0]):.0f} deg; the next try stands elsewhere"
+                )
                 self._step_back(target.approach, label)
                 return TaskResult(False, result.reason, value="arm")
             if not result.success:
@@ -440,6 +450,10 @@ class Mission:
                 self.config.remeasure_watch_s,
             )
         return "moved", f"{why}; the estimate must be off: measuring {label} again"
+
+    def _tried_stands(self, target: TrustedObject) -> list[Stand]:
+        """The stands around `target`'s kind and colour the arm already failed from."""
+        return self.missed_stands.get(moved_key(target), [])
 
     def _forget(self, target: TrustedObject) -> None:
         """Drop `target` from memory and from its robustifier (which would otherwise re-send it)."""
@@ -545,7 +559,7 @@ class Mission:
 
     def approaching_cylinder(self) -> tuple[str, str]:
         well = self.memory.of_colour("cylinder", self._colour())
-        point = self.body.toss_coin_point(well)
+        point = self.body.toss_coin_point(well, self._tried_stands(well))
         if not point.success:
             return self._measure_again(
                 well, f"no safe place to toss a coin into the {well.colour} well: {point.reason}"
@@ -556,7 +570,7 @@ class Mission:
             f"{well.colour} well",
             "toss point",
             self.body.toss_coin,
-            self.body.toss_coin_point,
+            lambda seen: self.body.toss_coin_point(seen, self._tried_stands(seen)),
         )
         if result.value == "moved":
             return (
@@ -586,7 +600,7 @@ class Mission:
         if self.memory.held_ring == colour:
             return "picked", f"the {colour} ring is already in the arm"
         ring = self.memory.of_colour("ring", colour)
-        point = self.body.pick_ring_point(ring)
+        point = self.body.pick_ring_point(ring, self._tried_stands(ring))
         if not point.success:
             return self._measure_again(ring, f"no safe place to pick up the {colour} ring: {point.reason}")
         result = self._arm_task_at(
@@ -595,7 +609,7 @@ class Mission:
             f"{colour} ring",
             "pick-up point",
             self.body.pick_ring,
-            self.body.pick_ring_point,
+            lambda seen: self.body.pick_ring_point(seen, self._tried_stands(seen)),
         )
         if result.value == "moved":
             return (

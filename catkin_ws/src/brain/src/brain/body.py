@@ -22,7 +22,7 @@ import queue
 import time
 from abc import ABC, abstractmethod
 from collections import deque
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -33,7 +33,7 @@ from brain.memory import Memory, Pose2D, TrustedObject
 from brain.sightings import Sighting, confirmation, fresh_position
 from brain.talk import TalkStats, converse
 from erazem_geometry.grid import OccupancyGrid
-from movement.arm_points import ArmPointConfig, ArmPointError, pick_ring_point, toss_coin_point
+from movement.arm_points import ArmPointConfig, ArmPointError, Stand, pick_ring_point, toss_coin_point
 from movement.view_points import ViewConfig, viewing_point
 
 OTHER_TASK_TIMEOUT_S = 300.0  # sim s for a movement task that `task_timeout_s` does not name
@@ -392,22 +392,24 @@ class RobotBody(ABC):
             return TaskResult(False, str(exc))
         return TaskResult(True, value=pose)
 
-    def _arm_point(self, function: Callable[..., Pose2D], obj: TrustedObject) -> TaskResult:
+    def _arm_point(
+        self, function: Callable[..., Pose2D], obj: TrustedObject, tried: Sequence[Stand]
+    ) -> TaskResult:
         if self.grid is None:
             return TaskResult(False, "no map yet")
+        wells = other_wells(self.memory, obj)
         try:
-            return TaskResult(
-                True,
-                value=function(obj.xy, obj.approach, self.grid, other_wells(self.memory, obj), self.arm),
-            )
+            return TaskResult(True, value=function(obj.xy, obj.approach, self.grid, wells, self.arm, tried))
         except ArmPointError as exc:
             return TaskResult(False, str(exc))
 
-    def toss_coin_point(self, well: TrustedObject) -> TaskResult:
-        return self._arm_point(toss_coin_point, well)
+    def toss_coin_point(self, well: TrustedObject, tried: Sequence[Stand] = ()) -> TaskResult:
+        """The toss stand for `well`, another than those in `tried` (the arm failed there) if one fits."""
+        return self._arm_point(toss_coin_point, well, tried)
 
-    def pick_ring_point(self, ring: TrustedObject) -> TaskResult:
-        return self._arm_point(pick_ring_point, ring)
+    def pick_ring_point(self, ring: TrustedObject, tried: Sequence[Stand] = ()) -> TaskResult:
+        """The pick-up stand for `ring`, another than those in `tried` if one fits."""
+        return self._arm_point(pick_ring_point, ring, tried)
 
     # ---- talking ----------------------------------------------------------------------------
     def show_image(self, face: TrustedObject) -> None:

@@ -35,6 +35,7 @@ class Progress:
     localised: bool
     moved: dict
     unanswered: dict
+    missed_stands: dict
     deadline: float
     memory: dict
     questions: dict
@@ -50,6 +51,7 @@ def progress_data(mission: Mission, memory: Memory, run_id: str, questions: dict
                 "woman": mission.woman,
                 "localised": mission.localised,
                 "moved": dict(mission.moved),
+                "missed_stands": {k: [list(s) for s in v] for k, v in mission.missed_stands.items()},
                 "unanswered": dict(mission.unanswered),
                 "deadline": mission.deadline if math.isfinite(mission.deadline) else None,
             },
@@ -95,6 +97,10 @@ def load_progress(path: Path, run_id: str) -> tuple[Progress | None, str]:
                 localised=bool(mission.get("localised")),
                 moved={str(k): int(v) for k, v in mission.get("moved", {}).items()},
                 unanswered={str(k): int(v) for k, v in mission.get("unanswered", {}).items()},
+                missed_stands={
+                    str(k): [(float(b), float(d)) for b, d in v]
+                    for k, v in mission.get("missed_stands", {}).items()
+                },
                 deadline=float(mission["deadline"]),
                 memory=dict(data.get("memory", {})),
                 questions=dict(data.get("questions", {})),
@@ -113,6 +119,7 @@ def resume(mission: Mission, memory: Memory, progress: Progress) -> None:
     mission.localised = progress.localised
     mission.moved = dict(progress.moved)
     mission.unanswered = dict(progress.unanswered)
+    mission.missed_stands = {k: list(v) for k, v in progress.missed_stands.items()}
     mission.deadline = progress.deadline
 
 

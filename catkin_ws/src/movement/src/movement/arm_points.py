@@ -18,6 +18,11 @@ was cramped (a ring beside a block in a corner, a well near a block). With no
 candidate there is no point: an `ArmPointError` that counts what blocked the places
 tried (the static map, which well, the line from the approach point).
 
+A miss is information: the stands the arm already failed from (`tried`, each as its
+bearing and distance from the object) rank after every other candidate within
+`retry_min_turn_deg` and `retry_min_step_m` of them, so the next try comes from another
+direction or distance (another arm pose), and the same stand again only when no other fits.
+
 The brain sends a `fine_approach` to the returned pose and then `toss_coin` /
 `pick_ring` with the object's position; the node then picks the arm pose
 variant (near / normal / far) for the distance it actually stands at.
@@ -27,7 +32,7 @@ from __future__ import annotations
 
 import math
 from collections import Counter
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -64,6 +69,8 @@ class ArmPointConfig:
     reach_cost_per_m: float = 2.0  # ... of each metre off the arm's best reach
     clearance_cost_per_m: float = 4.0  # ... of each metre of clearance short of the comfortable one
     comfortable_clearance_m: float = 0.08  # clearance beyond margin_m that costs nothing
+    retry_min_turn_deg: float = 20.0  # after a miss the next stand turns at least this around the object
+    retry_min_step_m: float = 0.03  # ... or stands at least this nearer or farther
 
 
 def is_safe(
@@ -100,6 +107,25 @@ def stand_cost(drive_m: float, off_best_reach_m: float, spare_m: float, config: 
     )
 
 
+Stand = tuple[float, float]
+"""A stand as seen from the object: (bearing in rad from the object to the stand, distance in m)."""
+
+
+def stand_around(object_xy: tuple[float, float], stand_xy: tuple[float, float]) -> Stand:
+    """Where `stand_xy` lies around the object: its bearing from the object and its distance."""
+    dx, dy = stand_xy[0] - object_xy[0], stand_xy[1] - object_xy[1]
+    return math.atan2(dy, dx), math.hypot(dx, dy)
+
+
+def like_a_tried_stand(stand: Stand, tried: Sequence[Stand], config: ArmPointConfig) -> bool:
+    """Whether `stand` is within `retry_min_turn_deg` and `retry_min_step_m` of one already tried."""
+    return any(
+        abs(math.degrees(math.remainder(stand[0] - bearing, math.tau))) < config.retry_min_turn_deg
+        and abs(stand[1] - distance) < config.retry_min_step_m
+        for bearing, distance in tried
+    )
+
+
 def best_stand(
     object_xy: tuple[float, float],
     approach_xy: tuple[float, float],
@@ -110,10 +136,12 @@ def best_stand(
     max_off_axis_deg: float,
     config: ArmPointConfig,
     label: str = "the object",
+    tried: Sequence[Stand] = (),
 ) -> tuple[float, float]:
     """The cheapest safe place `reach_m` (nearest, farthest) from the object, at most
     `max_off_axis_deg` off the line to its approach point, that a straight drive from the
-    approach point reaches."""
+    approach point reaches; places like a `tried` one (the arm failed there) only when no
+    other qualifies."""
     wells = list(wells)
     others = [w for w in wells if math.dist(w, object_xy) > 1e-6]  # room from the well itself is reach
     ox, oy = object_xy
@@ -127,7 +155,7 @@ def best_stand(
     distances = np.arange(reach_m[0], reach_m[1] + 1e-9, config.search_step_m)
     drive = FineApproachConfig(robot_radius_m=config.robot_radius_m, well_radius_m=config.well_radius_m)
     blocked: Counter[str] = Counter()
-    candidates: list[tuple[float, float, float]] = []
+    candidates: list[tuple[bool, float, float, float]] = []
     for offset in offsets:
         heading = axis + math.radians(offset)
         for distance in distances:
@@ -137,11 +165,10 @@ def best_stand(
                 blocked[nearest] += 1
                 continue
             room = spare_clearance(x, y, grid, others, config)[0] if len(others) < len(wells) else spare
-            candidates.append(
-                (stand_cost(math.hypot(x - ax, y - ay), distance - best_reach_m, room, config), x, y)
-            )
+            cost = stand_cost(math.hypot(x - ax, y - ay), distance - best_reach_m, room, config)
+            candidates.append((like_a_tried_stand((heading, distance), tried, config), cost, x, y))
     best = None
-    for cost, x, y in sorted(candidates):  # the line check is dearer: only until one passes
+    for _, cost, x, y in sorted(candidates):  # the line check is dearer: only until one passes
         if line_blocked_reason(grid, wells, (ax, ay), (x, y), drive) is None:
             best = (cost, x, y)
             break
@@ -167,6 +194,7 @@ def toss_coin_point(
     grid: OccupancyGrid,
     wells: Iterable[tuple[float, float]],
     config: ArmPointConfig = ArmPointConfig(),
+    tried: Sequence[Stand] = (),
 ) -> tuple[float, float, float]:
     """(x, y, yaw) facing the well from where the toss pose puts the tip over its opening."""
     wells = [*wells, well_xy]  # the well itself, whether or not the caller listed it
@@ -181,6 +209,7 @@ def toss_coin_point(
         config.coin_max_off_axis_deg,
         config,
         "the well",
+        tried,
     )
     return x, y, math.atan2(well_xy[1] - y, well_xy[0] - x)
 
@@ -191,6 +220,7 @@ def pick_ring_point(
     grid: OccupancyGrid,
     wells: Iterable[tuple[float, float]],
     config: ArmPointConfig = ArmPointConfig(),
+    tried: Sequence[Stand] = (),
 ) -> tuple[float, float, float]:
     """(x, y, yaw) with the ring straight off the robot's right side, where the arm reaches."""
     reach = (config.ring_min_reach_m, config.ring_max_reach_m)
@@ -204,6 +234,7 @@ def pick_ring_point(
         config.ring_max_off_axis_deg,
         config,
         "the ring",
+        tried,
     )
     facing = math.atan2(ring_xy[1] - y, ring_xy[0] - x)
     return x, y, math.remainder(facing + math.pi / 2, math.tau)
