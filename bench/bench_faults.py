@@ -8,7 +8,8 @@ the simulator; event faults are injected when the brain enters a state
 (tests/fault_drivers.py, the same drivers the integration tests use): a 1 m
 kidnap, the woman's well or ring moved after it was trusted, her ring nudged 25 cm
 along its wall as the robot comes to pick it, a cube dropped ahead of the driving
-robot, SIGKILLed nodes that roslaunch respawns. Per fault: success rate, mean sim
+robot, SIGKILLed nodes that roslaunch respawns; the maps given to the robot shifted 5 cm and
+turned 1 deg against the world (`map_shifted`). Per fault: success rate, mean sim
 time against the fault-free runs, node crashes (deaths roslaunch logged that the
 benchmark did not cause), time-outs the brain or the
 controller reported, and the state and reason of every failure. Writes
@@ -75,6 +76,7 @@ FAULTS = [
     Fault("ring_nudged", drivers="ring_nudged"),  # 25 cm along its wall as the robot comes to pick it
     Fault("cube_on_path", drivers="cube_on_path"),
     Fault("nodes_killed", drivers="nodes_killed"),
+    Fault("map_shifted", {"map_shift_x": 0.04, "map_shift_y": 0.03, "map_turn_deg": 1.0}),  # 5 cm, 1 deg
     Fault(  # mission_faults.test's mix: every sensor and person fault at once, and a kidnap
         "all_at_once",
         {

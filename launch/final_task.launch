@@ -24,6 +24,10 @@
   <arg name="frame_drop_probability" default="0.0"/>
   <arg name="depth_stamp_offset" default="0.0"/>
   <arg name="odometry_drift_scale" default="1.0"/>
+  <!-- Fault: the maps given to the robot shifted (m) and turned (deg) against the world. -->
+  <arg name="map_shift_x" default="0.0"/>
+  <arg name="map_shift_y" default="0.0"/>
+  <arg name="map_turn_deg" default="0.0"/>
   <!-- Kinect resolution (the detectors are measured at 640 x 480). -->
   <arg name="camera_width" default="640"/>
   <arg name="camera_height" default="480"/>
@@ -50,6 +54,9 @@
     <arg name="frame_drop_probability" value="$(arg frame_drop_probability)"/>
     <arg name="depth_stamp_offset" value="$(arg depth_stamp_offset)"/>
     <arg name="odometry_drift_scale" value="$(arg odometry_drift_scale)"/>
+    <arg name="map_shift_x" value="$(arg map_shift_x)"/>
+    <arg name="map_shift_y" value="$(arg map_shift_y)"/>
+    <arg name="map_turn_deg" value="$(arg map_turn_deg)"/>
     <arg name="camera_width" value="$(arg camera_width)"/>
     <arg name="camera_height" value="$(arg camera_height)"/>
     <arg name="seed" value="$(arg seed)"/>

@@ -41,6 +41,11 @@
   <arg name="speech_snr_db" default="20.0"/>
   <!-- audio: folder for the people's utterances (WAV, in <speech_dir>/people); "" = $ROS_HOME/people_voice. -->
   <arg name="speech_dir" default=""/>
+  <!-- Fault: the maps the robot is given are displaced against the world, shifted by
+       (map_shift_x, map_shift_y) m and turned map_turn_deg about their centre. -->
+  <arg name="map_shift_x" default="0.0"/>
+  <arg name="map_shift_y" default="0.0"/>
+  <arg name="map_turn_deg" default="0.0"/>
   <!-- Cell size (m) of the localiser's map, /localisation_map (/map stays 0.05 m). -->
   <arg name="localisation_map_resolution" default="0.025"/>
 
@@ -80,12 +85,18 @@
   <node pkg="navigation" type="map_server.py" name="map_server" output="screen">
     <rosparam command="load" file="$(find navigation)/config/map_server.yaml"/>
     <param name="world" value="$(arg world)"/>
+    <param name="shift_x" value="$(arg map_shift_x)" type="double"/>
+    <param name="shift_y" value="$(arg map_shift_y)" type="double"/>
+    <param name="turn_deg" value="$(arg map_turn_deg)" type="double"/>
   </node>
   <!-- The localiser's map of the same walls at 2.5 cm: on a 5 cm map thin walls' faces lie up
        to 2.5 cm off, and the localiser's error with them (docs/navigation.md). -->
   <node pkg="navigation" type="map_server.py" name="localisation_map_server" output="screen">
     <rosparam command="load" file="$(find navigation)/config/map_server.yaml"/>
     <param name="world" value="$(arg world)"/>
+    <param name="shift_x" value="$(arg map_shift_x)" type="double"/>
+    <param name="shift_y" value="$(arg map_shift_y)" type="double"/>
+    <param name="turn_deg" value="$(arg map_turn_deg)" type="double"/>
     <param name="resolution" value="$(arg localisation_map_resolution)" type="double"/>
     <remap from="map" to="localisation_map"/>
     <remap from="map_metadata" to="localisation_map_metadata"/>

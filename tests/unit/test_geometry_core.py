@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from erazem_geometry.camera import PinholeCamera
-from erazem_geometry.grid import OccupancyGrid
+from erazem_geometry.grid import OccupancyGrid, displaced
 from erazem_geometry.transforms import (
     matrix_from_pose2d,
     normalize_angle,
@@ -113,6 +113,24 @@ def test_segment_through_door_and_through_wall():
     assert grid.segment_is_free(-0.5, 0.05, 0.5, 0.05)  # through the door
     assert not grid.segment_is_free(-0.5, -0.5, 0.5, -0.5)  # through the wall
     assert not grid.segment_is_free(-0.5, 0.05, 0.5, 0.05, radius=0.2)  # door narrower than the robot
+
+
+def test_a_displaced_map_moves_its_walls_by_the_shift_and_the_turn():
+    """The middle wall (x = 0.0-0.05 m), shifted 0.1 m east, stands at 0.1-0.15 m; turned 2 deg
+    about the map's centre (y = 0), it leans west above the centre and east below it."""
+    grid = boxed_room()
+    shifted = displaced(grid, 0.1, 0.0, 0.0)
+    assert shifted.is_free(0.025, -0.5) and not shifted.is_free(0.125, -0.5)
+    assert shifted.is_free(0.125, 0.05)  # the door moved with it
+    assert (shifted.data[:, :2] == -1).all(), "cells whose source lies outside the grid are unknown"
+    turned = displaced(grid, 0.0, 0.0, math.radians(2.0))
+    centre_x = grid.cell_to_world(0, 29.5)[0]
+    top, bottom = turned.cell_to_world(36, 0)[1], turned.cell_to_world(3, 0)[1]
+    wall_at = {y: [x for x in np.arange(-0.3, 0.3, 0.005) if not turned.is_free(x, y)] for y in (top, bottom)}
+    lean = {y: np.mean(xs) - centre_x for y, xs in wall_at.items()}
+    assert lean[top] == pytest.approx(-math.tan(math.radians(2.0)) * top, abs=0.015)
+    assert lean[top] < -0.01 < 0.01 < lean[bottom]
+    assert displaced(grid, 0.0, 0.0, 0.0).data.tolist() == grid.data.tolist()
 
 
 def test_from_msg_rejects_wrong_size():

@@ -4,12 +4,15 @@
 Parameters: ~map_file (a map_server YAML) or ~world (a world name or path: its
 map is generated first when missing or stale, the "we mapped it beforehand"
 step; ~resolution picks the cell size, 0 = the standard 5 cm), and ~frame_id.
+~shift_x, ~shift_y (m) and ~turn_deg serve the map displaced against the world (the
+fault `map_shifted`: a map as imperfect as a surveyed one; erazem_geometry.grid.displaced).
 sim.launch runs it twice: /map at 5 cm and /localisation_map at 2.5 cm. A bad or missing file is logged with its name and the
 node exits non-zero.
 """
 
 from __future__ import annotations
 
+import math
 import sys
 from pathlib import Path
 
@@ -17,6 +20,7 @@ import rospy
 from geometry_msgs.msg import Quaternion
 from nav_msgs.msg import MapMetaData, OccupancyGrid
 
+from erazem_geometry.grid import displaced
 from erazem_geometry.transforms import quaternion_from_yaw
 from erazem_world import WorldError, load_world
 from erazem_world.maps import MAP_RESOLUTION_M, ensure_map
@@ -65,6 +69,14 @@ def main() -> int:
     except (MapFileError, WorldError, OSError, ValueError) as exc:
         rospy.logerr(f"map_server: cannot load the map: {exc}")
         return 1
+    shift = (float(rospy.get_param("~shift_x", 0.0)), float(rospy.get_param("~shift_y", 0.0)))
+    turn_deg = float(rospy.get_param("~turn_deg", 0.0))
+    if shift != (0.0, 0.0) or turn_deg != 0.0:
+        grid = displaced(grid, *shift, math.radians(turn_deg))
+        rospy.logwarn(
+            f"map_server: serving the map displaced against the world by ({shift[0]:+.3f}, "
+            f"{shift[1]:+.3f}) m and {turn_deg:+.2f} deg about its centre (a fault)"
+        )
     msg = _map_message(grid, rospy.Time.now())
     map_pub = rospy.Publisher("map", OccupancyGrid, queue_size=1, latch=True)
     meta_pub = rospy.Publisher("map_metadata", MapMetaData, queue_size=1, latch=True)

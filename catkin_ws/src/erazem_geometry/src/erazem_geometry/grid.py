@@ -166,3 +166,20 @@ class OccupancyGrid:
         if radius <= 0.0:
             return bool(np.all(self.is_free(xs, ys)))
         return bool(np.all(self.has_room(xs, ys, radius)))
+
+
+def displaced(grid: OccupancyGrid, shift_x: float, shift_y: float, turn_rad: float) -> OccupancyGrid:
+    """`grid`'s content moved against its frame: turned by `turn_rad` about the grid's centre,
+    then shifted by (`shift_x`, `shift_y`) m; same cells, origin and frame.
+
+    A map as imperfect as a surveyed one (the fault `map_shifted`): what stood at p in the
+    world stands at the moved p in the map. Each cell takes the nearest source cell's value;
+    cells whose source lies outside the grid are unknown."""
+    rows, cols = np.indices(grid.data.shape)
+    x, y = grid.cell_to_world(rows, cols)
+    centre_x, centre_y = grid.cell_to_world((grid.height - 1) / 2.0, (grid.width - 1) / 2.0)
+    dx, dy = x - shift_x - centre_x, y - shift_y - centre_y
+    c, s = math.cos(turn_rad), math.sin(turn_rad)
+    source_x, source_y = centre_x + c * dx + s * dy, centre_y - s * dx + c * dy
+    data = grid._lookup(grid.data, source_x, source_y, np.int8(UNKNOWN))
+    return OccupancyGrid(data, grid.resolution, grid.origin_x, grid.origin_y, grid.origin_yaw, grid.frame_id)
