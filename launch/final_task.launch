@@ -33,6 +33,8 @@
   <arg name="camera_height" default="480"/>
   <!-- Run folder pieces: the brain's state/memory JSON and the greeter's WAV files ("" = none / $ROS_HOME). -->
   <arg name="memory_file" default=""/>
+  <!-- Benchmarks: a progress JSON the brain starts from (state, woman, memory; "" = the start). -->
+  <arg name="start_from" default=""/>
   <arg name="speech_dir" default=""/>
   <!-- Sim seconds before the brain gives the mission up (FAILED, naming the state). -->
   <arg name="time_limit_s" default="900.0"/>
@@ -81,6 +83,7 @@
   <include file="$(find brain)/launch/brain.launch">
     <arg name="world" value="$(arg world)"/>
     <arg name="memory_file" value="$(arg memory_file)"/>
+    <arg name="start_from" value="$(arg start_from)"/>
     <arg name="time_limit_s" value="$(arg time_limit_s)"/>
   </include>
 </launch>

@@ -697,13 +697,27 @@ def test_a_glimpsed_face_that_may_be_her_is_looked_at_before_any_tour(label):
     assert body.pose == pytest.approx((-1.8, 1.8, math.pi / 2))
 
 
+@pytest.mark.parametrize("start", [State.FINDING_GARGAMEL, State.FINDING_CYLINDER, State.FINDING_RING])
+def test_a_new_mission_turns_for_the_localiser_before_its_first_search_wherever_it_starts(start):
+    """bench_manipulation starts missions at FINDING_CYLINDER or FINDING_RING: the robot must
+    know where it is before it explores, as at the start of a whole mission; once only."""
+    body = story_body()
+    body.memory.favourite_colours["woman_3"] = "green"
+    mission = Mission(body, MissionConfig(time_limit_s=10_000.0), state=start, woman="woman_3")
+    mission.deadline = 10_000.0
+    mission.step()
+    mission.step()
+    assert [c[0] for c in body.calls if c[0] in ("localise", "wander")][:2] == ["localise", "wander"]
+    assert [c[0] for c in body.calls].count("localise") == 1
+
+
 def test_glimpses_of_others_and_stale_glimpses_are_not_visited():
     body = women_search(reveal=[[face("woman_3", -1.8, 2.43)]], time=100.0)
     glimpse(body, "woman_4", 0.0, 0.0)  # her hair does not match
     glimpse(body, "woman_1", 1.0, -2.4)  # excluded
     stale = face("unknown", -2.0, 1.0)
     body.memory.glimpse(stale, heard_at=90.0)  # not re-sent for 10 s: trusted or dropped since
-    mission = run_states(body, State.FINDING_WOMAN)
+    mission = run_states(body, State.FINDING_WOMAN, localised=True)
     assert mission.state == State.APPROACHING_WOMAN
     assert [c[0] for c in body.calls] == ["wander"]
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 
 import pytest
 from test_brain_automaton import GALLERY, story_body
@@ -122,3 +123,46 @@ def test_start_or_resume_starts_afresh_without_a_file_of_this_launch(tmp_path):
     resumed, line = start_or_resume(mission, body.memory, stats, str(path), RUN)
     assert not resumed and line == f"brain: a new mission (no progress file {path})"
     assert mission.state == State.FINDING_GARGAMEL and stats.asked == 0
+
+
+def test_a_mission_starts_from_a_hand_written_state_with_a_deadline_of_its_own(tmp_path):
+    """bench_manipulation's start: FINDING_CYLINDER for woman_3 (red), no run id; the robot
+    localises first and the deadline is the new mission's; a progress file of this launch
+    (a respawned brain) still wins over it."""
+    start = tmp_path / "start.json"
+    start.write_text(
+        json.dumps(
+            {
+                "state": "FINDING_CYLINDER",
+                "mission": {"woman": "woman_3"},
+                "memory": {"favourite_colours": {"woman_3": "red"}, "preferences": ["dark", "long"]},
+            }
+        )
+    )
+    body = story_body()
+    body.memory = Memory(GALLERY)
+    mission = Mission(body, MissionConfig(time_limit_s=300.0))
+    resumed, line = start_or_resume(mission, body.memory, TalkStats(), "", RUN, str(start))
+    assert (
+        not resumed
+        and line == f"brain: a new mission (no ~memory_file), starting at FINDING_CYLINDER from {start}"
+    )
+    assert (mission.state, mission.woman, mission.localised) == (State.FINDING_CYLINDER, "woman_3", False)
+    assert body.memory.favourite_colours == {"woman_3": "red"} and not math.isfinite(mission.deadline)
+    own = tmp_path / "brain.json"
+    mission_killed_in(story_body(), own, State.FINDING_RING)
+    again = Mission(story_body(), MissionConfig())
+    assert start_or_resume(again, Memory(GALLERY), TalkStats(), str(own), RUN, str(start))[0]
+    assert again.state == State.FINDING_RING
+
+
+@pytest.mark.parametrize(
+    "content, named",
+    [("{", "JSONDecodeError"), ('{"state": "DONE"}', "final"), ('{"state": "NAPPING"}', "NAPPING")],
+)
+def test_a_start_file_that_cannot_be_started_from_is_a_named_error(tmp_path, content, named):
+    start = tmp_path / "start.json"
+    start.write_text(content)
+    body = story_body()
+    with pytest.raises(ValueError, match=f"start_from {start} cannot be started from.*{named}"):
+        start_or_resume(Mission(body, MissionConfig()), body.memory, TalkStats(), "", RUN, str(start))

@@ -6,12 +6,15 @@
   <arg name="world" default="default"/>
   <!-- JSON file the brain keeps its state and memory in ("" = none). -->
   <arg name="memory_file" default=""/>
+  <!-- Benchmarks: a progress JSON to start the mission from (its state and memory; "" = the start). -->
+  <arg name="start_from" default=""/>
   <!-- Sim seconds before the mission is given up. -->
   <arg name="time_limit_s" default="900.0"/>
   <node pkg="brain" type="brain_node.py" name="brain" output="screen" respawn="true" respawn_delay="2">
     <rosparam command="load" file="$(find brain)/config/brain.yaml"/>
     <param name="world" value="$(arg world)"/>
     <param name="memory_file" value="$(arg memory_file)"/>
+    <param name="start_from" value="$(arg start_from)"/>
     <param name="time_limit_s" value="$(arg time_limit_s)"/>
   </node>
 </launch>

@@ -161,7 +161,12 @@ def main() -> None:
             save_progress(Path(memory_file), progress_data(mission, memory, run_id, body.stats.counts()))
 
     mission = Mission(body, load_config(MissionConfig, params), on_state=on_state)
-    resumed, why = start_or_resume(mission, memory, body.stats, memory_file, run_id)
+    try:
+        start_from = str(params.get("start_from", ""))
+        resumed, why = start_or_resume(mission, memory, body.stats, memory_file, run_id, start_from)
+    except ValueError as exc:
+        rospy.logfatal(f"brain: {exc}")
+        raise SystemExit(2) from exc
     body.log(why, warn=resumed)  # a respawned brain goes on where the killed one was
     body.wait_for_publishers(list(params["perception_topics"]), float(params["perception_timeout_s"]))
     rospy.sleep(float(params["start_delay_s"]))

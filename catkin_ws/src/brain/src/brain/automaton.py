@@ -207,12 +207,17 @@ class Mission:
         inspect: str | None = None,
         may_be: Callable[[str], bool] | None = None,
     ) -> tuple[bool, str]:
-        """Explore until `found()` (True at once if already known); (found, why not).
+        """Explore until `found()` (True at once if already known); (found, why not). A new
+        mission's robot first turns on the spot for the localiser (`localise`).
 
         Before each tour and after the last: with `inspect` (an object type), trusted
         objects of that type whose colour is still unknown are looked at from their
         approach points; with `may_be` (which face labels may be the one searched for),
         so are faces glimpsed but not yet trusted."""
+        if not self.localised:  # a new mission's first search, whichever state it starts in
+            self.localised = True
+            if not self.body.localise().success:
+                self.body.say("I could not turn around to find my bearings; I go on anyway.")
         last = ""
         for _ in range(self.config.wander_passes):
             if found():
@@ -472,11 +477,6 @@ class Mission:
 
     # ---- states ----------------------------------------------------------------
     def finding_gargamel(self) -> tuple[str, str]:
-        if not self.localised:
-            self.localised = True
-            result = self.body.localise()
-            if not result.success:
-                self.body.say("I could not turn around to find my bearings; I go on anyway.")
         gargamel = self.memory.gargamel_id()
         ok, why = self._wander_for(
             lambda: self.memory.gargamel() is not None, "Gargamel", may_be=lambda label: label == gargamel

@@ -123,16 +123,55 @@ def resume(mission: Mission, memory: Memory, progress: Progress) -> None:
     mission.deadline = progress.deadline
 
 
+def load_start(path: Path) -> tuple[Progress | None, str]:
+    """(a mission to start from, why) from `path`, a progress file of any launch or one written
+    by hand (bench/bench_manipulation.py: "state", "mission": {"woman"}, "memory"); the
+    mission gets a deadline of its own. Raises ValueError naming what is wrong with the file."""
+    path = Path(path)
+    try:
+        data = json.loads(path.read_text())
+        state = State(data["state"])
+        if state in FINAL_STATES:
+            raise ValueError(f"state {state.value} is final")
+        mission = dict(data.get("mission", {}))
+        return (
+            Progress(
+                state=state,
+                reason=str(data.get("reason", "")),
+                woman=mission.get("woman"),
+                localised=False,  # a new launch: the robot localises first
+                moved={},
+                unanswered={},
+                missed_stands={},
+                deadline=math.inf,
+                memory=dict(data.get("memory", {})),
+                questions={},
+            ),
+            f"starting at {state.value} from {path}",
+        )
+    except (OSError, ValueError, KeyError, TypeError, AttributeError) as exc:
+        raise ValueError(f"~start_from {path} cannot be started from ({type(exc).__name__}: {exc})") from exc
+
+
 def start_or_resume(
-    mission: Mission, memory: Memory, stats: TalkStats, memory_file: str, run_id: str
+    mission: Mission,
+    memory: Memory,
+    stats: TalkStats,
+    memory_file: str,
+    run_id: str,
+    start_from: str = "",
 ) -> tuple[bool, str]:
     """Go on where the brain that saved `memory_file` was (roslaunch respawned this one), or
-    start afresh: (whether it resumed, the line to log). The question counts go on too."""
-    if not memory_file:
-        return False, "brain: a new mission (no ~memory_file)"
-    progress, why = load_progress(Path(memory_file), run_id)
-    if progress is None:
-        return False, f"brain: a new mission ({why})"
-    resume(mission, memory, progress)
-    stats.restore(progress.questions)
-    return True, f"brain: {why} ({progress.reason}), deadline at sim {progress.deadline:.0f} s"
+    start afresh, at the state and with the memory of `start_from` if given (a benchmark's
+    mission picked up half-way): (whether it resumed, the line to log). The question counts
+    go on too."""
+    progress, why = load_progress(Path(memory_file), run_id) if memory_file else (None, "no ~memory_file")
+    if progress is not None:
+        resume(mission, memory, progress)
+        stats.restore(progress.questions)
+        return True, f"brain: {why} ({progress.reason}), deadline at sim {progress.deadline:.0f} s"
+    if start_from:
+        start, started_why = load_start(Path(start_from))
+        resume(mission, memory, start)
+        return False, f"brain: a new mission ({why}), {started_why}"
+    return False, f"brain: a new mission ({why})"
