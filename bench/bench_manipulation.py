@@ -120,6 +120,25 @@ def placements_of(seed: int) -> list[Placement]:
     return found
 
 
+def chosen_placements(first_seed: int, count: int) -> list[Placement]:
+    """The first `count` placements of the worlds from `first_seed` on."""
+    chosen, seed = [], first_seed
+    while len(chosen) < count:
+        chosen += placements_of(seed)[: count - len(chosen)]
+        seed += 1
+    return chosen
+
+
+def interleaved(placements: list[Placement]) -> list[Placement]:
+    """The placements taken in turn from each (task, kind of place), so that a bench stopped
+    early has measured every kind."""
+    groups: dict[tuple[str, str], list[Placement]] = defaultdict(list)
+    for placement in placements:
+        groups[(placement.task, placement.place)].append(placement)
+    queues = [groups[key] for key in sorted(groups)]
+    return [q[i] for i in range(max(map(len, queues), default=0)) for q in queues if i < len(q)]
+
+
 def start_near(world, grid, x: float, y: float) -> tuple[float, float, float] | None:
     """A free start START_DISTANCES_M from (x, y), with 0.35 m of room and the wells clear,
     whose line to the object is free but for its last 0.3 m, facing it; None if there is none."""
@@ -357,12 +376,7 @@ def main() -> int:
     out = args.out or (RESULTS.with_name("manipulation_map_shifted.json") if args.map_shifted else RESULTS)
     rows = json.loads(out.read_text())["rows"] if out.exists() else []
     done = {r["key"] for r in rows}
-    todo, seed = [], args.first_seed
-    while len(todo) + len(done) < args.placements:
-        todo += [p for p in placements_of(seed) if p.key not in done][
-            : args.placements - len(todo) - len(done)
-        ]
-        seed += 1
+    todo = [p for p in interleaved(chosen_placements(args.first_seed, args.placements)) if p.key not in done]
     print(f"[manipulation] {len(todo)} placements to run, {len(done)} already in {out}", flush=True)
     runs = Path(tempfile.mkdtemp(prefix="erazem-manipulation-"))
     for n, placement in enumerate(todo, 1):
