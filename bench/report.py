@@ -369,7 +369,39 @@ def movement_rows() -> list[Row]:
                 " `movement_detection.json`",
             )
         )
+    for name, label in (
+        ("manipulation.json", ""),
+        ("manipulation_map_shifted.json", ", maps shifted 5 cm, 1 deg"),
+    ):
+        bench = load(name)
+        if bench and bench["rows"]:
+            rows.append(manipulation_row(bench, label, name))
     return rows
+
+
+def manipulation_row(bench: dict, label: str, name: str) -> Row:
+    """bench_manipulation.py's figures: success per task and kind of place, misses, collisions."""
+    every = {(t["task"], t["place"]): t for t in bench["summary"]}
+    kinds = "; ".join(
+        f"{t['task']} {t['place']} {round(t['success'] * t['n'])}/{t['n']}"
+        for (task, place), t in sorted(every.items())
+        if place != "all"
+    )
+    whole = [every[(task, "all")] for task in ("toss", "pick") if (task, "all") in every]
+    n = sum(t["n"] for t in whole)
+    within_two = sum(t["within_two"] * t["n"] for t in whole) / n
+    tries = [t["s_per_attempt"] for t in whole if t["s_per_attempt"] is not None]
+    done = "" if bench["complete"] else " (incomplete)"
+    return Row(
+        "arm",
+        f"tosses and picks at hard placements{label}: within two tries; per kind; misses; collisions;"
+        " sim s per try",
+        f"{within_two:.3f} of {n}{done}; {kinds}; {sum(t['misses'] for t in whole)};"
+        f" {sum(t['collisions'] for t in whole)}; {span(tries, 0)}",
+        "`python3 bench/bench_manipulation.py" + (" --map-shifted`" if label else "`"),
+        f"generated seeds {bench['seeds'][0]}–{bench['seeds'][-1]}, hard cases forced, at {bench['commit']};"
+        f" `{name}`",
+    )
 
 
 def mission_rows() -> list[Row]:
@@ -775,7 +807,7 @@ PART_PAGES = {
     "simulator.md": ("simulator", "whole robot"),
     "navigation.md": ("localiser", "planner"),
     "perception.md": ("faces", "rings", "wells", "colours", "robustifier"),
-    "movement.md": ("movement", "exploration"),
+    "movement.md": ("movement", "exploration", "arm"),
     "brain.md": ("mission",),
     "faults.md": ("faults",),
     "speech.md": ("speech",),  # when its page has the markers
