@@ -84,6 +84,24 @@ def test_a_goal_just_behind_is_reached_backwards_without_turning_round():
     assert abs(robot.x + 0.08) < 0.02
 
 
+def test_the_step_back_from_a_toss_point_reverses_along_its_line_without_turning_round():
+    """Facing the well 0.35 m ahead, back to the approach point 0.3 m behind (facing the well):
+    no swing round (it stands beside the well), and quicker than two half turns."""
+    robot = Unicycle(0.0, 0.0, 0.0)
+    yaws = []
+    controller = FineApproach((-0.3, 0.0, 0.0), CONFIG, 0.0)
+    t, command = 0.0, controller.step(robot.pose, 0.0)
+    while not command.finished and t < 30.0:
+        for _ in range(CONTROL_EVERY):
+            robot.step(command.linear, command.angular, PHYSICS_DT)
+            t += PHYSICS_DT
+        yaws.append(abs(robot.yaw))
+        command = controller.step(robot.pose, t)
+    assert command.success, command.reason
+    assert max(yaws) < math.radians(10.0) and abs(robot.x + 0.3) < 0.02
+    assert t < 2 * math.pi / CONFIG.max_angular_rps, f"{t:.1f} s"
+
+
 def test_a_robot_that_cannot_move_reports_no_progress_before_the_time_out():
     robot = Unicycle(0.0, 0.0, 0.0, stuck=True)
     command, t = drive(robot, (0.5, 0.3, 1.0))

@@ -95,8 +95,10 @@ linear_gain: 1.0
 angular_gain: 2.0
 # rad: heading error above which the robot stops and turns on the spot
 drive_heading_tolerance_rad: 0.35
-# m: a goal this close and behind the robot is reached by driving backwards (no swing round)
-reverse_distance_m: 0.15
+# m: a goal this close and behind the robot is reached by driving backwards (no swing round):
+# the step back from a toss point to its approach point (0.25-0.4 m) reverses along the line it
+# came in on instead of turning round twice (12 s -> about 4 s in a gen_1021 mission)
+reverse_distance_m: 0.5
 # s: the whole fine approach fails after this long
 timeout_s: 40.0
 # s, m, rad: fails when the phase's error has not shrunk by min_progress in the window

@@ -39,7 +39,7 @@ class FineApproachConfig:
     linear_gain: float = 1.0
     angular_gain: float = 2.0
     drive_heading_tolerance_rad: float = math.radians(20.0)  # turn on the spot above this
-    reverse_distance_m: float = 0.15  # goals this close behind are reached backwards
+    reverse_distance_m: float = 0.5  # goals this close behind are reached backwards (a step back)
     timeout_s: float = 40.0
     no_progress_window_s: float = 3.0
     min_progress_m: float = 0.01
