@@ -450,6 +450,21 @@ def mission_rows() -> list[Row]:
                 f"{sweep.get('commit', '')}; `sweep.json`",
             )
         )
+    oracle = load("oracle.json")
+    if oracle and oracle["summary"]["median_ratio"] is not None:
+        done = [r for r in oracle["rows"] if r["ratio"] is not None]
+        rows.append(
+            Row(
+                "mission",
+                "oracle bound (a robot that knows where everything is: same planner speeds, measured"
+                " handling): oracle sim s; real / oracle, median",
+                f"{span([r['oracle_s'] for r in oracle['rows']], 0, 's')};"
+                f" {span([r['ratio'] for r in done], 2)} (median {oracle['summary']['median_ratio']:.2f})",
+                "`python3 bench/bench_oracle.py`",
+                f"the sweep's missions DONE ({worlds_text([r['world'].replace('gen:', 'gen_') for r in done])});"
+                " `oracle.json`",
+            )
+        )
     return rows
 
 

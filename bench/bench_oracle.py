@@ -1,0 +1,216 @@
+#!/usr/bin/env python3
+"""Oracle bound: the mission done by a robot that knows where everything is (issue 38).
+
+Per world, the same story as the real robot's (the world's people answer as they will): one
+localise turn, Gargamel, then the women who match his preferences nearest first by path, each
+asked her colour and shown to Gargamel; for the one he likes her well, her ring and her again,
+and on a refusal the next woman. Every leg is planned by the robot's own global planner on the
+world's static map and timed at the planner's cruise speeds (bench_movement's drive model:
+turn to the path, drive it, turn to the goal), to the poses the robot's own rules give: a
+face's approach point 0.6 m before it, a ring's 0.45 m off its wall, a well's 0.6 m out, and
+from there the fine approach to the toss and pick stands and back. What the robot does on
+arrival (talk, fine approach, arm, step back) costs what it cost the real robot (`HANDLING_S`, measured from the movement node's task times of a whole
+mission). So the oracle searches for nothing and never drives slower than the planner's
+limits: a lower bound on the mission's time, and the ratio of a real mission to it an upper
+bound on how much searching costs.
+
+    python3 bench/bench_oracle.py                                  # the worlds of sweep.json
+    python3 bench/bench_oracle.py --sweep /tmp/sweep.json --out /tmp/oracle.json
+
+Prints per world the oracle's time, the real mission's and their ratio; writes
+bench/results/oracle.json.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import statistics
+import sys
+from pathlib import Path
+
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path[:0] = [str(ROOT / "bench")]
+
+from bench_movement import NAV_CONFIG, DriveModel, drive_tour  # noqa: E402 - bench/ is on the path only now
+
+RESULTS = ROOT / "bench" / "results" / "oracle.json"
+SWEEP = ROOT / "bench" / "results" / "sweep.json"
+HANDLING_S = {  # sim s on arrival, from the movement node's task times of gen_1021's mission at 0dea595
+    "localise": 11.4,  # the start turn
+    "talk": 1.0,  # a question and its answer (text speech); Gargamel's picture adds show_image_settle_s
+    "show_picture": 0.5,
+    "toss": 21.6,  # fine approach 4.8, toss 5.0, step back 11.8
+    "pick": 15.5,  # fine approach 6.2, pick 4.8, step back 4.5
+    "offer": 5.0,
+    "drop": 5.0,  # a refused ring let go before the next woman's
+}
+FACE_APPROACH_M = 0.6  # face_detector.yaml approach_distance_m
+RING_APPROACH_M = 0.45  # ring_detector.yaml approach_distance_m, from the wall surface
+WELL_APPROACH_M = 0.6  # cylinder_detector.yaml approach_distance_m
+
+
+class Goal:
+    """A pose for drive_tour (x, y, yaw)."""
+
+    def __init__(self, x: float, y: float, yaw: float) -> None:
+        self.x, self.y, self.yaw = x, y, yaw
+
+
+def face_pose(person) -> Goal:
+    x = person.x + FACE_APPROACH_M * math.cos(person.yaw)
+    y = person.y + FACE_APPROACH_M * math.sin(person.yaw)
+    return Goal(x, y, math.remainder(person.yaw + math.pi, math.tau))
+
+
+def out_from(grid, x: float, y: float, distance: float, towards: tuple[float, float]) -> Goal:
+    """The free pose `distance` from (x, y) with the most room, nearest `towards` among equals, facing it."""
+    best = None
+    for k in range(36):
+        angle = k * math.pi / 18
+        px, py = x + distance * math.cos(angle), y + distance * math.sin(angle)
+        if not grid.has_room(px, py, 0.2):
+            continue
+        score = (round(float(grid.clearance(px, py)), 1), -math.dist((px, py), towards))
+        if best is None or score > best[0]:
+            best = (score, Goal(px, py, math.atan2(y - py, x - px)))
+    if best is None:
+        raise ValueError(f"no approach point with room {distance} m from ({x:.2f}, {y:.2f})")
+    return best[1]
+
+
+def story_stops(world, grid, leg_time) -> list[tuple[str, list[Goal], float]]:
+    """(what, poses to drive to, handling s on arrival) of the oracle's mission, in order; the
+    handling of a well or ring includes the fine approach to its stand and the step back."""
+    gargamel = world.gargamel
+    prefs = gargamel.preferences or {}
+    matching = [
+        w
+        for w in world.women
+        if w.hair_colour == prefs.get("hair_colour") and w.hairstyle == prefs.get("hairstyle")
+    ]
+    stops = [("Gargamel", [face_pose(gargamel)], HANDLING_S["talk"])]
+    here = (stops[-1][1][-1].x, stops[-1][1][-1].y)
+    holding = False
+    while matching:
+        woman = min(matching, key=lambda w: leg_time(here, face_pose(w)))
+        matching.remove(woman)
+        stops.append((f"{woman.id} (colour)", [face_pose(woman)], HANDLING_S["talk"]))
+        stops.append(
+            ("Gargamel (picture)", [face_pose(gargamel)], HANDLING_S["talk"] + HANDLING_S["show_picture"])
+        )
+        here = (stops[-1][1][-1].x, stops[-1][1][-1].y)
+        if woman.id not in gargamel.likes:
+            continue
+        well = next(c for c in world.cylinders if c.colour == woman.favourite_colour)
+        ring = next(r for r in world.rings if r.colour == woman.favourite_colour)
+        well_in = out_from(grid, well.x, well.y, WELL_APPROACH_M, here)
+        drop = HANDLING_S["drop"] if holding else 0.0
+        stops.append((f"{well.colour} well", [well_in], HANDLING_S["toss"] + drop))
+        ring_in = out_from(grid, ring.x, ring.y, RING_APPROACH_M - 0.1, (well_in.x, well_in.y))
+        stops.append((f"{ring.colour} ring", [ring_in], HANDLING_S["pick"]))
+        stops.append((f"{woman.id} (ring)", [face_pose(woman)], HANDLING_S["offer"] + HANDLING_S["talk"]))
+        holding = True
+        here = (stops[-1][1][-1].x, stops[-1][1][-1].y)
+        if woman.will_marry:
+            return stops
+    raise ValueError(f"{world.name}: no woman who matches marries Gargamel")
+
+
+def oracle_mission(world) -> dict:
+    """The oracle's stops, drive and handling seconds and total for `world`."""
+    from erazem_ros.params import load_config
+    from erazem_world.maps import world_occupancy
+    from navigation.costmap import Costmap, CostmapConfig
+    from navigation.global_planner import GlobalPlanner, PlannerConfig
+
+    params = yaml.safe_load(NAV_CONFIG.read_text())
+    model = DriveModel(params["max_linear"], params["max_angular"], params["lookahead"])
+    grid = world_occupancy(world)
+    costmap = Costmap(grid, load_config(CostmapConfig, params))
+    costmap.refresh()
+    planner = GlobalPlanner(load_config(PlannerConfig, params))
+
+    def leg_time(here: tuple[float, float], goal: Goal) -> float:
+        return float(drive_tour(planner, costmap, (*here, 0.0), [goal], model).poses[-1, 0])
+
+    stops = story_stops(world, grid, leg_time)
+    drive = drive_tour(
+        planner,
+        costmap,
+        (world.robot.x, world.robot.y, world.robot.yaw),
+        [g for _, goals, _ in stops for g in goals],
+        model,
+    )
+    if drive.failed_goals:
+        raise ValueError(
+            f"{world.name}: the planner found no path to {drive.failed_goals} of the oracle's stops"
+        )
+    drive_s = float(drive.poses[-1, 0])
+    handling_s = HANDLING_S["localise"] + sum(h for _, _, h in stops)
+    return {
+        "stops": [what for what, _, _ in stops],
+        "path_m": round(drive.path_m, 1),
+        "drive_s": round(drive_s, 1),
+        "handling_s": round(handling_s, 1),
+        "oracle_s": round(drive_s + handling_s, 1),
+    }
+
+
+def world_of(spec: str):
+    """A sweep row's world: `default`, a path, or gen:SEED (its hard-case features drawn, as the sweep)."""
+    from erazem_world import load_world, parse_world
+    from erazem_world.generator import generate_world_data
+    from erazem_world.world import WORLDS_DIR
+
+    if spec.startswith("gen:"):
+        seed = int(spec[4:])
+        path = WORLDS_DIR / f"gen_{seed}.yaml"  # photographs are found as worlds/ holds them
+        return parse_world(generate_world_data(seed, path, "draw"), path)
+    return load_world(spec)
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument(
+        "--sweep", type=Path, nargs="+", default=[SWEEP], help="sweep results whose missions to compare"
+    )
+    parser.add_argument("--out", type=Path, default=RESULTS)
+    args = parser.parse_args()
+    rows = []
+    for sweep_file in args.sweep:
+        for mission in json.loads(sweep_file.read_text())["missions"]:
+            if mission.get("fault", "none") != "none":
+                continue
+            oracle = oracle_mission(world_of(mission["world"]))
+            real = mission["sim_s"] if mission["result"] == "DONE" else None
+            rows.append(
+                {
+                    "world": mission["world"],
+                    "commit": mission.get("commit"),
+                    "result": mission["result"],
+                    "real_s": real,
+                    **oracle,
+                    "ratio": round(real / oracle["oracle_s"], 2) if real else None,
+                }
+            )
+            ratio = f"{rows[-1]['ratio']:.2f}" if real else "-"
+            print(
+                f"{mission['world']:10s} oracle {oracle['oracle_s']:6.1f} s (drive {oracle['drive_s']:5.1f}, "
+                f"{oracle['path_m']:5.1f} m)  real {real if real else mission['result']!s:>7}  x {ratio}"
+            )
+    ratios = [r["ratio"] for r in rows if r["ratio"] is not None]
+    summary = {"median_ratio": statistics.median(ratios) if ratios else None, "missions": len(rows)}
+    print(f"median real / oracle: {summary['median_ratio']} over {len(ratios)} missions DONE")
+    args.out.write_text(
+        json.dumps({"handling_s": HANDLING_S, "summary": summary, "rows": rows}, indent=1) + "\n"
+    )
+    print(f"wrote {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
