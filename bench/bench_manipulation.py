@@ -15,7 +15,8 @@ brain starts at FINDING_CYLINDER (FINDING_RING, after a coin was tossed) for a w
 colour (`~start_from`, brain.progress.load_start). So the robot localises, trusts the object,
 chooses its stand, measures it again from the approach point and tosses or picks, with every
 retry the brain makes (misses measured again, stands elsewhere). The run ends at the simulator's
-`coin_tossed` / `ring_picked` of that colour, when the brain gives up, or at `--time-limit`.
+`coin_tossed` / `ring_picked` of that colour once the robot has stepped back out (the brain
+leaves the approaching state), when the brain gives up, or at the time limit.
 
 Prints, per kind of placement, the success rate (first try, within two), the time from trusting
 the object to the event per attempt, misses, collisions and the reason of every failure; writes
@@ -221,11 +222,24 @@ def run_one(placement: Placement, out: Path, launch_extra: dict) -> dict:
         def done() -> bool:
             return any(e.get("event") == wanted and e.get("colour") == placement.colour for e in watch.events)
 
+        def stepping_back() -> bool:
+            """Still at the object after the event (the step back out, where it may touch something)."""
+            return watch.state == APPROACH_STATE[placement.task] and rospy.get_time() < event_time() + 30.0
+
+        def event_time() -> float:
+            return next(
+                float(e["time"])
+                for e in watch.events
+                if e.get("event") == wanted and e.get("colour") == placement.colour
+            )
+
         while time.monotonic() - started < WALL_LIMIT_S and launch.alive() and watch.state != "FAILED":
             task = watch.movement_task
             if task and task.get("kind") == TASK_OF[placement.task]:
                 attempts.setdefault(int(task["id"]), rospy.get_time())
-            if done() or rospy.get_time() > TIME_LIMIT_S + 30.0:
+            if done() and not stepping_back():
+                break
+            if rospy.get_time() > TIME_LIMIT_S + 30.0:
                 break
             time.sleep(0.2)
         localisation.stop()
