@@ -142,6 +142,18 @@ def test_the_second_opinion_keeps_a_clear_answer_sure(tmp_path):
     assert "red" in heard.text.split() and heard.confidence >= 0.65, heard
 
 
+def test_a_high_voice_is_decoded_warped_first_and_a_low_one_plain_first(tmp_path):
+    from erazem_voice.voices import DEFAULT_VOICES, synthesise
+
+    warped = Recogniser(RecogniserConfig(second_opinion_warp=1.3, warp_above_hz=160.0), tmp_path)
+    high = synthesise("I love red", DEFAULT_VOICES["woman"][1])  # en-us+f3
+    low = synthesise("I love red", DEFAULT_VOICES["gargamel"][0])  # en-us+m3
+    assert warped._decoders_for(high.astype(np.int16), SAMPLE_RATE) == (warped.second, warped.decoder)
+    assert warped._decoders_for(low.astype(np.int16), SAMPLE_RATE) == (warped.decoder, warped.second)
+    heard = warped.recognise(high, topic="colour")
+    assert "red" in heard.text.split(), heard
+
+
 def test_the_recogniser_is_sure_of_clear_answers_and_unsure_of_a_mumble(recogniser):
     from speech_eval import noisy
 

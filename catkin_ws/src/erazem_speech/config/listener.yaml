@@ -41,6 +41,12 @@ unsure_confidence: 0.3
 # decoding time (docs/speech.md).
 second_opinion_warp: 1.3
 disagreement_confidence: 0.5
+# a voice whose median pitch (erazem_speech.pitch) is at or above this many Hz is decoded with the
+# warped front end first and the plain one as the second opinion (0: the plain one always first).
+# Men speak at about 85-155 Hz, women at 165-255: at 190 Hz the higher women's voices are warped
+# (of the simulator's, f1, f2, f3, f5; f4 speaks at 180). Measured at 20 dB, seeds 1 and 2: the sim's
+# answers ending on a wrong value 5 of 352 -> 1 of 352, first try right 0.78 -> 0.82 (docs/speech.md).
+warp_above_hz: 190.0
 unsure_topic: /speech/heard_unsure
 # publish "" when nothing was recognised or its confidence is below unsure_confidence (the brain
 # then asks again at once)

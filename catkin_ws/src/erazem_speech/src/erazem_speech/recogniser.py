@@ -27,6 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from erazem_speech import vocabulary
+from erazem_speech.pitch import median_pitch_hz
 from erazem_voice.audio import SAMPLE_RATE, check_audio, to_int16
 
 MODES = ("generic", "grammar", "keywords", "domain_lm")
@@ -61,6 +62,7 @@ class RecogniserConfig:
     topic_models: bool = True  # domain_lm: one model per question topic as well
     second_opinion_warp: float = 1.3  # > 0: a second decode with this vocal-tract warp (0: none)
     disagreement_confidence: float = 0.5  # the most confidence when the two decodes' values differ
+    warp_above_hz: float = 190.0  # > 0: a voice pitched this high is decoded warped first (0: never)
 
     def __post_init__(self) -> None:
         if self.mode not in MODES:
@@ -184,17 +186,28 @@ class Recogniser:
         check_audio(samples, rate)
         pcm = samples if samples.dtype == np.int16 else to_int16(samples)
         start = time.perf_counter()
-        text, words = self._decode(self.decoder, pcm, topic)
+        first, second = self._decoders_for(pcm, rate)
+        text, words = self._decode(first, pcm, topic)
         confidence = answer_confidence(words, self.answer_words) if text else 0.0
-        if self.second is not None and text:
+        if second is not None and text:
             # vocal-tract length normalisation for high voices: where the two decodes hear different
             # values ("red" / "green" in en-us+f3), neither is sure
-            _, other = self._decode(self.second, pcm, topic)
+            _, other = self._decode(second, pcm, topic)
             if not same_values(words, other, self.answer_words):
                 confidence = min(confidence, self.config.disagreement_confidence)
         return Recognition(
             text=text, seconds=time.perf_counter() - start, audio_s=len(pcm) / rate, confidence=confidence
         )
+
+    def _decoders_for(self, pcm: np.ndarray, rate: int) -> tuple:
+        """(the decoder whose words are taken, the second opinion or None): the warped one first
+        for a voice pitched at or above `warp_above_hz` (a short vocal tract), else the plain one."""
+        if self.second is None or self.config.warp_above_hz <= 0.0:
+            return self.decoder, self.second
+        pitch = median_pitch_hz(pcm, rate)
+        if pitch is not None and pitch >= self.config.warp_above_hz:
+            return self.second, self.decoder
+        return self.decoder, self.second
 
     def _decode(self, decoder, pcm: np.ndarray, topic: str | None) -> tuple[str, list[tuple[str, float]]]:
         """(the recognised text, its words with their posteriors) of one decoder."""
