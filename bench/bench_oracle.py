@@ -39,12 +39,12 @@ from bench_movement import NAV_CONFIG, DriveModel, drive_tour  # noqa: E402 - be
 
 RESULTS = ROOT / "bench" / "results" / "oracle.json"
 SWEEP = ROOT / "bench" / "results" / "sweep.json"
-HANDLING_S = {  # sim s on arrival, from the movement node's task times of gen_1021's mission at 0dea595
-    "localise": 11.4,  # the start turn
+HANDLING_S = {  # sim s on arrival, from the movement node's task times of the default world's mission at 90512cf
+    "localise": 8.6,  # the start turn
     "talk": 1.0,  # a question and its answer (text speech); Gargamel's picture adds show_image_settle_s
     "show_picture": 0.5,
-    "toss": 21.6,  # fine approach 4.8, toss 5.0, step back 11.8
-    "pick": 15.5,  # fine approach 6.2, pick 4.8, step back 4.5
+    "toss": 13.4,  # fine approach 4.7, toss 5.0, step back 3.7 (reversed)
+    "pick": 15.4,  # fine approach 5.9, pick 4.8, step back 4.7
     "offer": 5.0,
     "drop": 5.0,  # a refused ring let go before the next woman's
 }
