@@ -7,8 +7,8 @@ asked her colour and shown to Gargamel; for the one he likes her well, her ring 
 and on a refusal the next woman. Every leg is planned by the robot's own global planner on the
 world's static map and timed at the planner's cruise speeds (bench_movement's drive model:
 turn to the path, drive it, turn to the goal), to the poses the robot's own rules give: a
-face's approach point 0.6 m before it, a ring's 0.45 m off its wall, a well's 0.6 m out, and
-from there the fine approach to the toss and pick stands and back. What the robot does on
+face's approach point 0.6 m before it, the ring and cylinder detectors' own approach points
+(ring_detector.approach, cylinder_detector.detector.approach_point) and from there the fine approach to the toss and pick stands and back. What the robot does on
 arrival (talk, fine approach, arm, step back) costs what it cost the real robot (`HANDLING_S`, measured from the movement node's task times of a whole
 mission). So the oracle searches for nothing and never drives slower than the planner's
 limits: a lower bound on the mission's time, and the ratio of a real mission to it an upper
@@ -30,6 +30,7 @@ import statistics
 import sys
 from pathlib import Path
 
+import numpy as np
 import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -49,8 +50,6 @@ HANDLING_S = {  # sim s on arrival, from the movement node's task times of the d
     "drop": 5.0,  # a refused ring let go before the next woman's
 }
 FACE_APPROACH_M = 0.6  # face_detector.yaml approach_distance_m
-RING_APPROACH_M = 0.45  # ring_detector.yaml approach_distance_m, from the wall surface
-WELL_APPROACH_M = 0.6  # cylinder_detector.yaml approach_distance_m
 
 
 class Goal:
@@ -66,20 +65,51 @@ def face_pose(person) -> Goal:
     return Goal(x, y, math.remainder(person.yaw + math.pi, math.tau))
 
 
-def out_from(grid, x: float, y: float, distance: float, towards: tuple[float, float]) -> Goal:
-    """The free pose `distance` from (x, y) with the most room, nearest `towards` among equals, facing it."""
-    best = None
-    for k in range(36):
-        angle = k * math.pi / 18
-        px, py = x + distance * math.cos(angle), y + distance * math.sin(angle)
-        if not grid.has_room(px, py, 0.2):
-            continue
-        score = (round(float(grid.clearance(px, py)), 1), -math.dist((px, py), towards))
-        if best is None or score > best[0]:
-            best = (score, Goal(px, py, math.atan2(y - py, x - px)))
-    if best is None:
-        raise ValueError(f"no approach point with room {distance} m from ({x:.2f}, {y:.2f})")
-    return best[1]
+def detector_config(package: str) -> dict:
+    return yaml.safe_load((ROOT / "catkin_ws" / "src" / package / "config" / f"{package}.yaml").read_text())
+
+
+def ring_pose(grid, ring, here: tuple[float, float]) -> Goal:
+    """The ring detector's own approach point for `ring` seen from `here` (ring_detector.approach)."""
+    from ring_detector.approach import ring_approach
+
+    c = detector_config("ring_detector")
+    pose = ring_approach(
+        grid,
+        (ring.x, ring.y),
+        here,
+        c["approach_distance_m"],
+        c["wall_search_radius_m"],
+        c["max_blocked_m"],
+        c["robot_radius_m"],
+        c["max_ring_distance_m"],
+    )
+    if pose is None:
+        raise ValueError(f"no approach point for the {ring.colour} ring")
+    return Goal(*pose)
+
+
+def well_pose(grid, well, here: tuple[float, float], wells: list[tuple[float, float]]) -> Goal:
+    """The cylinder detector's own approach point for `well` seen from `here` (its approach_point)."""
+    from cylinder_detector.detector import approach_point
+
+    c = detector_config("cylinder_detector")
+    others = np.array([w for w in wells if w != (well.x, well.y)]).reshape(-1, 2)
+    point = approach_point(
+        grid,
+        (well.x, well.y),
+        here,
+        c["approach_distance_m"],
+        c["approach_clearance_m"],
+        c["max_push_m"],
+        turn_step_deg=c["approach_turn_step_deg"],
+        max_turn_deg=c["approach_max_turn_deg"],
+        other_wells=others,
+        well_radius=well.radius,
+    )
+    if point is None:
+        raise ValueError(f"no approach point for the {well.colour} well")
+    return Goal(point[0], point[1], math.atan2(well.y - point[1], well.x - point[0]))
 
 
 def story_stops(world, grid, leg_time) -> list[tuple[str, list[Goal], float]]:
@@ -107,10 +137,10 @@ def story_stops(world, grid, leg_time) -> list[tuple[str, list[Goal], float]]:
             continue
         well = next(c for c in world.cylinders if c.colour == woman.favourite_colour)
         ring = next(r for r in world.rings if r.colour == woman.favourite_colour)
-        well_in = out_from(grid, well.x, well.y, WELL_APPROACH_M, here)
+        well_in = well_pose(grid, well, here, [(c.x, c.y) for c in world.cylinders])
         drop = HANDLING_S["drop"] if holding else 0.0
         stops.append((f"{well.colour} well", [well_in], HANDLING_S["toss"] + drop))
-        ring_in = out_from(grid, ring.x, ring.y, RING_APPROACH_M - 0.1, (well_in.x, well_in.y))
+        ring_in = ring_pose(grid, ring, (well_in.x, well_in.y))
         stops.append((f"{ring.colour} ring", [ring_in], HANDLING_S["pick"]))
         stops.append((f"{woman.id} (ring)", [face_pose(woman)], HANDLING_S["offer"] + HANDLING_S["talk"]))
         holding = True
