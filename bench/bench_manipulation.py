@@ -219,38 +219,33 @@ def run_one(placement: Placement, out: Path, launch_extra: dict) -> dict:
         localisation = LocalisationErrors(rospy, watch)
         attempts: dict[int, float] = {}  # arm task id -> sim s it was first seen
 
-        def done() -> bool:
-            return any(e.get("event") == wanted and e.get("colour") == placement.colour for e in watch.events)
-
-        def stepping_back() -> bool:
-            """Still at the object after the event (the step back out, where it may touch something)."""
-            return watch.state == APPROACH_STATE[placement.task] and rospy.get_time() < event_time() + 30.0
-
-        def event_time() -> float:
+        def event_time() -> float | None:
+            """Sim s of the simulator's event for this placement (its task, its colour), if it came."""
             return next(
-                float(e["time"])
-                for e in watch.events
-                if e.get("event") == wanted and e.get("colour") == placement.colour
+                (
+                    float(e["time"])
+                    for e in list(watch.events)
+                    if e.get("event") == wanted and e.get("colour") == placement.colour
+                ),
+                None,
             )
+
+        def stepping_back(event_t: float) -> bool:
+            """Still at the object after the event (the step back out, where it may touch something)."""
+            return watch.state == APPROACH_STATE[placement.task] and rospy.get_time() < event_t + 30.0
 
         while time.monotonic() - started < WALL_LIMIT_S and launch.alive() and watch.state != "FAILED":
             task = watch.movement_task
             if task and task.get("kind") == TASK_OF[placement.task]:
                 attempts.setdefault(int(task["id"]), rospy.get_time())
-            if done() and not stepping_back():
+            event_t = event_time()
+            if event_t is not None and not stepping_back(event_t):
                 break
             if rospy.get_time() > TIME_LIMIT_S + 30.0:
                 break
             time.sleep(0.2)
         localisation.stop()
-        event_t = next(
-            (
-                float(e["time"])
-                for e in watch.events
-                if e.get("event") == wanted and e.get("colour") == placement.colour
-            ),
-            None,
-        )
+        event_t = event_time()
         approached = watch.first_entered((APPROACH_STATE[placement.task],))
         at_arm = [
             min(localisation.errors, key=lambda s: abs(s[0] - t))[1]

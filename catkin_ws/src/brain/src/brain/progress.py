@@ -123,7 +123,7 @@ def resume(mission: Mission, memory: Memory, progress: Progress) -> None:
     mission.deadline = progress.deadline
 
 
-def load_start(path: Path) -> tuple[Progress | None, str]:
+def load_start(path: Path) -> tuple[Progress, str]:
     """(a mission to start from, why) from `path`, a progress file of any launch or one written
     by hand (bench/bench_manipulation.py: "state", "mission": {"woman"}, "memory"); the
     mission gets a deadline of its own. Raises ValueError naming what is wrong with the file."""
