@@ -154,8 +154,10 @@ def run_one(fault: Fault, world_name: str, seed: int, out: Path) -> dict:
     from launcher import RosMaster, final_task_args
 
     from erazem_world import load_world
+    from face_detector.node_config import prepare_recogniser
 
     world = load_world(world_name)
+    prepare_recogniser(world)  # a new gallery is trained before the clock starts, as make run does
     master = RosMaster(sim_time=True, log_dir=out / "ros_logs").start()
     os.environ.update(ROS_MASTER_URI=master.uri, ROS_IP="127.0.0.1", ROS_LOG_DIR=str(master.log_dir))
     started, result = time.monotonic(), {"fault": fault.name, "world": world.name, "seed": seed}

@@ -194,9 +194,11 @@ def run_one(placement: Placement, out: Path, launch_extra: dict) -> dict:
     from launcher import RosMaster, final_task_args
 
     from erazem_world.loader import load_world
+    from face_detector.node_config import prepare_recogniser
 
     world_path, start_file = prepare(placement, out)
     world = load_world(world_path)
+    prepare_recogniser(world)  # a new gallery is trained before the clock starts, as make run does
     master = RosMaster(sim_time=True, log_dir=out / "ros_logs").start()
     os.environ.update(ROS_MASTER_URI=master.uri, ROS_IP="127.0.0.1", ROS_LOG_DIR=str(master.log_dir))
     started, wanted = time.monotonic(), EVENT_OF[placement.task]

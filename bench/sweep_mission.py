@@ -119,6 +119,7 @@ def mission_row(summary: dict, world) -> dict:
         "stop_reason": summary.get("stop_reason"),
         "last_state": states[-2][1] if len(states) > 1 else None,
         "sim_s": sim,
+        "brain_start_s": round(states[0][0], 1) if states else None,  # sim s the robot spent starting up
         "real_time_factor": round(sim / summary["wall_duration_s"], 2)
         if summary.get("wall_duration_s")
         else None,

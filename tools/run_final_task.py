@@ -295,6 +295,13 @@ def main() -> int:
     out = args.out or ROOT / "runs" / f"{time.strftime('%Y%m%d-%H%M%S')}-{world.name}"
     out.mkdir(parents=True, exist_ok=True)
     print(f"[run] world {world.path} -> run folder {out}", flush=True)
+    from face_detector.node_config import prepare_recogniser
+
+    try:  # before the simulator's clock starts: a new gallery's training is not mission time
+        print(f"[run] {prepare_recogniser(world)}", flush=True)
+    except (OSError, ValueError, RuntimeError) as exc:
+        print(f"make run: cannot build the face recogniser for world {world.name!r}: {exc}", file=sys.stderr)
+        return 2
     interactive = sys.stdin.isatty()
     print(
         f"[run] the mission ends in DONE or FAILED, or after {args.time_limit:.0f} sim s; answers the robot"

@@ -66,3 +66,21 @@ def test_a_crop_becomes_an_rgb8_image_with_the_frame_header():
     msg = crop_msg(crop)
     assert (msg.height, msg.width, msg.encoding) == (2, 3, "rgb8")
     assert bytes(msg.data) == np.ascontiguousarray(crop).tobytes()
+
+
+def test_a_launcher_prepares_the_very_recogniser_the_node_then_loads_from_its_cache(tmp_path):
+    from erazem_world import load_world
+    from face_detector.node_config import prepare_recogniser, recognition
+
+    world = load_world("tests/worlds/mission_room.yaml")
+    config_path = tmp_path / "face_detector.yaml"
+    config_path.write_text(yaml.safe_dump({**YAML, "svm_cache_dir": str(tmp_path / "cache")}))
+    assert " trained in " in prepare_recogniser(world, config_path)
+    assert len(list((tmp_path / "cache").glob("face_svm_*.pkl"))) == 1
+    node_config = load_config(
+        FaceDetectorConfig, {**YAML, "world": str(world.path), "svm_cache_dir": str(tmp_path / "cache")}
+    )
+    found = recognition(node_config, world)
+    assert " loaded from cache " in found.log_line
+    if found.remote is not None:
+        found.remote.close()

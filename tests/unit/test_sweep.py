@@ -203,3 +203,16 @@ def test_a_trusted_object_with_no_true_one_near_is_counted_false():
     ]
     assert check["unlabelled_trusted"] == ["ring unknown at (1.02, -1.85)"]
     assert check["trusted_error_max_m"] == pytest.approx(0.04, abs=0.005)
+
+
+def test_a_missions_row_says_how_long_the_robot_took_to_start_and_each_state_lasted():
+    from sweep_mission import mission_row
+
+    from erazem_world import load_world
+
+    world = load_world(REPO_ROOT / "tests" / "worlds" / "mission_room.yaml")
+    states = [[2.1, "FINDING_GARGAMEL"], [30.0, "APPROACHING_GARGAMEL"], [40.5, "FAILED"]]
+    summary = {"result": "FAILED", "why": "time limit", "states": states, "sim_duration_s": 41.0}
+    row = mission_row(summary, world)
+    assert row["brain_start_s"] == 2.1 and row["last_state"] == "APPROACHING_GARGAMEL"
+    assert row["time_per_state_s"] == {"FINDING_GARGAMEL": pytest.approx(27.9), "APPROACHING_GARGAMEL": 10.5}

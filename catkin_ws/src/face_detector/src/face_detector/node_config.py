@@ -8,7 +8,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Literal
 
+import yaml
+
 from erazem_geometry.views import ViewGateConfig
+from erazem_ros.params import load_config
 from erazem_world.gallery import face_gallery
 from erazem_world.world import World
 from face_detector.detection import HaarFaceDetector, HaarParams
@@ -17,6 +20,8 @@ from face_detector.embedding import DEFAULT_MODEL_PATH
 from face_detector.pipeline import FacePipeline, PipelineParams
 from face_detector.recognition import RecogniserSettings, load_or_train
 from face_detector.throttle import EmbeddingQueue, FaceTracks, RemoteEmbedder
+
+DEFAULT_CONFIG_PATH = Path(__file__).resolve().parents[2] / "config" / "face_detector.yaml"
 
 
 @dataclass(frozen=True)
@@ -118,8 +123,18 @@ class Recognition:
     queue: EmbeddingQueue | None = None
 
 
-def recognition(config: FaceDetectorConfig, world: World) -> Recognition:
-    """Load the world's recogniser from its cache or train it, and build the pipeline around it."""
+@dataclass
+class WorldRecogniser:
+    """A world's recogniser, the embedder it was built with, and the start-up line saying how."""
+
+    kind: str
+    embedder: object
+    recogniser: object
+    log_line: str
+
+
+def world_recogniser(config: FaceDetectorConfig, world: World) -> WorldRecogniser:
+    """Load the world's recogniser from its cache, or train (and cache) it from the gallery."""
     kind = choose_recogniser(config.recogniser, world.people)
     embedder = make_embedder(kind, str(config.model()), config.torch_threads)
     started = time.monotonic()
@@ -127,6 +142,21 @@ def recognition(config: FaceDetectorConfig, world: World) -> Recognition:
     recogniser, cached = load_or_train(gallery, embedder, config.cache_dir())
     seconds = time.monotonic() - started
     line = recogniser_line(kind, world.name, len(recogniser.labels), cached, seconds, recogniser.threshold)
+    return WorldRecogniser(kind, embedder, recogniser, line)
+
+
+def prepare_recogniser(world: World, config_path: Path = DEFAULT_CONFIG_PATH) -> str:
+    """Build and cache the recogniser the node will load for `world` (with the node's own
+    config/face_detector.yaml), so a launcher can train before the simulator's clock starts and a
+    mission's time is not spent waiting for it; the start-up line, as the node would log it."""
+    params = {**yaml.safe_load(Path(config_path).read_text()), "world": str(world.path)}
+    return world_recogniser(load_config(FaceDetectorConfig, params), world).log_line
+
+
+def recognition(config: FaceDetectorConfig, world: World) -> Recognition:
+    """Load the world's recogniser from its cache or train it, and build the pipeline around it."""
+    found = world_recogniser(config, world)
+    kind, embedder, recogniser, line = found.kind, found.embedder, found.recogniser, found.log_line
     detector, params = HaarFaceDetector(config.haar()), config.pipeline()
     if kind == "cnn":
         return Recognition(FacePipeline(detector, params, embedder, recogniser), recogniser, None, line)
