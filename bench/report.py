@@ -292,6 +292,22 @@ def perception_rows() -> list[Row]:
                 "generated worlds 21–23 (held out); `colours.json`",
             )
         )
+    detect = load("detectability.json")
+    if detect:
+        rows.append(
+            Row(
+                "detectability",
+                f"where one frame detects it in >= {detect['envelope_rate']:.0%} of views: range from the robot"
+                " (m), most degrees off the normal",
+                "; ".join(
+                    f"{kind}s {part['envelope']['min_range_m']}–{part['envelope']['max_range_m']}"
+                    + (f", {part['envelope']['max_angle_deg']:.0f}°" if kind != "well" else ", all round")
+                    for kind, part in detect["kinds"].items()
+                ),
+                "`python3 bench/bench_detectability.py`",
+                f"{worlds_text(detect['worlds'])}, {detect['views']} views at {detect['camera']}; `detectability.json`",
+            )
+        )
     robust = load("robustifier.json")
     if robust:
         live = robust["live"]
@@ -560,6 +576,7 @@ RESULTS_PAGE_ONLY = {
     ("localiser", "update time"),
     ("robustifier", ""),
     ("exploration", ""),
+    ("detectability", ""),
 }
 
 
@@ -693,6 +710,35 @@ def recognition_table(results: dict) -> str:
     return "\n".join(lines)
 
 
+def detectability_table(results: dict) -> str:
+    """Per kind and range: detected (named) per angle; faces also the Haar box edge in pixels."""
+    lines = []
+    for kind, part in results["kinds"].items():
+        angles = sorted({r["angle_deg"] for r in part["rows"]})
+        head = (
+            "| range m | " + " | ".join(f"{a:.0f}°" if kind != "well" else "all round" for a in angles) + " |"
+        )
+        lines += ["", f"{kind}s: detected (named right){', Haar box px' if kind == 'face' else ''}", "", head]
+        lines.append("| --- |" + " --- |" * len(angles))
+        for distance in sorted({r["range_m"] for r in part["rows"]}):
+            cells = []
+            for angle in angles:
+                row = next(
+                    (r for r in part["rows"] if (r["range_m"], r["angle_deg"]) == (distance, angle)), None
+                )
+                if row is None:
+                    cells.append("–")
+                    continue
+                text = f"{row['detected']:.2f}"
+                if row["named_right"] is not None:
+                    text += f" ({row['named_right']:.2f})"
+                if row["face_box_px"] is not None:
+                    text += f", {row['face_box_px']}"
+                cells.append(text)
+            lines.append(f"| {distance} | " + " | ".join(cells) + " |")
+    return "\n".join(lines[1:])
+
+
 def colours_table(results: dict) -> str:
     lines = [
         "| classifier | space | rings | wells | dim rings | dim wells |",
@@ -775,6 +821,20 @@ def results_page(rows: list[Row]) -> str:
             "",
             recognition_table(recognition),
         ]
+    detect = load("detectability.json")
+    if detect:
+        parts += [
+            "",
+            "## Detectability",
+            "",
+            f"`python3 bench/bench_detectability.py`: one frame at each range (from the robot's centre) and angle"
+            f" off the object's normal (a well: all round it), {detect['camera']}, on {worlds_text(detect['worlds'])};"
+            " detected: share of clear views with a detection within 0.3 m; named: of those, the right person or"
+            f" colour; frames to trust: the robustifier's {detect['robustifier_threshold']} detections at that rate"
+            " ([perception.md](perception.md#detectability)).",
+            "",
+            detectability_table(detect),
+        ]
     colours = load("colours.json")
     if colours:
         parts += [
@@ -821,7 +881,7 @@ def with_table(readme: str, rows: list[Row]) -> str:
 PART_PAGES = {
     "simulator.md": ("simulator", "whole robot"),
     "navigation.md": ("localiser", "planner"),
-    "perception.md": ("faces", "rings", "wells", "colours", "robustifier"),
+    "perception.md": ("faces", "rings", "wells", "colours", "robustifier", "detectability"),
     "movement.md": ("movement", "exploration", "arm"),
     "brain.md": ("mission",),
     "faults.md": ("faults",),
