@@ -430,3 +430,12 @@ def test_a_ring_is_offered_held_out_ahead_and_taken_back_and_not_without_one_on_
     outcome = runner(empty).run(Task("offer_ring"), never, lambda *a: None)
     assert not outcome.success and "no ring to offer" in outcome.reason, outcome.reason
     assert empty.arm_poses == [], "the arm is not held out with nothing on it"
+
+
+@pytest.mark.parametrize("look, turns", [("", 0.0), ("all_round", 2.0)])
+def test_a_wander_for_what_stands_on_the_floor_turns_a_full_circle_at_every_goal(look, turns):
+    robot = FakeRobot()  # the goals have no planned look-around: on the first pass the walls need none
+    run = runner(robot, LOOK_FROM_SECOND_PASS)
+    outcome = run.run(Task("wander", look or None), never, lambda *a: None)
+    assert outcome.success, outcome.reason
+    assert robot.turned / math.tau == pytest.approx(turns, abs=0.35)  # plus the turns towards each goal

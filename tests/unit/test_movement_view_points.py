@@ -40,6 +40,20 @@ def test_a_ring_needs_more_than_a_metre_and_a_well_only_its_approach_point():
     assert viewing_distance(0.35, CONFIG) == pytest.approx(CONFIG.camera_forward_m)
 
 
+@pytest.mark.parametrize("well", WORLD.cylinders, ids=lambda c: c.colour)
+def test_a_well_is_viewed_from_where_its_detector_sees_it_not_from_its_approach_point(well):
+    """bench_detectability: no well is detected from 0.6 m (its approach point), every one from 0.9 m."""
+    others = [w for w in WELLS if w != (well.x, well.y)]
+    best = max(
+        ((well.x + 0.6 * math.cos(a), well.y + 0.6 * math.sin(a)) for a in np.linspace(0, 2 * math.pi, 16)),
+        key=lambda p: GRID.clearance(*p),
+    )
+    approach = (*best, math.atan2(well.y - best[1], well.x - best[0]))
+    x, y, yaw = viewing_point((well.x, well.y, well.height / 2.0), approach, GRID, others, CONFIG, BODY)
+    assert CONFIG.min_distance_m - 1e-6 <= math.hypot(x - well.x, y - well.y) <= CONFIG.min_distance_m + 1.5
+    assert abs(math.remainder(yaw - math.atan2(well.y - y, well.x - x), 2 * math.pi)) < 1e-6
+
+
 @pytest.mark.parametrize("ring", WORLD.rings, ids=lambda r: r.colour)
 def test_every_default_ring_has_a_free_viewing_point_it_fits_in_view_from(ring):
     approach = ring_approach_pose(ring)

@@ -23,7 +23,7 @@ import time
 from abc import ABC, abstractmethod
 from collections import deque
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 from brain.automaton import TaskResult, task_time_limit
@@ -67,6 +67,7 @@ class BodyConfig:
     show_image_settle_s: float = 0.5
     measure_sightings: int = 3
     measure_timeout_s: float = 2.0
+    view_min_distance_m: float = 0.9
     task_timeout_s: dict[str, float] = field(default_factory=_task_timeouts)
 
     def task_timeout(self, kind: str) -> float:
@@ -82,6 +83,7 @@ class MovementGoal:
     label: str  # what it is for, in the logs
     pose: Pose2D = (0.0, 0.0, 0.0)  # map frame
     z: float = 0.0  # the object's height (toss_coin, pick_ring)
+    look: str = ""  # wander: "" the walls each goal detects best, "all_round" a full turn at each goal
 
 
 def other_wells(memory: Memory, obj: TrustedObject) -> list[tuple[float, float]]:
@@ -296,8 +298,8 @@ class RobotBody(ABC):
     def fine_approach(self, pose: Pose2D, label: str) -> TaskResult:
         return self.run_task(MovementGoal("fine_approach", label, pose))
 
-    def wander_until(self, found: Callable[[], bool], label: str) -> TaskResult:
-        return self.run_task(MovementGoal("wander", label), found=found)
+    def wander_until(self, found: Callable[[], bool], label: str, look: str = "") -> TaskResult:
+        return self.run_task(MovementGoal("wander", label, look=look), found=found)
 
     def toss_coin(self, well: TrustedObject) -> TaskResult:
         return self.run_task(MovementGoal("toss_coin", f"{well.colour} well", (well.x, well.y, 0.0), well.z))
@@ -375,8 +377,8 @@ class RobotBody(ABC):
         if self._view_config is None:
             seen = self.camera_view()
             if seen is None:
-                return ViewConfig()
-            self._view_config = seen
+                return ViewConfig(min_distance_m=self.config.view_min_distance_m)
+            self._view_config = replace(seen, min_distance_m=self.config.view_min_distance_m)
         return self._view_config
 
     def view_point(self, obj: TrustedObject) -> TaskResult:

@@ -39,13 +39,22 @@ KINDS = (LOCALISE, APPROACH, FINE_APPROACH, WANDER, TOSS_COIN, PICK_RING, DROP_R
 TARGETED = (APPROACH, FINE_APPROACH, TOSS_COIN, PICK_RING)  # kinds that take a target (arm: optional)
 
 
-def goal_rejection(kind: str, placement: str, frame: str, global_frame: str) -> str | None:
+LOOK_WALLS = ""  # a wander turns through the walls each goal detects best
+LOOK_ALL_ROUND = (
+    "all_round"  # a wander turns a full circle at every goal (what is sought stands on the floor)
+)
+LOOKS = (LOOK_WALLS, LOOK_ALL_ROUND)
+
+
+def goal_rejection(kind: str, placement: str, frame: str, global_frame: str, look: str = "") -> str | None:
     """Why a movement goal cannot be queued (the action server rejects it with this), or None.
 
     `frame` is the target's frame_id: empty for no target, which an arm task takes as
-    "the normal pose" and a drive cannot do without."""
+    "the normal pose" and a drive cannot do without. `look` is a wander's (LOOKS)."""
     if kind not in KINDS or placement not in (PLACEMENT_END, PLACEMENT_NOW):
         return f"bad goal: kind '{kind}' (known: {', '.join(KINDS)}), placement '{placement}'"
+    if look not in LOOKS:
+        return f"bad goal: look '{look}' (known: {', '.join(repr(v) for v in LOOKS)})"
     if kind in TARGETED and frame and frame != global_frame:
         return f"target must be in {global_frame}, got '{frame}'"
     if kind in (APPROACH, FINE_APPROACH) and not frame:
@@ -396,12 +405,16 @@ class TaskRunner:
         it detects best, exploration.look_arcs); from pass `look_around_from_pass` on it turns
         a full circle instead: a search that one tour did not end has missed something (a
         face hidden from its goal by a well the map does not show), and a slow full turn shows
-        every wall in range long enough to detect what hangs there."""
+        every wall in range long enough to detect what hangs there. A wander asked to look
+        all round (`task.payload` LOOK_ALL_ROUND: a well, which stands anywhere on the floor)
+        turns a full circle at every goal: the goals see 99 % of the floor within the view range
+        all round (exploration.coverage_target), the walls they face far less of it."""
         if not self.wander.goals:
             return Outcome(False, "no exploration goals (no static map yet?)")
         skipped: list[str] = []
         visited = 0
         reorder = self._tour_from_here if self.config.wander_from_here else None
+        all_round = task.payload == LOOK_ALL_ROUND
         for index, goal in self.wander.remaining(reorder):
             if should_stop() is not None:
                 return Outcome(False, f"stopped after {visited} goals")
@@ -411,7 +424,7 @@ class TaskRunner:
             )
             if should_stop() is not None:
                 return Outcome(False, f"stopped on the way to goal {index + 1}: {reason}")
-            turn = self._look_around(goal)
+            turn = math.tau if all_round else self._look_around(goal)
             if ok and turn > 0.0:
                 report(f"goal {index + 1}/{len(self.wander.goals)}: looking around", 0)
                 c = self.config

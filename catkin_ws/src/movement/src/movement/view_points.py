@@ -6,8 +6,11 @@ Kinect sees only 23 deg above its axis. The viewing point lies on the same
 line as the approach point (object -> approach, extended outwards), at the
 nearest distance where the object's height is inside the vertical view with a
 margin, and where the robot's disc keeps its margin from walls and wells
-(movement.arm_points' test). A low object (a well) is seen from its approach
-point itself. In a corner that line runs along the side wall, too near it all
+(movement.arm_points' test). A low object (a well) is in view from anywhere, but
+no nearer than `min_distance_m`: from its approach point, 0.6 m out, its surface
+is inside the depth camera's 0.45 m blind range and the detector sees nothing
+(bench_detectability: no well detected at 0.6 m, every one at 0.9 m; gen_1023
+forgot a well as moved after watching it from 0.56 m). In a corner that line runs along the side wall, too near it all
 the way out (a ring 21 cm from it: the robot needs 26 cm), so lines turned
 away from the approach direction, a step at a time up to `max_turn_rad`
 either way, are tried next: the camera sees the object from a little aside.
@@ -44,6 +47,7 @@ class ViewConfig:
     turn_step_rad: float = math.radians(15.0)  # lines turned off the approach direction by this step
     max_turn_rad: float = math.radians(60.0)  # and at most this far, when the straight line has no free point
     sight_margin_m: float = 0.25  # the line of sight may cross the map this near the object (its block)
+    min_distance_m: float = 0.9  # base centre to object: nearer, a well is inside the depth's blind range
 
 
 def viewing_distance(object_z: float, config: ViewConfig) -> float:
@@ -71,7 +75,7 @@ def viewing_point(
     if length < 1e-6:
         raise ArmPointError(f"approach point ({ax:.2f}, {ay:.2f}) lies on the object itself")
     outward = math.atan2(ay - oy, ax - ox)
-    needed = max(length, viewing_distance(oz, config))
+    needed = max(length, viewing_distance(oz, config), config.min_distance_m)
     for turn in _turns(config):
         ux, uy = math.cos(outward + turn), math.sin(outward + turn)
         distance = needed
