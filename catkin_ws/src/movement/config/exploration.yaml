@@ -40,8 +40,8 @@ drive_view_spacing: 0.3      # m between the poses on each leg whose camera view
 
 # --- goals for detection (what the camera can detect on walls, not only see) ---
 detect_min_range: 0.6        # m from the robot's centre: the camera sits 0.10 m ahead of it and sees no depth nearer than 0.45 m
-detect_max_range: 2.5        # m: a 0.25 m face is 20 px (the Haar detector's smallest box) at 2.5 m in 640 x 480
-detect_max_incidence_deg: 50.0  # deg off a wall's normal: the face bench finds 93 % of faces per frame at 30, 79 % at 45, 10 % at 60
+detect_max_range: 2.5        # m: bench_detectability finds a face in 0.82-1.00 of frames out to 3.0 m within 35 deg (Haar box 31 px there), but at 50 deg in only 0.27 at 2.5 m and 0.20 at 3 m
+detect_max_incidence_deg: 50.0  # deg off a wall's normal: bench_detectability finds a face in 0.67-0.90 of frames at 50 deg out to 2 m, 0.00-0.40 at 65 deg (docs/perception.md#detectability)
 wall_goal_min_distance: 0.2  # m, a goal added for detection keeps this from every goal (a goal too near a wall to detect on it is no view of it)
 wall_goal_clearance: 0.28    # m of room (cell centres) a goal added for detection needs: the planner's inscribed 0.23 + a cell's half + a margin
 facing_distances: [0.65, 0.9, 1.3]  # m out from an undetected stretch of wall along its normal: spots tried besides the lattice
