@@ -39,10 +39,10 @@ KINDS = (LOCALISE, APPROACH, FINE_APPROACH, WANDER, TOSS_COIN, PICK_RING, DROP_R
 TARGETED = (APPROACH, FINE_APPROACH, TOSS_COIN, PICK_RING)  # kinds that take a target (arm: optional)
 
 
-LOOK_WALLS = ""  # a wander turns through the walls each goal detects best
-LOOK_ALL_ROUND = (
-    "all_round"  # a wander turns a full circle at every goal (what is sought stands on the floor)
-)
+# What a wander looks at from each goal (MovementTask's `look`): the walls each goal detects best,
+# or a full circle at every goal (what is sought stands on the floor).
+LOOK_WALLS = ""
+LOOK_ALL_ROUND = "all_round"
 LOOKS = (LOOK_WALLS, LOOK_ALL_ROUND)
 
 
