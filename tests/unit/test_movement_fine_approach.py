@@ -439,3 +439,16 @@ def test_a_wander_for_what_stands_on_the_floor_turns_a_full_circle_at_every_goal
     outcome = run.run(Task("wander", look or None), never, lambda *a: None)
     assert outcome.success, outcome.reason
     assert robot.turned / math.tau == pytest.approx(turns, abs=0.35)  # plus the turns towards each goal
+
+
+def test_a_wander_for_a_well_looks_all_round_where_a_tour_for_faces_only_faced_the_walls():
+    robot = FakeRobot()
+    run = runner(robot, LOOK_FROM_SECOND_PASS)
+    stop = iter([None, None, None, "cancelled"])  # the tour for a face is cancelled after goal 1
+    run.run(Task("wander"), lambda: next(stop, "cancelled"), lambda *a: None)
+    assert run.wander.done == {1} and run.wander.looked_all_round == set()
+    turned_before = robot.turned
+    outcome = run.run(Task("wander", "all_round"), never, lambda *a: None)
+    assert outcome.success and outcome.reason == "visited 2 goals", outcome.reason
+    assert (robot.turned - turned_before) / math.tau == pytest.approx(2.0, abs=0.35)
+    assert run.wander.looked_all_round == {0, 1}

@@ -415,7 +415,7 @@ class TaskRunner:
         visited = 0
         reorder = self._tour_from_here if self.config.wander_from_here else None
         all_round = task.payload == LOOK_ALL_ROUND
-        for index, goal in self.wander.remaining(reorder):
+        for index, goal in self.wander.remaining(reorder, all_round):
             if should_stop() is not None:
                 return Outcome(False, f"stopped after {visited} goals")
             report(f"goal {index + 1}/{len(self.wander.goals)}", 0)
@@ -433,12 +433,12 @@ class TaskRunner:
                 )
                 if should_stop() is not None:
                     return Outcome(False, f"stopped looking around at goal {index + 1}")
-            self.wander.mark_done(index)
+            self.wander.mark_done(index, all_round=turn >= math.tau)
             if ok:
                 visited += 1
             else:
                 skipped.append(f"goal {index + 1} ({goal[0]:.2f}, {goal[1]:.2f}): {reason}")
-        self.wander.finish_pass()
+        self.wander.finish_pass(all_round)
         summary = f"visited {visited} goals"
         if skipped:
             return Outcome(True, f"{summary}; skipped {len(skipped)}: " + "; ".join(skipped))
