@@ -59,7 +59,6 @@ class FakeBody:
     failing: set[str] = field(default_factory=set)  # body methods that fail
     time: float = 0.0
     calls: list[tuple] = field(default_factory=list)
-    looks: list[str] = field(default_factory=list)  # what each wander was asked to look at
     pose: tuple = (0.0, 0.0, 0.0)
     gone: set[str] = field(default_factory=set)  # ids of objects that are not where they were trusted
     seen_only_from_afar: set[str] = field(default_factory=set)  # ids the camera sees from the view point only
@@ -141,9 +140,8 @@ class FakeBody:
                 self.memory.update(dataclasses.replace(obj, colour=colour))
         return TaskResult(found(), "")
 
-    def wander_until(self, found, label, look=""):
+    def wander_until(self, found, label):
         self.calls.append(("wander", label))
-        self.looks.append(look)
         self.time += 60.0
         while self.reveal and not found():
             for obj in self.reveal.pop(0):
@@ -406,15 +404,6 @@ def test_finding_cylinder_found_missing_or_already_tossed():
     body.memory.favourite_colours["woman_2"] = "red"
     mission = run_states(body, State.FINDING_CYLINDER, woman="woman_2")
     assert mission.state == State.FAILED and "the red well not found" in mission.reason
-    assert body.looks == ["all_round", "all_round"], "a well stands anywhere on the floor"
-
-
-def test_tours_for_faces_and_rings_look_at_the_walls():
-    body = story_body()
-    body.memory.favourite_colours["woman_2"] = "green"
-    run_states(body, State.FINDING_RING, woman="woman_2")
-    run_states(story_body(), State.FINDING_GARGAMEL)
-    assert body.looks and set(body.looks) == {""}
 
 
 @pytest.mark.parametrize("failing", [set(), {"fine_approach"}])  # no toss point, arm fails: below
@@ -756,7 +745,7 @@ def test_a_face_glimpsed_on_the_last_tour_is_looked_at_before_the_search_gives_u
     body = story_body(reveal=[])
     tours = []
 
-    def wander_until(found, label, look=""):
+    def wander_until(found, label):
         tours.append(label)
         if len(tours) == 2:  # the last tour passes Gargamel too fast to trust him
             glimpse(body, "unknown", 3.0, -1.2, becomes=face("gargamel", 2.93, -1.2))

@@ -50,11 +50,11 @@ def test_the_hook_and_the_grid_are_kept_as_heard():
     assert state.hook_loaded() is True
 
 
-def goal(kind, frame="map", placement="", pose=(1.0, 2.0, 0.5), look=""):
+def goal(kind, frame="map", placement="", pose=(1.0, 2.0, 0.5)):
     target = SimpleNamespace(
         header=SimpleNamespace(frame_id=frame), pose=pose_from_xyz_yaw(*pose[:2], 0.0, pose[2])
     )
-    return SimpleNamespace(kind=kind, placement=placement, target=target, look=look)
+    return SimpleNamespace(kind=kind, placement=placement, target=target)
 
 
 def test_a_targeted_goal_carries_its_pose_and_goes_to_the_end_by_default():
@@ -62,16 +62,6 @@ def test_a_targeted_goal_carries_its_pose_and_goes_to_the_end_by_default():
     assert reason is None and placement == "end"
     assert payload == pytest.approx((1.0, 2.0, 0.5))
     assert support.goal_request(goal("wander", frame=""), "map")[0] is None
-
-
-def test_a_wander_carries_what_to_look_at_and_an_unknown_look_is_rejected():
-    assert support.goal_request(goal("wander", frame="", look="all_round"), "map") == (
-        "all_round",
-        "end",
-        None,
-    )
-    payload, _, reason = support.goal_request(goal("wander", frame="", look="up"), "map")
-    assert payload is None and reason == "bad goal: look 'up' (known: '', 'all_round')"
 
 
 def test_a_goal_in_another_frame_or_of_an_unknown_kind_is_rejected_with_the_reason():

@@ -430,25 +430,3 @@ def test_a_ring_is_offered_held_out_ahead_and_taken_back_and_not_without_one_on_
     outcome = runner(empty).run(Task("offer_ring"), never, lambda *a: None)
     assert not outcome.success and "no ring to offer" in outcome.reason, outcome.reason
     assert empty.arm_poses == [], "the arm is not held out with nothing on it"
-
-
-@pytest.mark.parametrize("look, turns", [("", 0.0), ("all_round", 2.0)])
-def test_a_wander_for_what_stands_on_the_floor_turns_a_full_circle_at_every_goal(look, turns):
-    robot = FakeRobot()  # the goals have no planned look-around: on the first pass the walls need none
-    run = runner(robot, LOOK_FROM_SECOND_PASS)
-    outcome = run.run(Task("wander", look or None), never, lambda *a: None)
-    assert outcome.success, outcome.reason
-    assert robot.turned / math.tau == pytest.approx(turns, abs=0.35)  # plus the turns towards each goal
-
-
-def test_a_wander_for_a_well_looks_all_round_where_a_tour_for_faces_only_faced_the_walls():
-    robot = FakeRobot()
-    run = runner(robot, LOOK_FROM_SECOND_PASS)
-    stop = iter([None, None, None, "cancelled"])  # the tour for a face is cancelled after goal 1
-    run.run(Task("wander"), lambda: next(stop, "cancelled"), lambda *a: None)
-    assert run.wander.done == {1} and run.wander.looked_all_round == set()
-    turned_before = robot.turned
-    outcome = run.run(Task("wander", "all_round"), never, lambda *a: None)
-    assert outcome.success and outcome.reason == "visited 2 goals", outcome.reason
-    assert (robot.turned - turned_before) / math.tau == pytest.approx(2.0, abs=0.35)
-    assert run.wander.looked_all_round == {0, 1}

@@ -57,7 +57,6 @@ def test_resume_ignores_another_launch_and_torn_records_without_changing_the_pla
         dict(record, done=[-1]),
         dict(record, done=None),
         dict(record, passes=-1),
-        dict(record, all_round=[7]),
     ]
     for bad in torn:
         plan = WanderPlan([(5.0, 5.0, 0.0)])
@@ -66,24 +65,3 @@ def test_resume_ignores_another_launch_and_torn_records_without_changing_the_pla
         assert not plan.resume(bad, "run-1"), bad
         assert plan.goals == [(5.0, 5.0, 0.0)] and plan.done == set() and plan.passes == 0
         assert announced == []
-
-
-def test_a_goal_looked_at_only_towards_the_walls_is_still_to_visit_for_what_stands_on_the_floor():
-    plan = WanderPlan(GOALS)
-    plan.mark_done(0)  # turned through its walls
-    plan.mark_done(1, all_round=True)  # a full turn
-    assert [index for index, _ in plan.remaining()] == [2]
-    assert [index for index, _ in plan.remaining(all_round=True)] == [0, 2]
-    plan.finish_pass(all_round=True)
-    assert list(plan.remaining()) == list(plan.remaining(all_round=True)) == list(enumerate(GOALS))
-    assert plan.passes == 1, "a tour all round ends the pass for both"
-
-
-def test_a_walls_tour_that_ends_its_pass_leaves_the_goals_not_looked_at_all_round_for_a_well():
-    plan = WanderPlan(GOALS)
-    plan.mark_done(1, all_round=True)
-    plan.finish_pass()
-    assert [index for index, _ in plan.remaining(all_round=True)] == [0, 2]
-    respawned = WanderPlan()
-    assert respawned.resume(plan.record("run-1"), "run-1")
-    assert respawned.looked_all_round == {1} and respawned.done == {0, 1, 2}

@@ -94,9 +94,7 @@ class RosBody(RobotBody):
     def send_task(self, goal: MovementGoal) -> None:
         target = ros.pose_stamped("map", rospy.Time.now(), *goal.pose)
         target.pose.position.z = goal.z
-        task = MovementTaskGoal(
-            kind=goal.kind, target=target, placement="end", label=goal.label, look=goal.look
-        )
+        task = MovementTaskGoal(kind=goal.kind, target=target, placement="end", label=goal.label)
         self.movement.send_goal(task)
 
     def task_ended(self, timeout_s: float) -> bool:

@@ -101,7 +101,7 @@ class Body(Protocol):
     def view_point(self, obj: TrustedObject) -> TaskResult: ...
     def watch(self, found: Callable[[], bool], label: str, timeout_s: float | None = None) -> TaskResult: ...
     def forget(self, obj: TrustedObject) -> None: ...
-    def wander_until(self, found: Callable[[], bool], label: str, look: str = "") -> TaskResult: ...
+    def wander_until(self, found: Callable[[], bool], label: str) -> TaskResult: ...
     def toss_coin_point(self, well: TrustedObject, tried: Sequence[Stand] = ()) -> TaskResult: ...
     def pick_ring_point(self, ring: TrustedObject, tried: Sequence[Stand] = ()) -> TaskResult: ...
     def toss_coin(self, well: TrustedObject) -> TaskResult: ...
@@ -208,9 +208,7 @@ class Mission:
         may_be: Callable[[str], bool] | None = None,
     ) -> tuple[bool, str]:
         """Explore until `found()` (True at once if already known); (found, why not). A new
-        mission's robot first turns on the spot for the localiser (`localise`). A tour for a
-        well looks all round at each goal (a well stands anywhere on the floor; the planned
-        turns face the walls, where faces and rings hang).
+        mission's robot first turns on the spot for the localiser (`localise`).
 
         Before each tour and after the last: with `inspect` (an object type), trusted
         objects of that type whose colour is still unknown are looked at from their
@@ -228,7 +226,7 @@ class Mission:
                 return True, ""
             if may_be is not None and self._look_at_glimpses(may_be, found):
                 return True, ""
-            result = self.body.wander_until(found, what, "all_round" if inspect == "cylinder" else "")
+            result = self.body.wander_until(found, what)
             if found():
                 return True, ""
             last = result.reason

@@ -83,7 +83,6 @@ class MovementGoal:
     label: str  # what it is for, in the logs
     pose: Pose2D = (0.0, 0.0, 0.0)  # map frame
     z: float = 0.0  # the object's height (toss_coin, pick_ring)
-    look: str = ""  # wander: "" the walls each goal detects best, "all_round" a full turn at each goal
 
 
 def other_wells(memory: Memory, obj: TrustedObject) -> list[tuple[float, float]]:
@@ -298,8 +297,8 @@ class RobotBody(ABC):
     def fine_approach(self, pose: Pose2D, label: str) -> TaskResult:
         return self.run_task(MovementGoal("fine_approach", label, pose))
 
-    def wander_until(self, found: Callable[[], bool], label: str, look: str = "") -> TaskResult:
-        return self.run_task(MovementGoal("wander", label, look=look), found=found)
+    def wander_until(self, found: Callable[[], bool], label: str) -> TaskResult:
+        return self.run_task(MovementGoal("wander", label), found=found)
 
     def toss_coin(self, well: TrustedObject) -> TaskResult:
         return self.run_task(MovementGoal("toss_coin", f"{well.colour} well", (well.x, well.y, 0.0), well.z))

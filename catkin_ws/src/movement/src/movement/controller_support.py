@@ -10,7 +10,7 @@ from erazem_geometry.grid import OccupancyGrid
 from erazem_geometry.messages import pose2d_from_pose
 from movement.exploration import ExplorationConfig, exploration_goals
 from movement.task_queue import PLACEMENT_END, Outcome
-from movement.tasks import TARGETED, WANDER, goal_rejection
+from movement.tasks import TARGETED, goal_rejection
 from movement.wander import WanderPlan
 
 NODE_PARAMETER_GROUPS = ("arm", "exploration", "wander_goals", "wander_plan")  # ~ keys that are not fields
@@ -48,15 +48,11 @@ def arm_missed(timeout_s: float, error_rad: float) -> str:
 def goal_request(goal, global_frame: str) -> tuple[object, str, str | None]:
     """An erazem_msgs/MovementTaskGoal as (payload, placement, None), or (None, placement, why it
     is rejected): the target pose becomes the payload, as (x, y, yaw), of a targeted kind given
-    in a frame, and a wander's `look` its payload (None for the walls); an empty placement is
-    the end of the queue."""
+    in a frame; an empty placement is the end of the queue."""
     placement, frame = goal.placement or PLACEMENT_END, goal.target.header.frame_id
-    look = goal.look or ""
-    reason = goal_rejection(goal.kind, placement, frame, global_frame, look)
+    reason = goal_rejection(goal.kind, placement, frame, global_frame)
     if reason is not None:
         return None, placement, reason
-    if goal.kind == WANDER:
-        return (look or None), placement, None
     return (pose2d_from_pose(goal.target.pose) if goal.kind in TARGETED and frame else None), placement, None
 
 

@@ -39,22 +39,13 @@ KINDS = (LOCALISE, APPROACH, FINE_APPROACH, WANDER, TOSS_COIN, PICK_RING, DROP_R
 TARGETED = (APPROACH, FINE_APPROACH, TOSS_COIN, PICK_RING)  # kinds that take a target (arm: optional)
 
 
-# What a wander looks at from each goal (MovementTask's `look`): the walls each goal detects best,
-# or a full circle at every goal (what is sought stands on the floor).
-LOOK_WALLS = ""
-LOOK_ALL_ROUND = "all_round"
-LOOKS = (LOOK_WALLS, LOOK_ALL_ROUND)
-
-
-def goal_rejection(kind: str, placement: str, frame: str, global_frame: str, look: str = "") -> str | None:
+def goal_rejection(kind: str, placement: str, frame: str, global_frame: str) -> str | None:
     """Why a movement goal cannot be queued (the action server rejects it with this), or None.
 
     `frame` is the target's frame_id: empty for no target, which an arm task takes as
-    "the normal pose" and a drive cannot do without. `look` is a wander's (LOOKS)."""
+    "the normal pose" and a drive cannot do without."""
     if kind not in KINDS or placement not in (PLACEMENT_END, PLACEMENT_NOW):
         return f"bad goal: kind '{kind}' (known: {', '.join(KINDS)}), placement '{placement}'"
-    if look not in LOOKS:
-        return f"bad goal: look '{look}' (known: {', '.join(repr(v) for v in LOOKS)})"
     if kind in TARGETED and frame and frame != global_frame:
         return f"target must be in {global_frame}, got '{frame}'"
     if kind in (APPROACH, FINE_APPROACH) and not frame:
@@ -405,17 +396,13 @@ class TaskRunner:
         it detects best, exploration.look_arcs); from pass `look_around_from_pass` on it turns
         a full circle instead: a search that one tour did not end has missed something (a
         face hidden from its goal by a well the map does not show), and a slow full turn shows
-        every wall in range long enough to detect what hangs there. A wander asked to look
-        all round (`task.payload` LOOK_ALL_ROUND: a well, which stands anywhere on the floor)
-        turns a full circle at every goal: the goals see 99 % of the floor within the view range
-        all round (exploration.coverage_target), the walls they face far less of it."""
+        every wall in range long enough to detect what hangs there."""
         if not self.wander.goals:
             return Outcome(False, "no exploration goals (no static map yet?)")
         skipped: list[str] = []
         visited = 0
         reorder = self._tour_from_here if self.config.wander_from_here else None
-        all_round = task.payload == LOOK_ALL_ROUND
-        for index, goal in self.wander.remaining(reorder, all_round):
+        for index, goal in self.wander.remaining(reorder):
             if should_stop() is not None:
                 return Outcome(False, f"stopped after {visited} goals")
             report(f"goal {index + 1}/{len(self.wander.goals)}", 0)
@@ -424,7 +411,7 @@ class TaskRunner:
             )
             if should_stop() is not None:
                 return Outcome(False, f"stopped on the way to goal {index + 1}: {reason}")
-            turn = math.tau if all_round else self._look_around(goal)
+            turn = self._look_around(goal)
             if ok and turn > 0.0:
                 report(f"goal {index + 1}/{len(self.wander.goals)}: looking around", 0)
                 c = self.config
@@ -433,12 +420,12 @@ class TaskRunner:
                 )
                 if should_stop() is not None:
                     return Outcome(False, f"stopped looking around at goal {index + 1}")
-            self.wander.mark_done(index, all_round=turn >= math.tau)
+            self.wander.mark_done(index)
             if ok:
                 visited += 1
             else:
                 skipped.append(f"goal {index + 1} ({goal[0]:.2f}, {goal[1]:.2f}): {reason}")
-        self.wander.finish_pass(all_round)
+        self.wander.finish_pass()
         summary = f"visited {visited} goals"
         if skipped:
             return Outcome(True, f"{summary}; skipped {len(skipped)}: " + "; ".join(skipped))

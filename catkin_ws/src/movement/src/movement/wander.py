@@ -3,9 +3,6 @@
 A wander is cancelled whenever the brain finds what it needs, so the plan
 remembers the goals done in the current pass: the next wander goes on with the
 rest, and once every goal is done the following wander starts a new pass.
-It also remembers which of them were looked at all round (a full turn): a goal
-where the robot only turned through the walls has not shown the floor around it,
-so a wander for what stands on the floor (a well) still has it to visit.
 
 The plan is also what a respawned movement controller must not forget: `record`
 gives it as plain data for the parameter server (each change is announced through
@@ -32,7 +29,6 @@ class WanderPlan:
     ):
         self.goals: list[tuple[float, ...]] = []
         self.done: set[int] = set()
-        self.looked_all_round: set[int] = set()  # done with a full turn (a subset of done)
         self.passes = 0
         self.on_change = on_change
         self.set_goals(goals or [])
@@ -45,54 +41,40 @@ class WanderPlan:
         """New goals (a new map): the pass starts again."""
         self.goals = [tuple(float(v) for v in goal) for goal in goals]
         self.done.clear()
-        self.looked_all_round.clear()
         self._changed()
 
     def remaining(
-        self, reorder: Callable[[list[int]], list[int]] | None = None, all_round: bool = False
+        self, reorder: Callable[[list[int]], list[int]] | None = None
     ) -> Iterator[tuple[int, tuple[float, ...]]]:
-        """(index, goal) not yet done in this pass (with `all_round`: not yet looked at all
-        round), in tour order or in the order `reorder` gives the indices left (a tour from
-        where the robot stands); a finished pass starts over."""
-        pool = self.looked_all_round if all_round else self.done
-        if self.goals and len(pool) >= len(self.goals):
+        """(index, goal) not yet done in this pass, in tour order or in the order `reorder`
+        gives the indices left (a tour from where the robot stands); a finished pass starts over."""
+        if self.goals and len(self.done) >= len(self.goals):
             self.done.clear()
-            self.looked_all_round.clear()
             self.passes += 1
             self._changed()
-        pending = [index for index in range(len(self.goals)) if index not in pool]
+        pending = [index for index in range(len(self.goals)) if index not in self.done]
         if reorder is not None and len(pending) > 1:
             order = reorder(pending)
             if sorted(order) == pending:
                 pending = order
         for index in pending:
-            if index not in pool:
+            if index not in self.done:
                 yield index, self.goals[index]
 
-    def mark_done(self, index: int, all_round: bool = False) -> None:
-        """Goal `index` was visited or skipped in this pass (`all_round`: with a full turn)."""
+    def mark_done(self, index: int) -> None:
+        """Goal `index` was visited or skipped in this pass."""
         self.done.add(index)
-        if all_round:
-            self.looked_all_round.add(index)
         self._changed()
 
-    def finish_pass(self, all_round: bool = False) -> None:
-        """Every goal was tried (`all_round`: each with a full turn): the next wander of that
-        kind starts a new pass."""
+    def finish_pass(self) -> None:
+        """Every goal was tried: the next wander starts a new pass."""
         self.done = set(range(len(self.goals)))
-        if all_round:
-            self.looked_all_round = set(self.done)
         self._changed()
 
     def record(self, run_id: str) -> dict:
         """The plan as plain data (parameter-server types), tagged with the launch's run id."""
         return tagged(
-            {
-                "goals": [list(goal) for goal in self.goals],
-                "done": sorted(self.done),
-                "all_round": sorted(self.looked_all_round),
-                "passes": self.passes,
-            },
+            {"goals": [list(goal) for goal in self.goals], "done": sorted(self.done), "passes": self.passes},
             run_id,
         )
 
@@ -108,15 +90,13 @@ class WanderPlan:
         try:
             goals = [tuple(float(v) for v in goal) for goal in record["goals"]]
             done = {int(index) for index in record["done"]}
-            looked_all_round = {int(index) for index in record.get("all_round", [])}
             passes = int(record["passes"])
-        except (AttributeError, KeyError, TypeError, ValueError):
+        except (KeyError, TypeError, ValueError):
             return False
         if not goals or any(len(goal) not in (3, 4) or not all(map(math.isfinite, goal)) for goal in goals):
             return False
-        if passes < 0 or any(not 0 <= index < len(goals) for index in done | looked_all_round):
+        if passes < 0 or any(not 0 <= index < len(goals) for index in done):
             return False
-        self.goals, self.done, self.passes = goals, done | looked_all_round, passes
-        self.looked_all_round = looked_all_round
+        self.goals, self.done, self.passes = goals, done, passes
         self._changed()
         return True
