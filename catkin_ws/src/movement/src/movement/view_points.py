@@ -10,10 +10,11 @@ margin, and where the robot's disc keeps its margin from walls and wells
 no nearer than `min_distance_m`: from its approach point, 0.6 m out, its surface
 is inside the depth camera's 0.45 m blind range and the detector sees nothing
 (bench_detectability: no well detected at 0.6 m, every one at 0.9 m; gen_1023
-forgot a well as moved after watching it from 0.56 m). In a corner that line runs along the side wall, too near it all
-the way out (a ring 21 cm from it: the robot needs 26 cm), so lines turned
-away from the approach direction, a step at a time up to `max_turn_rad`
-either way, are tried next: the camera sees the object from a little aside.
+forgot a well as moved after watching it from 0.56 m). In a corner that line
+runs along the side wall, too near it all the way out (a ring 21 cm from it:
+the robot needs 26 cm), so lines turned away from the approach direction, a
+step at a time up to `max_turn_rad` either way, are tried next: the camera
+sees the object from a little aside.
 
 The camera must also see the object: the line from the optical centre to the
 object may not cross a wall or unknown space on the map, but for the last
