@@ -113,7 +113,7 @@ def view_is_clear(grid, world, target: Target, x: float, y: float, camera_xy) ->
 class Detectors:
     """The three detectors' library code with their nodes' configs, on one rendered frame."""
 
-    def __init__(self, world, grid, sim_config):
+    def __init__(self, world, grid):
         from cylinder_detector.detector import CylinderParams
         from erazem_colour.classifier import ColourClassifier
         from erazem_ros.params import load_config
@@ -184,7 +184,7 @@ def measure_world(world, sim_config, camera_size, counts, progress) -> None:
     sim = Simulator(world, sim_config, noise=True, seed=7)
     kinect = sim_config.kinect
     camera = PinholeCamera.from_fov(camera_size[0], camera_size[1], math.radians(kinect.horizontal_fov_deg))
-    detectors = Detectors(world, grid, sim_config)
+    detectors = Detectors(world, grid)
     forward = float(sim_config.frames.camera_xyz[0])
     try:
         for target in targets_of(world, grid):
