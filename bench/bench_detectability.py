@@ -148,17 +148,12 @@ class Detectors:
             near = [r for r in rings if np.linalg.norm(r.position_map - position) <= MATCH_M]
             named = any(self.colours.predict_one(r.mean_rgb) == target.name for r in near)
             return bool(near), named, None
-        from cylinder_detector.detector import detect_cylinders
-        from erazem_geometry.transforms import transform_points
-        from pybullet_bridge.kinect import cloud_array
+        from bench_false_wells import cloud_in_map
 
-        cloud = cloud_array(frame.depth, frame.rgb, camera, self.cloud_stride)
-        xyz = np.stack([cloud["x"], cloud["y"], cloud["z"]], axis=1)
-        packed = cloud["rgb"].view(np.uint32)
-        rgb = np.stack([(packed >> 16) & 255, (packed >> 8) & 255, packed & 255], axis=1).astype(np.uint8)
-        wells = detect_cylinders(
-            transform_points(optical, xyz), rgb, optical[:3, 3], self.well_params, self.grid
-        )
+        from cylinder_detector.detector import detect_cylinders
+
+        points, rgb = cloud_in_map(frame, camera, self.cloud_stride, optical)
+        wells = detect_cylinders(points, rgb, optical[:3, 3], self.well_params, self.grid)
         near = [w for w in wells if math.hypot(w.centre[0] - target.x, w.centre[1] - target.y) <= MATCH_M]
         named = any(self.colours.predict_one(w.mean_rgb) == target.name for w in near)
         return bool(near), named, None
