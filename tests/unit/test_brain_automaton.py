@@ -75,6 +75,7 @@ class FakeBody:
     tried_given: list[tuple] = field(default_factory=list)  # stands the arm points were told to avoid
     seen_here: dict[str, tuple[float, float]] = field(default_factory=dict)  # id -> where fresh sightings
     # from its approach point place it (others: too few sightings, the trusted estimate stands)
+    refused_once: set[str] = field(default_factory=set)  # fine approach labels refused the first time
 
     def _task(self, name: str, *args) -> TaskResult:
         self.calls.append((name, *args))
@@ -101,6 +102,10 @@ class FakeBody:
         return result
 
     def fine_approach(self, pose, label):
+        if label in self.refused_once:
+            self.refused_once.remove(label)
+            self.calls.append(("fine_approach", label))
+            return TaskResult(False, "refused: the straight line passes 0.01 m too close to the well")
         return self._task("fine_approach", label)
 
     def confirm(self, obj, since):
@@ -406,7 +411,7 @@ def test_finding_cylinder_found_missing_or_already_tossed():
     assert mission.state == State.FAILED and "the red well not found" in mission.reason
 
 
-@pytest.mark.parametrize("failing", [set(), {"fine_approach"}])  # no toss point, arm fails: below
+@pytest.mark.parametrize("failing", [set(), {"approach"}])  # no toss point, refused, arm fails: below
 def test_approaching_cylinder_tosses_or_fails_with_a_reason(failing):
     body = story_body(failing=failing)
     body.memory.favourite_colours["woman_2"] = "red"
@@ -530,6 +535,43 @@ def test_an_arm_task_that_fails_at_its_point_steps_back_and_measures_the_object_
     mission.step()
     assert mission.state == done, mission.reason
     assert [c[1] for c in body.calls if c[0] == arm_task] == ["green", "green"]
+
+
+@pytest.mark.parametrize(
+    "kind, start, finding, point, done",
+    [
+        ("ring", State.APPROACHING_RING, State.FINDING_RING, "pick-up point", State.APPROACHING_WOMAN_2),
+        ("cylinder", State.APPROACHING_CYLINDER, State.FINDING_CYLINDER, "toss point", State.FINDING_RING),
+    ],
+)
+def test_a_refused_fine_approach_measures_the_object_again_instead_of_failing(kind, start, finding, point, done):
+    """mission_faults, kidnap: measured by sight 10 cm from its trusted place, the well's toss
+    point lay where the straight line from the approach point passed 0.01 m too close to it; the
+    fine approach was refused and the mission FAILED. Now the robot steps back, measures the
+    object again from its viewing point and goes on with the fresh estimate."""
+    body = story_body(reveal=[])
+    body.memory.favourite_colours["woman_3"] = "green"
+    off, true = thing(kind, "green", 1.0, 2.45), thing(kind, "green", 1.0, 2.3, trusted=2)
+    body.memory.update(off)
+    body.trusted_when_watched = [true]
+    label = f"green {'ring' if kind == 'ring' else 'well'}"
+    body.refused_once = {f"{label} ({point})"}
+    mission = run_states(body, start, woman="woman_3")
+    assert mission.state == finding, mission.reason
+    assert mission.reason.startswith(f"could not reach the {point} of the {label}: refused"), mission.reason
+    after_refusal = body.calls[body.calls.index(("fine_approach", f"{label} ({point})")) + 1 :]
+    assert [c for c in after_refusal if c[0] not in ("confirm", "log")] == [
+        ("fine_approach", f"back from the {label}"),
+        ("view_point", off.id),
+        ("forget", off.id),
+        ("approach", f"a view of the green {kind}"),
+        ("watch", f"the green {kind} measured again"),
+    ]
+    assert mission.missed_stands == {}, "a refused line is no miss: the stand is not avoided"
+    mission.step()
+    assert mission.state == start, mission.reason
+    mission.step()
+    assert mission.state == done, mission.reason
 
 
 def approach_the_ring_until_it_fails(body, config: MissionConfig, moved: dict | None = None) -> Mission:

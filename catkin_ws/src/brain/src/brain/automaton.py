@@ -354,7 +354,10 @@ class Mission:
         `max_moved` such finds its kind and colour is trusted without looking. A failed arm
         task (a pick whose hook reads empty: the ring was missed) steps back too and fails
         with value "arm": the robot stood where the estimate said, so the estimate is off; the
-        stand is kept in `missed_stands`, and the next try stands elsewhere around the object."""
+        stand is kept in `missed_stands`, and the next try stands elsewhere around the object.
+        A fine approach that fails (refused: its straight line from the approach point passes
+        too close to the object measured by sight, 10 cm from its trusted place after a kidnap)
+        steps back and fails with value "no_room", as an estimate with no arm point does."""
         since = self.body.now()
         key = moved_key(target)
         by_sight = {"target": target, "point": arm_point, "arrived": since}
@@ -378,14 +381,17 @@ class Mission:
             steps.append(lambda: self._still_there(target, since))
         if self.config.measure_by_sight:
             steps.append(measure_by_sight)
-        steps += [
-            lambda: self.body.fine_approach(by_sight["point"], f"{label} ({point_name})"),
-            lambda: arm_task(by_sight["target"]),
-        ]
+        def fine_approach() -> TaskResult:
+            return self.body.fine_approach(by_sight["point"], f"{label} ({point_name})")
+
+        steps += [fine_approach, lambda: arm_task(by_sight["target"])]
         for step in steps:
             result = step()
             if result.value == "moved":
                 self.moved[key] = self.moved.get(key, 0) + 1
+            if not result.success and step is fine_approach:
+                self._step_back(target.approach, label)
+                return TaskResult(False, result.reason, value="no_room")
             if not result.success and step is steps[-1]:
                 stand = stand_around(by_sight["target"].xy, by_sight["point"][:2])
                 self.missed_stands.setdefault(key, []).append(stand)
@@ -577,6 +583,10 @@ class Mission:
                 "moved",
                 f"the {well.colour} well is not where it was trusted ({result.reason}); searching again",
             )
+        if result.value == "no_room":
+            return self._measure_again(
+                well, f"could not reach the toss point of the {well.colour} well: {result.reason}"
+            )
         if result.value == "arm":
             return self._measure_again(
                 well, f"coin toss into the {well.colour} well failed: {result.reason}", missed=True
@@ -615,6 +625,10 @@ class Mission:
             return (
                 "moved",
                 f"the {colour} ring is not where it was trusted ({result.reason}); searching again",
+            )
+        if result.value == "no_room":
+            return self._measure_again(
+                ring, f"could not reach the pick-up point of the {colour} ring: {result.reason}"
             )
         if result.value == "arm":
             return self._measure_again(
