@@ -544,7 +544,9 @@ def test_an_arm_task_that_fails_at_its_point_steps_back_and_measures_the_object_
         ("cylinder", State.APPROACHING_CYLINDER, State.FINDING_CYLINDER, "toss point", State.FINDING_RING),
     ],
 )
-def test_a_refused_fine_approach_measures_the_object_again_instead_of_failing(kind, start, finding, point, done):
+def test_a_refused_fine_approach_measures_the_object_again_instead_of_failing(
+    kind, start, finding, point, done
+):
     """mission_faults, kidnap: measured by sight 10 cm from its trusted place, the well's toss
     point lay where the straight line from the approach point passed 0.01 m too close to it; the
     fine approach was refused and the mission FAILED. Now the robot steps back, measures the

@@ -381,6 +381,7 @@ class Mission:
             steps.append(lambda: self._still_there(target, since))
         if self.config.measure_by_sight:
             steps.append(measure_by_sight)
+
         def fine_approach() -> TaskResult:
             return self.body.fine_approach(by_sight["point"], f"{label} ({point_name})")
 
