@@ -10,7 +10,7 @@ import pytest
 from erazem_geometry.grid import OCCUPIED, OccupancyGrid
 from erazem_geometry.transforms import normalize_angle
 from navigation.costmap import INSCRIBED, Costmap, CostmapConfig, scan_beams
-from navigation.global_planner import GlobalPlanner, PlannerConfig
+from navigation.global_planner import GlobalPlanner, PlannerConfig, PlanningError
 from navigation.local_controller import ControllerConfig, LocalController
 from navigation.navigator import ABORTED, SUCCEEDED, Navigator, NavigatorConfig
 from navigation.raycast import cast_ranges
@@ -167,11 +167,16 @@ def test_a_gap_narrower_than_the_robot_beside_a_seen_well_is_never_planned_throu
     assert np.all(plan.path[beside, 1] > well[1] + WELL_RADIUS + ROBOT_RADIUS)
 
 
-def drive(truth: OccupancyGrid, grid: OccupancyGrid, pose, goals, seconds=90.0, dt=0.1):
-    """Navigator + unicycle + synthetic Kinect at 10 Hz over `goals`; (statuses, true poses)."""
+def drive(
+    truth: OccupancyGrid, grid: OccupancyGrid, pose, goals, seconds=90.0, dt=0.1, config=None, seen_from=()
+):
+    """Navigator (`config`, default NavigatorConfig()) + unicycle + synthetic Kinect at 10 Hz over
+    `goals`, after scans from the poses `seen_from`; (statuses, true poses)."""
     costmap = Costmap(grid, CostmapConfig())
+    for seen in seen_from:
+        kinect_scan(truth, costmap, seen)
     nav = Navigator(
-        NavigatorConfig(),
+        config or NavigatorConfig(),
         costmap,
         GlobalPlanner(PlannerConfig()),
         LocalController(ControllerConfig()),
@@ -207,6 +212,67 @@ def test_a_drive_past_a_well_off_the_static_map_never_touches_it():
         assert all(s == SUCCEEDED for s, _ in statuses), (well, statuses)
         gap = np.hypot(poses[:, 0] - well[0], poses[:, 1] - well[1]).min() - WELL_RADIUS - ROBOT_RADIUS
         assert gap > 0.02, f"well {well}: the disc came within {gap:.3f} m of the well's surface"
+
+
+def door_room() -> OccupancyGrid:
+    """room() split at x = 0 by a 0.1 m wall with a door from y = -0.3 to 0.5."""
+    grid = room()
+    rows, cols = np.indices(grid.data.shape)
+    cx, cy = grid.cell_to_world(rows, cols)
+    data = grid.data.copy()
+    data[(np.abs(cx) < 0.05) & ((cy < -0.3) | (cy > 0.5))] = OCCUPIED
+    return OccupancyGrid(data, RES, origin_x=-2.0, origin_y=-1.5)
+
+
+@pytest.mark.parametrize("squeeze", [True, False])
+def test_a_door_half_shut_by_a_well_is_squeezed_through_keeping_clear_of_it(squeeze):
+    """gen_1024: a well beside the only door to Gargamel left a gap the world validator passes but
+    the live marks (a cell off the surface, plus live_padding) shut; the robot tried for 151 s.
+    Here the well leaves 0.63 m of the 0.8 m door: with live_padding no plan fits, without it one
+    does, and the robot goes through clear of the well and the jamb."""
+    grid = door_room()
+    well = (0.0, 0.45)
+    truth = with_well(grid, *well)
+    seen_from = [(-1.0, 0.1, 0.0), (-1.0, -0.3, 0.3), (-1.0, 0.6, -0.4)]
+    costmap = Costmap(grid, CostmapConfig())
+    for pose in seen_from:
+        kinect_scan(truth, costmap, pose)
+    with pytest.raises(PlanningError, match="unreachable"):
+        GlobalPlanner(PlannerConfig()).plan(costmap, (-1.0, 0.1), (1.0, 0.0))
+    config = NavigatorConfig(squeeze_past_live=squeeze)
+    nav = Navigator(
+        config,
+        costmap,
+        GlobalPlanner(PlannerConfig()),
+        LocalController(ControllerConfig()),
+        RecoverySequence(RecoveryConfig(), costmap),
+    )
+    first = nav.set_goal((1.0, 0.0, 0.0), seen_from[-1], 0.0).message
+    if not squeeze:
+        assert first.startswith("recovery: clear_live") and "unreachable" in nav.notes[0], nav.notes
+        return
+    assert first.startswith("squeezing past what the camera saw: with 0.05 m more room"), first
+    statuses, poses = drive(
+        truth, grid, seen_from[-1], [(1.0, 0.0, 0.0)], seconds=120.0, config=config, seen_from=seen_from
+    )
+    assert statuses[0][0] == SUCCEEDED, statuses
+    gap = np.hypot(poses[:, 0] - well[0], poses[:, 1] - well[1]).min() - WELL_RADIUS - ROBOT_RADIUS
+    assert gap > 0.03, f"the disc came within {gap:.3f} m of the well's surface"
+    in_door = np.abs(poses[:, 0]) < 0.1
+    assert in_door.any() and (poses[in_door, 1] - ROBOT_RADIUS).min() > -0.3 + 0.03, "clear of the jamb"
+
+
+def test_the_view_without_live_padding_follows_the_live_layer():
+    costmap = Costmap(room(), CostmapConfig())
+    narrow = costmap.without_live_padding()
+    assert narrow.config.live_padding == 0.0 and costmap.without_live_padding() is narrow
+    costmap.update_from_scan((-1.5, 0.025), np.array([[-0.5, 0.025]]), np.array([True]))
+    assert live_at(narrow, -0.5, 0.025), "the view shares the live layer"
+    at = ([-0.5], [0.4])
+    padded, unpadded = float(costmap.clearance_at(*at)[0]), float(narrow.clearance_at(*at)[0])
+    assert unpadded - padded == pytest.approx(0.05, abs=1e-9)
+    costmap.clear_live()
+    assert not narrow.live.any() and float(narrow.clearance_at(*at)[0]) > unpadded, "its caches follow too"
 
 
 def test_a_well_first_met_from_close_by_is_not_driven_into():

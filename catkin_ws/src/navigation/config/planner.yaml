@@ -29,7 +29,7 @@ blind_mark_from: 0.1         # m from the camera: a NaN beam (something closer t
 live_static_margin: 0.1      # m, hits this close to map walls are the wall itself, not marked live
 live_padding: 0.05           # m more room kept from live obstacles than from walls: only the arc the camera
                              # saw is marked, placed with the localiser's error (~5 cm); a gap beside a well
-                             # needs 2 x 0.21 + 0.05 m to be planned through
+                             # needs 2 x 0.21 + 0.05 m to be planned through first (squeeze_past_live)
 obstacle_depth: 0.25         # m behind each marked hit, along its beam, also marked: what lies right behind a
                              # hit is unseen, not free (an obstacle is assumed a well's diameter thick), so a
                              # goal beside the far side of a well seen only from the front is moved off it;
@@ -68,6 +68,10 @@ collision_step: 0.1          # s between checked poses
 progress_timeout: 10.0       # s without progress_distance of approach before a recovery
 progress_distance: 0.1       # m of approach that counts as progress
 blocked_timeout: 3.0         # s blocked by an obstacle before a recovery
+squeeze_past_live: true      # no plan keeps live_padding from live obstacles: plan and drive keeping from them
+                             # only the walls' room (the inscribed radius, whose footprint_padding covers the
+                             # localiser's error), until a wide way opens; a gap the world validator passes
+                             # is then one the planner plans through
 behaviours: [clear_live, rotate, back_off, clear_live, rotate]  # recovery order
 max_attempts: 5              # recoveries per goal before it is aborted
 rotate_speed: 0.8            # rad/s of the rotate recovery

@@ -34,7 +34,8 @@ robot clipped wall ends and was pinned there.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import copy
+from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy import ndimage
@@ -115,6 +116,7 @@ class Costmap:
         self.version = 0  # bumped whenever a layer changes, so planners can cache per version
         self.pose_trusted = True  # whether scans may change the live layer (set_pose_sd)
         self._settle_at: float | None = None  # when to clear what was marked just after relocalising
+        self._unpadded: Costmap | None = None  # the view without live_padding, made on first use
 
     @property
     def resolution(self) -> float:
@@ -166,6 +168,27 @@ class Costmap:
     def _invalidate(self) -> None:
         self._costs = self._distance = self._components = None
         self.version += 1
+        if self._unpadded is not None and self._unpadded is not self:
+            self._unpadded._invalidate()
+
+    def without_live_padding(self) -> Costmap:
+        """This costmap keeping from live obstacles only the room it keeps from walls.
+
+        A read-only view sharing the layers (kept current as scans change them) for a plan that
+        finds no way with live_padding: a gap beside a well as wide as the validator's
+        (erazem_world.validation) is 0.05 m too narrow with it once the well's arc is marked a
+        cell off (gen_1024: the only door to Gargamel stayed shut for 151 s). The footprint
+        padding still covers the localiser's error there. Scans must go to this costmap, not
+        to the view."""
+        if self.config.live_padding == 0.0:
+            return self
+        if self._unpadded is None:
+            view = copy.copy(self)
+            view.config = replace(self.config, live_padding=0.0)
+            view._costs = view._distance = view._components = None
+            view._unpadded = view
+            self._unpadded = view
+        return self._unpadded
 
     def update_from_scan(
         self,

@@ -6,6 +6,8 @@ gives a velocity command each control cycle, replans every 1 / planner_frequency
 seconds, and watches progress: no progress_distance of approach within
 progress_timeout (or a plan that fails, or a blocked controller) starts the
 next recovery behaviour; when the recoveries are spent, the goal is aborted.
+A goal with no way that keeps the live layer's extra padding is planned and
+followed keeping from live obstacles only the walls' room (Costmap.without_live_padding).
 """
 
 from __future__ import annotations
@@ -29,6 +31,7 @@ class NavigatorConfig:
     progress_timeout: float = 10.0
     progress_distance: float = 0.1
     blocked_timeout: float = 3.0
+    squeeze_past_live: bool = True
 
     def __post_init__(self) -> None:
         if self.planner_frequency <= 0.0 or self.progress_timeout <= 0.0 or self.blocked_timeout <= 0.0:
@@ -67,6 +70,7 @@ class Navigator:
         self._progress_time = 0.0
         self._blocked_since: float | None = None
         self._recovering = False
+        self._squeezing = False  # the plan keeps only the walls' room from live obstacles
 
     def set_costmap(self, costmap: Costmap) -> None:
         self.costmap = costmap
@@ -82,6 +86,7 @@ class Navigator:
         self.recoveries.reset()
         self.controller.reset()
         self._recovering = False
+        self._squeezing = False
         self._blocked_since = None
         self._best_distance = math.inf
         self._progress_time = now
@@ -108,8 +113,26 @@ class Navigator:
         return Step(0.0, 0.0, ABORTED, reason)
 
     def _replan(self, pose, now: float) -> None:
+        """Plan on the costmap; when no way keeps live_padding from what the camera saw, plan
+        keeping from it only the walls' room (squeeze_past_live), until a wide way opens again."""
         self._last_plan_time = now
-        plan = self.planner.plan(self.costmap, (pose[0], pose[1]), (self.goal[0], self.goal[1]))
+        start, goal = (pose[0], pose[1]), (self.goal[0], self.goal[1])
+        try:
+            plan, squeezing = self.planner.plan(self.costmap, start, goal), False
+        except PlanningError as error:
+            narrow = self.costmap.without_live_padding()
+            if error.static or not self.config.squeeze_past_live or narrow is self.costmap:
+                raise
+            try:
+                plan, squeezing = self.planner.plan(narrow, start, goal), True
+            except PlanningError:
+                raise error from None
+            if not self._squeezing:
+                self.notes.append(
+                    f"squeezing past what the camera saw: with {self.costmap.config.live_padding:.2f} m"
+                    f" more room kept from it, {error.reason}"
+                )
+        self._squeezing = squeezing
         if plan.snapped_by > 0.0 and (self.plan is None or self.plan.snapped_by == 0.0):
             self.notes.append(self._snap_note(plan))
         self.plan = plan
@@ -155,7 +178,8 @@ class Navigator:
                 self.notes.append(f"planning failed: {error.reason}")
                 aborted = self._start_recovery(pose)
                 return aborted or Step(0.0, 0.0, ACTIVE, self.notes[-1])
-        command = self.controller.compute(pose, self.plan.path, self.goal[2], self.costmap)
+        costmap = self.costmap.without_live_padding() if self._squeezing else self.costmap
+        command = self.controller.compute(pose, self.plan.path, self.goal[2], costmap)
         if command.state == "arrived":
             message = self._snap_note(self.plan) if self.plan.snapped_by > 0.0 else "goal reached"
             self.goal = None
