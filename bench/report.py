@@ -385,6 +385,26 @@ def movement_rows() -> list[Row]:
                 " `movement_detection.json`",
             )
         )
+    search = load("search.json")
+    if search:
+        summary = search["summary"]
+        ratios = summary["median_ratio_finding_to_length"]
+
+        def looked(label: str) -> str:
+            return " / ".join(f"{summary[label][kind]['mean_s']:.0f}" for kind in ("faces", "rings", "wells"))
+
+        rows.append(
+            Row(
+                "exploration",
+                "search order on paper: mean s until a face / ring / well is looked at, order that finds"
+                " soonest (shortest tour); tour s, median",
+                f"{looked('finding')} ({looked('length')}); median ratio per world"
+                f" {ratios['faces']:.2f} / {ratios['rings']:.2f} / {ratios['wells']:.2f};"
+                f" tour {summary['finding']['tour_s_median']:.0f} s ({summary['length']['tour_s_median']:.0f} s)",
+                "`python3 bench/bench_search.py`",
+                f"generated seeds {search['seeds'][0]}–{search['seeds'][1]}, features drawn; `search.json`",
+            )
+        )
     for name, label in (
         ("manipulation.json", ""),
         ("manipulation_map_shifted.json", ", maps shifted 5 cm, 1 deg"),

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from erazem_geometry.grid import OccupancyGrid
+from movement.exploration import ExplorationConfig, detection_weights
 from movement.fine_approach import FineApproach, FineApproachConfig, line_blocked_reason
 from movement.task_queue import Outcome, Task
 from movement.tasks import ArmPoses, TaskConfig, TaskRunner
@@ -226,9 +227,11 @@ ARM = ArmPoses.from_dict(
 )
 
 
-def runner(robot, config: TaskConfig | None = None):
+def runner(robot, config: TaskConfig | None = None, exploration: ExplorationConfig | None = None):
     config = config or TaskConfig()
-    return TaskRunner(robot, config, CONFIG, ARM, WanderPlan([(1.5, 1.5, 0.0), (0.6, 0.6, 1.0)]))
+    return TaskRunner(
+        robot, config, CONFIG, ARM, WanderPlan([(1.5, 1.5, 0.0), (0.6, 0.6, 1.0)]), exploration=exploration
+    )
 
 
 def test_without_wander_from_here_the_first_tour_order_stands():
@@ -281,6 +284,18 @@ def test_approach_retries_three_times_then_asks_to_move_to_the_end(failures, suc
     assert all("no progress" in s for s, _ in reports)
 
 
+def test_a_wander_goes_first_where_there_is_most_to_find():
+    """From (1.0, 1.0) goal 1 (0.6, 0.6) is nearer, but goal 0 in the room's middle is the one to
+    look at 71 % of the walls from (detection_weights): the search tour goes there first."""
+    robot = FakeRobot()
+    weights = detection_weights(robot.grid(), [(1.5, 1.5), (0.6, 0.6)], (1.0, 1.0), ExplorationConfig())
+    assert weights[0] > 2.0 * weights[1]
+    run = runner(robot, LOOK_FROM_SECOND_PASS)
+    stop = iter([None, None, None, "cancelled"])
+    run.run(Task("wander"), lambda: next(stop, "cancelled"), lambda *a: None)
+    assert run.wander.done == {0}
+
+
 def test_fine_approach_task_reaches_and_refuses_through_a_wall():
     robot = FakeRobot()
     run = runner(robot)
@@ -293,7 +308,7 @@ def test_fine_approach_task_reaches_and_refuses_through_a_wall():
 
 def test_a_cancelled_wander_resumes_with_the_goals_left():
     robot = FakeRobot()  # at (1.0, 1.0): goal 1 (0.6, 0.6) is nearer than goal 0 (1.5, 1.5)
-    run = runner(robot, LOOK_FROM_SECOND_PASS)
+    run = runner(robot, LOOK_FROM_SECOND_PASS, ExplorationConfig(tour_for="length"))
     stop = iter([None, None, None, "cancelled"])
     outcome = run.run(Task("wander"), lambda: next(stop, "cancelled"), lambda *a: None)
     assert outcome.cancelled and not outcome.success

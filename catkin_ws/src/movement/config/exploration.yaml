@@ -28,7 +28,18 @@ candidate_spacing: 0.25      # m, lattice of spots tried as added goals
 max_extra_goals: 30          # most goals added for coverage
 
 # --- tour ---
-two_opt_passes: 20           # most 2-opt passes over the nearest-neighbour tour
+two_opt_passes: 20           # most 2-opt passes over the nearest-neighbour tour (and of the search order's local search)
+tour_for: finding            # "finding": the order that finds soonest (movement.search_order: the weighted sum of the
+                             # times the goals are done, each weighted by the wall fronts and floor it is the one to
+                             # look at); "length": the shortest tour. On paper (bench_movement.py --section search)
+                             # finding brings the expected time to a face down; the tour gets longer
+search_drive_mps: 0.25       # m/s the search order assumes the robot drives at on average (the planner's max_linear 0.3)
+search_look_rps: 0.6         # rad/s of a goal's look-around (movement.yaml look_around_angular_rps)
+search_stop_s: 2.0           # s a goal's visit costs besides driving and turning (slowing, stopping, settling)
+search_floor_weight: 0.5     # what the floor a well may stand on weighs in the order against the walls (1.0):
+                             # faces are looked for first, wells after the woman's colour is known
+well_detect_min_range: 0.9   # m: bench_detectability finds wells at 0.9-2.5 m in every view, none at 0.6 or 3.0 m
+well_detect_max_range: 2.5   # m (docs/perception.md#detectability)
 
 # --- headings (look at walls: faces and rings hang there) ---
 camera_fov: 1.0472           # rad, the camera's horizontal field of view (60 deg)

@@ -20,8 +20,10 @@ the map itself:
    then where wall surface is seen from no goal closely and squarely enough
    to detect a face or ring on it (between detect_min_range and
    detect_max_range, within detect_max_incidence_deg of its normal);
-9. the visiting order is a short tour from the start: nearest neighbour on
-   path lengths through the reachable space, improved by 2-opt;
+9. the visiting order is the one that finds soonest (`movement.search_order`:
+   each goal weighted by the wall fronts and floor it is the one to look at,
+   the weighted sum of the times it is done made small), from the shortest
+   tour by path (nearest neighbour, 2-opt) and a greedy one;
 10. each goal gets a heading toward the most wall surface (where faces and
     rings hang) that no earlier goal has looked at;
 11. and a look-around: every wall front some goal can detect belongs to the
@@ -58,6 +60,7 @@ from movement.coverage import (
     visible_cells,
     wall_fronts,
 )
+from movement.search_order import search_order
 
 
 @dataclass(frozen=True)
@@ -94,6 +97,13 @@ class ExplorationConfig:
     wall_goal_clearance: float = 0.28
     facing_distances: tuple[float, ...] = (0.65, 0.9, 1.3)
     max_wall_goals: int = 12
+    tour_for: str = "finding"
+    search_drive_mps: float = 0.25
+    search_look_rps: float = 0.6
+    search_stop_s: float = 2.0
+    search_floor_weight: float = 0.5
+    well_detect_min_range: float = 0.9
+    well_detect_max_range: float = 2.5
 
     def __post_init__(self) -> None:
         if self.robot_radius <= 0.0 or self.goal_margin < 0.0 or self.passage_clearance < self.robot_radius:
@@ -109,6 +119,11 @@ class ExplorationConfig:
             raise ValueError(
                 "need 0 <= detect_min_range < detect_max_range and 0 < detect_max_incidence_deg <= 90"
             )
+
+        if self.tour_for not in ("finding", "length"):
+            raise ValueError(f"tour_for must be 'finding' or 'length', got {self.tour_for!r}")
+        if self.search_drive_mps <= 0.0 or self.search_look_rps <= 0.0 or self.search_stop_s < 0.0:
+            raise ValueError("need search_drive_mps > 0, search_look_rps > 0 and search_stop_s >= 0")
 
     @property
     def goal_clearance(self) -> float:
@@ -453,12 +468,19 @@ def _wall_detection_goals(
     )
 
 
-def look_arcs(grid: OccupancyGrid, goals, start_xy: tuple[float, float], config: ExplorationConfig) -> list:
-    """Per goal, the turn its camera needs to detect what only it detects best: each wall front
-    that some goal detects goes to the goal that sees it nearest its normal; a goal's arc is the
-    smallest one holding the bearings of its fronts, less the camera's field of view. Returns
-    (first bearing, turn in radians) per goal, (None, 0.0) for a goal with no front of its own:
-    what turning only where it pays would cost against a full turn at every goal."""
+@dataclass(frozen=True)
+class FrontOwners:
+    """The wall fronts of the reachable floor (cells and centres) and the goal each belongs to (-1: none)."""
+
+    rows: np.ndarray
+    cols: np.ndarray
+    xs: np.ndarray
+    ys: np.ndarray
+    owner: np.ndarray
+
+
+def front_owners(grid: OccupancyGrid, points, start_xy: tuple[float, float], config: ExplorationConfig):
+    """Each wall front some goal detects goes to the goal that sees it nearest its normal."""
     fronts = wall_fronts(grid, reachable_free_cells(grid, start_xy))
     rows, cols = np.nonzero(fronts)
     index = -np.ones(grid.data.shape, dtype=int)
@@ -467,7 +489,6 @@ def look_arcs(grid: OccupancyGrid, goals, start_xy: tuple[float, float], config:
     owner = -np.ones(len(rows), dtype=int)
     xs, ys = grid.cell_to_world(rows, cols)
     nx, ny = free_side_normals(grid)
-    points = [(g.x, g.y) if hasattr(g, "x") else (float(g[0]), float(g[1])) for g in goals]
     for k, (x, y) in enumerate(points):
         seen = index[detectable_from(grid, x, y, fronts, config)]
         distance = np.hypot(x - xs[seen], y - ys[seen])
@@ -476,18 +497,71 @@ def look_arcs(grid: OccupancyGrid, goals, start_xy: tuple[float, float], config:
         ) / distance
         better = facing > best[seen]
         best[seen[better]], owner[seen[better]] = facing[better], k
+    return FrontOwners(rows, cols, xs, ys, owner)
+
+
+def _points(goals) -> list[tuple[float, float]]:
+    return [(g.x, g.y) if hasattr(g, "x") else (float(g[0]), float(g[1])) for g in goals]
+
+
+def look_arcs(grid: OccupancyGrid, goals, start_xy: tuple[float, float], config: ExplorationConfig) -> list:
+    """Per goal, the turn its camera needs to detect what only it detects best (its fronts,
+    `front_owners`): the smallest arc holding the bearings of its fronts, less the camera's
+    field of view. Returns (first bearing, turn in radians) per goal, (None, 0.0) for a goal
+    with no front of its own: what turning only where it pays would cost against a full turn
+    at every goal."""
+    points = _points(goals)
+    fronts = front_owners(grid, points, start_xy, config)
     arcs = []
     for k, (x, y) in enumerate(points):
-        mine = owner == k
+        mine = fronts.owner == k
         if not mine.any():
             arcs.append((None, 0.0))
             continue
-        bearings = np.sort(np.arctan2(ys[mine] - y, xs[mine] - x))
+        bearings = np.sort(np.arctan2(fronts.ys[mine] - y, fronts.xs[mine] - x))
         gaps = np.diff(np.concatenate([bearings, [bearings[0] + 2.0 * math.pi]]))
         widest = int(np.argmax(gaps))
         first = bearings[(widest + 1) % len(bearings)]
         arcs.append((float(first), max(0.0, 2.0 * math.pi - float(gaps[widest]) - config.camera_fov)))
     return arcs
+
+
+def detection_weights(
+    grid: OccupancyGrid, goals, start_xy: tuple[float, float], config: ExplorationConfig
+) -> np.ndarray:
+    """Per goal, the share of what a search may find that it is the one to look at: its own wall
+    fronts (`front_owners`: faces and rings) over all owned fronts, plus search_floor_weight times
+    its own floor over all floor seen, the floor a well may stand on seen from well_detect_min_range
+    to well_detect_max_range (each cell the nearest goal's). Goals that own nothing weigh 0."""
+    points = _points(goals)
+    weights = np.zeros(len(points))
+    if not points:
+        return weights
+    owner = front_owners(grid, points, start_xy, config).owner
+    owned = np.bincount(owner[owner >= 0], minlength=len(points)).astype(float)
+    if owned.sum() > 0:
+        weights += owned / owned.sum()
+    if config.search_floor_weight > 0.0:
+        floor = reachable_free_cells(grid, start_xy)
+        rows, cols = np.indices(grid.data.shape)
+        xs, ys = grid.cell_to_world(rows, cols)
+        nearest = np.full(grid.data.shape, np.inf)
+        floor_owner = -np.ones(grid.data.shape, dtype=int)
+        for k, (x, y) in enumerate(points):
+            distance = np.hypot(xs - x, ys - y)
+            seen = visible_cells(grid, x, y, config.well_detect_max_range) & floor
+            seen &= (distance >= config.well_detect_min_range) & (distance < nearest)
+            nearest[seen], floor_owner[seen] = distance[seen], k
+        counts = np.bincount(floor_owner[floor_owner >= 0], minlength=len(points)).astype(float)
+        if counts.sum() > 0:
+            weights += config.search_floor_weight * counts / counts.sum()
+    return weights
+
+
+def search_look_s(turns, config: ExplorationConfig) -> np.ndarray:
+    """Seconds each goal's visit costs besides driving: its look-around (`turns`, radians) at
+    search_look_rps and a stop."""
+    return config.search_stop_s + np.asarray(turns, dtype=float) / config.search_look_rps
 
 
 def wall_detection_coverage(
@@ -560,14 +634,21 @@ def tour_order(lengths: np.ndarray, passes: int = 20) -> list[int]:
 
 
 def tour_from(
-    grid: OccupancyGrid, start_xy: tuple[float, float], points: np.ndarray, config: ExplorationConfig
+    grid: OccupancyGrid,
+    start_xy: tuple[float, float],
+    points: np.ndarray,
+    config: ExplorationConfig,
+    weights: np.ndarray | None = None,
+    look_s: np.ndarray | None = None,
 ) -> list[int]:
-    """Indices of `points` in the order of a short open tour by path from `start_xy`.
+    """Indices of `points` in tour order by path from `start_xy`: the order that finds soonest
+    (`search_order`, with each point's detection weight and look time) when tour_for is
+    "finding" and both are given, else the shortest (nearest neighbour and 2-opt).
 
     A wander starts wherever the brain's last search left the robot: going on
     with the planned tour from its first goal left can cross the arena to come
     back (gen_1001: 80 s to reach the wells beside the start). The goals left
-    are toured again from here, by the same path lengths and 2-opt.
+    are toured again from here.
     """
     points = np.asarray(points, dtype=float).reshape(-1, 2)
     if len(points) < 2:
@@ -575,7 +656,17 @@ def tour_from(
     region = reachable_region(grid, start_xy, config.passage_clearance)
     nodes = np.vstack([np.asarray(start_xy, dtype=float), points])
     lengths = geodesics(grid, region, nodes).lengths
-    return [node - 1 for node in tour_order(lengths, config.two_opt_passes)]
+    order = tour_order(lengths, config.two_opt_passes)
+    if config.tour_for == "finding" and weights is not None and look_s is not None:
+        order = search_order(
+            lengths,
+            np.concatenate([[0.0], weights]),
+            np.concatenate([[0.0], look_s]),
+            config.search_drive_mps,
+            order,
+            config.two_opt_passes,
+        )
+    return [node - 1 for node in order]
 
 
 def tour_length(lengths: np.ndarray, order: list[int]) -> float:
@@ -723,11 +814,19 @@ def plan_exploration(
     nodes = np.vstack([np.asarray(start_xy, dtype=float), points])
     geodesic = geodesics(grid, region, nodes)
     order = tour_order(geodesic.lengths, config.two_opt_passes)
+    arcs = [(None, 0.0), *look_arcs(grid, points, start_xy, config)]  # per node; the start has none
+    if config.tour_for == "finding":
+        order = search_order(
+            geodesic.lengths,
+            np.concatenate([[0.0], detection_weights(grid, points, start_xy, config)]),
+            np.concatenate([[0.0], search_look_s([turn for _, turn in arcs[1:]], config)]),
+            config.search_drive_mps,
+            order,
+            config.two_opt_passes,
+        )
     headings = look_headings(grid, nodes, geodesic, order, config)
     goals = []
-    for (x, y), heading, (first, turn) in zip(
-        nodes[order], headings, look_arcs(grid, nodes[order], start_xy, config)
-    ):
+    for (x, y), heading, (first, turn) in zip(nodes[order], headings, [arcs[node] for node in order]):
         yaw = heading if first is None else math.remainder(first + config.camera_fov / 2.0, 2.0 * math.pi)
         goals.append(ExplorationGoal(float(x), float(y), yaw, turn))
     visiting = [0, *order]

@@ -18,7 +18,7 @@ import numpy as np
 
 from erazem_geometry.grid import OccupancyGrid
 from movement.arm_points import ArmPointError, choose_arm_pose, object_in_robot_frame
-from movement.exploration import ExplorationConfig, tour_from
+from movement.exploration import ExplorationConfig, detection_weights, search_look_s, tour_from
 from movement.fine_approach import FineApproach, FineApproachConfig, line_blocked_reason
 from movement.task_queue import PLACEMENT_END, PLACEMENT_NOW, Outcome, Task
 from movement.wander import WanderPlan
@@ -377,14 +377,28 @@ class TaskRunner:
         return Outcome(False, "stopped during the fine approach")
 
     def _tour_from_here(self, pending: list[int]) -> list[int]:
-        """The goals left (indices) in a short tour by path from the robot's pose; as they are
-        without a pose or a map, or when the robot stands where no tour can start."""
+        """The goals left (indices) in the tour from the robot's pose that finds soonest (each
+        goal weighted by what it is the one to look at among all the pass's goals, the goals
+        done included: what they looked at is not looked for again); as they are without a
+        pose or a map, or when the robot stands where no tour can start."""
         pose, grid = self.robot.pose(), self.robot.grid()
         if pose is None or grid is None:
             return pending
-        points = np.array([self.wander.goals[index][:2] for index in pending])
+        goals = self.wander.goals
+        points = np.array([goals[index][:2] for index in pending])
         try:
-            order = tour_from(grid, (pose[0], pose[1]), points, self.exploration)
+            weights = detection_weights(
+                grid, [goal[:2] for goal in goals], (pose[0], pose[1]), self.exploration
+            )
+            turns = [self._look_around(goals[index]) for index in pending]
+            order = tour_from(
+                grid,
+                (pose[0], pose[1]),
+                points,
+                self.exploration,
+                weights[pending],
+                search_look_s(turns, self.exploration),
+            )
         except ValueError:
             return pending
         return [pending[i] for i in order]
