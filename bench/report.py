@@ -355,8 +355,9 @@ def movement_rows() -> list[Row]:
             Row(
                 "exploration",
                 "time to see 95 % of the walls, smart tour (1 m grid tour)",
-                f"{span([t for t in smart.values() if t is not None], 0, 's')} "
-                f"(grid reached 95 % in {sum(t is not None for t in base)} of {len(base)} worlds)",
+                f"{span([t for t in smart.values() if t is not None], 0, 's')} in the"
+                f" {sum(t is not None for t in smart.values())} of {len(smart)} worlds it reached 95 %"
+                f" (grid reached 95 % in {sum(t is not None for t in base)})",
                 "`python3 bench/bench_movement.py --section exploration`",
                 f"{worlds_text(list(smart))}; `movement_exploration.json`",
             )
