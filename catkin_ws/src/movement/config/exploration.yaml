@@ -57,3 +57,5 @@ wall_goal_min_distance: 0.2  # m, a goal added for detection keeps this from eve
 wall_goal_clearance: 0.28    # m of room (cell centres) a goal added for detection needs: the planner's inscribed 0.23 + a cell's half + a margin
 facing_distances: [0.65, 0.9, 1.3]  # m out from an undetected stretch of wall along its normal: spots tried besides the lattice
 max_wall_goals: 12           # most goals added for detection
+wall_goal_min_cells: 5       # an undetected stretch of wall this many cells long (0.25 m: a face's width) gets a goal;
+                             # at 8 (0.4 m) gen_1027's Gargamel, 0.35 m of stub no goal detected, was found after 478 s

@@ -97,6 +97,7 @@ class ExplorationConfig:
     wall_goal_clearance: float = 0.28
     facing_distances: tuple[float, ...] = (0.65, 0.9, 1.3)
     max_wall_goals: int = 12
+    wall_goal_min_cells: int = 5
     tour_for: str = "finding"
     search_drive_mps: float = 0.25
     search_look_rps: float = 0.6
@@ -411,7 +412,7 @@ def _facing_spots(grid: OccupancyGrid, undetected: np.ndarray, config: Explorati
     spots = []
     for index in range(1, count + 1):
         rows, cols = np.nonzero(labels == index)
-        if len(rows) < config.min_new_wall_cells:
+        if len(rows) < config.wall_goal_min_cells:
             continue
         xs, ys = grid.cell_to_world(rows, cols)
         normal = np.array([nx[rows, cols].sum(), ny[rows, cols].sum()])
@@ -438,7 +439,7 @@ def _wall_detection_goals(
     lattice spots and the spots facing each undetected stretch (`_facing_spots`), with
     wall_goal_clearance of room and wall_goal_min_distance from every goal. Each round takes
     the one whose full turn detects the most wall not yet detectable; it stops when none adds
-    min_new_wall_cells or after max_wall_goals (`_greedy_views`; the bound is the undetected
+    wall_goal_min_cells or after max_wall_goals (`_greedy_views`; the bound is the undetected
     wall within detect_max_range).
     """
     fronts = wall_fronts(grid, floor)
@@ -463,7 +464,7 @@ def _wall_detection_goals(
         undetected,
         goals,
         config.wall_goal_min_distance,
-        config.min_new_wall_cells,
+        config.wall_goal_min_cells,
         config.max_wall_goals,
     )
 
