@@ -120,7 +120,6 @@ class ExplorationConfig:
             raise ValueError(
                 "need 0 <= detect_min_range < detect_max_range and 0 < detect_max_incidence_deg <= 90"
             )
-
         if self.tour_for not in ("finding", "length"):
             raise ValueError(f"tour_for must be 'finding' or 'length', got {self.tour_for!r}")
         if self.search_drive_mps <= 0.0 or self.search_look_rps <= 0.0 or self.search_stop_s < 0.0:
@@ -505,14 +504,20 @@ def _points(goals) -> list[tuple[float, float]]:
     return [(g.x, g.y) if hasattr(g, "x") else (float(g[0]), float(g[1])) for g in goals]
 
 
-def look_arcs(grid: OccupancyGrid, goals, start_xy: tuple[float, float], config: ExplorationConfig) -> list:
+def look_arcs(
+    grid: OccupancyGrid,
+    goals,
+    start_xy: tuple[float, float],
+    config: ExplorationConfig,
+    fronts: FrontOwners | None = None,
+) -> list:
     """Per goal, the turn its camera needs to detect what only it detects best (its fronts,
-    `front_owners`): the smallest arc holding the bearings of its fronts, less the camera's
-    field of view. Returns (first bearing, turn in radians) per goal, (None, 0.0) for a goal
-    with no front of its own: what turning only where it pays would cost against a full turn
-    at every goal."""
+    `front_owners`, computed unless given): the smallest arc holding the bearings of its
+    fronts, less the camera's field of view. Returns (first bearing, turn in radians) per
+    goal, (None, 0.0) for a goal with no front of its own: what turning only where it pays
+    would cost against a full turn at every goal."""
     points = _points(goals)
-    fronts = front_owners(grid, points, start_xy, config)
+    fronts = fronts or front_owners(grid, points, start_xy, config)
     arcs = []
     for k, (x, y) in enumerate(points):
         mine = fronts.owner == k
@@ -528,17 +533,22 @@ def look_arcs(grid: OccupancyGrid, goals, start_xy: tuple[float, float], config:
 
 
 def detection_weights(
-    grid: OccupancyGrid, goals, start_xy: tuple[float, float], config: ExplorationConfig
+    grid: OccupancyGrid,
+    goals,
+    start_xy: tuple[float, float],
+    config: ExplorationConfig,
+    fronts: FrontOwners | None = None,
 ) -> np.ndarray:
     """Per goal, the share of what a search may find that it is the one to look at: its own wall
-    fronts (`front_owners`: faces and rings) over all owned fronts, plus search_floor_weight times
-    its own floor over all floor seen, the floor a well may stand on seen from well_detect_min_range
-    to well_detect_max_range (each cell the nearest goal's). Goals that own nothing weigh 0."""
+    fronts (`front_owners`, computed unless given: faces and rings) over all owned fronts, plus
+    search_floor_weight times its own floor over all floor seen, the floor a well may stand on
+    seen from well_detect_min_range to well_detect_max_range (each cell the nearest goal's).
+    Goals that own nothing weigh 0."""
     points = _points(goals)
     weights = np.zeros(len(points))
     if not points:
         return weights
-    owner = front_owners(grid, points, start_xy, config).owner
+    owner = (fronts or front_owners(grid, points, start_xy, config)).owner
     owned = np.bincount(owner[owner >= 0], minlength=len(points)).astype(float)
     if owned.sum() > 0:
         weights += owned / owned.sum()
@@ -657,17 +667,20 @@ def tour_from(
     region = reachable_region(grid, start_xy, config.passage_clearance)
     nodes = np.vstack([np.asarray(start_xy, dtype=float), points])
     lengths = geodesics(grid, region, nodes).lengths
+    with_start = (None if values is None else np.concatenate([[0.0], values]) for values in (weights, look_s))
+    return [node - 1 for node in visiting_order(lengths, *with_start, config)]
+
+
+def visiting_order(
+    lengths: np.ndarray, weights: np.ndarray | None, look_s: np.ndarray | None, config: ExplorationConfig
+) -> list[int]:
+    """Nodes 1..N-1 of `lengths` from node 0: the order that finds soonest (`search_order`, each
+    node's detection weight and look time, node 0's unused) when tour_for is "finding" and both
+    are given, else the shortest tour (nearest neighbour and 2-opt)."""
     order = tour_order(lengths, config.two_opt_passes)
-    if config.tour_for == "finding" and weights is not None and look_s is not None:
-        order = search_order(
-            lengths,
-            np.concatenate([[0.0], weights]),
-            np.concatenate([[0.0], look_s]),
-            config.search_drive_mps,
-            order,
-            config.two_opt_passes,
-        )
-    return [node - 1 for node in order]
+    if config.tour_for != "finding" or weights is None or look_s is None:
+        return order
+    return search_order(lengths, weights, look_s, config.search_drive_mps, order, config.two_opt_passes)
 
 
 def tour_length(lengths: np.ndarray, order: list[int]) -> float:
@@ -814,17 +827,14 @@ def plan_exploration(
         )
     nodes = np.vstack([np.asarray(start_xy, dtype=float), points])
     geodesic = geodesics(grid, region, nodes)
-    order = tour_order(geodesic.lengths, config.two_opt_passes)
-    arcs = [(None, 0.0), *look_arcs(grid, points, start_xy, config)]  # per node; the start has none
-    if config.tour_for == "finding":
-        order = search_order(
-            geodesic.lengths,
-            np.concatenate([[0.0], detection_weights(grid, points, start_xy, config)]),
-            np.concatenate([[0.0], search_look_s([turn for _, turn in arcs[1:]], config)]),
-            config.search_drive_mps,
-            order,
-            config.two_opt_passes,
-        )
+    fronts = front_owners(grid, points, start_xy, config)
+    arcs = [(None, 0.0), *look_arcs(grid, points, start_xy, config, fronts)]  # per node; the start has none
+    order = visiting_order(
+        geodesic.lengths,
+        np.concatenate([[0.0], detection_weights(grid, points, start_xy, config, fronts)]),
+        np.concatenate([[0.0], search_look_s([turn for _, turn in arcs[1:]], config)]),
+        config,
+    )
     headings = look_headings(grid, nodes, geodesic, order, config)
     goals = []
     for (x, y), heading, (first, turn) in zip(nodes[order], headings, [arcs[node] for node in order]):
