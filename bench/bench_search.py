@@ -51,17 +51,18 @@ DEFAULT_SEEDS = "5200-5249"
 ORDERS = ("length", "finding")
 
 
-def looked_at_s(grid, plan, start, world, config: ExplorationConfig) -> dict[str, list[float | None]]:
-    """Seconds into the tour at which each face, ring and well is looked at (None: never)."""
-    goals = plan.goals
-    points = [(g.x, g.y) for g in goals]
-    order = list(range(1, len(goals) + 1))
-    done = done_times(
-        order,
-        plan.path_lengths,
-        np.concatenate([[0.0], search_look_s([g.turn for g in goals], config)]),
-        config.search_drive_mps,
-    )
+def goal_done_s(plan, config: ExplorationConfig) -> np.ndarray:
+    """Seconds into the tour at which each of the plan's goals (in visiting order) is done."""
+    look = np.concatenate([[0.0], search_look_s([g.turn for g in plan.goals], config)])
+    return done_times(list(range(1, len(plan.goals) + 1)), plan.path_lengths, look, config.search_drive_mps)
+
+
+def looked_at_s(
+    grid, plan, start, world, config: ExplorationConfig, done: np.ndarray
+) -> dict[str, list[float | None]]:
+    """Seconds into the tour at which each face, ring and well is looked at (None: never), the
+    goals being done at `done` (goal_done_s)."""
+    points = [(g.x, g.y) for g in plan.goals]
     fronts = front_owners(grid, points, start, config)
 
     def on_wall(x: float, y: float) -> float | None:
@@ -104,14 +105,8 @@ def world_figures(seed: int, folder: Path, config: ExplorationConfig) -> dict:
         started = time.perf_counter()
         plan = plan_exploration(grid, start, used)
         plan_s = time.perf_counter() - started
-        looked = looked_at_s(grid, plan, start, world, used)
-        look = search_look_s([g.turn for g in plan.goals], used)
-        tour = done_times(
-            list(range(1, len(plan.goals) + 1)),
-            plan.path_lengths,
-            np.concatenate([[0.0], look]),
-            used.search_drive_mps,
-        )
+        tour = goal_done_s(plan, used)
+        looked = looked_at_s(grid, plan, start, world, used, tour)
         figures[label] = {
             "goals": len(plan.goals),
             "tour_s": round(float(tour[-1]), 1) if len(tour) else 0.0,
