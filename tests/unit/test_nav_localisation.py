@@ -126,6 +126,37 @@ def test_likelihood_field_prefers_the_true_pose_and_is_fast():
     assert min(durations) < 0.1, durations
 
 
+def room_with_a_thin_wall() -> OccupancyGrid:
+    """A 2.5 cm map of a 6 x 6 m room whose inner wall, two cells (5 cm) thick, spans x 1.00-1.05."""
+    data = np.zeros((240, 240), dtype=np.int8)
+    data[:2, :] = data[-2:, :] = OCCUPIED
+    data[:, :2] = data[:, -2:] = OCCUPIED
+    data[40:200, 160:162] = OCCUPIED
+    return OccupancyGrid(data, 0.025, origin_x=-3.0, origin_y=-3.0)
+
+
+@pytest.mark.parametrize("penetration", [True, False])
+def test_a_pose_pushed_through_a_thin_wall_fits_no_better_than_one_pulled_back(penetration):
+    """Facing a 5 cm wall from 1 m: a pose 5 cm nearer puts the beam ends on the wall's far face.
+    Scored by the distance to the nearest surface, that fits as well as the truth, which is what
+    put the estimate ahead of the robot on thin walls; scored by how far the ends lie past the
+    face the beams meet, it fits as badly as a pose 5 cm back."""
+    grid = room_with_a_thin_wall()
+    truth = (1.0 - 1.0 - LASER[0], 0.0, 0.0)  # the laser 1 m before the face at x = 1.00
+    scan = scan_at(grid, truth, np.random.default_rng(3), noise=0.0)
+    shifts = np.array([0.0, 0.025, 0.05, -0.025, -0.05])
+    poses = np.column_stack([truth[0] + shifts, np.zeros(5), np.zeros(5)])
+    field = LikelihoodField(grid, LaserModelConfig(score_penetration=penetration))
+    log_l, _, _ = field.log_likelihood(poses, scan, LASER)
+    at = dict(zip(shifts.tolist(), log_l - log_l[0], strict=True))
+    assert max(at[-0.025], at[-0.05]) < -0.3, at
+    if penetration:
+        assert at[0.05] < -1.0 and at[0.05] <= 0.7 * at[-0.05], at
+        assert at[0.025] <= 0.7 * at[-0.025], at
+    else:  # the flaw: the far face fits
+        assert at[0.05] > -0.2 and at[-0.05] < -1.0, at
+
+
 def room_with_unmapped_well() -> tuple[OccupancyGrid, OccupancyGrid, tuple[float, float]]:
     """(map, world, well): the asymmetric room, and the same room with a 0.12 m well 0.33 m off its south wall."""
     grid = asymmetric_room()
@@ -349,9 +380,12 @@ def thin_walled_world():
     return World("thin", Path("thin.yaml"), Pose2D(-1.5, 0.4, 0.0), walls=walls)
 
 
-def test_a_finer_map_of_thin_walls_halves_the_localisers_error():
-    """Scans cast on the true walls (a 1 cm raster), the localiser on the map it is given: the
-    5 cm map's misplaced faces cost about 3 cm; the 2.5 cm map about half of that."""
+def test_thin_walls_drawn_a_centimetre_off_still_localise_within_centimetres():
+    """Scans cast on the true walls (a 1 cm raster), the localiser on the map it is given. Here
+    every face of the box lies about 1 cm off on both maps (2.5 cm: all four walls too fat).
+    Scoring the beam ends that pass through a wall's middle by their distance to its far face
+    left the 5 cm map 3 cm off; scored by how far they lie past the face they meet, both maps
+    stay within about 2 cm."""
     from erazem_world.maps import world_occupancy
 
     world = thin_walled_world()
@@ -359,15 +393,17 @@ def test_a_finer_map_of_thin_walls_halves_the_localisers_error():
     start = (-1.5, 0.4, 0.0)
     forward, turn = [(0.25, 0.0, 0.1)] * 24, [(0.0, 1.0, 0.1)] * 16
     mean_error = {}
-    for resolution in (0.05, 0.025):
+    for penetration, resolution in ((True, 0.05), (True, 0.025), (False, 0.05)):
         settled = []
         for seed in (7, 8):
             rng = np.random.default_rng(seed)
-            localiser = Localiser(FilterConfig(), LaserModelConfig(), UpdateConfig(), rng)
+            laser = LaserModelConfig(score_penetration=penetration)
+            localiser = Localiser(FilterConfig(), laser, UpdateConfig(), rng)
             localiser.set_map(world_occupancy(world, resolution))
             localiser.set_pose(start, np.diag([0.01, 0.01, 0.003]))
             errors = drive(localiser, truth, start, (forward + turn) * 5, rng, odom_noise=0.01)
             settled.append(errors[len(errors) // 4 :, 0].mean())
-        mean_error[resolution] = float(np.mean(settled))
-    assert mean_error[0.025] < 0.02, mean_error
-    assert mean_error[0.025] < 0.7 * mean_error[0.05], mean_error
+        mean_error[(penetration, resolution)] = float(np.mean(settled))
+    assert mean_error[(True, 0.05)] < 0.02, mean_error
+    assert mean_error[(True, 0.025)] < 0.03, mean_error
+    assert mean_error[(False, 0.05)] > 1.5 * mean_error[(True, 0.05)], mean_error

@@ -77,6 +77,12 @@ sigma_hit: 0.15              # m, sd of the hit Gaussian (amcl 0.2; 0.1 gave the
 max_beams: 60                # beams used per scan (TurtleBot amcl: 60)
 max_distance: 2.0            # m, cap of the distance field (amcl laser_likelihood_max_dist)
 beam_weight: 1.0             # exponent on the product of beam likelihoods (1 = independent beams)
+score_penetration: true      # an endpoint nearest a wall surface that faces away from its beam (past a wall's
+                             # middle or behind it) is scored by its depth past the surface facing the beam,
+                             # not by its distance to the far face: on 5 cm walls that distance put the
+                             # estimate 2 cm ahead of the robot (likelihood_field.py, docs/navigation.md)
+penetration_range: 0.2       # m: only endpoints this near such a surface are so scored (a hit on an unmapped
+                             # well far from every wall keeps its distance; beam skipping handles it)
 # Beam skipping (amcl's do_beamskip, off there by default): a beam that fewer than
 # beam_skip_threshold of the particles put within beam_skip_distance of a wall hit something
 # unmapped (wells are not on the map) and is left out, unless more than

@@ -15,6 +15,14 @@ shifted by up to the wall thickness (0.1 m here) scores as well as the truth;
 measured against the surface, the field keeps a gradient there and sub-cell
 precision everywhere.
 
+A beam stops at the first surface it meets. An endpoint past the middle of a
+wall, or just behind it, is nearest to the surface the beam could only reach
+through the wall, so its distance says the pose fits; on 5 cm walls a wide hit
+Gaussian then put the estimate about 2 cm ahead of the robot. Such endpoints
+(the field's outward direction points along the beam) are scored instead by
+how far past the surface facing the beam they lie, found by marching back
+along the beam (`penetration`): a symmetric error, as a ray-cast model has.
+
 Beam skipping (amcl's do_beamskip): a beam whose endpoint lies far from every
 wall for most particles hit something the map does not have (a wishing well,
 a person). Scored anyway, it pulls the estimate towards whichever wall makes
@@ -44,6 +52,8 @@ class LaserModelConfig:
     max_beams: int = 60
     max_distance: float = 2.0
     beam_weight: float = 1.0
+    score_penetration: bool = True
+    penetration_range: float = 0.2
     beam_skip: bool = True
     beam_skip_distance: float = 0.2
     beam_skip_threshold: float = 0.3
@@ -59,6 +69,8 @@ class LaserModelConfig:
                 "beam_skip_distance must be positive, beam_skip_threshold and "
                 "beam_skip_error_threshold shares in [0, 1]"
             )
+        if self.penetration_range <= 0.0:
+            raise ValueError("penetration_range must be positive")
         if self.z_hit < 0.0 or self.z_rand <= 0.0:
             raise ValueError(
                 "z_hit must be >= 0 and z_rand > 0 (z_rand keeps every beam's likelihood positive)"
@@ -96,15 +108,20 @@ class LikelihoodField:
         self.signed_distance = np.clip(
             signed_surface_distance(grid), -config.max_distance, config.max_distance
         )
+        self.outward_x, self.outward_y = outward_directions(grid, self.signed_distance)
 
     def distance_at(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         """Bilinearly interpolated surface distance at world points (max_distance off the map)."""
+        return np.abs(self.signed_at(x, y))
+
+    def signed_at(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """Bilinearly interpolated signed surface distance (negative inside walls)."""
         row, col = self.grid.world_to_cell_fraction(x, y)
-        coords = np.stack([row.ravel(), col.ravel()])
+        coords = np.stack([np.ravel(row), np.ravel(col)])
         d = ndimage.map_coordinates(
             self.signed_distance, coords, order=1, mode="constant", cval=self.config.max_distance
         )
-        return np.abs(d).reshape(x.shape)
+        return d.reshape(np.shape(x))
 
     def endpoints(self, particles: np.ndarray, laser_pose: tuple[float, float, float], ranges, angles):
         """World (x, y) of every beam endpoint, arrays of shape particles x beams."""
@@ -127,6 +144,15 @@ class LikelihoodField:
             return np.zeros(n), np.ones(n), 0
         ex, ey = self.endpoints(particles, laser_pose, ranges, angles)
         d = self.distance_at(ex, ey)
+        if cfg.score_penetration:
+            beam_yaw = np.broadcast_to(
+                particles[:, 2:3] + laser_pose[2] + np.asarray(angles)[None, :], d.shape
+            )
+            behind = self.behind_a_surface(ex, ey, beam_yaw) & (d < cfg.penetration_range)
+            if behind.any():
+                d = d.copy()
+                reach = np.broadcast_to(np.asarray(ranges)[None, :], d.shape)[behind]
+                d[behind] = self.penetration(ex[behind], ey[behind], beam_yaw[behind], reach)
         gauss = np.exp(-0.5 * (d / cfg.sigma_hit) ** 2)
         beam_p = cfg.z_hit * gauss + cfg.z_rand / scan.range_max
         log_p = np.log(beam_p)
@@ -135,6 +161,55 @@ class LikelihoodField:
         total = log_p.sum(axis=1)
         used = log_p.shape[1]
         return cfg.beam_weight * total, np.exp(total / used), used
+
+    def behind_a_surface(self, x: np.ndarray, y: np.ndarray, beam_yaw: np.ndarray) -> np.ndarray:
+        """Mask of beam endpoints whose nearest wall surface faces away from the beam.
+
+        A beam stops at the first surface it meets, which faces the sensor. An endpoint past
+        the middle of a wall, or just behind it, lies nearest to a surface the beam could only
+        have reached by passing through the wall; scored by its distance, a pose shifted
+        forward by a thin wall's thickness would fit as well as the truth, and a wide hit
+        Gaussian pulls the estimate that way (2 cm ahead of the robot on 5 cm walls).
+        """
+        row, col = self.grid.world_to_cell_fraction(x, y)
+        rows, cols = self.signed_distance.shape
+        r = np.clip(np.rint(row).astype(np.int64), 0, rows - 1)
+        c = np.clip(np.rint(col).astype(np.int64), 0, cols - 1)
+        along = self.outward_x[r, c] * np.cos(beam_yaw) + self.outward_y[r, c] * np.sin(beam_yaw)
+        return along > 0.0
+
+    def penetration(
+        self, x: np.ndarray, y: np.ndarray, beam_yaw: np.ndarray, reach: np.ndarray, steps: int = 8
+    ) -> np.ndarray:
+        """How far past the first surface facing the beam each endpoint lies (m), marching back
+        along the beam: each step is the distance to the nearest surface (it cannot cross one),
+        at least half a cell, until the point's nearest surface faces the beam; then that
+        surface's signed distance finishes the sum. max_distance when no such surface is found
+        within `steps` steps or the beam's length (`reach`, m).
+        """
+        back_x, back_y = -np.cos(beam_yaw), -np.sin(beam_yaw)
+        travelled = np.zeros(np.shape(x))
+        result = np.full(np.shape(x), self.config.max_distance)
+        open_ = np.ones(np.shape(x), dtype=bool)
+        px, py = np.array(x, dtype=float), np.array(y, dtype=float)
+        min_step = 0.5 * self.grid.resolution
+        for _ in range(steps):
+            sd = self.signed_at(px[open_], py[open_])
+            facing = ~self.behind_a_surface(px[open_], py[open_], beam_yaw[open_])
+            index = np.flatnonzero(open_)
+            result[index[facing]] = travelled[index[facing]] - sd[facing]
+            open_[index[facing]] = False
+            going = index[~facing]
+            if len(going) == 0:
+                break
+            step = np.maximum(np.abs(sd[~facing]), min_step)
+            within = travelled[going] + step < reach[going]
+            open_[going[~within]] = False
+            going, step = going[within], step[within]
+            px[going] += step * back_x[going]
+            py[going] += step * back_y[going]
+            travelled[going] += step
+        return np.minimum(np.abs(result), self.config.max_distance)
 
     def mapped_beams(self, distances: np.ndarray) -> np.ndarray:
         """Mask of the beams that enough particles put near a wall (particles x beams distances).
@@ -158,6 +233,14 @@ def signed_surface_distance(grid: OccupancyGrid) -> np.ndarray:
     outside = grid.wall_distance - half
     inside = ndimage.distance_transform_edt(walls) * grid.resolution - half
     return np.where(walls, -inside, outside)
+
+
+def outward_directions(grid: OccupancyGrid, signed_distance: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Per cell, the world direction (x, y) away from the nearest wall surface: the signed
+    distance's gradient, central differences, zero on ridges and where the field is capped."""
+    along_rows, along_cols = np.gradient(signed_distance)
+    c, s = math.cos(grid.origin_yaw), math.sin(grid.origin_yaw)
+    return c * along_cols - s * along_rows, s * along_cols + c * along_rows
 
 
 def free_space_sampler(grid: OccupancyGrid, rng: np.random.Generator, min_clearance: float):
