@@ -73,7 +73,7 @@ lost_max_turn_rate: 0.3         # rad/s: scans taken while the base turns faster
 z_hit: 0.5                   # weight of the Gaussian hit component (TurtleBot: 0.5; amcl default 0.95)
 z_rand: 0.5                  # weight of random readings (TurtleBot: 0.5): cylinders are not in the map
 sigma_hit: 0.15              # m, sd of the hit Gaussian (amcl 0.2; 0.1 gave the same mean, higher peaks; 0.05
-                             # tracked better in replays but lost kidnaps and thin walls, docs/navigation.md)
+                             # lost kidnaps, and with score_penetration gains nothing in replays, docs/navigation.md)
 max_beams: 60                # beams used per scan (TurtleBot amcl: 60)
 max_distance: 2.0            # m, cap of the distance field (amcl laser_likelihood_max_dist)
 beam_weight: 1.0             # exponent on the product of beam likelihoods (1 = independent beams)
