@@ -2,9 +2,10 @@
 """Oracle bound: the mission done by a robot that knows where everything is (issue 38).
 
 Per world, the same story as the real robot's (the world's people answer as they will): one
-localise turn, Gargamel, then the women who match his preferences nearest first by path, each
-asked her colour and shown to Gargamel; for the one he likes her well, her ring and her again,
-and on a refusal the next woman. Every leg is planned by the robot's own global planner on the
+localise turn, Gargamel, then the women who match his preferences, each asked her colour and
+shown to Gargamel; for the one he likes her well, her ring and her again, and on a refusal the
+next woman. Of the orders in which the matching women can be visited, the fastest one counts
+(the real robot may pick it by luck; nearest first is not always it). Every leg is planned by the robot's own global planner on the
 world's static map and timed at the planner's cruise speeds (bench_movement's drive model:
 turn to the path, drive it, turn to the goal), to the poses the robot's own rules give: a
 face's approach point 0.6 m before it, the ring and cylinder detectors' own approach points
@@ -24,6 +25,7 @@ bench/results/oracle.json.
 from __future__ import annotations
 
 import argparse
+import itertools
 import json
 import math
 import statistics
@@ -112,22 +114,26 @@ def well_pose(grid, well, here: tuple[float, float], wells: list[tuple[float, fl
     return Goal(point[0], point[1], math.atan2(well.y - point[1], well.x - point[0]))
 
 
-def story_stops(world, grid, leg_time) -> list[tuple[str, list[Goal], float]]:
-    """(what, poses to drive to, handling s on arrival) of the oracle's mission, in order; the
-    handling of a well or ring includes the fine approach to its stand and the step back."""
-    gargamel = world.gargamel
-    prefs = gargamel.preferences or {}
-    matching = [
+def matching_women(world) -> list:
+    """The women whose hair matches Gargamel's preferences, in the world file's order."""
+    prefs = world.gargamel.preferences or {}
+    return [
         w
         for w in world.women
         if w.hair_colour == prefs.get("hair_colour") and w.hairstyle == prefs.get("hairstyle")
     ]
+
+
+def story_stops(world, grid, order) -> list[tuple[str, list[Goal], float]] | None:
+    """(what, poses to drive to, handling s on arrival) of the oracle's mission visiting the
+    matching women in `order`, up to the one who marries Gargamel (None if none in `order`
+    does); the handling of a well or ring includes the fine approach to its stand and the step
+    back."""
+    gargamel = world.gargamel
     stops = [("Gargamel", [face_pose(gargamel)], HANDLING_S["talk"])]
     here = (stops[-1][1][-1].x, stops[-1][1][-1].y)
     holding = False
-    while matching:
-        woman = min(matching, key=lambda w: leg_time(here, face_pose(w)))
-        matching.remove(woman)
+    for woman in order:
         stops.append((f"{woman.id} (colour)", [face_pose(woman)], HANDLING_S["talk"]))
         stops.append(
             ("Gargamel (picture)", [face_pose(gargamel)], HANDLING_S["talk"] + HANDLING_S["show_picture"])
@@ -147,7 +153,7 @@ def story_stops(world, grid, leg_time) -> list[tuple[str, list[Goal], float]]:
         here = (stops[-1][1][-1].x, stops[-1][1][-1].y)
         if woman.will_marry:
             return stops
-    raise ValueError(f"{world.name}: no woman who matches marries Gargamel")
+    return None
 
 
 def oracle_mission(world) -> dict:
@@ -164,30 +170,37 @@ def oracle_mission(world) -> dict:
     costmap.refresh()
     planner = GlobalPlanner(load_config(PlannerConfig, params))
 
-    def leg_time(here: tuple[float, float], goal: Goal) -> float:
-        return float(drive_tour(planner, costmap, (*here, 0.0), [goal], model).poses[-1, 0])
-
-    stops = story_stops(world, grid, leg_time)
-    drive = drive_tour(
-        planner,
-        costmap,
-        (world.robot.x, world.robot.y, world.robot.yaw),
-        [g for _, goals, _ in stops for g in goals],
-        model,
-    )
-    if drive.failed_goals:
-        raise ValueError(
-            f"{world.name}: the planner found no path to {drive.failed_goals} of the oracle's stops"
+    best, stories = None, set()
+    for order in itertools.permutations(matching_women(world)):
+        stops = story_stops(world, grid, order)
+        if stops is None or tuple(what for what, _, _ in stops) in stories:
+            continue  # the same visits up to the bride: the same time
+        stories.add(tuple(what for what, _, _ in stops))
+        drive = drive_tour(
+            planner,
+            costmap,
+            (world.robot.x, world.robot.y, world.robot.yaw),
+            [g for _, goals, _ in stops for g in goals],
+            model,
         )
-    drive_s = float(drive.poses[-1, 0])
-    handling_s = HANDLING_S["localise"] + sum(h for _, _, h in stops)
-    return {
-        "stops": [what for what, _, _ in stops],
-        "path_m": round(drive.path_m, 1),
-        "drive_s": round(drive_s, 1),
-        "handling_s": round(handling_s, 1),
-        "oracle_s": round(drive_s + handling_s, 1),
-    }
+        if drive.failed_goals:
+            raise ValueError(
+                f"{world.name}: the planner found no path to {drive.failed_goals} of the oracle's stops"
+            )
+        drive_s = float(drive.poses[-1, 0])
+        handling_s = HANDLING_S["localise"] + sum(h for _, _, h in stops)
+        row = {
+            "stops": [what for what, _, _ in stops],
+            "path_m": round(drive.path_m, 1),
+            "drive_s": round(drive_s, 1),
+            "handling_s": round(handling_s, 1),
+            "oracle_s": round(drive_s + handling_s, 1),
+        }
+        if best is None or row["oracle_s"] < best["oracle_s"]:
+            best = row
+    if best is None:
+        raise ValueError(f"{world.name}: no woman who matches marries Gargamel")
+    return {**best, "orders_tried": len(stories)}
 
 
 def world_of(spec: str):
