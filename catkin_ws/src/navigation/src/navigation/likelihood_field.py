@@ -116,22 +116,30 @@ class LikelihoodField:
 
     def signed_at(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         """Bilinearly interpolated signed surface distance (negative inside walls)."""
-        row, col = self.grid.world_to_cell_fraction(x, y)
+        return self._signed_at_cells(*self.grid.world_to_cell_fraction(x, y))
+
+    def _signed_at_cells(self, row: np.ndarray, col: np.ndarray) -> np.ndarray:
         coords = np.stack([np.ravel(row), np.ravel(col)])
         d = ndimage.map_coordinates(
             self.signed_distance, coords, order=1, mode="constant", cval=self.config.max_distance
         )
-        return d.reshape(np.shape(x))
+        return d.reshape(np.shape(row))
 
     def endpoints(self, particles: np.ndarray, laser_pose: tuple[float, float, float], ranges, angles):
         """World (x, y) of every beam endpoint, arrays of shape particles x beams."""
+        ex, ey, _, _ = self.beam_ends(particles, laser_pose, ranges, angles)
+        return ex, ey
+
+    def beam_ends(self, particles: np.ndarray, laser_pose: tuple[float, float, float], ranges, angles):
+        """(x, y, direction x, direction y) of every beam's end in the world, particles x beams."""
         lx, ly, lyaw = laser_pose
         cos_p, sin_p = np.cos(particles[:, 2:3]), np.sin(particles[:, 2:3])
         sensor_x = particles[:, 0:1] + cos_p * lx - sin_p * ly
         sensor_y = particles[:, 1:2] + sin_p * lx + cos_p * ly
         beam_yaw = particles[:, 2:3] + lyaw + np.asarray(angles)[None, :]
         ranges = np.asarray(ranges)[None, :]
-        return sensor_x + ranges * np.cos(beam_yaw), sensor_y + ranges * np.sin(beam_yaw)
+        dir_x, dir_y = np.cos(beam_yaw), np.sin(beam_yaw)
+        return sensor_x + ranges * dir_x, sensor_y + ranges * dir_y, dir_x, dir_y
 
     def log_likelihood(
         self, particles: np.ndarray, scan: Scan, laser_pose: tuple[float, float, float]
@@ -142,17 +150,14 @@ class LikelihoodField:
         n = len(particles)
         if len(ranges) == 0:
             return np.zeros(n), np.ones(n), 0
-        ex, ey = self.endpoints(particles, laser_pose, ranges, angles)
-        d = self.distance_at(ex, ey)
+        ex, ey, dir_x, dir_y = self.beam_ends(particles, laser_pose, ranges, angles)
+        row, col = self.grid.world_to_cell_fraction(ex, ey)
+        d = np.abs(self._signed_at_cells(row, col))
         if cfg.score_penetration:
-            beam_yaw = np.broadcast_to(
-                particles[:, 2:3] + laser_pose[2] + np.asarray(angles)[None, :], d.shape
-            )
-            behind = self.behind_a_surface(ex, ey, beam_yaw) & (d < cfg.penetration_range)
+            behind = (d < cfg.penetration_range) & (self._outward_along(row, col, dir_x, dir_y) > 0.0)
             if behind.any():
-                d = d.copy()
                 reach = np.broadcast_to(np.asarray(ranges)[None, :], d.shape)[behind]
-                d[behind] = self.penetration(ex[behind], ey[behind], beam_yaw[behind], reach)
+                d[behind] = self.penetration(ex[behind], ey[behind], dir_x[behind], dir_y[behind], reach)
         gauss = np.exp(-0.5 * (d / cfg.sigma_hit) ** 2)
         beam_p = cfg.z_hit * gauss + cfg.z_rand / scan.range_max
         log_p = np.log(beam_p)
@@ -162,53 +167,65 @@ class LikelihoodField:
         used = log_p.shape[1]
         return cfg.beam_weight * total, np.exp(total / used), used
 
-    def behind_a_surface(self, x: np.ndarray, y: np.ndarray, beam_yaw: np.ndarray) -> np.ndarray:
-        """Mask of beam endpoints whose nearest wall surface faces away from the beam.
+    def behind_a_surface(
+        self, x: np.ndarray, y: np.ndarray, dir_x: np.ndarray, dir_y: np.ndarray
+    ) -> np.ndarray:
+        """Mask of beam ends (at x, y, the beams along unit dir_x, dir_y) whose nearest wall
+        surface faces away from the beam.
 
-        A beam stops at the first surface it meets, which faces the sensor. An endpoint past
-        the middle of a wall, or just behind it, lies nearest to a surface the beam could only
+        A beam stops at the first surface it meets, which faces the sensor. An end past the
+        middle of a wall, or just behind it, lies nearest to a surface the beam could only
         have reached by passing through the wall; scored by its distance, a pose shifted
         forward by a thin wall's thickness would fit as well as the truth, and a wide hit
         Gaussian pulls the estimate that way (2 cm ahead of the robot on 5 cm walls).
         """
         row, col = self.grid.world_to_cell_fraction(x, y)
+        return self._outward_along(row, col, dir_x, dir_y) > 0.0
+
+    def _outward_along(
+        self, row: np.ndarray, col: np.ndarray, dir_x: np.ndarray, dir_y: np.ndarray
+    ) -> np.ndarray:
+        """The outward direction of the nearest cell dotted with the beam's direction."""
         rows, cols = self.signed_distance.shape
         r = np.clip(np.rint(row).astype(np.int64), 0, rows - 1)
         c = np.clip(np.rint(col).astype(np.int64), 0, cols - 1)
-        along = self.outward_x[r, c] * np.cos(beam_yaw) + self.outward_y[r, c] * np.sin(beam_yaw)
-        return along > 0.0
+        return self.outward_x[r, c] * dir_x + self.outward_y[r, c] * dir_y
 
     def penetration(
-        self, x: np.ndarray, y: np.ndarray, beam_yaw: np.ndarray, reach: np.ndarray, steps: int = 8
+        self,
+        x: np.ndarray,
+        y: np.ndarray,
+        dir_x: np.ndarray,
+        dir_y: np.ndarray,
+        reach: np.ndarray,
+        steps: int = 8,
     ) -> np.ndarray:
-        """How far past the first surface facing the beam each endpoint lies (m), marching back
-        along the beam: each step is the distance to the nearest surface (it cannot cross one),
-        at least half a cell, until the point's nearest surface faces the beam; then that
-        surface's signed distance finishes the sum. max_distance when no such surface is found
-        within `steps` steps or the beam's length (`reach`, m).
+        """How far past the first surface facing the beam each end lies (m), marching back
+        along the beam (unit dir_x, dir_y): each step is the distance to the nearest surface (it
+        cannot cross one), at least half a cell, until the point's nearest surface faces the
+        beam; then that surface's signed distance finishes the sum. max_distance when no such
+        surface is found within `steps` steps or the beam's length (`reach`, m).
         """
-        back_x, back_y = -np.cos(beam_yaw), -np.sin(beam_yaw)
         travelled = np.zeros(np.shape(x))
         result = np.full(np.shape(x), self.config.max_distance)
-        open_ = np.ones(np.shape(x), dtype=bool)
+        open_ = np.arange(len(travelled))
         px, py = np.array(x, dtype=float), np.array(y, dtype=float)
         min_step = 0.5 * self.grid.resolution
         for _ in range(steps):
-            sd = self.signed_at(px[open_], py[open_])
-            facing = ~self.behind_a_surface(px[open_], py[open_], beam_yaw[open_])
-            index = np.flatnonzero(open_)
-            result[index[facing]] = travelled[index[facing]] - sd[facing]
-            open_[index[facing]] = False
-            going = index[~facing]
-            if len(going) == 0:
-                break
+            row, col = self.grid.world_to_cell_fraction(px[open_], py[open_])
+            sd = self._signed_at_cells(row, col)
+            facing = self._outward_along(row, col, dir_x[open_], dir_y[open_]) <= 0.0
+            done = open_[facing]
+            result[done] = travelled[done] - sd[facing]
             step = np.maximum(np.abs(sd[~facing]), min_step)
+            going = open_[~facing]
             within = travelled[going] + step < reach[going]
-            open_[going[~within]] = False
-            going, step = going[within], step[within]
-            px[going] += step * back_x[going]
-            py[going] += step * back_y[going]
-            travelled[going] += step
+            open_, step = going[within], step[within]
+            if len(open_) == 0:
+                break
+            px[open_] -= step * dir_x[open_]
+            py[open_] -= step * dir_y[open_]
+            travelled[open_] += step
         return np.minimum(np.abs(result), self.config.max_distance)
 
     def mapped_beams(self, distances: np.ndarray) -> np.ndarray:
