@@ -493,8 +493,9 @@ def mission_rows() -> list[Row]:
         rows.append(
             Row(
                 "mission",
-                "oracle bound (a robot that knows where everything is: same planner speeds, measured"
-                " handling): oracle sim s; real / oracle, median",
+                "oracle bound (a robot that knows where everything is and every answer: the fastest"
+                " order of the women, the same planner speeds, measured handling): oracle sim s;"
+                " real / oracle, median",
                 f"{span([r['oracle_s'] for r in oracle['rows']], 0, 's')};"
                 f" {span([r['ratio'] for r in done], 2)} (median {oracle['summary']['median_ratio']:.2f})",
                 "`python3 bench/bench_oracle.py`",
