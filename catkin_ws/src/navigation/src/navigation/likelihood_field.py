@@ -167,25 +167,17 @@ class LikelihoodField:
         used = log_p.shape[1]
         return cfg.beam_weight * total, np.exp(total / used), used
 
-    def behind_a_surface(
-        self, x: np.ndarray, y: np.ndarray, dir_x: np.ndarray, dir_y: np.ndarray
+    def _outward_along(
+        self, row: np.ndarray, col: np.ndarray, dir_x: np.ndarray, dir_y: np.ndarray
     ) -> np.ndarray:
-        """Mask of beam ends (at x, y, the beams along unit dir_x, dir_y) whose nearest wall
-        surface faces away from the beam.
+        """The outward direction of the cell nearest each beam end dotted with the beam's
+        direction: positive where the nearest wall surface faces away from the beam.
 
         A beam stops at the first surface it meets, which faces the sensor. An end past the
         middle of a wall, or just behind it, lies nearest to a surface the beam could only
         have reached by passing through the wall; scored by its distance, a pose shifted
-        forward by a thin wall's thickness would fit as well as the truth, and a wide hit
-        Gaussian pulls the estimate that way (2 cm ahead of the robot on 5 cm walls).
+        forward by a thin wall's thickness would fit as well as the truth.
         """
-        row, col = self.grid.world_to_cell_fraction(x, y)
-        return self._outward_along(row, col, dir_x, dir_y) > 0.0
-
-    def _outward_along(
-        self, row: np.ndarray, col: np.ndarray, dir_x: np.ndarray, dir_y: np.ndarray
-    ) -> np.ndarray:
-        """The outward direction of the nearest cell dotted with the beam's direction."""
         rows, cols = self.signed_distance.shape
         r = np.clip(np.rint(row).astype(np.int64), 0, rows - 1)
         c = np.clip(np.rint(col).astype(np.int64), 0, cols - 1)
