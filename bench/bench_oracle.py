@@ -2,10 +2,12 @@
 """Oracle bound: the mission done by a robot that knows where everything is (issue 38).
 
 Per world, the same story as the real robot's (the world's people answer as they will): one
-localise turn, Gargamel, then the women who match his preferences, each asked her colour and
-shown to Gargamel; for the one he likes her well, her ring and her again, and on a refusal the
-next woman. Of the orders in which the matching women can be visited, the fastest one counts
-(the real robot may pick it by luck; nearest first is not always it). Every leg is planned by the robot's own global planner on the
+localise turn, Gargamel, then the women who match his preferences nearest first by path, each
+asked her colour and shown to Gargamel; for the one he likes her well, her ring and her again,
+and on a refusal the next woman. Beside it, the fastest of all the orders in which the matching
+women can be visited (`fastest_s`): a robot that also knew every answer. Nearest first is what
+a robot that knows only where everyone is would do, and a real robot's lucky order can beat it
+(gen_1032); the fastest order is a bound on every order. Every leg is planned by the robot's own global planner on the
 world's static map and timed at the planner's cruise speeds (bench_movement's drive model:
 turn to the path, drive it, turn to the goal), to the poses the robot's own rules give: a
 face's approach point 0.6 m before it, the ring and cylinder detectors' own approach points
@@ -170,12 +172,11 @@ def oracle_mission(world) -> dict:
     costmap.refresh()
     planner = GlobalPlanner(load_config(PlannerConfig, params))
 
-    best, stories = None, set()
-    for order in itertools.permutations(matching_women(world)):
+    def timed(order) -> dict | None:
+        """The story visiting the matching women in `order`, timed (None if no one in it marries)."""
         stops = story_stops(world, grid, order)
-        if stops is None or tuple(what for what, _, _ in stops) in stories:
-            continue  # the same visits up to the bride: the same time
-        stories.add(tuple(what for what, _, _ in stops))
+        if stops is None:
+            return None
         drive = drive_tour(
             planner,
             costmap,
@@ -189,18 +190,58 @@ def oracle_mission(world) -> dict:
             )
         drive_s = float(drive.poses[-1, 0])
         handling_s = HANDLING_S["localise"] + sum(h for _, _, h in stops)
-        row = {
+        return {
             "stops": [what for what, _, _ in stops],
             "path_m": round(drive.path_m, 1),
             "drive_s": round(drive_s, 1),
             "handling_s": round(handling_s, 1),
             "oracle_s": round(drive_s + handling_s, 1),
         }
-        if best is None or row["oracle_s"] < best["oracle_s"]:
-            best = row
-    if best is None:
+
+    def leg_time(here: tuple[float, float], goal: Goal) -> float:
+        return float(drive_tour(planner, costmap, (*here, 0.0), [goal], model).poses[-1, 0])
+
+    nearest = timed(nearest_first_order(world, leg_time))
+    if nearest is None:
         raise ValueError(f"{world.name}: no woman who matches marries Gargamel")
-    return {**best, "orders_tried": len(stories)}
+    women = {w.id: w for w in matching_women(world)}
+    prefixes = {up_to_the_bride(order, world.gargamel) for order in itertools.permutations(women.values())}
+    stories = [timed([women[i] for i in prefix]) for prefix in prefixes if prefix is not None]
+    fastest = min(stories, key=lambda story: story["oracle_s"])
+    return {
+        **nearest,
+        "fastest_s": fastest["oracle_s"],
+        "fastest_stops": fastest["stops"],
+        "orders_tried": len(stories),
+    }
+
+
+def up_to_the_bride(order, gargamel) -> tuple[str, ...] | None:
+    """The ids of the women of `order` up to the first one Gargamel likes who will marry him
+    (orders alike so far tell the same story); None if there is no such woman in it."""
+    for i, woman in enumerate(order):
+        if woman.id in gargamel.likes and woman.will_marry:
+            return tuple(w.id for w in order[: i + 1])
+    return None
+
+
+def nearest_first_order(world, leg_time) -> list:
+    """The matching women as a robot that knows where everyone is (not what they will say)
+    visits them: each time the nearest by path from where it stands, which after a refusal by
+    Gargamel is at Gargamel and after a refused ring at the woman."""
+    gargamel, remaining, order = world.gargamel, matching_women(world), []
+    here = face_pose(gargamel)
+    while remaining:
+        woman = min(remaining, key=lambda w: leg_time((here.x, here.y), face_pose(w)))
+        remaining.remove(woman)
+        order.append(woman)
+        if woman.id in gargamel.likes:
+            if woman.will_marry:
+                break
+            here = face_pose(woman)
+        else:
+            here = face_pose(gargamel)
+    return order
 
 
 def world_of(spec: str):
@@ -238,16 +279,26 @@ def main() -> int:
                     "real_s": real,
                     **oracle,
                     "ratio": round(real / oracle["oracle_s"], 2) if real else None,
+                    "ratio_fastest": round(real / oracle["fastest_s"], 2) if real else None,
                 }
             )
             ratio = f"{rows[-1]['ratio']:.2f}" if real else "-"
             print(
                 f"{mission['world']:10s} oracle {oracle['oracle_s']:6.1f} s (drive {oracle['drive_s']:5.1f}, "
-                f"{oracle['path_m']:5.1f} m)  real {real if real else mission['result']!s:>7}  x {ratio}"
+                f"{oracle['path_m']:5.1f} m), fastest order {oracle['fastest_s']:6.1f} s"
+                f"  real {real if real else mission['result']!s:>7}  x {ratio}"
             )
     ratios = [r["ratio"] for r in rows if r["ratio"] is not None]
-    summary = {"median_ratio": statistics.median(ratios) if ratios else None, "missions": len(rows)}
-    print(f"median real / oracle: {summary['median_ratio']} over {len(ratios)} missions DONE")
+    fastest = [r["ratio_fastest"] for r in rows if r["ratio_fastest"] is not None]
+    summary = {
+        "median_ratio": statistics.median(ratios) if ratios else None,
+        "median_ratio_fastest": statistics.median(fastest) if fastest else None,
+        "missions": len(rows),
+    }
+    print(
+        f"median real / oracle: {summary['median_ratio']} (to the fastest order:"
+        f" {summary['median_ratio_fastest']}) over {len(ratios)} missions DONE"
+    )
     args.out.write_text(
         json.dumps({"handling_s": HANDLING_S, "summary": summary, "rows": rows}, indent=1) + "\n"
     )

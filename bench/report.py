@@ -493,11 +493,16 @@ def mission_rows() -> list[Row]:
         rows.append(
             Row(
                 "mission",
-                "oracle bound (a robot that knows where everything is and every answer: the fastest"
-                " order of the women, the same planner speeds, measured handling): oracle sim s;"
-                " real / oracle, median",
+                "oracle bound (a robot that knows where everything is: the women nearest first, the"
+                " same planner speeds, measured handling): oracle sim s; real / oracle, median;"
+                " real / oracle in the fastest order of the women (it knows every answer too), median",
                 f"{span([r['oracle_s'] for r in oracle['rows']], 0, 's')};"
-                f" {span([r['ratio'] for r in done], 2)} (median {oracle['summary']['median_ratio']:.2f})",
+                f" {span([r['ratio'] for r in done], 2)} (median {oracle['summary']['median_ratio']:.2f});"
+                + (
+                    f" {oracle['summary']['median_ratio_fastest']:.2f}"
+                    if oracle["summary"].get("median_ratio_fastest")
+                    else " not measured"
+                ),
                 "`python3 bench/bench_oracle.py`",
                 f"the sweep's missions DONE ({worlds_text([r['world'].replace('gen:', 'gen_') for r in done])});"
                 " `oracle.json`",
