@@ -7,15 +7,18 @@ asked her colour and shown to Gargamel; for the one he likes her well, her ring 
 and on a refusal the next woman. Beside it, the fastest of all the orders in which the matching
 women can be visited (`fastest_s`): a robot that also knew every answer. Nearest first is what
 a robot that knows only where everyone is would do, and a real robot's lucky order can beat it
-(gen_1032); the fastest order is a bound on every order. Every leg is planned by the robot's own global planner on the
-world's static map and timed at the planner's cruise speeds (bench_movement's drive model:
-turn to the path, drive it, turn to the goal), to the poses the robot's own rules give: a
-face's approach point 0.6 m before it, the ring and cylinder detectors' own approach points
-(ring_detector.approach, cylinder_detector.detector.approach_point) and from there the fine approach to the toss and pick stands and back. What the robot does on
-arrival (talk, fine approach, arm, step back) costs what it cost the real robot (`HANDLING_S`, measured from the movement node's task times of a whole
-mission). So the oracle searches for nothing and never drives slower than the planner's
-limits: a lower bound on the mission's time, and the ratio of a real mission to it an upper
-bound on how much searching costs.
+(gen_1032); the fastest order is a bound on every order.
+
+Every leg is planned by the robot's own global planner on the world's static map and timed at
+the planner's cruise speeds (bench_movement's drive model: turn to the path, drive it, turn to
+the goal), to the poses the robot's own rules give: a face's approach point 0.6 m before it,
+the ring and cylinder detectors' own approach points (ring_detector.approach,
+cylinder_detector.detector.approach_point) and from there the fine approach to the toss and
+pick stands and back. What the robot does on arrival (talk, fine approach, arm, step back)
+costs what it cost the real robot (`HANDLING_S`, measured from the movement node's task times
+of a whole mission). So the oracle searches for nothing and never drives slower than the
+planner's limits: a lower bound on the mission's time, and the ratio of a real mission to it an
+upper bound on how much searching costs.
 
     python3 bench/bench_oracle.py                                  # the worlds of sweep.json
     python3 bench/bench_oracle.py --sweep /tmp/sweep.json --out /tmp/oracle.json
