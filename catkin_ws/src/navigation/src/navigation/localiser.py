@@ -202,7 +202,8 @@ class Localiser:
         nor a scan taken while the base turns faster than lost_max_turn_rate (a sensor's time
         offset turns it against the map).
         """
-        if self.position_sd() > self.lost.config.lost_confident_sd:
+        sd = math.sqrt(max(self.cov_at_update[0, 0], self.cov_at_update[1, 1]))
+        if sd > self.lost.config.lost_confident_sd:
             return
         max_rate = self.lost.config.lost_max_turn_rate
         if max_rate > 0.0 and self.turn_rate > max_rate:
@@ -216,10 +217,6 @@ class Localiser:
             self.filter.initialise_gaussian(*estimate, self.lost.spread_covariance())
             self.odom_at_update = odom
             self.pose_at_update, self.cov_at_update = self.pose_estimate()
-
-    def position_sd(self) -> float:
-        """The larger of the estimate's x and y sd at the last update (m)."""
-        return math.sqrt(max(self.cov_at_update[0, 0], self.cov_at_update[1, 1]))
 
     def pose_estimate(self) -> tuple[Pose2, np.ndarray]:
         mean, cov = self.filter.estimate(self.update_config.cluster_radius)
