@@ -204,13 +204,13 @@ def oracle_mission(world) -> dict:
     def leg_time(here: tuple[float, float], goal: Goal) -> float:
         return float(drive_tour(planner, costmap, (*here, 0.0), [goal], model).poses[-1, 0])
 
-    nearest = timed(nearest_first_order(world, leg_time))
-    if nearest is None:
-        raise ValueError(f"{world.name}: no woman who matches marries Gargamel")
     women = {w.id: w for w in matching_women(world)}
     prefixes = {up_to_the_bride(order, world.gargamel) for order in itertools.permutations(women.values())}
-    stories = [timed([women[i] for i in prefix]) for prefix in prefixes if prefix is not None]
-    fastest = min(stories, key=lambda story: story["oracle_s"])
+    stories = {prefix: timed([women[i] for i in prefix]) for prefix in prefixes if prefix is not None}
+    if not stories:
+        raise ValueError(f"{world.name}: no woman who matches marries Gargamel")
+    nearest = stories[up_to_the_bride(nearest_first_order(world, leg_time), world.gargamel)]
+    fastest = min(stories.values(), key=lambda story: story["oracle_s"])
     return {
         **nearest,
         "fastest_s": fastest["oracle_s"],
