@@ -165,3 +165,24 @@ def test_the_recogniser_is_sure_of_clear_answers_and_unsure_of_a_mumble(recognis
     assert clear.text and clear.confidence >= 0.65, clear
     mumble = recogniser.recognise(noisy(synthesise("mmhm... hrm", voice), 20.0, rng), topic="colour")
     assert mumble.confidence < 0.65, mumble
+
+
+def test_white_is_heard_sure_now_that_it_has_one_pronunciation(recogniser):
+    """With both of the CMU dictionary's pronunciations (W AY T, HH W AY T) the lattice split
+    "white"'s posterior between them and it was taken sure in 8 of these 16 answers; with one,
+    in 16 (docs/speech.md)."""
+    from speech_eval import noisy
+
+    from brain.dialogue import parse_colour
+    from erazem_voice.voices import DEFAULT_VOICES, synthesise
+    from pybullet_bridge.people import COLOUR_TEMPLATES
+
+    voices = [v for v in DEFAULT_VOICES["woman"] if v.variant in ("en-us+f2", "en-us+f5")]
+    rng = np.random.default_rng(7)
+    heard = []
+    for voice in voices:
+        for template in COLOUR_TEMPLATES * 2:
+            sound = noisy(synthesise(template.format(colour="white", Colour="White"), voice), 20.0, rng)
+            heard.append(recogniser.recognise(sound, topic="colour"))
+    sure = [h for h in heard if parse_colour(h.text) == "white" and h.confidence >= 0.65]
+    assert len(sure) >= 12, [(h.text, round(h.confidence, 2)) for h in heard]

@@ -76,6 +76,13 @@ def test_every_vocabulary_word_has_a_pronunciation():
     assert missing == ["zzqx"]
 
 
+def test_words_asked_to_keep_one_pronunciation_lose_their_alternates_only():
+    full = "the DH AH\nthe(2) DH IY\nwhite W AY T\nwhite(2) HH W AY T\nwhiten W AY T AH N\n"
+    lines, missing = vocabulary.subset_dictionary(full, ["the", "white"], one_pronunciation=["white"])
+    assert lines.splitlines() == ["the DH AH", "the(2) DH IY", "white W AY T"]
+    assert missing == []
+
+
 def test_jsgf_grammar_holds_each_sentence_once():
     grammar = vocabulary.jsgf_grammar(["Yes, please", "no", "yes please"])
     assert grammar.startswith("#JSGF V1.0;")

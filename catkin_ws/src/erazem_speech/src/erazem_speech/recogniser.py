@@ -173,7 +173,10 @@ class Recogniser:
         return path
 
     def _write_dictionary(self, full_dict: Path) -> Path:
-        lines, missing = vocabulary.subset_dictionary(full_dict.read_text(), vocabulary.vocabulary())
+        # the value-carrying words with one pronunciation each, so that their posterior is whole
+        lines, missing = vocabulary.subset_dictionary(
+            full_dict.read_text(), vocabulary.vocabulary(), one_pronunciation=vocabulary.keywords()
+        )
         if missing:
             raise RecogniserError(f"no pronunciation in {full_dict.name} for {', '.join(missing)}")
         return self._write("answers.dict", lines)

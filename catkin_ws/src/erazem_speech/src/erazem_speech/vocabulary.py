@@ -238,15 +238,23 @@ def keyword_list(words: Iterable[str] | None = None, threshold: float = 1e-3) ->
 # --- a pronunciation dictionary limited to the vocabulary ---------------------------------------
 
 
-def subset_dictionary(full_dictionary: str, words: Iterable[str]) -> tuple[str, list[str]]:
-    """(the lines of a CMU dictionary for the words, alternates 'word(2)' included; missing words)."""
+def subset_dictionary(
+    full_dictionary: str, words: Iterable[str], one_pronunciation: Iterable[str] = ()
+) -> tuple[str, list[str]]:
+    """(the lines of a CMU dictionary for the words, alternates 'word(2)' included; missing words).
+
+    The words of `one_pronunciation` keep only their first pronunciation: pocketsphinx's lattice
+    gives each pronunciation its own posterior, so a word with two ("white": W AY T and HH W AY T)
+    never looks sure, its probability split between them ("white" taken sure in 12 of 40 answers
+    in five voices at 20 dB with both, 34 of 40 with one: docs/speech.md)."""
     wanted = set(words)
+    single = set(one_pronunciation)
     found: set[str] = set()
     lines = []
     for line in full_dictionary.splitlines():
         head = line.split(" ", 1)[0]
         base = head.split("(", 1)[0]
-        if base in wanted:
+        if base in wanted and not (base in single and head != base):
             lines.append(line)
             found.add(base)
     return "\n".join(lines) + "\n", sorted(wanted - found)
