@@ -6,8 +6,17 @@ import math
 
 import numpy as np
 import pytest
-from test_nav_localisation import LASER, asymmetric_room, drive, room_with_unmapped_well, scan_at, square_loop
+from test_nav_localisation import (
+    LASER,
+    RES,
+    asymmetric_room,
+    drive,
+    room_with_unmapped_well,
+    scan_at,
+    square_loop,
+)
 
+from erazem_geometry.grid import OCCUPIED, OccupancyGrid
 from navigation.likelihood_field import LaserModelConfig
 from navigation.localiser import Localiser, UpdateConfig, compose
 from navigation.lost_detector import Contradiction, LostConfig, LostDetector, scan_contradiction
@@ -148,12 +157,39 @@ def test_beams_the_map_ends_near_the_robot_are_not_judged():
     estimate = (0.05, 0.75, -math.pi / 2)  # the dividing wall ends at y = 0.5, x 0 to 0.1
     truth = (0.08, 0.72, -math.pi / 2 + 0.03)
     scan = scan_at(grid, truth, np.random.default_rng(6))
-    every_beam = scan_contradiction(grid, estimate, scan, LASER, 60, LostConfig(lost_near_range=0.0))
+    only_near = LostConfig(lost_near_range=0.0, lost_max_blind_share=1.0)  # the near-range rule alone
+    every_beam = scan_contradiction(grid, estimate, scan, LASER, 60, only_near)
     assert every_beam.through > 0.3, "the false alarm this guards against"
-    far_beams = scan_contradiction(grid, estimate, scan, LASER, 60, LostConfig())
+    far_beams = scan_contradiction(grid, estimate, scan, LASER, 60, LostConfig(lost_max_blind_share=1.0))
     assert far_beams.through == 0.0 and not LostDetector(LostConfig()).contradicts(far_beams)
     with pytest.raises(ValueError, match="lost_near_range"):
         LostConfig(lost_near_range=-1.0)
+
+
+def with_round_objects(grid, objects):
+    """The grid with unmapped round objects (x, y, radius) drawn in: the world the scan sees."""
+    rows, cols = np.indices(grid.data.shape)
+    xs, ys = grid.cell_to_world(rows, cols)
+    data = grid.data.copy()
+    for x, y, radius in objects:
+        data[np.hypot(xs - x, ys - y) <= radius] = OCCUPIED
+    return OccupancyGrid(data, RES, origin_x=grid.origin_x, origin_y=grid.origin_y)
+
+
+def test_a_view_blinded_by_the_well_it_stands_at_is_not_judged():
+    """gen_1033: 0.36 m from a well to toss a coin, the well blinds most of the view (nearer than
+    the Kinect sees) and the beams left end on another well 2 m away: 'short' of the map, which
+    re-spread a well-localised filter. A blind view is not judged; a kidnap there is found once
+    the robot turns away (the kidnap tests above still pass)."""
+    grid = asymmetric_room()
+    robot = (1.64, 0.5, 0.157)  # a well 0.36 m ahead blinds the right of the view, a cube the left
+    world = with_round_objects(grid, [(2.0, 0.5, 0.12), (3.56, 1.57, 0.4)])
+    scan = scan_at(world, robot, np.random.default_rng(2))
+    judged_anyway = scan_contradiction(grid, robot, scan, LASER, 60, LostConfig(lost_max_blind_share=1.0))
+    assert judged_anyway is not None and judged_anyway.short > 0.7, "the false alarm this guards against"
+    assert scan_contradiction(grid, robot, scan, LASER, 60, LostConfig()) is None
+    with pytest.raises(ValueError, match="lost_max_blind_share"):
+        LostConfig(lost_max_blind_share=1.5)
 
 
 def turn_in_place(localiser, grid, pose, rate, steps, rng, odom=(0.0, 0.0, 0.0), t=0.0):

@@ -60,6 +60,9 @@ lost_updates: 5                 # consecutive contradicting scans before re-spre
 lost_min_beams: 10              # scans with fewer usable beams are not judged
 lost_near_range: 0.6            # m: beams the map ends nearer than this are not judged (a wall end
                                 # 0.25 m away swings across 40 % of the scan with 5 cm of pose error)
+lost_max_blind_share: 0.5       # scans with more of their beams blind (NaN: something nearer than the
+                                # Kinect's 0.45 m) are not judged: a well 0.36 m ahead blinds 2/3 of the
+                                # view and the rest may end on another well (gen_1033's false alarm)
 lost_spread_xy: 0.7             # m, sd of the re-spread cloud in x and y
 lost_spread_yaw: 0.35           # rad, sd of the re-spread cloud in yaw (20 deg)
 lost_spread_growth: 2.0         # each spread while still lost is this many times wider

@@ -16,6 +16,11 @@ Beams the map ends nearer than `lost_near_range` are not judged: next to a
 wall's end, a few centimetres of pose error swing its edge across many beams
 (gen_1, backing away from a well beside a wall end: 40 % of a well-localised
 scan "reached past" a wall 0.25 m away).
+Nor are scans mostly blind (more than `lost_max_blind_share` of the beams without a return
+because something stands nearer than the sensor's range_min): standing 0.36 m from a well to
+toss a coin, the well blinds two thirds of the Kinect's view, and the few beams left may all end
+on another unmapped well (gen_1033: 78 % of them "short", a well-localised filter re-spread and
+settled 0.8 m, then 1.9 m, off). What is left of such a view says nothing about where the robot is.
 Scans taken while the base turns faster than `lost_max_turn_rate` are not judged
 either: a sensor whose stamp is off by dt turns the scan by the turn rate times dt
 against the map (depth stamped 100 ms late at the wander's 0.6 rad/s: 3.4 deg, and
@@ -57,6 +62,7 @@ class LostConfig:
     lost_see_through_share: float = 0.3
     lost_short_share: float = 0.7
     lost_near_range: float = 0.6
+    lost_max_blind_share: float = 0.5
     lost_updates: int = 5
     lost_min_beams: int = 10
     lost_spread_xy: float = 0.7
@@ -75,6 +81,8 @@ class LostConfig:
             raise ValueError("lost_short_share must be in (0, 1]")
         if self.lost_near_range < 0.0:
             raise ValueError("lost_near_range must be >= 0")
+        if not 0.0 <= self.lost_max_blind_share <= 1.0:
+            raise ValueError("lost_max_blind_share must be in [0, 1]")
         if self.lost_updates < 0 or self.lost_min_beams < 1:
             raise ValueError("lost_updates must be >= 0 (0: off) and lost_min_beams >= 1")
         if self.lost_spread_xy <= 0.0 or self.lost_spread_yaw <= 0.0 or self.lost_spread_growth < 1.0:
@@ -101,7 +109,11 @@ def scan_contradiction(
     max_beams: int,
     config: LostConfig,
 ) -> Contradiction | None:
-    """How much of the scan the map at `estimate` contradicts; None with too few beams."""
+    """How much of the scan the map at `estimate` contradicts; None with too few beams, or when
+    more than lost_max_blind_share of them are blind (NaN or nearer than range_min)."""
+    raw = np.asarray(scan.ranges, dtype=float)
+    if len(raw) == 0 or np.mean(np.isnan(raw) | (raw < scan.range_min)) > config.lost_max_blind_share:
+        return None
     ranges, angles = scan.valid_beams(max_beams)
     sensor = pose2d_from_matrix(matrix_from_pose2d(*estimate) @ matrix_from_pose2d(*laser_pose))
     expected = cast_ranges(grid, sensor, angles, scan.range_max)
