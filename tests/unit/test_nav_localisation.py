@@ -157,15 +157,21 @@ def test_a_pose_pushed_through_a_thin_wall_fits_no_better_than_one_pulled_back(p
         assert at[0.05] > -0.2 and at[-0.05] < -1.0, at
 
 
+def with_round_objects(grid: OccupancyGrid, objects) -> OccupancyGrid:
+    """The grid with unmapped round objects (x, y, radius) drawn in: the world the scan sees."""
+    rows, cols = np.indices(grid.data.shape)
+    xs, ys = grid.cell_to_world(rows, cols)
+    data = grid.data.copy()
+    for x, y, radius in objects:
+        data[np.hypot(xs - x, ys - y) <= radius] = OCCUPIED
+    return OccupancyGrid(data, RES, origin_x=grid.origin_x, origin_y=grid.origin_y)
+
+
 def room_with_unmapped_well() -> tuple[OccupancyGrid, OccupancyGrid, tuple[float, float]]:
     """(map, world, well): the asymmetric room, and the same room with a 0.12 m well 0.33 m off its south wall."""
     grid = asymmetric_room()
     well = (1.0, -2.45)
-    rows, cols = np.indices(grid.data.shape)
-    xs, ys = grid.cell_to_world(rows, cols)
-    data = grid.data.copy()
-    data[np.hypot(xs - well[0], ys - well[1]) <= 0.12] = OCCUPIED
-    return grid, OccupancyGrid(data, RES, origin_x=grid.origin_x, origin_y=grid.origin_y), well
+    return grid, with_round_objects(grid, [(*well, 0.12)]), well
 
 
 @pytest.mark.parametrize("skip", [True, False])

@@ -8,15 +8,14 @@ import numpy as np
 import pytest
 from test_nav_localisation import (
     LASER,
-    RES,
     asymmetric_room,
     drive,
     room_with_unmapped_well,
     scan_at,
     square_loop,
+    with_round_objects,
 )
 
-from erazem_geometry.grid import OCCUPIED, OccupancyGrid
 from navigation.likelihood_field import LaserModelConfig
 from navigation.localiser import Localiser, UpdateConfig, compose
 from navigation.lost_detector import Contradiction, LostConfig, LostDetector, scan_contradiction
@@ -164,16 +163,6 @@ def test_beams_the_map_ends_near_the_robot_are_not_judged():
     assert far_beams.through == 0.0 and not LostDetector(LostConfig()).contradicts(far_beams)
     with pytest.raises(ValueError, match="lost_near_range"):
         LostConfig(lost_near_range=-1.0)
-
-
-def with_round_objects(grid, objects):
-    """The grid with unmapped round objects (x, y, radius) drawn in: the world the scan sees."""
-    rows, cols = np.indices(grid.data.shape)
-    xs, ys = grid.cell_to_world(rows, cols)
-    data = grid.data.copy()
-    for x, y, radius in objects:
-        data[np.hypot(xs - x, ys - y) <= radius] = OCCUPIED
-    return OccupancyGrid(data, RES, origin_x=grid.origin_x, origin_y=grid.origin_y)
 
 
 def test_a_view_blinded_by_the_well_it_stands_at_is_not_judged():
