@@ -87,6 +87,12 @@ class Scan:
     range_min: float
     range_max: float
 
+    def blind_share(self) -> float:
+        """The share of beams with no return because something stood nearer than range_min
+        (NaN or below it); beams past range_max are not blind. 1.0 for an empty scan."""
+        ranges = np.asarray(self.ranges, dtype=float)
+        return float(np.mean(np.isnan(ranges) | (ranges < self.range_min))) if len(ranges) else 1.0
+
     def valid_beams(self, max_beams: int) -> tuple[np.ndarray, np.ndarray]:
         """(ranges, angles) of up to max_beams evenly spread usable beams."""
         ranges = np.asarray(self.ranges, dtype=float)

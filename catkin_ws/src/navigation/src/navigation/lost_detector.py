@@ -111,8 +111,7 @@ def scan_contradiction(
 ) -> Contradiction | None:
     """How much of the scan the map at `estimate` contradicts; None with too few beams, or when
     more than lost_max_blind_share of them are blind (NaN or nearer than range_min)."""
-    raw = np.asarray(scan.ranges, dtype=float)
-    if len(raw) == 0 or np.mean(np.isnan(raw) | (raw < scan.range_min)) > config.lost_max_blind_share:
+    if scan.blind_share() > config.lost_max_blind_share:
         return None
     ranges, angles = scan.valid_beams(max_beams)
     sensor = pose2d_from_matrix(matrix_from_pose2d(*estimate) @ matrix_from_pose2d(*laser_pose))
