@@ -276,6 +276,21 @@ def perception_rows() -> list[Row]:
                 " poses off by the localiser's error; `false_wells.json`",
             )
         )
+    false_rings = load("false_rings.json")
+    if false_rings:
+        total = false_rings["total"]
+        rows.append(
+            Row(
+                "rings",
+                "false rings at wall ends, cubes and rings; rings detected, of views of them",
+                f"{total['shipped_false']} in {total['views']} views; {total['shipped_detection_rate']:.3f} of"
+                f" {total['ring_views']} views of rings (without the tube test:"
+                f" {total['without_tube_coverage_false']} false, {total['without_tube_coverage_detection_rate']:.3f})",
+                "`python3 bench/bench_false_rings.py`",
+                f"{worlds_text([w['world'] for w in false_rings['worlds']])} (never tuned on), the true pose;"
+                " `false_rings.json`",
+            )
+        )
     colours = load("colours.json")
     if colours:
         chosen = colours["chosen"]
@@ -599,6 +614,7 @@ SECTIONS: list[Callable[[], list[Row]]] = [
 RESULTS_PAGE_ONLY = {
     ("planner", "drives grazing wells"),
     ("wells", "false wells at obstacle cubes"),
+    ("rings", "false rings at wall ends"),
     ("planner", "global plan"),
     ("localiser", "update time"),
     ("robustifier", ""),

@@ -185,6 +185,25 @@ def test_hollow_showing_a_wall_close_behind_is_found_by_a_nearer_depth_slice():
     assert np.linalg.norm(rings[0].position_map - centre) < 0.05
 
 
+@pytest.mark.parametrize(("wall_distance_m", "wall_height_m"), [(1.6, 0.62), (1.7, 0.64)])
+def test_a_nearer_wall_top_across_a_farther_rings_hollow_is_no_ring(wall_distance_m, wall_height_m):
+    """gen_1035: a wall 1.6 m away hides the lower part of a ring 2.5 m away. Its top edge and the
+    ring's upper arc enclose the hollow, all nearer than what the hollow shows, and the wall's top
+    had the most pixels: a false ring on the wall, 0.9 m before the true one."""
+    centre, objects, boxes = ring_scene(2.5, colour=(30, 30, 200))
+    low, high = [wall_distance_m - 0.05, -1.5, 0.0], [wall_distance_m + 0.05, 1.5, wall_height_m]
+    wall = ((np.array(low), np.array(high)), (140, 140, 140))
+    pose = camera_pose()
+    rgb, depth = render(objects, pose, [*boxes, wall], noise_m=0.004)
+    rings = detect_rings(rgb, depth, CAMERA, pose, RingParams())
+    off = [round(float(np.linalg.norm(ring.position_map - centre)), 2) for ring in rings]
+    assert all(d < 0.05 for d in off), f"rings {off} m from the true one: the wall's top was taken for one"
+    without = detect_rings(rgb, depth, CAMERA, pose, RingParams(ring_depth_extent_m=math.inf))
+    assert any(np.linalg.norm(ring.position_map - centre) > 0.5 for ring in without), (
+        "the scene no longer shows the false ring the test is about"
+    )
+
+
 def skewed_scene(turn_rad: float):
     """A red ring before a white wall; the RGB image taken after the camera turned `turn_rad` more
     than for the depth image (RGB out of step with depth while turning)."""

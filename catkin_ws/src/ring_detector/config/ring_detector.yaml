@@ -78,6 +78,12 @@ detector:
   # dominant bin (the ring's own depth extent when seen at an angle).
   histogram_bins: 24
   ring_depth_window_m: 0.06
+  # The annulus pixels within this of the dominant depth (a ring's whole depth extent: 0.17 m
+  # across, seen 65 deg off its axis, and its tube) must cover min_sector_coverage of the sectors
+  # too: a nearer wall's top corner across the lower half of a farther ring's hollow makes an
+  # annulus of nearer pixels with that ring, but a half one at its own depth (gen_1035: false
+  # white rings at a wall's end and on its top).
+  ring_depth_extent_m: 0.18
   # Fewest ring pixels behind one detection.
   min_ring_pixels: 25
   # The measured surface is the front of the tube: its centre line lies this much deeper.

@@ -5,8 +5,10 @@ empty) region enclosed by the nearer torus. Depth beyond `max_depth_m` is
 dropped, each depth slice is binarised and the holes of the near regions are
 the blob candidates (contours with their hierarchy); an ellipse fit gives the
 hole's size and roundness. A candidate is kept only when a closed annulus of
-nearer pixels surrounds it, its size in metres matches a ring, and it floats
-at ring height. White pixels (walls, cubes) are masked out with the RGB image,
+nearer pixels surrounds it, the tube at its dominant depth goes round it too
+(a wall's top corner across the lower half of a farther ring's hollow is
+nearer but is no ring), its size in metres matches a ring, and it floats at
+ring height. White pixels (walls, cubes) are masked out with the RGB image,
 a depth histogram keeps the dominant distance, and the masked mean depth along
 the pinhole ray through the hole's centre gives the position; the masked mean
 colour is what the colour classifier labels. Given the camera's pose a moment
@@ -43,6 +45,7 @@ class RingParams:
     annulus_outer_scale: float = 1.9
     annulus_sectors: int = 12
     min_sector_coverage: float = 0.8
+    ring_depth_extent_m: float = 0.18
     min_depth_gap_m: float = 0.08
     white_min_value: int = 150
     white_max_saturation: int = 45
@@ -228,6 +231,10 @@ def examine_hole(
     in_bin = at_ring_depth & use
     if np.count_nonzero(in_bin) < params.min_ring_pixels:
         return None
+    of_one_ring = ring & (np.abs(window_depth - dominant) <= params.ring_depth_extent_m)
+    if np.unique(sector[of_one_ring]).size < params.min_sector_coverage * params.annulus_sectors:
+        return None  # the dominant depth is something nearer cutting across the hole, not its ring
+    tube = at_ring_depth & ring
     surface_depth = float(np.mean(window_depth[in_bin]))
 
     hole_radius_m = major * surface_depth / camera.fx
@@ -251,7 +258,7 @@ def examine_hole(
         mean_rgb=mean_rgb,
         pixel_count=int(np.count_nonzero(in_bin)),
         bounding_box=(x0, y0, x1, y1),
-        tube_mask=at_ring_depth & ring,
+        tube_mask=tube,
     )
 
 
