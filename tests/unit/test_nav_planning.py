@@ -189,6 +189,38 @@ def test_reached_position_is_released_when_the_plan_end_moves():
     assert controller.compute((-0.8, 0.0, 0.0), snapped, 0.0, costmap).state == "arrived"
 
 
+def l_corridor(width_m: float) -> OccupancyGrid:
+    """4 x 4 m of wall but an L-shaped passage `width_m` wide: east-west at y in [1.5, 1.5 + width),
+    x in [1.5, 3.5), turning south down to y = 0.5."""
+    data = np.full((80, 80), OCCUPIED, dtype=np.int8)
+    cells = int(round(width_m / RES))
+    data[30 : 30 + cells, 30:70] = 0
+    data[10 : 30 + cells, 30 : 30 + cells] = 0
+    return OccupancyGrid(data, RES)
+
+
+def test_a_bend_barely_wider_than_the_robot_is_driven_by_hugging_the_path():
+    """gen_1036: 137 s of 'blocked' between a wall end and a cube. The free band for the robot's
+    centre is 9 cm wide; the arc to the full-lookahead carrot cuts the bend's inner corner into
+    inscribed space, an arc to a nearer carrot follows the plan round it."""
+    middle = 1.5 + 0.55 / 2
+    start, goal = (3.2, middle, math.pi), (middle, 0.8, -math.pi / 2)
+    nav, costmap = make_navigator(l_corridor(0.55))
+    step, pose, min_clear, t = simulate(nav, costmap, start, goal, seconds=60.0)
+    assert step.status == SUCCEEDED, f"{step.status} at {np.round(pose, 2)} after {t:.0f} s: {nav.notes}"
+    assert t < 20.0 and not any("recovery" in note for note in nav.notes), nav.notes
+    assert min_clear >= costmap.config.robot_radius, f"came within {min_clear:.3f} m of a wall"
+    stiff = Navigator(
+        NavigatorConfig(),
+        costmap,
+        GlobalPlanner(PlannerConfig()),
+        LocalController(ControllerConfig(hug_lookahead_fractions=(1.0,))),
+        RecoverySequence(RecoveryConfig(), costmap),
+    )
+    simulate(stiff, costmap, start, goal, seconds=60.0)
+    assert "blocked by an obstacle" in stiff.notes, "the passage no longer blocks the full-lookahead arc"
+
+
 def test_robot_inside_inflation_may_move_away_or_along_but_not_creep_closer():
     costmap = Costmap(two_rooms(), CostmapConfig())
     controller = LocalController(ControllerConfig())

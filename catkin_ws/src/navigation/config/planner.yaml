@@ -63,6 +63,9 @@ yaw_goal_tolerance: 0.1      # rad (TurtleBot dwa: 0.1-0.3)
 latch_release_distance: 0.15 # m the plan's end may move (a goal snapped off a new obstacle) and the reached position still counts (3 cells: more than snap wobble)
 collision_horizon: 1.0       # s a command is simulated forward for the collision check
 collision_step: 0.1          # s between checked poses
+hug_lookahead_fractions: [1.0, 0.5, 0.25]  # of lookahead: a blocked arc is tried again to nearer carrots,
+                             # which hug the path in a passage barely wider than the robot (gen_1036: 137 s of
+                             # 'blocked' between a wall end and a cube, the arc cutting the bend's inner corner)
 
 # --- progress and recovery ---
 progress_timeout: 10.0       # s without progress_distance of approach before a recovery

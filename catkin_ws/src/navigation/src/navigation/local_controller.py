@@ -6,7 +6,10 @@ the pure-pursuit arc (w = 2 v sin(alpha) / L), slowing near the goal. Each
 command is simulated forward over collision_horizon seconds on the costmap's
 obstacle distances; a command that would bring the disc closer to an obstacle
 than it may come is cut to half, a quarter, then to turning in place, and the
-step is reported as blocked. Once at the goal position (latched) it turns to the goal yaw;
+step is reported as blocked, unless an arc to a nearer carrot (half, a quarter of the
+lookahead), which hugs the path instead of cutting its bends, is safe: the plan runs through
+free cells, and in a passage barely wider than the robot the full-lookahead arc cuts the
+inner corner into inscribed space. Once at the goal position (latched) it turns to the goal yaw;
 the latch holds while the path's end stays within latch_release_distance of where it was.
 A pose or goal yaw that is not finite (a broken transform) stops the robot: state `invalid`.
 """
@@ -39,6 +42,7 @@ class ControllerConfig:
     latch_release_distance: float = 0.15
     collision_horizon: float = 1.0
     collision_step: float = 0.1
+    hug_lookahead_fractions: tuple[float, ...] = (1.0, 0.5, 0.25)
 
     def __post_init__(self) -> None:
         if self.max_linear <= 0.0 or self.max_angular <= 0.0 or self.lookahead <= 0.0:
@@ -89,22 +93,31 @@ class LocalController:
             if abs(error) <= cfg.yaw_goal_tolerance:
                 return Command(0.0, 0.0, "arrived")
             return Command(0.0, self._turn(error), "rotating_to_goal")
-        carrot = self.carrot(path, x, y)
-        alpha = float(normalize_angle(math.atan2(carrot[1] - y, carrot[0] - x) - yaw))
+        alpha = self._bearing(pose, self.carrot(path, x, y))
         if abs(alpha) > cfg.rotate_in_place_angle:
             return Command(0.0, self._turn(alpha), "turning")
-        linear = cfg.max_linear * math.cos(alpha)
-        if dist_goal < cfg.goal_slowdown_radius:
-            linear *= max(dist_goal / cfg.goal_slowdown_radius, 0.0)
-        linear = max(linear, cfg.min_linear)
-        lookahead = max(math.hypot(carrot[0] - x, carrot[1] - y), 1e-6)
-        angular = float(
-            np.clip(2.0 * linear * math.sin(alpha) / lookahead, -cfg.max_angular, cfg.max_angular)
-        )
-        for scale in (1.0, 0.5, 0.25):
-            if self.trajectory_is_safe(pose, linear * scale, angular * scale, costmap):
-                return Command(linear * scale, angular * scale, "following")
+        for fraction in cfg.hug_lookahead_fractions:
+            carrot = self.carrot(path, x, y, cfg.lookahead * fraction)
+            bearing = self._bearing(pose, carrot)
+            if abs(bearing) > cfg.rotate_in_place_angle:
+                continue  # a nearer carrot is only followed by driving: turning to it would dither
+            linear = cfg.max_linear * math.cos(bearing)
+            if dist_goal < cfg.goal_slowdown_radius:
+                linear *= max(dist_goal / cfg.goal_slowdown_radius, 0.0)
+            linear = max(linear, cfg.min_linear)
+            reach = max(math.hypot(carrot[0] - x, carrot[1] - y), 1e-6)
+            angular = float(
+                np.clip(2.0 * linear * math.sin(bearing) / reach, -cfg.max_angular, cfg.max_angular)
+            )
+            for scale in (1.0, 0.5, 0.25):
+                if self.trajectory_is_safe(pose, linear * scale, angular * scale, costmap):
+                    return Command(linear * scale, angular * scale, "following")
         return Command(0.0, self._turn(alpha) if abs(alpha) > cfg.yaw_goal_tolerance else 0.0, "blocked")
+
+    @staticmethod
+    def _bearing(pose: tuple[float, float, float], point: np.ndarray) -> float:
+        """Angle from the robot's heading to `point` (rad, left positive)."""
+        return float(normalize_angle(math.atan2(point[1] - pose[1], point[0] - pose[0]) - pose[2]))
 
     def _turn(self, error: float) -> float:
         cfg = self.config
@@ -112,11 +125,13 @@ class LocalController:
         w = math.copysign(max(abs(w), cfg.min_angular), w)
         return float(np.clip(w, -cfg.max_angular, cfg.max_angular))
 
-    def carrot(self, path: np.ndarray, x: float, y: float) -> np.ndarray:
-        """The pursuit point: lookahead metres along the path past its point nearest the robot."""
+    def carrot(self, path: np.ndarray, x: float, y: float, lookahead: float | None = None) -> np.ndarray:
+        """The pursuit point: `lookahead` (default the configured one) metres along the path past its
+        point nearest the robot."""
+        lookahead = self.config.lookahead if lookahead is None else lookahead
         d = np.hypot(path[:, 0] - x, path[:, 1] - y)
         nearest = int(np.argmin(d))
-        beyond = np.nonzero(d[nearest:] >= self.config.lookahead)[0]
+        beyond = np.nonzero(d[nearest:] >= lookahead)[0]
         return path[nearest + beyond[0]] if len(beyond) else path[-1]
 
     def trajectory_is_safe(self, pose, linear: float, angular: float, costmap: Costmap) -> bool:
