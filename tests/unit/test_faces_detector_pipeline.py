@@ -104,6 +104,19 @@ def test_pipeline_drops_faces_without_depth_or_map():
     assert result.faces == [] and result.rejected == {"no wall": 1}
 
 
+def test_a_face_box_above_the_pictures_height_band_is_dropped():
+    """gen_1039: a red ring over a 0.6 m wall was a Haar box centred 0.59 m up, trusted as an
+    `unknown` face. Pictures hang below the walls' tops (centre 0.35 m); a box centred higher is
+    the wall's top edge with what shows above it."""
+    frame, depth = synthetic_frame(1.2, 0.0)
+    pipeline = FacePipeline(HaarFaceDetector(HaarParams()), PipelineParams())
+    raised = OPTICAL_IN_MAP.copy()
+    raised[2, 3] += 0.25  # the same view, as if the picture's centre were 0.6 m up
+    result = pipeline.process(frame, depth, KINECT, raised, wall_grid(1.2))
+    assert result.faces == [] and result.rejected == {"out of the height band": 1}
+    assert len(pipeline.process(frame, depth, KINECT, OPTICAL_IN_MAP, wall_grid(1.2)).faces) == 1
+
+
 def test_haar_parameters_are_checked_and_downscale_keeps_full_resolution_boxes():
     with pytest.raises(ValueError, match="downscale"):
         HaarFaceDetector(HaarParams(downscale=0.0))

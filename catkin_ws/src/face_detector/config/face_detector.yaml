@@ -29,6 +29,9 @@ haar_equalise: false       # histogram-equalise the grey image before detecting
 depth_centre_fraction: 0.5     # the central part of the box (fraction of its edge) whose depths are used
 min_valid_depth_fraction: 0.3  # at least this share of those depths must be valid (finite, in range)
 max_distance: 3.5              # faces farther than this (planar depth) are ignored: too few pixels
+min_height: 0.1                # m, map z of the box centre: pictures hang on the walls below their tops
+max_height: 0.5                # (centre 0.35 m on 0.6 m walls); a box centred higher is the wall's top edge
+                               # with what shows above it (gen_1039: a red ring over a wall, trusted as a face)
 
 # --- wall anchoring and approach point (erazem_geometry.walls)
 approach_distance: 0.6      # approach point this far out from the wall surface, along the wall normal

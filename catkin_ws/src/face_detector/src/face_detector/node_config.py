@@ -49,6 +49,8 @@ class FaceDetectorConfig:
     depth_centre_fraction: float
     min_valid_depth_fraction: float
     max_distance: float
+    min_height: float
+    max_height: float
     approach_distance: float
     wall_search_radius: float
     wall_patch_radius: float
@@ -78,6 +80,8 @@ class FaceDetectorConfig:
             depth_centre_fraction=self.depth_centre_fraction,
             min_valid_depth_fraction=self.min_valid_depth_fraction,
             max_distance_m=self.max_distance,
+            min_height_m=self.min_height,
+            max_height_m=self.max_height,
             approach_distance_m=self.approach_distance,
             wall_search_radius_m=self.wall_search_radius,
             wall_patch_radius_m=self.wall_patch_radius,

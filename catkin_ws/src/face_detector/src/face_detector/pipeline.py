@@ -32,6 +32,8 @@ class PipelineParams:
     depth_centre_fraction: float = 0.5
     min_valid_depth_fraction: float = 0.3
     max_distance_m: float = 3.5
+    min_height_m: float = 0.1
+    max_height_m: float = 0.5
     approach_distance_m: float = 0.6
     wall_search_radius_m: float = 0.6
     wall_patch_radius_m: float = 0.75
@@ -150,6 +152,9 @@ class FacePipeline:
                 result.reject("too far")
                 continue
             position = transform_points(map_from_camera, localise(box, z, camera)[None, :])[0]
+            if not p.min_height_m <= position[2] <= p.max_height_m:
+                result.reject("out of the height band")
+                continue
             if grid is None:
                 result.reject("no map")
                 continue
