@@ -291,6 +291,19 @@ def perception_rows() -> list[Row]:
                 " `false_rings.json`",
             )
         )
+        if "faces_shipped_false" in total:
+            rows.append(
+                Row(
+                    "faces",
+                    "false faces at wall ends, cubes and rings (no person within 0.5 m); true detections",
+                    f"{total['faces_shipped_false']} in {total['views']} views, {total['faces_shipped_true']} true"
+                    f" detections (without the height band: {total['faces_without_height_band_false']} false,"
+                    f" {total['faces_without_height_band_true']} true)",
+                    "`python3 bench/bench_false_rings.py`",
+                    f"{worlds_text([w['world'] for w in false_rings['worlds']])} (never tuned on), the true pose;"
+                    " `false_rings.json`",
+                )
+            )
     colours = load("colours.json")
     if colours:
         chosen = colours["chosen"]
@@ -615,6 +628,7 @@ RESULTS_PAGE_ONLY = {
     ("planner", "drives grazing wells"),
     ("wells", "false wells at obstacle cubes"),
     ("rings", "false rings at wall ends"),
+    ("faces", "false faces at wall ends"),
     ("planner", "global plan"),
     ("localiser", "update time"),
     ("robustifier", ""),
