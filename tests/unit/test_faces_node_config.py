@@ -22,6 +22,7 @@ def test_the_yaml_with_a_world_fills_the_config_and_the_library_settings():
     assert haar.equalise is YAML["haar_equalise"]
     assert pipeline.approach_distance_m == YAML["approach_distance"]
     assert pipeline.max_distance_m == YAML["max_distance"]
+    assert (pipeline.min_height_m, pipeline.max_height_m) == (YAML["min_height"], YAML["max_height"])
     assert config.model() == Path(DEFAULT_MODEL_PATH) and config.cache_dir() is None
     tracks = config.tracks()
     assert (tracks.radius_m, tracks.period_s, tracks.timeout_s) == (
