@@ -6,7 +6,8 @@ trained on the samples of the training worlds (erazem_colour/models/
 colour_samples.npz, written by `make models-colours`) and tested on the
 held-out worlds' rings and wells, and on a dim set rendered here: the same
 held-out worlds under lighting darker than any training view (ambient 0.3 to
-0.55, no lamps), to see which method degrades gracefully. Prints a table and
+0.55, no lamps), to see which method degrades gracefully, and on the held-out
+means nudged by a few RGB units (a grey that is not exactly grey). Prints a table and
 writes bench/results/colours.json.
 """
 
@@ -36,6 +37,7 @@ CANDIDATES = [
     ("linear svm", "linear_svm", 0),
 ]
 DIM_LIGHTING = {"ambient_gain": [0.3, 0.55], "lamp_gain": [0.0, 0.0]}
+TINT_SD = 3.0  # RGB units
 
 
 def dim_samples(config: dict):
@@ -44,6 +46,15 @@ def dim_samples(config: dict):
     dim["generation"]["lighting"].update(DIM_LIGHTING)
     dim["generation"]["seed"] = int(config["generation"]["seed"]) + 1
     return generate_samples(config["generation"]["heldout_world_seeds"], dim, log=lambda _: None)
+
+
+def tinted(samples):
+    """The held-out samples, each mean nudged by a few RGB units per channel (sd TINT_SD): what shading,
+    a background pixel at the mask's edge or a registration shift add to a rendered mean (gen_1049's
+    white ring read (176, 179, 176))."""
+    rng = np.random.default_rng(0)
+    rgb = np.clip(samples.rgb + rng.normal(0.0, TINT_SD, samples.rgb.shape), 0.0, 255.0)
+    return type(samples)(rgb, samples.labels, samples.kinds, samples.distances, samples.seeds)
 
 
 def main() -> int:
@@ -57,6 +68,7 @@ def main() -> int:
         "cylinders": heldout.select(heldout.kinds == "cylinder"),
         "dim rings": dim.select(dim.kinds == "ring"),
         "dim cylinders": dim.select(dim.kinds == "cylinder"),
+        "tinted": tinted(heldout),
     }
     rows = []
     for name, method, k in CANDIDATES:
@@ -89,6 +101,7 @@ def main() -> int:
                 "train_samples": len(train.rgb),
                 "heldout_samples": {k: len(v.rgb) for k, v in sets.items()},
                 "dim_lighting": DIM_LIGHTING,
+                "tint_sd_rgb": TINT_SD,
                 "dim_render_s": round(render_s, 1),
                 "chosen": chosen,
                 "rows": rows,

@@ -314,8 +314,9 @@ def perception_rows() -> list[Row]:
             Row(
                 "colours",
                 f"held-out rings / wells, {chosen['method'].replace('_', ' ')} in {chosen['space'].upper()}"
-                " (under darker light)",
-                f"{row['rings']:.3f} / {row['cylinders']:.3f} ({row['dim rings']:.3f} / {row['dim cylinders']:.3f})",
+                " (under darker light); tinted by a few RGB units",
+                f"{row['rings']:.3f} / {row['cylinders']:.3f} ({row['dim rings']:.3f} / {row['dim cylinders']:.3f});"
+                f" {row.get('tinted', float('nan')):.3f}",
                 "`python3 bench/bench_colours.py`",
                 "generated worlds 21–23 (held out); `colours.json`",
             )
@@ -798,13 +799,14 @@ def detectability_table(results: dict) -> str:
 
 def colours_table(results: dict) -> str:
     lines = [
-        "| classifier | space | rings | wells | dim rings | dim wells |",
-        "| --- | --- | --- | --- | --- | --- |",
+        "| classifier | space | rings | wells | dim rings | dim wells | tinted |",
+        "| --- | --- | --- | --- | --- | --- | --- |",
     ]
     for r in results["rows"]:
+        tinted = f"{r['tinted']:.3f}" if "tinted" in r else "–"
         lines.append(
             f"| {r['classifier']} | {r['space']} | {r['rings']:.3f} | {r['cylinders']:.3f} | "
-            f"{r['dim rings']:.3f} | {r['dim cylinders']:.3f} |"
+            f"{r['dim rings']:.3f} | {r['dim cylinders']:.3f} | {tinted} |"
         )
     return "\n".join(lines)
 
@@ -898,7 +900,8 @@ def results_page(rows: list[Row]) -> str:
             "",
             "## Colour classifiers",
             "",
-            f"`python3 bench/bench_colours.py`: held-out samples, and the same worlds under darker light; chosen:"
+            "`python3 bench/bench_colours.py`: held-out samples, the same worlds under darker light, and the"
+            f" held-out means nudged by sd {colours.get('tint_sd_rgb', 3.0):g} RGB units (tinted); chosen:"
             f" {colours['chosen']['method']} in {colours['chosen']['space']}.",
             "",
             colours_table(colours),

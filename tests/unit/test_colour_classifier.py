@@ -47,6 +47,26 @@ def test_every_method_separates_the_six_colours(method):
     assert accuracy > 0.9, f"{method}: accuracy {accuracy:.2f}"
 
 
+def test_the_shipped_model_calls_a_slightly_tinted_grey_white_not_yellow():
+    """gen_1049: the white ring's masked mean read (176, 179, 176) and was trusted as yellow. The
+    rendered training greys have exactly zero saturation; without a variance floor naive Bayes
+    finds any tint impossibly unlikely for white."""
+    shipped = ColourClassifier.load()
+    tinted = [(176, 179, 176), (184, 192, 185), (180, 176, 176), (176, 176, 180), (150, 152, 150)]
+    assert shipped.predict(tinted) == ["white"] * len(tinted)
+    assert shipped.predict([(40, 44, 40), (20, 18, 18)]) == ["black", "black"]
+    assert shipped.predict([(200, 190, 60), (60, 60, 200), (200, 40, 40), (30, 160, 40)]) == [
+        "yellow",
+        "blue",
+        "red",
+        "green",
+    ]
+    floorless = ColourClassifier(
+        shipped.method, shipped.space, shipped.k, shipped.samples_rgb, shipped.labels, min_feature_sd=1e-6
+    )
+    assert floorless.predict_one((176, 179, 176)) != "white", "the training greys gained a spread"
+
+
 def test_model_file_round_trip(tmp_path):
     colours, labels = shaded_samples()
     classifier = ColourClassifier("knn", "lab", 3, colours, labels)
@@ -54,6 +74,7 @@ def test_model_file_round_trip(tmp_path):
     classifier.save(path)
     loaded = ColourClassifier.load(path)
     assert (loaded.method, loaded.space, loaded.k) == ("knn", "lab", 3)
+    assert loaded.min_feature_sd == classifier.min_feature_sd
     assert loaded.predict_one((190, 30, 30)) == "red"
     assert loaded.predict(list(PRIMARIES.values())) == list(PRIMARIES)
 

@@ -13,6 +13,10 @@ classifier:
   space: hsv
   # Neighbours for knn (ignored by the other methods).
   k: 5
+  # Naive Bayes: least standard deviation of a class's feature (features span about 0..1). The
+  # rendered greys have exactly zero saturation; without a floor a grey mean tinted by 3 RGB units
+  # was yellow (gen_1049: the white ring trusted as yellow).
+  min_feature_sd: 0.03
 
 generation:
   # Generated worlds (erazem_world.generator seeds) rendered for training and

@@ -27,10 +27,17 @@ DEFAULT_MODEL_PATH = PACKAGE_DIR / "models" / "colours.npz"
 DEFAULT_CONFIG_PATH = PACKAGE_DIR / "config" / "colour.yaml"
 
 METHODS = ("knn", "decision_tree", "random_forest", "naive_bayes", "linear_svm")
+MIN_FEATURE_SD = 0.03
+"""Naive Bayes: the least standard deviation of a class's feature (features span about 0..1).
+The rendered training greys (white, black) have exactly zero saturation, so without a floor
+a grey mean tinted by 3 RGB units (shading, a background pixel) is astronomically unlikely
+white and lands on whichever coloured class is least unlikely (yellow: gen_1049's white ring
+was trusted as yellow)."""
 
 
-def make_estimator(method: str, k: int = 5, seed: int = 0) -> ClassifierMixin:
-    """A fresh scikit-learn estimator for `method` (k is used by kNN only)."""
+def make_estimator(method: str, k: int = 5, seed: int = 0, var_smoothing: float = 1e-9) -> ClassifierMixin:
+    """A fresh scikit-learn estimator for `method` (k is used by kNN only, var_smoothing by
+    naive Bayes only: scikit-learn's share of the largest feature variance added to all)."""
     if method == "knn":
         return KNeighborsClassifier(n_neighbors=k)
     if method == "decision_tree":
@@ -38,7 +45,7 @@ def make_estimator(method: str, k: int = 5, seed: int = 0) -> ClassifierMixin:
     if method == "random_forest":
         return RandomForestClassifier(n_estimators=50, random_state=seed)
     if method == "naive_bayes":
-        return GaussianNB()
+        return GaussianNB(var_smoothing=var_smoothing)
     if method == "linear_svm":
         return LinearSVC(C=1.0, max_iter=20000, random_state=seed)
     raise ValueError(f"unknown colour classifier method {method!r}; expected one of {METHODS}")
@@ -53,6 +60,7 @@ class ColourClassifier:
     k: int
     samples_rgb: np.ndarray
     labels: np.ndarray
+    min_feature_sd: float = MIN_FEATURE_SD
 
     def __post_init__(self) -> None:
         if self.space not in SPACES:
@@ -67,8 +75,12 @@ class ColourClassifier:
         unknown = sorted(set(self.labels) - set(LABELS))
         if unknown:
             raise ValueError(f"colour model has labels outside {LABELS}: {unknown}")
-        self._estimator = make_estimator(self.method, self.k)
-        self._estimator.fit(to_space(self.samples_rgb, self.space), self.labels)
+        features = to_space(self.samples_rgb, self.space)
+        largest_variance = max(float(np.var(features, axis=0).max()), 1e-12)
+        self._estimator = make_estimator(
+            self.method, self.k, var_smoothing=self.min_feature_sd**2 / largest_variance
+        )
+        self._estimator.fit(features, self.labels)
 
     def predict(self, colours) -> list[str]:
         """Labels of N mean RGB colours (N x 3, 0..255)."""
@@ -86,6 +98,7 @@ class ColourClassifier:
             k=self.k,
             samples_rgb=self.samples_rgb.astype(np.float32),
             labels=self.labels,
+            min_feature_sd=self.min_feature_sd,
         )
 
     @classmethod
@@ -102,6 +115,7 @@ class ColourClassifier:
                     int(data["k"]),
                     data["samples_rgb"],
                     data["labels"],
+                    float(data["min_feature_sd"]) if "min_feature_sd" in data.files else MIN_FEATURE_SD,
                 )
         except (zipfile.BadZipFile, KeyError, EOFError, OSError) as exc:
             raise ValueError(

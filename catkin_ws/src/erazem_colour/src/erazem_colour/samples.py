@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from erazem_colour.classifier import DEFAULT_CONFIG_PATH, PACKAGE_DIR, ColourClassifier
+from erazem_colour.classifier import DEFAULT_CONFIG_PATH, MIN_FEATURE_SD, PACKAGE_DIR, ColourClassifier
 
 SAMPLES_PATH = PACKAGE_DIR / "models" / "colour_samples.npz"
 FIELDS = ("rgb", "labels", "kinds", "distances", "seeds")
@@ -80,4 +80,11 @@ def load_samples(path: Path = SAMPLES_PATH) -> tuple[SampleSet, SampleSet]:
 def train_classifier(samples: SampleSet, config: dict) -> ColourClassifier:
     """The classifier config/colour.yaml chooses, fitted on `samples`."""
     chosen = config["classifier"]
-    return ColourClassifier(chosen["method"], chosen["space"], int(chosen["k"]), samples.rgb, samples.labels)
+    return ColourClassifier(
+        chosen["method"],
+        chosen["space"],
+        int(chosen["k"]),
+        samples.rgb,
+        samples.labels,
+        float(chosen.get("min_feature_sd", MIN_FEATURE_SD)),
+    )
