@@ -13,8 +13,9 @@ being a white ring at the wall's end (gen_1035 of the mission sweep). A detectio
 0.3 m of the ring. The face detector (Haar, depth, wall anchoring as the node runs them; no
 recognition) looks at the same frames: a face more than 0.5 m from every true person is false,
 counted as shipped and without its height band (a red ring over a wall was a face centred
-0.59 m up, gen_1039), and so are the true ones it finds. Prints per world the views, false rings and rings detected for both,
-false faces, and writes bench/results/false_rings.json.
+0.59 m up, gen_1039), and so are the true ones it finds. Prints per world the views, false
+rings and rings detected for both, false and true faces, and writes
+bench/results/false_rings.json.
 
     python3 bench/bench_false_rings.py                 # generated seeds 401-405 (never tuned on)
     python3 bench/bench_false_rings.py --world PATH    # one world file (the development case)
@@ -71,6 +72,11 @@ def face_pipelines() -> dict[str, FacePipeline]:
     }
 
 
+def farther_than(points: np.ndarray, xy, limit_m: float) -> bool:
+    """Whether `xy` lies more than `limit_m` from every one of `points` (N x 2; none: True)."""
+    return points.size == 0 or float(np.min(np.hypot(*(points - np.asarray(xy)[:2]).T))) > limit_m
+
+
 def spots(world) -> list[tuple[str, tuple[float, float]]]:
     """(kind, xy) of every wall end, cube and ring: where a detector is looked at."""
     found: list[tuple[str, tuple[float, float]]] = []
@@ -111,7 +117,7 @@ def bench_world(
                 for config in CONFIGS:
                     found = detect_rings(frame.rgb, frame.depth, camera, pose, params[config])
                     for ring in found:
-                        if rings.size == 0 or np.min(np.hypot(*(rings - ring.position_map[:2]).T)) > MATCH_M:
+                        if farther_than(rings, ring.position_map, MATCH_M):
                             row[f"{config}_false"] += 1
                             row[f"{config}_false_at"].append(
                                 [round(float(v), 2) for v in ring.position_map[:2]]
@@ -124,10 +130,7 @@ def bench_world(
                     for face in pipeline.process(
                         frame.rgb, frame.depth, camera, pose, grid, classify=False
                     ).faces:
-                        if (
-                            people.size == 0
-                            or np.min(np.hypot(*(people - face.position[:2]).T)) > FACE_MATCH_M
-                        ):
+                        if farther_than(people, face.position, FACE_MATCH_M):
                             row[f"faces_{config}_false"] += 1
                             row[f"faces_{config}_false_at"].append(
                                 [round(float(v), 2) for v in face.position]
