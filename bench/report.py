@@ -279,6 +279,10 @@ def perception_rows() -> list[Row]:
     false_rings = load("false_rings.json")
     if false_rings:
         total = false_rings["total"]
+        source = (
+            f"{worlds_text([w['world'] for w in false_rings['worlds']])} (never tuned on), the true pose;"
+            " `false_rings.json`"
+        )
         rows.append(
             Row(
                 "rings",
@@ -287,8 +291,7 @@ def perception_rows() -> list[Row]:
                 f" {total['ring_views']} views of rings (without the tube test:"
                 f" {total['without_tube_coverage_false']} false, {total['without_tube_coverage_detection_rate']:.3f})",
                 "`python3 bench/bench_false_rings.py`",
-                f"{worlds_text([w['world'] for w in false_rings['worlds']])} (never tuned on), the true pose;"
-                " `false_rings.json`",
+                source,
             )
         )
         if "faces_shipped_false" in total:
@@ -300,8 +303,7 @@ def perception_rows() -> list[Row]:
                     f" detections (without the height band: {total['faces_without_height_band_false']} false,"
                     f" {total['faces_without_height_band_true']} true)",
                     "`python3 bench/bench_false_rings.py`",
-                    f"{worlds_text([w['world'] for w in false_rings['worlds']])} (never tuned on), the true pose;"
-                    " `false_rings.json`",
+                    source,
                 )
             )
     colours = load("colours.json")

@@ -178,6 +178,11 @@ def _ellipse_radius(
     return np.sqrt((along / axes[0]) ** 2 + (across / axes[1]) ** 2)
 
 
+def _goes_round(pixels: np.ndarray, sector: np.ndarray, params: RingParams) -> bool:
+    """Whether `pixels` fill min_sector_coverage of the angular sectors (`sector`: each pixel's) round the hole."""
+    return np.unique(sector[pixels]).size >= params.min_sector_coverage * params.annulus_sectors
+
+
 def examine_hole(
     hole: tuple,
     rgb: np.ndarray,
@@ -213,8 +218,7 @@ def examine_hole(
         return None
     sector = ((np.arctan2(dv, du) + math.pi) / (2 * math.pi) * params.annulus_sectors).astype(int)
     sector = np.clip(sector, 0, params.annulus_sectors - 1)
-    covered = np.unique(sector[ring]).size
-    if covered < params.min_sector_coverage * params.annulus_sectors:
+    if not _goes_round(ring, sector, params):
         return None
 
     coloured = ring & ~white[y0:y1, x0:x1]
@@ -232,9 +236,8 @@ def examine_hole(
     if np.count_nonzero(in_bin) < params.min_ring_pixels:
         return None
     of_one_ring = ring & (np.abs(window_depth - dominant) <= params.ring_depth_extent_m)
-    if np.unique(sector[of_one_ring]).size < params.min_sector_coverage * params.annulus_sectors:
+    if not _goes_round(of_one_ring, sector, params):
         return None  # the dominant depth is something nearer cutting across the hole, not its ring
-    tube = at_ring_depth & ring
     surface_depth = float(np.mean(window_depth[in_bin]))
 
     hole_radius_m = major * surface_depth / camera.fx
@@ -258,7 +261,7 @@ def examine_hole(
         mean_rgb=mean_rgb,
         pixel_count=int(np.count_nonzero(in_bin)),
         bounding_box=(x0, y0, x1, y1),
-        tube_mask=tube,
+        tube_mask=at_ring_depth & ring,
     )
 
 
