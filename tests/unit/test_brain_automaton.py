@@ -62,6 +62,8 @@ class FakeBody:
     pose: tuple = (0.0, 0.0, 0.0)
     gone: set[str] = field(default_factory=set)  # ids of objects that are not where they were trusted
     seen_only_from_afar: set[str] = field(default_factory=set)  # ids the camera sees from the view point only
+    seen_from: dict[str, tuple] = field(default_factory=dict)  # id -> a pose the camera saw it from before
+    seen_only_from_there: set[str] = field(default_factory=set)  # ids the camera sees from `seen_from` only
     colour_when_still: dict[str, str] = field(default_factory=dict)  # id -> colour a still camera sees
     face_when_still: dict[str, TrustedObject] = field(
         default_factory=dict
@@ -71,6 +73,7 @@ class FakeBody:
     )  # candidates the robustifier re-sends
     cramped: set[tuple[float, float]] = field(default_factory=set)  # (x, y) estimates no arm point fits
     trusted_when_watched: list[TrustedObject] = field(default_factory=list)  # a still camera trusts these
+    watched_well_from: tuple | None = None  # ... only standing here (None: anywhere)
     missed: set[tuple[float, float]] = field(default_factory=set)  # (x, y) estimates the arm misses from
     tried_given: list[tuple] = field(default_factory=list)  # stands the arm points were told to avoid
     seen_here: dict[str, tuple[float, float]] = field(default_factory=dict)  # id -> where fresh sightings
@@ -111,7 +114,12 @@ class FakeBody:
     def confirm(self, obj, since):
         self.calls.append(("confirm", obj.id))
         from_afar = self.pose == (obj.x - 1.4, obj.y, 0.0)  # the view point
-        seen = obj.id not in self.gone and (obj.id not in self.seen_only_from_afar or from_afar)
+        from_there = self.pose == self.seen_from.get(obj.id)
+        seen = (
+            obj.id not in self.gone
+            and (obj.id not in self.seen_only_from_afar or from_afar)
+            and (obj.id not in self.seen_only_from_there or from_there)
+        )
         return TaskResult(seen, "not seen from its approach point")
 
     def measure(self, obj, since):
@@ -130,6 +138,11 @@ class FakeBody:
         self.calls.append(("view_point", obj.id))
         return TaskResult("view_point" not in self.failing, "no room", (obj.x - 1.4, obj.y, 0.0))
 
+    def seen_from_point(self, obj, besides=None):
+        self.calls.append(("seen_from_point", obj.id))
+        there = self.seen_from.get(obj.id)
+        return TaskResult(there is not None, "never seen", there)
+
     def watch(self, found, label, timeout_s=None):
         self.calls.append(("watch", label))
         self.time += 3.0 if timeout_s is None else timeout_s
@@ -137,7 +150,7 @@ class FakeBody:
             if self.pose == self.live_glimpses[glimpse_id].approach:
                 self.memory.update(trusted)
                 del self.live_glimpses[glimpse_id], self.face_when_still[glimpse_id]
-        while self.trusted_when_watched:
+        while self.trusted_when_watched and self.watched_well_from in (None, self.pose):
             self.memory.update(self.trusted_when_watched.pop(0))
         for obj in self.memory.objects():
             colour = self.colour_when_still.get(obj.id)
@@ -499,6 +512,26 @@ def test_an_estimate_with_no_room_for_the_arm_is_measured_again_from_afar(kind, 
     assert mission.state == start and not [c for c in body.calls if c[0] == "wander"], "no tour: re-trusted"
     mission.step()
     assert [c[1] for c in body.calls if c[0] == arm_task] == ["green"]
+
+
+def test_an_estimate_measured_again_is_watched_where_it_was_seen_from_when_its_viewing_point_sees_nothing():
+    body = story_body(reveal=[])
+    body.memory.favourite_colours["woman_3"] = "green"
+    off, true = thing("ring", "green", 1.0, 2.45), thing("ring", "green", 1.0, 2.3, trusted=2)
+    body.memory.update(off)
+    body.cramped, body.trusted_when_watched = {(1.0, 2.45)}, [true]
+    body.seen_from[off.id] = body.watched_well_from = (2.6, 1.2, 2.0)
+    mission = run_states(body, State.APPROACHING_RING, woman="woman_3")
+    assert mission.state == State.FINDING_RING and "measuring the green" in mission.reason, mission.reason
+    assert [c for c in body.calls if c[0] in ("view_point", "seen_from_point", "approach", "watch")] == [
+        ("view_point", off.id),
+        ("approach", "a view of the green ring"),
+        ("watch", "the green ring measured again"),
+        ("seen_from_point", off.id),
+        ("approach", "a view of the green ring"),
+        ("watch", "the green ring measured again"),
+    ]
+    assert body.memory.of_colour("ring", "green") == true, "trusted again from where it was seen from"
 
 
 @pytest.mark.parametrize(
@@ -883,6 +916,43 @@ def test_a_ring_that_no_point_sees_is_picked_at_its_estimate_not_forgotten():
     assert mission.state == State.APPROACHING_WOMAN_2, mission.reason
     assert ("forget", "ring_green") not in body.calls and ("pick_ring", "green") in body.calls
     assert any(c[0] == "log" and "no point sees it" in c[1] for c in body.calls)
+
+
+def test_a_ring_its_view_point_misses_is_looked_for_where_it_was_seen_from_before_it_is_forgotten():
+    """gen_1036: a ring whose hole faces a wall 0.5 m off; the viewing point on its approach
+    line, 64 deg off the axis, saw nothing. Where the camera saw it from, it sees it again."""
+    body = story_body()
+    body.memory.favourite_colours["woman_3"] = "green"
+    body.memory.update(thing("ring", "green", 1.0, 2.3))
+    body.seen_from["ring_green"] = (2.5, 1.0, 2.4)
+    body.seen_only_from_there = {"ring_green"}
+    mission = run_states(body, State.APPROACHING_RING, woman="woman_3")
+    assert mission.state == State.APPROACHING_WOMAN_2, mission.reason
+    approaches = [c[1] for c in body.calls if c[0] == "approach"]
+    assert approaches == [
+        "green ring",
+        "a view of the green ring ring_green",
+        "a view of the green ring ring_green",
+        "the green ring ring_green",
+    ], "the viewing point first, then where it was seen from, then back to pick it"
+    assert ("forget", "ring_green") not in body.calls and ("pick_ring", "green") in body.calls
+
+
+def test_a_ring_seen_nowhere_it_was_seen_from_is_forgotten_even_without_a_viewing_point():
+    """Where the camera saw it from is evidence: not seeing it there says it has gone, though
+    the viewing point has no room."""
+    body = story_body(failing={"view_point"})
+    body.memory.favourite_colours["woman_3"] = "green"
+    body.memory.update(thing("ring", "green", 1.0, 2.3))
+    body.seen_from["ring_green"] = (2.5, 1.0, 2.4)
+    body.gone = {"ring_green"}
+    mission = run_states(body, State.APPROACHING_RING, woman="woman_3")
+    assert mission.state == State.FINDING_RING and "not where it was trusted" in mission.reason
+    assert ("forget", "ring_green") in body.calls and ("pick_ring", "green") not in body.calls
+    assert [c[1] for c in body.calls if c[0] == "approach"][:2] == [
+        "green ring",
+        "a view of the green ring ring_green",
+    ]
 
 
 def test_a_ring_seen_only_from_its_view_point_is_picked_without_a_search():

@@ -56,6 +56,8 @@ class FakeBody(RobotBody):
         self.forget_calls: list[tuple[str, str]] = []
         self.views: list[ViewConfig | None] = []  # camera_view answers, in turn
         self.topics: list[set[str]] = []  # published_topics answers, in turn; then the last
+        self.pose_then: tuple[float, float, float] | None = (0.5, 1.4, 1.0)  # pose_at's answer
+        self.poses_asked: list[float] = []
 
     def now(self) -> float:
         self.time += self.tick
@@ -72,6 +74,10 @@ class FakeBody(RobotBody):
 
     def robot_pose(self):
         return (0.0, 0.0, 0.0)
+
+    def pose_at(self, stamp: float):
+        self.poses_asked.append(stamp)
+        return self.pose_then
 
     def send_task(self, goal: MovementGoal) -> None:
         self.sent.append((self.time, goal))
@@ -376,6 +382,28 @@ def test_the_view_point_uses_the_cameras_view_read_once_and_the_kinects_until_it
     assert body.view_point(RING).value == second.value and body.views == [], "read once"
 
 
+def test_the_place_a_ring_was_seen_from_is_a_view_of_it_when_free_in_sight_and_not_the_one_tried():
+    body = FakeBody()
+    assert body.seen_from_point(RING).reason == "no map yet"
+    body.grid = GRID
+    never = body.seen_from_point(RING)
+    assert not never.success and "(0 places)" in never.reason, "never seen"
+    for stamp, (x, y) in enumerate([(1.0, 0.7), (2.0, 1.0), (1.0, 2.05)]):  # the last inside the ring
+        body.sightings.append(Sighting(stamp, "ring", "red", 1.02, 1.98, (x, y)))
+    body.sightings.append(Sighting(5.0, "ring", "green", 1.0, 2.0, (0.2, 0.2)))  # another colour
+    body.sightings.append(Sighting(6.0, "ring", "red", 2.5, 2.0, (0.3, 0.3)))  # another ring
+    view = body.seen_from_point(RING)
+    assert view.success and view.value[:2] == (1.0, 0.7), "the nearest to the robot at (0, 0)"
+    assert view.value[2] == pytest.approx(math.pi / 2), "facing the ring"
+    again = body.seen_from_point(RING, besides=(1.1, 0.75, 0.0))
+    assert again.success and again.value[:2] == (2.0, 1.0), "not the view already tried"
+    assert body.seen_from_point(RING, besides=(2.0, 1.0, 0.0)).value[:2] == (1.0, 0.7)
+    body.sightings.clear()
+    body.sightings.append(Sighting(7.0, "ring", "red", 1.0, 2.0, (1.0, 2.05)))  # no room for the robot
+    none = body.seen_from_point(RING)
+    assert not none.success and "none of the places" in none.reason and "(1 places)" in none.reason
+
+
 # ---- talking --------------------------------------------------------------------------------------
 
 
@@ -475,7 +503,12 @@ def test_detections_arrive_as_trusted_objects_glimpses_and_sightings_and_bad_one
     body.on_detection(ring(1.0))
     assert body.memory.of_colour("ring", "red").x == 1.0
     body.on_raw_detection(ring(1.1))
-    assert [s.x for s in body.sightings] == [1.1]
+    assert [(s.x, s.seen_from) for s in body.sightings] == [(1.1, (0.5, 1.4))]
+    assert body.poses_asked == [12.5], "where the base stood when the frame was taken"
+    body.pose_then = None
+    body.on_raw_detection(ring(1.1))
+    assert body.sightings[-1].seen_from is None, "tf knew no pose: no place to go back to"
+    body.sightings.pop()
     body.on_glimpse(ring(1.2))
     assert [g.x for g in body.memory.glimpses("ring", body.now(), 6.0)] == [1.2]
     for _ in range(3):

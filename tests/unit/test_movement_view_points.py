@@ -10,7 +10,7 @@ from erazem_geometry.grid import OCCUPIED, OccupancyGrid
 from erazem_world import load_world
 from erazem_world.maps import world_occupancy
 from movement.arm_points import ArmPointConfig, ArmPointError
-from movement.view_points import ViewConfig, sees, viewing_distance, viewing_point
+from movement.view_points import ViewConfig, seen_from_view, sees, viewing_distance, viewing_point
 from support import REPO_ROOT
 
 WORLD = load_world("default")
@@ -118,3 +118,21 @@ def test_a_viewing_point_sees_the_ring_and_is_not_behind_the_corridors_wall():
     assert not sees(grid, (3.0, 3.08 - 1.45), ring_xyz[:2], CONFIG), "straight out: behind the wall"
     with pytest.raises(ArmPointError, match="from which the camera sees it"):
         viewing_point(ring_xyz, approach, grid, [], ViewConfig(max_turn_rad=0.0))
+
+
+def test_a_place_the_ring_was_seen_from_is_a_view_when_free_even_behind_a_wall():
+    """The corridor's ring: seen once from the room behind the wall (the camera looks over it:
+    gen_1036's ring was read only from there), once from the corridor. Both are evidence; the
+    nearest free one is the view, a well beside it rules it out, nothing left is a clear error."""
+    grid = corridor_above_a_room()
+    ring_xy = (3.0, 3.08)
+    seen = [(4.5, 2.6), (3.0, 1.5)]
+    x, y, yaw = seen_from_view(ring_xy, seen, (3.0, 1.0), grid, [])
+    assert (x, y) == (3.0, 1.5) and not sees(grid, (x, y), ring_xy, CONFIG), "behind the wall, nearest"
+    assert yaw == pytest.approx(math.pi / 2)
+    assert seen_from_view(ring_xy, seen, (3.0, 1.0), grid, [(3.0, 1.2)])[:2] == (4.5, 2.6), "a well there"
+    assert seen_from_view(ring_xy, seen, (3.0, 1.0), grid, [], besides=(3.1, 1.4))[:2] == (4.5, 2.6)
+    with pytest.raises(ArmPointError, match="none of the places the camera saw the object"):
+        seen_from_view(ring_xy, seen, (3.0, 1.0), grid, [(3.0, 1.2), (4.5, 2.9)])
+    with pytest.raises(ArmPointError, match="over 0.30 m from the view already tried"):
+        seen_from_view(ring_xy, seen[:1], (3.0, 1.0), grid, [], besides=(4.4, 2.6))

@@ -13,7 +13,8 @@ wander_passes: 2             # full exploration tours before a missing object is
 # --- is a trusted well or ring still there? (brain.sightings) ---
 # Before tossing the coin (picking the ring) the brain looks for raw detections of the well
 # (ring), made since it set off towards it, near where it was trusted; without one it looks
-# again from the object's viewing point, and without one then the object has moved: it is
+# again from the object's viewing point, then from the nearest place the camera saw it from
+# (raw detections keep the base's pose), and without one then the object has moved: it is
 # forgotten (here and by its robustifier, ~forget) and searched for again.
 confirm_topics: [/cylinder_detections_raw, /ring_detections_raw]
 confirm_distance_m: 0.3      # m from the trusted position a raw detection must be to confirm it

@@ -91,6 +91,14 @@ class RosBody(RobotBody):
             rospy.logwarn_throttle(5.0, f"brain: no robot pose ({exc}); using the map origin")
             return (0.0, 0.0, 0.0)
 
+    def pose_at(self, stamp: float) -> tuple[float, float, float] | None:
+        for at in (rospy.Time.from_sec(stamp), None):  # then the latest, for a stamp tf is not at yet
+            try:
+                return ros.lookup_pose2d(self.tf, "map", "base_footprint", 0.0, at)
+            except tf2_ros.TransformException:
+                continue
+        return None
+
     def send_task(self, goal: MovementGoal) -> None:
         target = ros.pose_stamped("map", rospy.Time.now(), *goal.pose)
         target.pose.position.z = goal.z

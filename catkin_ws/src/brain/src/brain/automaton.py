@@ -99,6 +99,7 @@ class Body(Protocol):
     def confirm(self, obj: TrustedObject, since: float) -> TaskResult: ...
     def measure(self, obj: TrustedObject, since: float) -> TaskResult: ...
     def view_point(self, obj: TrustedObject) -> TaskResult: ...
+    def seen_from_point(self, obj: TrustedObject, besides: Pose2D | None = None) -> TaskResult: ...
     def watch(self, found: Callable[[], bool], label: str, timeout_s: float | None = None) -> TaskResult: ...
     def forget(self, obj: TrustedObject) -> None: ...
     def wander_until(self, found: Callable[[], bool], label: str) -> TaskResult: ...
@@ -411,35 +412,50 @@ class Mission:
         """Whether the camera saw `target` where it was trusted on the way to it (or standing there).
 
         If not, it looks once more from the viewing point (a ring 0.8 m up is above the view from
-        its approach point) and comes back; only then is the object forgotten as moved. Where no
-        point sees it (a ring in a corridor narrower than the viewing distance) the camera could
-        not have seen it on the way either: not seeing it is no sign that it has gone, and the
-        estimate stands (a pick that misses is measured again, as any miss)."""
+        its approach point), and if that sees nothing, from the nearest place the camera saw it
+        from before (a ring whose hole faces a wall near it is read only from far off its axis:
+        gen_1036); then it comes back. Only when neither sees it is the object forgotten as
+        moved. Where no point sees it (a ring in a corridor narrower than the viewing distance)
+        the camera could not have seen it on the way either: not seeing it is no sign that it
+        has gone, and the estimate stands (a pick that misses is measured again, as any miss)."""
         seen = self.body.confirm(target, since)
         if seen.success:
             return seen
-        view = self.body.view_point(target)
         label = f"the {target.colour} {target.type} {target.id}"
-        if not view.success:
+        view = self.body.view_point(target)
+        if view.success:
+            seen = self._look_from(view.value, target, since, label)
+            if seen.success:
+                return self._back_from_view(target, label, seen)
+        again = self.body.seen_from_point(target, view.value if view.success else None)
+        if again.success:
+            seen = self._look_from(again.value, target, since, label)
+            if seen.success:
+                return self._back_from_view(target, label, seen)
+        elif not view.success:
             self.body.log(
-                f"brain: {label}: {seen.reason}, and no point sees it ({view.reason}); going on with its estimate"
+                f"brain: {label}: {seen.reason}, and no point sees it ({view.reason}; {again.reason});"
+                " going on with its estimate"
             )
             return TaskResult(True, f"{seen.reason}; no point sees it, the estimate stands")
-        if self.body.approach(view.value, f"a view of {label}").success:
-            seen = self.body.confirm(target, since)
-            if seen.success:
-                back = self.body.approach(target.approach, label)
-                return (
-                    seen
-                    if back.success
-                    else TaskResult(False, f"could not get back to {label}: {back.reason}")
-                )
         self._forget(target)
         return TaskResult(False, seen.reason, value="moved")
 
+    def _look_from(self, view: Pose2D, target: TrustedObject, since: float, label: str) -> TaskResult:
+        """Drive to `view` and look for `target` there (fails when the drive does)."""
+        if not self.body.approach(view, f"a view of {label}").success:
+            return TaskResult(False, f"could not reach a view of {label}")
+        return self.body.confirm(target, since)
+
+    def _back_from_view(self, target: TrustedObject, label: str, seen: TaskResult) -> TaskResult:
+        """Back to `target`'s approach point after a view confirmed it."""
+        back = self.body.approach(target.approach, label)
+        return seen if back.success else TaskResult(False, f"could not get back to {label}: {back.reason}")
+
     def _measure_again(self, target: TrustedObject, why: str, missed: bool = False) -> tuple[str, str]:
         """No safe arm point for `target`, or the arm task failed at it: forget it and look at
-        it afresh from its viewing point.
+        it afresh from its viewing point (and, if that sees nothing, from where the camera saw
+        it before).
 
         In a valid world every well and ring can be reached, so an estimate that leaves no
         room for the robot is off (gen_2, odometry drift x3: a corner ring trusted 11 cm
@@ -455,13 +471,21 @@ class Mission:
         self.moved[key] = self.moved.get(key, 0) + 1
         view = self.body.view_point(target)
         self._forget(target)
-        if view.success and self.body.approach(view.value, f"a view of {label}").success:
-            self.body.watch(
-                lambda: self.memory.of_colour(target.type, target.colour) is not None,
-                f"{label} measured again",
-                self.config.remeasure_watch_s,
-            )
+        if not (view.success and self._watch_from(view.value, target, label)):
+            again = self.body.seen_from_point(target, view.value if view.success else None)
+            if again.success:
+                self._watch_from(again.value, target, label)
         return "moved", f"{why}; the estimate must be off: measuring {label} again"
+
+    def _watch_from(self, view: Pose2D, target: TrustedObject, label: str) -> bool:
+        """Drive to `view` and watch until `target`'s kind and colour is trusted again; whether it was."""
+        if not self.body.approach(view, f"a view of {label}").success:
+            return False
+        return self.body.watch(
+            lambda: self.memory.of_colour(target.type, target.colour) is not None,
+            f"{label} measured again",
+            self.config.remeasure_watch_s,
+        ).success
 
     def _tried_stands(self, target: TrustedObject) -> list[Stand]:
         """The stands around `target`'s kind and colour the arm already failed from."""

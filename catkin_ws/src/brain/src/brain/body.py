@@ -30,11 +30,11 @@ from brain.automaton import TaskResult, task_time_limit
 from brain.detections import sighting, trusted_object
 from brain.dialogue import Heard
 from brain.memory import Memory, Pose2D, TrustedObject
-from brain.sightings import Sighting, confirmation, fresh_position
+from brain.sightings import Sighting, confirmation, fresh_position, seen_from_positions
 from brain.talk import TalkStats, converse
 from erazem_geometry.grid import OccupancyGrid
 from movement.arm_points import ArmPointConfig, ArmPointError, Stand, pick_ring_point, toss_coin_point
-from movement.view_points import ViewConfig, viewing_point
+from movement.view_points import ViewConfig, seen_from_view, viewing_point
 
 OTHER_TASK_TIMEOUT_S = 300.0  # sim s for a movement task that `task_timeout_s` does not name
 
@@ -94,7 +94,7 @@ class RobotBody(ABC):
     """`brain.automaton.Body` on ports; each call blocks until its task ends (or times out).
 
     Ports (abstract: a subclass implements them): `now`, `sleep`, `stopping`, `log`, `robot_pose`,
-    the movement action (`send_task`, `task_ended`, `task_result`, `cancel_task`,
+    `pose_at`, the movement action (`send_task`, `task_ended`, `task_result`, `cancel_task`,
     `controller_up`, `wait_for_controller`), `say`, `publish_image`, `publish_prompt`,
     `call_forget`, `camera_view` and `published_topics`.
     """
@@ -106,7 +106,9 @@ class RobotBody(ABC):
         self.deadline = math.inf  # the mission's, set by Mission.run
         self.stats = TalkStats()
         self.grid: OccupancyGrid | None = None
-        self.sightings: deque[Sighting] = deque(maxlen=3000)  # raw wells and rings, to confirm them
+        # raw wells and rings, to confirm them and to go back where they were seen from: a
+        # mission's worth at the detectors' few per second
+        self.sightings: deque[Sighting] = deque(maxlen=20000)
         self.replies: queue.Queue[Heard] = queue.Queue()  # what the listener heard
         self.typed: queue.Queue[str] = queue.Queue()  # what the operator typed
         self._view_config: ViewConfig | None = None
@@ -132,6 +134,11 @@ class RobotBody(ABC):
     @abstractmethod
     def robot_pose(self) -> Pose2D:
         """(x, y, yaw) of the base in the map."""
+
+    @abstractmethod
+    def pose_at(self, stamp: float) -> Pose2D | None:
+        """(x, y, yaw) of the base in the map at sim time `stamp` (the latest known if tf has
+        nothing then); None when tf knows none."""
 
     @abstractmethod
     def send_task(self, goal: MovementGoal) -> None:
@@ -222,7 +229,13 @@ class RobotBody(ABC):
 
     def on_raw_detection(self, msg: Any) -> None:
         """A detector's raw well or ring, kept to confirm trusted ones (a bad one confirms nothing)."""
-        self._take(msg, lambda m: self.sightings.append(sighting(m)), "")
+        self._take(msg, self._keep_sighting, "")
+
+    def _keep_sighting(self, msg: Any) -> None:
+        """Keep a raw detection with where the base stood when its frame was taken."""
+        seen = sighting(msg)
+        pose = self.pose_at(seen.stamp)
+        self.sightings.append(replace(seen, seen_from=None if pose is None else (pose[0], pose[1])))
 
     def _take(self, msg: Any, use: Callable[[Any], object], what: str) -> None:
         """`use(msg)`; a message it refuses is logged as a bad `what` (or dropped without one),
@@ -391,6 +404,27 @@ class RobotBody(ABC):
             )
         except ArmPointError as exc:
             return TaskResult(False, str(exc))
+        return TaskResult(True, value=pose)
+
+    def seen_from_point(self, obj: TrustedObject, besides: Pose2D | None = None) -> TaskResult:
+        """A pose where the camera saw `obj` from (value: a pose facing it), the nearest to the
+        robot that is free and over 0.3 m from `besides` (a view already tried); fails without
+        a map or such a place."""
+        if self.grid is None:
+            return TaskResult(False, "no map yet")
+        positions = seen_from_positions(list(self.sightings), obj, self.config.confirm_distance_m)
+        try:
+            pose = seen_from_view(
+                obj.xy,
+                positions,
+                self.robot_pose()[:2],
+                self.grid,
+                other_wells(self.memory, obj),
+                self.arm,
+                None if besides is None else besides[:2],
+            )
+        except ArmPointError as exc:
+            return TaskResult(False, f"{exc} ({len(positions)} places)")
         return TaskResult(True, value=pose)
 
     def _arm_point(

@@ -27,6 +27,7 @@ class Sighting:
     colour: str
     x: float
     y: float
+    seen_from: tuple[float, float] | None = None  # the base's map position when the frame was taken
 
 
 def may_be(sighting: Sighting, obj: TrustedObject, since: float, unknown_colours: tuple[str, ...]) -> bool:
@@ -92,3 +93,25 @@ def fresh_position(
         return None
     xs, ys = zip(*near, strict=True)
     return statistics.median(xs), statistics.median(ys), len(near)
+
+
+def seen_from_positions(
+    sightings: Iterable[Sighting],
+    obj: TrustedObject,
+    max_distance_m: float,
+    unknown_colours: tuple[str, ...] = ("", "unknown"),
+) -> list[tuple[float, float]]:
+    """Where the base stood when the camera saw `obj` (its sightings, any time, within
+    `max_distance_m` of its estimate), the newest first.
+
+    Such a place is evidence, not geometry: the detector read the object from there. A ring
+    whose hole faces a wall a few decimetres off is seen only far off its axis, from few
+    places (gen_1036: the viewing point on its approach line, 64 deg off the axis, saw nothing,
+    and the true ring was forgotten as moved)."""
+    return [
+        s.seen_from
+        for s in reversed(list(sightings))
+        if s.seen_from is not None
+        and may_be(s, obj, -math.inf, unknown_colours)
+        and math.hypot(s.x - obj.x, s.y - obj.y) <= max_distance_m
+    ]

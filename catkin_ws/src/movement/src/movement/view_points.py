@@ -24,6 +24,13 @@ wall 0.3 m from it still hides a ring 1.4 m away (gen_1001: a viewing point
 behind the corridor's wall, from which nothing was seen, and the true ring was
 forgotten as moved). The turned lines go up to 60 deg: the ring detector reads
 a hollow seen up to about 65 deg off its axis.
+
+Geometry cannot know which way a ring's hole faces. Where the viewing point
+does not see it, `seen_from_view` goes back to where the camera did: of the
+places the base stood when the detector saw it, the nearest to the robot that is
+safe. No line of sight is asked of them: they are evidence, and the camera sees
+a ring over a wall from the room behind it (gen_1036: a ring whose hole faces
+its stub wall 0.5 m off, read only from behind that wall, along its axis).
 """
 
 from __future__ import annotations
@@ -90,6 +97,37 @@ def viewing_point(
         f"({ox:.2f}, {oy:.2f}, {oz:.2f}) along its approach direction or up to "
         f"{math.degrees(config.max_turn_rad):.0f} deg off it, from which the camera sees it"
     )
+
+
+def seen_from_view(
+    object_xy: tuple[float, float],
+    positions: Iterable[tuple[float, float]],
+    robot_xy: tuple[float, float],
+    grid: OccupancyGrid,
+    wells: Iterable[tuple[float, float]],
+    body: ArmPointConfig | None = None,
+    besides: tuple[float, float] | None = None,
+    min_separation_m: float = 0.3,
+) -> tuple[float, float, float]:
+    """(x, y, yaw) facing the object from one of `positions` (where the camera saw it from): the
+    nearest to `robot_xy` that is safe for the robot's disc and lies over `min_separation_m`
+    from `besides` (a view already tried); ArmPointError when none does."""
+    body = body or ArmPointConfig()
+    wells = list(wells)
+    ox, oy = object_xy
+    fit = [
+        (x, y)
+        for x, y in positions
+        if (besides is None or math.hypot(x - besides[0], y - besides[1]) > min_separation_m)
+        and is_safe(x, y, grid, wells, body)
+    ]
+    if not fit:
+        raise ArmPointError(
+            f"none of the places the camera saw the object at ({ox:.2f}, {oy:.2f}) from is free"
+            f" and over {min_separation_m:.2f} m from the view already tried"
+        )
+    x, y = min(fit, key=lambda p: math.hypot(p[0] - robot_xy[0], p[1] - robot_xy[1]))
+    return x, y, math.atan2(oy - y, ox - x)
 
 
 def sees(
