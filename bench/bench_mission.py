@@ -8,7 +8,7 @@ time spent in each brain state. Worlds: the default one and generated ones
 (seeds fixed below); the default world once more with mumbling people
 (probability 0.3). Writes bench/results/mission.json and prints a table.
 Missions one after the other on one machine; bench/sweep.py runs a grid of them
-on Ray (in parallel, on a cluster, resumable, over the fresh seeds 1000-1049).
+on Ray (in parallel, on a cluster, resumable, over the fresh seeds 1021-1070).
 
     python3 bench/bench_mission.py                    # default + 10 generated + mumbling
     python3 bench/bench_mission.py --seeds 1 2 --no-mumble --camera 320x240

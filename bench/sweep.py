@@ -13,13 +13,14 @@ results JSON after every mission; a rerun with the same `--out` skips the rows a
 (`--retry-failed` runs the failed ones again). At the end the report is written
 (bench/results/sweep.md and PNGs under bench/results/sweep/, see bench/sweep_report.py).
 
-The default worlds are the default world and the generator's seeds 1000-1049 with their
-hard-case features drawn (tests and benchmarks use seeds 1-42; 1-100 are kept for development).
+The default worlds are the default world and the generator's seeds 1021-1070 with their
+hard-case features drawn (tests and benchmarks use seeds 1-42; 1-100 and 1000-1020 are kept for
+development).
 
-    python3 bench/sweep.py                                   # default + gen 1000-1049, fault-free
-    python3 bench/sweep.py --worlds 10 --parallel 1          # default + gen 1000-1009
+    python3 bench/sweep.py                                   # default + gen 1021-1070, fault-free
+    python3 bench/sweep.py --worlds 10 --parallel 1          # default + gen 1021-1030
     python3 bench/sweep.py --worlds tests/worlds/mission_room.yaml --seeds 1 2 --parallel 2 --camera 320x240
-    python3 bench/sweep.py --worlds default gen:1000-1004 --faults none depth_noise_x3 --seeds 1 2
+    python3 bench/sweep.py --worlds default gen:1021-1025 --faults none depth_noise_x3 --seeds 1 2
     python3 bench/sweep.py --address 10.0.0.5:6379 --cpus-per-mission 2
 """
 
@@ -48,7 +49,8 @@ from sweep_mission import (  # noqa: E402 - bench/ is on the path only now
 )
 
 RESULTS = ROOT / "bench" / "results" / "sweep.json"
-FRESH_SEEDS = range(1000, 1050)
+# 1000-1020 ran in the first sweeps and fixes were tried on them: development seeds since
+FRESH_SEEDS = range(1021, 1071)
 """Generated worlds no test or benchmark has used (those use 1-42; 1-100 are for development)."""
 DEFAULT_WORLDS = ["default", f"{GENERATED_PREFIX}{FRESH_SEEDS.start}-{FRESH_SEEDS.stop - 1}"]
 EVENT_FAULT_CAMERA = "320x240"

@@ -6,6 +6,7 @@ import sys
 
 import pytest
 
+from erazem_world.generator import FEATURES, chosen_features
 from support import REPO_ROOT
 
 sys.path.insert(0, str(REPO_ROOT / "bench"))
@@ -19,13 +20,21 @@ from sweep_report import write_report  # noqa: E402
 
 
 def test_a_number_of_worlds_is_the_default_world_and_that_many_fresh_seeds():
-    assert sweep.expand_worlds(["3"]) == ["default", "gen:1000", "gen:1001", "gen:1002"]
-    assert sweep.expand_worlds(["default", "gen:1000-1049"]) == sweep.expand_worlds(["50"])
+    assert sweep.expand_worlds(["3"]) == ["default", "gen:1021", "gen:1022", "gen:1023"]
+    assert sweep.expand_worlds(["default", "gen:1021-1070"]) == sweep.expand_worlds(["50"])
     assert sweep.expand_worlds(["tests/worlds/mission_room.yaml", "gen:7"]) == [
         "tests/worlds/mission_room.yaml",
         "gen:7",
     ]
     assert min(sweep.FRESH_SEEDS) > 100  # no test, benchmark or development seed
+
+
+def test_the_sweeps_seeds_draw_every_feature_deterministically_and_at_least_two_each():
+    for seed in sweep.FRESH_SEEDS:
+        drawn = chosen_features(seed, "draw")
+        assert drawn == chosen_features(seed, "draw") and len(drawn) >= 2 and drawn <= set(FEATURES)
+    every = set().union(*(chosen_features(s, "draw") for s in sweep.FRESH_SEEDS))
+    assert every == set(FEATURES), f"the sweep's seeds never draw {set(FEATURES) - every}"
 
 
 def test_every_mission_of_a_grid_has_its_own_key():
