@@ -7,12 +7,15 @@ colour_samples.npz, written by `make models-colours`) and tested on the
 held-out worlds' rings and wells, and on a dim set rendered here: the same
 held-out worlds under lighting darker than any training view (ambient 0.3 to
 0.55, no lamps), to see which method degrades gracefully, and on the held-out
-means nudged by a few RGB units (a grey that is not exactly grey). Prints a table and
-writes bench/results/colours.json.
+means nudged by a few RGB units (a grey that is not exactly grey). The same three
+sets rendered from fresh worlds (`--fresh-seeds`, generator seeds no colour model or
+choice has seen) check that the choice holds beyond the held-out worlds it was made on.
+Prints a table and writes bench/results/colours.json.
 """
 
 from __future__ import annotations
 
+import argparse
 import copy
 import json
 import sys
@@ -38,14 +41,16 @@ CANDIDATES = [
 ]
 DIM_LIGHTING = {"ambient_gain": [0.3, 0.55], "lamp_gain": [0.0, 0.0]}
 TINT_SD = 3.0  # RGB units
+FRESH_SEEDS = [60, 61, 62, 63, 64, 65]  # development seeds no colour sample comes from
 
 
-def dim_samples(config: dict):
-    """The held-out worlds rendered under darker light than training saw."""
+def dim_samples(config: dict, seeds=None):
+    """The held-out worlds (or `seeds`) rendered under darker light than training saw."""
     dim = copy.deepcopy(config)
     dim["generation"]["lighting"].update(DIM_LIGHTING)
     dim["generation"]["seed"] = int(config["generation"]["seed"]) + 1
-    return generate_samples(config["generation"]["heldout_world_seeds"], dim, log=lambda _: None)
+    seeds = config["generation"]["heldout_world_seeds"] if seeds is None else seeds
+    return generate_samples(seeds, dim, log=lambda _: None)
 
 
 def tinted(samples):
@@ -58,6 +63,9 @@ def tinted(samples):
 
 
 def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--fresh-seeds", type=int, nargs="*", default=FRESH_SEEDS, help="none: skip")
+    args = parser.parse_args()
     config = load_config()
     train, heldout = load_samples()
     start = time.perf_counter()
@@ -70,6 +78,15 @@ def main() -> int:
         "dim cylinders": dim.select(dim.kinds == "cylinder"),
         "tinted": tinted(heldout),
     }
+    if args.fresh_seeds:
+        fresh = generate_samples(args.fresh_seeds, config, log=lambda _: None)
+        sets.update(
+            {
+                "fresh": fresh,
+                "fresh dim": dim_samples(config, args.fresh_seeds),
+                "fresh tinted": tinted(fresh),
+            }
+        )
     rows = []
     for name, method, k in CANDIDATES:
         for space in SPACES:
@@ -102,6 +119,7 @@ def main() -> int:
                 "heldout_samples": {k: len(v.rgb) for k, v in sets.items()},
                 "dim_lighting": DIM_LIGHTING,
                 "tint_sd_rgb": TINT_SD,
+                "fresh_seeds": args.fresh_seeds,
                 "dim_render_s": round(render_s, 1),
                 "chosen": chosen,
                 "rows": rows,

@@ -316,11 +316,13 @@ def perception_rows() -> list[Row]:
             Row(
                 "colours",
                 f"held-out rings / wells, {chosen['method'].replace('_', ' ')} in {chosen['space'].upper()}"
-                " (under darker light); tinted by a few RGB units",
+                " (under darker light); tinted by a few RGB units; fresh worlds (darker; tinted)",
                 f"{row['rings']:.3f} / {row['cylinders']:.3f} ({row['dim rings']:.3f} / {row['dim cylinders']:.3f});"
-                f" {row.get('tinted', float('nan')):.3f}",
+                f" {row.get('tinted', float('nan')):.3f}; {row.get('fresh', float('nan')):.3f}"
+                f" ({row.get('fresh dim', float('nan')):.3f}; {row.get('fresh tinted', float('nan')):.3f})",
                 "`python3 bench/bench_colours.py`",
-                "generated worlds 21–23 (held out); `colours.json`",
+                f"generated worlds 21–23 (held out), {worlds_text([f'gen_{s}' for s in colours.get('fresh_seeds', [])])} (fresh);"
+                " `colours.json`",
             )
         )
     detect = load("detectability.json")
@@ -800,16 +802,24 @@ def detectability_table(results: dict) -> str:
 
 
 def colours_table(results: dict) -> str:
+    sets = (
+        "rings",
+        "cylinders",
+        "dim rings",
+        "dim cylinders",
+        "tinted",
+        "fresh",
+        "fresh dim",
+        "fresh tinted",
+    )
+    names = ("rings", "wells", "dim rings", "dim wells", "tinted", "fresh", "fresh dim", "fresh tinted")
     lines = [
-        "| classifier | space | rings | wells | dim rings | dim wells | tinted |",
-        "| --- | --- | --- | --- | --- | --- | --- |",
+        "| classifier | space | " + " | ".join(names) + " |",
+        "| --- | --- |" + " --- |" * len(names),
     ]
     for r in results["rows"]:
-        tinted = f"{r['tinted']:.3f}" if "tinted" in r else "–"
-        lines.append(
-            f"| {r['classifier']} | {r['space']} | {r['rings']:.3f} | {r['cylinders']:.3f} | "
-            f"{r['dim rings']:.3f} | {r['dim cylinders']:.3f} | {tinted} |"
-        )
+        cells = [f"{r[name]:.3f}" if name in r else "–" for name in sets]
+        lines.append(f"| {r['classifier']} | {r['space']} | " + " | ".join(cells) + " |")
     return "\n".join(lines)
 
 
@@ -903,7 +913,8 @@ def results_page(rows: list[Row]) -> str:
             "## Colour classifiers",
             "",
             "`python3 bench/bench_colours.py`: held-out samples, the same worlds under darker light, and the"
-            f" held-out means nudged by sd {colours.get('tint_sd_rgb', 3.0):g} RGB units (tinted); chosen:"
+            f" held-out means nudged by sd {colours.get('tint_sd_rgb', 3.0):g} RGB units (tinted); the same three"
+            f" from fresh worlds {worlds_text([f'gen_{s}' for s in colours.get('fresh_seeds', [])])}; chosen:"
             f" {colours['chosen']['method']} in {colours['chosen']['space']}.",
             "",
             colours_table(colours),

@@ -6,15 +6,16 @@ classifier:
   # rgb, hsv and lab on held-out ring and cylinder samples (bench/results/colours.json).
   # Under the training worlds' light every combination scores 1.000; on the same
   # held-out worlds under darker light than any training view, naive Bayes in HSV
-  # stays at 1.000 for rings and wells, while kNN in RGB (the student system's
-  # choice) falls to 0.85 / 0.78: dimmed colours drift towards black in RGB
-  # distance, but keep their hue. So: naive Bayes in HSV.
+  # keeps 0.986 / 1.000 for rings and wells (Lab 1.000 / 1.000; on six fresh worlds
+  # both 0.991), while kNN in RGB (the student system's choice) falls to 0.91 / 0.77:
+  # dimmed colours drift towards black in RGB distance, but keep their hue. So:
+  # naive Bayes in HSV, the hue scaled by chroma (erazem_colour.features).
   method: naive_bayes
   space: hsv
   # Neighbours for knn (ignored by the other methods).
   k: 5
   # Naive Bayes: least standard deviation of a class's feature (features span about 0..1). The
-  # rendered greys have exactly zero saturation; without a floor a grey mean tinted by 3 RGB units
+  # rendered greys have exactly zero chroma; without a floor a grey mean tinted by 3 RGB units
   # was yellow (gen_1049: the white ring trusted as yellow).
   min_feature_sd: 0.03
 

@@ -2,8 +2,12 @@
 
 Every space is scaled to roughly [0, 1] per axis so that distance-based
 classifiers (kNN) weigh the axes alike. Hue is circular, so HSV is encoded
-with (cos, sin) of the hue scaled by saturation: a grey has no hue, and red at
-359 deg lies next to red at 1 deg.
+with (cos, sin) of the hue scaled by chroma (saturation times value, the
+channels' spread over 255), then chroma and value: a grey has no hue, and red
+at 359 deg lies next to red at 1 deg. Chroma, not saturation: a black nudged
+by 3 RGB units, (22, 19, 21), has saturation 0.14, as much as a pale colour,
+but chroma 0.01; scaled by saturation, naive Bayes read such blacks as blue,
+green, red or yellow (bench_colours: docs/perception.md).
 """
 
 from __future__ import annotations
@@ -38,8 +42,9 @@ def to_space(colours, space: str) -> np.ndarray:
     if space == "hsv":
         hsv = cv2.cvtColor(pixels, cv2.COLOR_RGB2HSV)[0].astype(float)
         hue = np.radians(hsv[:, 0])
-        saturation, value = hsv[:, 1], hsv[:, 2]
-        return np.stack([saturation * np.cos(hue), saturation * np.sin(hue), saturation, value], axis=1)
+        value = hsv[:, 2]
+        chroma = hsv[:, 1] * value
+        return np.stack([chroma * np.cos(hue), chroma * np.sin(hue), chroma, value], axis=1)
     if space == "lab":
         lab = cv2.cvtColor(pixels, cv2.COLOR_RGB2Lab)[0].astype(float)
         return np.stack([lab[:, 0] / 100.0, lab[:, 1] / 127.0, lab[:, 2] / 127.0], axis=1)
