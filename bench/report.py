@@ -520,6 +520,18 @@ def mission_rows() -> list[Row]:
                 f"{sweep.get('commit', '')}; `sweep.json`",
             )
         )
+    located = [m["localisation_error_m"] for m in (sweep or {}).get("missions", []) if sweep_localised(m)]
+    if located:
+        rows.append(
+            Row(
+                "localiser",
+                "in the sweep's missions: mean per mission (median); largest error per mission (median) (cm)",
+                f"{span([100 * e['mean'] for e in located], 1)} ({100 * statistics.median(e['mean'] for e in located):.1f});"
+                f" {span([100 * e['max'] for e in located], 1)} ({100 * statistics.median(e['max'] for e in located):.1f})",
+                "`python3 bench/sweep.py`",
+                f"{len(located)} missions of the sweep, each /amcl_pose against the truth at its stamp; `sweep.json`",
+            )
+        )
     oracle = load("oracle.json")
     if oracle and oracle["summary"]["median_ratio"] is not None:
         done = [r for r in oracle["rows"] if r["ratio"] is not None]
@@ -542,6 +554,13 @@ def mission_rows() -> list[Row]:
             )
         )
     return rows
+
+
+def sweep_localised(mission: dict) -> bool:
+    """Whether a sweep row's localisation figures are measured against the truth at each stamp
+    (rows from runs before were measured again from their bags: tools/localisation_from_bag.py)."""
+    figures = mission.get("localisation_error_m") or {}
+    return figures.get("mean") is not None and "measure" in figures
 
 
 def sweep_worlds(sweep: dict) -> str:

@@ -79,7 +79,8 @@ class RunMonitor:
         self.events: list[dict] = []
         self.speech: list[tuple[float, str, str]] = []
         self.objects: dict[str, dict] = {}
-        self.truth_path: list[tuple[float, float, float]] = []
+        self.truth_path: list[tuple[float, float, float]] = []  # a sample every 2 cm: the plot, the distance
+        self.truth_samples: list[tuple[float, float, float]] = []  # every one: the localiser's error
         self.estimate_path: list[tuple[float, float, float]] = []
 
     def sim_now(self) -> float:
@@ -136,6 +137,7 @@ class RunMonitor:
 
     def on_truth(self, msg) -> None:
         p = msg.pose.pose.position
+        self.truth_samples.append((msg.header.stamp.to_sec(), p.x, p.y))
         if (
             not self.truth_path
             or math.hypot(p.x - self.truth_path[-1][1], p.y - self.truth_path[-1][2]) > 0.02
@@ -152,17 +154,33 @@ class RunMonitor:
 
 
 def localisation_errors(truth, estimate) -> list[float]:
-    """Distance between each estimate and the truth sample nearest in time."""
+    """Distance between each estimate (t, x, y) and the truth interpolated to its stamp.
+
+    `truth` must be every ground-truth sample: against a path thinned to one sample per 2 cm,
+    the sample after the estimate's stamp lay up to 2 cm from where the robot was, and the
+    mission's mean error read 1.8 cm where it was 0.8 (gen_1036's bag)."""
     if not truth or not estimate:
         return []
     import numpy as np
 
-    t_truth = np.array([t for t, _, _ in truth])
-    errors = []
-    for t, x, y in estimate:
-        i = int(np.clip(np.searchsorted(t_truth, t), 0, len(truth) - 1))
-        errors.append(math.hypot(truth[i][1] - x, truth[i][2] - y))
-    return errors
+    truth_array = np.asarray(sorted(truth), dtype=float)
+    est = np.asarray(estimate, dtype=float)
+    x = np.interp(est[:, 0], truth_array[:, 0], truth_array[:, 1])
+    y = np.interp(est[:, 0], truth_array[:, 0], truth_array[:, 2])
+    return [float(e) for e in np.hypot(x - est[:, 1], y - est[:, 2])]
+
+
+LOCALISATION_MEASURE = "each /amcl_pose against the truth interpolated to its stamp"
+
+
+def localisation_figures(errors: list[float]) -> dict:
+    """The summary's `localisation_error_m`: mean, largest, how many, and how they were measured."""
+    return {
+        "mean": round(sum(errors) / len(errors), 3) if errors else None,
+        "max": round(max(errors), 3) if errors else None,
+        "samples": len(errors),
+        "measure": LOCALISATION_MEASURE,
+    }
 
 
 def distance_driven(truth) -> float:
@@ -396,7 +414,7 @@ def main() -> int:
     launch.stop()
     master.stop()
 
-    errors = localisation_errors(monitor.truth_path, monitor.estimate_path)
+    errors = localisation_errors(monitor.truth_samples, monitor.estimate_path)
     event_counts: dict[str, int] = {}
     for event in monitor.events:
         event_counts[event.get("event", "?")] = event_counts.get(event.get("event", "?"), 0) + 1
@@ -420,11 +438,7 @@ def main() -> int:
         "event_counts": event_counts,
         "events": monitor.events,
         "objects": monitor.objects,
-        "localisation_error_m": {
-            "mean": round(sum(errors) / len(errors), 3) if errors else None,
-            "max": round(max(errors), 3) if errors else None,
-            "samples": len(errors),
-        },
+        "localisation_error_m": localisation_figures(errors),
         "speech": monitor.speech,
     }
     (out / "summary.json").write_text(json.dumps(summary, indent=2))

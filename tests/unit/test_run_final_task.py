@@ -2,6 +2,7 @@
 
 import importlib.util
 
+import pytest
 import rosbag
 from std_msgs.msg import String
 
@@ -31,3 +32,15 @@ def test_a_closed_bag_is_left_as_it_is(tmp_path):
         bag.write("/brain/state", String("DONE"))
     load_tool().close_bag(tmp_path / "run.bag")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["run.bag"]
+
+
+def test_the_localisation_error_is_measured_against_the_truth_at_each_estimates_stamp():
+    """The robot drives 0.25 m/s along x; the estimate is exactly 1 cm to its left at stamps
+    between the 30 Hz truth samples. Against the truth interpolated there the error is 1 cm
+    (against the sample after each stamp it would read up to 1.3 cm)."""
+    tool = load_tool()
+    truth = [(t / 30.0, 0.25 * t / 30.0, 0.0) for t in range(300)]
+    estimate = [(t, 0.25 * t, 0.01) for t in (0.51, 2.017, 5.5, 9.9)]
+    errors = tool.localisation_errors(list(reversed(truth)), estimate)
+    assert errors == [pytest.approx(0.01, abs=1e-6)] * 4
+    assert tool.localisation_errors([], estimate) == [] and tool.localisation_errors(truth, []) == []
