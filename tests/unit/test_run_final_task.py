@@ -44,3 +44,37 @@ def test_the_localisation_error_is_measured_against_the_truth_at_each_estimates_
     errors = tool.localisation_errors(list(reversed(truth)), estimate)
     assert errors == [pytest.approx(0.01, abs=1e-6)] * 4
     assert tool.localisation_errors([], estimate) == [] and tool.localisation_errors(truth, []) == []
+
+
+def test_a_runs_bag_gives_the_same_localisation_figures_as_its_summary(tmp_path):
+    """tools/localisation_from_bag.py: the truth at 30 Hz, the estimate 2 cm off at 10 Hz."""
+    import rospy
+    from geometry_msgs.msg import PoseWithCovarianceStamped
+    from nav_msgs.msg import Odometry
+
+    spec = importlib.util.spec_from_file_location(
+        "from_bag", REPO_ROOT / "tools" / "localisation_from_bag.py"
+    )
+    from_bag = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(from_bag)
+    with rosbag.Bag(str(tmp_path / "run.bag"), "w") as bag:
+        for i in range(90):
+            truth = Odometry()
+            truth.header.stamp = rospy.Time.from_sec(i / 30.0)
+            truth.pose.pose.position.x = 0.3 * i / 30.0
+            bag.write("/sim/ground_truth", truth, truth.header.stamp)
+        for i in range(1, 28):
+            estimate = PoseWithCovarianceStamped()
+            estimate.header.stamp = rospy.Time.from_sec(0.105 * i)
+            estimate.pose.pose.position.x = 0.3 * 0.105 * i
+            estimate.pose.pose.position.y = -0.02
+            bag.write("/amcl_pose", estimate, estimate.header.stamp)
+    figures = from_bag.error_figures(tmp_path / "run.bag")
+    assert figures["mean"] == pytest.approx(0.02, abs=1e-3) and figures["max"] == pytest.approx(
+        0.02, abs=1e-3
+    )
+    assert figures["samples"] == 27 and "interpolated" in figures["measure"]
+    with rosbag.Bag(str(tmp_path / "empty.bag"), "w"):
+        pass
+    with pytest.raises(ValueError, match="no /amcl_pose or no /sim/ground_truth"):
+        from_bag.error_figures(tmp_path / "empty.bag")
