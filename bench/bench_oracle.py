@@ -294,8 +294,8 @@ def main() -> int:
     ratios = [r["ratio"] for r in rows if r["ratio"] is not None]
     fastest = [r["ratio_fastest"] for r in rows if r["ratio_fastest"] is not None]
     summary = {
-        "median_ratio": statistics.median(ratios) if ratios else None,
-        "median_ratio_fastest": statistics.median(fastest) if fastest else None,
+        "median_ratio": round(statistics.median(ratios), 3) if ratios else None,
+        "median_ratio_fastest": round(statistics.median(fastest), 3) if fastest else None,
         "missions": len(rows),
     }
     print(
