@@ -821,23 +821,22 @@ def detectability_table(results: dict) -> str:
 
 
 def colours_table(results: dict) -> str:
-    sets = (
-        "rings",
-        "cylinders",
-        "dim rings",
-        "dim cylinders",
-        "tinted",
-        "fresh",
-        "fresh dim",
-        "fresh tinted",
-    )
-    names = ("rings", "wells", "dim rings", "dim wells", "tinted", "fresh", "fresh dim", "fresh tinted")
+    columns = {  # results key: column title
+        "rings": "rings",
+        "cylinders": "wells",
+        "dim rings": "dim rings",
+        "dim cylinders": "dim wells",
+        "tinted": "tinted",
+        "fresh": "fresh",
+        "fresh dim": "fresh dim",
+        "fresh tinted": "fresh tinted",
+    }
     lines = [
-        "| classifier | space | " + " | ".join(names) + " |",
-        "| --- | --- |" + " --- |" * len(names),
+        "| classifier | space | " + " | ".join(columns.values()) + " |",
+        "| --- | --- |" + " --- |" * len(columns),
     ]
     for r in results["rows"]:
-        cells = [f"{r[name]:.3f}" if name in r else "–" for name in sets]
+        cells = [f"{r[key]:.3f}" if key in r else "–" for key in columns]
         lines.append(f"| {r['classifier']} | {r['space']} | " + " | ".join(cells) + " |")
     return "\n".join(lines)
 
