@@ -11,7 +11,7 @@ from erazem_geometry.transforms import normalize_angle
 from navigation.costmap import INSCRIBED, LETHAL, Costmap, CostmapConfig
 from navigation.global_planner import GlobalPlanner, PlannerConfig, PlanningError
 from navigation.local_controller import ControllerConfig, LocalController
-from navigation.navigator import ABORTED, SUCCEEDED, Navigator, NavigatorConfig
+from navigation.navigator import ABORTED, SUCCEEDED, Navigator, NavigatorConfig, distance_to_go
 from navigation.recovery import RecoveryConfig, RecoverySequence
 
 RES = 0.05
@@ -261,3 +261,27 @@ def test_navigator_aborts_unreachable_goal_at_once_and_gives_up_when_blocked():
     assert step.status == ABORTED, "a permanently blocked door must end in abort, not hang"
     assert "recovery" in step.message or "gave up" in step.message
     assert nav.recoveries.attempts == RecoveryConfig().max_attempts
+
+
+def hairpin() -> OccupancyGrid:
+    """7 x 2.4 m with a 6 m wall down the middle from the west wall: the two halves meet only at
+    the east end."""
+    data = np.zeros((48, 140), dtype=np.int8)
+    data[:2, :] = data[-2:, :] = OCCUPIED
+    data[:, :2] = data[:, -2:] = OCCUPIED
+    data[23:25, :120] = OCCUPIED
+    return OccupancyGrid(data, RES)
+
+
+def test_progress_is_measured_along_the_plan_not_on_the_straight_line():
+    """The goal is 1.3 m away across the wall, 12 m by the way round: the first 20 s lead away
+    from it. No recovery may start (gen_1065 lost 60 s per approach like that), and the goal is
+    reached in the time the way takes."""
+    nav, costmap = make_navigator(hairpin())
+    step, pose, min_clear, t = simulate(nav, costmap, (0.6, 0.6, 0.0), (0.6, 1.8, 0.0), seconds=120.0)
+    assert step.status == SUCCEEDED, step.message
+    assert not any("no progress" in note for note in nav.notes), nav.notes
+    leg = np.linspace(0.0, 1.0, 61)[:, None]
+    corner = np.vstack([leg * [3.0, 0.0], [3.0, 0.0] + leg * [0.0, 4.0]])  # points 5-7 cm apart
+    assert distance_to_go(corner, (1.0, 0.5)) == pytest.approx(6.5, abs=0.01)
+    assert t < 80.0

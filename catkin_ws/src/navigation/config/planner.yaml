@@ -68,7 +68,7 @@ hug_lookahead_fractions: [1.0, 0.5, 0.25]  # of lookahead: a blocked arc is trie
                              # 'blocked' between a wall end and a cube, the arc cutting the bend's inner corner)
 
 # --- progress and recovery ---
-progress_timeout: 10.0       # s without progress_distance of approach before a recovery
+progress_timeout: 10.0       # s without progress_distance of approach (metres left along the plan) before a recovery
 progress_distance: 0.1       # m of approach that counts as progress
 blocked_timeout: 3.0         # s blocked by an obstacle before a recovery
 squeeze_past_live: true      # no plan keeps live_padding from live obstacles: plan and drive keeping from them

@@ -3,8 +3,8 @@
 `set_goal` plans at once: a goal the static map rules out (inside a wall, off
 the map, walled off) is aborted there with its reason. Then `step(pose, now)`
 gives a velocity command each control cycle, replans every 1 / planner_frequency
-seconds, and watches progress: no progress_distance of approach within
-progress_timeout (or a plan that fails, or a blocked controller) starts the
+seconds, and watches progress: no progress_distance of approach (along the
+plan, `distance_to_go`) within progress_timeout (or a plan that fails, or a blocked controller) starts the
 next recovery behaviour; when the recoveries are spent, the goal is aborted.
 A goal with no way that keeps the live layer's extra padding is planned and
 followed keeping from live obstacles only the walls' room (Costmap.without_live_padding).
@@ -14,6 +14,8 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+
+import numpy as np
 
 from navigation.costmap import Costmap
 from navigation.global_planner import GlobalPlanner, Plan, PlanningError
@@ -184,7 +186,7 @@ class Navigator:
             message = self._snap_note(self.plan) if self.plan.snapped_by > 0.0 else "goal reached"
             self.goal = None
             return Step(0.0, 0.0, SUCCEEDED, message)
-        distance = math.hypot(self.plan.goal_xy[0] - pose[0], self.plan.goal_xy[1] - pose[1])
+        distance = distance_to_go(self.plan.path, (pose[0], pose[1]))
         if (
             distance < self._best_distance - self.config.progress_distance
             or command.state == "rotating_to_goal"
@@ -204,6 +206,18 @@ class Navigator:
             aborted = self._start_recovery(pose)
             return aborted or Step(0.0, 0.0, ACTIVE, self.notes[-1])
         return Step(command.linear, command.angular, ACTIVE, command.state)
+
+
+def distance_to_go(path: np.ndarray, xy: tuple[float, float]) -> float:
+    """Metres left along `path` (K x 2, start to goal) from the point of it nearest `xy`, plus the
+    gap to that point. Progress is measured on this, not on the straight line to the goal: a way
+    round a wall first leads away from a goal behind it (gen_1065: 5 m apart, 9 m by the corridor
+    loop; each approach there spent 60 s on recoveries and was sent again)."""
+    path = np.asarray(path, dtype=float).reshape(-1, 2)
+    gaps = np.hypot(path[:, 0] - xy[0], path[:, 1] - xy[1])
+    nearest = int(np.argmin(gaps))
+    along = float(np.hypot(*np.diff(path[nearest:], axis=0).T).sum()) if len(path) - nearest > 1 else 0.0
+    return float(gaps[nearest]) + along
 
 
 @dataclass(frozen=True)
