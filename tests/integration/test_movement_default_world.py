@@ -365,7 +365,8 @@ WANDER_GOALS_CHECKED = 3  # the full tour takes ~10 sim minutes here: the first 
 
 
 def test_a_full_wander_visits_every_goal_or_says_why_it_skipped_one(sim, ros_node):
-    """One whole tour: the result names every goal it skipped and why; the others were driven to."""
+    """One whole tour: the result names every goal it skipped and why, and every goal it passed
+    because the camera had already looked at its walls; the others were driven to."""
     import re
 
     from visualization_msgs.msg import Marker, MarkerArray
@@ -383,20 +384,23 @@ def test_a_full_wander_visits_every_goal_or_says_why_it_skipped_one(sim, ros_nod
     assert ok, result.reason
     visited = int(re.search(r"visited (\d+) goals", result.reason).group(1))
     skipped = [int(n) for n in re.findall(r"goal (\d+) \(", result.reason)]
-    assert visited + len(skipped) == len(goals), result.reason
+    looked_at = re.search(r"already looked at \(goals ([\d, ]+)\)", result.reason)
+    passed = [int(n) for n in looked_at.group(1).split(", ")] if looked_at else []  # movement.view_memory
+    assert visited + len(skipped) + len(passed) == len(goals), result.reason
     assert all(": " in part for part in result.reason.split("; ")[2:]), "each skipped goal says why"
     path = truth.since(t0)
     nearest = [min(math.dist(g, p[1:3]) for p in path) for g in goals]
-    driven_to = [d for k, d in enumerate(nearest) if k + 1 not in skipped]
+    driven_to = [d for k, d in enumerate(nearest) if k + 1 not in skipped + passed]
     FIGURES["full_wander"] = {
         "goals": len(goals),
         "visited": visited,
+        "passed": passed,
         "skipped": result.reason.split("; ")[1:],
         "sim_s": round(sim_s, 1),
         "wall_s": round(wall_s, 1),
         "nearest_m": [round(d, 3) for d in nearest],
     }
-    assert visited >= len(goals) - 2, result.reason
+    assert visited + len(passed) >= len(goals) - 2 and visited >= len(goals) // 2, result.reason
     assert all(d < GOAL_REACHED_M for d in driven_to), nearest
     assert not truth.named("collision"), truth.named("collision")[:3]
 

@@ -59,6 +59,7 @@ MAPPED: list[tuple[str, str, tuple[str, ...], tuple[str, ...]]] = [
             "movement.node_config.NodeConfig",
             "movement.tasks.TaskConfig",
             "movement.fine_approach.FineApproachConfig",
+            "movement.view_memory.ViewMemoryConfig",
         ),
         ("wander_goals",),
     ),

@@ -445,3 +445,17 @@ def test_a_ring_is_offered_held_out_ahead_and_taken_back_and_not_without_one_on_
     outcome = runner(empty).run(Task("offer_ring"), never, lambda *a: None)
     assert not outcome.success and "no ring to offer" in outcome.reason, outcome.reason
     assert empty.arm_poses == [], "the arm is not held out with nothing on it"
+
+
+@pytest.mark.parametrize("skip_seen, drives", [(True, 0), (False, 2)])
+def test_a_wander_does_not_drive_to_goals_whose_walls_the_camera_already_looked_at(skip_seen, drives):
+    """Full turns at both goals (as on the way, or while talking) leave nothing for them: with
+    skip_seen the wander passes both without driving; without, it drives to both."""
+    robot = FakeRobot()
+    run = runner(robot, TaskConfig(look_around_from_pass=1, skip_seen=skip_seen))
+    for x, y, _ in run.wander.goals:
+        robot.base.x, robot.base.y = x, y
+        assert run.run(Task("localise"), never, lambda *a: None).success  # a full turn, watched
+    outcome = run.run(Task("wander"), never, lambda *a: None)
+    assert outcome.success and robot.nav_calls == drives
+    assert ("passed 2 already looked at" in outcome.reason) == skip_seen

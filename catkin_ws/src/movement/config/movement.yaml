@@ -111,3 +111,23 @@ well_radius_m: 0.12
 # m: extra room demanded from static-map walls along the line (half a map cell: the map's
 # cell-centre distances can overstate a gap); wells are checked exactly (disc against disc)
 map_margin_m: 0.025
+# ---- what the camera already looked at (movement.view_memory) ----
+# in the passes with planned look-arounds (before look_around_from_pass), a wall front counts as
+# looked at once it was in the camera's detection envelope (exploration.yaml's detect_* and the
+# 60 deg field of view) for seen_dwell_s in all, on the way anywhere or standing; floor likewise in
+# the wells' envelope. A goal with fewer than seen_min_front_cells of its own fronts and less than
+# seen_min_floor_share of its own floor left is not driven to, a look-around turns only as far as
+# its fronts left need, and each tour from here weighs goals by what they have left. false: off
+skip_seen: true
+# s: time in the detection envelope after which a front or floor cell counts as looked at (the
+# robustifier trusts after 4 detections: at the 10 Hz Kinect and the face bench's 0.7-1.0 detection rates
+# within 50 deg, 0.4-0.6 s if the detectors keep up; twice that for a loaded machine)
+seen_dwell_s: 1.2
+# s (sim): the camera's view is sampled this often
+seen_sample_s: 0.25
+# s: a longer gap between two samples counts as this much (a pause in sampling is not time looking)
+seen_max_gap_s: 0.5
+# wall-front cells (5 cm each; a face is 5 wide) a goal must have left to be driven to ...
+seen_min_front_cells: 5
+# ... unless this share of its own floor (where a well may stand) is still left
+seen_min_floor_share: 0.2

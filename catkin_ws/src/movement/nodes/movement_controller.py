@@ -32,6 +32,7 @@ from movement.markers import exploration_markers
 from movement.node_config import NodeConfig
 from movement.task_queue import Outcome, Task, TaskQueue
 from movement.tasks import ArmPoses, TaskConfig, TaskRunner
+from movement.view_memory import ViewMemoryConfig
 from movement.wander import WanderPlan
 
 
@@ -67,9 +68,9 @@ class RosRobot(support.RobotState, ros.MobileBase):
 
 class MovementNode:
     def __init__(self) -> None:
-        configs = (NodeConfig, TaskConfig, FineApproachConfig)
+        configs = (NodeConfig, TaskConfig, FineApproachConfig, ViewMemoryConfig)
         params = ros.private_params("movement", *configs, extra=support.NODE_PARAMETER_GROUPS)
-        self.config, task_config, fine = load_configs(params, *configs)
+        self.config, task_config, fine, seen = load_configs(params, *configs)
         arm = ArmPoses.from_dict(params["arm"])
         self.robot = RosRobot(self.config, arm.joint_names)
         exploration = load_config(ExplorationConfig, params.get("exploration", {}))
@@ -80,7 +81,7 @@ class MovementNode:
         if self.tour.resumed:
             rospy.logwarn(support.resumed_tour_note(self.tour.plan))
         self.tour.plan.on_change = self.save_wander_plan
-        self.runner = TaskRunner(self.robot, task_config, fine, arm, self.tour.plan, exploration)
+        self.runner = TaskRunner(self.robot, task_config, fine, arm, self.tour.plan, exploration, seen)
         self.handles = GoalHandles()
         self.queue_pub = rospy.Publisher("movement/queue", String, queue_size=1, latch=True)
         self.marker_pub = rospy.Publisher("markers/exploration", MarkerArray, queue_size=1, latch=True)

@@ -123,13 +123,16 @@ def detectable_wall_fronts(
     min_range: float,
     max_range: float,
     max_incidence: float,
+    heading: float = 0.0,
+    width: float = 2.0 * math.pi,
 ) -> np.ndarray:
     """The `fronts` (see `wall_fronts`) on whose wall a camera turning a full circle at (x, y)
     would detect what hangs there: the last free cell of a ray that ends on a wall
     `min_range`-`max_range` metres away, seen within `max_incidence` radians of the wall's
     normal (faces and rings are flat things on walls; the face benchmark's Haar detector
-    finds 79 % of faces at 45 degrees and 10 % at 60)."""
-    fan = cast_fan(grid, x, y, fan_angles(grid, max_range), max_range)
+    finds 79 % of faces at 45 degrees and 10 % at 60). With a `width` under a full turn, what
+    a camera facing `heading` (world radians) with that field of view detects."""
+    fan = cast_fan(grid, x, y, fan_angles(grid, max_range, heading, width), max_range)
     ok = fan.hit & (fan.hit_range >= min_range) & (fan.hit_range <= max_range)
     rays = np.nonzero(ok)[0]
     rays = rays[grid.occupied_mask[fan.hit_row[rays], fan.hit_col[rays]]]  # a wall, not unknown space
@@ -141,6 +144,27 @@ def detectable_wall_fronts(
     mask = np.zeros(grid.data.shape, dtype=bool)
     mask[rows[keep], cols[keep]] = True
     return mask
+
+
+def detectable_floor(
+    grid: OccupancyGrid,
+    x: float,
+    y: float,
+    floor: np.ndarray,
+    min_range: float,
+    max_range: float,
+    heading: float = 0.0,
+    width: float = 2.0 * math.pi,
+) -> np.ndarray:
+    """The `floor` cells in line of sight of (x, y) `min_range`-`max_range` metres away (where a
+    well standing there is detected), all round or in a camera's `width` about `heading`."""
+    fan = cast_fan(grid, x, y, fan_angles(grid, max_range, heading, width), max_range)
+    step = SAMPLE_STEP_CELLS * grid.resolution
+    along = np.arange(fan.rows.shape[1]) * step
+    keep = fan.free_before_hit & (along >= min_range)[None, :]
+    mask = np.zeros(grid.data.shape, dtype=bool)
+    mask[fan.rows[keep], fan.cols[keep]] = True
+    return mask & floor
 
 
 def reachable_free_cells(grid: OccupancyGrid, start_xy: tuple[float, float]) -> np.ndarray:

@@ -532,6 +532,40 @@ def look_arcs(
     return arcs
 
 
+def floor_owners(
+    grid: OccupancyGrid, goals, start_xy: tuple[float, float], config: ExplorationConfig
+) -> np.ndarray:
+    """Per cell, the goal whose well envelope holds it nearest (-1: none, or not reachable floor):
+    the floor a well may stand on, seen from well_detect_min_range to well_detect_max_range."""
+    points = _points(goals)
+    floor = reachable_free_cells(grid, start_xy)
+    rows, cols = np.indices(grid.data.shape)
+    xs, ys = grid.cell_to_world(rows, cols)
+    nearest = np.full(grid.data.shape, np.inf)
+    owner = -np.ones(grid.data.shape, dtype=int)
+    for k, (x, y) in enumerate(points):
+        distance = np.hypot(xs - x, ys - y)
+        seen = visible_cells(grid, x, y, config.well_detect_max_range) & floor
+        seen &= (distance >= config.well_detect_min_range) & (distance < nearest)
+        nearest[seen], owner[seen] = distance[seen], k
+    return owner
+
+
+def owned_weights(front_owner: np.ndarray, floor_owner: np.ndarray | None, count: int, floor_weight: float):
+    """Per goal, its share of the owned wall fronts plus `floor_weight` times its share of the
+    owned floor (owner arrays hold a goal index or -1; a front or cell already looked at may be
+    given as -1, so the weights are of what is left)."""
+    weights = np.zeros(count)
+    owned = np.bincount(front_owner[front_owner >= 0], minlength=count).astype(float)
+    if owned.sum() > 0:
+        weights += owned / owned.sum()
+    if floor_owner is not None and floor_weight > 0.0:
+        counts = np.bincount(floor_owner[floor_owner >= 0], minlength=count).astype(float)
+        if counts.sum() > 0:
+            weights += floor_weight * counts / counts.sum()
+    return weights
+
+
 def detection_weights(
     grid: OccupancyGrid,
     goals,
@@ -541,32 +575,14 @@ def detection_weights(
 ) -> np.ndarray:
     """Per goal, the share of what a search may find that it is the one to look at: its own wall
     fronts (`front_owners`, computed unless given: faces and rings) over all owned fronts, plus
-    search_floor_weight times its own floor over all floor seen, the floor a well may stand on
-    seen from well_detect_min_range to well_detect_max_range (each cell the nearest goal's).
+    search_floor_weight times its own floor over all floor seen (`floor_owners`: wells).
     Goals that own nothing weigh 0."""
     points = _points(goals)
-    weights = np.zeros(len(points))
     if not points:
-        return weights
+        return np.zeros(0)
     owner = (fronts or front_owners(grid, points, start_xy, config)).owner
-    owned = np.bincount(owner[owner >= 0], minlength=len(points)).astype(float)
-    if owned.sum() > 0:
-        weights += owned / owned.sum()
-    if config.search_floor_weight > 0.0:
-        floor = reachable_free_cells(grid, start_xy)
-        rows, cols = np.indices(grid.data.shape)
-        xs, ys = grid.cell_to_world(rows, cols)
-        nearest = np.full(grid.data.shape, np.inf)
-        floor_owner = -np.ones(grid.data.shape, dtype=int)
-        for k, (x, y) in enumerate(points):
-            distance = np.hypot(xs - x, ys - y)
-            seen = visible_cells(grid, x, y, config.well_detect_max_range) & floor
-            seen &= (distance >= config.well_detect_min_range) & (distance < nearest)
-            nearest[seen], floor_owner[seen] = distance[seen], k
-        counts = np.bincount(floor_owner[floor_owner >= 0], minlength=len(points)).astype(float)
-        if counts.sum() > 0:
-            weights += config.search_floor_weight * counts / counts.sum()
-    return weights
+    floor = floor_owners(grid, points, start_xy, config) if config.search_floor_weight > 0.0 else None
+    return owned_weights(owner, floor, len(points), config.search_floor_weight)
 
 
 def search_look_s(turns, config: ExplorationConfig) -> np.ndarray:

@@ -21,6 +21,7 @@ from movement.arm_points import ArmPointError, choose_arm_pose, object_in_robot_
 from movement.exploration import ExplorationConfig, detection_weights, search_look_s, tour_from
 from movement.fine_approach import FineApproach, FineApproachConfig, line_blocked_reason
 from movement.task_queue import PLACEMENT_END, PLACEMENT_NOW, Outcome, Task
+from movement.view_memory import ViewMemory, ViewMemoryConfig, turn_for_fronts
 from movement.wander import WanderPlan
 
 Pose2D = tuple[float, float, float]
@@ -101,6 +102,7 @@ class TaskConfig:
     )
     relocalise_angular_rps: float = 0.6  # turning speed of that turn
     relocalise_max: int = 2  # such turns per goal at most
+    skip_seen: bool = True  # goals and look-arounds skip what the camera already looked at (view_memory)
 
 
 @dataclass(frozen=True)
@@ -155,6 +157,7 @@ class TaskRunner:
         arm: ArmPoses,
         wander: WanderPlan,
         exploration: ExplorationConfig | None = None,
+        seen: ViewMemoryConfig | None = None,
     ):
         self.robot = robot
         self.config = config
@@ -163,6 +166,7 @@ class TaskRunner:
         self.wander = wander
         self.exploration = exploration or ExplorationConfig()
         self.last_fine_result: dict | None = None
+        self.seen = ViewMemory(self.exploration, seen)
 
     def run(self, task: Task, should_stop: StopCheck, report: Report) -> Outcome:
         handlers = {
@@ -178,8 +182,13 @@ class TaskRunner:
         handler = handlers.get(task.kind)
         if handler is None:
             return Outcome(False, f"unknown task kind '{task.kind}' (known: {', '.join(KINDS)})")
+
+        def stop_check_and_look() -> str | None:
+            self._note_view()
+            return should_stop()
+
         try:
-            outcome = handler(task, should_stop, report)
+            outcome = handler(task, stop_check_and_look, report)
         finally:
             self.robot.stop()
         stop = should_stop()
@@ -188,6 +197,21 @@ class TaskRunner:
         return outcome
 
     # ---- helpers -------------------------------------------------------------
+    def _note_view(self) -> None:
+        """Every task polls its stop check often (20 Hz): every seen_sample_s of those polls the
+        camera's view goes into `seen`; the others cost a clock read."""
+        now = self.robot.now()
+        if not self.config.skip_seen or not self.seen.due(now):
+            return
+        grid = self.robot.grid()
+        if grid is not None and self.wander.goals:
+            self.seen.set_goals(grid, self.wander.goals)
+            self.seen.note(grid, self.robot.pose(), now)
+
+    def _planned_look(self) -> bool:
+        """True in the passes that turn only through each goal's planned look-around."""
+        return not 0 <= self.config.look_around_from_pass <= self.wander.passes
+
     def _period(self) -> float:
         return 1.0 / self.config.control_rate_hz
 
@@ -387,9 +411,11 @@ class TaskRunner:
         goals = self.wander.goals
         points = np.array([goals[index][:2] for index in pending])
         try:
-            weights = detection_weights(
-                grid, [goal[:2] for goal in goals], (pose[0], pose[1]), self.exploration
-            )
+            weights = self.seen.weights_left(len(goals)) if self._skips_seen() else None
+            if weights is None:
+                weights = detection_weights(
+                    grid, [goal[:2] for goal in goals], (pose[0], pose[1]), self.exploration
+                )
             turns = [self._look_around(goals[index]) for index in pending]
             order = tour_from(
                 grid,
@@ -415,17 +441,23 @@ class TaskRunner:
             return Outcome(False, "no exploration goals (no static map yet?)")
         skipped: list[str] = []
         visited = 0
+        passed: list[int] = []
         reorder = self._tour_from_here if self.config.wander_from_here else None
         for index, goal in self.wander.remaining(reorder):
             if should_stop() is not None:
                 return Outcome(False, f"stopped after {visited} goals")
+            if self._skips_seen() and self.seen.nothing_left(index):
+                report(f"goal {index + 1}/{len(self.wander.goals)}: skipped, already looked at", 0)
+                self.wander.mark_done(index)
+                passed.append(index + 1)
+                continue
             report(f"goal {index + 1}/{len(self.wander.goals)}", 0)
             ok, reason = self._navigate(
                 goal[:3], self.config.wander_goal_timeout_s, should_stop, lambda status: report(status, 0)
             )
             if should_stop() is not None:
                 return Outcome(False, f"stopped on the way to goal {index + 1}: {reason}")
-            turn = self._look_around(goal)
+            turn = self._look_around(goal, index)
             if ok and turn > 0.0:
                 report(f"goal {index + 1}/{len(self.wander.goals)}: looking around", 0)
                 c = self.config
@@ -441,17 +473,32 @@ class TaskRunner:
                 skipped.append(f"goal {index + 1} ({goal[0]:.2f}, {goal[1]:.2f}): {reason}")
         self.wander.finish_pass()
         summary = f"visited {visited} goals"
+        if passed:
+            summary += f", passed {len(passed)} already looked at (goals {', '.join(map(str, passed))})"
         if skipped:
             return Outcome(True, f"{summary}; skipped {len(skipped)}: " + "; ".join(skipped))
         return Outcome(True, summary)
 
-    def _look_around(self, goal: tuple[float, ...]) -> float:
+    def _skips_seen(self) -> bool:
+        return self.config.skip_seen and self._planned_look()
+
+    def _look_around(self, goal: tuple[float, ...], index: int | None = None) -> float:
         """Radians to turn left at a wander goal: a full turn from pass `look_around_from_pass`
         on, else the goal's planned look-around (exploration.look_arcs; none for a goal given
-        without one)."""
-        if 0 <= self.config.look_around_from_pass <= self.wander.passes:
+        without one), cut to what its own wall fronts left need (`view_memory`) when the robot
+        stands there as planned."""
+        if not self._planned_look():
             return math.tau
-        return float(goal[3]) if len(goal) > 3 else 0.0
+        planned = float(goal[3]) if len(goal) > 3 else 0.0
+        pose = self.robot.pose()
+        if index is None or not self._skips_seen() or pose is None or planned <= 0.0:
+            return planned
+        xs, ys = self.seen.fronts_left(index)
+        if len(xs) < self.seen.config.seen_min_front_cells:
+            return (
+                planned if self.seen.floor_left_share(index) >= self.seen.config.seen_min_floor_share else 0.0
+            )
+        return turn_for_fronts(pose[0], pose[1], pose[2], xs, ys, self.exploration.camera_fov, planned)
 
     def _arm_sequence(self, names: list[str], hold_s: float, should_stop: StopCheck) -> tuple[bool, str]:
         for i, name in enumerate(names):
