@@ -12,6 +12,9 @@ without failed rows for what it had not finished, and kills those missions' proc
 results JSON after every mission; a rerun with the same `--out` skips the rows already there
 (`--retry-failed` runs the failed ones again). At the end the report is written
 (bench/results/sweep.md and PNGs under bench/results/sweep/, see bench/sweep_report.py).
+`--merge A.json B.json` runs nothing: it folds those sweeps into `--out`, the newest row per
+mission winning and keeping the runs it replaced (bench/sweep_merge.py); `--note` says in the
+table what the commit that ran these missions changed.
 
 The default worlds are the default world and the generator's seeds 1021-1070 with their
 hard-case features drawn (tests and benchmarks use seeds 1-42; 1-100 and 1000-1020 are kept for
@@ -22,6 +25,8 @@ development).
     python3 bench/sweep.py --worlds tests/worlds/mission_room.yaml --seeds 1 2 --parallel 2 --camera 320x240
     python3 bench/sweep.py --worlds default gen:1021-1025 --faults none depth_noise_x3 --seeds 1 2
     python3 bench/sweep.py --address 10.0.0.5:6379 --cpus-per-mission 2
+    python3 bench/sweep.py --worlds gen:1062-1070 --out /tmp/v.json --note "the view memory"
+    python3 bench/sweep.py --merge /tmp/v.json              # into bench/results/sweep.json
 """
 
 from __future__ import annotations
@@ -40,7 +45,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path[:0] = [str(ROOT / "bench"), str(ROOT / "tests")]
 
-from sweep_mission import (  # noqa: E402 - bench/ is on the path only now
+from sweep_merge import commit_summary, merge_tables  # noqa: E402 - bench/ is on the path only now
+from sweep_mission import (  # noqa: E402
     GENERATED_PREFIX,
     Mission,
     MissionSettings,
@@ -117,11 +123,14 @@ def project_env() -> dict[str, str]:
     }
 
 
+def load_table(out: Path) -> dict:
+    """An earlier run's sweep table (empty when there is no file)."""
+    return json.loads(out.read_text()) if out.exists() else {}
+
+
 def load_rows(out: Path) -> list[dict]:
     """The rows of an earlier run of this sweep (none when there is no file)."""
-    if not out.exists():
-        return []
-    return json.loads(out.read_text()).get("missions", [])
+    return load_table(out).get("missions", [])
 
 
 def missions_to_run(
@@ -136,11 +145,13 @@ def missions_to_run(
 
 
 def write_results(out: Path, rows: list[dict], meta: dict) -> None:
-    """The sweep's JSON, rewritten whole after every mission (atomically: a kill never tears it)."""
+    """The sweep's JSON, rewritten whole after every mission (atomically: a kill never tears it).
+    Its `commit` says which commit ran which rows (sweep_merge.commit_summary) once they mix."""
     done = [r for r in rows if borne_out(r)]
     times = sorted(r["sim_s"] for r in done)
     table = {
         **meta,
+        "commit": commit_summary(rows, meta.get("commit_notes")) if rows else meta.get("commit"),
         "missions_run": len(rows),
         "success_rate": round(len(done) / len(rows), 3) if rows else None,
         "sim_s_median_done": statistics.median(times) if times else None,
@@ -194,7 +205,13 @@ def main() -> int:
     parser.add_argument("--runs-dir", type=Path, help="run folders (default runs/sweep-<out's name>)")
     parser.add_argument("--report", type=Path, help="report .md (default beside --out; its PNGs in <stem>/)")
     parser.add_argument("--retry-failed", action="store_true", help="run the failed rows of --out again")
+    parser.add_argument("--note", help="what this checkout's commit changed, shown beside its rows")
+    parser.add_argument(
+        "--merge", nargs="+", type=Path, metavar="JSON", help="fold these sweeps into --out and run nothing"
+    )
     args = parser.parse_args()
+    if args.merge:
+        return merge_into(args.out, args.merge, args.report)
 
     faults = sweep_faults()
     unknown = [name for name in args.faults if name not in faults]
@@ -215,9 +232,14 @@ def main() -> int:
         for camera in args.camera
     ]
     runs_dir = (args.runs_dir or ROOT / "runs" / f"sweep-{args.out.stem}").resolve()
-    rows, todo = missions_to_run(grid, load_rows(args.out), args.retry_failed)
+    earlier = load_table(args.out)
+    rows, todo = missions_to_run(grid, earlier.get("missions", []), args.retry_failed)
+    notes = dict(earlier.get("commit_notes", {}))
+    if args.note:
+        notes[git_commit()] = args.note
     meta = {
         "commit": git_commit(),
+        "commit_notes": notes,
         "machine": {"cores": os.cpu_count(), "address": args.address or "local", "parallel": args.parallel},
         "worlds": worlds,
         "generated_seeds": [
@@ -236,12 +258,34 @@ def main() -> int:
         flush=True,
     )
     rows = run_on_ray(todo, rows, args, faults, runs_dir, meta)
+    write_report_beside(args.out, args.report)
+    return 0 if rows and all(borne_out(r) for r in rows) else 1
+
+
+def write_report_beside(out: Path, report: Path | None) -> None:
+    """The report of the table in `out` (default: the .md beside it, its PNGs in <stem>/)."""
     from sweep_report import write_report
 
-    report = args.report or args.out.with_suffix(".md")
-    write_report(json.loads(args.out.read_text()), report, report.parent / report.stem)
-    print(f"[sweep] results {args.out}, report {report}", flush=True)
-    return 0 if rows and all(borne_out(r) for r in rows) else 1
+    report = report or out.with_suffix(".md")
+    write_report(json.loads(out.read_text()), report, report.parent / report.stem)
+    print(f"[sweep] results {out}, report {report}", flush=True)
+
+
+def merge_into(out: Path, sources: list[Path], report: Path | None) -> int:
+    """`--merge`: `out`'s table and then each of `sources` folded into `out` (sweep_merge)."""
+    missing = [str(p) for p in sources if not p.exists()]
+    if missing:
+        print(f"[sweep] nothing merged: no such sweep table {', '.join(missing)}", file=sys.stderr)
+        return 2
+    tables = ([load_table(out)] if out.exists() else []) + [load_table(p) for p in sources]
+    rows, meta = merge_tables(tables)
+    write_results(out, rows, meta)
+    replaced = sum(len(r.get("earlier_runs", [])) for r in rows)
+    print(
+        f"[sweep] {len(rows)} rows in {out} ({replaced} earlier runs kept beside their re-runs)", flush=True
+    )
+    write_report_beside(out, report)
+    return 0
 
 
 def run_on_ray(

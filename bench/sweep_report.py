@@ -107,6 +107,7 @@ def write_report(table: dict, report: Path, png_folder: Path) -> None:
         "kind": lambda r: ["generated" if r.get("world", "").startswith("gen:") else "given"],
         "fault": lambda r: [r.get("fault", "?")],
         "camera": lambda r: [r.get("camera", "?")],
+        "run": lambda r: ["re-run" if r.get("earlier_runs") else "first"],
     }
     for label, by in groupings.items():
         groups = _grouped(rows, by)
@@ -136,6 +137,25 @@ def write_report(table: dict, report: Path, png_folder: Path) -> None:
         lines.append("No generated world with features in this sweep.")
     lines += ["", "## Mission times and time per state", ""]
     lines += [f"![{name}]({path.relative_to(report.parent)})" for name, path in plots.items()]
+    reruns = [r for r in rows if r.get("earlier_runs")]
+    lines += ["", f"## Re-runs ({len(reruns)})", ""]
+    lines += (
+        [
+            "Missions run again after a fix, the newest run counting above (bench/sweep_merge.py); what"
+            " came before, oldest first:",
+            "",
+        ]
+        if reruns
+        else ["Every mission above is its world's first run."]
+    )
+    for row in reruns:
+        before = "; ".join(
+            f"{run.get('commit')} {run.get('result')} at {run.get('sim_s', '-')} s"
+            for run in row["earlier_runs"]
+        )
+        lines.append(
+            f"- **{row['key']}**: {row.get('commit')} {row['result']} at {row.get('sim_s', '-')} s; before: {before}"
+        )
     failures = [r for r in rows if not borne_out(r)]
     lines += ["", f"## Failures ({len(failures)})", ""]
     for row in failures:

@@ -79,6 +79,71 @@ def test_a_stopped_sweep_resumes_with_the_missions_it_has_no_row_for(tmp_path):
     assert table["success_rate"] == 0.5 and table["failures"][0]["reason"] == "killed after 10 wall s"
 
 
+def test_merging_sweeps_keeps_the_newest_row_per_mission_and_the_runs_it_replaced(tmp_path, capsys):
+    def row(world: str, commit: str, result: str, sim_s: float) -> dict:
+        key = f"{world.replace(':', '_')}__none__s1__640x480"
+        return {
+            "key": key,
+            "world": world,
+            "result": result,
+            "simulator": "",
+            "sim_s": sim_s,
+            "commit": commit,
+            "run_folder": f"/runs/{commit}/{key}",
+            "wall_s": sim_s * 2,
+        }
+
+    meta = {"worlds": [], "faults": ["none"], "seeds": [1], "camera": ["640x480"]}
+    out, fix = tmp_path / "sweep.json", tmp_path / "fix.json"
+    first = [row("gen:1022", "aaa1111", "FAILED", 900.0), row("gen:1021", "aaa1111", "DONE", 300.0)]
+    first.append(row("default", "aaa1111", "DONE", 250.0))
+    sweep.write_results(
+        out,
+        first,
+        {**meta, "worlds": ["default", "gen:1021", "gen:1022"], "commit_notes": {"aaa1111": "the first try"}},
+    )
+    measured_again = {**first[1], "localisation_error_m": {"mean": 0.01, "max": 0.03}}  # same run, from its bag
+    sweep.write_results(
+        fix,
+        [
+            row("gen:1022", "bbb2222", "DONE", 400.0),
+            measured_again,
+            row("gen:1023", "bbb2222", "DONE", 350.0),
+        ],
+        {**meta, "worlds": ["gen:1021", "gen:1022", "gen:1023"]},
+    )
+    assert sweep.merge_into(out, [fix], None) == 0
+    table = json.loads(out.read_text())
+    rows = {r["key"].split("__")[0]: r for r in table["missions"]}
+    assert [r["key"].split("__")[0] for r in table["missions"]] == [
+        "default",
+        "gen_1021",
+        "gen_1022",
+        "gen_1023",
+    ]
+    assert rows["gen_1022"]["result"] == "DONE" and rows["gen_1022"]["earlier_runs"] == [
+        {"commit": "aaa1111", "result": "FAILED", "sim_s": 900.0, "reason": None}
+    ]
+    assert "earlier_runs" not in rows["gen_1021"] and rows["gen_1021"]["localisation_error_m"]["mean"] == 0.01
+    assert table["success_rate"] == 1.0 and table["grid_size"] == 4 and table["complete"]
+    assert table["commit"] == (
+        "aaa1111 (default, gen_1021: the first try), bbb2222 (gen_1022-1023; re-runs of gen_1022)"
+    )
+    assert (
+        "- **gen_1022__none__s1__640x480**: bbb2222 DONE at 400.0 s; before: aaa1111 FAILED at 900.0 s"
+        in (out.with_suffix(".md").read_text())
+    )
+    assert sweep.merge_into(out, [tmp_path / "missing.json"], None) == 2
+    assert "no such sweep table" in capsys.readouterr().err and json.loads(out.read_text()) == table
+
+
+def test_world_ranges_name_runs_of_consecutive_generated_seeds():
+    from sweep_merge import world_ranges
+
+    worlds = ["gen_1030", "gen_1021", "default", "gen_1022", "gen_1023", "tests/worlds/mission_room.yaml"]
+    assert world_ranges(worlds) == "default, gen_1021-1023, gen_1030, tests/worlds/mission_room.yaml"
+
+
 def test_a_world_that_cannot_be_loaded_is_a_failed_row_with_its_reason(tmp_path):
     mission = Mission(str(tmp_path / "no_such_world.yaml"), "none", 1, "320x240")
     row = run_isolated_mission(mission, MissionSettings(str(tmp_path), 10.0, 30.0, 0.0))
