@@ -7,7 +7,7 @@ import pytest
 
 from erazem_geometry.camera import PinholeCamera
 from erazem_geometry.transforms import matrix_from_pose2d
-from erazem_geometry.views import ViewChangeGate, ViewGateConfig, image_shift_m, rotation_angle
+from erazem_geometry.views import ViewChangeGate, ViewGateConfig, image_shift_px, rotation_angle
 
 
 def pose(x: float, yaw: float = 0.0) -> np.ndarray:
@@ -57,19 +57,30 @@ def optical_pose(x: float, y: float, yaw: float) -> np.ndarray:
     return matrix_from_pose2d(x, y, yaw) @ BASE_FROM_OPTICAL
 
 
-def test_image_shift_is_the_turn_times_the_distance_and_zero_when_still():
+def test_image_shift_is_the_turn_times_the_distance_across_the_image_and_zero_when_still():
     camera = PinholeCamera.from_fov(640, 480, math.radians(60.0))
     ring = np.array([1.5, 0.0, 0.0])  # straight ahead, 1.5 m away
-    assert image_shift_m(camera, ring, optical_pose(0, 0, 0), optical_pose(0, 0, 0)) == pytest.approx(0.0)
-    turned = image_shift_m(camera, ring, optical_pose(0, 0, 0), optical_pose(0, 0, 0.05))  # 0.5 rad/s, 0.1 s
-    assert turned == pytest.approx(1.5 * math.tan(0.05), rel=0.02)  # 7.5 cm: far more than the 3 cm tube
-    sideways = image_shift_m(camera, ring, optical_pose(0, 0, 0), optical_pose(0, 0.01, 0))  # 0.1 m/s, 0.1 s
-    assert sideways == pytest.approx(0.01, rel=0.02)
-    towards = image_shift_m(camera, ring, optical_pose(0, 0, 0), optical_pose(-0.03, 0, 0))
-    assert towards == pytest.approx(0.0, abs=1e-9)  # driving straight at it: no shift at the centre
+    assert image_shift_px(camera, ring, optical_pose(0, 0, 0), optical_pose(0, 0, 0)) == pytest.approx(
+        (0, 0, 1.5)
+    )
+    du, dv, depth = image_shift_px(
+        camera, ring, optical_pose(0, 0, 0), optical_pose(0, 0, 0.05)
+    )  # 0.5 rad/s, 0.1 s
+    assert abs(du) * depth / camera.fx == pytest.approx(
+        1.5 * math.tan(0.05), rel=0.02
+    )  # 7.5 cm: more than the tube
+    assert dv == pytest.approx(0.0, abs=1e-6)  # a turn moves it along the rows only
+    du, dv, depth = image_shift_px(
+        camera, ring, optical_pose(0, 0, 0), optical_pose(0, 0.01, 0)
+    )  # 0.1 m/s, 0.1 s
+    assert -du * depth / camera.fx == pytest.approx(0.01, rel=0.02)  # the camera went right: it goes left
+    towards = image_shift_px(camera, ring, optical_pose(0, 0, 0), optical_pose(-0.03, 0, 0))
+    assert towards[:2] == pytest.approx(
+        (0.0, 0.0), abs=1e-9
+    )  # driving straight at it: no shift at the centre
 
 
 def test_image_shift_is_infinite_for_a_point_behind_the_camera():
     camera = PinholeCamera.from_fov(640, 480, math.radians(60.0))
     behind = np.array([-1.0, 0.0, 0.0])
-    assert image_shift_m(camera, behind, optical_pose(0, 0, 0), optical_pose(0, 0, 0.01)) == math.inf
+    assert image_shift_px(camera, behind, optical_pose(0, 0, 0), optical_pose(0, 0, 0.01))[0] == math.inf

@@ -250,3 +250,23 @@ def test_holes_are_searched_only_in_the_rows_that_can_show_a_ring():
                 _, v = CAMERA.project(np.array([[0.0, CAMERA_HEIGHT_M - height - edge, distance]]))
                 if 0 <= v[0] < CAMERA.height:  # in view
                     assert top <= v[0] < bottom, f"a ring {height} m up {distance} m away (row {v[0]:.0f})"
+
+
+@pytest.mark.parametrize("white_m, red_m", [(1.8, 2.7), (1.6, 2.8), (2.0, 2.9)])
+def test_a_white_ring_before_a_red_one_is_not_read_red_while_the_camera_turns(white_m, red_m):
+    """A white ring with a red one behind it on the same line (both 0.795 m up, so the far one
+    shows just below the near one's rim); the RGB image out of step with depth by a 0.05 rad
+    turn. Sliding the white ring's mask to where RGB is most non-white finds the red ring's
+    arc: that is not its tube (gen_1023: a white ring trusted as red, the red ring behind it)."""
+    white = np.array([white_m, 0.0, 0.795])
+    objects = [
+        (torus_points(white, math.pi), (240, 240, 240)),
+        (torus_points([red_m, 0.0, 0.795], math.pi), (200, 30, 30)),
+    ]
+    wall = ((np.array([3.3, -3.0, 0.0]), np.array([3.4, 3.0, 2.0])), (235, 235, 235))
+    rgb, _ = render(objects, camera_pose(yaw=0.05), [wall])
+    pose = camera_pose()
+    _, depth = render(objects, pose, [wall], noise_m=0.002)
+    rings = detect_rings(rgb, depth, CAMERA, pose, RingParams(), camera_pose(yaw=-0.05))
+    (ring,) = [r for r in rings if np.linalg.norm(r.position_map - white) < 0.05]
+    assert not ring.colour_known or ring.mean_rgb.min() > 180, (ring.mean_rgb, ring.colour_shift_px)

@@ -93,9 +93,10 @@ detector:
   max_height_m: 1.05
   # Candidates closer than this (m) are one ring (the one with more pixels is kept).
   merge_distance_m: 0.1
-  # RGB out of step with depth: the tube's depth mask is slid up to (the ring's motion across
-  # the image over colour_skew_s + this many px) to where RGB shows the most non-white pixels
-  # under it, and the colour is read there (ring_detector.registration) ...
+  # RGB out of step with depth: the tube's depth mask is slid along the ring's motion across
+  # the image over colour_skew_s (either way, and this many px off that line) to where RGB
+  # shows the most non-white pixels under it, and the colour is read there
+  # (ring_detector.registration) ...
   registration_slack_px: 2
   # ... unless that motion needs more than this (px): then the colour is "unknown", and the
   # robustifier votes with the colours of steadier frames.

@@ -10,8 +10,8 @@ frame, is still seen within that time). Driving at 0.3 m/s with the defaults
 (5 cm, 0.05 rad, 1 s) about every other frame passes; turning on the spot
 every frame passes; standing still one frame a second.
 
-`image_shift_m` measures how much the camera's motion moves a point across the
-image, for detectors that must not trust colour sampled while RGB and depth may
+`image_shift_px` measures how far and which way the camera's motion moves a point
+across the image, for detectors that must not trust colour sampled while RGB and depth may
 be out of step.
 """
 
@@ -78,16 +78,16 @@ class ViewChangeGate:
         return f"{self.admitted} of {total} frames processed ({share:.0f}%), the others showed the same view"
 
 
-def image_shift_m(
+def image_shift_px(
     camera: PinholeCamera, point_map: np.ndarray, camera_pose: np.ndarray, earlier_pose: np.ndarray
-) -> float:
-    """How far (m, across the view at the point's distance) a map point moved in the image.
+) -> tuple[float, float, float]:
+    """(du, dv, depth): the pixels a map point moved in the image from `earlier_pose` to
+    `camera_pose` (4 x 4 poses of the optical frame in map), and its depth (m, the nearer of the
+    two). Infinite when the point is behind either pose.
 
-    The point is projected from `camera_pose` and from `earlier_pose` (4 x 4 poses
-    of the optical frame in map). Over an interval as long as the worst timing error
-    between an RGB image and the depth image it is paired with, this is how far the
-    colour sampled at the point's depth pixels can lie off the object. Infinite when
-    the point is behind either pose.
+    Over an interval as long as the worst timing error between an RGB image and the depth image
+    it is paired with, this is how far, and in which direction, the colour sampled at the
+    point's depth pixels can lie off the object.
     """
     point = np.append(np.asarray(point_map, dtype=float)[:3], 1.0)
     pixels = []
@@ -96,8 +96,7 @@ def image_shift_m(
         in_camera = (np.linalg.inv(pose) @ point)[:3]
         u, v = camera.project(in_camera)
         if not (math.isfinite(u[0]) and math.isfinite(v[0])):
-            return math.inf
+            return math.inf, math.inf, math.inf
         pixels.append((float(u[0]), float(v[0])))
         depth = min(depth, float(in_camera[2]))
-    shift_px = math.hypot(pixels[0][0] - pixels[1][0], pixels[0][1] - pixels[1][1])
-    return shift_px * depth / camera.fx
+    return pixels[0][0] - pixels[1][0], pixels[0][1] - pixels[1][1], depth

@@ -26,7 +26,7 @@ import numpy as np
 
 from erazem_geometry.camera import PinholeCamera
 from erazem_geometry.transforms import transform_points
-from erazem_geometry.views import image_shift_m
+from erazem_geometry.views import image_shift_px
 from ring_detector.registration import best_colour_shift, shifted_pixels
 
 
@@ -274,15 +274,25 @@ def register_colour(
     earlier_camera_to_map: np.ndarray,
     params: RingParams,
 ) -> None:
-    """Re-read the candidate's colour where RGB shows its tube, within how far the camera's motion
-    since `earlier_camera_to_map` moved it; beyond `max_registration_px` its colour is unknown."""
-    shift_m = image_shift_m(camera, candidate.position_map, camera_to_map, earlier_camera_to_map)
-    radius = shift_m * camera.fx / candidate.depth_m + params.registration_slack_px
+    """Re-read the candidate's colour where RGB shows its tube, along the way (and as far) the
+    camera's motion since `earlier_camera_to_map` moved it; beyond `max_registration_px` its
+    colour is unknown."""
+    du, dv, depth = image_shift_px(camera, candidate.position_map, camera_to_map, earlier_camera_to_map)
+    scale = depth / candidate.depth_m  # the shift at the ring's measured depth, not the nearer pose's
+    motion = (du * scale, dv * scale)
+    radius = math.hypot(*motion) + params.registration_slack_px
     if not radius <= params.max_registration_px:
         candidate.colour_known = False
         return
     origin = candidate.bounding_box[:2]
-    shift = best_colour_shift(candidate.tube_mask, ~white, origin, math.ceil(radius))
+    shift = best_colour_shift(
+        candidate.tube_mask,
+        ~white,
+        origin,
+        math.ceil(radius),
+        motion=motion,
+        slack=params.registration_slack_px,
+    )
     if shift == (0, 0):
         return
     pixels = shifted_pixels(rgb, candidate.tube_mask, origin, shift)
