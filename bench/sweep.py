@@ -45,7 +45,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path[:0] = [str(ROOT / "bench"), str(ROOT / "tests")]
 
-from sweep_merge import commit_summary, merge_tables  # noqa: E402 - bench/ is on the path only now
+from sweep_merge import commit_summary, merge_rows, merge_tables  # noqa: E402 - bench/ is on the path only now
 from sweep_mission import (  # noqa: E402
     GENERATED_PREFIX,
     Mission,
@@ -133,15 +133,11 @@ def load_rows(out: Path) -> list[dict]:
     return load_table(out).get("missions", [])
 
 
-def missions_to_run(
-    grid: list[Mission], rows: list[dict], retry_failed: bool
-) -> tuple[list[dict], list[Mission]]:
-    """Resuming: the rows to keep and the missions of `grid` still to run (those without a row;
-    with `retry_failed`, also those whose row is a failure, which is dropped)."""
-    if retry_failed:
-        rows = [r for r in rows if borne_out(r)]
-    have = {r["key"] for r in rows}
-    return rows, [m for m in grid if m.key not in have]
+def missions_to_run(grid: list[Mission], rows: list[dict], retry_failed: bool) -> list[Mission]:
+    """Resuming: the missions of `grid` still to run, those without a row in `rows`; with
+    `retry_failed`, also those whose row is a failure (its new row keeps it in `earlier_runs`)."""
+    have = {r["key"] for r in rows if borne_out(r) or not retry_failed}
+    return [m for m in grid if m.key not in have]
 
 
 def write_results(out: Path, rows: list[dict], meta: dict) -> None:
@@ -233,7 +229,8 @@ def main() -> int:
     ]
     runs_dir = (args.runs_dir or ROOT / "runs" / f"sweep-{args.out.stem}").resolve()
     earlier = load_table(args.out)
-    rows, todo = missions_to_run(grid, earlier.get("missions", []), args.retry_failed)
+    rows = earlier.get("missions", [])
+    todo = missions_to_run(grid, rows, args.retry_failed)
     notes = dict(earlier.get("commit_notes", {}))
     if args.note:
         notes[git_commit()] = args.note
@@ -319,6 +316,7 @@ def run_on_ray(
         if not args.address
         else max(1, int(ray.cluster_resources().get("CPU", 2) // args.cpus_per_mission))
     )
+    finished = 0
     pending = {}  # each task's give-up time: its turn in the queue, plus one mission's limit and grace
     for number, mission in enumerate(todo):
         settings = MissionSettings(
@@ -339,24 +337,25 @@ def run_on_ray(
             ready, _ = ray.wait(list(pending), num_returns=1, timeout=10.0)
             for ref in ready:
                 mission, _ = pending.pop(ref)
-                rows.append(
-                    {**collect(ref, mission, args.out, local=not args.address), "commit": meta["commit"]}
-                )  # resumed sweeps mix commits
-                print(progress_line(len(rows), meta["grid_size"], rows[-1]), flush=True)
+                row = {**collect(ref, mission, args.out, local=not args.address), "commit": meta["commit"]}
+                rows = merge_rows(rows, [row])  # resumed sweeps mix commits; a retried row keeps its failure
+                finished += 1
+                print(progress_line(finished, len(todo), row), flush=True)
                 write_results(args.out, rows, {**meta, "complete": not pending})
             for ref, (mission, give_up_at) in list(pending.items()):
                 if time.monotonic() > give_up_at:
                     ray.cancel(ref, force=True)
                     pending.pop(ref)
-                    rows.append(
-                        {
-                            "key": mission.key,
-                            **asdict(mission),
-                            "result": "hung",
-                            "reason": f"its Ray task gave no answer {give_up_s:.0f} wall s after its turn came",
-                        }
-                    )
-                    print(progress_line(len(rows), meta["grid_size"], rows[-1]), flush=True)
+                    row = {
+                        "key": mission.key,
+                        **asdict(mission),
+                        "result": "hung",
+                        "reason": f"its Ray task gave no answer {give_up_s:.0f} wall s after its turn came",
+                        "commit": meta["commit"],
+                    }
+                    rows = merge_rows(rows, [row])
+                    finished += 1
+                    print(progress_line(finished, len(todo), row), flush=True)
                     write_results(args.out, rows, {**meta, "complete": not pending})
     except (KeyboardInterrupt, LocalRayGoneError) as stop:
         why = "interrupted" if isinstance(stop, KeyboardInterrupt) else f"stopped ({stop})"

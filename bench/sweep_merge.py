@@ -34,9 +34,10 @@ def world_order(world: str) -> tuple[int, int, str]:
 
 
 def same_run(a: dict, b: dict) -> bool:
-    """Whether two rows are one mission run (a row measured again from its bag keeps its run
-    folder, commit and wall time)."""
-    return all(a.get(k) == b.get(k) for k in ("commit", "run_folder", "wall_s"))
+    """Whether two rows are one mission run: equal, or with the same run folder, commit and wall
+    time (a row measured again from its bag keeps those)."""
+    keys = ("commit", "run_folder", "wall_s")
+    return a == b or (a.get("run_folder") is not None and all(a.get(k) == b.get(k) for k in keys))
 
 
 def merge_rows(older: Iterable[dict], newer: Iterable[dict]) -> list[dict]:

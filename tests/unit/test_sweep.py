@@ -71,12 +71,16 @@ def test_a_stopped_sweep_resumes_with_the_missions_it_has_no_row_for(tmp_path):
     done = {"key": grid[0].key, "result": "DONE", "simulator": "", "sim_s": 300.0}
     failed = {"key": grid[1].key, "result": "hung", "reason": "killed after 10 wall s"}
     sweep.write_results(out, [done, failed], {"grid_size": 3})
-    rows, todo = sweep.missions_to_run(grid, sweep.load_rows(out), retry_failed=False)
-    assert [r["key"] for r in rows] == [grid[0].key, grid[1].key] and todo == [grid[2]]
-    rows, todo = sweep.missions_to_run(grid, sweep.load_rows(out), retry_failed=True)
-    assert [r["key"] for r in rows] == [grid[0].key] and todo == grid[1:]
+    rows = sweep.load_rows(out)
+    assert sweep.missions_to_run(grid, rows, retry_failed=False) == [grid[2]]
+    assert sweep.missions_to_run(grid, rows, retry_failed=True) == grid[1:]
     table = json.loads(out.read_text())
     assert table["success_rate"] == 0.5 and table["failures"][0]["reason"] == "killed after 10 wall s"
+    retried = sweep.merge_rows(
+        rows, [{"key": grid[1].key, "result": "DONE", "simulator": "", "sim_s": 280.0}]
+    )
+    assert [r["key"] for r in retried] == [grid[0].key, grid[1].key]
+    assert retried[1]["earlier_runs"][0]["result"] == "hung", "a retried mission keeps its failure"
 
 
 def test_merging_sweeps_keeps_the_newest_row_per_mission_and_the_runs_it_replaced(tmp_path, capsys):
@@ -102,7 +106,10 @@ def test_merging_sweeps_keeps_the_newest_row_per_mission_and_the_runs_it_replace
         first,
         {**meta, "worlds": ["default", "gen:1021", "gen:1022"], "commit_notes": {"aaa1111": "the first try"}},
     )
-    measured_again = {**first[1], "localisation_error_m": {"mean": 0.01, "max": 0.03}}  # same run, from its bag
+    measured_again = {
+        **first[1],
+        "localisation_error_m": {"mean": 0.01, "max": 0.03},
+    }  # same run, from its bag
     sweep.write_results(
         fix,
         [
