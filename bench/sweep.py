@@ -128,11 +128,6 @@ def load_table(out: Path) -> dict:
     return json.loads(out.read_text()) if out.exists() else {}
 
 
-def load_rows(out: Path) -> list[dict]:
-    """The rows of an earlier run of this sweep (none when there is no file)."""
-    return load_table(out).get("missions", [])
-
-
 def missions_to_run(grid: list[Mission], rows: list[dict], retry_failed: bool) -> list[Mission]:
     """Resuming: the missions of `grid` still to run, those without a row in `rows`; with
     `retry_failed`, also those whose row is a failure (its new row keeps it in `earlier_runs`)."""

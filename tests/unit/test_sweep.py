@@ -71,7 +71,7 @@ def test_a_stopped_sweep_resumes_with_the_missions_it_has_no_row_for(tmp_path):
     done = {"key": grid[0].key, "result": "DONE", "simulator": "", "sim_s": 300.0}
     failed = {"key": grid[1].key, "result": "hung", "reason": "killed after 10 wall s"}
     sweep.write_results(out, [done, failed], {"grid_size": 3})
-    rows = sweep.load_rows(out)
+    rows = sweep.load_table(out)["missions"]
     assert sweep.missions_to_run(grid, rows, retry_failed=False) == [grid[2]]
     assert sweep.missions_to_run(grid, rows, retry_failed=True) == grid[1:]
     table = json.loads(out.read_text())
