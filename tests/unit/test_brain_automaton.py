@@ -79,6 +79,8 @@ class FakeBody:
     seen_here: dict[str, tuple[float, float]] = field(default_factory=dict)  # id -> where fresh sightings
     # from its approach point place it (others: too few sightings, the trusted estimate stands)
     refused_once: set[str] = field(default_factory=set)  # fine approach labels refused the first time
+    ends_at: dict[str, tuple] = field(default_factory=dict)  # approach label -> where the planner stops
+    fine_targets: list[tuple] = field(default_factory=list)  # (label, pose) of every fine approach
 
     def _task(self, name: str, *args) -> TaskResult:
         self.calls.append((name, *args))
@@ -101,10 +103,11 @@ class FakeBody:
     def approach(self, pose, label):
         result = self._task("approach", label)
         if result.success:
-            self.pose = pose
+            self.pose = self.ends_at.get(label, pose)
         return result
 
     def fine_approach(self, pose, label):
+        self.fine_targets.append((label, tuple(pose)))
         if label in self.refused_once:
             self.refused_once.remove(label)
             self.calls.append(("fine_approach", label))
@@ -607,6 +610,24 @@ def test_a_refused_fine_approach_measures_the_object_again_instead_of_failing(
     assert mission.state == start, mission.reason
     mission.step()
     assert mission.state == done, mission.reason
+
+
+@pytest.mark.parametrize("ended_off_m, backs_to_where_it_stood", [(0.11, True), (3.0, False)])
+def test_after_the_arm_the_robot_backs_out_to_where_its_approach_ended(ended_off_m, backs_to_where_it_stood):
+    """gen_1031: the black ring's approach point was too close to the corner's walls, the planner
+    stopped 0.11 m off it, and backing out to the approach point itself pressed the base into the
+    wall for 8 s. The step back goes where the approach ended; a pose far off (no tf: the map
+    origin) is not that, and the approach point stands."""
+    body = story_body(reveal=[])
+    body.memory.favourite_colours["woman_3"] = "green"
+    ring = thing("ring", "green", 1.0, 2.45)
+    body.memory.update(ring)
+    stood = (ring.approach[0] - ended_off_m, ring.approach[1], ring.approach[2])
+    body.ends_at["green ring"] = stood
+    mission = run_states(body, State.APPROACHING_RING, woman="woman_3")
+    assert mission.state == State.APPROACHING_WOMAN_2, mission.reason
+    (back,) = [pose for label, pose in body.fine_targets if label == "back from the green ring"]
+    assert back == pytest.approx(stood if backs_to_where_it_stood else tuple(ring.approach))
 
 
 def approach_the_ring_until_it_fails(body, config: MissionConfig, moved: dict | None = None) -> Mission:

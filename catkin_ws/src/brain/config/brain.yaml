@@ -31,6 +31,10 @@ measure_by_sight: true
 measure_sightings: 3         # sightings from the approach point that make a fresh measurement
 measure_timeout_s: 2.0       # sim s to wait for them, standing still
 measure_lookback_s: 4.0      # sim s before arriving whose sightings count too (a ring 0.8 m up leaves the view in the last half metre)
+# After the arm task the robot backs straight out to where its approach ended (the planner
+# stops short of an approach point too close to walls, in a corner), when that is this near
+# the approach point; else to the approach point itself.
+step_back_max_off_m: 0.6     # m: the planner's goal_snap_radius (0.5) and its goal tolerance
 
 # --- objects of unknown colour ---
 # The ring detector leaves a ring's colour unknown when the camera moved too much for its

@@ -145,6 +145,8 @@ class MissionConfig:
     glimpse_max_age_s: float = 6.0  # a face candidate not re-sent for this long was trusted or dropped
     glimpse_watch_s: float = 6.0  # sim s to watch a glimpsed face from its approach point
     remeasure_watch_s: float = 8.0  # sim s to watch an object with no safe arm point, forgotten, from afar
+    step_back_max_off_m: float = 0.6  # the arm task's step back goes to where the approach ended, when
+    # that is this near the approach point (the planner moves a goal in a corner up to 0.5 m)
 
 
 @dataclass
@@ -366,6 +368,7 @@ class Mission:
         def approach() -> TaskResult:
             result = self.body.approach(target.approach, label)
             by_sight["arrived"] = self.body.now()
+            by_sight["stood"] = self._step_back_pose(target.approach, self.body.robot_pose())
             return result
 
         def measure_by_sight() -> TaskResult:
@@ -392,7 +395,7 @@ class Mission:
             if result.value == "moved":
                 self.moved[key] = self.moved.get(key, 0) + 1
             if not result.success and step is fine_approach:
-                self._step_back(target.approach, label)
+                self._step_back(by_sight["stood"], label)
                 return TaskResult(False, result.reason, value="no_room")
             if not result.success and step is steps[-1]:
                 stand = stand_around(by_sight["target"].xy, by_sight["point"][:2])
@@ -401,11 +404,11 @@ class Mission:
                     f"brain: the arm failed standing {stand[1]:.2f} m from the {label} at "
                     f"{math.degrees(stand[0]):.0f} deg; the next try stands elsewhere"
                 )
-                self._step_back(target.approach, label)
+                self._step_back(by_sight["stood"], label)
                 return TaskResult(False, result.reason, value="arm")
             if not result.success:
                 return result
-        self._step_back(target.approach, label)
+        self._step_back(by_sight["stood"], label)
         return result
 
     def _still_there(self, target: TrustedObject, since: float) -> TaskResult:
@@ -496,10 +499,20 @@ class Mission:
         self.memory.forget(target.id)
         self.body.forget(target)
 
-    def _step_back(self, approach: Pose2D, label: str) -> None:
-        """Back straight out to the approach point: the arm points stand closer to the object than
-        the planner lets a robot start from, so the next /move_base goal would begin 'blocked'."""
-        result = self.body.fine_approach(approach, f"back from the {label}")
+    def _step_back_pose(self, approach: Pose2D, arrived: Pose2D) -> Pose2D:
+        """Where the step back after the arm goes: where the approach ended, which the planner
+        found room for. An approach point in a corner is too close to the walls, and the
+        planner stops at the nearest reachable pose instead; backing out to the approach point
+        itself drove the base into the wall for 8 s (gen_1031's black ring). A pose farther off
+        than step_back_max_off_m is not that (no pose from tf), and the approach point stands."""
+        off = math.hypot(arrived[0] - approach[0], arrived[1] - approach[1])
+        return arrived if off <= self.config.step_back_max_off_m else approach
+
+    def _step_back(self, stand: Pose2D, label: str) -> None:
+        """Back straight out to `stand` (where the approach ended): the arm points stand closer to
+        the object than the planner lets a robot start from, so the next /move_base goal would
+        begin 'blocked'."""
+        result = self.body.fine_approach(stand, f"back from the {label}")
         if not result.success:
             self.body.say(f"I could not step back from the {label}; I try to go on.")
 
