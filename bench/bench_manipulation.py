@@ -348,12 +348,26 @@ def print_table(table: list[dict], rows: list[dict]) -> None:
             )
 
 
-def write_results(out: Path, rows: list[dict], args: argparse.Namespace, complete: bool) -> None:
+def current_commit() -> str:
+    """The short hash of the checkout this bench runs in."""
     from launcher import REPO_ROOT
 
-    commit = os.popen(f"git -C {REPO_ROOT} rev-parse --short HEAD").read().strip()
+    return os.popen(f"git -C {REPO_ROOT} rev-parse --short HEAD").read().strip()
+
+
+def commits_of(rows: list[dict]) -> str:
+    """Which commits the rows ran at, with how many each: a file filled over several sittings says so."""
+    counts: dict[str, int] = {}
+    for row in rows:
+        counts[row.get("commit", "?")] = counts.get(row.get("commit", "?"), 0) + 1
+    if len(counts) == 1:
+        return next(iter(counts))
+    return ", ".join(f"{commit} ({n})" for commit, n in counts.items())
+
+
+def write_results(out: Path, rows: list[dict], args: argparse.Namespace, complete: bool) -> None:
     data = {
-        "commit": commit,
+        "commit": commits_of(rows),
         "complete": complete,
         "seeds": sorted({r["seed"] for r in rows}),
         "features": list(FEATURES),
@@ -385,11 +399,14 @@ def main() -> int:
     from launcher import run_with_deadline
 
     out = args.out or (RESULTS.with_name("manipulation_map_shifted.json") if args.map_shifted else RESULTS)
-    rows = json.loads(out.read_text())["rows"] if out.exists() else []
+    earlier = json.loads(out.read_text()) if out.exists() else {"rows": [], "commit": "?"}
+    rows, old_commit = earlier["rows"], earlier["commit"]
+    for row in rows:
+        row.setdefault("commit", old_commit)
     done = {r["key"] for r in rows}
     todo = [p for p in interleaved(chosen_placements(args.first_seed, args.placements)) if p.key not in done]
     print(f"[manipulation] {len(todo)} placements to run, {len(done)} already in {out}", flush=True)
-    runs = Path(tempfile.mkdtemp(prefix="erazem-manipulation-"))
+    runs, commit = Path(tempfile.mkdtemp(prefix="erazem-manipulation-")), current_commit()
     for n, placement in enumerate(todo, 1):
         run_dir = runs / placement.key.replace(":", "_")
         run_dir.mkdir(parents=True, exist_ok=True)
@@ -402,6 +419,7 @@ def main() -> int:
             why = f"the run gave no result{run.killed_note()}: {run.last_words()}"
             row = {**asdict(placement), "key": placement.key, "success": False, "attempts": 0, "reason": why}
         row["run_dir"] = str(run_dir)
+        row["commit"] = commit
         rows.append(row)
         write_results(out, rows, args, complete=False)
         verdict = "OK" if row.get("success") else "FAILED"
