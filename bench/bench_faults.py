@@ -60,6 +60,7 @@ class Fault:
     name: str
     launch: dict = field(default_factory=dict)
     drivers: str = ""  # a key of make_drivers
+    in_default: bool = True  # run when no --faults are named (False: only by name, as in a sweep)
 
 
 FAULTS = [
@@ -88,6 +89,9 @@ FAULTS = [
         },
         drivers="kidnap",
     ),
+    # issue 39's audio missions: people speak (espeak-ng at 20 dB over room noise), the robot's
+    # listener recognises them, 30 % of answers mumbled; by name only (bench/sweep.py --faults)
+    Fault("audio_mumbling_30", {"speech": "audio", "mumble_probability": 0.3}, in_default=False),
 ]
 RING_NUDGE_M = 0.25  # ring_nudged: four times the hook's reach (6 cm)
 KIDNAP_TURN_PER_SEED = 3 * math.pi / 8  # each seed's kidnap first tries another direction
@@ -304,7 +308,10 @@ def main() -> int:
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
     parser.add_argument(
-        "--faults", nargs="+", default=[f.name for f in FAULTS], help="fault names (default all)"
+        "--faults",
+        nargs="+",
+        default=[f.name for f in FAULTS if f.in_default],
+        help="fault names (default all but those run by name only)",
     )
     parser.add_argument("--worlds", nargs="+", default=WORLDS, help="world names or paths")
     parser.add_argument("--runs", type=int, default=5, help="missions per fault and world")

@@ -268,6 +268,23 @@ def launch_overrides(pairs: list[str]) -> dict[str, str]:
     return overrides
 
 
+def mission_launch_args(args: argparse.Namespace) -> dict:
+    """final_task.launch arguments from the command line's options, then its `--launch-arg`s: an
+    override replaces the option's value (a sweep's fault `speech:=audio` over `--speech text`)."""
+    options = {
+        "gui": args.gui,
+        "real_time_factor": args.real_time_factor,
+        "mumble_probability": args.mumble,
+        "seed": args.seed,
+        "camera_width": args.camera_width,
+        "camera_height": args.camera_height,
+        "time_limit_s": args.time_limit,
+        "speech": args.speech,
+        "speech_snr_db": args.speech_snr,
+    }
+    return {**options, **launch_overrides(args.launch_arg)}
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
@@ -351,20 +368,7 @@ def main() -> int:
     signal.signal(signal.SIGTERM, on_sigint)
     launch = master.roslaunch(
         "launch/final_task.launch",
-        **final_task_args(
-            world,
-            out,
-            gui=args.gui,
-            real_time_factor=args.real_time_factor,
-            mumble_probability=args.mumble,
-            seed=args.seed,
-            camera_width=args.camera_width,
-            camera_height=args.camera_height,
-            time_limit_s=args.time_limit,
-            speech=args.speech,
-            speech_snr_db=args.speech_snr,
-            **launch_overrides(args.launch_arg),
-        ),
+        **final_task_args(world, out, **mission_launch_args(args)),
     )
     bag = master.run_node(["rosbag", "record", "-O", str(out / "run.bag"), *BAG_TOPICS], "rosbag")
     import rospy

@@ -78,3 +78,24 @@ def test_a_runs_bag_gives_the_same_localisation_figures_as_its_summary(tmp_path)
         pass
     with pytest.raises(ValueError, match="no /amcl_pose or no /sim/ground_truth"):
         from_bag.error_figures(tmp_path / "empty.bag")
+
+
+def test_a_launch_arg_replaces_the_option_it_names_instead_of_colliding_with_it():
+    """A sweep's fault passes speech:=audio and mumble_probability:=0.3 as --launch-arg; both are
+    also options of their own (--speech, --mumble), given twice to roslaunch before."""
+    tool = load_tool()
+    args = tool.argparse.Namespace(
+        gui=False,
+        real_time_factor=0.0,
+        mumble=0.0,
+        seed=3,
+        camera_width=640,
+        camera_height=480,
+        time_limit=900.0,
+        speech="text",
+        speech_snr=20.0,
+        launch_arg=["speech:=audio", "mumble_probability:=0.3"],
+    )
+    launch = tool.mission_launch_args(args)
+    assert launch["speech"] == "audio" and launch["mumble_probability"] == "0.3"
+    assert launch["seed"] == 3 and launch["speech_snr_db"] == 20.0

@@ -53,6 +53,8 @@ def test_faults_are_bench_faults_with_their_launch_arguments_or_drivers():
     assert faults["none"] == ((), False)
     assert faults["depth_noise_x3"] == ((("depth_noise_scale", "3.0"),), False)
     assert faults["kidnap"] == ((), True)  # an event fault: bench_faults.py --one runs its drivers
+    # spoken answers, 30 % mumbled: launch arguments that replace run_final_task's own options
+    assert faults["audio_mumbling_30"] == ((("speech", "audio"), ("mumble_probability", "0.3")), False)
 
 
 def test_a_bench_faults_mission_gives_its_row_or_says_why_not():
