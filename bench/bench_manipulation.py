@@ -19,7 +19,9 @@ retry the brain makes (misses measured again, stands elsewhere). The run ends at
 leaves the approaching state), when the brain gives up, or at the time limit.
 
 Prints, per kind of placement, the success rate (first try, within two), the time from trusting
-the object to the event per attempt, misses, collisions and the reason of every failure; writes
+the object to the event per attempt, misses, collisions, how many arm attempts had the object
+measured again by sight from the approach point (the brain's "measured again from here"; the
+rest "seen too few times": the trusted estimate stood) and the reason of every failure; writes
 bench/results/manipulation.json (rows appended after each placement; a rerun skips those done).
 
     python3 bench/bench_manipulation.py                         # 200 placements
@@ -281,6 +283,13 @@ def run_one(placement: Placement, out: Path, launch_extra: dict) -> dict:
         rospy.signal_shutdown("placement over")
     finally:
         master.stop()
+    result["by_sight"] = by_sight_of(
+        [
+            line
+            for log in sorted((out / "ros_logs").rglob("brain*.log"))
+            for line in log.read_text(errors="replace").splitlines()
+        ]
+    )
     if result.get("success"):
         result["reason"] = ""
         return result
@@ -299,6 +308,19 @@ def run_one(placement: Placement, out: Path, launch_extra: dict) -> dict:
         if "failed" in line or "no safe place" in line or "no place" in line
     ][-6:]
     return result
+
+
+def by_sight_of(brain_lines: list[str]) -> list[str]:
+    """Per arm attempt, whether the brain measured the object again by sight from its approach
+    point ("measured", the fresh place the arm point came from) or saw it too few times there
+    ("not seen": the trusted estimate stood), from the brain's log lines in order."""
+    found = []
+    for line in brain_lines:
+        if " measured again from here: " in line:
+            found.append("measured")
+        elif " times from here, fewer than " in line:
+            found.append("not seen")
+    return found
 
 
 def summary(rows: list[dict]) -> list[dict]:
@@ -325,6 +347,10 @@ def summary(rows: list[dict]) -> list[dict]:
                 "s_per_attempt": round(statistics.median(per_attempt), 1) if per_attempt else None,
                 "misses": sum(max(0, r.get("attempts", 0) - (1 if r.get("success") else 0)) for r in group),
                 "collisions": sum(len(r.get("collisions", [])) for r in group),
+                "by_sight": [
+                    sum(r.get("by_sight", []).count("measured") for r in group),
+                    sum(len(r.get("by_sight", [])) for r in group),
+                ],
                 "gap_m": [min(r["gap_m"] for r in group), max(r["gap_m"] for r in group)],
             }
         )
@@ -333,13 +359,14 @@ def summary(rows: list[dict]) -> list[dict]:
 
 def print_table(table: list[dict], rows: list[dict]) -> None:
     print(
-        f"{'task':5} {'place':10} {'n':>4} {'1st try':>8} {'in two':>7} {'success':>8} {'s/try':>6} {'misses':>6} {'hits':>5}"
+        f"{'task':5} {'place':10} {'n':>4} {'1st try':>8} {'in two':>7} {'success':>8} {'s/try':>6} {'misses':>6} {'hits':>5} {'by sight':>9}"
     )
     for t in table:
         per = f"{t['s_per_attempt']:.1f}" if t["s_per_attempt"] is not None else "-"
+        sight = "{}/{}".format(*t.get("by_sight", ("-", "-")))
         print(
             f"{t['task']:5} {t['place']:10} {t['n']:4d} {t['first_try']:8.3f} {t['within_two']:7.3f} "
-            f"{t['success']:8.3f} {per:>6} {t['misses']:6d} {t['collisions']:5d}"
+            f"{t['success']:8.3f} {per:>6} {t['misses']:6d} {t['collisions']:5d} {sight:>9}"
         )
     for row in rows:
         if not row.get("success"):

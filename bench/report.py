@@ -462,12 +462,18 @@ def manipulation_row(bench: dict, label: str, name: str) -> Row:
     within_two = sum(t["within_two"] * t["n"] for t in whole) / n
     tries = [t["s_per_attempt"] for t in whole if t["s_per_attempt"] is not None]
     done = "" if bench["complete"] else " (incomplete)"
+    sight = [
+        f"{ {'toss': 'tosses', 'pick': 'picks'}[t['task']] } {t['by_sight'][0]} of {t['by_sight'][1]}"
+        for t in whole
+        if t.get("by_sight") and t["by_sight"][1]
+    ]
     return Row(
         "arm",
         f"tosses and picks at hard placements{label}: within two tries; per kind; misses; collisions;"
-        " sim s per try",
+        " sim s per try" + ("; arm attempts with the object measured again by sight" if sight else ""),
         f"{within_two:.3f} of {n}{done}; {kinds}; {sum(t['misses'] for t in whole)};"
-        f" {sum(t['collisions'] for t in whole)}; {span(tries, 0)}",
+        f" {sum(t['collisions'] for t in whole)}; {span(tries, 0)}"
+        + (f"; {', '.join(sight)}" if sight else ""),
         "`python3 bench/bench_manipulation.py" + (" --map-shifted`" if label else "`"),
         f"generated seeds {bench['seeds'][0]}–{bench['seeds'][-1]}, hard cases forced, at {bench['commit']};"
         f" `{name}`",

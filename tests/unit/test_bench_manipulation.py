@@ -16,3 +16,34 @@ def test_rows_run_at_two_commits_are_counted_per_commit():
 
 def test_rows_run_at_one_commit_name_it_alone():
     assert bench_manipulation.commits_of([{"commit": "83bd127"}, {"commit": "83bd127"}]) == "83bd127"
+
+
+def test_each_arm_attempt_says_whether_the_object_was_measured_again_by_sight():
+    lines = [
+        "[rosout][INFO] brain: ring black ring-5: seen 5 times within 0.30 m of (-1.85, 2.26)",
+        "[rosout][INFO] brain: ring black ring-5: seen 0 times from here, fewer than 3: the trusted"
+        " estimate stands",
+        "[rosout][INFO] brain: ring black ring-5 measured again from here: (-1.857, 2.274) from 6"
+        " sightings, 1.4 cm from the trusted (-1.857, 2.260)",
+    ]
+    assert bench_manipulation.by_sight_of(lines) == ["not seen", "measured"]
+    rows = [
+        {
+            "task": "pick",
+            "place": "corner",
+            "gap_m": 0.1,
+            "success": True,
+            "attempts": 2,
+            "by_sight": ["not seen", "measured"],
+        },
+        {
+            "task": "pick",
+            "place": "corner",
+            "gap_m": 0.2,
+            "success": True,
+            "attempts": 1,
+            "by_sight": ["measured"],
+        },
+    ]
+    corner = next(t for t in bench_manipulation.summary(rows) if t["place"] == "corner")
+    assert corner["by_sight"] == [2, 3]

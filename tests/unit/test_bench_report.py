@@ -34,3 +34,18 @@ def test_world_lists_are_short():
 def test_a_readme_without_the_markers_is_refused():
     with pytest.raises(ValueError, match="markers"):
         report.with_table("# no table here\n", report.all_rows())
+
+
+def test_the_arm_row_counts_the_attempts_measured_again_by_sight_when_the_rows_say():
+    def kind(task: str, place: str, n: int, by_sight: list[int] | None) -> dict:
+        row = {"task": task, "place": place, "n": n, "success": 1.0, "within_two": 1.0}
+        row.update(s_per_attempt=10.0, misses=0, collisions=0)
+        return row | ({"by_sight": by_sight} if by_sight else {})
+
+    bench = {"complete": False, "seeds": [6000, 6003], "commit": "abc1234"}
+    bench["summary"] = [kind("pick", "all", 3, [1, 4]), kind("pick", "corner", 3, [1, 4])]
+    bench["summary"] += [kind("toss", "all", 2, [2, 2]), kind("toss", "open", 2, [2, 2])]
+    row = report.manipulation_row(bench, "", "manipulation.json")
+    assert row.value.endswith("tosses 2 of 2, picks 1 of 4") and "by sight" in row.figure
+    older = {**bench, "summary": [kind("pick", "all", 3, None), kind("pick", "corner", 3, None)]}
+    assert "by sight" not in report.manipulation_row(older, "", "manipulation.json").figure
