@@ -78,6 +78,9 @@ class FakeBody:
     tried_given: list[tuple] = field(default_factory=list)  # stands the arm points were told to avoid
     seen_here: dict[str, tuple[float, float]] = field(default_factory=dict)  # id -> where fresh sightings
     # from its approach point place it (others: too few sightings, the trusted estimate stands)
+    seen_at_view: dict[str, tuple[float, float]] = field(default_factory=dict)  # id -> where sightings
+    # standing at its viewing point place it (a ring above the view from its approach point)
+    sighted_at: dict[str, float] = field(default_factory=dict)  # id -> when a look from afar saw it
     refused_once: set[str] = field(default_factory=set)  # fine approach labels refused the first time
     ends_at: dict[str, tuple] = field(default_factory=dict)  # approach label -> where the planner stops
     fine_targets: list[tuple] = field(default_factory=list)  # (label, pose) of every fine approach
@@ -123,12 +126,18 @@ class FakeBody:
             and (obj.id not in self.seen_only_from_afar or from_afar)
             and (obj.id not in self.seen_only_from_there or from_there)
         )
+        if seen and (from_afar or from_there):
+            self.sighted_at[obj.id] = self.time  # its sightings there count for a later measurement
         return TaskResult(seen, "not seen from its approach point")
 
     def measure(self, obj, since):
-        if obj.id in self.seen_here:
+        at_view = self.pose == (obj.x - 1.4, obj.y, 0.0)  # the view point
+        where = (self.seen_at_view if at_view else self.seen_here).get(obj.id)
+        if where is None and self.sighted_at.get(obj.id, -math.inf) >= since:
+            where = (obj.x, obj.y)  # seen from afar since: those sightings place it where it was trusted
+        if where is not None:
             self.calls.append(("measure", obj.id))
-            return TaskResult(True, value=self.seen_here[obj.id])
+            return TaskResult(True, value=where)
         return TaskResult(False, "seen 0 times from here, fewer than 3: the trusted estimate stands")
 
     def forget(self, obj):
@@ -432,6 +441,7 @@ def test_approaching_cylinder_tosses_or_fails_with_a_reason(failing):
     body = story_body(failing=failing)
     body.memory.favourite_colours["woman_2"] = "red"
     body.memory.update(thing("cylinder", "red", 0.3, -1.8))
+    body.seen_here = {"cylinder_red": (0.3, -1.8)}  # a well is in view at its approach point
     mission = run_states(body, State.APPROACHING_CYLINDER, woman="woman_2")
     if failing:
         assert mission.state == State.FAILED and "red well" in mission.reason
@@ -441,6 +451,7 @@ def test_approaching_cylinder_tosses_or_fails_with_a_reason(failing):
         assert body.calls == [
             ("approach", "red well"),
             ("confirm", "cylinder_red"),
+            ("measure", "cylinder_red"),
             ("fine_approach", "red well (toss point)"),
             ("toss_coin", "red"),
             ("fine_approach", "back from the red well"),
@@ -704,6 +715,31 @@ def test_the_last_centimetres_are_by_sight_from_the_approach_point(by_sight):
     if by_sight:
         assert mission.state == State.APPROACHING_WOMAN_2 and body.memory.held_ring == "green", mission.reason
         assert ("measure", ring.id) in body.calls and len(picks) == 1
+    else:
+        assert mission.state == State.FINDING_RING and ("measure", ring.id) not in body.calls
+
+
+@pytest.mark.parametrize("from_view", [True, False])
+def test_a_ring_above_the_view_from_its_approach_point_is_measured_from_its_viewing_point(from_view):
+    """A ring 0.8 m up is out of the Kinect's view at its approach point: seen there 0 times, it
+    is measured standing at its viewing point, and the robot comes back to its approach point
+    before the fine approach; without that the trusted estimate (where the hook misses) stands."""
+    body = story_body(reveal=[])
+    body.memory.favourite_colours["woman_3"] = "green"
+    ring = thing("ring", "green", 1.0, 2.45)
+    body.memory.update(ring)
+    body.missed = {(1.0, 2.45)}
+    body.seen_at_view = {ring.id: (1.02, 2.41)}
+    config = MissionConfig(measure_from_view=from_view)
+    mission = Mission(body, config, state=State.APPROACHING_RING)
+    mission.woman, mission.deadline = "woman_3", 10_000.0
+    mission.step()
+    picks = [c for c in body.calls if c[0] == "pick_ring"]
+    if from_view:
+        assert mission.state == State.APPROACHING_WOMAN_2 and len(picks) == 1, mission.reason
+        drives = [c[1] for c in body.calls if c[0] == "approach"]
+        assert drives == ["green ring", "a view of the green ring to measure it", "green ring"]
+        assert body.fine_targets[0] == ("green ring (pick-up point)", (1.02, 2.41 - 0.35, 0.0))
     else:
         assert mission.state == State.FINDING_RING and ("measure", ring.id) not in body.calls
 

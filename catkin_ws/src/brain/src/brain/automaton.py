@@ -139,6 +139,8 @@ class MissionConfig:
     measure_by_sight: bool = True  # measure a well or ring again from its approach point before the arm
     measure_lookback_s: float = 4.0  # sim s before arriving whose sightings count too (a ring 0.8 m up
     # leaves the camera's view in the last half metre)
+    measure_from_view: bool = True  # seen too few times from the approach point: measure it from its
+    # viewing point and come back (a ring 0.8 m up is out of the Kinect's view nearer than 1.4 m)
     max_unanswered: int = 2  # conversations a woman may leave unanswered before she is never asked again
     unknown_colours: tuple[str, ...] = ("", "unknown")  # colour labels that say nothing yet
     unknown_faces: tuple[str, ...] = ("", "unknown")  # face labels that say nothing yet
@@ -349,8 +351,10 @@ class Mission:
 
         The last centimetres are by sight: standing at the approach point, the object's fresh
         sightings place it in the frame the fine approach is about to drive in, and `point_for`
-        gives the arm point for that place (the trusted estimate's, `arm_point`, when too few
-        sightings come or no point fits there).
+        gives the arm point for that place. Too few sightings there (a ring above the view), it
+        is measured from its viewing point and the robot comes back (`measure_from_view`); the
+        trusted estimate's arm point, `arm_point`, stands when that sees too few too or no point
+        fits the fresh place.
 
         The first step that fails ends it and its result is returned (the caller says why);
         a target found gone fails with value "moved" and is counted in `moved`: after
@@ -373,6 +377,9 @@ class Mission:
 
         def measure_by_sight() -> TaskResult:
             seen = self.body.measure(target, by_sight["arrived"] - self.config.measure_lookback_s)
+            if not seen.success and self.config.measure_from_view:
+                seen = self._measure_from_view(target, label)
+                by_sight["stood"] = self._step_back_pose(target.approach, self.body.robot_pose())
             if seen.success and point_for is not None:
                 seen_target = replace(target, x=seen.value[0], y=seen.value[1])
                 point = point_for(seen_target)
@@ -443,6 +450,26 @@ class Mission:
             return TaskResult(True, f"{seen.reason}; no point sees it, the estimate stands")
         self._forget(target)
         return TaskResult(False, seen.reason, value="moved")
+
+    def _measure_from_view(self, target: TrustedObject, label: str) -> TaskResult:
+        """Measure `target` standing at its viewing point, then come back to its approach point.
+
+        For an object its approach point saw too few times: a ring 0.8 m up leaves the Kinect's
+        view 1.4 m out, so on an approach that turned at the end the camera never saw it in its
+        last seconds (8 of 13 ring picks of the sweep's last runs; every well was measured).
+        Fails, and the trusted estimate stands, when there is no viewing point, the drive there
+        fails or the camera sees it too few times there; the robot comes back either way."""
+        view = self.body.view_point(target)
+        if not view.success:
+            return TaskResult(False, f"no viewing point to measure it from: {view.reason}")
+        if not self.body.approach(view.value, f"a view of the {label} to measure it").success:
+            seen = TaskResult(False, f"could not reach a view of the {label}")
+        else:
+            seen = self.body.measure(target, self.body.now())
+        back = self.body.approach(target.approach, label)
+        if not back.success:
+            return TaskResult(False, f"could not get back to the {label}: {back.reason}")
+        return seen
 
     def _look_from(self, view: Pose2D, target: TrustedObject, since: float, label: str) -> TaskResult:
         """Drive to `view` and look for `target` there (fails when the drive does)."""
