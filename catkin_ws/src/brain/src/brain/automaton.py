@@ -464,8 +464,9 @@ class Mission:
             return TaskResult(False, f"no viewing point to measure it from: {view.reason}")
         if not self.body.approach(view.value, f"a view of the {label} to measure it").success:
             seen = TaskResult(False, f"could not reach a view of the {label}")
-        else:
-            seen = self.body.measure(target, self.body.now())
+        else:  # its last seconds count, as at the approach point: standing, the ring detector
+            # processes one frame a second (its view gate); turning to face it, every frame
+            seen = self.body.measure(target, self.body.now() - self.config.measure_lookback_s)
         back = self.body.approach(target.approach, label)
         if not back.success:
             return TaskResult(False, f"could not get back to the {label}: {back.reason}")
