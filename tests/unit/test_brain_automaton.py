@@ -730,7 +730,7 @@ def test_a_ring_above_the_view_from_its_approach_point_is_measured_from_its_view
     body.memory.update(ring)
     body.missed = {(1.0, 2.45)}
     body.seen_at_view = {ring.id: (1.02, 2.41)}
-    config = MissionConfig(measure_from_view=from_view)
+    config = MissionConfig(measure_from_view=("ring",) if from_view else ())
     mission = Mission(body, config, state=State.APPROACHING_RING)
     mission.woman, mission.deadline = "woman_3", 10_000.0
     mission.step()
@@ -742,6 +742,20 @@ def test_a_ring_above_the_view_from_its_approach_point_is_measured_from_its_view
         assert body.fine_targets[0] == ("green ring (pick-up point)", (1.02, 2.41 - 0.35, 0.0))
     else:
         assert mission.state == State.FINDING_RING and ("measure", ring.id) not in body.calls
+
+
+def test_a_well_seen_too_few_times_from_its_approach_point_is_tossed_at_without_the_detour():
+    """Wells are measured from their approach points 13 times in 13, and a fresh place is no
+    better than the trusted one there: the detour to the viewing point is for rings only."""
+    body = story_body(reveal=[])
+    body.memory.favourite_colours["woman_2"] = "red"
+    well = thing("cylinder", "red", 0.3, -1.8)
+    body.memory.update(well)
+    body.seen_at_view = {well.id: (0.32, -1.8)}
+    mission = run_states(body, State.APPROACHING_CYLINDER, woman="woman_2")
+    assert mission.state == State.FINDING_RING and body.memory.coin_tossed_for == "red"
+    assert [c[1] for c in body.calls if c[0] == "approach"] == ["red well"]
+    assert body.fine_targets[0] == ("red well (toss point)", (0.3 - 0.35, -1.8, 0.0))
 
 
 def test_an_object_that_never_leaves_room_for_the_arm_fails_after_max_moved_looks():

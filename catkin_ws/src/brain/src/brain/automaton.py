@@ -139,8 +139,8 @@ class MissionConfig:
     measure_by_sight: bool = True  # measure a well or ring again from its approach point before the arm
     measure_lookback_s: float = 4.0  # sim s before arriving whose sightings count too (a ring 0.8 m up
     # leaves the camera's view in the last half metre)
-    measure_from_view: bool = True  # seen too few times from the approach point: measure it from its
-    # viewing point and come back (a ring 0.8 m up is out of the Kinect's view nearer than 1.4 m)
+    measure_from_view: tuple[str, ...] = ("ring",)  # kinds that, seen too few times from the approach
+    # point, are measured from their viewing point (a ring 0.8 m up is out of view nearer than 1.4 m)
     max_unanswered: int = 2  # conversations a woman may leave unanswered before she is never asked again
     unknown_colours: tuple[str, ...] = ("", "unknown")  # colour labels that say nothing yet
     unknown_faces: tuple[str, ...] = ("", "unknown")  # face labels that say nothing yet
@@ -352,7 +352,8 @@ class Mission:
         The last centimetres are by sight: standing at the approach point, the object's fresh
         sightings place it in the frame the fine approach is about to drive in, and `point_for`
         gives the arm point for that place. Too few sightings there (a ring above the view), it
-        is measured from its viewing point and the robot comes back (`measure_from_view`); the
+        is measured from its viewing point and the robot comes back (the kinds in
+        `measure_from_view`); the
         trusted estimate's arm point, `arm_point`, stands when that sees too few too or no point
         fits the fresh place.
 
@@ -377,7 +378,7 @@ class Mission:
 
         def measure_by_sight() -> TaskResult:
             seen = self.body.measure(target, by_sight["arrived"] - self.config.measure_lookback_s)
-            if not seen.success and self.config.measure_from_view:
+            if not seen.success and target.type in self.config.measure_from_view:
                 seen = self._measure_from_view(target, label)
                 by_sight["stood"] = self._step_back_pose(target.approach, self.body.robot_pose())
             if seen.success and point_for is not None:
