@@ -3,8 +3,10 @@
 
 Before the arm, the brain measures a well or ring again from its approach point (or its
 viewing point) and logs "measured again from here: (x, y) ... trusted (tx, ty)", or that it saw
-it too few times ("seen N times from here"). For every such line in the given run folders (a
-sweep's or bench_manipulation's: each holds the world file, `run.bag` and ROS logs), this
+it too few times ("seen N times from here"); a ring seen too few times there is measured at its
+viewing point ("measuring the ... from its viewing point" comes first: that look is the
+attempt's). For every such attempt in the given run folders (a sweep's or
+bench_manipulation's: each holds the world file, `run.bag` and ROS logs), this
 compares both places with the truth (benchmarks may read the world file) as the arm meets
 them: the robot places the object relative to itself, so the localiser's error 5 s later (at
 the arm, /amcl_pose against /sim/ground_truth) is taken out. Prints one line per measurement,
@@ -33,6 +35,7 @@ MEASURED = re.compile(
     r"^(?P<t>\d+\.\d+) .*brain: (?P<kind>ring|cylinder) (?P<colour>\w+) \S+ measured again from here: "
     r"\((?P<x>[-\d.]+), (?P<y>[-\d.]+)\).*trusted \((?P<tx>[-\d.]+), (?P<ty>[-\d.]+)\)"
 )
+VIEW = re.compile(r"^\d+\.\d+ .*brain: measuring the .* from its viewing point")
 NOT_SEEN = re.compile(
     r"^(?P<t>\d+\.\d+) .*brain: (?P<kind>ring|cylinder) (?P<colour>\w+) \S+: seen \d+ times from here"
 )
@@ -87,9 +90,12 @@ def measurements(folder: Path) -> list[dict]:
 
         with rosbag.Bag(str(bag_path)) as bag:
             estimate, true_pose = pose_series(bag, "/amcl_pose"), pose_series(bag, "/sim/ground_truth")
-    found = []
+    found, at_view = [], False
     for line in rosout.read_text(errors="replace").splitlines():
         row = {"run": folder.name}
+        if VIEW.match(line):
+            at_view = True  # the attempt's look from its approach point saw too few; its view's follows
+            continue
         if m := MEASURED.match(line):
             row |= {"kind": m["kind"], "measured": True}
             if estimate and true_pose:
@@ -102,7 +108,12 @@ def measurements(folder: Path) -> list[dict]:
             row |= {"kind": m["kind"], "measured": False}
         else:
             continue
-        found.append(row)
+        if at_view and found:
+            row["at_view"] = True
+            found[-1] = row
+        else:
+            found.append(row)
+        at_view = False
     return found
 
 

@@ -312,14 +312,26 @@ def run_one(placement: Placement, out: Path, launch_extra: dict) -> dict:
 
 def by_sight_of(brain_lines: list[str]) -> list[str]:
     """Per arm attempt, whether the brain measured the object again by sight from its approach
-    point ("measured", the fresh place the arm point came from) or saw it too few times there
-    ("not seen": the trusted estimate stood), from the brain's log lines in order."""
-    found = []
+    point ("measured", the fresh place the arm point came from), at its viewing point after
+    too few sightings there ("measured at its view"), or not at all ("not seen": the trusted
+    estimate stood), from the brain's log lines in order."""
+    found: list[str] = []
+    at_view = False
     for line in brain_lines:
+        if " from its viewing point" in line and "brain: measuring the " in line:
+            at_view = True  # the last "not seen" is this attempt's first look; its view's comes next
+            continue
         if " measured again from here: " in line:
-            found.append("measured")
+            result = "measured at its view" if at_view else "measured"
         elif " times from here, fewer than " in line:
-            found.append("not seen")
+            result = "not seen"
+        else:
+            continue
+        if at_view and found:
+            found[-1] = result
+        else:
+            found.append(result)
+        at_view = False
     return found
 
 
@@ -348,7 +360,7 @@ def summary(rows: list[dict]) -> list[dict]:
                 "misses": sum(max(0, r.get("attempts", 0) - (1 if r.get("success") else 0)) for r in group),
                 "collisions": sum(len(r.get("collisions", [])) for r in group),
                 "by_sight": [
-                    sum(r.get("by_sight", []).count("measured") for r in group),
+                    sum(sum(seen != "not seen" for seen in r.get("by_sight", [])) for r in group),
                     sum(len(r.get("by_sight", [])) for r in group),
                 ],
                 "gap_m": [min(r["gap_m"] for r in group), max(r["gap_m"] for r in group)],

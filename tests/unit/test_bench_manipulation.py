@@ -26,7 +26,13 @@ def test_each_arm_attempt_says_whether_the_object_was_measured_again_by_sight():
         "[rosout][INFO] brain: ring black ring-5 measured again from here: (-1.857, 2.274) from 6"
         " sightings, 1.4 cm from the trusted (-1.857, 2.260)",
     ]
-    assert bench_manipulation.by_sight_of(lines) == ["not seen", "measured"]
+    assert bench_manipulation.by_sight_of(lines) == ["not seen", "measured"]  # two attempts
+    at_view = [
+        lines[1],
+        "[rosout][INFO] brain: measuring the black ring ring-5 from its viewing point",
+        lines[2],
+    ]
+    assert bench_manipulation.by_sight_of(at_view) == ["measured at its view"]  # one attempt
     rows = [
         {
             "task": "pick",
@@ -42,8 +48,8 @@ def test_each_arm_attempt_says_whether_the_object_was_measured_again_by_sight():
             "gap_m": 0.2,
             "success": True,
             "attempts": 1,
-            "by_sight": ["measured"],
+            "by_sight": ["measured at its view"],
         },
     ]
     corner = next(t for t in bench_manipulation.summary(rows) if t["place"] == "corner")
-    assert corner["by_sight"] == [2, 3]
+    assert corner["by_sight"] == [2, 3]  # attempts measured either way, of all attempts

@@ -463,6 +463,7 @@ class Mission:
         view = self.body.view_point(target)
         if not view.success:
             return TaskResult(False, f"no viewing point to measure it from: {view.reason}")
+        self.body.log(f"brain: measuring the {label} {target.id} from its viewing point")
         if not self.body.approach(view.value, f"a view of the {label} to measure it").success:
             seen = TaskResult(False, f"could not reach a view of the {label}")
         else:  # its last seconds count, as at the approach point: standing, the ring detector
