@@ -697,21 +697,30 @@ def test_a_ring_the_hook_always_misses_fails_the_mission_after_max_missed_looks(
     assert [c[1] for c in body.calls if c[0] == "pick_ring"] == ["green"] * 3
 
 
-@pytest.mark.parametrize("by_sight", [True, False])
-def test_the_last_centimetres_are_by_sight_from_the_approach_point(by_sight):
-    """A ring trusted where the hook misses (the estimate mixes other poses' localiser errors) is
-    picked at the first try when the sightings from its approach point place it right; without
-    the fresh measurement it is missed and measured again from afar."""
+def pick_a_ring_trusted_where_the_hook_misses(config: MissionConfig, fresh_in: str) -> tuple:
+    """woman_3's green ring, trusted 4 cm off where the hook would catch it, and one step of
+    APPROACHING_RING with `config`; the camera places it right from where `fresh_in` says
+    (FakeBody's seen_here: its approach point, seen_at_view: its viewing point). The body, the
+    ring, the mission and its picks."""
     body = story_body(reveal=[])
     body.memory.favourite_colours["woman_3"] = "green"
     ring = thing("ring", "green", 1.0, 2.45)
     body.memory.update(ring)
     body.missed = {(1.0, 2.45)}
-    body.seen_here = {ring.id: (1.02, 2.41)}
-    mission = Mission(body, MissionConfig(measure_by_sight=by_sight), state=State.APPROACHING_RING)
+    setattr(body, fresh_in, {ring.id: (1.02, 2.41)})
+    mission = Mission(body, config, state=State.APPROACHING_RING)
     mission.woman, mission.deadline = "woman_3", 10_000.0
     mission.step()
-    picks = [c for c in body.calls if c[0] == "pick_ring"]
+    return body, ring, mission, [c for c in body.calls if c[0] == "pick_ring"]
+
+
+@pytest.mark.parametrize("by_sight", [True, False])
+def test_the_last_centimetres_are_by_sight_from_the_approach_point(by_sight):
+    """A ring trusted where the hook misses (the estimate mixes other poses' localiser errors) is
+    picked at the first try when the sightings from its approach point place it right; without
+    the fresh measurement it is missed and measured again from afar."""
+    config = MissionConfig(measure_by_sight=by_sight)
+    body, ring, mission, picks = pick_a_ring_trusted_where_the_hook_misses(config, "seen_here")
     if by_sight:
         assert mission.state == State.APPROACHING_WOMAN_2 and body.memory.held_ring == "green", mission.reason
         assert ("measure", ring.id) in body.calls and len(picks) == 1
@@ -724,17 +733,8 @@ def test_a_ring_above_the_view_from_its_approach_point_is_measured_from_its_view
     """A ring 0.8 m up is out of the Kinect's view at its approach point: seen there 0 times, it
     is measured standing at its viewing point, and the robot comes back to its approach point
     before the fine approach; without that the trusted estimate (where the hook misses) stands."""
-    body = story_body(reveal=[])
-    body.memory.favourite_colours["woman_3"] = "green"
-    ring = thing("ring", "green", 1.0, 2.45)
-    body.memory.update(ring)
-    body.missed = {(1.0, 2.45)}
-    body.seen_at_view = {ring.id: (1.02, 2.41)}
     config = MissionConfig(measure_from_view=("ring",) if from_view else ())
-    mission = Mission(body, config, state=State.APPROACHING_RING)
-    mission.woman, mission.deadline = "woman_3", 10_000.0
-    mission.step()
-    picks = [c for c in body.calls if c[0] == "pick_ring"]
+    body, ring, mission, picks = pick_a_ring_trusted_where_the_hook_misses(config, "seen_at_view")
     if from_view:
         assert mission.state == State.APPROACHING_WOMAN_2 and len(picks) == 1, mission.reason
         drives = [c[1] for c in body.calls if c[0] == "approach"]
