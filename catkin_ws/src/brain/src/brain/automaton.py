@@ -351,11 +351,10 @@ class Mission:
 
         The last centimetres are by sight: standing at the approach point, the object's fresh
         sightings place it in the frame the fine approach is about to drive in, and `point_for`
-        gives the arm point for that place. Too few sightings there (a ring above the view), it
-        is measured from its viewing point and the robot comes back (the kinds in
-        `measure_from_view`); the
-        trusted estimate's arm point, `arm_point`, stands when that sees too few too or no point
-        fits the fresh place.
+        gives the arm point for that place. Too few sightings there (a ring above the view), an
+        object of the kinds in `measure_from_view` is measured from its viewing point and the
+        robot comes back; the trusted estimate's arm point, `arm_point`, stands when that sees
+        too few too or no point fits the fresh place.
 
         The first step that fails ends it and its result is returned (the caller says why);
         a target found gone fails with value "moved" and is counted in `moved`: after
