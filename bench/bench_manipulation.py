@@ -10,7 +10,8 @@ nearest obstacle.
 
 Each placement is one launch of final_task.launch (every node, the real localiser; 640 x 480,
 as fast as the CPU allows) in its own process and ROS master (`--one`): the world's robot start
-is moved to a free place `START_DISTANCES_M` from the object with a clear view of it, and the
+is moved to a free place `START_DISTANCES_M` from the object with a clear view of it (within
+`RING_VIEW_DEG` of a ring's hole axis where there is room, not edge-on), and the
 brain starts at FINDING_CYLINDER (FINDING_RING, after a coin was tossed) for a woman of that
 colour (`~start_from`, brain.progress.load_start). So the robot localises, trusts the object,
 chooses its stand, measures it again from the approach point and tosses or picks, with every
@@ -53,6 +54,7 @@ FIRST_SEED = 6000
 FEATURES = ("corner_objects", "wells_near_walls", "rings_before_blocks", "diagonal_walls")
 CORNER_M = 0.55  # obstacles within this of the object on two sides (60 deg apart or more): a corner
 START_DISTANCES_M = (1.2, 1.4, 1.0, 1.6)  # the robot starts this far from the object, first that fits
+RING_VIEW_DEG = 50.0  # a ring's start within this of its hole's axis comes first (bench_detectability)
 TIME_LIMIT_S = 240.0  # sim s the brain gets per placement
 WALL_LIMIT_S = 900.0  # wall s before a placement's launch is stopped
 MAP_SHIFTED = {"map_shift_x": 0.04, "map_shift_y": 0.03, "map_turn_deg": 1.0}  # bench_faults' map_shifted
@@ -142,20 +144,30 @@ def interleaved(placements: list[Placement]) -> list[Placement]:
     return [q[i] for i in range(max(map(len, queues), default=0)) for q in queues if i < len(q)]
 
 
-def start_near(world, grid, x: float, y: float) -> tuple[float, float, float] | None:
+def start_near(
+    world, grid, x: float, y: float, axis_yaw: float | None = None
+) -> tuple[float, float, float] | None:
     """A free start START_DISTANCES_M from (x, y), with 0.35 m of room and the wells clear,
-    whose line to the object is free but for its last 0.3 m, facing it; None if there is none."""
-    for distance in START_DISTANCES_M:
+    whose line to the object is free but for its last 0.3 m, facing it; None if there is none.
+
+    With a ring's `axis_yaw` (its hole's axis), starts within RING_VIEW_DEG of the axis come
+    first, nearest first: seen edge-on from elsewhere, the ring would have to be searched for
+    (gen_6002's yellow ring, from 90 deg off its axis, was not trusted in 240 s)."""
+    candidates = []
+    for rank, distance in enumerate(START_DISTANCES_M):
         for k in range(24):
             angle = k * math.pi / 12
-            px, py = x + distance * math.cos(angle), y + distance * math.sin(angle)
-            if not grid.has_room(px, py, 0.35):
-                continue
-            if any(math.hypot(px - c.x, py - c.y) < c.radius + 0.35 for c in world.cylinders):
-                continue
-            near = (distance - 0.3) / distance
-            if grid.segment_is_free(px, py, px + near * (x - px), py + near * (y - py)):
-                return px, py, math.atan2(y - py, x - px)
+            off = 0.0 if axis_yaw is None else abs(math.degrees(math.asin(math.sin(angle - axis_yaw))))
+            candidates.append((off > RING_VIEW_DEG, rank, k, distance, angle))
+    for *_, distance, angle in sorted(candidates):
+        px, py = x + distance * math.cos(angle), y + distance * math.sin(angle)
+        if not grid.has_room(px, py, 0.35):
+            continue
+        if any(math.hypot(px - c.x, py - c.y) < c.radius + 0.35 for c in world.cylinders):
+            continue
+        near = (distance - 0.3) / distance
+        if grid.segment_is_free(px, py, px + near * (x - px), py + near * (y - py)):
+            return px, py, math.atan2(y - py, x - px)
     return None
 
 
@@ -164,12 +176,14 @@ def prepare(placement: Placement, out: Path) -> tuple[Path, Path]:
     from erazem_world.generator import generate_world_data, write_world
     from erazem_world.loader import load_world
     from erazem_world.maps import world_occupancy
+    from pybullet_bridge.scene import ring_yaw
 
     data = generate_world_data(placement.seed, None, FEATURES)
     world_path = out / f"gen_{placement.seed}_{placement.task}_{placement.colour}.yaml"
     write_world(data, world_path)
     world = load_world(world_path)
-    start = start_near(world, world_occupancy(world), placement.x, placement.y)
+    axis = ring_yaw(world, placement.x, placement.y) if placement.task == "pick" else None  # its hole's axis
+    start = start_near(world, world_occupancy(world), placement.x, placement.y, axis)
     if start is None:
         raise RuntimeError(f"no free start with a view of {placement.key}")
     data["robot"] = {"x": round(start[0], 3), "y": round(start[1], 3), "yaw": round(start[2], 4)}

@@ -1,5 +1,6 @@
 """bench/bench_manipulation.py without the simulator: a results file filled over several sittings."""
 
+import math
 import sys
 from pathlib import Path
 
@@ -53,3 +54,19 @@ def test_each_arm_attempt_says_whether_the_object_was_measured_again_by_sight():
     ]
     corner = next(t for t in bench_manipulation.summary(rows) if t["place"] == "corner")
     assert corner["by_sight"] == [2, 3]  # attempts measured either way, of all attempts
+
+
+def test_a_ring_placement_starts_in_front_of_its_hole_not_edge_on(tmp_path):
+    """gen_6002's yellow ring hangs before a block; the first free start with a clear line was
+    90 deg off its hole's axis (seen edge-on: never trusted in 240 s). Now the start looks at
+    it within RING_VIEW_DEG of the axis."""
+    from erazem_world.loader import load_world
+    from pybullet_bridge.scene import ring_yaw
+
+    ring = next(p for p in bench_manipulation.placements_of(6002) if p.key == "gen_6002:pick:yellow")
+    world_path, _ = bench_manipulation.prepare(ring, tmp_path)
+    world = load_world(world_path)
+    axis = ring_yaw(world, ring.x, ring.y)
+    bearing = math.atan2(world.robot.y - ring.y, world.robot.x - ring.x)
+    assert abs(math.degrees(math.asin(math.sin(bearing - axis)))) <= bench_manipulation.RING_VIEW_DEG
+    assert 1.0 <= math.hypot(world.robot.x - ring.x, world.robot.y - ring.y) <= 1.6
