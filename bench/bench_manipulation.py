@@ -297,13 +297,12 @@ def run_one(placement: Placement, out: Path, launch_extra: dict) -> dict:
         rospy.signal_shutdown("placement over")
     finally:
         master.stop()
-    result["by_sight"] = by_sight_of(
-        [
-            line
-            for log in sorted((out / "ros_logs").rglob("brain*.log"))
-            for line in log.read_text(errors="replace").splitlines()
-        ]
-    )
+    brain_lines = [
+        line
+        for log in sorted((out / "ros_logs").rglob("brain*.log"))
+        for line in log.read_text(errors="replace").splitlines()
+    ]
+    result["by_sight"] = by_sight_of(brain_lines)
     if result.get("success"):
         result["reason"] = ""
         return result
@@ -316,10 +315,7 @@ def run_one(placement: Placement, out: Path, launch_extra: dict) -> dict:
             f"no {wanted} of the {placement.colour} by {result.get('sim_s')} sim s ({result['reason']})"
         )
     result["log"] = [  # the brain's lines on what failed: the arm, the stands
-        line
-        for log in (out / "ros_logs").rglob("brain*.log")
-        for line in log.read_text(errors="replace").splitlines()
-        if "failed" in line or "no safe place" in line or "no place" in line
+        line for line in brain_lines if "failed" in line or "no safe place" in line or "no place" in line
     ][-6:]
     return result
 
