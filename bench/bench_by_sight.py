@@ -31,14 +31,39 @@ import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
 ARM_DELAY_S = 5.0  # sim s from the measurement to the arm (the fine approach)
+# the brain's by-sight lines, in rosout.log (sim time first) and in its own log (no sim time)
 MEASURED = re.compile(
-    r"^(?P<t>\d+\.\d+) .*brain: (?P<kind>ring|cylinder) (?P<colour>\w+) \S+ measured again from here: "
+    r"^(?:(?P<t>\d+\.\d+) )?.*?brain: (?P<kind>ring|cylinder) (?P<colour>\w+) \S+ measured again from here: "
     r"\((?P<x>[-\d.]+), (?P<y>[-\d.]+)\).*trusted \((?P<tx>[-\d.]+), (?P<ty>[-\d.]+)\)"
 )
-VIEW = re.compile(r"^\d+\.\d+ .*brain: measuring the .* from its viewing point")
+VIEW = re.compile(r"^.*?brain: measuring the .* from its viewing point")
 NOT_SEEN = re.compile(
-    r"^(?P<t>\d+\.\d+) .*brain: (?P<kind>ring|cylinder) (?P<colour>\w+) \S+: seen \d+ times from here"
+    r"^(?:(?P<t>\d+\.\d+) )?.*?brain: (?P<kind>ring|cylinder) (?P<colour>\w+) \S+: seen \d+ times from here"
 )
+
+
+def attempts(lines: list[str]) -> list[tuple[str, re.Match]]:
+    """Per arm attempt, in order: "measured" (from the approach point), "measured at its view"
+    (too few sightings there, then measured at its viewing point) or "not seen" (the trusted
+    estimate stood), with the brain's line that says so."""
+    found: list[tuple[str, re.Match]] = []
+    at_view = False
+    for line in lines:
+        if VIEW.match(line):
+            at_view = True  # the last "not seen" was this attempt's first look; its view's follows
+            continue
+        if m := MEASURED.match(line):
+            result = "measured at its view" if at_view else "measured"
+        elif m := NOT_SEEN.match(line):
+            result = "not seen"
+        else:
+            continue
+        if at_view and found:
+            found[-1] = (result, m)
+        else:
+            found.append((result, m))
+        at_view = False
+    return found
 
 
 def pose_series(bag, topic: str) -> list[tuple[float, float, float]]:
@@ -90,30 +115,16 @@ def measurements(folder: Path) -> list[dict]:
 
         with rosbag.Bag(str(bag_path)) as bag:
             estimate, true_pose = pose_series(bag, "/amcl_pose"), pose_series(bag, "/sim/ground_truth")
-    found, at_view = [], False
-    for line in rosout.read_text(errors="replace").splitlines():
-        row = {"run": folder.name}
-        if VIEW.match(line):
-            at_view = True  # the attempt's look from its approach point saw too few; its view's follows
-            continue
-        if m := MEASURED.match(line):
-            row |= {"kind": m["kind"], "measured": True}
-            if estimate and true_pose:
-                arm_t = float(m["t"]) + ARM_DELAY_S
-                (ex, ey), (gx, gy) = at(estimate, arm_t), at(true_pose, arm_t)
-                off, where = (ex - gx, ey - gy), truth[(m["kind"], m["colour"])]
-                row["fresh_m"] = arm_error((float(m["x"]), float(m["y"])), off, where)
-                row["trusted_m"] = arm_error((float(m["tx"]), float(m["ty"])), off, where)
-        elif m := NOT_SEEN.match(line):
-            row |= {"kind": m["kind"], "measured": False}
-        else:
-            continue
-        if at_view and found:
-            row["at_view"] = True
-            found[-1] = row
-        else:
-            found.append(row)
-        at_view = False
+    found = []
+    for result, m in attempts(rosout.read_text(errors="replace").splitlines()):
+        row = {"run": folder.name, "kind": m["kind"], "measured": result != "not seen"}
+        if result != "not seen" and estimate and true_pose:
+            arm_t = float(m["t"]) + ARM_DELAY_S
+            (ex, ey), (gx, gy) = at(estimate, arm_t), at(true_pose, arm_t)
+            off, where = (ex - gx, ey - gy), truth[(m["kind"], m["colour"])]
+            row["fresh_m"] = arm_error((float(m["x"]), float(m["y"])), off, where)
+            row["trusted_m"] = arm_error((float(m["tx"]), float(m["ty"])), off, where)
+        found.append(row)
     return found
 
 

@@ -324,25 +324,10 @@ def by_sight_of(brain_lines: list[str]) -> list[str]:
     """Per arm attempt, whether the brain measured the object again by sight from its approach
     point ("measured", the fresh place the arm point came from), at its viewing point after
     too few sightings there ("measured at its view"), or not at all ("not seen": the trusted
-    estimate stood), from the brain's log lines in order."""
-    found: list[str] = []
-    at_view = False
-    for line in brain_lines:
-        if " from its viewing point" in line and "brain: measuring the " in line:
-            at_view = True  # the last "not seen" is this attempt's first look; its view's comes next
-            continue
-        if " measured again from here: " in line:
-            result = "measured at its view" if at_view else "measured"
-        elif " times from here, fewer than " in line:
-            result = "not seen"
-        else:
-            continue
-        if at_view and found:
-            found[-1] = result
-        else:
-            found.append(result)
-        at_view = False
-    return found
+    estimate stood), from the brain's log lines in order (bench_by_sight.attempts)."""
+    from bench_by_sight import attempts
+
+    return [result for result, _ in attempts(brain_lines)]
 
 
 def summary(rows: list[dict]) -> list[dict]:
