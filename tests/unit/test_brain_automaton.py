@@ -117,9 +117,13 @@ class FakeBody:
             return TaskResult(False, "refused: the straight line passes 0.01 m too close to the well")
         return self._task("fine_approach", label)
 
+    def at_view_point(self, obj) -> bool:
+        """Standing where view_point sends the robot for `obj`."""
+        return self.pose == (obj.x - 1.4, obj.y, 0.0)
+
     def confirm(self, obj, since):
         self.calls.append(("confirm", obj.id))
-        from_afar = self.pose == (obj.x - 1.4, obj.y, 0.0)  # the view point
+        from_afar = self.at_view_point(obj)
         from_there = self.pose == self.seen_from.get(obj.id)
         seen = (
             obj.id not in self.gone
@@ -131,8 +135,7 @@ class FakeBody:
         return TaskResult(seen, "not seen from its approach point")
 
     def measure(self, obj, since):
-        at_view = self.pose == (obj.x - 1.4, obj.y, 0.0)  # the view point
-        where = (self.seen_at_view if at_view else self.seen_here).get(obj.id)
+        where = (self.seen_at_view if self.at_view_point(obj) else self.seen_here).get(obj.id)
         if where is None and self.sighted_at.get(obj.id, -math.inf) >= since:
             where = (obj.x, obj.y)  # seen from afar since: those sightings place it where it was trusted
         if where is not None:

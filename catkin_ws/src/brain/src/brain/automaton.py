@@ -468,10 +468,7 @@ class Mission:
         else:  # its last seconds count, as at the approach point: standing, the ring detector
             # processes one frame a second (its view gate); turning to face it, every frame
             seen = self.body.measure(target, self.body.now() - self.config.measure_lookback_s)
-        back = self.body.approach(target.approach, label)
-        if not back.success:
-            return TaskResult(False, f"could not get back to the {label}: {back.reason}")
-        return seen
+        return self._back_from_view(target, label, seen)
 
     def _look_from(self, view: Pose2D, target: TrustedObject, since: float, label: str) -> TaskResult:
         """Drive to `view` and look for `target` there (fails when the drive does)."""
@@ -480,7 +477,8 @@ class Mission:
         return self.body.confirm(target, since)
 
     def _back_from_view(self, target: TrustedObject, label: str, seen: TaskResult) -> TaskResult:
-        """Back to `target`'s approach point after a view confirmed it."""
+        """Back to `target`'s approach point after a view confirmed or measured it; `seen` when
+        the drive back succeeds."""
         back = self.body.approach(target.approach, label)
         return seen if back.success else TaskResult(False, f"could not get back to {label}: {back.reason}")
 
