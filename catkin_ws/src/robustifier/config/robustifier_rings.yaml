@@ -33,8 +33,11 @@ max_members: 300
 ignored_labels: [unknown]
 
 # --- approach-point check against the static map ---
-# m: free room needed around an approach point: more than the planner's inscribed radius
-# (robot_radius 0.18 + footprint_padding 0.03 in navigation/config/planner.yaml)
+# m: free room needed around an approach point (from the static map). The planner's inscribed
+# radius is 0.23 (robot_radius 0.18 + footprint_padding 0.05 in navigation/config/planner.yaml);
+# a goal nearer a wall than that plus goal_snap_margin (0.05) is moved out by the planner, up to
+# 0.11 m here (9 of 110 approaches of a sweep's missions); kept at 0.22 so an object in a narrow
+# spot still gets a point (raising it is untested over the sweep)
 approach_clearance: 0.22
 # m: farthest an approach point is pushed off the walls before falling back to a detection's own point
 approach_max_shift: 0.5
