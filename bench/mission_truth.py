@@ -30,3 +30,40 @@ def simulator_verdict(world, events: Iterable[dict]) -> str:
         f"no bride ({wanted}) got the ring of her colour with a coin in that well: coins {sorted(tossed)}, "
         f"rings delivered {sorted(delivered)}"
     )
+
+
+def misheard_answers(world, memory: dict | None, events: Iterable[dict]) -> list[str]:
+    """What the brain acted on that the people did not say, from its memory at the end
+    (summary.json's `memory`) and the simulator's events, against `world`.
+
+    A misheard answer that was caught (asked again, confirmed) leaves nothing in the memory, so
+    this counts only answers the robot acted on: Gargamel's preferences, a woman's favourite
+    colour, a woman dropped as disliked or as refusing, and a ring handed to a woman Gargamel
+    does not like (his yes was misheard)."""
+    memory = memory or {}
+    found: list[str] = []
+    gargamel = world.gargamel
+    said = gargamel.preferences or {}
+    heard = memory.get("preferences")
+    if heard and tuple(heard) != (said.get("hair_colour"), said.get("hairstyle")):
+        found.append(
+            f"Gargamel's preferences taken as {' '.join(heard)}; he likes"
+            f" {said.get('hair_colour')} {said.get('hairstyle')}"
+        )
+    women = {w.id: w for w in world.women}
+    for woman_id, colour in (memory.get("favourite_colours") or {}).items():
+        truth = women[woman_id].favourite_colour if woman_id in women else None
+        if colour != truth:
+            found.append(f"{woman_id}'s favourite colour taken as {colour}; she likes {truth}")
+    for woman_id, reason in (memory.get("excluded_women") or {}).items():
+        woman = women.get(woman_id)
+        if woman is None:
+            continue
+        if "does not like her" in reason and woman_id in gargamel.likes:
+            found.append(f"{woman_id} dropped as disliked; Gargamel likes her")
+        if "will not marry" in reason and woman.will_marry:
+            found.append(f"{woman_id} dropped as refusing; she will marry")
+    for event in events:
+        if event.get("event") == "ring_delivered" and event.get("woman") not in gargamel.likes:
+            found.append(f"a ring handed to {event.get('woman')}, whom Gargamel does not like")
+    return found

@@ -526,6 +526,26 @@ def mission_rows() -> list[Row]:
                 f"{sweep.get('commit', '')}; `sweep.json`",
             )
         )
+    audio = load("sweep_audio.json")
+    if audio and audio.get("missions_run"):
+        missions = audio["missions"]
+        misheard = sum(bool(m.get("misheard")) for m in missions)
+        asked = {
+            k: sum((m.get("questions") or {}).get(k, 0) for m in missions)
+            for k in ("asked", "reasked", "manual")
+        }
+        rows.append(
+            Row(
+                "mission",
+                "sweep, spoken answers, 30 % mumbled: success rate; median sim time of those DONE; missions"
+                " acting on a misheard answer; questions asked / re-asked / to the operator",
+                f"{audio['success_rate']:.3f} of {sweep_count(audio)}; {seconds(audio['sim_s_median_done'])};"
+                f" {misheard}; {asked['asked']} / {asked['reasked']} / {asked['manual']}",
+                f"`python3 bench/sweep.py --faults {' '.join(audio['faults'])} --out bench/results/sweep_audio.json`",
+                f"{sweep_worlds(audio)}, simulator seeds {', '.join(map(str, audio['seeds']))}, camera"
+                f" {', '.join(audio.get('camera', []))} at {audio.get('commit', '')}; `sweep_audio.json`",
+            )
+        )
     located = [m["localisation_error_m"] for m in (sweep or {}).get("missions", []) if sweep_localised(m)]
     if located:
         rows.append(

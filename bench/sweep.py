@@ -167,6 +167,7 @@ def write_results(out: Path, rows: list[dict], meta: dict) -> None:
 
 def progress_line(number: int, total: int, row: dict) -> str:
     verdict = "" if not row.get("simulator") else f" (the simulator: {row['simulator']})"
+    verdict += f" (misheard: {'; '.join(row['misheard'])})" if row.get("misheard") else ""
     features = f" [{', '.join(row['world_features'])}]" if row.get("world_features") else ""
     return (
         f"[sweep] {number}/{total} {row['key']}: {row['result']} at {row.get('sim_s', '-')} sim s,"

@@ -23,7 +23,7 @@ if str(ROOT / "bench") not in sys.path:
     sys.path.insert(0, str(ROOT / "bench"))
 
 from launcher import die_with_parent, run_with_deadline  # noqa: E402 - bench/ is on the path only now
-from mission_truth import simulator_verdict  # noqa: E402
+from mission_truth import misheard_answers, simulator_verdict  # noqa: E402
 
 GENERATED_PREFIX = "gen:"
 """A world spec `gen:N` is the generator's world for seed N with its hard-case features drawn."""
@@ -129,6 +129,8 @@ def mission_row(summary: dict, world) -> dict:
         "event_counts": summary.get("event_counts", {}),
         # '' when /sim/events bear a DONE out (the bride got her ring, a coin is in her well)
         "simulator": simulator_verdict(world, summary.get("events", [])) if result == "DONE" else None,
+        # what the robot acted on that nobody said (speech:=audio): caught mishearings leave nothing
+        "misheard": misheard_answers(world, summary.get("memory"), summary.get("events", [])),
         "localisation_error_m": summary.get("localisation_error_m"),
         "time_per_state_s": time_per_state(states),
         "state_sequence": [state for _, state in states],

@@ -17,6 +17,8 @@ from pathlib import Path
 
 from sweep_mission import borne_out
 
+QUESTIONS = ("asked", "reasked", "manual")  # run_final_task's question counts, in that order
+
 
 def _share(rows: list[dict]) -> str:
     done = sum(borne_out(r) for r in rows)
@@ -93,11 +95,13 @@ def write_report(table: dict, report: Path, png_folder: Path) -> None:
         "",
         "## Success",
         "",
-        "| missions | success | median sim s (DONE) | p95 sim s (DONE) | collisions | false trusted objects |",
-        "|---|---|---|---|---|---|",
+        "| missions | success | median sim s (DONE) | p95 sim s (DONE) | collisions | false trusted objects"
+        " | missions acting on a misheard answer | questions asked / re-asked / to the operator |",
+        "|---|---|---|---|---|---|---|---|",
         f"| {len(rows)} | {_share(rows)} | {statistics.median(done_times) if done_times else '-'} |"
         f" {_percentile(done_times, 0.95) or '-'} | {sum(r.get('collisions') or 0 for r in rows)} |"
-        f" {sum(len(r.get('false_trusted') or []) for r in rows)} |",
+        f" {sum(len(r.get('false_trusted') or []) for r in rows)} | {sum(bool(r.get('misheard')) for r in rows)} |"
+        f" {' / '.join(str(sum((r.get('questions') or {}).get(k, 0) for r in rows)) for k in QUESTIONS)} |",
         "",
         "| group | success | median sim s (DONE) | localiser mean / max (m, median over missions) |",
         "|---|---|---|---|",
@@ -156,6 +160,9 @@ def write_report(table: dict, report: Path, png_folder: Path) -> None:
         lines.append(
             f"- **{row['key']}**: {row.get('commit')} {row['result']} at {row.get('sim_s', '-')} s; before: {before}"
         )
+    misheard = [r for r in rows if r.get("misheard")]
+    lines += ["", f"## Missions that acted on a misheard answer ({len(misheard)})", ""]
+    lines += [f"- **{r['key']}**: {'; '.join(r['misheard'])}." for r in misheard] or ["None."]
     failures = [r for r in rows if not borne_out(r)]
     lines += ["", f"## Failures ({len(failures)})", ""]
     for row in failures:

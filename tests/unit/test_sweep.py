@@ -240,6 +240,7 @@ def test_the_report_has_the_success_table_features_and_failures(tmp_path):
             "world_features": ["crowd"],
             "time_per_state_s": {"FINDING_WOMAN": 100.0},
             "localisation_error_m": {"mean": 0.02, "max": 0.06},
+            "questions": {"asked": 5, "reasked": 1, "manual": 0},
         },
         {
             "key": "gen_1001__none__s1__320x240",
@@ -251,12 +252,15 @@ def test_the_report_has_the_success_table_features_and_failures(tmp_path):
             "sim_s": 400.0,
             "world_features": ["crowd", "wells_near_walls"],
             "run_folder": "/runs/x",
+            "questions": {"asked": 4, "reasked": 2, "manual": 1},
+            "misheard": ["woman_a's favourite colour taken as black; she likes green"],
         },
     ]
     report = tmp_path / "sweep.md"
     write_report({"missions": rows, "grid_size": 2, "complete": True}, report, tmp_path / "sweep")
     text = report.read_text()
-    assert "| 2 | 1/2 (50 %) | 310.0 |" in text
+    assert "| 2 | 1/2 (50 %) | 310.0 |" in text and "| 0 | 1 | 9 / 3 / 1 |" in text
+    assert "- **gen_1001__none__s1__320x240**: woman_a's favourite colour taken as black" in text
     assert "| crowd | 2 | 1/2 (50 %) |" in text and "| wells_near_walls | 1 | 0/1 (0 %) |" in text
     assert "no safe place to toss a coin" in text and "/runs/x" in text
     assert (tmp_path / "sweep" / "mission_times.png").stat().st_size > 1000
