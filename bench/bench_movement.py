@@ -397,18 +397,36 @@ def fine_approach_run(world: str) -> dict:
     return figures
 
 
-def fine_approach_section(generated: int = 0) -> dict:
-    """Fine-approach accuracy against ground truth, time and retries, default world (+ generated)."""
+def fine_approach_section(generated: int = 0, like_navigation: tuple[int, int, int] | None = None) -> dict:
+    """Fine-approach accuracy against ground truth, time and retries, default world (+ generated).
+
+    Generated worlds are seeds 1..`generated` (development seeds), or with `like_navigation`
+    (first seed, thin, course-like) the worlds bench_navigation.py drives with `--generated
+    generated --thin thin --first-seed first --course-like course_like` (issue 37: fine approach
+    on the same worlds as the localiser's figures)."""
     runs: dict[str, dict] = {"default": fine_approach_run("default")}
+    kinds = {"default": "default"}
     with tempfile.TemporaryDirectory() as folder:
-        for seed in range(1, generated + 1):
-            path = Path(folder) / f"generated_{seed}.yaml"
-            path.write_text(yaml.safe_dump(generate_world_data(seed)))
-            runs[f"generated_{seed}"] = fine_approach_run(str(path))
+        if like_navigation is None:
+            worlds = []
+            for seed in range(1, generated + 1):
+                path = Path(folder) / f"generated_{seed}.yaml"
+                path.write_text(yaml.safe_dump(generate_world_data(seed)))
+                worlds.append((str(path), "generated (development seed)"))
+        else:
+            from bench_navigation import navigation_worlds
+
+            first, thin, course_like = like_navigation
+            worlds = navigation_worlds(Path(folder), generated, thin, first, course_like)
+        for path, kind in worlds:
+            runs[Path(path).stem] = fine_approach_run(path)
+            kinds[Path(path).stem] = kind
     results = {
         "machine": {"host": platform.node(), "cpus": os.cpu_count(), "load_1min": os.getloadavg()[0]},
         "setup": "sim.launch camera 320x240, real_time_factor 0, noise on; navigation, cylinder detector, "
         "robustifiers, movement; targets: toss-a-coin point of every well, pick-up point of every ring",
+        "arguments": " ".join(sys.argv[1:]),
+        "kinds": kinds,
         "worlds": runs,
     }
     FINE_RESULTS.parent.mkdir(parents=True, exist_ok=True)
@@ -606,6 +624,14 @@ def main() -> int:
     parser.add_argument(
         "--generated", type=int, default=0, help="fine_approach: also this many generated worlds (seeds 1..N)"
     )
+    parser.add_argument(
+        "--first-seed",
+        type=int,
+        help="fine_approach: instead of seeds 1..N, the worlds bench_navigation.py drives from this seed"
+        " (with --thin and --course-like as it takes them)",
+    )
+    parser.add_argument("--thin", type=int, default=0, help="with --first-seed: how many with walls <= 7 cm")
+    parser.add_argument("--course-like", type=int, default=0, help="with --first-seed: course-like worlds")
     parser.add_argument("--seeds", help="detection: generated seeds A-B (default 5000-5019)")
     args = parser.parse_args()
     if args.section in ("all", "detection"):
@@ -614,7 +640,8 @@ def main() -> int:
     if args.section in ("all", "exploration"):
         exploration_section()
     if args.section in ("all", "fine_approach"):
-        fine_approach_section(args.generated)
+        like = None if args.first_seed is None else (args.first_seed, args.thin, args.course_like)
+        fine_approach_section(args.generated, like)
     return 0
 
 

@@ -348,6 +348,22 @@ def world_seeds(
     return sorted(thin_seeds + other_seeds)
 
 
+def navigation_worlds(
+    folder: Path, count: int, thin: int, first_seed: int, course_like: int
+) -> list[tuple[str, str]]:
+    """(YAML path written to `folder`, "generated" | "course-like") of the worlds `--generated count
+    --thin thin --first-seed first_seed --course-like course_like` drives (the default world
+    aside): `count` generated from `first_seed` up (`thin` of them thin-walled), `course_like`
+    thin-walled ones with COURSE_LIKE_FEATURES from first_seed + 1000 up. bench_movement.py's
+    fine approach runs on the same worlds."""
+    worlds = [(str(generated_world(s, folder)), "generated") for s in world_seeds(count, thin, first_seed)]
+    worlds += [
+        (str(generated_world(s, folder, COURSE_LIKE_FEATURES)), "course-like")
+        for s in world_seeds(course_like, course_like, first_seed + 1000, COURSE_LIKE_FEATURES)
+    ]
+    return worlds
+
+
 def worlds_drive(
     goals: int,
     count: int,
@@ -370,13 +386,9 @@ def worlds_drive(
 
     rows = []
     with tempfile.TemporaryDirectory() as folder:
-        worlds = [("default", "default")]
-        worlds += [
-            (str(generated_world(s, Path(folder))), "generated") for s in world_seeds(count, thin, first_seed)
-        ]
-        worlds += [
-            (str(generated_world(s, Path(folder), COURSE_LIKE_FEATURES)), "course-like")
-            for s in world_seeds(course_like, course_like, first_seed + 1000, COURSE_LIKE_FEATURES)
+        worlds = [
+            ("default", "default"),
+            *navigation_worlds(Path(folder), count, thin, first_seed, course_like),
         ]
         for n, (world_arg, kind) in enumerate(worlds, 1):
             world = load_world(world_arg)

@@ -376,8 +376,13 @@ def movement_rows() -> list[Row]:
                 f"{sum(s['reached'] for s in summaries.values())} of {sum(s['tried'] for s in summaries.values())};"
                 f" {span([100 * s['error_m_mean'] for s in summaries.values()], 1)} / "
                 f"{cm(max(s['error_m_max'] for s in summaries.values()))}",
-                "`python3 bench/bench_movement.py --section fine_approach --generated 5`",
-                f"default, generated seeds 1–{len(summaries) - 1}; `movement_fine_approach.json`",
+                f"`python3 bench/bench_movement.py {fine.get('arguments') or '--section fine_approach --generated 5'}`",
+                (
+                    f"{worlds_text(list(summaries))} (the localiser's worlds)"
+                    if fine.get("kinds")
+                    else f"default, generated seeds 1–{len(summaries) - 1}"
+                )
+                + "; `movement_fine_approach.json`",
             )
         )
     exploration = load("movement_exploration.json")
