@@ -186,7 +186,9 @@ def test_localise_turns_once(sim, ros_node):
     yaws = np.unwrap([p[3] for p in samples])
     gaps = np.diff([p[0] for p in samples])
     turned = abs(yaws[-1] - yaws[0])
-    assert turned == pytest.approx(2 * math.pi, abs=0.35), (
+    # once, not twice or half: a loaded machine lags the controller's loop, and the turn stops late
+    # (381 deg with two simulators running on 2 cores)
+    assert turned == pytest.approx(2 * math.pi, abs=0.6), (
         f"turned {math.degrees(turned):.0f} deg by the truth ({result.reason}); {len(samples)} truth samples, "
         f"largest gap {gaps.max() if len(gaps) else 0:.2f} s"
     )
