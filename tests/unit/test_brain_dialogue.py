@@ -425,11 +425,18 @@ def test_an_unsure_colour_is_not_taken_but_asked_again_in_other_words():
     assert talk.on_heard("i love red").value == "red"
 
 
-def test_an_unsure_colour_heard_again_the_same_is_taken():
+def test_unsure_colours_are_never_taken_even_when_two_agree_only_a_sure_one_answers():
     talk = Conversation("colour")
-    talk.on_heard("i love green", sure=False)
-    assert talk.on_heard("yellow", sure=False).status == "ask_manual"  # another value: not taken
-    outcome = talk.on_heard("green is lovely", sure=False)
-    assert outcome.status == "ask_manual" and talk.value is None  # does not agree with yellow
-    outcome = talk.on_heard("my favourite colour is green", sure=False)
-    assert (outcome.status, outcome.value, talk.answered_by) == ("answered", "green", "speech")
+    talk.on_heard("blue um it", sure=False)  # a mumble, heard as a colour
+    outcome = talk.on_heard("blue definitely", sure=False)  # "Black, definitely" misheard the same
+    assert (outcome.status, talk.value) == ("ask_manual", None)
+    outcome = talk.on_heard("my favourite colour is blue", sure=False)
+    assert outcome.status == "ask_manual" and talk.value is None
+    outcome = talk.on_heard("black definitely")
+    assert (outcome.status, outcome.value, talk.answered_by) == ("answered", "black", "speech")
+
+
+def test_unsure_preferences_that_agree_are_not_taken_either():
+    talk = Conversation("preferences")
+    talk.on_heard("dark long", sure=False)
+    assert talk.on_heard("dark and long", sure=False).status == "ask_manual" and talk.value is None

@@ -586,10 +586,14 @@ class Conversation:
     """One question to one person: ask, re-ask after a failed attempt, then ask the operator.
 
     A failed attempt is a time-out, a mumble, a greeting, a "what do you mean?" or a reply the
-    parser does not understand, or an answer heard with low confidence (not taken yet: the next
-    reply answers if it agrees, or if it is sure). An unsure yes/no that matters (the verdict, the
+    parser does not understand, or an answer heard with low confidence (not taken: only a sure
+    reply answers a colour or preferences). An unsure yes/no that matters (the verdict, the
     marriage) is confirmed instead of re-asked: the robot repeats it and asks again; a reply that
-    does not agree and is not sure is then a failed attempt.
+    agrees with it, or a sure one, answers, and any other is a failed attempt. Two unsure
+    colours that agree are not taken: a mumble heard as "blue um it" and then "Black, definitely"
+    heard as "blue definitely" (en-us+f4, whose black the recogniser mostly hears as blue or
+    red) agreed by chance, and the mission brought her a blue ring (gen_1021, audio, 30 %
+    mumbled); the recogniser's errors are not independent between two tries.
     A sure answer is taken at once, so confirmation costs no time then. After `max_spoken_attempts` failures the answer is asked through
     the terminal or /speech/manual; a manual time-out (or `max_manual_attempts` typed answers
     that are not understood) ends the conversation as failed.
@@ -626,13 +630,13 @@ class Conversation:
 
     def on_heard(self, text: str, sure: bool = True) -> Outcome:
         """A reply heard on /speech/heard (`sure`) or /speech/heard_unsure (the recogniser's
-        confidence was low). An unsure value is taken only when the next reply agrees with it (or
-        a sure reply gives a value): a yes/no that matters is confirmed at once, any other answer
-        is asked again in other words, which counts as a failed attempt."""
+        confidence was low). An unsure yes/no that matters is confirmed at once and taken when the
+        confirmation agrees with it (or a sure reply gives a value); any other unsure answer is
+        asked again in other words, a failed attempt, and only a sure reply answers it."""
         self._require_open()
         value = self.kind.parse(text)
         pending, self.unconfirmed = self.unconfirmed, None
-        if value is not None and (sure or value == pending):
+        if value is not None and (sure or (value == pending and self.kind.confirm is not None)):
             if pending is None:
                 return self._answered(value, "speech", f"understood {text!r}")
             how = "confirmed" if value == pending else "corrected"
@@ -643,7 +647,9 @@ class Conversation:
             )
         if value is not None:
             self.unconfirmed = value
-            if self.phase == "manual":  # the operator is asked already; an agreeing reply still answers
+            if (
+                self.phase == "manual"
+            ):  # the operator is asked already; a sure (or confirming) reply still answers
                 return Outcome("ask_manual", prompt=self.kind.manual_prompt, reason=f"unsure {text!r}")
             if self.kind.confirm is not None:
                 self.confirmations += 1
