@@ -378,7 +378,8 @@ def movement_rows() -> list[Row]:
                 f"{cm(max(s['error_m_max'] for s in summaries.values()))}",
                 f"`python3 bench/bench_movement.py {fine.get('arguments') or '--section fine_approach --generated 5'}`",
                 (
-                    f"{worlds_text(list(summaries))} (the localiser's worlds)"
+                    f"{worlds_text(list(summaries))} (bench_navigation's"
+                    f" {' and '.join(sorted(set(fine['kinds'].values()) - {'default'}))} worlds)"
                     if fine.get("kinds")
                     else f"default, generated seeds 1–{len(summaries) - 1}"
                 )
