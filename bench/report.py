@@ -534,12 +534,10 @@ def mission_rows() -> list[Row]:
         )
     audio = load("sweep_audio.json")
     if audio and audio.get("missions_run"):
+        from sweep_report import misheard_missions, question_totals
+
         missions = audio["missions"]
-        misheard = sum(bool(m.get("misheard")) for m in missions)
-        asked = {
-            k: sum((m.get("questions") or {}).get(k, 0) for m in missions)
-            for k in ("asked", "reasked", "manual")
-        }
+        misheard, asked = misheard_missions(missions), question_totals(missions)
         rows.append(
             Row(
                 "mission",

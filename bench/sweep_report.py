@@ -20,6 +20,16 @@ from sweep_mission import borne_out
 QUESTIONS = ("asked", "reasked", "manual")  # run_final_task's question counts, in that order
 
 
+def question_totals(rows: list[dict]) -> dict[str, int]:
+    """The missions' questions asked, re-asked and sent to the operator, summed."""
+    return {k: sum((r.get("questions") or {}).get(k, 0) for r in rows) for k in QUESTIONS}
+
+
+def misheard_missions(rows: list[dict]) -> int:
+    """How many missions acted on an answer nobody gave (sweep_mission's `misheard`)."""
+    return sum(bool(r.get("misheard")) for r in rows)
+
+
 def _share(rows: list[dict]) -> str:
     done = sum(borne_out(r) for r in rows)
     return f"{done}/{len(rows)} ({100.0 * done / len(rows):.0f} %)" if rows else "-"
@@ -100,8 +110,8 @@ def write_report(table: dict, report: Path, png_folder: Path) -> None:
         "|---|---|---|---|---|---|---|---|",
         f"| {len(rows)} | {_share(rows)} | {statistics.median(done_times) if done_times else '-'} |"
         f" {_percentile(done_times, 0.95) or '-'} | {sum(r.get('collisions') or 0 for r in rows)} |"
-        f" {sum(len(r.get('false_trusted') or []) for r in rows)} | {sum(bool(r.get('misheard')) for r in rows)} |"
-        f" {' / '.join(str(sum((r.get('questions') or {}).get(k, 0) for r in rows)) for k in QUESTIONS)} |",
+        f" {sum(len(r.get('false_trusted') or []) for r in rows)} | {misheard_missions(rows)} |"
+        f" {' / '.join(str(n) for n in question_totals(rows).values())} |",
         "",
         "| group | success | median sim s (DONE) | localiser mean / max (m, median over missions) |",
         "|---|---|---|---|",
