@@ -137,6 +137,17 @@ def test_preference_values_of_the_corpus_are_right():
     assert parse_preferences("i prefer short blonde hair") == Preferences("bright", "short")
 
 
+def test_every_topic_model_has_two_part_mumbles_that_carry_no_value():
+    from brain.dialogue import parse_colour, parse_preferences, parse_yes_no
+
+    for topic in vocabulary.TOPICS:
+        assert {"um hmm", "mm uh", "mhm"} <= set(vocabulary.corpus(topic)), topic
+    for sentence in vocabulary.non_answer_sentences():
+        assert all(parse(sentence) is None for parse in (parse_colour, parse_preferences, parse_yes_no)), (
+            sentence
+        )
+
+
 def test_each_of_the_robots_questions_has_the_topic_of_its_answers():
     from brain.dialogue import MANUAL_ANNOUNCEMENT, NOT_HEARD_PREFIX, QUESTION_KINDS
 
@@ -158,6 +169,8 @@ def test_a_topic_corpus_has_its_answers_and_the_non_answers_but_no_other_answers
         [s for t in vocabulary.TOPICS for s in vocabulary.topic_sentences(t)]
         + list(vocabulary._OTHER_SENTENCES)
         + list(vocabulary.FILLERS)
+        + list(vocabulary.HESITATIONS)
+        + list(vocabulary.HESITATION_PAIRS)
     )
     with pytest.raises(ValueError, match="topic"):
         vocabulary.corpus("weather")

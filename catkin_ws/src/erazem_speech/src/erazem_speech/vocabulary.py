@@ -114,6 +114,13 @@ _OTHER_SENTENCES = (
 # Sounds people start an answer with: without them the model turns an "oh" or a "hmm" into an
 # answer word ("oh yes" heard as "no yes", which is contradictory).
 FILLERS = ("oh", "hmm", "um", "well")
+# Sounds without words that people make instead of an answer, alone or two in a row ("um hmm"):
+# with only the one-word fillers a topic model had no path for a two-part mumble but an answer, and
+# "uhm... mmh" in a woman's voice was heard sure as "blue please" (bench/bench_speech.py, every voice).
+HESITATIONS = ("mm", "uh", "hm", "mhm", "er", "ah")
+HESITATION_PAIRS = tuple(
+    f"{a} {b}" for a in ("um", "uh", "hmm", "mm") for b in ("hmm", "mm", "uh", "um") if a != b
+)
 
 
 # The topics of the robot's questions: the listener decodes an answer with its question's model.
@@ -138,7 +145,12 @@ def corpus(topic: str | None = None) -> list[str]:
     """The domain corpus (lower case, no punctuation): every topic's answers, or one topic's,
     with the sentences any question may get instead of an answer (greetings, 'what?', fillers)."""
     sentences = [s for t in (TOPICS if topic is None else (topic,)) for s in topic_sentences(t)]
-    return sentences + list(_OTHER_SENTENCES) + list(FILLERS)
+    return sentences + non_answer_sentences()
+
+
+def non_answer_sentences() -> list[str]:
+    """What any question may get instead of an answer: greetings, 'what?', fillers, mumbles."""
+    return [*_OTHER_SENTENCES, *FILLERS, *HESITATIONS, *HESITATION_PAIRS]
 
 
 def question_topic(question: str) -> str | None:
