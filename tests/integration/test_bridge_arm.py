@@ -46,6 +46,11 @@ def arm(ros_node):
     assert wait_until(lambda: rospy.get_time() > 0.5 and pub.get_num_connections() > 0, 60.0), (
         launch.log_tail()
     )
+    # robot_state_publisher may start after the bridge, and sim time runs faster than the wall:
+    # wait on the wall clock for the arm's links to join the bridge's odom tree
+    assert wait_until(lambda: buffer.can_transform("odom", "arm_tip_link", rospy.Time(0)), 60.0), (
+        f"no tf odom -> arm_tip_link:\n{launch.log_tail()}"
+    )
     yield {
         "rospy": rospy,
         "pub": pub,
