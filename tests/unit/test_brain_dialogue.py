@@ -98,7 +98,9 @@ def test_greetings(text):
     assert non_answer_reason(text) == "greeting"
 
 
-@pytest.mark.parametrize("text", MUMBLE_TEMPLATES + ("", "...", "hmm", "erm... uh"))
+@pytest.mark.parametrize(
+    "text", MUMBLE_TEMPLATES + ("", "...", "hmm", "erm... uh", "ooh mm", "m m h m h r m")
+)
 def test_mumbles(text):
     assert is_mumble(text)
 

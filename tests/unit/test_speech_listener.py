@@ -154,9 +154,10 @@ def test_a_high_voice_is_decoded_warped_first_and_a_low_one_plain_first(tmp_path
     assert "red" in heard.text.split(), heard
 
 
-def test_the_recogniser_is_sure_of_clear_answers_and_unsure_of_a_mumble(recogniser):
+def test_the_recogniser_is_sure_of_clear_answers_and_takes_no_value_from_a_mumble(recogniser):
     from speech_eval import noisy
 
+    from brain.dialogue import parse_colour
     from erazem_voice.voices import VoiceSpec, synthesise
 
     rng = np.random.default_rng(5)
@@ -164,7 +165,23 @@ def test_the_recogniser_is_sure_of_clear_answers_and_unsure_of_a_mumble(recognis
     clear = recogniser.recognise(noisy(synthesise("Yes, I will marry him", voice), 30.0, rng), topic="yes_no")
     assert clear.text and clear.confidence >= 0.65, clear
     mumble = recogniser.recognise(noisy(synthesise("mmhm... hrm", voice), 20.0, rng), topic="colour")
-    assert mumble.confidence < 0.65, mumble
+    assert parse_colour(mumble.text) is None or mumble.confidence < 0.65, mumble
+
+
+def test_a_womans_mumble_is_not_heard_sure_as_a_colour(recogniser):
+    """espeak reads 'uhm... mmh' as 'oom em em aitch'; with no hesitations or letter names in the
+    colour model en-us+f4's was heard sure as 'blue please' or 'blue mm um is' 9 times in 30."""
+    from speech_eval import noisy
+
+    from brain.dialogue import parse_colour
+    from erazem_voice.voices import DEFAULT_VOICES, synthesise
+
+    voice = next(v for v in DEFAULT_VOICES["woman"] if v.variant == "en-us+f4")
+    sound = synthesise("uhm... mmh", voice)
+    rng = np.random.default_rng(11)
+    heard = [recogniser.recognise(noisy(sound, 20.0, rng), topic="colour") for _ in range(12)]
+    taken = [h for h in heard if parse_colour(h.text) is not None and h.confidence >= 0.65]
+    assert len(taken) <= 1, taken
 
 
 def test_white_is_heard_sure_now_that_it_has_one_pronunciation(recogniser):

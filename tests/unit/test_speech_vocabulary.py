@@ -141,7 +141,7 @@ def test_every_topic_model_has_two_part_mumbles_that_carry_no_value():
     from brain.dialogue import parse_colour, parse_preferences, parse_yes_no
 
     for topic in vocabulary.TOPICS:
-        assert {"um hmm", "mm uh", "mhm"} <= set(vocabulary.corpus(topic)), topic
+        assert {"um hmm", "mm uh", "mhm", "ooh", "m h"} <= set(vocabulary.corpus(topic)), topic
     for sentence in vocabulary.non_answer_sentences():
         assert all(parse(sentence) is None for parse in (parse_colour, parse_preferences, parse_yes_no)), (
             sentence
@@ -171,6 +171,7 @@ def test_a_topic_corpus_has_its_answers_and_the_non_answers_but_no_other_answers
         + list(vocabulary.FILLERS)
         + list(vocabulary.HESITATIONS)
         + list(vocabulary.HESITATION_PAIRS)
+        + list(vocabulary.LETTER_SOUNDS)
     )
     with pytest.raises(ValueError, match="topic"):
         vocabulary.corpus("weather")

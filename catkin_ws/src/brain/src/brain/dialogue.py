@@ -82,7 +82,8 @@ _CONTRACTIONS = (
     (r"'s\b", " is"),
 )
 _CLAUSE_BREAK = re.compile(r"[,.;:!?()]|\b(?:but|although|though|however)\b|\s-\s")
-_FILLER = re.compile(r"^(?:m+h*m*|h+m+|h+r+m*|u+h*m*h*|e+r+m*|e+h+|e+r*m+|a+h+|o+h+)$")
+# hesitations, and the letter names a listener hears when espeak reads a written mumble ("m m h")
+_FILLER = re.compile(r"^(?:m+h*m*|h+m*|h+r+m*|r+|u+h*m*h*|e+r+m*|e+h+|e+r*m+|a+h+|o+h+)$")
 
 
 def _normalise(text: str) -> str:

@@ -114,13 +114,15 @@ _OTHER_SENTENCES = (
 # Sounds people start an answer with: without them the model turns an "oh" or a "hmm" into an
 # answer word ("oh yes" heard as "no yes", which is contradictory).
 FILLERS = ("oh", "hmm", "um", "well")
-# Sounds without words that people make instead of an answer, alone or two in a row ("um hmm"):
-# with only the one-word fillers a topic model had no path for a two-part mumble but an answer, and
-# "uhm... mmh" in a woman's voice was heard sure as "blue please" (bench/bench_speech.py, every voice).
-HESITATIONS = ("mm", "uh", "hm", "mhm", "er", "ah")
+# Sounds without words that people make instead of an answer, alone or two in a row ("um hmm"),
+# and letter names: the simulator's espeak voices read a written mumble ("uhm... mmh") as "oom em em
+# aitch". With only the one-word fillers a topic model had no path for such a sound but an answer,
+# and that mumble in en-us+f4 was heard sure as "blue please" 9 times in 30 (bench/bench_speech.py).
+HESITATIONS = ("mm", "uh", "hm", "mhm", "er", "ah", "ooh")
 HESITATION_PAIRS = tuple(
-    f"{a} {b}" for a in ("um", "uh", "hmm", "mm") for b in ("hmm", "mm", "uh", "um") if a != b
+    f"{a} {b}" for a in ("um", "uh", "hmm", "mm", "ooh") for b in ("hmm", "mm", "uh", "um") if a != b
 )
+LETTER_SOUNDS = tuple(f"{a} {b}" for a in ("m", "h", "r") for b in ("m", "h", "r"))
 
 
 # The topics of the robot's questions: the listener decodes an answer with its question's model.
@@ -150,7 +152,7 @@ def corpus(topic: str | None = None) -> list[str]:
 
 def non_answer_sentences() -> list[str]:
     """What any question may get instead of an answer: greetings, 'what?', fillers, mumbles."""
-    return [*_OTHER_SENTENCES, *FILLERS, *HESITATIONS, *HESITATION_PAIRS]
+    return [*_OTHER_SENTENCES, *FILLERS, *HESITATIONS, *HESITATION_PAIRS, *LETTER_SOUNDS]
 
 
 def question_topic(question: str) -> str | None:
