@@ -353,6 +353,15 @@ def test_approaching_gargamel_told_nudged_or_failed():
     body, mission = gargamel_asked(failing={"approach"})
     assert mission.state == State.FAILED and "could not reach Gargamel" in mission.reason
 
+    # he answered but was not understood: no step closer, no third ask (each one more chance to
+    # mishear him)
+    body, mission = gargamel_asked(
+        [TaskResult(False, "manual time-out", replied=True), yes(Prefs("dark", "long"))]
+    )
+    assert mission.state == State.FAILED and "not understood" in mission.reason
+    assert [c for c in body.calls if c[0] == "ask"] == [("ask", "preferences", "gargamel")]
+    assert ("fine_approach", "Gargamel (closer)") not in body.calls
+
 
 def test_finding_woman_picks_the_nearest_match_or_fails_with_who_was_excluded():
     body = story_body(reveal=[])

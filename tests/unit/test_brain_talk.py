@@ -40,7 +40,15 @@ def test_a_mumble_and_a_greeting_make_it_ask_again_then_the_operator_answers():
 def test_silence_on_a_first_try_ends_at_once_so_the_robot_can_step_closer():
     result, said, prompts, _ = talk("marry", [], first_try=True)
     assert not result.success and "nobody answered" in result.reason
-    assert len(said) == 1 and not prompts
+    assert len(said) == 1 and not prompts and not result.replied
+
+
+def test_a_talk_that_fails_says_whether_the_person_replied():
+    """A closer step helps a person who did not hear, not one who answered unclearly."""
+    mumbled, _, _, _ = talk("colour", ["mmhm... hrm"] * 50, first_try=True)
+    assert not mumbled.success and mumbled.replied
+    silent, _, _, _ = talk("colour", [], first_try=False)
+    assert not silent.success and not silent.replied
 
 
 def test_nobody_answers_and_nobody_types_fails_with_a_reason():

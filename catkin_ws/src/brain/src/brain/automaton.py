@@ -80,6 +80,7 @@ class TaskResult:
     success: bool
     reason: str = ""
     value: Any = None
+    replied: bool = False  # a conversation that failed although the person answered (not unheard)
 
 
 class Body(Protocol):
@@ -301,8 +302,9 @@ class Mission:
         label: str,
         before_asking: Callable[[], TaskResult | None] = lambda: None,
     ) -> TaskResult:
-        """Approach a person and ask. If nobody answers, ask again from a step closer, then once
-        more after walking to the approach point afresh. `before_asking` runs once the robot
+        """Approach a person and ask. If nobody answers (silence, not a reply the robot could not
+        understand), ask again from a step closer, then once more after walking to the approach
+        point afresh. `before_asking` runs once the robot
         faces the person (show a picture, offer the ring); a failed TaskResult from it ends
         the talk with its reason.
 
@@ -318,6 +320,10 @@ class Mission:
         answer = self.body.ask(kind, face.label, first_try=True)
         if answer.success:
             return answer
+        if answer.replied:
+            # the person heard and answered, but not so that the robot understood: a step closer
+            # does not help, and every further question is one more chance to mishear her
+            return TaskResult(False, f"{label} was not understood ({answer.reason})")
         x, y, yaw = face.approach
         d = self.config.nudge_distance_m
         nudged = (x + d * math.cos(yaw), y + d * math.sin(yaw), yaw)

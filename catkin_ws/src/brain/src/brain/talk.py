@@ -41,12 +41,13 @@ class TalkStats:
                 setattr(self, name, int(counts[name]))
 
 
-def _result_if_ended(outcome) -> TaskResult | None:
-    """The talk's result when `outcome` ends it (answered or failed), else None."""
+def _result_if_ended(outcome, replied: bool) -> TaskResult | None:
+    """The talk's result when `outcome` ends it (answered or failed), else None; `replied`: the
+    person said something during the talk (a failure is then not one of hearing)."""
     if outcome.status == "answered":
         return TaskResult(True, outcome.reason, outcome.value)
     if outcome.status == "failed":
-        return TaskResult(False, outcome.reason)
+        return TaskResult(False, outcome.reason, replied=replied)
     return None
 
 
@@ -78,6 +79,7 @@ def converse(
     conversation = Conversation(kind)
     sentence = conversation.next_utterance()
     stats.asked += 1
+    replied = False  # whether the person said anything at all (TaskResult.replied)
     while True:
         say(sentence)
         reply = wait_for_reply(reply_timeout_s)
@@ -87,11 +89,12 @@ def converse(
         if reply is None:
             outcome = conversation.on_timeout()
         else:
+            replied = True
             reply = _heard(reply)
             outcome = conversation.on_heard(reply.text, reply.sure)
         stats.confirmations += conversation.confirmations - confirmations
         stats.log.append(f"{kind}: {reply!r} -> {outcome.status} ({outcome.reason})")
-        if (result := _result_if_ended(outcome)) is not None:
+        if (result := _result_if_ended(outcome, replied)) is not None:
             return result
         if outcome.status == "ask_again":
             stats.reasked += 1
@@ -109,7 +112,7 @@ def converse(
         if typed is not None:
             outcome = conversation.on_manual(typed)
             stats.log.append(f"{kind} (operator): {typed!r} -> {outcome.status} ({outcome.reason})")
-            if (result := _result_if_ended(outcome)) is not None:
+            if (result := _result_if_ended(outcome, replied)) is not None:
                 return result
             stats.manual += 1
             show_prompt(outcome.prompt)
@@ -118,15 +121,16 @@ def converse(
         if waited >= manual_timeout_s:
             outcome = conversation.on_timeout()
             stats.log.append(f"{kind} (operator): None -> {outcome.status} ({outcome.reason})")
-            return TaskResult(False, outcome.reason)
+            return TaskResult(False, outcome.reason, replied=replied)
         stats.reasked += 1
         say(conversation.kind.reask)
         reply = wait_for_reply(reply_timeout_s)
         if reply is None:  # the whole wait went by (a reply ends it early, after a second or so)
             waited += reply_timeout_s
         else:
+            replied = True
             reply = _heard(reply)
             outcome = conversation.on_heard(reply.text, reply.sure)
             stats.log.append(f"{kind} (while the operator is asked): {reply!r} -> {outcome.status}")
             if outcome.status == "answered":  # a failed spoken try leaves the operator's turn running
-                return _result_if_ended(outcome)
+                return _result_if_ended(outcome, replied)
