@@ -12,7 +12,9 @@ operator. Reported per voice and SNR:
 - first: the first reply's value taken and right / taken and wrong (`wrong1`: sure but wrong);
 - within2: the right value taken before the operator is asked (two spoken tries; a confirmation
   is one more turn), `wrong`: the dialogue ends on a wrong value, `manual`: the operator is asked;
-- non-answers (mumbles, greetings, "what do you mean?"): `valued`, the share taken as a sure value.
+- non-answers (mumbles, greetings, "what do you mean?") in every voice: `valued`, the share heard
+  sure with a value for the question asked (what the dialogue would act on); `any value`, sure
+  with a value for any question (a "love" heard for a colour question counts here, not there).
 
 Targets (issue 39): at 20 dB wrong <= 0.5 %, non-answers valued <= 3 %, within2 >= 0.97 for the
 sim phrasings; at 10 dB wrong <= 1 %. Writes bench/results/speech.json.
@@ -39,6 +41,9 @@ import yaml
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "bench" / "results" / "speech.json"
 LISTENER_YAML = ROOT / "catkin_ws/src/erazem_speech/config/listener.yaml"
+BRAIN = yaml.safe_load(
+    (ROOT / "catkin_ws/src/brain/config/brain.yaml").read_text()
+)  # the dialogue's settings
 
 
 class Ear:
@@ -65,7 +70,7 @@ def dialogue(ear, case, others, say, rng, snr):
 
     kind = {"preferences": "preferences", "colour": "colour"}.get(case.kind)
     kind = kind or ("judge" if case.voice.variant == "en-us+m3" else "marry")
-    talk = Conversation(kind)
+    talk = Conversation(kind, double_checked_colours=BRAIN["double_checked_colours"])
     replies = [case, *others]
     for turn, reply in enumerate(replies[:4], start=1):
         text, how = ear.hear(noisy(say(reply), snr, rng), case.question_topic)
@@ -102,7 +107,7 @@ def main() -> int:
     ear = Ear(Recogniser(config), float(params["sure_confidence"]), float(params["unsure_confidence"]))
     load_s = time.perf_counter() - started
     answers = in_every_voice(sim_cases() + unseen_cases())
-    non_answers = in_every_voice(c for c in non_answer_cases() if c.voice.variant in ("en-us+m3", "en-us+f2"))
+    non_answers = in_every_voice(non_answer_cases())
     speech: dict = {}
 
     def say(case):
@@ -136,14 +141,15 @@ def main() -> int:
                     c["turns"] += turns
             for case in non_answers:
                 text, how = ear.hear(noisy(say(case), snr, rng), case.question_topic)
-                valued = how == "sure" and PARSERS["non_answer"](text) is not None
+                sure = how == "sure"
                 for key in ((snr, case.voice.variant, "non_answer"), (snr, "all", "non_answer")):
                     counts[key]["n"] += 1
-                    counts[key]["valued"] += valued
+                    counts[key]["valued"] += sure and PARSERS[case.question_topic](text) is not None
+                    counts[key]["valued_any"] += sure and PARSERS["non_answer"](text) is not None
                     counts[key]["unsure"] += how == "unsure"
     rows = []
     print(
-        f"{'SNR':>4} {'voice':9} {'words':10} {'n':>4} {'first':>6} {'wrong1':>7} {'within2':>7} {'wrong':>7} {'manual':>6} {'turns':>5} {'valued':>6}"
+        f"{'SNR':>4} {'voice':9} {'words':10} {'n':>4} {'first':>6} {'wrong1':>7} {'within2':>7} {'wrong':>7} {'manual':>6} {'turns':>5} {'valued':>6} {'any':>6}"
     )
     for (snr, voice, wording), c in sorted(
         counts.items(), key=lambda kv: (-kv[0][0], kv[0][1] != "all", kv[0][1], kv[0][2])
@@ -151,9 +157,10 @@ def main() -> int:
         n = c["n"]
         row = {"snr_db": snr, "voice": voice, "wording": wording, "n": n}
         if wording == "non_answer":
-            row.update(valued=c["valued"] / n, unsure=c["unsure"] / n)
+            row.update(valued=c["valued"] / n, valued_any=c["valued_any"] / n, unsure=c["unsure"] / n)
             print(
-                f"{snr:4.0f} {voice:9} {wording:10} {n:4d} {'':>6} {'':>7} {'':>7} {'':>7} {'':>6} {'':>5} {row['valued']:6.3f}"
+                f"{snr:4.0f} {voice:9} {wording:10} {n:4d} {'':>6} {'':>7} {'':>7} {'':>7} {'':>6} {'':>5} "
+                f"{row['valued']:6.3f} {row['valued_any']:6.3f}"
             )
         else:
             row.update(

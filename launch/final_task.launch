@@ -85,5 +85,6 @@
     <arg name="memory_file" value="$(arg memory_file)"/>
     <arg name="start_from" value="$(arg start_from)"/>
     <arg name="time_limit_s" value="$(arg time_limit_s)"/>
+    <arg name="speech" value="$(arg speech)"/>
   </include>
 </launch>

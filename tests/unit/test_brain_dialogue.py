@@ -442,3 +442,28 @@ def test_unsure_preferences_that_agree_are_not_taken_either():
     talk = Conversation("preferences")
     talk.on_heard("dark long", sure=False)
     assert talk.on_heard("dark and long", sure=False).status == "ask_manual" and talk.value is None
+
+
+def test_a_sure_colour_the_recogniser_confuses_is_checked_by_a_second_sure_reply():
+    from brain.dialogue import WOMAN_COLOUR_CHECK
+
+    talk = Conversation("colour", double_checked_colours=("black", "blue"))
+    checking = talk.on_heard("i love blue", sure=True)
+    assert checking.status == "ask_again" and checking.say == WOMAN_COLOUR_CHECK.format(colour="blue")
+    assert talk.spoken_failures == 0 and talk.confirmations == 1
+    assert talk.on_heard("blue definitely", sure=False).status == "ask_again"  # unsure: no check
+    answered = talk.on_heard("my favourite colour is blue", sure=True)
+    assert answered.status == "answered" and answered.value == "blue"
+
+    # a mumble heard sure as blue, then her black heard sure: black is checked in its turn
+    talk = Conversation("colour", double_checked_colours=("black", "blue"))
+    talk.on_heard("blue please", sure=True)
+    assert talk.on_heard("i love black", sure=True).say == WOMAN_COLOUR_CHECK.format(colour="black")
+    assert talk.on_heard("black definitely", sure=True).value == "black"
+
+    # other colours, and text (nothing double-checked), are taken at once
+    assert (
+        Conversation("colour", double_checked_colours=("black", "blue")).on_heard("red", sure=True).value
+        == "red"
+    )
+    assert Conversation("colour").on_heard("i love blue", sure=True).value == "blue"

@@ -28,7 +28,7 @@ from typing import Any
 
 from brain.automaton import TaskResult, task_time_limit
 from brain.detections import sighting, trusted_object
-from brain.dialogue import Heard
+from brain.dialogue import DOUBLE_CHECKED_COLOURS, Heard
 from brain.memory import Memory, Pose2D, TrustedObject
 from brain.sightings import Sighting, confirmation, fresh_position, seen_from_positions
 from brain.talk import TalkStats, converse
@@ -64,6 +64,7 @@ class BodyConfig:
     watch_timeout_s: float = 3.0
     reply_timeout_s: float = 6.0
     manual_timeout_s: float = 60.0
+    double_checked_colours: tuple[str, ...] = DOUBLE_CHECKED_COLOURS
     show_image_settle_s: float = 0.5
     measure_sightings: int = 3
     measure_timeout_s: float = 2.0
@@ -482,6 +483,7 @@ class RobotBody(ABC):
             self.config.manual_timeout_s,
             first_try,
             self.stats,
+            self.config.double_checked_colours,
         )
         self.log(f"brain: asked {person_id} ({kind}): {result.reason}")
         return result

@@ -13,7 +13,7 @@ the robot ask again instead of acting on a guess.
 from __future__ import annotations
 
 import re
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from typing import Any
 
@@ -47,6 +47,12 @@ WOMAN_MARRY_CONFIRM = (
     "I understood {answer}: you {verb} marry Gargamel. To be sure, will you marry Gargamel, yes or no?"
 )
 MANUAL_ANNOUNCEMENT = "I could not understand the answer. I will ask my operator."
+# Colours the recogniser hears one for the other even when it is sure ("I love black" as "i love
+# blue", confidence 0.8, 3 of 120 of en-us+f1's answers at 20 dB; docs/speech.md): with recognised
+# speech one sure reply of these is checked by asking again, and taken when a second sure reply
+# agrees (brain.yaml double_checked_colours; none for text, which is never misheard).
+DOUBLE_CHECKED_COLOURS = ("black", "blue")
+WOMAN_COLOUR_CHECK = "I understood {colour}. To be sure, what is your favourite colour?"
 
 KINDS = ("preferences", "colour", "judge", "marry")
 
@@ -600,7 +606,13 @@ class Conversation:
     that are not understood) ends the conversation as failed.
     """
 
-    def __init__(self, kind: str, max_spoken_attempts: int = 2, max_manual_attempts: int = 3):
+    def __init__(
+        self,
+        kind: str,
+        max_spoken_attempts: int = 2,
+        max_manual_attempts: int = 3,
+        double_checked_colours: Iterable[str] = (),
+    ):
         if kind not in QUESTION_KINDS:
             raise ValueError(f"unknown question kind {kind!r}; expected one of {KINDS}")
         if max_spoken_attempts < 1 or max_manual_attempts < 1:
@@ -617,6 +629,8 @@ class Conversation:
         self.failures: list[str] = []  # the reason of every failed attempt, in order
         self._next_say = self.kind.question
         self.unconfirmed: Any = None  # an unsure yes/no waiting for its confirmation
+        self.double_checked = frozenset(double_checked_colours)
+        self.to_check: Any = None  # a sure colour of double_checked waiting for a second sure one
         self.confirmations = 0  # confirmation questions asked
 
     @property
@@ -637,6 +651,11 @@ class Conversation:
         self._require_open()
         value = self.kind.parse(text)
         pending, self.unconfirmed = self.unconfirmed, None
+        if value is not None and sure and self.kind.name == "colour":
+            if value in self.double_checked and value != self.to_check:
+                return self._check_colour(value, text)
+            if value == self.to_check:
+                return self._answered(value, "speech", f"checked {value} by a second sure {text!r}")
         if value is not None and (sure or (value == pending and self.kind.confirm is not None)):
             if pending is None:
                 return self._answered(value, "speech", f"understood {text!r}")
@@ -664,6 +683,16 @@ class Conversation:
         reason = non_answer_reason(text)
         detail = _REASONS[reason] if reason else "not understood"
         return self._spoken_failure(f"{detail}: {text!r}", self.kind.reask)
+
+    def _check_colour(self, value: str, text: str) -> Outcome:
+        """Ask again after a sure colour that the recogniser may have confused (not a failure)."""
+        self.to_check = value
+        self.confirmations += 1
+        reason = f"sure {value} in {text!r}, one the recogniser confuses: asking again to check"
+        if self.phase == "manual":
+            return Outcome("ask_manual", prompt=self.kind.manual_prompt, reason=reason)
+        self._next_say = WOMAN_COLOUR_CHECK.format(colour=value)
+        return Outcome("ask_again", say=self._next_say, reason=reason)
 
     def on_timeout(self) -> Outcome:
         """Nobody answered in time (spoken question or manual prompt)."""

@@ -10,7 +10,7 @@ again, instead of bothering the operator about a person who never heard it.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 
 from brain.automaton import TaskResult
@@ -66,6 +66,7 @@ def converse(
     manual_timeout_s: float,
     first_try: bool,
     stats: TalkStats,
+    double_checked_colours: Iterable[str] = (),
 ) -> TaskResult:
     """Ask one question of `kind` until answered or failed; the value is the parsed answer.
 
@@ -76,7 +77,7 @@ def converse(
     too: a person who mumbles half the time is then understood before the operator
     time-out, instead of failing the mission whenever two replies in a row were mumbled.
     """
-    conversation = Conversation(kind)
+    conversation = Conversation(kind, double_checked_colours=double_checked_colours)
     sentence = conversation.next_utterance()
     stats.asked += 1
     replied = False  # whether the person said anything at all (TaskResult.replied)
