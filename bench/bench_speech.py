@@ -41,9 +41,8 @@ import yaml
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "bench" / "results" / "speech.json"
 LISTENER_YAML = ROOT / "catkin_ws/src/erazem_speech/config/listener.yaml"
-BRAIN = yaml.safe_load(
-    (ROOT / "catkin_ws/src/brain/config/brain.yaml").read_text()
-)  # the dialogue's settings
+# the dialogue's settings (double_checked_colours), as the brain node loads them
+BRAIN = yaml.safe_load((ROOT / "catkin_ws/src/brain/config/brain.yaml").read_text())
 
 
 class Ear:

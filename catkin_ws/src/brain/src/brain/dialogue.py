@@ -600,7 +600,9 @@ class Conversation:
     colours that agree are not taken: a mumble heard as "blue um it" and then "Black, definitely"
     heard as "blue definitely" (en-us+f4, whose black the recogniser mostly hears as blue or
     red) agreed by chance, and the mission brought her a blue ring (gen_1021, audio, 30 %
-    mumbled); the recogniser's errors are not independent between two tries.
+    mumbled); the recogniser's errors are not independent between two tries. A sure colour of
+    `double_checked_colours` (ones the recogniser confuses even when sure; none for text) is
+    checked by asking again and taken when a second sure reply agrees.
     A sure answer is taken at once, so confirmation costs no time then. After `max_spoken_attempts` failures the answer is asked through
     the terminal or /speech/manual; a manual time-out (or `max_manual_attempts` typed answers
     that are not understood) ends the conversation as failed.
