@@ -6,8 +6,9 @@ produces) is spoken by espeak-ng in every voice of its speaker's role, mixed wit
 recognised as the listener does (erazem_speech/config/listener.yaml: the question's topic model,
 the confidence and its two thresholds). Each answer then runs through brain.dialogue's own
 Conversation: a sure answer is taken, an unsure one is asked again (in other words: the next
-wording of the same value, fresh noise), an unsure yes/no is confirmed, and two failures go to the
-operator. Reported per voice and SNR:
+wording of the same value, fresh noise), an unsure yes/no or colour of brain.yaml's
+confirmed_when_unsure is confirmed, a sure colour of its double_checked_colours checked, and two
+failures go to the operator. Reported per voice and SNR:
 
 - first: the first reply's value taken and right / taken and wrong (`wrong1`: sure but wrong);
 - within2: the right value taken before the operator is asked (two spoken tries; a confirmation
@@ -41,7 +42,7 @@ import yaml
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "bench" / "results" / "speech.json"
 LISTENER_YAML = ROOT / "catkin_ws/src/erazem_speech/config/listener.yaml"
-# the dialogue's settings (double_checked_colours), as the brain node loads them
+# the dialogue's settings (double_checked_colours, confirmed_when_unsure), as the brain node loads them
 BRAIN = yaml.safe_load((ROOT / "catkin_ws/src/brain/config/brain.yaml").read_text())
 
 
@@ -69,7 +70,11 @@ def dialogue(ear, case, others, say, rng, snr):
 
     kind = {"preferences": "preferences", "colour": "colour"}.get(case.kind)
     kind = kind or ("judge" if case.voice.variant == "en-us+m3" else "marry")
-    talk = Conversation(kind, double_checked_colours=BRAIN["double_checked_colours"])
+    talk = Conversation(
+        kind,
+        double_checked_colours=BRAIN["double_checked_colours"],
+        confirmed_when_unsure=BRAIN["confirmed_when_unsure"],
+    )
     replies = [case, *others]
     for turn, reply in enumerate(replies[:4], start=1):
         text, how = ear.hear(noisy(say(reply), snr, rng), case.question_topic)
@@ -116,6 +121,16 @@ def main() -> int:
         return speech[key]
 
     counts: dict = defaultdict(lambda: defaultdict(int))
+    # (snr, colour read) -> {"sure_right": n, "unsure_wrong": n, ...}: the colour questions' first
+    # readings by value and grade, what brain.yaml's double_checked_colours and
+    # confirmed_when_unsure rest on (a non-answer read as a colour is wrong)
+    readings: dict = defaultdict(lambda: defaultdict(int))
+
+    def count_reading(snr: float, text: str, how: str, truth: object) -> None:
+        colour = PARSERS["colour"](text) if how != "rejected" else None
+        if colour is not None:
+            readings[(snr, colour)][f"{how}_{'right' if colour == truth else 'wrong'}"] += 1
+
     for snr in args.snrs:
         for seed in args.seeds:
             rng = np.random.default_rng([seed, int(round(snr * 10))])
@@ -130,6 +145,8 @@ def main() -> int:
                 others = same[k + 1 :] + same[:k] or [case]
                 text, how = ear.hear(noisy(say(case), snr, rng), case.question_topic)
                 value = PARSERS[case.kind](text) if how == "sure" else None
+                if case.kind == "colour":
+                    count_reading(snr, text, how, case.truth)
                 end, turns = dialogue(ear, case, others, say, rng, snr)
                 for key in ((snr, case.voice.variant, case.wording), (snr, "all", case.wording)):
                     c = counts[key]
@@ -141,6 +158,8 @@ def main() -> int:
             for case in non_answers:
                 text, how = ear.hear(noisy(say(case), snr, rng), case.question_topic)
                 sure = how == "sure"
+                if case.question_topic == "colour":
+                    count_reading(snr, text, how, None)
                 for key in ((snr, case.voice.variant, "non_answer"), (snr, "all", "non_answer")):
                     counts[key]["n"] += 1
                     counts[key]["valued"] += sure and PARSERS[case.question_topic](text) is not None
@@ -175,6 +194,18 @@ def main() -> int:
                 f"{row['within_two_tries']:7.3f} {row['wrong']:7.4f} {row['manual']:6.3f} {row['mean_turns']:5.2f}"
             )
         rows.append(row)
+    grades = ("sure_right", "sure_wrong", "unsure_right", "unsure_wrong")
+    colour_readings = [
+        {"snr_db": snr, "colour": colour, **{g: tally[g] for g in grades}}
+        for (snr, colour), tally in sorted(readings.items(), key=lambda kv: (-kv[0][0], kv[0][1]))
+    ]
+    print("colour questions' first readings (and non-answers), by the colour read:")
+    print(f"{'SNR':>4} {'colour':7} {'sure right':>10} {'wrong':>6} {'unsure right':>12} {'wrong':>6}")
+    for r in colour_readings:
+        print(
+            f"{r['snr_db']:4.0f} {r['colour']:7} {r['sure_right']:10d} {r['sure_wrong']:6d} "
+            f"{r['unsure_right']:12d} {r['unsure_wrong']:6d}"
+        )
     latency = sorted(ear.seconds)
     summary = {
         "decodes": len(latency),
@@ -193,6 +224,7 @@ def main() -> int:
                 "listener": params,
                 "latency": summary,
                 "rows": rows,
+                "colour_readings": colour_readings,
             },
             indent=1,
         )

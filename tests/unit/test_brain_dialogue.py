@@ -1,8 +1,10 @@
 """The brain's dialogue: understanding free answers, and the ask / re-ask / manual conversation."""
 
 import itertools
+from pathlib import Path
 
 import pytest
+import yaml
 
 from brain.dialogue import (
     GARGAMEL_JUDGE_QUESTION,
@@ -13,6 +15,7 @@ from brain.dialogue import (
     MANUAL_ANNOUNCEMENT,
     NOT_HEARD_PREFIX,
     QUESTION_KINDS,
+    WOMAN_COLOUR_CONFIRM,
     WOMAN_COLOUR_QUESTION,
     WOMAN_COLOUR_REASK,
     WOMAN_MARRY_QUESTION,
@@ -445,25 +448,66 @@ def test_unsure_preferences_that_agree_are_not_taken_either():
 
 
 def test_a_sure_colour_the_recogniser_confuses_is_checked_by_a_second_sure_reply():
-    from brain.dialogue import WOMAN_COLOUR_CHECK
-
-    talk = Conversation("colour", double_checked_colours=("black", "blue"))
+    talk = Conversation("colour", double_checked_colours=("blue",))
     checking = talk.on_heard("i love blue", sure=True)
-    assert checking.status == "ask_again" and checking.say == WOMAN_COLOUR_CHECK.format(colour="blue")
+    assert checking.status == "ask_again" and checking.say == WOMAN_COLOUR_CONFIRM.format(answer="blue")
+    assert woman_intent(checking.say) == "colour"
     assert talk.spoken_failures == 0 and talk.confirmations == 1
     assert talk.on_heard("blue definitely", sure=False).status == "ask_again"  # unsure: no check
     answered = talk.on_heard("my favourite colour is blue", sure=True)
     assert answered.status == "answered" and answered.value == "blue"
 
-    # a mumble heard sure as blue, then her black heard sure: black is checked in its turn
-    talk = Conversation("colour", double_checked_colours=("black", "blue"))
-    talk.on_heard("blue please", sure=True)
-    assert talk.on_heard("i love black", sure=True).say == WOMAN_COLOUR_CHECK.format(colour="black")
+    # "I love black" heard sure as blue, then her black heard sure: taken
+    talk = Conversation("colour", double_checked_colours=("blue",))
+    talk.on_heard("i love blue", sure=True)
     assert talk.on_heard("black definitely", sure=True).value == "black"
 
     # other colours, and text (nothing double-checked), are taken at once
-    assert (
-        Conversation("colour", double_checked_colours=("black", "blue")).on_heard("red", sure=True).value
-        == "red"
-    )
+    assert Conversation("colour", double_checked_colours=("blue",)).on_heard("red", sure=True).value == "red"
     assert Conversation("colour").on_heard("i love blue", sure=True).value == "blue"
+
+
+def _configured_colour_conversation() -> Conversation:
+    """A colour conversation with brain.yaml's settings, as the brain node makes it for audio."""
+    params = yaml.safe_load((Path(__file__).parents[2] / "catkin_ws/src/brain/config/brain.yaml").read_text())
+    return Conversation(
+        "colour",
+        double_checked_colours=params["double_checked_colours"],
+        confirmed_when_unsure=params["confirmed_when_unsure"],
+    )
+
+
+def test_an_unsure_colour_it_never_mishears_is_confirmed_by_the_next_reply():
+    # en-us+f3, 20 dB (bench_speech seed 3): "My favourite colour is red", then "I love red", both
+    # heard right at 0.50 (the warped decode disagreed); before, the operator was asked
+    talk = _configured_colour_conversation()
+    outcome = talk.on_heard("my favourite colour is red", sure=False)
+    assert (outcome.status, outcome.say) == ("ask_again", WOMAN_COLOUR_CONFIRM.format(answer="red"))
+    assert talk.spoken_failures == 0 and talk.confirmations == 1
+    outcome = talk.on_heard("i love red", sure=False)
+    assert (outcome.status, outcome.value) == ("answered", "red") and "confirmed" in outcome.reason
+    # en-us+f4's black, heard right but unsure twice in other words
+    talk = _configured_colour_conversation()
+    talk.on_heard("i like black the most", sure=False)
+    assert talk.on_heard("my favourite colour is black", sure=False).value == "black"
+
+
+def test_a_confirmation_that_disagrees_is_a_failed_attempt_and_blue_or_green_is_never_confirmed():
+    talk = _configured_colour_conversation()
+    talk.on_heard("i love red", sure=False)
+    outcome = talk.on_heard("i love green", sure=False)  # f3's red, heard as green
+    assert (outcome.status, outcome.say, talk.spoken_failures) == ("ask_again", WOMAN_COLOUR_REASK, 1)
+    assert talk.on_heard("i love green", sure=False).status == "ask_manual" and talk.value is None
+    # gen_1021: a mumble heard as "blue um it", then "Black, definitely" heard as "blue definitely"
+    talk = _configured_colour_conversation()
+    assert talk.on_heard("blue um it", sure=False).say == WOMAN_COLOUR_REASK
+    assert talk.on_heard("blue definitely", sure=False).status == "ask_manual" and talk.value is None
+    # while the operator is asked, an unsure black is still confirmed by the next reply
+    talk.on_heard("i like black the most", sure=False)
+    assert talk.on_heard("black definitely", sure=False).value == "black"
+
+
+def test_without_a_list_no_unsure_colour_is_confirmed():
+    talk = Conversation("colour")
+    talk.on_heard("i love red", sure=False)
+    assert talk.on_heard("i love red", sure=False).status == "ask_manual" and talk.value is None

@@ -60,10 +60,14 @@ glimpse_watch_s: 6.0         # sim s to watch a glimpsed face from its approach 
 # --- dialogue ---
 reply_timeout_s: 6.0         # sim s to wait for /speech/heard after each question
 manual_timeout_s: 60.0       # sim s to wait for the operator (/speech/manual or the terminal) after two failures
-# colours the recogniser hears one for the other even when sure ("I love black" as "i love blue"):
+# colours the recogniser hears in place of another even when sure ("I love black" as "i love blue"):
 # one sure reply of these is checked by asking again, taken when a second sure one agrees
 # (docs/speech.md). brain.launch empties it for speech:=text, whose words are never misheard.
-double_checked_colours: [black, blue]
+double_checked_colours: [blue]
+# colours it never heard in place of another when unsure (the wrong unsure ones were blue, green,
+# yellow): an unsure reply of these is repeated ("I understood red. To be sure, ...?") and taken
+# when the next reply agrees; any other unsure colour is asked again in other words
+confirmed_when_unsure: [black, red, white]
 show_image_settle_s: 0.5     # sim s between publishing /brain/shown_image and asking Gargamel
 
 # --- movement tasks: sim s before the brain cancels a task and reports a time-out ---

@@ -28,7 +28,7 @@ from typing import Any
 
 from brain.automaton import TaskResult, task_time_limit
 from brain.detections import sighting, trusted_object
-from brain.dialogue import DOUBLE_CHECKED_COLOURS, Heard
+from brain.dialogue import CONFIRMED_WHEN_UNSURE, DOUBLE_CHECKED_COLOURS, Heard
 from brain.memory import Memory, Pose2D, TrustedObject
 from brain.sightings import Sighting, confirmation, fresh_position, seen_from_positions
 from brain.talk import TalkStats, converse
@@ -65,6 +65,7 @@ class BodyConfig:
     reply_timeout_s: float = 6.0
     manual_timeout_s: float = 60.0
     double_checked_colours: tuple[str, ...] = DOUBLE_CHECKED_COLOURS
+    confirmed_when_unsure: tuple[str, ...] = CONFIRMED_WHEN_UNSURE
     show_image_settle_s: float = 0.5
     measure_sightings: int = 3
     measure_timeout_s: float = 2.0
@@ -484,6 +485,7 @@ class RobotBody(ABC):
             first_try,
             self.stats,
             self.config.double_checked_colours,
+            self.config.confirmed_when_unsure,
         )
         self.log(f"brain: asked {person_id} ({kind}): {result.reason}")
         return result

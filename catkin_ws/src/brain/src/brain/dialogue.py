@@ -47,12 +47,16 @@ WOMAN_MARRY_CONFIRM = (
     "I understood {answer}: you {verb} marry Gargamel. To be sure, will you marry Gargamel, yes or no?"
 )
 MANUAL_ANNOUNCEMENT = "I could not understand the answer. I will ask my operator."
-# Colours the recogniser hears one for the other even when it is sure ("I love black" as "i love
-# blue", confidence 0.8, 3 of 120 of en-us+f1's answers at 20 dB; docs/speech.md): with recognised
-# speech one sure reply of these is checked by asking again, and taken when a second sure reply
-# agrees (brain.yaml double_checked_colours; none for text, which is never misheard).
-DOUBLE_CHECKED_COLOURS = ("black", "blue")
-WOMAN_COLOUR_CHECK = "I understood {colour}. To be sure, what is your favourite colour?"
+# Colours the recogniser hears in place of another even when it is sure ("I love black" as "i love
+# blue", 0.74-0.99, 17 of 960 colour answers in fresh noise at 20 dB; no other colour: docs/speech.md):
+# with recognised speech one sure reply of these is checked by asking again, and taken when a
+# second sure reply agrees (brain.yaml double_checked_colours; none for text, never misheard).
+DOUBLE_CHECKED_COLOURS = ("blue",)
+# Colours the recogniser never heard in place of another when unsure (0 of 86 such readings wrong;
+# the wrong ones were blue, green and, from "Hello", yellow): an unsure reply of these is confirmed
+# like an unsure yes/no, taken when the next reply agrees (brain.yaml confirmed_when_unsure).
+CONFIRMED_WHEN_UNSURE = ("black", "red", "white")
+WOMAN_COLOUR_CONFIRM = "I understood {answer}. To be sure, what is your favourite colour?"
 
 KINDS = ("preferences", "colour", "judge", "marry")
 
@@ -504,8 +508,8 @@ class QuestionKind:
     reask: str
     manual_prompt: str
     parse: Callable[[str], Any]
-    confirm: str | None = None  # a yes/no that matters: the confirmation of an unsure answer
-    confirm_verbs: tuple[str, str] = ("", "")  # the confirmation's verb for (yes, no)
+    confirm: str | None = None  # the confirmation of an unsure answer (a yes/no that matters, a colour)
+    confirm_verbs: tuple[str, str] = ("", "")  # a yes/no confirmation's verb for (yes, no)
 
 
 QUESTION_KINDS: dict[str, QuestionKind] = {
@@ -525,6 +529,7 @@ QUESTION_KINDS: dict[str, QuestionKind] = {
         WOMAN_COLOUR_REASK,
         "Type the woman's favourite colour (" + ", ".join(COLOURS) + ")",
         parse_colour,
+        WOMAN_COLOUR_CONFIRM,
     ),
     "judge": QuestionKind(
         "judge",
@@ -556,12 +561,14 @@ _REASONS = {
 }
 
 
-def confirmation_question(kind: QuestionKind, value: bool) -> str:
-    """The sentence that repeats an unsure yes/no and asks the question again."""
+def confirmation_question(kind: QuestionKind, value: Any) -> str:
+    """The sentence that repeats an unsure answer (or a sure colour to check) and asks again."""
     if kind.confirm is None:
         raise ValueError(f"the {kind.name} question has no confirmation")
-    verb = kind.confirm_verbs[0 if value else 1]
-    return kind.confirm.format(answer="yes" if value else "no", verb=verb)
+    if isinstance(value, bool):
+        verb = kind.confirm_verbs[0 if value else 1]
+        return kind.confirm.format(answer="yes" if value else "no", verb=verb)
+    return kind.confirm.format(answer=value)
 
 
 @dataclass(frozen=True)
@@ -593,19 +600,20 @@ class Conversation:
     """One question to one person: ask, re-ask after a failed attempt, then ask the operator.
 
     A failed attempt is a time-out, a mumble, a greeting, a "what do you mean?" or a reply the
-    parser does not understand, or an answer heard with low confidence (not taken: only a sure
-    reply answers a colour or preferences). An unsure yes/no that matters (the verdict, the
-    marriage) is confirmed instead of re-asked: the robot repeats it and asks again; a reply that
-    agrees with it, or a sure one, answers, and any other is a failed attempt. Two unsure
-    colours that agree are not taken: a mumble heard as "blue um it" and then "Black, definitely"
-    heard as "blue definitely" (en-us+f4, whose black the recogniser mostly hears as blue or
-    red) agreed by chance, and the mission brought her a blue ring (gen_1021, audio, 30 %
-    mumbled); the recogniser's errors are not independent between two tries. A sure colour of
-    `double_checked_colours` (ones the recogniser confuses even when sure; none for text) is
-    checked by asking again and taken when a second sure reply agrees.
-    A sure answer is taken at once, so confirmation costs no time then. After `max_spoken_attempts` failures the answer is asked through
-    the terminal or /speech/manual; a manual time-out (or `max_manual_attempts` typed answers
-    that are not understood) ends the conversation as failed.
+    parser does not understand, or an answer heard with low confidence that is not confirmed. An
+    unsure answer that can be confirmed (a yes/no that matters, the verdict or the marriage, and a
+    colour of `confirmed_when_unsure`) is repeated and asked again ("I understood red. To be sure,
+    what is your favourite colour?"); a next reply that agrees, or a sure one, answers, and any
+    other is a failed attempt. Any other unsure answer is asked again in other words: two unsure
+    blues that agree are not taken, as a mumble heard as "blue um it" and then "Black, definitely"
+    heard as "blue definitely" (en-us+f4) agreed by chance, and the mission brought her a blue ring
+    (gen_1021, audio, 30 % mumbled); the recogniser's confusions repeat between two tries, so only
+    colours it never hears in place of another are confirmed by a second reading. A sure colour of
+    `double_checked_colours` (heard in place of another even when sure; none for text) is checked
+    by asking again and taken when a second sure reply agrees. A sure answer is taken at once.
+    After `max_spoken_attempts` failures the answer is asked through the terminal or /speech/manual;
+    a manual time-out (or `max_manual_attempts` typed answers that are not understood) ends the
+    conversation as failed.
     """
 
     def __init__(
@@ -614,6 +622,7 @@ class Conversation:
         max_spoken_attempts: int = 2,
         max_manual_attempts: int = 3,
         double_checked_colours: Iterable[str] = (),
+        confirmed_when_unsure: Iterable[str] = (),
     ):
         if kind not in QUESTION_KINDS:
             raise ValueError(f"unknown question kind {kind!r}; expected one of {KINDS}")
@@ -630,8 +639,9 @@ class Conversation:
         self.answered_by: str | None = None  # "speech" or "manual" once answered
         self.failures: list[str] = []  # the reason of every failed attempt, in order
         self._next_say = self.kind.question
-        self.unconfirmed: Any = None  # an unsure yes/no waiting for its confirmation
+        self.unconfirmed: Any = None  # an unsure answer waiting for its confirmation
         self.double_checked = frozenset(double_checked_colours)
+        self.confirmed_when_unsure = frozenset(confirmed_when_unsure)
         self.to_check: Any = None  # a sure colour of double_checked waiting for a second sure one
         self.confirmations = 0  # confirmation questions asked
 
@@ -645,11 +655,17 @@ class Conversation:
         announcement that the operator is asked once the conversation went manual."""
         return self._next_say
 
+    def can_confirm(self, value: Any) -> bool:
+        """Whether an unsure `value` is confirmed by the next reply rather than asked again."""
+        if self.kind.confirm is None:
+            return False
+        return self.kind.name != "colour" or value in self.confirmed_when_unsure
+
     def on_heard(self, text: str, sure: bool = True) -> Outcome:
         """A reply heard on /speech/heard (`sure`) or /speech/heard_unsure (the recogniser's
-        confidence was low). An unsure yes/no that matters is confirmed at once and taken when the
-        confirmation agrees with it (or a sure reply gives a value); any other unsure answer is
-        asked again in other words, a failed attempt, and only a sure reply answers it."""
+        confidence was low). An unsure answer that can be confirmed is repeated at once and taken
+        when the next reply agrees with it (or a sure reply gives a value); any other unsure answer
+        is asked again in other words, a failed attempt, and only a sure reply answers it."""
         self._require_open()
         value = self.kind.parse(text)
         pending, self.unconfirmed = self.unconfirmed, None
@@ -658,22 +674,23 @@ class Conversation:
                 return self._check_colour(value, text)
             if value == self.to_check:
                 return self._answered(value, "speech", f"checked {value} by a second sure {text!r}")
-        if value is not None and (sure or (value == pending and self.kind.confirm is not None)):
+        if value is not None and (sure or value == pending):
             if pending is None:
                 return self._answered(value, "speech", f"understood {text!r}")
             how = "confirmed" if value == pending else "corrected"
             return self._answered(value, "speech", f"{how} the unsure {pending} by {text!r}")
-        if pending is not None and self.kind.confirm is not None:
+        if pending is not None:
             return self._spoken_failure(
                 f"confirmation of {pending} not understood: {text!r}", self.kind.reask
             )
         if value is not None:
-            self.unconfirmed = value
+            if self.can_confirm(value):
+                self.unconfirmed = value
             if (
                 self.phase == "manual"
             ):  # the operator is asked already; a sure (or confirming) reply still answers
                 return Outcome("ask_manual", prompt=self.kind.manual_prompt, reason=f"unsure {text!r}")
-            if self.kind.confirm is not None:
+            if self.unconfirmed is not None:
                 self.confirmations += 1
                 self._next_say = confirmation_question(self.kind, value)
                 return Outcome(
@@ -693,7 +710,7 @@ class Conversation:
         reason = f"sure {value} in {text!r}, one the recogniser confuses: asking again to check"
         if self.phase == "manual":
             return Outcome("ask_manual", prompt=self.kind.manual_prompt, reason=reason)
-        self._next_say = WOMAN_COLOUR_CHECK.format(colour=value)
+        self._next_say = confirmation_question(self.kind, value)
         return Outcome("ask_again", say=self._next_say, reason=reason)
 
     def on_timeout(self) -> Outcome:

@@ -67,6 +67,7 @@ def converse(
     first_try: bool,
     stats: TalkStats,
     double_checked_colours: Iterable[str] = (),
+    confirmed_when_unsure: Iterable[str] = (),
 ) -> TaskResult:
     """Ask one question of `kind` until answered or failed; the value is the parsed answer.
 
@@ -77,7 +78,9 @@ def converse(
     too: a person who mumbles half the time is then understood before the operator
     time-out, instead of failing the mission whenever two replies in a row were mumbled.
     """
-    conversation = Conversation(kind, double_checked_colours=double_checked_colours)
+    conversation = Conversation(
+        kind, double_checked_colours=double_checked_colours, confirmed_when_unsure=confirmed_when_unsure
+    )
     sentence = conversation.next_utterance()
     stats.asked += 1
     replied = False  # whether the person said anything at all (TaskResult.replied)
