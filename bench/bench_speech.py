@@ -23,6 +23,7 @@ sim phrasings; at 10 dB wrong <= 1 %. Writes bench/results/speech.json.
     python3 bench/bench_speech.py                  # 20 and 10 dB, seed 1
     python3 bench/bench_speech.py --snrs 20 --seeds 1 2 3
     python3 bench/bench_speech.py --set second_opinion_warp=0 --out /tmp/speech.json  # a variant
+    python3 bench/bench_speech.py --dialogue "confirmed_when_unsure=[]" --out /tmp/speech.json
 """
 
 from __future__ import annotations
@@ -42,8 +43,9 @@ import yaml
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "bench" / "results" / "speech.json"
 LISTENER_YAML = ROOT / "catkin_ws/src/erazem_speech/config/listener.yaml"
-# the dialogue's settings (double_checked_colours, confirmed_when_unsure), as the brain node loads them
+# the dialogue's settings, as the brain node loads them (--dialogue overrides them)
 BRAIN = yaml.safe_load((ROOT / "catkin_ws/src/brain/config/brain.yaml").read_text())
+DIALOGUE_SETTINGS = ("double_checked_colours", "confirmed_when_unsure")
 
 
 class Ear:
@@ -62,19 +64,16 @@ class Ear:
         return result.text, how
 
 
-def dialogue(ear, case, others, say, rng, snr):
-    """Run brain.dialogue's Conversation on a spoken case: ('right' | 'wrong' | 'manual', turns)."""
+def dialogue(ear, case, others, say, rng, snr, settings):
+    """Run brain.dialogue's Conversation (with `settings`, DIALOGUE_SETTINGS) on a spoken case:
+    ('right' | 'wrong' | 'manual', turns)."""
     from speech_eval import noisy
 
     from brain.dialogue import Conversation
 
     kind = {"preferences": "preferences", "colour": "colour"}.get(case.kind)
     kind = kind or ("judge" if case.voice.variant == "en-us+m3" else "marry")
-    talk = Conversation(
-        kind,
-        double_checked_colours=BRAIN["double_checked_colours"],
-        confirmed_when_unsure=BRAIN["confirmed_when_unsure"],
-    )
+    talk = Conversation(kind, **settings)
     replies = [case, *others]
     for turn, reply in enumerate(replies[:4], start=1):
         text, how = ear.hear(noisy(say(reply), snr, rng), case.question_topic)
@@ -101,7 +100,20 @@ def main() -> int:
     parser.add_argument(
         "--set", nargs="*", default=[], metavar="NAME=VALUE", help="override listener.yaml values (YAML)"
     )
+    parser.add_argument(
+        "--dialogue",
+        nargs="*",
+        default=[],
+        metavar="NAME=VALUE",
+        help=f"override brain.yaml's dialogue settings {', '.join(DIALOGUE_SETTINGS)} (YAML)",
+    )
     args = parser.parse_args()
+    settings = {name: BRAIN[name] for name in DIALOGUE_SETTINGS}
+    for item in args.dialogue:
+        name, value = item.split("=", 1)
+        if name not in settings:
+            parser.error(f"--dialogue {name}: not one of {', '.join(DIALOGUE_SETTINGS)}")
+        settings[name] = yaml.safe_load(value)
 
     params = yaml.safe_load(LISTENER_YAML.read_text())
     params.update({k: yaml.safe_load(v) for k, v in (item.split("=", 1) for item in args.set)})
@@ -147,7 +159,7 @@ def main() -> int:
                 value = PARSERS[case.kind](text) if how == "sure" else None
                 if case.kind == "colour":
                     count_reading(snr, text, how, case.truth)
-                end, turns = dialogue(ear, case, others, say, rng, snr)
+                end, turns = dialogue(ear, case, others, say, rng, snr, settings)
                 for key in ((snr, case.voice.variant, case.wording), (snr, "all", case.wording)):
                     c = counts[key]
                     c["n"] += 1
@@ -222,6 +234,7 @@ def main() -> int:
                 "snrs_db": args.snrs,
                 "seeds": args.seeds,
                 "listener": params,
+                "dialogue": settings,
                 "latency": summary,
                 "rows": rows,
                 "colour_readings": colour_readings,
