@@ -64,9 +64,10 @@ manual_timeout_s: 60.0       # sim s to wait for the operator (/speech/manual or
 # one sure reply of these is checked by asking again, taken when a second sure one agrees
 # (docs/speech.md). brain.launch empties it for speech:=text, whose words are never misheard.
 double_checked_colours: [blue]
-# colours it never heard in place of another when unsure (the wrong unsure ones were blue, green,
-# yellow): an unsure reply of these is repeated ("I understood red. To be sure, ...?") and taken
-# when the next reply agrees; any other unsure colour is asked again in other words
+# colours it never heard in place of another when unsure, at 20 dB (the wrong unsure ones were
+# blue, green, yellow; at 10 dB red too: docs/speech.md): an unsure reply of these is repeated
+# ("I understood red. To be sure, ...?") and taken when the next reply agrees; any other unsure
+# colour is asked again in other words
 confirmed_when_unsure: [black, red, white]
 show_image_settle_s: 0.5     # sim s between publishing /brain/shown_image and asking Gargamel
 
