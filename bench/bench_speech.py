@@ -48,6 +48,11 @@ BRAIN = yaml.safe_load((ROOT / "catkin_ws/src/brain/config/brain.yaml").read_tex
 DIALOGUE_SETTINGS = ("double_checked_colours", "confirmed_when_unsure")
 
 
+def overrides(items: list[str]) -> dict:
+    """NAME=VALUE command-line items (the value in YAML) as a dict, for --set and --dialogue."""
+    return {name: yaml.safe_load(value) for name, value in (item.split("=", 1) for item in items)}
+
+
 class Ear:
     """The listener's decision for one utterance: (text, 'sure' | 'unsure' | 'rejected')."""
 
@@ -109,14 +114,13 @@ def main() -> int:
     )
     args = parser.parse_args()
     settings = {name: BRAIN[name] for name in DIALOGUE_SETTINGS}
-    for item in args.dialogue:
-        name, value = item.split("=", 1)
+    for name, value in overrides(args.dialogue).items():
         if name not in settings:
             parser.error(f"--dialogue {name}: not one of {', '.join(DIALOGUE_SETTINGS)}")
-        settings[name] = yaml.safe_load(value)
+        settings[name] = value
 
     params = yaml.safe_load(LISTENER_YAML.read_text())
-    params.update({k: yaml.safe_load(v) for k, v in (item.split("=", 1) for item in args.set)})
+    params.update(overrides(args.set))
     fields = RecogniserConfig.__dataclass_fields__
     config = RecogniserConfig(**{k: v for k, v in params.items() if k in fields})
     started = time.perf_counter()
