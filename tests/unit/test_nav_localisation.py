@@ -413,3 +413,41 @@ def test_thin_walls_drawn_a_centimetre_off_still_localise_within_centimetres():
     assert mean_error[(True, 0.05)] < 0.02, mean_error
     assert mean_error[(True, 0.025)] < 0.03, mean_error
     assert mean_error[(False, 0.05)] > 1.5 * mean_error[(True, 0.05)], mean_error
+
+
+def late_scan_drive(localiser, grid, start, controls, rng, late_steps=1, dt=0.1):
+    """Controls (v, w) every dt; each scan is taken `late_steps` steps before the odometry (and the
+    stamp) it is paired with, as a depth image stamped after its capture. The end pose error."""
+    truths, odom, stamp = [start], (0.0, 0.0, 0.0), 0.0
+    for v, w in controls:
+        step = (v * dt, 0.0, w * dt)
+        truths.append(compose(truths[-1], step))
+        odom, stamp = compose(odom, step), stamp + dt
+        captured = truths[max(len(truths) - 1 - late_steps, 0)]
+        localiser.process_scan(odom, scan_at(grid, captured, rng), LASER, stamp)
+    estimate = compose(localiser.map_to_odom(odom), odom)
+    truth = truths[-1]
+    return math.hypot(estimate[0] - truth[0], estimate[1] - truth[1]), abs(
+        normalize_angle(estimate[2] - truth[2])
+    )
+
+
+@pytest.mark.parametrize("gate", [0.0, 0.3])
+def test_scans_stamped_late_in_fast_turns_do_not_turn_a_sure_estimate(gate):
+    """Depth 100 ms late, four quarter turns at 1 rad/s with stops: weighing those scans left the
+    yaw degrees off where the robot then stood; a sure filter only moves its particles through a
+    fast turn and weighs the first scan after it."""
+    grid = asymmetric_room()
+    rng = np.random.default_rng(12)
+    localiser = Localiser(FilterConfig(), LaserModelConfig(), UpdateConfig(measure_max_turn_rate=gate), rng)
+    localiser.set_map(grid)
+    start = (-1.0, -1.0, 0.0)
+    localiser.set_pose(start, np.diag([1e-4, 1e-4, 1e-4]))
+    quarter = [(0.0, 1.0)] * 16 + [(0.0, 0.0)] * 10
+    _, yaw = late_scan_drive(localiser, grid, start, quarter * 4, rng)
+    if gate:
+        assert math.degrees(yaw) < 1.0, f"yaw {math.degrees(yaw):.2f} deg off after the turns"
+    else:
+        assert math.degrees(yaw) > 3.0, (
+            "the late scans no longer turn an ungated filter: the test shows nothing"
+        )

@@ -105,3 +105,10 @@ resample_interval: 1         # updates between resamplings (TurtleBot 1)
 cluster_radius: 0.75         # m around the heaviest bin used for the pose estimate (amcl: best cluster)
 random_particle_clearance: 0.18  # m of room a randomly injected particle needs (robot radius)
 off_map_log_penalty: -50.0   # log-likelihood added to particles in walls or unknown space (the robot cannot be there)
+# A sure filter does not weigh scans taken in fast turns: a depth image stamped off its capture
+# turns the scan against the map by turn rate x offset (100 ms at 0.6 rad/s: 3.4 deg), and such
+# updates left the estimate 4-6 deg off where the robot then stood (mission_faults: yaw error mean
+# 2.6 deg with depth 100 ms late, 1.0 without). The particles follow odometry through the turn
+# (its rotation is good to ~0.2 %); the first slower scan is weighed, moved enough or not.
+measure_max_turn_rate: 0.3   # rad/s; 0 = weigh every scan (amcl)
+measure_gate_sd: 0.1         # m: a filter with a wider position sd (converging) weighs every scan

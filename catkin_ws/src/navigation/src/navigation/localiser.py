@@ -8,6 +8,12 @@ repeated, correlated scans), and resamples every resample_interval updates.
 A particle standing in a wall or in unknown space is implausible whatever it
 sees: its log-likelihood gets off_map_log_penalty.
 Between updates the estimate follows odometry through the map -> odom transform.
+A confident filter does not weigh a scan taken while the base turns faster than
+measure_max_turn_rate: a depth image stamped off its capture (100 ms is a fault the
+simulator has) is turned against the map by rate x offset, and those updates left the
+estimate 4-6 deg off once the robot stood still, where no update comes to correct it.
+Such a scan only moves the particles; the first scan after the turn slows is weighed,
+moved enough or not.
 A kidnapped robot's scan contradicts the map at the estimate; then the
 particles are spread wide around it again (lost_detector.py). That check runs
 on every scan, also while the robot stands: a robot carried away while it
@@ -43,6 +49,8 @@ class UpdateConfig:
     cluster_radius: float = 0.75
     random_particle_clearance: float = 0.18
     off_map_log_penalty: float = -50.0
+    measure_max_turn_rate: float = 0.3
+    measure_gate_sd: float = 0.1
 
 
 def compose(a: Pose2, b: Pose2) -> Pose2:
@@ -93,6 +101,7 @@ class Localiser:
         self.lost_reports: list[str] = []  # why the filter was re-spread; the node logs and clears them
         self.turn_rate = 0.0  # rad/s of the base between the last two scans (odometry), 0 without stamps
         self._last_scan: tuple[float, float] | None = None  # (stamp s, odometry yaw) of the last scan
+        self.measurement_pending = False  # the last update only moved the particles (a fast turn)
 
     @property
     def ready(self) -> bool:
@@ -147,13 +156,20 @@ class Localiser:
             self.set_pose(compose(anchor, odom), covariance)
         if not self.ready:
             return False
-        if not self.moved_enough(odom):
+        too_fast = self._too_fast_to_measure()
+        if not self.moved_enough(odom) and (too_fast or not self.measurement_pending):
             if self.odom_at_update is not None:
                 self._respread_if_lost(scan, laser_pose, odom)
             return False
         first = self.odom_at_update is None
         if not first:
             self.filter.predict(self.odom_at_update, odom)
+            if too_fast:
+                self.measurement_pending = True
+                self.odom_at_update = odom
+                self.pose_at_update, self.cov_at_update = self.pose_estimate()
+                return True
+        self.measurement_pending = False
         log_l, mean_beam, beams = self.field.log_likelihood(self.filter.particles, scan, laser_pose)
         if beams > 0:
             off_free = ~self.field.grid.is_free(self.filter.particles[:, 0], self.filter.particles[:, 1])
@@ -173,10 +189,11 @@ class Localiser:
         self, odom: Pose2, scan: Scan, laser_pose: Pose2, stamp: float | None, meter: CpuMeter | None = None
     ) -> ScanStep:
         """`process_scan`, with what the node publishes after it; `meter` gets the thread CPU of
-        each update (scans that do not move the robot enough are not updates, not metered)."""
-        cpu_start = time.thread_time()
+        each update that weighed a scan (a scan that does not move the robot enough, or only moves
+        the particles in a fast turn, is not metered)."""
+        cpu_start, weighed = time.thread_time(), self.updates
         updated = self.process_scan(odom, scan, laser_pose, stamp)
-        if updated and meter is not None:
+        if self.updates > weighed and meter is not None:
             meter.add(time.thread_time() - cpu_start)
         map_to_odom = self.map_to_odom(odom)
         lost, self.lost_reports = self.lost_reports, []
@@ -184,6 +201,18 @@ class Localiser:
         if updated or lost:  # a filter re-spread while the robot stands is published at once
             estimate = (self.pose_at_update, self.cov_at_update, self.filter.particles.copy())
         return ScanStep(updated, lost, map_to_odom, estimate)
+
+    def _too_fast_to_measure(self) -> bool:
+        """Whether this scan only moves the particles: the base turns faster than
+        measure_max_turn_rate (0 = never) and the filter is sure within measure_gate_sd (a
+        wide one, converging after a start or a kidnap, needs every scan)."""
+        limit = self.update_config.measure_max_turn_rate
+        if limit <= 0.0 or self.turn_rate <= limit or self.cov_at_update is None:
+            return False
+        return (
+            math.sqrt(max(self.cov_at_update[0, 0], self.cov_at_update[1, 1]))
+            <= self.update_config.measure_gate_sd
+        )
 
     def _measure_turn_rate(self, odom: Pose2, stamp: float | None) -> None:
         """The base's turn rate between this scan and the last one, from odometry."""
