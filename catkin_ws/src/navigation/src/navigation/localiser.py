@@ -209,10 +209,11 @@ class Localiser:
         limit = self.update_config.measure_max_turn_rate
         if limit <= 0.0 or self.turn_rate <= limit or self.cov_at_update is None:
             return False
-        return (
-            math.sqrt(max(self.cov_at_update[0, 0], self.cov_at_update[1, 1]))
-            <= self.update_config.measure_gate_sd
-        )
+        return self._position_sd() <= self.update_config.measure_gate_sd
+
+    def _position_sd(self) -> float:
+        """The estimate's position sd (m) at the last update, the larger of x and y."""
+        return math.sqrt(max(self.cov_at_update[0, 0], self.cov_at_update[1, 1]))
 
     def _measure_turn_rate(self, odom: Pose2, stamp: float | None) -> None:
         """The base's turn rate between this scan and the last one, from odometry."""
@@ -231,8 +232,7 @@ class Localiser:
         nor a scan taken while the base turns faster than lost_max_turn_rate (a sensor's time
         offset turns it against the map).
         """
-        sd = math.sqrt(max(self.cov_at_update[0, 0], self.cov_at_update[1, 1]))
-        if sd > self.lost.config.lost_confident_sd:
+        if self._position_sd() > self.lost.config.lost_confident_sd:
             return
         max_rate = self.lost.config.lost_max_turn_rate
         if max_rate > 0.0 and self.turn_rate > max_rate:
