@@ -195,3 +195,17 @@ def test_a_task_moved_to_the_end_is_reported_so():
     task = queue.add("approach", (1.0, 2.0, 0.0))
     worker.run_next(0.0)
     assert done == [] and reports[-1] == (task.task_id, "moved to the end of the queue: blocked", 0)
+
+
+def test_a_new_map_marks_its_tour_as_being_planned_until_planning_ends_however_it_ends():
+    data = np.zeros((40, 60), dtype=np.int8)
+    data[0, :] = data[-1, :] = data[:, 0] = data[:, -1] = 100
+    tour = support.Tour([], None, "r", ExplorationConfig())
+    assert not tour.plan.planning
+    assert tour.plans_for_new_map() and tour.plan.planning
+    tour.plan_from(OccupancyGrid(data, 0.05), None)
+    assert not tour.plan.planning and tour.plan.goals
+    assert tour.plans_for_new_map() and tour.plan.planning
+    with pytest.raises(ValueError):
+        tour.plan_from(OccupancyGrid(np.full((40, 60), 100, dtype=np.int8), 0.05), None)
+    assert not tour.plan.planning, "a map with no goals must not leave wanders waiting"

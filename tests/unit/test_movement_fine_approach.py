@@ -459,3 +459,40 @@ def test_a_wander_does_not_drive_to_goals_whose_walls_the_camera_already_looked_
     outcome = run.run(Task("wander"), never, lambda *a: None)
     assert outcome.success and robot.nav_calls == drives
     assert ("passed 2 already looked at" in outcome.reason) == skip_seen
+
+
+class PlannedLater(FakeRobot):
+    """A robot whose controller plans its tour on a loaded machine: the goals come at `ready_s`."""
+
+    def __init__(self, plan: WanderPlan, ready_s: float):
+        super().__init__()
+        self.plan, self.ready_s = plan, ready_s
+
+    def sleep(self, seconds):
+        super().sleep(seconds)
+        if self.plan.planning and self.t >= self.ready_s:
+            self.plan.set_goals([(1.5, 1.5, 0.0)])
+            self.plan.planning = False
+
+
+@pytest.mark.parametrize("ready_s", [5.0, 200.0])
+def test_a_wander_waits_for_the_tour_being_planned_however_long_it_takes(ready_s):
+    plan = WanderPlan()
+    plan.planning = True
+    robot = PlannedLater(plan, ready_s)
+    reports = []
+    outcome = TaskRunner(robot, TaskConfig(exploration_wait_s=60.0), CONFIG, ARM, plan).run(
+        Task("wander"), never, lambda status, _: reports.append(status)
+    )
+    assert outcome.success and plan.done == {0}, outcome.reason
+    assert robot.t >= ready_s and reports[0] == "waiting for the exploration goals (planning the tour)"
+
+
+def test_a_wander_without_a_map_fails_after_exploration_wait_s_with_the_reason():
+    plan = WanderPlan()
+    robot = FakeRobot()
+    outcome = TaskRunner(robot, TaskConfig(exploration_wait_s=20.0), CONFIG, ARM, plan).run(
+        Task("wander"), never, lambda *a: None
+    )
+    assert not outcome.success and "no exploration goals within 20 s" in outcome.reason
+    assert 20.0 <= robot.t < 21.0

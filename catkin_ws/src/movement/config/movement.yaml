@@ -42,6 +42,10 @@ approach_retries: 3
 approach_timeout_s: 60.0
 # s: one exploration goal of a wander is skipped after this long
 wander_goal_timeout_s: 90.0
+# s: a wander with no exploration goals yet waits this long for a map to plan them on, and for
+# as long as a tour is being planned (on a loaded machine planning took 30 s wall: the first
+# two wanders failed for want of goals a second before they came, and the mission with them)
+exploration_wait_s: 60.0
 # each wander tours the goals left in this pass from where the robot stands (by path, 2-opt),
 # rather than going on with the first tour from its first goal left; false: the first tour's order
 wander_from_here: true

@@ -157,13 +157,17 @@ class Tour:
         """Whether a map that just arrived needs a tour planned (a later map is a new one)."""
         plan = not self.fixed and not self.resumed
         self.resumed = False
+        self.plan.planning = self.plan.planning or plan
         return plan
 
     def plan_from(self, grid: OccupancyGrid, pose: tuple[float, float, float] | None) -> int:
         """Exploration goals of `grid` toured from `pose` (the map's centre without one); how many.
-        ValueError when the map has none."""
-        goals = exploration_goals(grid, tour_start(grid, pose), self.config)
-        self.plan.set_goals([(g.x, g.y, g.yaw, g.turn) for g in goals])
+        ValueError when the map has none. Ends the planning a new map began, however it went."""
+        try:
+            goals = exploration_goals(grid, tour_start(grid, pose), self.config)
+            self.plan.set_goals([(g.x, g.y, g.yaw, g.turn) for g in goals])
+        finally:
+            self.plan.planning = False
         return len(goals)
 
 

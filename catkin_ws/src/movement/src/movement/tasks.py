@@ -85,6 +85,7 @@ class TaskConfig:
     approach_retries: int = 3
     approach_timeout_s: float = 60.0
     wander_goal_timeout_s: float = 90.0
+    exploration_wait_s: float = 60.0  # a wander waits this long for a map's tour (and while one is planned)
     wander_from_here: bool = True  # each wander tours the goals left from where the robot stands
     look_around_from_pass: int = (
         1  # from this wander pass on (0 = the first), a full turn at each goal; before, the planned one
@@ -437,8 +438,8 @@ class TaskRunner:
         a full circle instead: a search that one tour did not end has missed something (a
         face hidden from its goal by a well the map does not show), and a slow full turn shows
         every wall in range long enough to detect what hangs there."""
-        if not self.wander.goals:
-            return Outcome(False, "no exploration goals (no static map yet?)")
+        if not self._wait_goals(should_stop, report):
+            return Outcome(False, self._no_goals_reason(should_stop))
         skipped: list[str] = []
         visited = 0
         passed: list[int] = []
@@ -478,6 +479,32 @@ class TaskRunner:
         if skipped:
             return Outcome(True, f"{summary}; skipped {len(skipped)}: " + "; ".join(skipped))
         return Outcome(True, summary)
+
+    def _wait_goals(self, should_stop: StopCheck, report: Report) -> bool:
+        """Whether there are exploration goals, waiting for them while a tour is being planned
+        and for up to exploration_wait_s (sim s) for a map: on a loaded machine the tour was
+        planned a second after two wanders had failed for want of it, and the mission with them."""
+        deadline = self.robot.now() + self.config.exploration_wait_s
+        reported = False
+        while not self.wander.goals and should_stop() is None:
+            if not self.wander.planning and self.robot.now() >= deadline:
+                break
+            if not reported:
+                report(
+                    "waiting for the exploration goals (planning the tour)"
+                    if self.wander.planning
+                    else "waiting for a map to plan the tour on",
+                    0,
+                )
+                reported = True
+            self.robot.sleep(self._period())
+        return bool(self.wander.goals)
+
+    def _no_goals_reason(self, should_stop: StopCheck) -> str:
+        stop = should_stop()
+        if stop is not None:
+            return f"stopped waiting for the exploration goals: {stop}"
+        return f"no exploration goals within {self.config.exploration_wait_s:.0f} s (no static map yet?)"
 
     def _skips_seen(self) -> bool:
         return self.config.skip_seen and self._planned_look()

@@ -30,6 +30,7 @@ class WanderPlan:
         self.goals: list[tuple[float, ...]] = []
         self.done: set[int] = set()
         self.passes = 0
+        self.planning = False  # a tour is being planned from a new map (in the controller's thread)
         self.on_change = on_change
         self.set_goals(goals or [])
 
