@@ -5,7 +5,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import pytest
 
@@ -1156,3 +1156,41 @@ def test_brain_yaml_sets_every_mission_number():
     assert {name: getattr(config, name) for name in numbers} == {name: params[name] for name in numbers}
     with pytest.raises(ValueError, match="wander_passes"):
         load_config(MissionConfig, {**params, "wander_passes": "two"})
+
+
+def test_a_face_trusted_as_gargamel_that_nobody_answers_for_gives_way_to_the_other_one():
+    """gen_1072: woman_4 trusted as Gargamel beside her (first, best supported), the real one a
+    second later; three asks at the false one had ended the mission."""
+    body = story_body()
+    false_gargamel = replace(face("gargamel", 1.45, 0.60), id="face_gargamel-1", count=9)
+    real_gargamel = replace(face("gargamel", 1.78, -0.44), id="face_gargamel-2")
+    body.memory.update(false_gargamel)
+    body.memory.update(real_gargamel)
+    nobody = TaskResult(False, "nobody answered")
+    body.answers[("preferences", "gargamel")] = [nobody] * 3 + [yes(Prefs("dark", "long"))]
+    mission = run_states(body, State.APPROACHING_GARGAMEL)
+    assert mission.state == State.APPROACHING_GARGAMEL, mission.reason
+    assert "asking the other face trusted as Gargamel, at (1.78, -0.44)" in mission.reason
+    assert ("forget", "face_gargamel-1") in body.calls and body.memory.gargamel() == real_gargamel
+    mission.step()
+    assert mission.state == State.FINDING_WOMAN and body.memory.preferences == ("dark", "long")
+    assert ("approach", "Gargamel") in body.calls[-5:], "the second face was approached"
+
+
+def test_gargamel_not_understood_or_silent_at_every_face_fails_the_mission():
+    body = story_body()
+    body.memory.update(replace(face("gargamel", 1.45, 0.60), id="face_gargamel-1", count=9))
+    body.memory.update(replace(face("gargamel", 1.78, -0.44), id="face_gargamel-2"))
+    body.answers[("preferences", "gargamel")] = [TaskResult(False, "manual time-out", replied=True)]
+    mission = run_states(body, State.APPROACHING_GARGAMEL)
+    assert mission.state == State.FAILED and "not understood" in mission.reason, "he is there: no other face"
+
+    body = story_body()
+    body.memory.update(replace(face("gargamel", 1.45, 0.60), id="face_gargamel-1", count=9))
+    body.memory.update(replace(face("gargamel", 1.78, -0.44), id="face_gargamel-2"))
+    body.answers[("preferences", "gargamel")] = []  # silence at both
+    mission = run_states(body, State.APPROACHING_GARGAMEL)
+    assert mission.state == State.APPROACHING_GARGAMEL
+    mission.step()
+    assert mission.state == State.FAILED and "did not answer" in mission.reason
+    assert len([c for c in body.calls if c[0] == "ask"]) == 6, "three asks at each of the two faces"

@@ -7,7 +7,8 @@ perception_timeout_s: 600.0  # wall s to wait for every detector to publish (the
 start_delay_s: 2.0           # sim s to wait before the first task, so trusted objects and tf arrive
 server_timeout_s: 60.0       # wall s to wait for the movement controller (/movement) at start-up
 nudge_distance_m: 0.25       # a person who did not hear the question: step this much closer, ask again
-max_unanswered: 2            # conversations a woman may leave unanswered (three asks each) before she is given up
+max_unanswered: 2            # conversations a woman may leave unanswered (three asks each) before she is given up; and faces
+                             # trusted as Gargamel asked in vain before the mission fails (a face nobody answers for is misnamed)
 wander_passes: 2             # full exploration tours before a missing object is reported and the mission fails
 
 # --- is a trusted well or ring still there? (brain.sightings) ---

@@ -45,7 +45,11 @@ FINAL_STATES = (State.DONE, State.FAILED)
 
 TRANSITIONS: dict[State, dict[str, State]] = {
     State.FINDING_GARGAMEL: {"found": State.APPROACHING_GARGAMEL, "missing": State.FAILED},
-    State.APPROACHING_GARGAMEL: {"told": State.FINDING_WOMAN, "failed": State.FAILED},
+    State.APPROACHING_GARGAMEL: {
+        "told": State.FINDING_WOMAN,
+        "other_face": State.APPROACHING_GARGAMEL,
+        "failed": State.FAILED,
+    },
     State.FINDING_WOMAN: {"found": State.APPROACHING_WOMAN, "missing": State.FAILED},
     State.APPROACHING_WOMAN: {"told": State.APPROACHING_GARGAMEL_2, "failed": State.FINDING_WOMAN},
     State.APPROACHING_GARGAMEL_2: {
@@ -142,7 +146,7 @@ class MissionConfig:
     # leaves the camera's view in the last half metre)
     measure_from_view: tuple[str, ...] = ("ring",)  # kinds that, seen too few times from the approach
     # point, are measured from their viewing point (a ring 0.8 m up is out of view nearer than 1.4 m)
-    max_unanswered: int = 2  # conversations a woman may leave unanswered before she is never asked again
+    max_unanswered: int = 2  # conversations a woman may leave unanswered (faces asked as Gargamel in vain)
     unknown_colours: tuple[str, ...] = ("", "unknown")  # colour labels that say nothing yet
     unknown_faces: tuple[str, ...] = ("", "unknown")  # face labels that say nothing yet
     glimpse_max_age_s: float = 6.0  # a face candidate not re-sent for this long was trusted or dropped
@@ -167,7 +171,7 @@ class Mission:
     moved: dict[str, int] = field(default_factory=dict)  # "type:colour" -> times it was found gone
     missed_stands: dict[str, list[Stand]] = field(default_factory=dict)  # "type:colour" -> stands
     # (bearing, distance from the object) the arm failed from: the next try stands elsewhere
-    unanswered: dict[str, int] = field(default_factory=dict)  # woman id -> conversations she did not answer
+    unanswered: dict[str, int] = field(default_factory=dict)  # person id -> conversations unanswered
     inspected: set[str] = field(default_factory=set)  # ids of uncoloured objects and glimpses looked at
     deadline: float = math.inf  # sim time the mission is given up at: set by `run`, or by progress.resume
 
@@ -323,7 +327,7 @@ class Mission:
         if answer.replied:
             # the person heard and answered, but not so that the robot understood: a step closer
             # does not help, and every further question is one more chance to mishear her
-            return TaskResult(False, f"{label} was not understood ({answer.reason})")
+            return TaskResult(False, f"{label} was not understood ({answer.reason})", replied=True)
         x, y, yaw = face.approach
         d = self.config.nudge_distance_m
         nudged = (x + d * math.cos(yaw), y + d * math.sin(yaw), yaw)
@@ -564,10 +568,31 @@ class Mission:
         gargamel = self.memory.gargamel()
         answer = self._talk_to(gargamel, "preferences", "Gargamel")
         if not answer.success:
-            return "failed", f"Gargamel's preferences unknown: {answer.reason}"
+            return self._gargamel_elsewhere(
+                gargamel, answer, f"Gargamel's preferences unknown: {answer.reason}"
+            )
         prefs = answer.value
         self.memory.preferences = (prefs.hair_colour, prefs.hairstyle)
         return "told", f"Gargamel likes {prefs.hairstyle} {prefs.hair_colour} hair"
+
+    def _gargamel_elsewhere(self, face: TrustedObject, answer: TaskResult, why: str) -> tuple[str, str]:
+        """Nobody answered at `face` (or it could not be reached): when another face is trusted
+        as Gargamel, this one is forgotten and that one asked; else the mission fails with `why`.
+
+        A face nobody answers for may be misnamed: on gen_1072 woman_4 was trusted as Gargamel
+        0.3 m beside her, first, and three asks there ended the mission while the real one,
+        trusted a second later, was never asked. One who answered but was not understood is
+        there: no other face is tried. At most max_unanswered faces go unanswered."""
+        others = [o for o in self.memory.objects("face") if o.label == face.label and o.id != face.id]
+        self.unanswered[face.label] = self.unanswered.get(face.label, 0) + 1
+        if answer.replied or not others or self.unanswered[face.label] >= self.config.max_unanswered:
+            return "failed", why
+        self._forget(face)
+        nearest = self.memory.gargamel()
+        return (
+            "other_face",
+            f"{why}; asking the other face trusted as Gargamel, at ({nearest.x:.2f}, {nearest.y:.2f})",
+        )
 
     def finding_woman(self) -> tuple[str, str]:
         if not self.memory.candidate_women():
