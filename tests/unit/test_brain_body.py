@@ -503,11 +503,12 @@ def test_detections_arrive_as_trusted_objects_glimpses_and_sightings_and_bad_one
     body.on_detection(ring(1.0))
     assert body.memory.of_colour("ring", "red").x == 1.0
     body.on_raw_detection(ring(1.1))
-    assert [(s.x, s.seen_from) for s in body.sightings] == [(1.1, (0.5, 1.4))]
-    assert body.poses_asked == [12.5], "where the base stood when the frame was taken"
+    assert [(s.x, s.seen_from, s.turn_rate) for s in body.sightings] == [(1.1, (0.5, 1.4), 0.0)]
+    assert body.poses_asked == [12.5, 12.3], "where the base stood when the frame was taken, and turned from"
     body.pose_then = None
     body.on_raw_detection(ring(1.1))
     assert body.sightings[-1].seen_from is None, "tf knew no pose: no place to go back to"
+    assert body.sightings[-1].turn_rate is None
     body.sightings.pop()
     body.on_glimpse(ring(1.2))
     assert [g.x for g in body.memory.glimpses("ring", body.now(), 6.0)] == [1.2]

@@ -52,3 +52,18 @@ def test_a_fresh_position_is_the_median_of_the_near_sightings_since_then():
     x, y, count = fresh_position(sightings, ring, 10.0, 0.3)
     assert count == 3 and (x, y) == pytest.approx((1.03, 2.01))
     assert fresh_position(sightings, ring, 20.0, 0.3) is None
+
+
+def test_frames_of_a_fast_turn_do_not_outvote_the_standing_ones():
+    """The ring detector sees every frame of a turn, one a second standing; frames of a turn with
+    the depth late sit 10 cm along the wall."""
+    from brain.sightings import fresh_position
+
+    ring = TrustedObject("ring-5", "ring", 1.31, 2.10, 0.8, (1.31, 1.5, 1.57), colour="blue")
+    turning = [Sighting(10.0 + 0.1 * i, "ring", "blue", 1.30, 2.11, turn_rate=0.6) for i in range(5)]
+    standing = [Sighting(11.0 + i, "ring", "blue", 1.41, 2.10, turn_rate=0.0) for i in range(3)]
+    unknown_rate = [Sighting(14.5, "ring", "blue", 1.42, 2.10)]  # no pose then: not judged
+    x, y, count = fresh_position(turning + standing + unknown_rate, ring, 9.0, 0.3, max_turn_rate=0.3)
+    assert count == 4 and x == pytest.approx(1.41)
+    x, _, count = fresh_position(turning + standing, ring, 9.0, 0.3)
+    assert count == 8 and x == pytest.approx(1.30), "without the limit the turn's frames win"

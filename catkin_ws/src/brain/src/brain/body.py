@@ -52,6 +52,7 @@ def _task_timeouts() -> dict[str, float]:
 
 
 BAD_INPUT_LOG_PERIOD_S = 5.0  # sim s between logs of bad messages of one kind
+TURN_RATE_WINDOW_S = 0.2  # s of base motion before a frame that give its turn rate (fresh_position)
 
 
 @dataclass(frozen=True)
@@ -69,6 +70,7 @@ class BodyConfig:
     show_image_settle_s: float = 0.5
     measure_sightings: int = 3
     measure_timeout_s: float = 2.0
+    measure_max_turn_rate: float = 0.3
     view_min_distance_m: float = 0.9
     task_timeout_s: dict[str, float] = field(default_factory=_task_timeouts)
 
@@ -236,8 +238,12 @@ class RobotBody(ABC):
     def _keep_sighting(self, msg: Any) -> None:
         """Keep a raw detection with where the base stood when its frame was taken."""
         seen = sighting(msg)
-        pose = self.pose_at(seen.stamp)
-        self.sightings.append(replace(seen, seen_from=None if pose is None else (pose[0], pose[1])))
+        pose, before = self.pose_at(seen.stamp), self.pose_at(seen.stamp - TURN_RATE_WINDOW_S)
+        turn_rate = None
+        if pose is not None and before is not None:
+            turn_rate = abs(math.remainder(pose[2] - before[2], math.tau)) / TURN_RATE_WINDOW_S
+        seen_from = None if pose is None else (pose[0], pose[1])
+        self.sightings.append(replace(seen, seen_from=seen_from, turn_rate=turn_rate))
 
     def _take(self, msg: Any, use: Callable[[Any], object], what: str) -> None:
         """`use(msg)`; a message it refuses is logged as a bad `what` (or dropped without one),
@@ -346,7 +352,13 @@ class RobotBody(ABC):
         cfg = self.config
         end = self.now() + cfg.measure_timeout_s
         while True:
-            fresh = fresh_position(list(self.sightings), obj, since, cfg.confirm_distance_m)
+            fresh = fresh_position(
+                list(self.sightings),
+                obj,
+                since,
+                cfg.confirm_distance_m,
+                max_turn_rate=cfg.measure_max_turn_rate,
+            )
             if (
                 (fresh is not None and fresh[2] >= cfg.measure_sightings)
                 or self.now() >= end

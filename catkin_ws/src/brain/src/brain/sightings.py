@@ -28,6 +28,7 @@ class Sighting:
     x: float
     y: float
     seen_from: tuple[float, float] | None = None  # the base's map position when the frame was taken
+    turn_rate: float | None = None  # rad/s the base turned at when the frame was taken (None: unknown)
 
 
 def may_be(sighting: Sighting, obj: TrustedObject, since: float, unknown_colours: tuple[str, ...]) -> bool:
@@ -75,10 +76,16 @@ def fresh_position(
     since: float,
     max_distance_m: float,
     unknown_colours: tuple[str, ...] = ("", "unknown"),
+    max_turn_rate: float = math.inf,
 ) -> tuple[float, float, int] | None:
     """(x, y, how many) of `obj` as the sightings at or after `since` place it: the median of
-    those of its type and colour (or of unknown colour) within `max_distance_m` of its estimate;
-    None when there are none.
+    those of its type and colour (or of unknown colour) within `max_distance_m` of its estimate,
+    taken while the base turned at most `max_turn_rate`; None when there are none.
+
+    A frame taken in a fast turn is placed by the pose at its stamp: a depth image stamped
+    100 ms after its capture put a ring 10 cm along its wall at 0.6 rad/s (gen_1074), and the
+    ring detector sees every frame of a turn but one a second standing, so those frames
+    outvoted the standing ones in the median and the hook missed three times.
 
     Taken standing at the approach point, this is where the object is in the map frame the
     localiser gives there and then, the frame the fine approach will drive in, so the
@@ -87,7 +94,9 @@ def fresh_position(
     near = [
         (s.x, s.y)
         for s in sightings
-        if may_be(s, obj, since, unknown_colours) and math.hypot(s.x - obj.x, s.y - obj.y) <= max_distance_m
+        if may_be(s, obj, since, unknown_colours)
+        and math.hypot(s.x - obj.x, s.y - obj.y) <= max_distance_m
+        and (s.turn_rate is None or s.turn_rate <= max_turn_rate)
     ]
     if not near:
         return None
