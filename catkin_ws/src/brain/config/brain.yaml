@@ -30,7 +30,7 @@ view_min_distance_m: 0.9     # m, a viewing point stands at least this far from 
 # cancels; with fewer sightings the trusted estimate stands.
 measure_by_sight: true
 measure_sightings: 3         # sightings from the approach point that make a fresh measurement
-measure_timeout_s: 2.0       # sim s to wait for them, standing still
+measure_timeout_s: 4.0       # sim s to wait for them, standing still (the ring detector sees one frame a second standing)
 measure_max_turn_rate: 0.3   # rad/s: sightings from frames taken while the base turned faster do not count (a depth
                              # image stamped 100 ms late placed a ring 10 cm along its wall at 0.6 rad/s, gen_1074)
 measure_lookback_s: 4.0      # sim s before arriving whose sightings count too (a ring 0.8 m up leaves the view in the last half metre)
