@@ -52,7 +52,7 @@ def _task_timeouts() -> dict[str, float]:
 
 
 BAD_INPUT_LOG_PERIOD_S = 5.0  # sim s between logs of bad messages of one kind
-TURN_RATE_WINDOW_S = 0.2  # s of base motion before a frame that give its turn rate (fresh_position)
+TURN_RATE_WINDOW_S = 0.2  # s of base motion before a frame that gives its turn rate (fresh_position)
 
 
 @dataclass(frozen=True)
