@@ -277,7 +277,9 @@ def test_measuring_again_waits_for_enough_fresh_sightings_and_gives_their_median
     lonely.sightings.append(Sighting(100.5, "cylinder", "green", 1.82, -0.77))
     result = lonely.measure(WELL, since=100.0)
     assert not result.success and "fewer than 3: the trusted estimate stands" in result.reason
-    assert lonely.time == pytest.approx(102.0, abs=0.11)
+    assert lonely.time == pytest.approx(100.0 + lonely.config.measure_timeout_s, abs=0.11), (
+        "waited the time-out"
+    )
 
 
 def test_watching_ends_when_found_or_after_the_watch_time_out():

@@ -69,7 +69,7 @@ class BodyConfig:
     confirmed_when_unsure: tuple[str, ...] = CONFIRMED_WHEN_UNSURE
     show_image_settle_s: float = 0.5
     measure_sightings: int = 3
-    measure_timeout_s: float = 2.0
+    measure_timeout_s: float = 4.0
     measure_max_turn_rate: float = 0.3
     view_min_distance_m: float = 0.9
     task_timeout_s: dict[str, float] = field(default_factory=_task_timeouts)
