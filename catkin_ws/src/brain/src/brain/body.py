@@ -33,6 +33,7 @@ from brain.memory import Memory, Pose2D, TrustedObject
 from brain.sightings import Sighting, confirmation, fresh_position, seen_from_positions
 from brain.talk import TalkStats, converse
 from erazem_geometry.grid import OccupancyGrid
+from erazem_geometry.transforms import TURN_RATE_WINDOW_S, turn_rate_between
 from movement.arm_points import ArmPointConfig, ArmPointError, Stand, pick_ring_point, toss_coin_point
 from movement.view_points import ViewConfig, seen_from_view, viewing_point
 
@@ -52,7 +53,6 @@ def _task_timeouts() -> dict[str, float]:
 
 
 BAD_INPUT_LOG_PERIOD_S = 5.0  # sim s between logs of bad messages of one kind
-TURN_RATE_WINDOW_S = 0.2  # s of base motion before a frame that gives its turn rate (fresh_position)
 
 
 @dataclass(frozen=True)
@@ -241,7 +241,7 @@ class RobotBody(ABC):
         pose, before = self.pose_at(seen.stamp), self.pose_at(seen.stamp - TURN_RATE_WINDOW_S)
         turn_rate = None
         if pose is not None and before is not None:
-            turn_rate = abs(math.remainder(pose[2] - before[2], math.tau)) / TURN_RATE_WINDOW_S
+            turn_rate = turn_rate_between(pose[2], before[2])
         seen_from = None if pose is None else (pose[0], pose[1])
         self.sightings.append(replace(seen, seen_from=seen_from, turn_rate=turn_rate))
 

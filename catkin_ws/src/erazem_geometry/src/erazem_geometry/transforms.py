@@ -28,6 +28,17 @@ def normalize_angle(angle: float | np.ndarray) -> float | np.ndarray:
     return float(wrapped) if np.ndim(wrapped) == 0 else wrapped
 
 
+TURN_RATE_WINDOW_S = 0.2  # s of base motion before a frame that give its turn rate
+
+
+def turn_rate_between(yaw: float, yaw_before: float, window_s: float = TURN_RATE_WINDOW_S) -> float:
+    """|Turn rate| (rad/s) of a base whose heading went from `yaw_before` to `yaw` in `window_s`.
+
+    Perception weighs a frame by it: a depth image stamped off its capture turns what it
+    shows by rate x offset."""
+    return abs(math.remainder(yaw - yaw_before, math.tau)) / window_s
+
+
 def matrix_from_translation_quaternion(translation, quaternion) -> np.ndarray:
     """4 x 4 homogeneous matrix from (x, y, z) and (x, y, z, w)."""
     matrix = np.eye(4)

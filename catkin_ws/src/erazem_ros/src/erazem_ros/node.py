@@ -21,9 +21,11 @@ from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 from erazem_geometry.grid import OccupancyGrid
 from erazem_geometry.messages import pose_from_xyz_yaw, position_sd_from_covariance
 from erazem_geometry.transforms import (
+    TURN_RATE_WINDOW_S,
     matrix_from_pose2d,
     matrix_from_transform_msg,
     pose2d_from_matrix,
+    turn_rate_between,
     yaw_from_quaternion,
 )
 from erazem_ros.actions import SimpleActionClient, run_goal
@@ -62,6 +64,21 @@ def lookup_pose2d(buffer: tf2_ros.Buffer, target: str, source: str, timeout_s: f
     TF_ERRORS)."""
     at = rospy.Time(0) if stamp is None else stamp
     return pose2d_from_matrix(lookup_matrix(buffer, target, source, at, timeout_s))
+
+
+def base_turn_rate(buffer: tf2_ros.Buffer, odom_frame: str, base_frame: str, stamp) -> float | None:
+    """|Turn rate| (rad/s) of `base_frame` in `odom_frame` over the TURN_RATE_WINDOW_S before `stamp`
+    (a rospy.Time); None while tf does not cover that window."""
+    if stamp.to_sec() < TURN_RATE_WINDOW_S:
+        return None
+    try:
+        now = lookup_pose2d(buffer, odom_frame, base_frame, 0.0, stamp)
+        before = lookup_pose2d(
+            buffer, odom_frame, base_frame, 0.0, stamp - rospy.Duration(TURN_RATE_WINDOW_S)
+        )
+    except TF_ERRORS:
+        return None
+    return turn_rate_between(now[2], before[2])
 
 
 def goal_yaw(x: float, y: float, z: float, w: float) -> float:
