@@ -636,14 +636,36 @@ def test_robustifier_drops_detections_in_an_unknown_frame_or_with_nan_by_name(wa
     module = load_node("robustifier", "robustifier_node")
     added = []
     objects = type("TrustedObjects", (), {"add": lambda _self, detection: added.append(detection)})()
-    config = SimpleNamespace(type="ring", frame_id="map")
-    node = bare(module.RobustifierNode, config=config, objects=objects)
+    config = SimpleNamespace(type="ring", frame_id="map", odom_frame="odom", base_frame="base_footprint")
+    node = bare(module.RobustifierNode, config=config, objects=objects, tf_buffer=_turning_base_tf())
     node.on_detection(_detection("odom"))
     node.on_detection(_detection("map", x=float("nan")))
     assert "detection 'raw-1' dropped: frame 'odom', expected 'map'" in warnings_logged[0]
     assert "detection 'raw-1' dropped: detection position must be 3 finite numbers" in warnings_logged[1]
     assert added == [] and len(warnings_logged) == 2
     assert node.to_detection(_detection("/map")).position == (1.0, 2.0, 0.0)
+    assert node.to_detection(_detection("map")).turn_rate == 0.0  # stamp 0: tf has no window before it
+    turning = _detection("map")
+    turning.header.stamp = rospy.Time(1.0)
+    assert node.to_detection(turning).turn_rate == pytest.approx(1.0)  # 0.2 rad in the 0.2 s before
+
+
+def _turning_base_tf():
+    """A tf buffer in which base_footprint turns at 1 rad/s in odom from 0 to 2 s."""
+    from geometry_msgs.msg import TransformStamped
+
+    from erazem_geometry.transforms import quaternion_from_yaw
+
+    buffer = tf2_ros.Buffer(debug=False)  # no ~tf2_frames service: no master here
+    for t in np.arange(0.0, 2.01, 0.1):
+        transform = TransformStamped()
+        transform.header.frame_id, transform.child_frame_id = "odom", "base_footprint"
+        transform.header.stamp = rospy.Time(float(t))
+        q = quaternion_from_yaw(float(t))
+        rotation = transform.transform.rotation
+        rotation.x, rotation.y, rotation.z, rotation.w = q
+        buffer.set_transform(transform, "test")
+    return buffer
 
 
 def test_localiser_ignores_an_initial_pose_in_an_unknown_frame_or_with_nan(warnings_logged):

@@ -12,6 +12,7 @@ from robustifier.estimators import (
     majority_vote,
     robust_direction,
     trimmed_centre,
+    turn_weight,
 )
 
 PARAMS = ClusterParams(min_distance=0.6, threshold=3, inlier_distance=0.15, merge_distance=0.3)
@@ -48,6 +49,68 @@ def test_trimmed_centre_drops_outliers():
     centre, inliers = trimmed_centre(with_outlier, 0.15)
     assert inliers.sum() == 20 and not inliers[-1]
     assert np.linalg.norm(centre - pts.mean(axis=0)) < 1e-9
+
+
+def test_weighted_median_follows_the_heavy_points():
+    pts = np.array([[0.0, 0.0], [0.0, 0.0], [1.0, 0.0], [1.0, 0.0], [1.0, 0.0]])
+    assert geometric_median(pts)[0] == pytest.approx(1.0, abs=1e-6)  # three against two
+    heavy_left = np.array([10.0, 10.0, 1.0, 1.0, 1.0])
+    assert geometric_median(pts, heavy_left)[0] == pytest.approx(0.0, abs=1e-6)
+    assert geometric_median(pts[:2] + [[0.0, 0.0], [2.0, 0.0]], np.array([1.0, 3.0]))[0] == pytest.approx(1.5)
+    with pytest.raises(ValueError, match="positive weight"):
+        geometric_median(pts, np.array([1.0, 0.0, 1.0, 1.0, 1.0]))
+
+
+def test_turn_weight_halves_at_the_scale_and_ignores_turns_without_one():
+    assert turn_weight(0.0, 0.3) == 1.0
+    assert turn_weight(0.3, 0.3) == pytest.approx(0.5)
+    assert turn_weight(1.0, 0.3) == pytest.approx(1.0 / (1.0 + (1.0 / 0.3) ** 2))
+    assert turn_weight(1.0, 0.0) == 1.0
+
+
+def test_standing_detections_outweigh_a_turn_of_late_depth():
+    """A ring 1.5 m away, depth stamped 100 ms late: the 12 frames of a 1 rad/s turn place it 15 cm
+    across the view (half of them turning each way), 4 standing frames within 1 cm. Unweighted,
+    the turn's frames of one direction (8 of them) pull the estimate over; weighed by their turn
+    rate the standing frames hold it."""
+    rng = np.random.default_rng(5)
+    truth = np.array([1.0, 2.0, 0.4])
+    detections = [
+        Detection(
+            tuple(truth + [0.0, 0.15, 0.0] + rng.normal(0, 0.01, 3)), (1.0, 1.4, math.pi / 2), turn_rate=1.0
+        )
+        for _ in range(8)
+    ]
+    detections += [
+        Detection(
+            tuple(truth + [0.0, -0.15, 0.0] + rng.normal(0, 0.01, 3)), (1.0, 1.4, math.pi / 2), turn_rate=0.9
+        )
+        for _ in range(4)
+    ]
+    detections += [
+        Detection(tuple(truth + rng.normal(0, 0.01, 3)), (1.0, 1.4, math.pi / 2), turn_rate=0.0)
+        for _ in range(4)
+    ]
+    errors = {}
+    for scale in (0.0, 0.3):
+        clusterer = ObjectClusterer(
+            ClusterParams(
+                min_distance=0.5, threshold=4, inlier_distance=0.15, merge_distance=0.3, turn_rate_scale=scale
+            ),
+            "ring",
+        )
+        for detection in rng.permutation(np.array(detections, dtype=object)):
+            clusterer.add(detection)
+        (obj,) = clusterer.objects
+        errors[scale] = float(np.linalg.norm(obj.position[:2] - truth[:2]))
+    assert errors[0.0] > 0.06, errors
+    assert errors[0.3] < 0.03, errors
+    with pytest.raises(ValueError, match="turn rate"):
+        Detection((0.0, 0.0, 0.0), (1.0, 0.0, 0.0), turn_rate=float("nan"))
+    with pytest.raises(ValueError, match="turn_rate_scale"):
+        ClusterParams(
+            min_distance=0.5, threshold=4, inlier_distance=0.15, merge_distance=0.3, turn_rate_scale=-1
+        )
 
 
 def test_circular_estimates_across_the_pi_seam():

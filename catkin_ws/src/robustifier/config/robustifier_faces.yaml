@@ -31,6 +31,14 @@ approach_inlier_angle_deg: 30
 max_members: 300
 # labels that win a colour / face-label vote only when nothing else was voted
 ignored_labels: [unknown]
+# rad/s: a detection taken while the base turned this fast weighs 1/2 in the position, 1/(1 + (rate /
+# scale)^2) at any rate (0: all weigh 1). A depth image stamped 100 ms after its capture (a fault the
+# simulator has) places an object 1.5 m away 15 cm off in a 1 rad/s turn, and a turn's frames (ten a
+# second) outnumber the standing ones (one a second through the detector's view gate)
+turn_rate_scale: 0.3
+# the base's turn rate at a detection comes from tf: odom -> base_frame over the 0.2 s before its stamp
+odom_frame: odom
+base_frame: base_footprint
 
 # --- approach-point check against the static map ---
 # m: free room needed around an approach point (from the static map). The planner's inscribed

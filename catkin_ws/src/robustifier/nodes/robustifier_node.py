@@ -3,7 +3,7 @@
 
 Subscribes to ~input_topic (erazem_msgs/ObjectDetection, poses in map) and the
 static map and hands both to robustifier.trusted.TrustedObjects, which groups
-the detections (robustifier.clustering) and re-checks each approach pose
+the detections (robustifier.clustering, each with the base's turn rate from tf) and re-checks each approach pose
 against the map. The node publishes what comes back: every update of a true
 positive on ~output_topic with its stable id, objects seen but not yet trusted
 on ~candidate_topic on the re-send timer, markers on ~marker_topic; ~forget
@@ -16,6 +16,7 @@ from __future__ import annotations
 import threading
 
 import rospy
+import tf2_ros
 from nav_msgs.msg import OccupancyGrid as OccupancyGridMsg
 from visualization_msgs.msg import MarkerArray
 
@@ -24,7 +25,7 @@ from erazem_geometry.messages import pose2d_from_pose
 from erazem_msgs.msg import ObjectDetection
 from erazem_msgs.srv import ForgetObject
 from erazem_ros.detections import detection_msg
-from erazem_ros.node import private_params, save_private_param
+from erazem_ros.node import base_turn_rate, private_params, save_private_param
 from erazem_ros.params import load_config
 from robustifier.clustering import Detection, session_id_prefix
 from robustifier.settings import RobustifierConfig
@@ -44,6 +45,8 @@ class RobustifierNode:
         save_private_param("robustifier", "starts", starts)  # a respawned self numbers its ids apart
         self.objects = TrustedObjects(config, prefix)
         self.lock = threading.Lock()
+        self.tf_buffer = tf2_ros.Buffer()
+        self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
         self.pub = rospy.Publisher(config.output_topic, ObjectDetection, queue_size=50)
         self.candidate_pub = (
             rospy.Publisher(config.candidate_topic, ObjectDetection, queue_size=50)
@@ -120,6 +123,9 @@ class RobustifierNode:
         if frame != self.config.frame_id:
             raise ValueError(f"frame {msg.header.frame_id!r}, expected {self.config.frame_id!r}")
         p = msg.object_pose.position
+        turn_rate = base_turn_rate(
+            self.tf_buffer, self.config.odom_frame, self.config.base_frame, msg.header.stamp
+        )
         return Detection(
             position=(p.x, p.y, p.z),
             approach=pose2d_from_pose(msg.approaching_point_pose),
@@ -127,6 +133,7 @@ class RobustifierNode:
             face_label=msg.face_label,
             stamp=msg.header.stamp.to_sec(),
             image=msg.image if msg.image.data else None,
+            turn_rate=0.0 if turn_rate is None else turn_rate,  # unknown: weighs as standing
         )
 
     def to_message(self, item: Outgoing) -> ObjectDetection:

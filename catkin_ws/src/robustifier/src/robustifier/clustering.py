@@ -5,7 +5,8 @@ object's current estimate belongs to that object (the nearest such object);
 otherwise it starts a new candidate. A candidate becomes a true positive once
 `threshold` of its detections are inliers. Unlike that team's running
 average, every estimate is robust: positions are the mean of the detections
-within `inlier_distance` of the geometric median, approach points are
+within `inlier_distance` of the geometric median (both weighted down for
+detections taken while the base turned fast, `turn_rate_scale`), approach points are
 combined in the object's own frame (direction medoid, median distance), and
 colour and face label are majority votes with the counts kept. Objects whose
 estimates come within `merge_distance` of each other (on the same side, see
@@ -22,7 +23,13 @@ import numpy as np
 
 from erazem_geometry.transforms import normalize_angle
 from erazem_ros.saved_state import saved_by_this_launch, tagged
-from robustifier.estimators import circular_mean, majority_vote, robust_direction, trimmed_centre
+from robustifier.estimators import (
+    circular_mean,
+    majority_vote,
+    robust_direction,
+    trimmed_centre,
+    turn_weight,
+)
 
 
 @dataclass(frozen=True)
@@ -35,12 +42,15 @@ class Detection:
     face_label: str = ""
     stamp: float = 0.0  # seconds
     image: Any = None  # opaque payload (the crop), passed through to the output
+    turn_rate: float = 0.0  # rad/s the base turned when the frame was taken (0: standing or unknown)
 
     def __post_init__(self) -> None:
         if len(self.position) != 3 or not all(math.isfinite(v) for v in self.position):
             raise ValueError(f"detection position must be 3 finite numbers, got {self.position}")
         if len(self.approach) != 3 or not all(math.isfinite(v) for v in self.approach):
             raise ValueError(f"detection approach must be finite (x, y, yaw), got {self.approach}")
+        if not (math.isfinite(self.turn_rate) and self.turn_rate >= 0.0):
+            raise ValueError(f"detection turn rate must be a finite rad/s >= 0, got {self.turn_rate}")
 
     @property
     def side_angle(self) -> float:
@@ -70,12 +80,17 @@ class ClusterParams:
     approach_inlier_angle: float = math.radians(30.0)  # rad: approach directions kept around the medoid
     max_members: int = 300  # detections remembered per object (oldest dropped)
     ignored_labels: tuple[str, ...] = ("unknown",)  # labels that win a vote only when alone
+    turn_rate_scale: float = (
+        0.0  # rad/s: a detection of a turn this fast weighs 1/2 in the position (0: all 1)
+    )
 
     def __post_init__(self) -> None:
         for name in ("min_distance", "inlier_distance", "merge_distance"):
             value = getattr(self, name)
             if not (value > 0.0 and math.isfinite(value)):
                 raise ValueError(f"{name} must be a positive number of metres, got {value}")
+        if not (self.turn_rate_scale >= 0.0 and math.isfinite(self.turn_rate_scale)):
+            raise ValueError(f"turn_rate_scale must be a rad/s >= 0, got {self.turn_rate_scale}")
         if self.threshold < 1:
             raise ValueError(f"threshold must be at least 1 detection, got {self.threshold}")
         if not 0.0 < self.max_side_angle <= math.pi:
@@ -136,7 +151,8 @@ class TrackedObject:
     def estimate(self, params: ClusterParams) -> None:
         """Recompute position, approach, colour and face label from the members."""
         positions = np.array([d.position for d in self.members], dtype=float)
-        self.position, self.inliers = trimmed_centre(positions, params.inlier_distance)
+        weights = np.array([turn_weight(d.turn_rate, params.turn_rate_scale) for d in self.members])
+        self.position, self.inliers = trimmed_centre(positions, params.inlier_distance, weights)
         inliers = self.inlier_members
         sides = [d.side_angle for d in inliers]
         self.side_angle, side_inliers = robust_direction(sides, params.approach_inlier_angle)

@@ -17,28 +17,34 @@ import numpy as np
 from erazem_geometry.transforms import normalize_angle
 
 
-def geometric_median(points: np.ndarray, tol: float = 1e-7, max_iter: int = 200) -> np.ndarray:
-    """Point minimising the sum of Euclidean distances to `points` (N x D).
+def geometric_median(
+    points: np.ndarray, weights: np.ndarray | None = None, tol: float = 1e-7, max_iter: int = 200
+) -> np.ndarray:
+    """Point minimising the (weighted) sum of Euclidean distances to `points` (N x D).
 
     Weiszfeld's iteration with the Vardi-Zhang step where the estimate lands
-    on a data point, so it converges even when it coincides with one.
+    on a data point, so it converges even when it coincides with one. `weights`
+    (N, positive; default all 1) count each point that many times.
     """
     pts = np.atleast_2d(np.asarray(points, dtype=float))
     if pts.shape[0] == 0:
         raise ValueError("geometric_median needs at least one point")
+    w = np.ones(pts.shape[0]) if weights is None else np.asarray(weights, dtype=float)
+    if w.shape != (pts.shape[0],) or not np.all(w > 0.0):
+        raise ValueError(f"geometric_median needs one positive weight per point, got {w}")
     if pts.shape[0] <= 2:
-        return pts.mean(axis=0)
+        return (w[:, None] * pts).sum(axis=0) / w.sum()
     estimate = np.median(pts, axis=0)
     for _ in range(max_iter):
         dist = np.linalg.norm(pts - estimate, axis=1)
         at_point = dist < 1e-12
-        weights = 1.0 / dist[~at_point]
-        if weights.size == 0:
+        pull_weights = w[~at_point] / dist[~at_point]
+        if pull_weights.size == 0:
             return estimate
-        weighted_mean = (weights[:, None] * pts[~at_point]).sum(axis=0) / weights.sum()
-        coincident = int(at_point.sum())
+        weighted_mean = (pull_weights[:, None] * pts[~at_point]).sum(axis=0) / pull_weights.sum()
+        coincident = float(w[at_point].sum())
         if coincident:
-            pull = np.linalg.norm((weights[:, None] * (pts[~at_point] - estimate)).sum(axis=0))
+            pull = np.linalg.norm((pull_weights[:, None] * (pts[~at_point] - estimate)).sum(axis=0))
             if pull <= coincident:
                 return estimate
             share = coincident / pull
@@ -51,18 +57,34 @@ def geometric_median(points: np.ndarray, tol: float = 1e-7, max_iter: int = 200)
     return estimate
 
 
-def trimmed_centre(points: np.ndarray, inlier_distance: float) -> tuple[np.ndarray, np.ndarray]:
-    """Mean of the points within `inlier_distance` of their geometric median.
+def trimmed_centre(
+    points: np.ndarray, inlier_distance: float, weights: np.ndarray | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """(Weighted) mean of the points within `inlier_distance` of their (weighted) geometric median.
 
     Returns (centre, inlier mask). When no point lies that close (a cluster
     spread wider than the threshold) the points nearest the median are the
     inliers, so there is always at least one.
     """
     pts = np.atleast_2d(np.asarray(points, dtype=float))
-    median = geometric_median(pts)
+    w = np.ones(pts.shape[0]) if weights is None else np.asarray(weights, dtype=float)
+    median = geometric_median(pts, w)
     dist = np.linalg.norm(pts - median, axis=1)
     inliers = dist <= max(inlier_distance, float(dist.min()))
-    return pts[inliers].mean(axis=0), inliers
+    return (w[inliers, None] * pts[inliers]).sum(axis=0) / w[inliers].sum(), inliers
+
+
+def turn_weight(turn_rate: float, turn_rate_scale: float) -> float:
+    """Weight of a detection taken while the base turned at `turn_rate` (rad/s): 1 standing,
+    1 / (1 + (rate / scale)^2) in a turn (scale 0: every detection weighs 1).
+
+    A depth image stamped off its capture by dt places an object at range r off by about
+    rate x dt x r across the view, so a detection's position error grows with the turn
+    rate; the frames of one turn (ten a second) would otherwise outvote the few taken
+    standing (one a second through the detectors' view gate)."""
+    if turn_rate_scale <= 0.0:
+        return 1.0
+    return 1.0 / (1.0 + (turn_rate / turn_rate_scale) ** 2)
 
 
 def circular_mean(angles: Iterable[float]) -> float:

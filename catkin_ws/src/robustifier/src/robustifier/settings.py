@@ -47,6 +47,9 @@ class RobustifierConfig:
     approach_inlier_angle_deg: float
     max_members: int
     ignored_labels: tuple[str, ...]
+    turn_rate_scale: float  # rad/s; 0: detections of turns weigh as much as standing ones
+    odom_frame: str  # the frames whose tf gives each detection's turn rate
+    base_frame: str
     approach_clearance: float
     approach_max_shift: float
     republish_period: float  # s; 0: true positives are sent only on updates
@@ -80,6 +83,7 @@ class RobustifierConfig:
             approach_inlier_angle=math.radians(self.approach_inlier_angle_deg),
             max_members=self.max_members,
             ignored_labels=self.ignored_labels,
+            turn_rate_scale=self.turn_rate_scale,
         )
 
     def marker_style(self) -> MarkerStyle:
