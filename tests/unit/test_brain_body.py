@@ -272,13 +272,41 @@ def test_measuring_again_waits_for_enough_fresh_sightings_and_gives_their_median
     result = body.measure(WELL, since=100.0)
     assert result.success and result.value == pytest.approx((1.82, -0.77))
     assert 101.4 < body.time < 101.95, "three sightings, then no more waiting"
-    assert "measured again from here: (1.820, -0.770) from 3 sightings, 3.6 cm from" in body.logged[-1][0]
+    assert (
+        "measured again from here: (1.820, -0.770) from 3 sightings (0.0 cm apart), 3.6 cm from"
+        in body.logged[-1][0]
+    )
     lonely = FakeBody()
     lonely.sightings.append(Sighting(100.5, "cylinder", "green", 1.82, -0.77))
     result = lonely.measure(WELL, since=100.0)
     assert not result.success and "fewer than 3: the trusted estimate stands" in result.reason
     assert lonely.time == pytest.approx(100.0 + lonely.config.measure_timeout_s, abs=0.11), (
         "waited the time-out"
+    )
+
+
+def test_at_the_time_out_two_agreeing_sightings_measure_and_two_that_disagree_do_not():
+    """gen_1072, depth 100 ms late: a well trusted 5.5 cm off from frames of turns was seen twice
+    standing at its approach point; the trusted estimate stood, and the coin missed (the simulator
+    counts it within 8 cm of the centre)."""
+    pair = FakeBody()
+    pair.sightings += [
+        Sighting(100.5, "cylinder", "green", 1.82, -0.77),
+        Sighting(101.5, "cylinder", "green", 1.84, -0.76),
+    ]
+    result = pair.measure(WELL, since=100.0)
+    assert result.success and result.value == pytest.approx((1.83, -0.765))
+    assert pair.time == pytest.approx(100.0 + pair.config.measure_timeout_s, abs=0.11), "waited for a third"
+    assert "from 2 sightings (2.2 cm apart)" in pair.logged[-1][0]
+    apart = FakeBody()
+    apart.sightings += [
+        Sighting(100.5, "cylinder", "green", 1.82, -0.77),
+        Sighting(101.5, "cylinder", "green", 1.90, -0.77),
+    ]
+    result = apart.measure(WELL, since=100.0)
+    assert not result.success
+    assert (
+        result.reason == "seen 2 times from here, fewer than 3 and 8.0 cm apart: the trusted estimate stands"
     )
 
 

@@ -1,5 +1,7 @@
 """A trusted well is confirmed by raw detections near it, made since the robot set off towards it."""
 
+import math
+
 import pytest
 
 from brain.memory import TrustedObject
@@ -37,7 +39,7 @@ def test_a_detection_whose_colour_was_not_read_confirms_where_the_object_was_tru
 
 
 def test_a_fresh_position_is_the_median_of_the_near_sightings_since_then():
-    from brain.sightings import fresh_position
+    from brain.sightings import fresh_sightings, median_point, spread
 
     ring = TrustedObject("ring-1", "ring", 1.0, 2.0, 0.8, (1.0, 1.4, 0.0), colour="red")
     sightings = [
@@ -49,21 +51,25 @@ def test_a_fresh_position_is_the_median_of_the_near_sightings_since_then():
         Sighting(12.5, "ring", "green", 1.0, 2.0),  # another colour
         Sighting(13.0, "cylinder", "red", 1.0, 2.0),  # another kind
     ]
-    x, y, count = fresh_position(sightings, ring, 10.0, 0.3)
-    assert count == 3 and (x, y) == pytest.approx((1.03, 2.01))
-    assert fresh_position(sightings, ring, 20.0, 0.3) is None
+    points = fresh_sightings(sightings, ring, 10.0, 0.3)
+    assert len(points) == 3 and median_point(points) == pytest.approx((1.03, 2.01))
+    assert spread(points) == pytest.approx(math.hypot(0.02, 0.04))  # (1.02, 1.98) to (1.04, 2.02)
+    assert spread(points[:1]) == 0.0
+    assert fresh_sightings(sightings, ring, 20.0, 0.3) == []
 
 
 def test_frames_of_a_fast_turn_do_not_outvote_the_standing_ones():
     """The ring detector sees every frame of a turn, one a second standing; frames of a turn with
     the depth late sit 10 cm along the wall."""
-    from brain.sightings import fresh_position
+    from brain.sightings import fresh_sightings, median_point
 
     ring = TrustedObject("ring-5", "ring", 1.31, 2.10, 0.8, (1.31, 1.5, 1.57), colour="blue")
     turning = [Sighting(10.0 + 0.1 * i, "ring", "blue", 1.30, 2.11, turn_rate=0.6) for i in range(5)]
     standing = [Sighting(11.0 + i, "ring", "blue", 1.41, 2.10, turn_rate=0.0) for i in range(3)]
     unknown_rate = [Sighting(14.5, "ring", "blue", 1.42, 2.10)]  # no pose then: not judged
-    x, y, count = fresh_position(turning + standing + unknown_rate, ring, 9.0, 0.3, max_turn_rate=0.3)
-    assert count == 4 and x == pytest.approx(1.41)
-    x, _, count = fresh_position(turning + standing, ring, 9.0, 0.3)
-    assert count == 8 and x == pytest.approx(1.30), "without the limit the turn's frames win"
+    points = fresh_sightings(turning + standing + unknown_rate, ring, 9.0, 0.3, max_turn_rate=0.3)
+    assert len(points) == 4 and median_point(points)[0] == pytest.approx(1.41)
+    points = fresh_sightings(turning + standing, ring, 9.0, 0.3)
+    assert len(points) == 8 and median_point(points)[0] == pytest.approx(1.30), (
+        "without the limit the turn's frames win"
+    )

@@ -31,6 +31,8 @@ view_min_distance_m: 0.9     # m, a viewing point stands at least this far from 
 measure_by_sight: true
 measure_sightings: 3         # sightings from the approach point that make a fresh measurement
 measure_timeout_s: 4.0       # sim s to wait for them, standing still (the ring detector sees one frame a second standing)
+measure_min_sightings: 2     # at the time-out this many do, when they agree within measure_agreement_m (a well seen
+measure_agreement_m: 0.05    # twice, standing, was 5.5 cm from a trusted estimate made in turns, which a coin misses by)
 measure_max_turn_rate: 0.3   # rad/s: sightings from frames taken while the base turned faster do not count (a depth
                              # image stamped 100 ms late placed a ring 10 cm along its wall at 0.6 rad/s, gen_1074)
 measure_lookback_s: 4.0      # sim s before arriving whose sightings count too (a ring 0.8 m up leaves the view in the last half metre)

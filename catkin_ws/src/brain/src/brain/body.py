@@ -30,7 +30,14 @@ from brain.automaton import TaskResult, task_time_limit
 from brain.detections import sighting, trusted_object
 from brain.dialogue import CONFIRMED_WHEN_UNSURE, DOUBLE_CHECKED_COLOURS, Heard
 from brain.memory import Memory, Pose2D, TrustedObject
-from brain.sightings import Sighting, confirmation, fresh_position, seen_from_positions
+from brain.sightings import (
+    Sighting,
+    confirmation,
+    fresh_sightings,
+    median_point,
+    seen_from_positions,
+    spread,
+)
 from brain.talk import TalkStats, converse
 from erazem_geometry.grid import OccupancyGrid
 from erazem_geometry.transforms import TURN_RATE_WINDOW_S, turn_rate_between
@@ -70,6 +77,8 @@ class BodyConfig:
     show_image_settle_s: float = 0.5
     measure_sightings: int = 3
     measure_timeout_s: float = 4.0
+    measure_min_sightings: int = 2
+    measure_agreement_m: float = 0.05
     measure_max_turn_rate: float = 0.3
     view_min_distance_m: float = 0.9
     task_timeout_s: dict[str, float] = field(default_factory=_task_timeouts)
@@ -347,34 +356,35 @@ class RobotBody(ABC):
     def measure(self, obj: TrustedObject, since: float) -> TaskResult:
         """Where the camera places `obj` now (value: (x, y)), from its sightings since `since`
         (the last seconds of the approach and standing at its end);
-        standing still, wait up to measure_timeout_s for measure_sightings of them. Fails (and
-        the trusted estimate stands) with fewer."""
+        standing still, wait up to measure_timeout_s for measure_sightings of them. At the
+        time-out, measure_min_sightings that agree within measure_agreement_m do; with fewer the
+        measurement fails and the trusted estimate stands."""
         cfg = self.config
         end = self.now() + cfg.measure_timeout_s
         while True:
-            fresh = fresh_position(
+            points = fresh_sightings(
                 list(self.sightings),
                 obj,
                 since,
                 cfg.confirm_distance_m,
                 max_turn_rate=cfg.measure_max_turn_rate,
             )
-            if (
-                (fresh is not None and fresh[2] >= cfg.measure_sightings)
-                or self.now() >= end
-                or self.stopping()
-            ):
+            if len(points) >= cfg.measure_sightings or self.now() >= end or self.stopping():
                 break
             self.sleep(0.1)
-        if fresh is None or fresh[2] < cfg.measure_sightings:
-            seen = 0 if fresh is None else fresh[2]
-            why = f"seen {seen} times from here, fewer than {cfg.measure_sightings}: the trusted estimate stands"
+        agreeing = len(points) >= cfg.measure_min_sightings and spread(points) <= cfg.measure_agreement_m
+        if len(points) < cfg.measure_sightings and not agreeing:
+            why = f"seen {len(points)} times from here, fewer than {cfg.measure_sightings}"
+            if len(points) >= cfg.measure_min_sightings:
+                why += f" and {100 * spread(points):.1f} cm apart"
+            why += ": the trusted estimate stands"
             self.log(f"brain: {obj.type} {obj.colour} {obj.id}: {why}")
             return TaskResult(False, why)
-        x, y, count = fresh
+        x, y = median_point(points)
         self.log(
-            f"brain: {obj.type} {obj.colour} {obj.id} measured again from here: ({x:.3f}, {y:.3f}) from {count}"
-            f" sightings, {100 * math.hypot(x - obj.x, y - obj.y):.1f} cm from the trusted ({obj.x:.3f}, {obj.y:.3f})"
+            f"brain: {obj.type} {obj.colour} {obj.id} measured again from here: ({x:.3f}, {y:.3f}) from"
+            f" {len(points)} sightings ({100 * spread(points):.1f} cm apart),"
+            f" {100 * math.hypot(x - obj.x, y - obj.y):.1f} cm from the trusted ({obj.x:.3f}, {obj.y:.3f})"
         )
         return TaskResult(True, value=(x, y))
 

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import math
 import statistics
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
 from brain.memory import TrustedObject
@@ -70,38 +70,45 @@ def confirmation(
     )
 
 
-def fresh_position(
+def fresh_sightings(
     sightings: Iterable[Sighting],
     obj: TrustedObject,
     since: float,
     max_distance_m: float,
     unknown_colours: tuple[str, ...] = ("", "unknown"),
     max_turn_rate: float = math.inf,
-) -> tuple[float, float, int] | None:
-    """(x, y, how many) of `obj` as the sightings at or after `since` place it: the median of
-    those of its type and colour (or of unknown colour) within `max_distance_m` of its estimate,
-    taken while the base turned at most `max_turn_rate`; None when there are none.
+) -> list[tuple[float, float]]:
+    """Where the sightings at or after `since` place `obj`: those of its type and colour (or of
+    unknown colour) within `max_distance_m` of its estimate, taken while the base turned at most
+    `max_turn_rate`.
 
     A frame taken in a fast turn is placed by the pose at its stamp: a depth image stamped
     100 ms after its capture put a ring 10 cm along its wall at 0.6 rad/s (gen_1074), and the
     ring detector sees every frame of a turn but one a second standing, so those frames
-    outvoted the standing ones in the median and the hook missed three times.
-
-    Taken standing at the approach point, this is where the object is in the map frame the
-    localiser gives there and then, the frame the fine approach will drive in, so the
-    localiser's error at that spot cancels; the trusted estimate mixes the errors of every
-    pose it was seen from."""
-    near = [
+    outvoted the standing ones in the median and the hook missed three times."""
+    return [
         (s.x, s.y)
         for s in sightings
         if may_be(s, obj, since, unknown_colours)
         and math.hypot(s.x - obj.x, s.y - obj.y) <= max_distance_m
         and (s.turn_rate is None or s.turn_rate <= max_turn_rate)
     ]
-    if not near:
-        return None
-    xs, ys = zip(*near, strict=True)
-    return statistics.median(xs), statistics.median(ys), len(near)
+
+
+def median_point(points: Sequence[tuple[float, float]]) -> tuple[float, float]:
+    """The per-axis median of `points` (at least one), the measurement `fresh_sightings` make.
+
+    Taken standing at the approach point, this is where the object is in the map frame the
+    localiser gives there and then, the frame the fine approach will drive in, so the
+    localiser's error at that spot cancels; the trusted estimate mixes the errors of every
+    pose it was seen from."""
+    xs, ys = zip(*points, strict=True)
+    return statistics.median(xs), statistics.median(ys)
+
+
+def spread(points: Sequence[tuple[float, float]]) -> float:
+    """The largest distance (m) between two of `points`; 0 for fewer than two."""
+    return max((math.dist(a, b) for i, a in enumerate(points) for b in points[i + 1 :]), default=0.0)
 
 
 def seen_from_positions(
