@@ -1160,16 +1160,18 @@ def test_brain_yaml_sets_every_mission_number():
 
 def test_a_face_trusted_as_gargamel_that_nobody_answers_for_gives_way_to_the_other_one():
     """gen_1072: woman_4 trusted as Gargamel beside her (first, best supported), the real one a
-    second later; three asks at the false one had ended the mission."""
+    second later; three asks at the false one had ended the mission. The false one is asked
+    once: with another face to try, silence is not asked again from closer (nor the operator)."""
     body = story_body()
     false_gargamel = replace(face("gargamel", 1.45, 0.60), id="face_gargamel-1", count=9)
     real_gargamel = replace(face("gargamel", 1.78, -0.44), id="face_gargamel-2")
     body.memory.update(false_gargamel)
     body.memory.update(real_gargamel)
     nobody = TaskResult(False, "nobody answered")
-    body.answers[("preferences", "gargamel")] = [nobody] * 3 + [yes(Prefs("dark", "long"))]
+    body.answers[("preferences", "gargamel")] = [nobody, yes(Prefs("dark", "long"))]
     mission = run_states(body, State.APPROACHING_GARGAMEL)
     assert mission.state == State.APPROACHING_GARGAMEL, mission.reason
+    assert len([c for c in body.calls if c[0] == "ask"]) == 1, "one ask at the silent face"
     assert "asking the other face trusted as Gargamel, at (1.78, -0.44)" in mission.reason
     assert ("forget", "face_gargamel-1") in body.calls and body.memory.gargamel() == real_gargamel
     mission.step()
@@ -1193,4 +1195,4 @@ def test_gargamel_not_understood_or_silent_at_every_face_fails_the_mission():
     assert mission.state == State.APPROACHING_GARGAMEL
     mission.step()
     assert mission.state == State.FAILED and "did not answer" in mission.reason
-    assert len([c for c in body.calls if c[0] == "ask"]) == 6, "three asks at each of the two faces"
+    assert len([c for c in body.calls if c[0] == "ask"]) == 4, "one ask at the first face, three at the last"

@@ -305,10 +305,12 @@ class Mission:
         kind: str,
         label: str,
         before_asking: Callable[[], TaskResult | None] = lambda: None,
+        retry_silence: bool = True,
     ) -> TaskResult:
         """Approach a person and ask. If nobody answers (silence, not a reply the robot could not
         understand), ask again from a step closer, then once more after walking to the approach
-        point afresh. `before_asking` runs once the robot
+        point afresh (not with `retry_silence` False: the caller has another face to try).
+        `before_asking` runs once the robot
         faces the person (show a picture, offer the ring); a failed TaskResult from it ends
         the talk with its reason.
 
@@ -328,6 +330,8 @@ class Mission:
             # the person heard and answered, but not so that the robot understood: a step closer
             # does not help, and every further question is one more chance to mishear her
             return TaskResult(False, f"{label} was not understood ({answer.reason})", replied=True)
+        if not retry_silence:
+            return TaskResult(False, f"{label} did not answer ({answer.reason})")
         x, y, yaw = face.approach
         d = self.config.nudge_distance_m
         nudged = (x + d * math.cos(yaw), y + d * math.sin(yaw), yaw)
@@ -566,7 +570,9 @@ class Mission:
 
     def approaching_gargamel(self) -> tuple[str, str]:
         gargamel = self.memory.gargamel()
-        answer = self._talk_to(gargamel, "preferences", "Gargamel")
+        answer = self._talk_to(
+            gargamel, "preferences", "Gargamel", retry_silence=not self._other_faces_of(gargamel)
+        )
         if not answer.success:
             return self._gargamel_elsewhere(
                 gargamel, answer, f"Gargamel's preferences unknown: {answer.reason}"
@@ -583,7 +589,7 @@ class Mission:
         0.3 m beside her, first, and three asks there ended the mission while the real one,
         trusted a second later, was never asked. One who answered but was not understood is
         there: no other face is tried. At most max_unanswered faces go unanswered."""
-        others = [o for o in self.memory.objects("face") if o.label == face.label and o.id != face.id]
+        others = self._other_faces_of(face)
         self.unanswered[face.label] = self.unanswered.get(face.label, 0) + 1
         if answer.replied or not others or self.unanswered[face.label] >= self.config.max_unanswered:
             return "failed", why
@@ -593,6 +599,14 @@ class Mission:
             "other_face",
             f"{why}; asking the other face trusted as Gargamel, at ({nearest.x:.2f}, {nearest.y:.2f})",
         )
+
+    def _other_faces_of(self, face: TrustedObject) -> list[TrustedObject]:
+        """The other trusted faces with `face`'s label while fewer than max_unanswered faces of it
+        went unanswered: a silent face gives way to them at once (gen_1072 depth-late: a false
+        Gargamel's two retries and their operator waits cost 2 sim minutes)."""
+        if self.unanswered.get(face.label, 0) + 1 >= self.config.max_unanswered:
+            return []
+        return [o for o in self.memory.objects("face") if o.label == face.label and o.id != face.id]
 
     def finding_woman(self) -> tuple[str, str]:
         if not self.memory.candidate_women():
