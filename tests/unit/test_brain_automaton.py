@@ -756,18 +756,32 @@ def test_a_ring_above_the_view_from_its_approach_point_is_measured_from_its_view
         assert mission.state == State.FINDING_RING and ("measure", ring.id) not in body.calls
 
 
-def test_a_well_seen_too_few_times_from_its_approach_point_is_tossed_at_without_the_detour():
-    """Wells are measured from their approach points 13 times in 13, and a fresh place is no
-    better than the trusted one there: the detour to the viewing point is for rings only."""
+@pytest.mark.parametrize("from_view", [True, False])
+def test_a_well_seen_too_few_times_from_its_approach_point_is_measured_from_its_viewing_point(from_view):
+    """gen_1072, depth 100 ms late: a well trusted 7.6 cm off from frames of turns was seen once
+    from its approach point (a well nearer than 0.9 m is rarely detected), the trusted estimate
+    stood and the coin missed. It is measured from its viewing point now, as rings are; without
+    that (`measure_from_view` without cylinder) the toss point follows the trusted estimate."""
     body = story_body(reveal=[])
     body.memory.favourite_colours["woman_2"] = "red"
     well = thing("cylinder", "red", 0.3, -1.8)
     body.memory.update(well)
     body.seen_at_view = {well.id: (0.32, -1.8)}
-    mission = run_states(body, State.APPROACHING_CYLINDER, woman="woman_2")
+    assert "cylinder" in MissionConfig().measure_from_view
+    config = MissionConfig(
+        time_limit_s=10_000.0, measure_from_view=("ring", "cylinder") if from_view else ("ring",)
+    )
+    mission = Mission(body, config, state=State.APPROACHING_CYLINDER, woman="woman_2")
+    mission.deadline = body.now() + 10_000.0
+    mission.step()
     assert mission.state == State.FINDING_RING and body.memory.coin_tossed_for == "red"
-    assert [c[1] for c in body.calls if c[0] == "approach"] == ["red well"]
-    assert body.fine_targets[0] == ("red well (toss point)", (0.3 - 0.35, -1.8, 0.0))
+    drives = [c[1] for c in body.calls if c[0] == "approach"]
+    if from_view:
+        assert drives == ["red well", "a view of the red well to measure it", "red well"]
+        assert body.fine_targets[0] == ("red well (toss point)", (0.32 - 0.35, -1.8, 0.0))
+    else:
+        assert drives == ["red well"]
+        assert body.fine_targets[0] == ("red well (toss point)", (0.3 - 0.35, -1.8, 0.0))
 
 
 def test_an_object_that_never_leaves_room_for_the_arm_fails_after_max_moved_looks():

@@ -39,9 +39,11 @@ measure_lookback_s: 4.0      # sim s before arriving whose sightings count too (
 # Seen too few times from its approach point (a ring 0.8 m up is out of the Kinect's view nearer
 # than 1.4 m; an approach that turns at its end never saw it in its last seconds), an object of
 # these kinds is measured at its viewing point, and the robot comes back to the approach point.
-# Rings only: the detour costs 20-40 sim s; a fresh ring place was 1.6 cm off where the arm meets
-# it against 2.3 cm for the trusted one, wells 1.1 cm either way (bench_by_sight). [] for none.
-measure_from_view: [ring]
+# The detour costs 20-40 sim s; a fresh ring place was 1.6 cm off where the arm meets it against
+# 2.3 cm for the trusted one, wells 1.1 cm either way (bench_by_sight), and every well was seen
+# enough at its approach point then; with depth stamped 100 ms late a well trusted from frames of
+# turns 7.6 cm off was seen once there, and the coin missed (gen_1072). [] for none.
+measure_from_view: [ring, cylinder]
 # After the arm task the robot backs straight out to where its approach ended (the planner
 # stops short of an approach point too close to walls, in a corner), when that is this near
 # the approach point; else to the approach point itself.

@@ -144,7 +144,10 @@ class MissionConfig:
     measure_by_sight: bool = True  # measure a well or ring again from its approach point before the arm
     measure_lookback_s: float = 4.0  # sim s before arriving whose sightings count too (a ring 0.8 m up
     # leaves the camera's view in the last half metre)
-    measure_from_view: tuple[str, ...] = ("ring",)  # kinds that, seen too few times from the approach
+    measure_from_view: tuple[str, ...] = (
+        "ring",
+        "cylinder",
+    )  # kinds that, seen too few times from the approach
     # point, are measured from their viewing point (a ring 0.8 m up is out of view nearer than 1.4 m)
     max_unanswered: int = 2  # conversations a woman may leave unanswered (faces asked as Gargamel in vain)
     unknown_colours: tuple[str, ...] = ("", "unknown")  # colour labels that say nothing yet
@@ -470,7 +473,8 @@ class Mission:
 
         For an object its approach point saw too few times: a ring 0.8 m up leaves the Kinect's
         view 1.4 m out, so on an approach that turned at the end the camera never saw it in its
-        last seconds (8 of 13 ring picks of the sweep's last runs; every well was measured).
+        last seconds (8 of 13 ring picks of the sweep's last runs; every well was measured, but
+        with depth stamped late a well seen in turns and once standing was not, gen_1072).
         Fails, and the trusted estimate stands, when there is no viewing point, the drive there
         fails or the camera sees it too few times there; the robot comes back either way."""
         view = self.body.view_point(target)
