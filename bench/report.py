@@ -546,8 +546,20 @@ def mission_rows() -> list[Row]:
                 f"{audio['success_rate']:.3f} of {sweep_count(audio)}; {seconds(audio['sim_s_median_done'])};"
                 f" {misheard}; {asked['asked']} / {asked['reasked']} / {asked['manual']}",
                 f"`python3 bench/sweep.py --faults {' '.join(audio['faults'])} --out bench/results/sweep_audio.json`",
-                f"{sweep_worlds(audio)}, simulator seeds {', '.join(map(str, audio['seeds']))}, camera"
-                f" {', '.join(audio.get('camera', []))} at {audio.get('commit', '')}; `sweep_audio.json`",
+                sweep_source(audio, "sweep_audio.json"),
+            )
+        )
+    late = load("sweep_depth_late.json")
+    if late and late.get("missions_run"):
+        rows.append(
+            Row(
+                "mission",
+                "sweep, depth stamped 100 ms late: success rate; median / p95 sim time of those DONE; failures",
+                f"{late['success_rate']:.3f} of {sweep_count(late)}; {seconds(late['sim_s_median_done'])} / "
+                f"{seconds(late['sim_s_p95_done'])}; {len(late['failures'])}",
+                f"`python3 bench/sweep.py --faults {' '.join(late['faults'])} --camera 320x240"
+                " --out bench/results/sweep_depth_late.json`",
+                sweep_source(late, "sweep_depth_late.json"),
             )
         )
     located = [m["localisation_error_m"] for m in (sweep or {}).get("missions", []) if sweep_localised(m)]
@@ -591,6 +603,14 @@ def sweep_localised(mission: dict) -> bool:
     (rows from runs before were measured again from their bags: tools/localisation_from_bag.py)."""
     figures = mission.get("localisation_error_m") or {}
     return figures.get("mean") is not None and "measure" in figures
+
+
+def sweep_source(sweep: dict, name: str) -> str:
+    """A fault sweep's worlds, simulator seeds, camera, commit and file, for its row's last column."""
+    return (
+        f"{sweep_worlds(sweep)}, simulator seeds {', '.join(map(str, sweep['seeds']))}, camera"
+        f" {', '.join(sweep.get('camera', []))} at {sweep.get('commit', '')}; `{name}`"
+    )
 
 
 def sweep_worlds(sweep: dict) -> str:
