@@ -3,8 +3,8 @@
 
 Subscribes to ~input_topic (erazem_msgs/ObjectDetection, poses in map) and the
 static map and hands both to robustifier.trusted.TrustedObjects, which groups
-the detections (robustifier.clustering, each with the base's turn rate from tf) and re-checks each approach pose
-against the map. The node publishes what comes back: every update of a true
+the detections (robustifier.clustering; each carries the base's turn rate, from
+tf) and re-checks each approach pose against the map. The node publishes what comes back: every update of a true
 positive on ~output_topic with its stable id, objects seen but not yet trusted
 on ~candidate_topic on the re-send timer, markers on ~marker_topic; ~forget
 drops an object. Parameters: robustifier.settings.RobustifierConfig, every one

@@ -28,7 +28,7 @@ def normalize_angle(angle: float | np.ndarray) -> float | np.ndarray:
     return float(wrapped) if np.ndim(wrapped) == 0 else wrapped
 
 
-TURN_RATE_WINDOW_S = 0.2  # s of base motion before a frame that give its turn rate
+TURN_RATE_WINDOW_S = 0.2  # s of base motion before a frame whose heading change gives its turn rate
 
 
 def turn_rate_between(yaw: float, yaw_before: float, window_s: float = TURN_RATE_WINDOW_S) -> float:

@@ -80,9 +80,8 @@ class ClusterParams:
     approach_inlier_angle: float = math.radians(30.0)  # rad: approach directions kept around the medoid
     max_members: int = 300  # detections remembered per object (oldest dropped)
     ignored_labels: tuple[str, ...] = ("unknown",)  # labels that win a vote only when alone
-    turn_rate_scale: float = (
-        0.0  # rad/s: a detection of a turn this fast weighs 1/2 in the position (0: all 1)
-    )
+    # rad/s: a detection taken in a turn this fast weighs 1/2 in the position (0: all weigh 1)
+    turn_rate_scale: float = 0.0
 
     def __post_init__(self) -> None:
         for name in ("min_distance", "inlier_distance", "merge_distance"):
