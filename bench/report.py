@@ -519,19 +519,27 @@ def mission_rows() -> list[Row]:
             )
         )
     sweep = load("sweep.json")
-    if sweep and sweep.get("missions_run"):
-        rows.append(
-            Row(
-                "mission",
-                "sweep: success rate; median / p95 sim time of those DONE; failures",
-                f"{sweep['success_rate']:.3f} of {sweep_count(sweep)}; {seconds(sweep['sim_s_median_done'])} / "
-                f"{seconds(sweep['sim_s_p95_done'])}; {len(sweep['failures'])}",
-                "`python3 bench/sweep.py`",
-                f"{sweep_worlds(sweep)}, simulator seeds {', '.join(map(str, sweep['seeds']))}, faults "
-                f"{', '.join(sweep['faults'])}, camera {', '.join(sweep.get('camera', []))} at "
-                f"{sweep.get('commit', '')}; `sweep.json`",
+    late = load("sweep_depth_late.json")
+    for table, name, label, command in (
+        (sweep, "sweep.json", "sweep", "`python3 bench/sweep.py`"),
+        (
+            late,
+            "sweep_depth_late.json",
+            "sweep, depth stamped 100 ms late",
+            f"`python3 bench/sweep.py --faults {' '.join((late or {}).get('faults', []))} --camera 320x240"
+            " --out bench/results/sweep_depth_late.json`",
+        ),
+    ):
+        if table and table.get("missions_run"):
+            rows.append(
+                Row(
+                    "mission",
+                    f"{label}: success rate; median / p95 sim time of those DONE; failures",
+                    sweep_figures(table),
+                    command,
+                    sweep_source(table, name, faults=table is sweep),
+                )
             )
-        )
     audio = load("sweep_audio.json")
     if audio and audio.get("missions_run"):
         from sweep_report import misheard_missions, question_totals
@@ -547,19 +555,6 @@ def mission_rows() -> list[Row]:
                 f" {misheard}; {asked['asked']} / {asked['reasked']} / {asked['manual']}",
                 f"`python3 bench/sweep.py --faults {' '.join(audio['faults'])} --out bench/results/sweep_audio.json`",
                 sweep_source(audio, "sweep_audio.json"),
-            )
-        )
-    late = load("sweep_depth_late.json")
-    if late and late.get("missions_run"):
-        rows.append(
-            Row(
-                "mission",
-                "sweep, depth stamped 100 ms late: success rate; median / p95 sim time of those DONE; failures",
-                f"{late['success_rate']:.3f} of {sweep_count(late)}; {seconds(late['sim_s_median_done'])} / "
-                f"{seconds(late['sim_s_p95_done'])}; {len(late['failures'])}",
-                f"`python3 bench/sweep.py --faults {' '.join(late['faults'])} --camera 320x240"
-                " --out bench/results/sweep_depth_late.json`",
-                sweep_source(late, "sweep_depth_late.json"),
             )
         )
     located = [m["localisation_error_m"] for m in (sweep or {}).get("missions", []) if sweep_localised(m)]
@@ -605,10 +600,19 @@ def sweep_localised(mission: dict) -> bool:
     return figures.get("mean") is not None and "measure" in figures
 
 
-def sweep_source(sweep: dict, name: str) -> str:
-    """A fault sweep's worlds, simulator seeds, camera, commit and file, for its row's last column."""
+def sweep_figures(sweep: dict) -> str:
+    """A sweep's success rate, median / p95 sim time of its DONE missions and failure count."""
     return (
-        f"{sweep_worlds(sweep)}, simulator seeds {', '.join(map(str, sweep['seeds']))}, camera"
+        f"{sweep['success_rate']:.3f} of {sweep_count(sweep)}; {seconds(sweep['sim_s_median_done'])} / "
+        f"{seconds(sweep['sim_s_p95_done'])}; {len(sweep['failures'])}"
+    )
+
+
+def sweep_source(sweep: dict, name: str, faults: bool = False) -> str:
+    """A sweep's worlds, simulator seeds, (faults,) camera, commit and file, for its row's last column."""
+    listed = f", faults {', '.join(sweep['faults'])}" if faults else ""
+    return (
+        f"{sweep_worlds(sweep)}, simulator seeds {', '.join(map(str, sweep['seeds']))}{listed}, camera"
         f" {', '.join(sweep.get('camera', []))} at {sweep.get('commit', '')}; `{name}`"
     )
 
