@@ -144,11 +144,9 @@ class MissionConfig:
     measure_by_sight: bool = True  # measure a well or ring again from its approach point before the arm
     measure_lookback_s: float = 4.0  # sim s before arriving whose sightings count too (a ring 0.8 m up
     # leaves the camera's view in the last half metre)
-    measure_from_view: tuple[str, ...] = (
-        "ring",
-        "cylinder",
-    )  # kinds that, seen too few times from the approach
-    # point, are measured from their viewing point (a ring 0.8 m up is out of view nearer than 1.4 m)
+    # kinds that, seen too few times from the approach point, are measured from their viewing point
+    # (a ring 0.8 m up is out of view nearer than 1.4 m; a well nearer than 0.9 m is rarely detected)
+    measure_from_view: tuple[str, ...] = ("ring", "cylinder")
     max_unanswered: int = 2  # conversations a woman may leave unanswered (faces asked as Gargamel in vain)
     unknown_colours: tuple[str, ...] = ("", "unknown")  # colour labels that say nothing yet
     unknown_faces: tuple[str, ...] = ("", "unknown")  # face labels that say nothing yet

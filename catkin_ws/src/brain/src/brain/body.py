@@ -372,18 +372,19 @@ class RobotBody(ABC):
             if len(points) >= cfg.measure_sightings or self.now() >= end or self.stopping():
                 break
             self.sleep(0.1)
-        agreeing = len(points) >= cfg.measure_min_sightings and spread(points) <= cfg.measure_agreement_m
+        apart = spread(points)
+        agreeing = len(points) >= cfg.measure_min_sightings and apart <= cfg.measure_agreement_m
         if len(points) < cfg.measure_sightings and not agreeing:
             why = f"seen {len(points)} times from here, fewer than {cfg.measure_sightings}"
             if len(points) >= cfg.measure_min_sightings:
-                why += f" and {100 * spread(points):.1f} cm apart"
+                why += f" and {100 * apart:.1f} cm apart"
             why += ": the trusted estimate stands"
             self.log(f"brain: {obj.type} {obj.colour} {obj.id}: {why}")
             return TaskResult(False, why)
         x, y = median_point(points)
         self.log(
             f"brain: {obj.type} {obj.colour} {obj.id} measured again from here: ({x:.3f}, {y:.3f}) from"
-            f" {len(points)} sightings ({100 * spread(points):.1f} cm apart),"
+            f" {len(points)} sightings ({100 * apart:.1f} cm apart),"
             f" {100 * math.hypot(x - obj.x, y - obj.y):.1f} cm from the trusted ({obj.x:.3f}, {obj.y:.3f})"
         )
         return TaskResult(True, value=(x, y))
