@@ -3,6 +3,7 @@ recoveries leave live obstacles; a drive past a well that is not on the static m
 (synthetic Kinect scans with its 0.45 m blind zone) never touches it."""
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -168,10 +169,20 @@ def test_a_gap_narrower_than_the_robot_beside_a_seen_well_is_never_planned_throu
 
 
 def drive(
-    truth: OccupancyGrid, grid: OccupancyGrid, pose, goals, seconds=90.0, dt=0.1, config=None, seen_from=()
+    truth: OccupancyGrid,
+    grid: OccupancyGrid,
+    pose,
+    goals,
+    seconds=90.0,
+    dt=0.1,
+    config=None,
+    seen_from=(),
+    controller: ControllerConfig | None = None,
+    after_scan=None,
 ):
-    """Navigator (`config`, default NavigatorConfig()) + unicycle + synthetic Kinect at 10 Hz over
-    `goals`, after scans from the poses `seen_from`; (statuses, true poses)."""
+    """Navigator (`config`, default NavigatorConfig(); `controller`, default ControllerConfig()) +
+    unicycle + synthetic Kinect at 10 Hz over `goals`, after scans from the poses `seen_from`;
+    `after_scan(costmap, pose)` is called after each scan of the drive; (statuses, true poses)."""
     costmap = Costmap(grid, CostmapConfig())
     for seen in seen_from:
         kinect_scan(truth, costmap, seen)
@@ -179,7 +190,7 @@ def drive(
         config or NavigatorConfig(),
         costmap,
         GlobalPlanner(PlannerConfig()),
-        LocalController(ControllerConfig()),
+        LocalController(controller or ControllerConfig()),
         RecoverySequence(RecoveryConfig(), costmap),
     )
     statuses, poses, t = [], [pose], 0.0
@@ -189,6 +200,8 @@ def drive(
         end = t + seconds
         while step.status not in (SUCCEEDED, ABORTED) and t < end:
             kinect_scan(truth, costmap, pose)
+            if after_scan is not None:
+                after_scan(costmap, pose)
             step = nav.step(pose, t)
             yaw = pose[2] + step.angular * dt
             pose = (
@@ -212,6 +225,46 @@ def test_a_drive_past_a_well_off_the_static_map_never_touches_it():
         assert all(s == SUCCEEDED for s, _ in statuses), (well, statuses)
         gap = np.hypot(poses[:, 0] - well[0], poses[:, 1] - well[1]).min() - WELL_RADIUS - ROBOT_RADIUS
         assert gap > 0.02, f"well {well}: the disc came within {gap:.3f} m of the well's surface"
+
+
+def test_a_well_beside_the_leg_after_a_bend_is_seen_before_the_robot_is_near_it():
+    """nav_wells on gen_8: the robot came south through a gap and the plan bent west, past a well
+    0.2 m south of the west leg; the arc round the bend kept the well 35-60 deg off the camera's
+    axis until 0.48 m (the blind range is 0.45 m), and with the planner's replanning at 1 Hz the
+    robot touched it in 2 of 9 runs. Looking along the path before the bend sees it from 1 m."""
+    from erazem_world.loader import load_world
+    from erazem_world.maps import world_occupancy
+
+    world = load_world(Path(__file__).resolve().parents[1] / "worlds" / "gen_8.yaml")
+    grid = world_occupancy(world)
+    well = next((c.x, c.y) for c in world.cylinders if c.colour == "yellow")  # (1.175, -1.425)
+    truth = with_well(grid, *well)
+    start, goal = (
+        (0.95, -0.13, -0.73),
+        (0.475, -1.105, math.pi),
+    )  # from nav_wells' drive, 1.3 m before the gap
+
+    def drive_past(controller: ControllerConfig) -> tuple[float, float]:
+        """(the well's surface distance when first marked live, the disc's closest approach)."""
+        first_seen = []
+
+        def watch(costmap: Costmap, pose) -> None:
+            if not first_seen and live_at(costmap, *well):
+                first_seen.append(math.hypot(pose[0] - well[0], pose[1] - well[1]) - WELL_RADIUS)
+
+        statuses, poses = drive(
+            truth, grid, start, [goal], seconds=60.0, controller=controller, after_scan=watch
+        )
+        assert statuses[0][0] == SUCCEEDED, statuses
+        gap = np.hypot(poses[:, 0] - well[0], poses[:, 1] - well[1]).min() - WELL_RADIUS - ROBOT_RADIUS
+        return first_seen[0], float(gap)
+
+    seen_from, gap = drive_past(ControllerConfig())
+    assert seen_from > 0.85 and gap > 0.05, f"looking: seen from {seen_from:.2f} m, came within {gap:.3f} m"
+    arc_seen_from, _ = drive_past(ControllerConfig(view_half_angle=math.pi, view_resume_angle=math.pi))
+    assert arc_seen_from < 0.7, (
+        f"the arc alone saw the well from {arc_seen_from:.2f} m: the test no longer tests"
+    )
 
 
 def door_room() -> OccupancyGrid:

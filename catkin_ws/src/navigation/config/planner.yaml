@@ -66,6 +66,20 @@ collision_step: 0.1          # s between checked poses
 hug_lookahead_fractions: [1.0, 0.5, 0.25]  # of lookahead: a blocked arc is tried again to nearer carrots,
                              # which hug the path in a passage barely wider than the robot (gen_1036: 137 s of
                              # 'blocked' between a wall end and a cube, the arc cutting the bend's inner corner)
+# The robot drives only toward what its camera has seen: when the path point view_lookahead ahead was
+# in none of its recent views (within view_half_angle of the heading, beyond view_blind_range, from
+# the poses of the last view_memory_distance), it looks: it turns on the spot until that point is
+# within view_resume_angle, then follows the arc. The camera sees 30 deg each side and nothing nearer
+# than 0.45 m, and wells are not on the map: the arc round a bend kept a well beside the next leg
+# out of view until it was too near to see (nav_wells gen_8: a touch in 2 of 9 runs, twice in a row
+# in CI). What a look saw stays in the live layer.
+view_lookahead: 0.7          # m: the blind range, the robot's radius and a margin
+view_half_angle: 0.45        # rad (26 deg), within the camera's half view (0.52 rad)
+view_resume_angle: 0.2       # rad the look turns to
+view_blind_range: 0.45       # m, the Kinect's minimum range: a point nearer was not seen
+view_memory_distance: 1.0    # m: views from poses farther back than this are forgotten
+view_min_clearance: 0.35     # m: nearer an obstacle the robot does not look (by a wall end in a door the
+                             # arc back from the look's heading ran into the wall end's inscribed space)
 
 # --- progress and recovery ---
 progress_timeout: 10.0       # s without progress_distance of approach (metres left along the plan) before a recovery

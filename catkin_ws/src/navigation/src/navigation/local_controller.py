@@ -9,7 +9,15 @@ than it may come is cut to half, a quarter, then to turning in place, and the
 step is reported as blocked, unless an arc to a nearer carrot (half, a quarter of the
 lookahead), which hugs the path instead of cutting its bends, is safe: the plan runs through
 free cells, and in a passage barely wider than the robot the full-lookahead arc cuts the
-inner corner into inscribed space. Once at the goal position (latched) it turns to the goal yaw;
+inner corner into inscribed space. The robot drives only toward what its camera has seen: when
+the path point view_lookahead ahead was in none of the recent views (within view_half_angle of the
+heading and beyond view_blind_range, from the poses of the last view_memory_distance), it looks, turning
+on the spot until that point is within view_resume_angle, then follows the arc; not where it stands
+less than view_min_clearance from an obstacle (by a wall end in a door, the arc back to the path
+from the look's heading ran into the wall end's inscribed space: 'blocked'). Wells are not on the
+map and the camera sees nothing nearer than 0.45 m nor wider than 30 deg off its axis, so a well
+beside a bend that the arc keeps out of view is met blind (gen_8); what a look saw stays in the live
+layer. Once at the goal position (latched) it turns to the goal yaw;
 the latch holds while the path's end stays within latch_release_distance of where it was.
 A pose or goal yaw that is not finite (a broken transform) stops the robot: state `invalid`.
 """
@@ -43,17 +51,28 @@ class ControllerConfig:
     collision_horizon: float = 1.0
     collision_step: float = 0.1
     hug_lookahead_fractions: tuple[float, ...] = (1.0, 0.5, 0.25)
+    view_lookahead: float = 0.7
+    view_half_angle: float = 0.45
+    view_resume_angle: float = 0.2
+    view_blind_range: float = 0.45
+    view_memory_distance: float = 1.0
+    view_min_clearance: float = 0.35
 
     def __post_init__(self) -> None:
         if self.max_linear <= 0.0 or self.max_angular <= 0.0 or self.lookahead <= 0.0:
             raise ValueError("max_linear, max_angular and lookahead must be positive")
+        if not 0.0 <= self.view_resume_angle <= self.view_half_angle:
+            raise ValueError(
+                f"view_resume_angle ({self.view_resume_angle}) must lie in [0, view_half_angle "
+                f"({self.view_half_angle})]"
+            )
 
 
 @dataclass
 class Command:
     linear: float
     angular: float
-    state: str  # following | turning | rotating_to_goal | arrived | blocked | invalid
+    state: str  # following | turning | turning_to_view | rotating_to_goal | arrived | blocked | invalid
 
 
 class LocalController:
@@ -62,10 +81,13 @@ class LocalController:
     def __init__(self, config: ControllerConfig):
         self.config = config
         self.reached_goal_xy: tuple[float, float] | None = None  # the path end whose position was reached
+        self.turning_to_view = False  # looking: turning until the path ahead is in view
+        self.recent_views: list[tuple[float, float, float]] = []  # poses of the last view_memory_distance
 
     def reset(self) -> None:
-        """A new goal: forget that the last goal's position was reached."""
+        """A new goal: forget that the last goal's position was reached (what was seen stays)."""
         self.reached_goal_xy = None
+        self.turning_to_view = False
 
     def compute(
         self, pose: tuple[float, float, float], path: np.ndarray, goal_yaw: float | None, costmap: Costmap
@@ -96,6 +118,13 @@ class LocalController:
         alpha = self._bearing(pose, self.carrot(path, x, y))
         if abs(alpha) > cfg.rotate_in_place_angle:
             return Command(0.0, self._turn(alpha), "turning")
+        self._remember_view(pose)
+        ahead = self.carrot(path, x, y, cfg.view_lookahead)
+        view = self._bearing(pose, ahead)
+        roomy = float(costmap.clearance_at(np.array([x]), np.array([y]))[0]) >= cfg.view_min_clearance
+        self.turning_to_view = roomy and self._should_look(alpha, view, ahead)
+        if self.turning_to_view:
+            return Command(0.0, self._turn(view), "turning_to_view")
         for fraction in cfg.hug_lookahead_fractions:
             carrot = self.carrot(path, x, y, cfg.lookahead * fraction)
             bearing = self._bearing(pose, carrot)
@@ -113,6 +142,41 @@ class LocalController:
                 if self.trajectory_is_safe(pose, linear * scale, angular * scale, costmap):
                     return Command(linear * scale, angular * scale, "following")
         return Command(0.0, self._turn(alpha) if abs(alpha) > cfg.yaw_goal_tolerance else 0.0, "blocked")
+
+    def _remember_view(self, pose: tuple[float, float, float]) -> None:
+        """Keep `pose` and the earlier poses within view_memory_distance of it."""
+        memory = self.config.view_memory_distance
+        self.recent_views = [v for v in self.recent_views[-200:] if math.dist(v[:2], pose[:2]) <= memory]
+        self.recent_views.append(pose)
+
+    def _was_seen(self, point: np.ndarray) -> bool:
+        """Whether `point` was in one of the recent views: beyond the blind range, within
+        view_half_angle of the heading."""
+        cfg = self.config
+        return any(
+            math.dist(view[:2], point[:2]) >= cfg.view_blind_range
+            and abs(self._bearing(view, point)) <= cfg.view_half_angle
+            for view in self.recent_views
+        )
+
+    def _should_look(self, alpha: float, view: float, ahead: np.ndarray) -> bool:
+        """Whether to turn (on) toward the path point `ahead`, at bearing `view`, the carrot at `alpha`.
+
+        A look starts when `ahead` was not seen and could be (it lies beyond the blind range: the
+        path's end near the goal cannot) and goes on to view_resume_angle; it stops where the
+        path bends back (an S-bend) and turning on would put the carrot past view_half_angle the
+        other way (the carrot's turn would undo it).
+        """
+        cfg = self.config
+        if self.turning_to_view:
+            wanted = abs(view) > cfg.view_resume_angle
+        else:
+            wanted = (
+                not self._was_seen(ahead)
+                and math.dist(self.recent_views[-1][:2], ahead[:2]) >= cfg.view_blind_range
+            )
+        against_carrot = alpha * view < 0.0 and abs(alpha) >= cfg.view_half_angle
+        return wanted and not against_carrot
 
     @staticmethod
     def _bearing(pose: tuple[float, float, float], point: np.ndarray) -> float:
