@@ -84,6 +84,9 @@ class FakeBody:
     refused_once: set[str] = field(default_factory=set)  # fine approach labels refused the first time
     ends_at: dict[str, tuple] = field(default_factory=dict)  # approach label -> where the planner stops
     fine_targets: list[tuple] = field(default_factory=list)  # (label, pose) of every fine approach
+    behind_doors: dict[tuple[float, float], tuple] = field(default_factory=dict)  # (x, y) of an object
+    # whose approach point the robot cannot reach -> the approach pose from the robot's side
+    approached: list[tuple] = field(default_factory=list)  # (label, pose) of every approach
 
     def _task(self, name: str, *args) -> TaskResult:
         self.calls.append((name, *args))
@@ -104,6 +107,7 @@ class FakeBody:
         return self._task("localise")
 
     def approach(self, pose, label):
+        self.approached.append((label, pose))
         result = self._task("approach", label)
         if result.success:
             self.pose = self.ends_at.get(label, pose)
@@ -180,6 +184,14 @@ class FakeBody:
             for obj in self.reveal.pop(0):
                 self.memory.update(obj)
         return TaskResult(found(), "" if found() else "every goal visited")
+
+    def approach_from_here(self, obj):
+        behind = self.behind_doors.get((obj.x, obj.y))
+        return (
+            TaskResult(True, "as detected", obj.approach)
+            if behind is None
+            else TaskResult(True, "moved", behind)
+        )
 
     def toss_coin_point(self, well, tried=()):
         self.tried_given.append(tuple(tried))
@@ -468,6 +480,23 @@ def test_approaching_cylinder_tosses_or_fails_with_a_reason(failing):
             ("toss_coin", "red"),
             ("fine_approach", "back from the red well"),
         ]
+
+
+def test_a_well_whose_approach_point_the_robot_cannot_reach_is_approached_from_its_side():
+    """gen_1077: the approach point lay in the room the well was seen from, beyond a door it shuts."""
+    body = story_body()
+    body.memory.favourite_colours["woman_2"] = "red"
+    well = thing("cylinder", "red", 0.3, -1.8)
+    body.memory.update(well)
+    corridor_side = (0.3, -1.2, -math.pi / 2)
+    body.behind_doors = {(0.3, -1.8): corridor_side}
+    body.seen_here = {"cylinder_red": (0.3, -1.8)}
+    mission = run_states(body, State.APPROACHING_CYLINDER, woman="woman_2")
+    assert mission.state == State.FINDING_RING and body.memory.coin_tossed_for == "red"
+    assert body.approached[0] == ("red well", corridor_side), body.approached
+    assert (
+        well.approach != corridor_side and body.memory.of_colour("cylinder", "red").approach == well.approach
+    )
 
 
 def test_a_well_found_gone_is_forgotten_and_searched_for_again_where_it_now_stands():

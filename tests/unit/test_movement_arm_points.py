@@ -214,3 +214,56 @@ def test_every_stand_weighs_drive_reach_and_clearance():
     assert stand_cost(0.5, 0.0, comfortable, CONFIG) == pytest.approx(0.5 * CONFIG.drive_cost_per_m)
     assert stand_cost(0.0, -0.05, comfortable, CONFIG) == pytest.approx(0.05 * CONFIG.reach_cost_per_m)
     assert stand_cost(0.0, 0.0, 0.0, CONFIG) == pytest.approx(comfortable * CONFIG.clearance_cost_per_m)
+
+
+def corridor_and_room(door_from: float = 1.45, door_to: float = 2.54) -> OccupancyGrid:
+    """room_with_blocks() split at y = 2.0 by a 0.06 m wall: a room south, a corridor north, one
+    door from `door_from` to `door_to` (gen_1077's door, 1.09 m)."""
+    grid = room_with_blocks()
+    data = grid.data.copy()
+    rows, cols = np.indices(data.shape)
+    x, y = grid.cell_to_world(rows, cols)
+    data[(np.abs(y - 2.0) < 0.03) & ((x < door_from) | (x > door_to))] = OCCUPIED
+    return OccupancyGrid(data, grid.resolution)
+
+
+def test_a_well_that_shuts_a_door_is_approached_from_the_robot_s_side():
+    """gen_1077: the blue well 0.4 m north of a 1.09 m door was seen from the room south of it, so
+    its approach point lay in the room; the robot, now in the corridor, could not get there (the
+    well's live marks shut the door): three tries of five recoveries each, then FAILED. From the
+    corridor the approach moves round the well, into the corridor; from the room it stays."""
+    from movement.arm_points import approach_on_the_robots_side
+
+    grid = corridor_and_room()
+    well = (1.935, 2.406)
+    approach = (2.06, 1.81, math.atan2(well[1] - 1.81, well[0] - 2.06))
+    (x, y, yaw), why = approach_on_the_robots_side(well, approach, (0.5, 3.2), grid, [well], "well")
+    assert y > 2.1 and "cannot be reached from the robot's side" in why, (x, y, why)
+    assert is_safe(x, y, grid, [well], CONFIG)
+    assert math.dist((x, y), well) >= math.dist(approach[:2], well) - 1e-6
+    assert abs(math.remainder(yaw - math.atan2(well[1] - y, well[0] - x), math.tau)) < 1e-9
+    assert toss_coin_point(well, (x, y, yaw), grid, [well])[1] > 2.1, "the toss stand is in the corridor too"
+    assert approach_on_the_robots_side(well, approach, (2.0, 1.0), grid, [well], "well") == (
+        approach,
+        "as detected",
+    )
+    open_door = approach_on_the_robots_side(
+        (2.0, 3.0), (2.0, 2.4, -math.pi / 2), (2.0, 1.0), grid, [(2.0, 3.0)], "well"
+    )
+    assert open_door[1] == "as detected", "a well that leaves the door open keeps its approach"
+
+
+def test_a_ring_is_approached_from_the_robot_s_side_only_along_its_hole_axis():
+    from movement.arm_points import approach_on_the_robots_side
+
+    grid = corridor_and_room()
+    well = (1.935, 2.406)  # shuts the door
+    ring, approach = (1.0, 1.6), (1.0, 1.25, -math.pi / 2)  # hanging in the room, its axis north-south
+    with pytest.raises(ArmPointError, match="far end of its hole axis"):
+        approach_on_the_robots_side(ring, approach, (0.5, 3.2), grid, [well], "ring")  # behind: the wall
+    free_ring, free_approach = (3.0, 1.0), (3.0, 0.6, math.pi / 2)  # in the open room
+    blocker = [(3.0, 0.35)]  # a well right behind its approach point shuts off nothing, but sits on it
+    (x, y, _), why = approach_on_the_robots_side(free_ring, free_approach, (1.0, 1.0), grid, [], "ring")
+    assert (x, y, why) == (*free_approach[:2], "as detected")
+    (x, y, _), why = approach_on_the_robots_side(free_ring, free_approach, (1.0, 1.0), grid, blocker, "ring")
+    assert math.isclose(x, 3.0, abs_tol=1e-9) and y > 1.3 and "+180 deg" in why, (x, y, why)

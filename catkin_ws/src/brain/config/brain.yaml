@@ -113,3 +113,12 @@ arm_points:
   comfortable_clearance_m: 0.08  # clearance beyond margin_m that costs nothing
   retry_min_turn_deg: 20.0     # after a miss, the next stand turns at least this around the object
   retry_min_step_m: 0.03       # ... or stands at least this nearer or farther (another arm pose)
+  # An approach point outside the region the robot can drive to (static map and known wells) moves
+  # round the object to the reachable direction nearest the detector's (a ring: only the far end of
+  # its hole axis). gen_1077: a well 0.4 m beyond a door, seen from the room, shut that door for the
+  # robot in the corridor, and the approach into the room failed three times.
+  reach_wall_room_m: 0.23      # room from walls (planner.yaml robot_radius + footprint_padding)
+  reach_well_room_m: 0.55      # room from a well's centre: more than the planner's 0.45 (radius,
+                               # inscribed, live_padding, a cell), as its live marks spread wider
+                               # (gen_1077's door shut with 0.605 m from the well's centre to the jamb)
+  reach_extra_distances_m: [0.0, 0.1, 0.2]  # farther than the approach point's distance, tried in turn

@@ -108,6 +108,7 @@ class Body(Protocol):
     def watch(self, found: Callable[[], bool], label: str, timeout_s: float | None = None) -> TaskResult: ...
     def forget(self, obj: TrustedObject) -> None: ...
     def wander_until(self, found: Callable[[], bool], label: str) -> TaskResult: ...
+    def approach_from_here(self, obj: TrustedObject) -> TaskResult: ...
     def toss_coin_point(self, well: TrustedObject, tried: Sequence[Stand] = ()) -> TaskResult: ...
     def pick_ring_point(self, ring: TrustedObject, tried: Sequence[Stand] = ()) -> TaskResult: ...
     def toss_coin(self, well: TrustedObject) -> TaskResult: ...
@@ -675,8 +676,20 @@ class Mission:
         )
         return ("found", f"the {colour} well is trusted") if ok else ("missing", why)
 
+    def _from_here(self, obj: TrustedObject) -> TrustedObject:
+        """`obj` with an approach pose the robot can drive to from where it stands: the detector's
+        lies on the side the object was seen from, which the object may shut off (body.approach_from_here)."""
+        moved = self.body.approach_from_here(obj)
+        if not moved.success:
+            self.body.log(f"brain: the {obj.colour} {obj.type}'s approach point stands: {moved.reason}", True)
+            return obj
+        if moved.value == obj.approach:
+            return obj
+        self.body.log(f"brain: the {obj.colour} {obj.type}: {moved.reason}")
+        return replace(obj, approach=moved.value)
+
     def approaching_cylinder(self) -> tuple[str, str]:
-        well = self.memory.of_colour("cylinder", self._colour())
+        well = self._from_here(self.memory.of_colour("cylinder", self._colour()))
         point = self.body.toss_coin_point(well, self._tried_stands(well))
         if not point.success:
             return self._measure_again(
@@ -721,7 +734,7 @@ class Mission:
         colour = self._colour()
         if self.memory.held_ring == colour:
             return "picked", f"the {colour} ring is already in the arm"
-        ring = self.memory.of_colour("ring", colour)
+        ring = self._from_here(self.memory.of_colour("ring", colour))
         point = self.body.pick_ring_point(ring, self._tried_stands(ring))
         if not point.success:
             return self._measure_again(ring, f"no safe place to pick up the {colour} ring: {point.reason}")

@@ -41,7 +41,14 @@ from brain.sightings import (
 from brain.talk import TalkStats, converse
 from erazem_geometry.grid import OccupancyGrid
 from erazem_geometry.transforms import TURN_RATE_WINDOW_S, turn_rate_between
-from movement.arm_points import ArmPointConfig, ArmPointError, Stand, pick_ring_point, toss_coin_point
+from movement.arm_points import (
+    ArmPointConfig,
+    ArmPointError,
+    Stand,
+    approach_on_the_robots_side,
+    pick_ring_point,
+    toss_coin_point,
+)
 from movement.view_points import ViewConfig, seen_from_view, viewing_point
 
 OTHER_TASK_TIMEOUT_S = 300.0  # sim s for a movement task that `task_timeout_s` does not name
@@ -462,6 +469,20 @@ class RobotBody(ABC):
             return TaskResult(True, value=function(obj.xy, obj.approach, self.grid, wells, self.arm, tried))
         except ArmPointError as exc:
             return TaskResult(False, str(exc))
+
+    def approach_from_here(self, obj: TrustedObject) -> TaskResult:
+        """`obj`'s approach pose, moved round it when the robot cannot drive to it from where it is
+        (a well seen through a door it now shuts); the reason says how it was chosen."""
+        if self.grid is None:
+            return TaskResult(True, "no map yet", obj.approach)
+        wells = other_wells(self.memory, obj) + ([obj.xy] if obj.type == "cylinder" else [])
+        try:
+            pose, how = approach_on_the_robots_side(
+                obj.xy, obj.approach, self.robot_pose()[:2], self.grid, wells, obj.type, self.arm
+            )
+        except ArmPointError as exc:
+            return TaskResult(False, str(exc), obj.approach)
+        return TaskResult(True, how, pose)
 
     def toss_coin_point(self, well: TrustedObject, tried: Sequence[Stand] = ()) -> TaskResult:
         """The toss stand for `well`, another than those in `tried` (the arm failed there) if one fits."""

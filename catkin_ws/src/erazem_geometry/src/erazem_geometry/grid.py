@@ -168,6 +168,32 @@ class OccupancyGrid:
         return bool(np.all(self.has_room(xs, ys, radius)))
 
 
+def roomy_region(
+    grid: OccupancyGrid,
+    start_xy: tuple[float, float],
+    wall_room_m: float,
+    discs: list[tuple[float, float]] = (),
+    disc_room_m: float = 0.0,
+    escape_radius_m: float = 0.5,
+) -> np.ndarray:
+    """Cells a disc robot starting at `start_xy` can drive to: 8-connected cells with `wall_room_m`
+    from the map's obstacles and `disc_room_m` from the centre of each of `discs` (wells, not on the
+    map). A start without that room (parked beside a wall) takes the regions of the roomy cells within
+    `escape_radius_m`, as a planner plans from the nearest free cell. All False when there are none."""
+    rows, cols = np.indices(grid.data.shape)
+    x, y = grid.cell_to_world(rows, cols)
+    roomy = grid.obstacle_distance + 0.5 * grid.resolution >= wall_room_m
+    for dx, dy in discs:
+        roomy &= np.hypot(x - dx, y - dy) >= disc_room_m
+    labels, _ = ndimage.label(roomy, structure=np.ones((3, 3), dtype=bool))
+    row, col = grid.world_to_cell(*start_xy)
+    if grid.in_bounds(row, col) and roomy[row, col]:
+        return labels == labels[row, col]  # not the escape's union: it would reach across a thin wall
+    near = np.hypot(x - start_xy[0], y - start_xy[1]) <= escape_radius_m
+    start_labels = np.unique(labels[near & roomy])
+    return np.isin(labels, start_labels[start_labels > 0])
+
+
 def displaced(grid: OccupancyGrid, shift_x: float, shift_y: float, turn_rad: float) -> OccupancyGrid:
     """`grid`'s content moved against its frame: turned by `turn_rad` about the grid's centre,
     then shifted by (`shift_x`, `shift_y`) m; same cells, origin and frame.

@@ -23,6 +23,14 @@ bearing and distance from the object) rank after every other candidate within
 `retry_min_turn_deg` and `retry_min_step_m` of them, so the next try comes from another
 direction or distance (another arm pose), and the same stand again only when no other fits.
 
+An approach point the robot cannot reach is moved (`approach_on_the_robots_side`): the detector
+puts it on the side the object was seen from, and a well seen through a door from the next room
+may shut that door for the robot now on the other side (gen_1077: the approach point 0.6 m away
+behind a wall, three tries of five recoveries each, the mission FAILED). The region the robot can
+drive to is worked out on the static map with every known well (erazem_geometry.grid.roomy_region,
+the planner's room); the approach moves round the object, to the direction nearest the detector's
+that lies in it (a well from any side; a ring only from the far end of its hole axis).
+
 The brain sends a `fine_approach` to the returned pose and then `toss_coin` /
 `pick_ring` with the object's position; the node then picks the arm pose
 variant (near / normal / far) for the distance it actually stands at.
@@ -37,7 +45,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from erazem_geometry.grid import OccupancyGrid
+from erazem_geometry.grid import OccupancyGrid, roomy_region
 from movement.fine_approach import FineApproachConfig, line_blocked_reason
 
 
@@ -71,6 +79,9 @@ class ArmPointConfig:
     comfortable_clearance_m: float = 0.08  # clearance beyond margin_m that costs nothing
     retry_min_turn_deg: float = 20.0  # after a miss the next stand turns at least this around the object
     retry_min_step_m: float = 0.03  # ... or stands at least this nearer or farther
+    reach_wall_room_m: float = 0.23  # room from walls the planner keeps (robot_radius + footprint_padding)
+    reach_well_room_m: float = 0.55  # ... from a well's centre (gen_1077: 0.605 m to a jamb shut a door)
+    reach_extra_distances_m: tuple[float, ...] = (0.0, 0.1, 0.2)  # farther than the approach point tried
 
 
 def is_safe(
@@ -238,6 +249,69 @@ def pick_ring_point(
     )
     facing = math.atan2(ring_xy[1] - y, ring_xy[0] - x)
     return x, y, math.remainder(facing + math.pi / 2, math.tau)
+
+
+def approach_on_the_robots_side(
+    object_xy: tuple[float, float],
+    approach_pose: tuple[float, float, float],
+    robot_xy: tuple[float, float],
+    grid: OccupancyGrid,
+    wells: Iterable[tuple[float, float]],
+    kind: str,
+    config: ArmPointConfig = ArmPointConfig(),
+) -> tuple[tuple[float, float, float], str]:
+    """(approach pose, how it was chosen): `approach_pose` when the robot at `robot_xy` can drive
+    there, else the pose facing the object in the reachable direction nearest the detector's, at
+    its distance or up to reach_extra_distances_m farther, with the arm's margin from walls and
+    wells. `kind` 'ring' allows only the far end of the hole axis. ArmPointError when no place is
+    reachable (naming the robot's region) or the approach lies on the object."""
+    wells = list(wells)
+    ox, oy = object_xy
+    ax, ay = approach_pose[:2]
+    distance = math.hypot(ax - ox, ay - oy)
+    if distance < 1e-6:
+        raise ArmPointError(f"approach point ({ax:.2f}, {ay:.2f}) lies on the object itself")
+    region = roomy_region(grid, robot_xy, config.reach_wall_room_m, wells, config.reach_well_room_m)
+    if not region.any():
+        raise ArmPointError(
+            f"the robot at ({robot_xy[0]:.2f}, {robot_xy[1]:.2f}) has no room to drive anywhere"
+        )
+
+    def reachable(x: float, y: float) -> bool:
+        row, col = grid.world_to_cell(x, y)
+        return bool(grid.in_bounds(row, col) and region[row, col])
+
+    if reachable(ax, ay):
+        return approach_pose, "as detected"
+    axis = math.atan2(ay - oy, ax - ox)
+    if kind == "ring":
+        offsets = [180.0]
+    else:
+        steps = int(180.0 // config.direction_step_deg)
+        offsets = sorted(
+            {
+                math.remainder(sign * k * config.direction_step_deg, 360.0)
+                for k in range(1, steps + 1)
+                for sign in (1, -1)
+            },
+            key=abs,
+        )
+    for offset in offsets:
+        heading = axis + math.radians(offset)
+        for extra in config.reach_extra_distances_m:
+            x, y = ox + (distance + extra) * math.cos(heading), oy + (distance + extra) * math.sin(heading)
+            if reachable(x, y) and is_safe(x, y, grid, wells, config):
+                yaw = math.atan2(oy - y, ox - x)
+                return (x, y, yaw), (
+                    f"the approach point ({ax:.2f}, {ay:.2f}) cannot be reached from the robot's side; "
+                    f"approaching from {offset:+.0f} deg round the {kind} instead"
+                )
+    around = "the far end of its hole axis" if kind == "ring" else "any direction"
+    raise ArmPointError(
+        f"the {kind} at ({ox:.2f}, {oy:.2f}) cannot be approached from the robot's side: its approach point "
+        f"({ax:.2f}, {ay:.2f}) and {around} lie outside the region the robot at "
+        f"({robot_xy[0]:.2f}, {robot_xy[1]:.2f}) can drive to"
+    )
 
 
 def object_in_robot_frame(
