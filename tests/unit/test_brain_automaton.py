@@ -87,7 +87,6 @@ class FakeBody:
     behind_doors: dict[tuple[float, float], tuple] = field(default_factory=dict)  # (x, y) of an object
     # whose approach point the robot cannot reach -> the approach pose from the robot's side
     approached: list[tuple] = field(default_factory=list)  # (label, pose) of every approach
-    view_at: dict[str, tuple] = field(default_factory=dict)  # id -> its viewing point (default: on its axis)
 
     def _task(self, name: str, *args) -> TaskResult:
         self.calls.append((name, *args))
@@ -156,8 +155,7 @@ class FakeBody:
 
     def view_point(self, obj):
         self.calls.append(("view_point", obj.id))
-        view = self.view_at.get(obj.id, (obj.x - 1.4, obj.y, 0.0))
-        return TaskResult("view_point" not in self.failing, "no room", view)
+        return TaskResult("view_point" not in self.failing, "no room", (obj.x - 1.4, obj.y, 0.0))
 
     def seen_from_point(self, obj, besides=None):
         self.calls.append(("seen_from_point", obj.id))
@@ -1044,27 +1042,6 @@ def test_a_ring_that_no_point_sees_is_picked_at_its_estimate_not_forgotten():
     assert mission.state == State.APPROACHING_WOMAN_2, mission.reason
     assert ("forget", "ring_green") not in body.calls and ("pick_ring", "green") in body.calls
     assert any(c[0] == "log" and "no point sees it" in c[1] for c in body.calls)
-
-
-@pytest.mark.parametrize("off_axis_deg", [30.0, 60.0])
-def test_a_ring_unseen_from_a_view_far_off_its_axis_is_not_found_gone(off_axis_deg):
-    """gen_1076: a ring over a block in a 1 m corridor, its viewing point on a line turned 60 deg off
-    the hole axis (the detector reads none at 65 deg): unseen there, it was forgotten as moved and
-    found again 550 s later. From a view 30 deg off, not seeing it is evidence; 60 deg off, it is not."""
-    body = story_body()
-    body.memory.favourite_colours["woman_3"] = "green"
-    ring = thing("ring", "green", 1.0, 2.3)  # its approach point due west: the axis
-    body.memory.update(ring)
-    turned = math.radians(180.0 - off_axis_deg)
-    body.view_at["ring_green"] = (1.0 + 1.4 * math.cos(turned), 2.3 + 1.4 * math.sin(turned), -turned)
-    body.gone = {"ring_green"}  # no sighting of it on the way or from the view; nowhere else seen from
-    mission = run_states(body, State.APPROACHING_RING, woman="woman_3")
-    if off_axis_deg < mission.config.ring_view_max_off_axis_deg:
-        assert mission.state == State.FINDING_RING and ("forget", "ring_green") in body.calls
-    else:
-        assert mission.state == State.APPROACHING_WOMAN_2, mission.reason
-        assert ("forget", "ring_green") not in body.calls and ("pick_ring", "green") in body.calls
-        assert any(c[0] == "log" and "too far off its axis" in c[1] for c in body.calls)
 
 
 def test_a_ring_its_view_point_misses_is_looked_for_where_it_was_seen_from_before_it_is_forgotten():

@@ -23,8 +23,6 @@ confirm_timeout_s: 4.0       # sim s to keep looking, standing at the approach p
 max_moved: 2                 # times a well or ring may be found gone (or trusted where no arm point fits); then it is trusted without looking, or the mission fails (a blind detector must not loop)
 max_missed: 2                # times the arm task may fail at a well or ring (the hook read empty after a pick: the estimate was off); each time it is measured again from its viewing point, then the mission fails
 remeasure_watch_s: 8.0       # sim s to watch, from its viewing point, a well or ring forgotten because no safe arm point fits its estimate
-ring_view_max_off_axis_deg: 50.0  # a ring unseen from a viewing point farther off its hole axis is not found gone (the detector reads none
-                             # at 65 deg, every one at 50: bench_detectability; gen_1076's ring in a 1 m corridor, viewed 60 deg off, was)
 view_min_distance_m: 0.9     # m, a viewing point stands at least this far from the object: nearer, a well's surface is inside the Kinect's 0.45 m blind range (bench_detectability: no well detected at 0.6 m, all at 0.9 m)
 # The last centimetres by sight: standing at a well's or ring's approach point, the brain waits
 # for fresh sightings of it and moves the toss or pick-up stand to where they place it (their

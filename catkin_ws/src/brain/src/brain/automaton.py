@@ -154,7 +154,6 @@ class MissionConfig:
     glimpse_max_age_s: float = 6.0  # a face candidate not re-sent for this long was trusted or dropped
     glimpse_watch_s: float = 6.0  # sim s to watch a glimpsed face from its approach point
     remeasure_watch_s: float = 8.0  # sim s to watch an object with no safe arm point, forgotten, from afar
-    ring_view_max_off_axis_deg: float = 50.0  # a ring unseen from a view farther off its axis is not gone
     step_back_max_off_m: float = 0.6  # the arm task's step back goes to where the approach ended, when
     # that is this near the approach point (the planner moves a goal in a corner up to 0.5 m)
 
@@ -439,8 +438,7 @@ class Mission:
         """Whether the camera saw `target` where it was trusted on the way to it (or standing there).
 
         If not, it looks once more from the viewing point (a ring 0.8 m up is above the view from
-        its approach point; one farther off a ring's axis than ring_view_max_off_axis_deg looks but
-        is no evidence), and if that sees nothing, from the nearest place the camera saw it
+        its approach point), and if that sees nothing, from the nearest place the camera saw it
         from before (a ring whose hole faces a wall near it is read only from far off its axis:
         gen_1036); then it comes back. Only when neither sees it is the object forgotten as
         moved. Where no point sees it (a ring in a corridor narrower than the viewing distance)
@@ -460,28 +458,14 @@ class Mission:
             seen = self._look_from(again.value, target, since, label)
             if seen.success:
                 return self._back_from_view(target, label, seen)
-        elif not (view.success and self._would_see(target, view.value)):
-            why = view.reason if not view.success else "the viewing point sees its hole too far off its axis"
+        elif not view.success:
             self.body.log(
-                f"brain: {label}: {seen.reason}, and no point sees it ({why}; {again.reason});"
+                f"brain: {label}: {seen.reason}, and no point sees it ({view.reason}; {again.reason});"
                 " going on with its estimate"
             )
             return TaskResult(True, f"{seen.reason}; no point sees it, the estimate stands")
         self._forget(target)
         return TaskResult(False, seen.reason, value="moved")
-
-    def _would_see(self, target: TrustedObject, view: Pose2D) -> bool:
-        """Whether the detector would read `target` from `view`: a ring's hollow is not read more than
-        about 57 deg off its hole axis (bench_detectability: every ring 1.6-3 m out at 50 deg, none at
-        65), the axis the approach point lies on. gen_1076: a ring over a block in a 1 m corridor,
-        its view point on a line turned 60 deg off the axis, was forgotten as moved and found again
-        550 s later. A well is read from any side."""
-        if target.type != "ring":
-            return True
-        axis = math.atan2(target.approach[1] - target.y, target.approach[0] - target.x)
-        bearing = math.atan2(view[1] - target.y, view[0] - target.x)
-        off_axis = abs(math.degrees(math.remainder(bearing - axis, math.tau)))
-        return off_axis <= self.config.ring_view_max_off_axis_deg
 
     def _measure_from_view(self, target: TrustedObject, label: str) -> TaskResult:
         """Measure `target` standing at its viewing point, then come back to its approach point.
