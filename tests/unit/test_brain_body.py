@@ -418,16 +418,17 @@ def test_the_place_a_ring_was_seen_from_is_a_view_of_it_when_free_in_sight_and_n
     body.grid = GRID
     never = body.seen_from_point(RING)
     assert not never.success and "(0 places)" in never.reason, "never seen"
-    for stamp, (x, y) in enumerate([(1.0, 0.7), (2.0, 1.0), (1.0, 2.05)]):  # the last inside the ring
+    # the last inside the ring, the first 1.3 m from it: nearer than its viewing distance (1.43 m) and a margin
+    for stamp, (x, y) in enumerate([(1.0, 0.7), (1.0, 0.3), (2.2, 0.8), (1.0, 2.05)]):
         body.sightings.append(Sighting(stamp, "ring", "red", 1.02, 1.98, (x, y)))
     body.sightings.append(Sighting(5.0, "ring", "green", 1.0, 2.0, (0.2, 0.2)))  # another colour
     body.sightings.append(Sighting(6.0, "ring", "red", 2.5, 2.0, (0.3, 0.3)))  # another ring
     view = body.seen_from_point(RING)
-    assert view.success and view.value[:2] == (1.0, 0.7), "the nearest to the robot at (0, 0)"
+    assert view.success and view.value[:2] == (1.0, 0.3), "the nearest to the robot at (0, 0) far enough out"
     assert view.value[2] == pytest.approx(math.pi / 2), "facing the ring"
-    again = body.seen_from_point(RING, besides=(1.1, 0.75, 0.0))
-    assert again.success and again.value[:2] == (2.0, 1.0), "not the view already tried"
-    assert body.seen_from_point(RING, besides=(2.0, 1.0, 0.0)).value[:2] == (1.0, 0.7)
+    again = body.seen_from_point(RING, besides=(1.1, 0.35, 0.0))
+    assert again.success and again.value[:2] == (2.2, 0.8), "not the view already tried"
+    assert body.seen_from_point(RING, besides=(2.2, 0.8, 0.0)).value[:2] == (1.0, 0.3)
     body.sightings.clear()
     body.sightings.append(Sighting(7.0, "ring", "red", 1.0, 2.0, (1.0, 2.05)))  # no room for the robot
     none = body.seen_from_point(RING)

@@ -136,3 +136,17 @@ def test_a_place_the_ring_was_seen_from_is_a_view_when_free_even_behind_a_wall()
         seen_from_view(ring_xy, seen, (3.0, 1.0), grid, [(3.0, 1.2), (4.5, 2.9)])
     with pytest.raises(ArmPointError, match="over 0.30 m from the view already tried"):
         seen_from_view(ring_xy, seen[:1], (3.0, 1.0), grid, [], besides=(4.4, 2.6))
+
+
+def test_a_place_the_ring_was_seen_from_too_near_for_the_vertical_view_is_not_a_view():
+    """gen_1076: the look from a seen-from place 1.41 m from a ring 0.8 m up (the robot stops up to
+    8 cm short of its goal) saw nothing, and the ring was forgotten as moved. With the viewing
+    distance and a margin as the least, the farther place is the view; none left is a clear error."""
+    grid = corridor_above_a_room()
+    ring_xy = (3.0, 3.08)
+    least = viewing_distance(0.8, CONFIG) + 0.15
+    seen = [(4.7, 2.6), (3.0, 3.08 - 1.45)]  # 1.77 m and 1.45 m out
+    assert seen_from_view(ring_xy, seen, (3.0, 1.0), grid, [])[:2] == seen[1], "without a least distance"
+    assert seen_from_view(ring_xy, seen, (3.0, 1.0), grid, [], min_distance_m=least)[:2] == seen[0]
+    with pytest.raises(ArmPointError, match=f"at least {least:.2f} m from it"):
+        seen_from_view(ring_xy, seen[1:], (3.0, 1.0), grid, [], min_distance_m=least)

@@ -24,6 +24,9 @@ max_moved: 2                 # times a well or ring may be found gone (or truste
 max_missed: 2                # times the arm task may fail at a well or ring (the hook read empty after a pick: the estimate was off); each time it is measured again from its viewing point, then the mission fails
 remeasure_watch_s: 8.0       # sim s to watch, from its viewing point, a well or ring forgotten because no safe arm point fits its estimate
 view_min_distance_m: 0.9     # m, a viewing point stands at least this far from the object: nearer, a well's surface is inside the Kinect's 0.45 m blind range (bench_detectability: no well detected at 0.6 m, all at 0.9 m)
+seen_from_extra_m: 0.15      # m: a place the camera saw an object from is looked from again only this much farther than its
+                             # viewing distance (1.41 m for a ring 0.8 m up): the robot stops up to 8 cm short of a goal, and
+                             # gen_1076's look from 1.41 m saw nothing of a ring there (detectability: none at 1.2 m, all at 1.6)
 # The last centimetres by sight: standing at a well's or ring's approach point, the brain waits
 # for fresh sightings of it and moves the toss or pick-up stand to where they place it (their
 # median), in the map frame the fine approach then drives in, so the localiser's error there

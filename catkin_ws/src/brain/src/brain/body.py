@@ -49,7 +49,7 @@ from movement.arm_points import (
     pick_ring_point,
     toss_coin_point,
 )
-from movement.view_points import ViewConfig, seen_from_view, viewing_point
+from movement.view_points import ViewConfig, seen_from_view, viewing_distance, viewing_point
 
 OTHER_TASK_TIMEOUT_S = 300.0  # sim s for a movement task that `task_timeout_s` does not name
 
@@ -88,6 +88,7 @@ class BodyConfig:
     measure_agreement_m: float = 0.05
     measure_max_turn_rate: float = 0.3
     view_min_distance_m: float = 0.9
+    seen_from_extra_m: float = 0.15
     task_timeout_s: dict[str, float] = field(default_factory=_task_timeouts)
 
     def task_timeout(self, kind: str) -> float:
@@ -438,6 +439,13 @@ class RobotBody(ABC):
             return TaskResult(False, str(exc))
         return TaskResult(True, value=pose)
 
+    def _sight_distance(self, obj: TrustedObject) -> float:
+        """The nearest a look at `obj` may stand: its viewing distance (the whole object inside the
+        vertical view) and seen_from_extra_m for where the robot stops short, or the viewing points'
+        least distance (a well's surface in the blind range), whichever is farther."""
+        view = self.view_config()
+        return max(viewing_distance(obj.z, view) + self.config.seen_from_extra_m, view.min_distance_m)
+
     def seen_from_point(self, obj: TrustedObject, besides: Pose2D | None = None) -> TaskResult:
         """A pose where the camera saw `obj` from (value: a pose facing it), the nearest to the
         robot that is free and over 0.3 m from `besides` (a view already tried); fails without
@@ -454,6 +462,7 @@ class RobotBody(ABC):
                 other_wells(self.memory, obj),
                 self.arm,
                 None if besides is None else besides[:2],
+                min_distance_m=self._sight_distance(obj),
             )
         except ArmPointError as exc:
             return TaskResult(False, f"{exc} ({len(positions)} places)")

@@ -108,10 +108,14 @@ def seen_from_view(
     body: ArmPointConfig | None = None,
     besides: tuple[float, float] | None = None,
     min_separation_m: float = 0.3,
+    min_distance_m: float = 0.0,
 ) -> tuple[float, float, float]:
     """(x, y, yaw) facing the object from one of `positions` (where the camera saw it from): the
-    nearest to `robot_xy` that is safe for the robot's disc and lies over `min_separation_m`
-    from `besides` (a view already tried); ArmPointError when none does."""
+    nearest to `robot_xy` that is safe for the robot's disc, lies over `min_separation_m` from
+    `besides` (a view already tried) and at least `min_distance_m` from the object (nearer, a
+    ring 0.8 m up is at the edge of the vertical view, and the robot stops up to 8 cm short of a
+    goal: gen_1076's look from 1.41 m saw nothing, and the ring was forgotten as moved);
+    ArmPointError when none does."""
     body = body or ArmPointConfig()
     wells = list(wells)
     ox, oy = object_xy
@@ -119,12 +123,14 @@ def seen_from_view(
         (x, y)
         for x, y in positions
         if (besides is None or math.hypot(x - besides[0], y - besides[1]) > min_separation_m)
+        and math.hypot(x - ox, y - oy) >= min_distance_m
         and is_safe(x, y, grid, wells, body)
     ]
     if not fit:
         raise ArmPointError(
-            f"none of the places the camera saw the object at ({ox:.2f}, {oy:.2f}) from is free"
-            f" and over {min_separation_m:.2f} m from the view already tried"
+            f"none of the places the camera saw the object at ({ox:.2f}, {oy:.2f}) from is free,"
+            f" at least {min_distance_m:.2f} m from it and over {min_separation_m:.2f} m from the view"
+            " already tried"
         )
     x, y = min(fit, key=lambda p: math.hypot(p[0] - robot_xy[0], p[1] - robot_xy[1]))
     return x, y, math.atan2(oy - y, ox - x)
