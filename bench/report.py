@@ -520,8 +520,16 @@ def mission_rows() -> list[Row]:
         )
     sweep = load("sweep.json")
     late = load("sweep_depth_late.json")
+    fresh = load("sweep_fresh.json")
     for table, name, label, command in (
         (sweep, "sweep.json", "sweep", "`python3 bench/sweep.py`"),
+        (
+            fresh,
+            "sweep_fresh.json",
+            "sweep, fresh worlds, one commit",
+            f"`python3 bench/sweep.py --worlds {world_specs((fresh or {}).get('worlds', []))} --camera 320x240"
+            " --out bench/results/sweep_fresh.json`",
+        ),
         (
             late,
             "sweep_depth_late.json",
@@ -591,6 +599,30 @@ def mission_rows() -> list[Row]:
             )
         )
     return rows
+
+
+def world_specs(worlds: list[str]) -> str:
+    """`worlds` as sweep.py's --worlds takes them, runs of consecutive generated seeds as gen:A-B."""
+    specs: list[str] = []
+    run: list[int] = []
+
+    def close() -> None:
+        if run:
+            specs.append(f"gen:{run[0]}" if len(run) == 1 else f"gen:{run[0]}-{run[-1]}")
+            run.clear()
+
+    for world in worlds:
+        seed = world[4:] if world.startswith("gen:") else ""
+        if seed.isdigit() and (not run or int(seed) == run[-1] + 1):
+            run.append(int(seed))
+            continue
+        close()
+        if seed.isdigit():
+            run.append(int(seed))
+        else:
+            specs.append(world)
+    close()
+    return " ".join(specs)
 
 
 def sweep_localised(mission: dict) -> bool:

@@ -49,3 +49,9 @@ def test_the_arm_row_counts_the_attempts_measured_again_by_sight_when_the_rows_s
     assert row.value.endswith("tosses 2 of 2, picks 1 of 4") and "by sight" in row.figure
     older = {**bench, "summary": [kind("pick", "all", 3, None), kind("pick", "corner", 3, None)]}
     assert "by sight" not in report.manipulation_row(older, "", "manipulation.json").figure
+
+
+def test_world_specs_write_runs_of_generated_seeds_as_sweep_py_takes_them():
+    worlds = ["default", "gen:1076", "gen:1077", "gen:1078", "gen:1080", "tests/worlds/x.yaml", "gen:5"]
+    assert report.world_specs(worlds) == "default gen:1076-1078 gen:1080 tests/worlds/x.yaml gen:5"
+    assert report.world_specs([]) == ""
