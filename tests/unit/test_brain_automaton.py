@@ -1064,21 +1064,27 @@ def test_a_ring_its_view_point_misses_is_looked_for_where_it_was_seen_from_befor
     assert ("forget", "ring_green") not in body.calls and ("pick_ring", "green") in body.calls
 
 
-def test_a_ring_seen_nowhere_it_was_seen_from_is_forgotten_even_without_a_viewing_point():
-    """Where the camera saw it from is evidence: not seeing it there says it has gone, though
-    the viewing point has no room."""
+def test_a_ring_unseen_from_where_it_was_seen_from_is_picked_at_its_estimate_without_a_viewing_point():
+    """gen_1076, gen_1077: a ring over a block in a 1 m corridor has no viewing point; the one look,
+    from a place behind its block the detector had read it from once, saw nothing, and the true
+    ring was forgotten as moved (gen_1076 found it again 550 s later). One look is no evidence: the
+    robot comes back and picks at the estimate (a miss would measure it again)."""
     body = story_body(failing={"view_point"})
     body.memory.favourite_colours["woman_3"] = "green"
     body.memory.update(thing("ring", "green", 1.0, 2.3))
     body.seen_from["ring_green"] = (2.5, 1.0, 2.4)
-    body.gone = {"ring_green"}
+    body.gone = {"ring_green"}  # no sighting of it anywhere
     mission = run_states(body, State.APPROACHING_RING, woman="woman_3")
-    assert mission.state == State.FINDING_RING and "not where it was trusted" in mission.reason
-    assert ("forget", "ring_green") in body.calls and ("pick_ring", "green") not in body.calls
-    assert [c[1] for c in body.calls if c[0] == "approach"][:2] == [
+    assert mission.state == State.APPROACHING_WOMAN_2, mission.reason
+    assert ("forget", "ring_green") not in body.calls and ("pick_ring", "green") in body.calls
+    assert [c[1] for c in body.calls if c[0] == "approach"][:3] == [
         "green ring",
         "a view of the green ring ring_green",
-    ]
+        "the green ring ring_green",
+    ], "the look, then back to its approach point before the pick"
+    assert any(
+        c[0] == "log" and "one look from where it was seen from is no evidence" in c[1] for c in body.calls
+    )
 
 
 def test_a_ring_seen_only_from_its_view_point_is_picked_without_a_search():

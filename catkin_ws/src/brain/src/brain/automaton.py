@@ -441,7 +441,9 @@ class Mission:
         its approach point), and if that sees nothing, from the nearest place the camera saw it
         from before (a ring whose hole faces a wall near it is read only from far off its axis:
         gen_1036); then it comes back. Only when neither sees it is the object forgotten as
-        moved. Where no point sees it (a ring in a corridor narrower than the viewing distance)
+        moved: with no viewing point, one look from where it was seen from is no evidence (gen_1076,
+        gen_1077: a ring over a block in a 1 m corridor, read once from behind its block, was not
+        read from there again, and was forgotten though it hung there), and the estimate stands. Where no point sees it (a ring in a corridor narrower than the viewing distance)
         the camera could not have seen it on the way either: not seeing it is no sign that it
         has gone, and the estimate stands (a pick that misses is measured again, as any miss)."""
         seen = self.body.confirm(target, since)
@@ -458,12 +460,20 @@ class Mission:
             seen = self._look_from(again.value, target, since, label)
             if seen.success:
                 return self._back_from_view(target, label, seen)
-        elif not view.success:
+        if not view.success:
+            if not again.success:
+                self.body.log(
+                    f"brain: {label}: {seen.reason}, and no point sees it ({view.reason}; {again.reason});"
+                    " going on with its estimate"
+                )
+                return TaskResult(True, f"{seen.reason}; no point sees it, the estimate stands")
             self.body.log(
-                f"brain: {label}: {seen.reason}, and no point sees it ({view.reason}; {again.reason});"
-                " going on with its estimate"
+                f"brain: {label}: {seen.reason}; with no viewing point ({view.reason}) one look from where"
+                " it was seen from is no evidence: going on with its estimate"
             )
-            return TaskResult(True, f"{seen.reason}; no point sees it, the estimate stands")
+            return self._back_from_view(
+                target, label, TaskResult(True, f"{seen.reason}; the estimate stands")
+            )
         self._forget(target)
         return TaskResult(False, seen.reason, value="moved")
 
