@@ -80,6 +80,13 @@ class Watch:
         with self.lock:
             return any(t >= since and state in states for t, state in self.timeline)
 
+    def seen_in_turn(self, first: tuple[str, ...], then: tuple[str, ...], since: float | None = None) -> bool:
+        """Whether the brain has entered one of `first` (at or after `since`) and one of `then` after it."""
+        with self.lock:
+            timeline = [(t, state) for t, state in self.timeline if since is None or t >= since]
+        entered_first = [t for t, state in timeline if state in first]
+        return bool(entered_first) and any(t >= entered_first[0] and state in then for t, state in timeline)
+
     def first_entered(self, states: tuple[str, ...]) -> float | None:
         """Sim time the brain first entered any of `states`; None if it has not yet."""
         with self.lock:
@@ -191,7 +198,10 @@ def trusted_near(
 class MoveTrusted:
     """Move the well or ring (`kind` cylinder | ring) of `colour` to `to` once it is trusted
     (within `radius` of `near`, when given) and the brain has entered `when`; with `after`,
-    only once that driver has acted and the brain has entered `when` since."""
+    only once that driver has acted and the brain has entered `when` since; with `noticed`, only
+    once the brain has entered one of those states since and `when` after it (it has noticed the
+    earlier move: an object trusted at its new place while the brain still approached the old
+    one does not count)."""
 
     def __init__(
         self,
@@ -202,14 +212,18 @@ class MoveTrusted:
         after=None,
         near: tuple[float, float] | None = None,
         radius: float = 0.3,
+        noticed: tuple[str, ...] = (),
     ):
         self.kind, self.colour, self.to, self.when, self.done = kind, colour, to, when, {}
-        self.after, self.near, self.radius = after, near, radius
+        self.after, self.near, self.radius, self.noticed = after, near, radius, noticed
 
     def poll(self, watch: Watch) -> None:
         if self.done or (self.after is not None and not self.after.done):
             return
-        if not watch.seen(self.when, self.after.done["sim_s"] if self.after is not None else None):
+        since = self.after.done["sim_s"] if self.after is not None else None
+        if not watch.seen(self.when, since):
+            return
+        if self.noticed and not watch.seen_in_turn(self.noticed, self.when, since):
             return
         if not trusted_near(watch, self.kind, self.colour, self.near, self.radius):
             return

@@ -65,7 +65,15 @@ def mission(ros_node):
     assert wait_until(launch.alive, 120.0), f"final_task.launch did not come up:\n{launch.log_tail(10)}"
     rospy.wait_for_service("/sim/place_object", 30.0)
     ring = MoveTrusted("ring", "green", RING_CRAMPED, RING_MOVE_IN, near=RING_PEDESTAL)
-    cramped = MoveTrusted("ring", "green", RING_LAST_PLACE, CRAMPED_FREED_IN, after=ring, near=RING_CRAMPED)
+    cramped = MoveTrusted(  # once the brain has noticed the pedestal empty and approaches the corner
+        "ring",
+        "green",
+        RING_LAST_PLACE,
+        CRAMPED_FREED_IN,
+        after=ring,
+        near=RING_CRAMPED,
+        noticed=("FINDING_RING",),
+    )
     drivers = {
         "well": MoveTrusted("cylinder", "green", WELL_NEW_PLACE, MOVE_IN),
         "ring": ring,

@@ -46,3 +46,28 @@ def test_the_node_is_killed_after_s_into_the_state_and_only_once(monkeypatch):
     driver.poll(watch)
     assert kills == [4242]
     assert driver.done == {"killed": "/brain", "pid": 4242, "in": "APPROACHING_WOMAN", "sim_s": 10.31}
+
+
+def test_a_move_waits_until_the_brain_has_noticed_the_last_one():
+    """mission_world_changes: the ring trusted in its corner while the brain still approached the
+    empty pedestal must not be moved on before the brain has been back to FINDING_RING."""
+
+    class Timeline:
+        seen = fault_drivers.Watch.seen
+        seen_in_turn = fault_drivers.Watch.seen_in_turn
+
+        def __init__(self, timeline):
+            self.lock, self.timeline, self.entered = threading.Lock(), timeline, {}
+
+    racing = Timeline([(5.0, "FINDING_RING"), (6.0, "APPROACHING_RING")])
+    assert racing.seen(("APPROACHING_RING",), since=5.5)
+    assert not racing.seen_in_turn(("FINDING_RING",), ("APPROACHING_RING",), since=5.5), (
+        "noticed before the move"
+    )
+    noticed = Timeline(
+        [(5.0, "FINDING_RING"), (6.0, "APPROACHING_RING"), (9.0, "FINDING_RING"), (9.1, "APPROACHING_RING")]
+    )
+    assert noticed.seen_in_turn(("FINDING_RING",), ("APPROACHING_RING",), since=5.5)
+    assert not Timeline([(9.0, "FINDING_RING")]).seen_in_turn(
+        ("FINDING_RING",), ("APPROACHING_RING",), since=5.5
+    )
