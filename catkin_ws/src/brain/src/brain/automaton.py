@@ -441,11 +441,13 @@ class Mission:
         its approach point), and if that sees nothing, from the nearest place the camera saw it
         from before (a ring whose hole faces a wall near it is read only from far off its axis:
         gen_1036); then it comes back. Only when neither sees it is the object forgotten as
-        moved: with no viewing point, one look from where it was seen from is no evidence (gen_1076,
-        gen_1077: a ring over a block in a 1 m corridor, read once from behind its block, was not
-        read from there again, and was forgotten though it hung there), and the estimate stands. Where no point sees it (a ring in a corridor narrower than the viewing distance)
-        the camera could not have seen it on the way either: not seeing it is no sign that it
-        has gone, and the estimate stands (a pick that misses is measured again, as any miss)."""
+        moved: with no viewing point, one look from where it was seen from is no evidence
+        (gen_1076, gen_1077: a ring over a block in a 1 m corridor, read once from behind its
+        block, was not read from there again, and was forgotten though it hung there), and the
+        estimate stands. Where no point sees it (a ring in a corridor narrower than the viewing
+        distance) the camera could not have seen it on the way either: not seeing it is no sign
+        that it has gone, and the estimate stands (a pick that misses is measured again, as any
+        miss)."""
         seen = self.body.confirm(target, since)
         if seen.success:
             return seen
@@ -688,7 +690,8 @@ class Mission:
 
     def _from_here(self, obj: TrustedObject) -> TrustedObject:
         """`obj` with an approach pose the robot can drive to from where it stands: the detector's
-        lies on the side the object was seen from, which the object may shut off (body.approach_from_here)."""
+        lies on the side the object was seen from, which the object may shut off
+        (body.approach_from_here)."""
         moved = self.body.approach_from_here(obj)
         if not moved.success:
             self.body.log(f"brain: the {obj.colour} {obj.type}'s approach point stands: {moved.reason}", True)

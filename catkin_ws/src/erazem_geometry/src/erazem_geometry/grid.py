@@ -10,6 +10,7 @@ obstacle, is there room for the robot.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from functools import cached_property
 
@@ -172,7 +173,7 @@ def roomy_region(
     grid: OccupancyGrid,
     start_xy: tuple[float, float],
     wall_room_m: float,
-    discs: list[tuple[float, float]] = (),
+    discs: Iterable[tuple[float, float]] = (),
     disc_room_m: float = 0.0,
     escape_radius_m: float = 0.5,
 ) -> np.ndarray:

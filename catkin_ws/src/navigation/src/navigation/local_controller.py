@@ -122,7 +122,7 @@ class LocalController:
         ahead = self.carrot(path, x, y, cfg.view_lookahead)
         view = self._bearing(pose, ahead)
         roomy = float(costmap.clearance_at(np.array([x]), np.array([y]))[0]) >= cfg.view_min_clearance
-        self.turning_to_view = roomy and self._should_look(alpha, view, ahead)
+        self.turning_to_view = roomy and self._should_look(alpha, view, ahead, (x, y))
         if self.turning_to_view:
             return Command(0.0, self._turn(view), "turning_to_view")
         for fraction in cfg.hug_lookahead_fractions:
@@ -159,8 +159,11 @@ class LocalController:
             for view in self.recent_views
         )
 
-    def _should_look(self, alpha: float, view: float, ahead: np.ndarray) -> bool:
-        """Whether to turn (on) toward the path point `ahead`, at bearing `view`, the carrot at `alpha`.
+    def _should_look(
+        self, alpha: float, view: float, ahead: np.ndarray, position: tuple[float, float]
+    ) -> bool:
+        """Whether the robot at `position` turns (on) toward the path point `ahead`, at bearing
+        `view`, the carrot at `alpha`.
 
         A look starts when `ahead` was not seen and could be (it lies beyond the blind range: the
         path's end near the goal cannot) and goes on to view_resume_angle; it stops where the
@@ -171,10 +174,7 @@ class LocalController:
         if self.turning_to_view:
             wanted = abs(view) > cfg.view_resume_angle
         else:
-            wanted = (
-                not self._was_seen(ahead)
-                and math.dist(self.recent_views[-1][:2], ahead[:2]) >= cfg.view_blind_range
-            )
+            wanted = not self._was_seen(ahead) and math.dist(position, ahead[:2]) >= cfg.view_blind_range
         against_carrot = alpha * view < 0.0 and abs(alpha) >= cfg.view_half_angle
         return wanted and not against_carrot
 
