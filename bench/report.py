@@ -526,7 +526,7 @@ def mission_rows() -> list[Row]:
         (
             fresh,
             "sweep_fresh.json",
-            "sweep, fresh worlds, one commit",
+            "sweep at one commit",
             f"`python3 bench/sweep.py --worlds {world_specs((fresh or {}).get('worlds', []))} --camera 320x240"
             " --out bench/results/sweep_fresh.json`",
         ),
