@@ -137,6 +137,14 @@ def like_a_tried_stand(stand: Stand, tried: Sequence[Stand], config: ArmPointCon
     )
 
 
+def offsets_around(max_off_axis_deg: float, step_deg: float) -> list[float]:
+    """Directions off an object's axis (deg), every `step_deg` up to `max_off_axis_deg` either way,
+    nearest the axis first: the directions a stand or an approach point is tried in."""
+    steps = int(min(max_off_axis_deg, 180.0) // step_deg)
+    turns = [sign * k * step_deg for k in range(steps + 1) for sign in (1, -1)]
+    return sorted({math.remainder(turn, 360.0) for turn in turns}, key=abs)
+
+
 def best_stand(
     object_xy: tuple[float, float],
     approach_xy: tuple[float, float],
@@ -160,9 +168,7 @@ def best_stand(
     if math.hypot(ax - ox, ay - oy) < 1e-6:
         raise ArmPointError(f"approach point ({ax:.2f}, {ay:.2f}) lies on the object itself")
     axis = math.atan2(ay - oy, ax - ox)
-    steps = int(min(max_off_axis_deg, 180.0) // config.direction_step_deg)
-    turns = [sign * k * config.direction_step_deg for k in range(steps + 1) for sign in (1, -1)]
-    offsets = sorted({math.remainder(turn, 360.0) for turn in turns}, key=abs)  # +-180 is one direction
+    offsets = offsets_around(max_off_axis_deg, config.direction_step_deg)
     distances = np.arange(reach_m[0], reach_m[1] + 1e-9, config.search_step_m)
     drive = FineApproachConfig(robot_radius_m=config.robot_radius_m, well_radius_m=config.well_radius_m)
     blocked: Counter[str] = Counter()
@@ -286,16 +292,8 @@ def approach_on_the_robots_side(
     axis = math.atan2(ay - oy, ax - ox)
     if kind == "ring":
         offsets = [180.0]
-    else:
-        steps = int(180.0 // config.direction_step_deg)
-        offsets = sorted(
-            {
-                math.remainder(sign * k * config.direction_step_deg, 360.0)
-                for k in range(1, steps + 1)
-                for sign in (1, -1)
-            },
-            key=abs,
-        )
+    else:  # the detector's own direction is the one that cannot be reached
+        offsets = [offset for offset in offsets_around(180.0, config.direction_step_deg) if offset != 0.0]
     for offset in offsets:
         heading = axis + math.radians(offset)
         for extra in config.reach_extra_distances_m:
